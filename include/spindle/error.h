@@ -1,0 +1,59 @@
+#pragma once
+/// Errors and the exit codes that scripts and farm managers depend on.
+#include <stdexcept>
+#include <string>
+
+namespace spindle {
+
+/// Exit codes of the `spindle` command (README.md, "Exit codes").
+enum ExitCode : int {
+  kExitOk = 0,            ///< every requested frame is on disk
+  kExitFrameFailed = 1,   ///< a frame failed to render or write; the others were written
+  kExitUsage = 2,         ///< bad arguments or an invalid scene; nothing rendered
+  kExitMissingInput = 3,  ///< the scene file (or an asset) does not exist or cannot be read
+  kExitInterrupted = 130, ///< SIGINT
+  kExitTerminated = 143,  ///< SIGTERM
+};
+
+/// A place in a scene file: 1-based line and column, as editors count them.
+struct SourceLoc {
+  std::string file;
+  int line = 0;
+  int col = 0;
+  std::string str() const {
+    return line > 0 ? file + ":" + std::to_string(line) + ":" + std::to_string(col) : file;
+  }
+};
+
+/// An invalid scene: reported as "file:line:col: message", exit code 2.
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(const SourceLoc& loc, const std::string& message)
+      : std::runtime_error(loc.str() + ": " + message), loc_(loc), message_(message) {}
+  const SourceLoc& loc() const { return loc_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLoc loc_;
+  std::string message_;
+};
+
+/// A scene file that cannot be read at all (missing, unreadable): exit code 3.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Misuse of the command line (a bad frame spec, a bad output pattern): exit code 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A failure while rendering or writing a frame (disk full, unwritable folder): exit code 1.
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace spindle

@@ -1,0 +1,16 @@
+#pragma once
+/// Frame lists: `12`, `1-48`, `1-48:2` or `1-48x2` (step), `48-1` (descending) and
+/// comma lists `1-10,20,30-40:5`. Throws UsageError on anything else.
+#include <string>
+#include <vector>
+
+namespace spindle {
+
+std::vector<int> parseFrameSpec(const std::string& spec);
+
+/// Frames of chunk `taskIndex` when `frames` are cut into chunks of `chunkSize`;
+/// `indexBase` is the first task's index (Slurm arrays usually start at 0 or 1).
+std::vector<int> chunkOfFrames(const std::vector<int>& frames, int chunkSize, int taskIndex,
+                               int indexBase);
+
+}  // namespace spindle

@@ -1,0 +1,39 @@
+#pragma once
+/// The profile curve of a surface of revolution, in the (r, z) half-plane, sampled into
+/// a polyline with exact tangent normals.
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "spindle/scene.h"
+
+namespace spindle {
+
+/// One vertex of a sampled profile. Polyline corners appear twice (once per side, each
+/// with its segment's normal), so creases stay sharp; smooth curves appear once.
+struct ProfileVertex {
+  glm::dvec2 p;       ///< (r, z)
+  glm::dvec2 normal;  ///< unit (n_r, n_z), pointing outward for closed profiles
+  int point;          ///< index of the distinct position (shared between crease copies)
+};
+
+struct SampledProfile {
+  std::vector<glm::dvec2> points;     ///< distinct positions in curve order
+  std::vector<ProfileVertex> strip;   ///< consecutive pairs strip[2i], strip[2i+1] are segments
+  bool closed = false;
+};
+
+/// Samples the profile (Catmull-Rom when `smooth`, with `tolerance` as the chordal error)
+/// and orients it so that normals face outward for closed profiles.
+SampledProfile sampleProfile(const ShapeDesc& shape);
+
+/// Signed area of a closed polygon in (r, z); positive when counter-clockwise.
+double signedArea(const std::vector<glm::dvec2>& polygon);
+
+/// True when the closed polygon has two non-adjacent edges that touch or cross.
+bool selfIntersects(const std::vector<glm::dvec2>& polygon);
+
+/// The chordal tolerance used when a shape gives none: 0.2% of the profile's size.
+double defaultTolerance(const ShapeDesc& shape);
+
+}  // namespace spindle

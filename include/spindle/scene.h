@@ -1,0 +1,154 @@
+#pragma once
+/// SceneDesc: the scene file as plain data, every value with its source position.
+/// Made by the loader (scene_loader.h); render-ready objects are built from it elsewhere.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "spindle/error.h"
+#include "spindle/rotation.h"
+
+namespace spindle {
+
+enum class RotationInterpolation { Slerp, Nlerp, Step, Squad, Euler };
+enum class VectorInterpolation { Linear, Step, CatmullRom };
+
+/// One orientation key. Every form the user may write becomes `q` in the loader;
+/// `euler`/`order` are kept for the `euler` interpolation mode only.
+struct RotationKey {
+  double time = 0;  ///< seconds
+  glm::dquat q{1, 0, 0, 0};
+  std::optional<glm::dvec3> eulerRadians;
+  EulerOrder order = EulerOrder::XYZ;
+  SourceLoc loc;
+};
+
+struct RotationTrack {
+  RotationInterpolation interpolation = RotationInterpolation::Slerp;
+  std::vector<RotationKey> keys;  ///< strictly increasing time; empty = identity
+};
+
+struct VectorKey {
+  double time = 0;  ///< seconds
+  glm::dvec3 value{0};
+  SourceLoc loc;
+};
+
+struct VectorTrack {
+  VectorInterpolation interpolation = VectorInterpolation::Linear;
+  std::vector<VectorKey> keys;  ///< strictly increasing time; empty = `fallback`
+  glm::dvec3 fallback{0};
+};
+
+struct CameraDesc {
+  VectorTrack position;
+  VectorTrack lookAt;                  ///< used unless `orientation` has keys
+  RotationTrack orientation;           ///< identity looks along +y with +z up
+  bool useOrientation = false;
+  glm::dvec3 up{0, 0, 1};
+  double fovDegrees = 40;              ///< vertical field of view
+  SourceLoc loc;
+};
+
+enum class LightType { Point, Directional, Area };
+enum class AreaShape { Rectangle, Sphere };
+
+struct LightDesc {
+  LightType type = LightType::Point;
+  AreaShape shape = AreaShape::Rectangle;
+  glm::dvec3 position{0};
+  glm::dvec3 direction{0, 0, -1};  ///< directional: the way the light travels; area rectangle: facing
+  glm::dvec3 color{1};
+  double intensity = 1;            ///< point/area: W/sr-like intensity; directional: irradiance
+  glm::dvec2 size{1, 1};           ///< rectangle width, height
+  double radius = 0.5;             ///< sphere
+  int samples = 8;                 ///< shadow rays per shading point for area lights
+  SourceLoc loc;
+};
+
+struct MaterialDesc {
+  std::string name;
+  glm::dvec3 color{0.8};
+  double specular = 0;      ///< weight of the glossy lobe, 0..1
+  double roughness = 0.5;   ///< 0 (sharp highlight) .. 1 (broad)
+  double reflectivity = 0;  ///< mirror reflection weight, 0..1
+  SourceLoc loc;
+};
+
+struct ShapeDesc {
+  std::string name;
+  std::vector<glm::dvec2> profile;  ///< (r, z) points, r >= 0
+  bool closed = false;
+  bool smooth = false;        ///< Catmull-Rom curve through the points
+  double sweepDegrees = 360;  ///< (0, 360]
+  int segments = 0;           ///< 0 = derived from `tolerance`
+  double tolerance = 0;       ///< chordal tolerance in scene units; 0 = 0.2% of the profile's size
+  SourceLoc loc;
+};
+
+struct ObjectDesc {
+  std::string name;
+  int shape = -1;     ///< index into SceneDesc::shapes
+  int material = -1;  ///< index into SceneDesc::materials
+  RotationTrack rotation;
+  VectorTrack translation;
+  VectorTrack scale;  ///< fallback (1,1,1)
+  SourceLoc loc;
+};
+
+struct GroundDesc {
+  bool enabled = false;
+  double height = 0;
+  int material = -1;
+  int checkerMaterial = -1;  ///< second material of the checker, -1 = none
+  double checkerSize = 1;
+};
+
+struct BackgroundDesc {
+  glm::dvec3 top{0.60, 0.70, 0.85};     ///< colour looking straight up
+  glm::dvec3 bottom{0.60, 0.70, 0.85};  ///< colour looking at the horizon and below
+};
+
+enum class ExrPixelType { Half, Float };
+
+struct RenderSettings {
+  int width = 640;
+  int height = 360;
+  int samples = 16;
+  std::uint64_t seed = 0;
+  int maxDepth = 2;  ///< mirror bounces
+  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false;
+  ExrPixelType exrPixelType = ExrPixelType::Half;
+  std::string exrCompression = "zip";
+  int pngBitDepth = 8;
+};
+
+struct FrameRange {
+  std::vector<int> frames;  ///< the scene's default frame list
+  std::string spec;
+};
+
+struct SceneDesc {
+  std::string file;         ///< path as given
+  std::uint64_t contentHash = 0;  ///< FNV-1a of the file bytes (EXR metadata)
+  double fps = 24;
+  FrameRange frames;
+  std::string output = "out/frame_####.exr";
+  RenderSettings render;
+  CameraDesc camera;
+  std::vector<LightDesc> lights;
+  std::vector<MaterialDesc> materials;
+  std::vector<ShapeDesc> shapes;
+  std::vector<ObjectDesc> objects;
+  GroundDesc ground;
+  BackgroundDesc background;
+
+  /// Seconds at `frame`: (frame - 1) / fps, fresh for every frame so chunks agree.
+  double timeOfFrame(double frame) const { return (frame - 1.0) / fps; }
+};
+
+}  // namespace spindle

@@ -1,0 +1,56 @@
+// `spindle transforms` and `spindle validate`: the animation core, without rendering.
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "json.h"
+#include "spindle/animation.h"
+#include "spindle/frame_spec.h"
+#include "spindle/scene_loader.h"
+
+namespace spindle::cli {
+
+void printError(const std::string& message) {
+  std::fflush(stdout);
+  std::fprintf(stderr, "ERROR: %s\n", message.c_str());
+  std::fflush(stderr);
+}
+
+int runValidate(const std::string& scenePath) {
+  const SceneDesc scene = loadSceneFile(scenePath);
+  std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
+              scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
+  return kExitOk;
+}
+
+int runTransforms(const TransformsArgs& args) {
+  const SceneDesc scene = loadSceneFile(args.scene);
+  const std::vector<int> frames = args.frames.empty() ? scene.frames.frames : parseFrameSpec(args.frames);
+  std::string out;
+  for (int frame : frames) {
+    const FrameState state = evaluate(scene, frame);
+    const std::string head = "{\"frame\": " + std::to_string(frame) + ", \"time\": " + json::number(state.time);
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      const ObjectState& o = state.objects[i];
+      const double q[4] = {o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z};
+      double m[16];
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) m[c * 4 + r] = o.worldFromObject[c][r];
+      out += head + ", \"object\": " + json::string(scene.objects[i].name) + ", \"rotation\": " + json::array(q, 4) +
+             ", \"translation\": " + json::vec3(o.translation) + ", \"scale\": " + json::vec3(o.scale) +
+             ", \"world_from_object\": " + json::array(m, 16) + "}\n";
+    }
+    const CameraState& c = state.camera;
+    out += head + ", \"camera\": {\"position\": " + json::vec3(c.position) + ", \"forward\": " + json::vec3(c.forward) +
+           ", \"up\": " + json::vec3(c.up) + ", \"right\": " + json::vec3(c.right) +
+           ", \"fov\": " + json::number(c.fovDegrees) + "}}\n";
+    if (out.size() > (1u << 16)) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      out.clear();
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  return std::fflush(stdout) == 0 ? kExitOk : kExitFrameFailed;
+}
+
+}  // namespace spindle::cli

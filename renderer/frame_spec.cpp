@@ -1,0 +1,81 @@
+#include "spindle/frame_spec.h"
+
+#include <charconv>
+#include <cstdlib>
+
+#include "spindle/error.h"
+
+namespace spindle {
+
+namespace {
+constexpr long long kMaxFrames = 10'000'000;  // a list longer than this is a typo
+
+int parseInt(const std::string& spec, const std::string& part) {
+  int value = 0;
+  const char* begin = part.data();
+  const char* end = begin + part.size();
+  if (!part.empty() && *begin == '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (part.empty() || ec != std::errc() || ptr != end)
+    throw UsageError("invalid frame spec '" + spec + "': '" + part +
+                     "' is not a frame number (expected N, A-B, A-B:STEP or a comma list of them)");
+  return value;
+}
+}  // namespace
+
+std::vector<int> parseFrameSpec(const std::string& spec) {
+  std::vector<int> frames;
+  if (spec.empty()) throw UsageError("invalid frame spec '': expected e.g. 12, 1-48, 1-48:2, 1-10,20");
+  size_t start = 0;
+  while (start <= spec.size()) {
+    size_t comma = spec.find(',', start);
+    if (comma == std::string::npos) comma = spec.size();
+    const std::string item = spec.substr(start, comma - start);
+    if (item.empty()) throw UsageError("invalid frame spec '" + spec + "': empty item");
+    // Step: `a-b:s` or `a-b x s` (OpenCue writes 1-100x2).
+    std::string range = item;
+    int step = 1;
+    size_t stepPos = item.find_first_of(":x");
+    if (stepPos != std::string::npos) {
+      range = item.substr(0, stepPos);
+      step = parseInt(spec, item.substr(stepPos + 1));
+      if (step <= 0) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
+    }
+    // A '-' after the first character separates the range (a leading '-' is a sign).
+    size_t dash = range.find('-', 1);
+    int first = 0, last = 0;
+    if (dash == std::string::npos) {
+      if (stepPos != std::string::npos)
+        throw UsageError("invalid frame spec '" + spec + "': a step needs a range (a-b:s)");
+      first = last = parseInt(spec, range);
+    } else {
+      first = parseInt(spec, range.substr(0, dash));
+      last = parseInt(spec, range.substr(dash + 1));
+    }
+    const long long count = (std::llabs(static_cast<long long>(last) - first)) / step + 1;
+    if (static_cast<long long>(frames.size()) + count > kMaxFrames)
+      throw UsageError("invalid frame spec '" + spec + "': more than 10000000 frames");
+    if (first <= last)
+      for (long long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));
+    else
+      for (long long f = first; f >= last; f -= step) frames.push_back(static_cast<int>(f));
+    start = comma + 1;
+    if (comma == spec.size()) break;
+  }
+  return frames;
+}
+
+std::vector<int> chunkOfFrames(const std::vector<int>& frames, int chunkSize, int taskIndex,
+                               int indexBase) {
+  if (chunkSize <= 0) throw UsageError("--chunk-size must be positive");
+  const long long chunk = static_cast<long long>(taskIndex) - indexBase;
+  if (chunk < 0) throw UsageError("--task-index is below --index-base");
+  const long long begin = chunk * chunkSize;
+  if (begin >= static_cast<long long>(frames.size()))
+    throw UsageError("--task-index " + std::to_string(taskIndex) + " is past the last chunk (" +
+                     std::to_string((frames.size() + chunkSize - 1) / chunkSize) + " chunks)");
+  const long long end = std::min<long long>(begin + chunkSize, frames.size());
+  return {frames.begin() + begin, frames.begin() + end};
+}
+
+}  // namespace spindle

@@ -1,0 +1,152 @@
+#include "spindle/profile.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace spindle {
+
+namespace {
+
+glm::dvec2 rightNormal(const glm::dvec2& d) {
+  const double len = glm::length(d);
+  return len > 0 ? glm::dvec2(d.y, -d.x) / len : glm::dvec2(1, 0);
+}
+
+/// One span of a centripetal Catmull-Rom curve (alpha = 1/2) as a cubic Hermite segment
+/// from p1 to p2: no cusps or self-loops within a span, unlike the uniform form.
+struct Span {
+  glm::dvec2 p1, p2, m1, m2;  // tangents per unit span parameter
+  glm::dvec2 at(double t) const {
+    const double t2 = t * t, t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * p1 + (t3 - 2 * t2 + t) * m1 + (-2 * t3 + 3 * t2) * p2 + (t3 - t2) * m2;
+  }
+  glm::dvec2 derivative(double t) const {
+    const double t2 = t * t;
+    return (6 * t2 - 6 * t) * p1 + (3 * t2 - 4 * t + 1) * m1 + (-6 * t2 + 6 * t) * p2 + (3 * t2 - 2 * t) * m2;
+  }
+};
+
+Span centripetalSpan(glm::dvec2 p0, glm::dvec2 p1, glm::dvec2 p2, glm::dvec2 p3) {
+  auto knot = [](glm::dvec2 a, glm::dvec2 b) { return std::max(std::sqrt(glm::length(b - a)), 1e-12); };
+  const double d0 = knot(p0, p1), d1 = knot(p1, p2), d2 = knot(p2, p3);
+  glm::dvec2 m1 = (p1 - p0) / d0 - (p2 - p0) / (d0 + d1) + (p2 - p1) / d1;
+  glm::dvec2 m2 = (p2 - p1) / d1 - (p3 - p1) / (d1 + d2) + (p3 - p2) / d2;
+  return {p1, p2, m1 * d1, m2 * d1};
+}
+
+void subdivide(const Span& s, double t0, double t1, double tol, int depth, std::vector<double>& out) {
+  const glm::dvec2 a = s.at(t0), b = s.at(t1);
+  const double tm = 0.5 * (t0 + t1);
+  const glm::dvec2 m = s.at(tm);
+  // Chordal error measured at the middle and the quarter points.
+  const double e = std::max({glm::length(m - 0.5 * (a + b)), glm::length(s.at(0.5 * (t0 + tm)) - 0.75 * a - 0.25 * b),
+                             glm::length(s.at(0.5 * (tm + t1)) - 0.25 * a - 0.75 * b)});
+  if (depth < 14 && (e > tol || depth < 1)) {
+    subdivide(s, t0, tm, tol, depth + 1, out);
+    subdivide(s, tm, t1, tol, depth + 1, out);
+  } else {
+    out.push_back(t1);
+  }
+}
+
+}  // namespace
+
+double signedArea(const std::vector<glm::dvec2>& polygon) {
+  double a = 0;
+  for (size_t i = 0, n = polygon.size(); i < n; ++i) {
+    const glm::dvec2& p = polygon[i];
+    const glm::dvec2& q = polygon[(i + 1) % n];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return 0.5 * a;
+}
+
+namespace {
+double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
+bool onSegment(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+  return std::min(a.x, b.x) <= p.x && p.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= p.y && p.y <= std::max(a.y, b.y);
+}
+bool segmentsTouch(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
+  const double d1 = cross2(b - a, c - a), d2 = cross2(b - a, d - a);
+  const double d3 = cross2(d - c, a - c), d4 = cross2(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  return (d1 == 0 && onSegment(c, a, b)) || (d2 == 0 && onSegment(d, a, b)) || (d3 == 0 && onSegment(a, c, d)) ||
+         (d4 == 0 && onSegment(b, c, d));
+}
+}  // namespace
+
+bool selfIntersects(const std::vector<glm::dvec2>& polygon) {
+  const size_t n = polygon.size();
+  if (n < 4) return false;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
+      if (segmentsTouch(polygon[i], polygon[(i + 1) % n], polygon[j], polygon[(j + 1) % n])) return true;
+    }
+  return false;
+}
+
+double defaultTolerance(const ShapeDesc& shape) {
+  glm::dvec2 lo(1e300), hi(-1e300);
+  for (const auto& p : shape.profile) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  // The revolved size spans r from -max to +max: use the larger of that and z's range.
+  const double size = std::max(2 * hi.x, hi.y - lo.y);
+  return std::max(size, 1e-9) * 0.002;
+}
+
+SampledProfile sampleProfile(const ShapeDesc& shape) {
+  SampledProfile out;
+  out.closed = shape.closed;
+  std::vector<glm::dvec2> pts = shape.profile;
+  // Closed profiles run counter-clockwise in (r, z), so the right-hand normal is outward.
+  if (shape.closed && signedArea(pts) < 0) std::reverse(pts.begin(), pts.end());
+  const size_t n = pts.size();
+
+  if (!shape.smooth) {
+    out.points = pts;
+    const size_t segments = shape.closed ? n : n - 1;
+    for (size_t i = 0; i < segments; ++i) {
+      const size_t j = (i + 1) % n;
+      const glm::dvec2 normal = rightNormal(pts[j] - pts[i]);
+      out.strip.push_back({pts[i], normal, static_cast<int>(i)});
+      out.strip.push_back({pts[j], normal, static_cast<int>(j)});
+    }
+    return out;
+  }
+
+  const double tol = shape.tolerance > 0 ? shape.tolerance : defaultTolerance(shape);
+  auto point = [&](long i) -> glm::dvec2 {
+    if (shape.closed) return pts[static_cast<size_t>((i % static_cast<long>(n) + static_cast<long>(n)) % static_cast<long>(n))];
+    if (i < 0) return 2.0 * pts[0] - pts[1];  // phantom end points by reflection
+    if (i >= static_cast<long>(n)) return 2.0 * pts[n - 1] - pts[n - 2];
+    return pts[static_cast<size_t>(i)];
+  };
+  const long spans = shape.closed ? static_cast<long>(n) : static_cast<long>(n) - 1;
+  std::vector<glm::dvec2> positions, normals;
+  for (long i = 0; i < spans; ++i) {
+    const Span s = centripetalSpan(point(i - 1), point(i), point(i + 1), point(i + 2));
+    std::vector<double> ts;
+    subdivide(s, 0, 1, tol, 0, ts);
+    if (i == 0) {
+      positions.push_back(s.p1);
+      normals.push_back(rightNormal(s.derivative(0)));
+    }
+    for (double t : ts) {
+      const bool last = t == 1.0 && shape.closed && i == spans - 1;
+      if (last) break;  // the closed curve's end is its start
+      positions.push_back(t == 1.0 ? s.p2 : s.at(t));
+      normals.push_back(rightNormal(s.derivative(t)));
+    }
+  }
+  out.points = positions;
+  const size_t m = positions.size();
+  const size_t segments = shape.closed ? m : m - 1;
+  for (size_t i = 0; i < segments; ++i) {
+    const size_t j = (i + 1) % m;
+    out.strip.push_back({positions[i], normals[i], static_cast<int>(i)});
+    out.strip.push_back({positions[j], normals[j], static_cast<int>(j)});
+  }
+  return out;
+}
+
+}  // namespace spindle

@@ -1,0 +1,155 @@
+#include <algorithm>
+#include <cmath>
+
+#include "spindle/mesh.h"
+#include "spindle/profile.h"
+
+namespace spindle {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+int sweepSegments(const ShapeDesc& shape) {
+  if (shape.segments > 0) return shape.segments;
+  double rmax = 0;
+  for (const auto& p : shape.profile) rmax = std::max(rmax, p.x);
+  const double sweep = shape.sweepDegrees * kPi / 180;
+  const double tol = shape.tolerance > 0 ? shape.tolerance : defaultTolerance(shape);
+  // A chord of angle a on radius r deviates r (1 - cos(a/2)) from the circle.
+  const double a = rmax > tol ? 2 * std::acos(1 - tol / rmax) : sweep;
+  const int minimum = std::max(3, static_cast<int>(std::ceil(12 * shape.sweepDegrees / 360)));
+  return std::clamp(static_cast<int>(std::ceil(sweep / a)), minimum, 4096);
+}
+
+std::vector<glm::uvec3> triangulatePolygon(const std::vector<glm::dvec2>& polygon) {
+  std::vector<glm::uvec3> tris;
+  std::vector<unsigned> idx(polygon.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<unsigned>(i);
+  if (signedArea(polygon) < 0) std::reverse(idx.begin(), idx.end());
+  auto cross = [&](unsigned a, unsigned b, unsigned c) {
+    const glm::dvec2 u = polygon[b] - polygon[a], v = polygon[c] - polygon[a];
+    return u.x * v.y - u.y * v.x;
+  };
+  auto inside = [&](unsigned p, unsigned a, unsigned b, unsigned c) {
+    return cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0;
+  };
+  while (idx.size() > 3) {
+    const size_t n = idx.size();
+    size_t ear = n;
+    for (size_t i = 0; i < n && ear == n; ++i) {
+      const unsigned a = idx[(i + n - 1) % n], b = idx[i], c = idx[(i + 1) % n];
+      if (cross(a, b, c) <= 0) continue;  // reflex or flat corner
+      bool empty = true;
+      for (size_t j = 0; j < n && empty; ++j) {
+        const unsigned p = idx[j];
+        if (p == a || p == b || p == c) continue;
+        if (polygon[p] == polygon[a] || polygon[p] == polygon[b] || polygon[p] == polygon[c]) continue;
+        empty = !inside(p, a, b, c);
+      }
+      if (empty) ear = i;
+    }
+    if (ear == n) {
+      // Only collinear corners left (no ear with area): drop the flattest one.
+      ear = 0;
+      double best = 1e300;
+      for (size_t i = 0; i < n; ++i) {
+        const double c = std::abs(cross(idx[(i + n - 1) % n], idx[i], idx[(i + 1) % n]));
+        if (c < best) best = c, ear = i;
+      }
+      idx.erase(idx.begin() + static_cast<long>(ear));
+      continue;
+    }
+    tris.push_back({idx[(ear + n - 1) % n], idx[ear], idx[(ear + 1) % n]});
+    idx.erase(idx.begin() + static_cast<long>(ear));
+  }
+  if (idx.size() == 3 && cross(idx[0], idx[1], idx[2]) > 0) tris.push_back({idx[0], idx[1], idx[2]});
+  return tris;
+}
+
+TriangleMesh buildRevolvedMesh(const ShapeDesc& shape) {
+  const SampledProfile profile = sampleProfile(shape);
+  const int n = sweepSegments(shape);
+  const bool fullTurn = shape.sweepDegrees >= 360;
+  const int rings = fullTurn ? n : n + 1;  // a full turn shares instance n with instance 0
+  const double sweep = shape.sweepDegrees * kPi / 180;
+  // Exact angles: instance j is the profile rotated by sweep·j/n.
+  std::vector<double> cosA(n + 1), sinA(n + 1);
+  for (int j = 0; j <= n; ++j) {
+    const double a = sweep * j / n;
+    cosA[j] = std::cos(a);
+    sinA[j] = std::sin(a);
+  }
+  auto ring = [&](int j) { return fullTurn ? j % n : j; };
+
+  TriangleMesh mesh;
+  mesh.twoSided = !shape.closed;
+  // Positions: one per (distinct profile point, ring); a point on the axis is one vertex.
+  const double axisEps = 1e-12;
+  std::vector<unsigned> firstIndex(profile.points.size());
+  for (size_t k = 0; k < profile.points.size(); ++k) {
+    const glm::dvec2 p = profile.points[k];
+    firstIndex[k] = static_cast<unsigned>(mesh.positions.size());
+    if (p.x <= axisEps) {
+      mesh.positions.emplace_back(0.0f, 0.0f, static_cast<float>(p.y));
+      continue;
+    }
+    for (int j = 0; j < rings; ++j)
+      mesh.positions.emplace_back(static_cast<float>(p.x * cosA[j]), static_cast<float>(p.x * sinA[j]), static_cast<float>(p.y));
+  }
+  auto onAxis = [&](int k) { return profile.points[k].x <= axisEps; };
+  auto position = [&](int k, int j) { return onAxis(k) ? firstIndex[k] : firstIndex[k] + static_cast<unsigned>(ring(j)); };
+
+  // Shading normals: one per (strip vertex, ring), the profile normal revolved.
+  const unsigned normalRings = static_cast<unsigned>(rings);
+  for (const ProfileVertex& v : profile.strip)
+    for (int j = 0; j < rings; ++j)
+      mesh.normals.push_back(glm::normalize(glm::vec3(static_cast<float>(v.normal.x * cosA[j]),
+                                                      static_cast<float>(v.normal.x * sinA[j]),
+                                                      static_cast<float>(v.normal.y))));
+  auto normal = [&](size_t s, int j) { return static_cast<unsigned>(s) * normalRings + static_cast<unsigned>(ring(j)); };
+
+  for (size_t s = 0; s + 1 < profile.strip.size(); s += 2) {
+    const int ka = profile.strip[s].point, kb = profile.strip[s + 1].point;
+    if (onAxis(ka) && onAxis(kb)) continue;  // a segment along the axis sweeps no area
+    for (int j = 0; j < n; ++j) {
+      const unsigned a0 = position(ka, j), a1 = position(ka, j + 1), b0 = position(kb, j), b1 = position(kb, j + 1);
+      const unsigned na0 = normal(s, j), na1 = normal(s, j + 1), nb0 = normal(s + 1, j), nb1 = normal(s + 1, j + 1);
+      // (a0, a1, b1) and (a0, b1, b0): ∂φ × ∂s points outward for a counter-clockwise profile.
+      if (!onAxis(ka)) {
+        mesh.triangles.push_back({a0, a1, b1});
+        mesh.normalIndices.push_back({na0, na1, nb1});
+      }
+      if (!onAxis(kb)) {
+        mesh.triangles.push_back({a0, b1, b0});
+        mesh.normalIndices.push_back({na0, nb1, nb0});
+      }
+    }
+  }
+
+  // End caps close a partial sweep of a closed profile.
+  if (shape.closed && !fullTurn) {
+    const auto tris = triangulatePolygon(profile.points);
+    const unsigned startNormal = static_cast<unsigned>(mesh.normals.size());
+    mesh.normals.emplace_back(0.0f, -1.0f, 0.0f);  // facing -φ at φ = 0
+    mesh.normals.emplace_back(static_cast<float>(-sinA[n]), static_cast<float>(cosA[n]), 0.0f);
+    for (const auto& t : tris) {
+      mesh.triangles.push_back({position(t.x, 0), position(t.y, 0), position(t.z, 0)});
+      mesh.normalIndices.push_back(glm::uvec3(startNormal));
+      mesh.triangles.push_back({position(t.x, n), position(t.z, n), position(t.y, n)});
+      mesh.normalIndices.push_back(glm::uvec3(startNormal + 1));
+    }
+  }
+  return mesh;
+}
+
+double meshVolume(const TriangleMesh& mesh) {
+  double v = 0;
+  for (const auto& t : mesh.triangles) {
+    const glm::dvec3 a = mesh.positions[t.x], b = mesh.positions[t.y], c = mesh.positions[t.z];
+    v += glm::dot(a, glm::cross(b, c));
+  }
+  return v / 6;
+}
+
+}  // namespace spindle

@@ -1,0 +1,150 @@
+#include "yaml_document.h"
+
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/exceptions.h>
+#include <yaml-cpp/mark.h>
+#include <yaml-cpp/parser.h>
+
+namespace spindle {
+
+namespace {
+
+class TreeBuilder : public YAML::EventHandler {
+ public:
+  TreeBuilder(const std::string& file, const YamlLimits& limits) : file_(file), limits_(limits) {}
+
+  std::unique_ptr<YamlNode> root;
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    checkAnchor(mark, anchor);
+    attach(make(YamlNode::Kind::Null, mark));
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    fail(mark, "aliases (*name) are not supported in scene files; write the value out");
+  }
+  void OnAnchor(const YAML::Mark& mark, const std::string&) override {
+    fail(mark, "anchors (&name) are not supported in scene files; write the value out");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    checkAnchor(mark, anchor);
+    checkTag(mark, tag);
+    auto node = make(YamlNode::Kind::Scalar, mark);
+    node->text = value;
+    node->quoted = tag == "!";
+    attach(std::move(node));
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(YamlNode::Kind::Sequence, mark, tag, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(YamlNode::Kind::Map, mark, tag, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  [[noreturn]] void fail(const YAML::Mark& mark, const std::string& what) {
+    fail(mark.line + 1, mark.column + 1, what);
+  }
+  [[noreturn]] void fail(int line, int col, const std::string& what) {
+    throw SceneError({file_, line, col}, what);
+  }
+  void checkAnchor(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) fail(mark, "anchors (&name) are not supported in scene files; write the value out");
+  }
+  void checkTag(const YAML::Mark& mark, const std::string& tag) {
+    if (tag.empty() || tag == "?" || tag == "!") return;
+    fail(mark, "YAML tags ('" + tag + "') are not supported in scene files");
+  }
+  std::unique_ptr<YamlNode> make(YamlNode::Kind kind, const YAML::Mark& mark) {
+    if (++nodes_ > limits_.maxNodes)
+      fail(mark, "scene file too large: more than " + std::to_string(limits_.maxNodes) + " YAML nodes");
+    auto node = std::make_unique<YamlNode>();
+    node->kind = kind;
+    node->line = mark.line + 1;
+    node->col = mark.column + 1;
+    return node;
+  }
+  void open(YamlNode::Kind kind, const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor) {
+    checkAnchor(mark, anchor);
+    checkTag(mark, tag);
+    if (static_cast<int>(stack_.size()) >= limits_.maxDepth)
+      fail(mark, "nesting deeper than " + std::to_string(limits_.maxDepth) + " levels");
+    auto node = make(kind, mark);
+    YamlNode* raw = node.get();
+    attach(std::move(node));
+    stack_.push_back({raw, nullptr});
+  }
+  void close() { stack_.pop_back(); }
+  void attach(std::unique_ptr<YamlNode> node) {
+    if (stack_.empty()) {
+      if (root) fail(node->line, node->col, "more than one YAML document in a scene file");
+      root = std::move(node);
+      return;
+    }
+    YamlNode* parent = stack_.back().node;
+    if (parent->kind == YamlNode::Kind::Sequence) {
+      parent->items.push_back(std::move(node));
+      return;
+    }
+    // In a map, events alternate key, value.
+    std::unique_ptr<YamlNode>& pending = stack_.back().pendingKey;
+    if (!pending) {
+      if (node->kind != YamlNode::Kind::Scalar) fail(node->line, node->col, "map keys must be plain names");
+      for (const auto& k : parent->keys)
+        if (k->text == node->text)
+          fail(node->line, node->col, "duplicate key '" + node->text + "' (first at line " +
+                                          std::to_string(k->line) + ")");
+      pending = std::move(node);
+    } else {
+      parent->keys.push_back(std::move(pending));
+      parent->items.push_back(std::move(node));
+    }
+  }
+
+  std::string file_;
+  YamlLimits limits_;
+  size_t nodes_ = 0;
+  struct Open {
+    YamlNode* node;
+    std::unique_ptr<YamlNode> pendingKey;  // a map's key waiting for its value
+  };
+  std::vector<Open> stack_;
+};
+
+}  // namespace
+
+std::unique_ptr<YamlNode> parseYaml(const std::string& text, const std::string& fileName,
+                                    const YamlLimits& limits) {
+  if (text.size() > limits.maxBytes)
+    throw SceneError({fileName, 0, 0}, "scene file too large (" + std::to_string(text.size()) +
+                                           " bytes; at most " + std::to_string(limits.maxBytes) + ")");
+  if (text.find('\0') != std::string::npos) throw SceneError({fileName, 0, 0}, "scene file contains NUL bytes");
+  std::istringstream in(text);
+  TreeBuilder builder(fileName, limits);
+  try {
+    YAML::Parser parser(in);
+    // A second document is reported by attach(), which sees a root already there.
+    while (parser.HandleNextDocument(builder)) {
+    }
+  } catch (const YAML::Exception& e) {
+    throw SceneError({fileName, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
+  }
+  if (!builder.root) {
+    auto empty = std::make_unique<YamlNode>();
+    empty->line = 1;
+    empty->col = 1;
+    return empty;
+  }
+  return std::move(builder.root);
+}
+
+}  // namespace spindle

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The README's two commands:
+#   scripts/dev.sh render   install what is missing, build, render scenes/seed_torus.yaml
+#   scripts/dev.sh test     install what is missing, build, run the whole test suite
+# Works on a fresh Debian 12 machine as root (or with sudo).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Debian 12 packages: build tools and libraries, then what the test suite drives
+# (idiff for side-by-side checks, Slurm and munge for the farm test).
+BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev
+                libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
+TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge)
+
+install_missing() {
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "Installing: ${missing[*]}"
+  local sudo=()
+  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+build() {
+  cmake --preset release >/dev/null
+  cmake --build --preset release -j"$(nproc)"
+}
+
+case "${1:-}" in
+  render)
+    install_missing "${BUILD_PACKAGES[@]}"
+    build
+    ./build/release/spindle render scenes/seed_torus.yaml
+    ;;
+  test)
+    install_missing "${BUILD_PACKAGES[@]}" "${TEST_PACKAGES[@]}"
+    build
+    ctest --preset release -j"$(nproc)"
+    ;;
+  *)
+    echo "usage: scripts/dev.sh render|test" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(spindle_tests
+  rotation_test.cpp
+  interpolation_test.cpp
+  frame_spec_test.cpp
+  scene_loader_test.cpp
+  animation_test.cpp
+  geometry_test.cpp
+)
+target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
+target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
+target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60)
+
+# Command-line tests: bash scripts that drive the built binary.
+foreach(cli_test transforms)
+  add_test(NAME cli_${cli_test}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
+endforeach()

@@ -1,0 +1,157 @@
+// evaluate(scene, frame): tracks, clamping, T·R·S, and the camera.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "spindle/animation.h"
+#include "spindle/interpolation.h"
+#include "spindle/scene_loader.h"
+
+using namespace spindle;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+SceneDesc scene(const std::string& objectBody, const std::string& camera = "{position: [0, -5, 0], look_at: [0, 0, 0]}") {
+  return loadSceneFromString("fps: 24\ncamera: " + camera +
+                                 "\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects:\n  - name: o\n    shape: s\n" + objectBody,
+                             "a.yaml");
+}
+double angleBetween(const glm::dquat& a, const glm::dquat& b) {
+  return 2 * std::acos(std::min(1.0, std::abs(quatDot(a, b))));
+}
+}  // namespace
+
+// Time is (frame - 1) / fps, so frame 24 at 24 fps is 23/24 s (the issue's example).
+TEST(Animation, TimeOfFrame) {
+  const SceneDesc s = scene("");
+  EXPECT_DOUBLE_EQ(evaluate(s, 24).time, 23.0 / 24);
+  EXPECT_EQ(evaluate(s, 1).time, 0);
+}
+
+// Before the first key and after the last the value holds; between keys slerp moves at
+// constant speed: the halfway frame is half the angle.
+TEST(Animation, SlerpTrackClampsAndInterpolates) {
+  const SceneDesc s = scene(R"(    rotation:
+      keys:
+        - {frame: 11, axis: [1, 1, 0], angle: 0}
+        - {frame: 21, axis: [1, 1, 0], angle: 150}
+)");
+  const glm::dquat first = s.objects[0].rotation.keys[0].q, last = s.objects[0].rotation.keys[1].q;
+  EXPECT_EQ(evaluate(s, -3).objects[0].rotation, first);
+  EXPECT_EQ(evaluate(s, 11).objects[0].rotation, first);
+  EXPECT_EQ(evaluate(s, 21).objects[0].rotation, last);
+  EXPECT_EQ(evaluate(s, 500).objects[0].rotation, last);
+  EXPECT_NEAR(angleBetween(evaluate(s, 16).objects[0].rotation, first) * 180 / kPi, 75, 1e-9);
+  EXPECT_NEAR(angleBetween(evaluate(s, 13).objects[0].rotation, first) * 180 / kPi, 30, 1e-9);
+}
+
+// world_from_object = T · R · S: scale, then rotate about the origin, then translate.
+TEST(Animation, WorldFromObjectIsTRS) {
+  const SceneDesc s = scene(R"(    rotation: {axis: [0, 0, 1], angle: 90}
+    translation: [10, 0, 0]
+    scale: [2, 1, 1]
+)");
+  const glm::dmat4 m = evaluate(s, 1).objects[0].worldFromObject;
+  const glm::dvec4 p = m * glm::dvec4(1, 0, 0, 1);  // scaled to (2,0,0), rotated to (0,2,0), moved to (10,2,0)
+  EXPECT_NEAR(p.x, 10, 1e-12);
+  EXPECT_NEAR(p.y, 2, 1e-12);
+  EXPECT_NEAR(p.z, 0, 1e-12);
+}
+
+TEST(Animation, VectorInterpolations) {
+  const std::string keys = "      keys:\n        - {frame: 1, value: [0, 0, 0]}\n        - {frame: 3, value: [2, 0, 0]}\n        - {frame: 5, value: [2, 2, 0]}\n";
+  const SceneDesc lin = scene("    translation:\n" + keys);
+  EXPECT_NEAR(evaluate(lin, 2).objects[0].translation.x, 1, 1e-12);
+  const SceneDesc step = scene("    translation:\n      interpolation: step\n" + keys);
+  EXPECT_EQ(evaluate(step, 2.9).objects[0].translation.x, 0);
+  EXPECT_EQ(evaluate(step, 3).objects[0].translation.x, 2);
+  const SceneDesc cr = scene("    translation:\n      interpolation: catmull-rom\n" + keys);
+  // Passes through the keys; C1 at the middle key: one-sided slopes agree.
+  EXPECT_NEAR(evaluate(cr, 3).objects[0].translation.x, 2, 1e-12);
+  const double h = 1e-5;
+  const glm::dvec3 left = (evaluate(cr, 3).objects[0].translation - evaluate(cr, 3 - h).objects[0].translation) / h;
+  const glm::dvec3 right = (evaluate(cr, 3 + h).objects[0].translation - evaluate(cr, 3).objects[0].translation) / h;
+  EXPECT_NEAR(left.x, right.x, 1e-4);
+  EXPECT_NEAR(left.y, right.y, 1e-4);
+}
+
+// SQUAD is smooth through the keys (C1: the angular velocity is continuous at a key).
+TEST(Animation, SquadIsC1AtKeys) {
+  const SceneDesc s = scene(R"(    rotation:
+      interpolation: squad
+      keys:
+        - {frame: 1, axis: [1, 0, 0], angle: 0}
+        - {frame: 11, axis: [0, 1, 0], angle: 60}
+        - {frame: 21, axis: [0, 0, 1], angle: 120}
+        - {frame: 31, axis: [1, 1, 1], angle: 30}
+)");
+  for (double key : {11.0, 21.0}) {
+    const double h = 1e-4;
+    const glm::dquat a = evaluate(s, key - h).objects[0].rotation, b = evaluate(s, key).objects[0].rotation,
+                     c = evaluate(s, key + h).objects[0].rotation;
+    EXPECT_NEAR(glm::length(b), 1, 1e-12);
+    const glm::dquat wl = (b * glm::conjugate(a)), wr = (c * glm::conjugate(b));
+    // The relative rotations over the two half-steps are equal to first order.
+    EXPECT_NEAR(wl.x, wr.x, 1e-6);
+    EXPECT_NEAR(wl.y, wr.y, 1e-6);
+    EXPECT_NEAR(wl.z, wr.z, 1e-6);
+  }
+  // Through the keys exactly.
+  EXPECT_NEAR(angleBetween(evaluate(s, 21).objects[0].rotation, s.objects[0].rotation.keys[2].q), 0, 1e-7);
+}
+
+// Euler interpolation passes through the lock on a path that is not slerp's: the same
+// end orientations, a different middle.
+TEST(Animation, EulerInterpolationDiffersFromSlerp) {
+  const std::string keys = "      keys:\n        - {frame: 1, euler: [0, 0, 0]}\n        - {frame: 25, euler: [90, 90, 90]}\n";
+  const SceneDesc e = scene("    rotation:\n      interpolation: euler\n" + keys);
+  const SceneDesc l = scene("    rotation:\n      interpolation: slerp\n" + keys);
+  EXPECT_NEAR(angleBetween(evaluate(e, 25).objects[0].rotation, evaluate(l, 25).objects[0].rotation), 0, 1e-7);
+  EXPECT_GT(angleBetween(evaluate(e, 13).objects[0].rotation, evaluate(l, 13).objects[0].rotation), 0.1);
+}
+
+// q and -q keys are the same orientation: no motion.
+TEST(Animation, OppositeQuaternionKeysDoNotMove) {
+  const SceneDesc s = scene(R"(    rotation:
+      keys:
+        - {frame: 1, quaternion: [0.5, 0.5, 0.5, 0.5]}
+        - {frame: 9, quaternion: [-0.5, -0.5, -0.5, -0.5]}
+)");
+  for (int f = 1; f <= 9; ++f) EXPECT_NEAR(angleBetween(evaluate(s, f).objects[0].rotation, s.objects[0].rotation.keys[0].q), 0, 1e-7);
+}
+
+TEST(Animation, CameraBasis) {
+  const SceneDesc s = scene("", "{position: [0, -5, 0], look_at: [0, 0, 0], up: [0, 0, 1], fov: 35}");
+  const CameraState c = evaluate(s, 1).camera;
+  EXPECT_NEAR(c.forward.y, 1, 1e-15);
+  EXPECT_NEAR(c.right.x, 1, 1e-15);
+  EXPECT_NEAR(c.up.z, 1, 1e-15);
+  EXPECT_EQ(c.fovDegrees, 35);
+}
+
+// A camera flying over the pole (looking straight down on the way) keeps its roll
+// continuous: the right vector never jumps between frames, and never becomes NaN.
+TEST(Animation, CameraRollDoesNotFlipOverThePole) {
+  const SceneDesc s = scene("", R"({position: {keys: [{frame: 1, value: [0, -5, 5]}, {frame: 25, value: [0, 5, 5]}]}, look_at: [0, 0, 0], up: [0, 0, 1]})");
+  glm::dvec3 previous = evaluate(s, 1).camera.right;
+  for (double f = 1; f <= 25; f += 0.25) {
+    const CameraState c = evaluate(s, f).camera;
+    ASSERT_TRUE(std::isfinite(c.right.x) && std::isfinite(c.up.z));
+    EXPECT_GT(glm::dot(c.right, previous), 0.99) << "frame " << f;
+    EXPECT_NEAR(glm::dot(c.right, c.forward), 0, 1e-9);
+    previous = c.right;
+  }
+  // Straight down at the middle: still a valid orthonormal basis.
+  const CameraState mid = evaluate(s, 13).camera;
+  EXPECT_NEAR(mid.forward.z, -1, 1e-12);
+  EXPECT_NEAR(glm::length(mid.up), 1, 1e-12);
+}
+
+TEST(Animation, CameraOrientationTrack) {
+  const SceneDesc s = scene("", "{position: [0, 0, 0], orientation: {axis: [0, 0, 1], angle: 90}}");
+  const CameraState c = evaluate(s, 1).camera;
+  // Identity looks along +y; a quarter turn about z looks along -x.
+  EXPECT_NEAR(c.forward.x, -1, 1e-12);
+  EXPECT_NEAR(c.up.z, 1, 1e-12);
+}

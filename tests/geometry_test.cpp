@@ -1,0 +1,149 @@
+// Surfaces of revolution: counts, seams, caps, normals, and Pappus' theorem.
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "spindle/mesh.h"
+#include "spindle/profile.h"
+
+using namespace spindle;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+ShapeDesc diamond(int segments, double sweep = 360) {
+  ShapeDesc s;
+  s.profile = {{1, 2}, {2, 1}, {3, 2}, {2, 3}};  // the note's P1..P4 (P4 = (2,0,3))
+  s.closed = true;
+  s.segments = segments;
+  s.sweepDegrees = sweep;
+  return s;
+}
+
+/// Every undirected edge of a closed surface is shared by exactly two triangles, once in
+/// each direction when the winding is consistent.
+void expectWatertight(const TriangleMesh& m) {
+  std::map<std::pair<unsigned, unsigned>, int> directed;
+  for (const auto& t : m.triangles)
+    for (int e = 0; e < 3; ++e) directed[{t[e], t[(e + 1) % 3]}]++;
+  for (const auto& [edge, count] : directed) {
+    EXPECT_EQ(count, 1) << "edge used twice in one direction";
+    EXPECT_EQ(directed.count({edge.second, edge.first}), 1u) << "open edge " << edge.first << "-" << edge.second;
+  }
+}
+}  // namespace
+
+// n segments of a 4-point closed profile, full turn: 4 n vertices (instance n is instance
+// 0), 4 quads per segment = 8 n triangles.
+TEST(Revolve, CountsAndSeamSharing) {
+  const TriangleMesh m = buildRevolvedMesh(diamond(16));
+  EXPECT_EQ(m.positions.size(), 4u * 16);
+  EXPECT_EQ(m.triangles.size(), 8u * 16);
+  expectWatertight(m);
+}
+
+// Instance j is the profile rotated by sweep·j/n (the note's matrix): the vertex of
+// P2 = (2, 0, 1) at j = 4 of 16 lies at 90°.
+TEST(Revolve, InstancesAreRotatedProfiles) {
+  const TriangleMesh m = buildRevolvedMesh(diamond(16));
+  const glm::vec3 p = m.positions[1 * 16 + 4];
+  EXPECT_NEAR(p.x, 0, 1e-6);
+  EXPECT_NEAR(p.y, 2, 1e-6);
+  EXPECT_NEAR(p.z, 1, 1e-6);
+}
+
+// Pappus: volume = 2π · r̄ · area = 2π · 2 · 2 = 8π for the diamond torus. The inscribed
+// n-gon ring loses the factor sin(2π/n) / (2π/n).
+TEST(Revolve, VolumeMatchesPappus) {
+  for (int n : {8, 64, 256}) {
+    const double v = meshVolume(buildRevolvedMesh(diamond(n)));
+    const double expected = 8 * kPi * std::sin(2 * kPi / n) / (2 * kPi / n);
+    EXPECT_NEAR(v, expected, 1e-4 * expected) << n;
+  }
+  EXPECT_NEAR(meshVolume(buildRevolvedMesh(diamond(1024))), 8 * kPi, 1e-3 * 8 * kPi);
+}
+
+// Either orientation of the written profile gives outward faces (positive volume).
+TEST(Revolve, OutwardForEitherWinding) {
+  ShapeDesc cw = diamond(32);
+  std::reverse(cw.profile.begin(), cw.profile.end());
+  EXPECT_GT(meshVolume(buildRevolvedMesh(cw)), 0);
+  EXPECT_NEAR(meshVolume(buildRevolvedMesh(cw)), meshVolume(buildRevolvedMesh(diamond(32))), 1e-9);
+}
+
+// Shading normals point away from the ring's centre line (r = 2, z = 2) of the torus.
+TEST(Revolve, NormalsOutward) {
+  const TriangleMesh m = buildRevolvedMesh(diamond(32));
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const glm::vec3 p = m.positions[m.triangles[t][c]];
+      const glm::vec3 n = m.normals[m.normalIndices[t][c]];
+      const float r = std::hypot(p.x, p.y);
+      const glm::vec3 centre(p.x / r * 2, p.y / r * 2, 2);
+      EXPECT_GT(glm::dot(n, p - centre), 0);
+      EXPECT_NEAR(glm::length(n), 1, 1e-5);
+    }
+}
+
+// A 270° sweep with caps is still closed: watertight, volume 3/4 of the full turn.
+TEST(Revolve, PartialSweepCapsAreClosed) {
+  const TriangleMesh m = buildRevolvedMesh(diamond(48, 270));
+  expectWatertight(m);
+  EXPECT_EQ(m.positions.size(), 4u * 49);
+  const double full = 8 * kPi * std::sin(2 * kPi / 64) / (2 * kPi / 64);  // same angular step as 48 of 270°
+  EXPECT_NEAR(meshVolume(m), 0.75 * full, 1e-4);
+}
+
+// Points on the axis make no degenerate triangles: a sphere from a semicircle.
+TEST(Revolve, AxisPointsMakeNoDegenerateTriangles) {
+  ShapeDesc s;
+  for (int i = 0; i <= 16; ++i) {
+    const double a = -kPi / 2 + kPi * i / 16;
+    s.profile.push_back({std::abs(std::cos(a)) < 1e-12 ? 0.0 : std::cos(a), std::sin(a)});
+  }
+  s.closed = true;
+  s.segments = 32;
+  const TriangleMesh m = buildRevolvedMesh(s);
+  for (const auto& t : m.triangles) {
+    const glm::vec3 a = m.positions[t.x], b = m.positions[t.y], c = m.positions[t.z];
+    EXPECT_GT(glm::length(glm::cross(b - a, c - a)), 1e-6);
+  }
+  expectWatertight(m);
+  EXPECT_NEAR(meshVolume(m), 4.0 / 3 * kPi, 0.05 * 4.0 / 3 * kPi);
+}
+
+// Concave end caps triangulate with the polygon's exact area.
+TEST(Revolve, ConcaveCapTriangulation) {
+  const std::vector<glm::dvec2> l = {{1, 0}, {3, 0}, {3, 1}, {2, 1}, {2, 3}, {1, 3}};
+  const auto tris = triangulatePolygon(l);
+  EXPECT_EQ(tris.size(), 4u);
+  double area = 0;
+  for (const auto& t : tris) area += std::abs(signedArea({l[t.x], l[t.y], l[t.z]}));
+  EXPECT_NEAR(area, std::abs(signedArea(l)), 1e-12);
+  ShapeDesc s;
+  s.profile = l;
+  s.closed = true;
+  s.segments = 20;
+  s.sweepDegrees = 180;
+  expectWatertight(buildRevolvedMesh(s));
+}
+
+// A smooth profile passes through its points and its normals are perpendicular to
+// the curve; segments default from the tolerance.
+TEST(Revolve, SmoothProfile) {
+  ShapeDesc s;
+  s.profile = {{0.6, 0}, {1.0, 0.8}, {0.5, 1.6}, {0.8, 2.4}};
+  s.smooth = true;
+  const SampledProfile p = sampleProfile(s);
+  EXPECT_GT(p.points.size(), 10u);
+  EXPECT_EQ(p.points.front(), s.profile.front());
+  EXPECT_EQ(p.points.back(), s.profile.back());
+  for (size_t i = 0; i + 1 < p.strip.size(); i += 2) {
+    const glm::dvec2 d = glm::normalize(p.strip[i + 1].p - p.strip[i].p);
+    EXPECT_LT(std::abs(glm::dot(d, p.strip[i].normal)), 0.2);
+  }
+  EXPECT_GE(sweepSegments(s), 12);
+  const TriangleMesh m = buildRevolvedMesh(s);
+  EXPECT_TRUE(m.twoSided);
+}

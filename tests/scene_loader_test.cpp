@@ -1,0 +1,198 @@
+// The loader from strings: a valid scene, and each kind of error at its line:col.
+#include <gtest/gtest.h>
+
+#include "spindle/scene_loader.h"
+
+using namespace spindle;
+
+namespace {
+const char* kValid = R"(fps: 24
+frames: 1-48
+output: out/seed_torus_####.exr
+render: {resolution: [640, 360], samples: 16, seed: 0}
+camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], up: [0, 0, 1], fov: 35}
+lights:   [{type: point, position: [6, -4, 12], intensity: 400, color: [1, 1, 1]}]
+materials: {clay: {color: [0.8, 0.75, 0.7]}}
+shapes:
+  diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, sweep: 360, segments: 64}
+objects:
+  - name: torus
+    shape: diamond
+    material: clay
+    rotation:
+      interpolation: slerp
+      keys:
+        - {frame: 1, axis: [1, 1, 0], angle: 0}
+        - {frame: 48, axis: [1, 1, 0], angle: 150}
+    translation: {keys: [{frame: 1, value: [0, 0, 0]}]}
+    scale: {keys: [{frame: 1, value: [1, 1, 1]}]}
+)";
+
+/// Loads `text` and returns the error message, or "" when it loads.
+std::string errorOf(const std::string& text) {
+  try {
+    loadSceneFromString(text, "s.yaml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string withObject(const std::string& objectBody) {
+  return std::string(R"(camera: {position: [0, -5, 0], look_at: [0, 0, 0]}
+shapes: {s: {profile: [[1, 0], [1, 1]]}}
+objects:
+  - name: o
+    shape: s
+)") + objectBody;
+}
+}  // namespace
+
+TEST(SceneLoader, LoadsTheIssueExample) {
+  const SceneDesc s = loadSceneFromString(kValid, "s.yaml");
+  EXPECT_EQ(s.fps, 24);
+  EXPECT_EQ(s.frames.frames.size(), 48u);
+  EXPECT_EQ(s.output, "out/seed_torus_####.exr");
+  EXPECT_EQ(s.render.width, 640);
+  EXPECT_EQ(s.render.height, 360);
+  EXPECT_EQ(s.camera.fovDegrees, 35);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_EQ(s.lights[0].intensity, 400);
+  ASSERT_EQ(s.shapes.size(), 1u);
+  EXPECT_EQ(s.shapes[0].profile.size(), 4u);
+  EXPECT_TRUE(s.shapes[0].closed);
+  EXPECT_EQ(s.shapes[0].segments, 64);
+  ASSERT_EQ(s.objects.size(), 1u);
+  const ObjectDesc& o = s.objects[0];
+  EXPECT_EQ(o.name, "torus");
+  ASSERT_EQ(o.rotation.keys.size(), 2u);
+  // frame 48 is at (48 - 1) / 24 s.
+  EXPECT_DOUBLE_EQ(o.rotation.keys[1].time, 47.0 / 24);
+  EXPECT_EQ(o.rotation.keys[0].loc.line, 17);
+  EXPECT_NEAR(o.rotation.keys[1].q.w, std::cos(75 * 3.14159265358979323846 / 180), 1e-15);
+}
+
+TEST(SceneLoader, UnknownKeyWithSuggestion) {
+  const std::string e = errorOf(withObject("    rotaton: {axis: [0, 0, 1], angle: 5}\n"));
+  EXPECT_NE(e.find("s.yaml:6:5: unknown key 'rotaton'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'rotation'"), std::string::npos) << e;
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0], fvo: 3}\n").find("s.yaml:1:52: unknown key 'fvo'"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, WrongTypes) {
+  EXPECT_NE(errorOf("fps: fast\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n").find("s.yaml:1:6: fps: expected a number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [0, -5], look_at: [0, 0, 0]}\n").find("s.yaml:1:20: camera position: expected a list of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0], fov: \"35\"}\n").find("1:57: camera fov: expected a number"),
+            std::string::npos);
+  EXPECT_NE(errorOf(withObject("    translation: [0, 0, yes]\n")).find("s.yaml:6:25: object 'o' translation: expected a number, got 'yes'"), std::string::npos);
+}
+
+TEST(SceneLoader, MissingFields) {
+  EXPECT_NE(errorOf("fps: 24\n").find("s.yaml:1:1: scene: missing required key 'camera'"), std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [1, 2, 3]}\n").find("s.yaml:1:9: camera: missing 'look_at'"), std::string::npos);
+  EXPECT_NE(errorOf(withObject("    rotation: {keys: [{axis: [0, 0, 1], angle: 3}]}\n")).find("6:23: object 'o' rotation key 1: missing 'frame'"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, UnsortedKeys) {
+  const std::string e = errorOf(withObject(
+      "    translation:\n      keys:\n        - {frame: 5, value: [0, 0, 0]}\n        - {frame: 3, value: [1, 0, 0]}\n"));
+  EXPECT_NE(e.find("s.yaml:9:11: object 'o' translation key 2: keys must be in strictly increasing"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, NonFiniteNumbers) {
+  for (const char* v : {".nan", ".inf", "-.inf", "nan", "inf", "1e999"}) {
+    const std::string e = errorOf(std::string("camera: {position: [0, -5, 0], look_at: [0, 0, 0], fov: ") + v + "}\n");
+    EXPECT_NE(e.find("s.yaml:1:57: camera fov:"), std::string::npos) << v << " -> " << e;
+  }
+}
+
+TEST(SceneLoader, TwoOrientationForms) {
+  const std::string e = errorOf(withObject("    rotation: {quaternion: [1, 0, 0, 0], euler: [0, 0, 0]}\n"));
+  EXPECT_NE(e.find("s.yaml:6:49: object 'o' rotation: more than one orientation form"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, ZeroQuaternionAndAxis) {
+  EXPECT_NE(errorOf(withObject("    rotation: {quaternion: [0, 0, 0, 0]}\n")).find("6:28: object 'o' rotation quaternion: must not be zero"),
+            std::string::npos);
+  EXPECT_NE(errorOf(withObject("    rotation: {axis: [0, 0, 0], angle: 4}\n")).find("6:22: object 'o' rotation axis: must not be the zero vector"),
+            std::string::npos);
+}
+
+TEST(SceneLoader, AliasesAndAnchorsRejected) {
+  const std::string e = errorOf("camera: &c {position: [0, -5, 0], look_at: [0, 0, 0]}\nfps: 24\n");
+  EXPECT_NE(e.find("s.yaml:1:9: anchors"), std::string::npos) << e;
+  const std::string billion = "a: &a [1, 1, 1]\nb: &b [*a, *a, *a]\nc: [*b, *b]\n";
+  EXPECT_NE(errorOf(billion).find("anchors"), std::string::npos);
+}
+
+TEST(SceneLoader, NestingAndSizeCaps) {
+  std::string deep = "camera: ";
+  for (int i = 0; i < 100; ++i) deep += "[";
+  for (int i = 0; i < 100; ++i) deep += "]";
+  EXPECT_NE(errorOf(deep + "\n").find("nesting deeper than 32 levels"), std::string::npos);
+  std::string big = "objects: [";
+  for (int i = 0; i < 1100000; ++i) big += "1,";
+  big += "1]\n";
+  EXPECT_NE(errorOf(big).find("more than 1000000 YAML nodes"), std::string::npos);
+}
+
+TEST(SceneLoader, SyntaxErrorHasPosition) {
+  const std::string e = errorOf("camera: {position: [0, -5, 0]\nfps: 3\n");
+  EXPECT_NE(e.find("s.yaml:"), std::string::npos);
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, DuplicateKeys) {
+  EXPECT_NE(errorOf("fps: 24\nfps: 25\n").find("s.yaml:2:1: duplicate key 'fps'"), std::string::npos);
+}
+
+TEST(SceneLoader, RangesAndReferences) {
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0], fov: 200}\n").find("out of range"), std::string::npos);
+  EXPECT_NE(errorOf(withObject("    material: steel\n")).find("6:15: object 'o' material: no such name 'steel'"), std::string::npos);
+  EXPECT_NE(errorOf("frames: 1-x\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n").find("s.yaml:1:9: frames:"), std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [0, 0, 0], look_at: [0, 0, 0]}\n").find("look_at must differ"), std::string::npos);
+}
+
+TEST(SceneLoader, InvalidProfiles) {
+  auto shape = [](const std::string& body) {
+    return errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes:\n  s: " + body + "\n");
+  };
+  EXPECT_NE(shape("{profile: [[1, 0], [-1, 1]]}").find("s.yaml:3:25: shape 's' profile point 2: r must be >= 0"), std::string::npos);
+  EXPECT_NE(shape("{profile: [[1, 0]]}").find("needs at least 2 points"), std::string::npos);
+  EXPECT_NE(shape("{profile: [[1, 0], [1, 0]]}").find("zero-length segment"), std::string::npos);
+  EXPECT_NE(shape("{profile: [[1, 0], [3, 2], [3, 0], [1, 1]], closed: true}").find("3:16: shape 's' profile: the closed profile intersects itself"),
+            std::string::npos);
+  EXPECT_NE(shape("{profile: [[1, 0], [2, 0], [3, 0]], closed: true}").find("encloses no area"), std::string::npos);
+  EXPECT_NE(shape("{profile: [[1, 0], [2, 0]], sweep: 0}").find("sweep"), std::string::npos);
+}
+
+TEST(SceneLoader, EulerInterpolationNeedsEulerKeys) {
+  const std::string e = errorOf(withObject(
+      "    rotation:\n      interpolation: euler\n      keys:\n        - {frame: 1, euler: [0, 0, 0]}\n        - {frame: 9, axis: [0, 0, 1], angle: 4}\n"));
+  EXPECT_NE(e.find("s.yaml:10:11:"), std::string::npos) << e;
+  EXPECT_NE(e.find("needs every key in euler form"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, MissingFileIsInputError) {
+  EXPECT_THROW(loadSceneFile("/nonexistent/scene.yaml"), InputError);
+}
+
+TEST(SceneLoader, OrientationForms) {
+  const SceneDesc s = loadSceneFromString(withObject(R"(    rotation:
+      keys:
+        - {frame: 1, quaternion: [2, 0, 0, 0]}
+        - {frame: 2, euler: [90, 0, 0], order: zyx}
+        - {time: 1.5, reflections: [[1, 0, 0], [0, 1, 0]]}
+)"), "s.yaml");
+  const auto& k = s.objects[0].rotation.keys;
+  ASSERT_EQ(k.size(), 3u);
+  EXPECT_EQ(k[0].q.w, 1);  // normalised on load
+  EXPECT_NEAR(k[1].q.z, std::sqrt(0.5), 1e-15);  // zyx: first angle about z
+  // Reflect in x=0 then y=0: a half turn about z; q = n2 n1 = j i = -k.
+  EXPECT_NEAR(std::abs(k[2].q.z), 1, 1e-15);
+  EXPECT_EQ(k[2].time, 1.5);
+}
