@@ -39,6 +39,13 @@ add_library(spindle_core STATIC
   renderer/profile.cpp
   renderer/revolve.cpp
   renderer/json.cpp
+  renderer/sampling.cpp
+  renderer/embree_accel.cpp
+  renderer/shading.cpp
+  renderer/renderer.cpp
+  renderer/image_io.cpp
+  renderer/atomic_file.cpp
+  renderer/output_path.cpp
 )
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
 target_compile_definitions(spindle_core PUBLIC
@@ -50,7 +57,10 @@ target_link_libraries(spindle_core
 
 add_executable(spindle
   renderer/cli/main.cpp
-  renderer/cli/transforms_command.cpp)
+  renderer/cli/transforms_command.cpp
+  renderer/cli/render_command.cpp
+  renderer/cli/progress.cpp
+  renderer/cli/signals.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
 

@@ -174,8 +174,9 @@ FrameState evaluate(const SceneDesc& scene, double frame) {
     o.rotation = evaluateRotation(object.rotation, state.time);
     o.translation = evaluateVector(object.translation, state.time);
     o.scale = evaluateVector(object.scale, state.time);
-    o.worldFromObject = glm::translate(glm::dmat4(1), o.translation) * glm::mat4_cast(o.rotation) *
-                        glm::scale(glm::dmat4(1), o.scale);
+    // T · R · S about the pivot: move the pivot to the origin, scale, rotate, move it back.
+    o.worldFromObject = glm::translate(glm::dmat4(1), o.translation + object.pivot) * glm::mat4_cast(o.rotation) *
+                        glm::scale(glm::dmat4(1), o.scale) * glm::translate(glm::dmat4(1), -object.pivot);
     state.objects.push_back(o);
   }
   return state;

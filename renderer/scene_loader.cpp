@@ -470,7 +470,7 @@ int Loader::lookup(const YamlNode& n, const std::string& what, const std::vector
 
 SceneDesc Loader::load(const YamlNode& root) {
   if (root.kind == YamlNode::Kind::Null) fail(root, "the scene file is empty");
-  map(root, "scene", {"fps", "frames", "output", "render", "camera", "lights", "materials", "shapes", "objects", "ground", "background"});
+  map(root, "scene", {"fps", "frames", "output", "render", "camera", "lights", "materials", "shapes", "objects", "ground", "background", "ambient"});
   SceneDesc scene;
   scene.file = file_;
   if (const YamlNode* f = find(root, "fps")) scene.fps = fps_ = number(*f, "fps", 0, 1000, true);
@@ -530,13 +530,14 @@ SceneDesc Loader::load(const YamlNode& root) {
       scene.background.bottom = color(required(*b, "bottom", "background"), "background bottom");
     }
   }
+  if (const YamlNode* a = find(root, "ambient")) scene.ambient = color(*a, "ambient");
   if (const YamlNode* objects = find(root, "objects")) {
     if (!objects->isSequence()) fail(*objects, "objects: expected a list of objects");
     std::set<std::string> names;
     for (size_t i = 0; i < objects->items.size(); ++i) {
       const YamlNode& on = *objects->items[i];
       const std::string what = "object " + std::to_string(i + 1);
-      map(on, what, {"name", "shape", "material", "rotation", "translation", "scale"});
+      map(on, what, {"name", "shape", "material", "rotation", "translation", "scale", "pivot"});
       ObjectDesc o;
       o.loc = loc(on);
       o.name = string(required(on, "name", what), what + " name");
@@ -545,6 +546,7 @@ SceneDesc Loader::load(const YamlNode& root) {
       o.shape = lookup(required(on, "shape", owhat), owhat + " shape", shapeNames);
       if (const YamlNode* m = find(on, "material")) o.material = lookup(*m, owhat + " material", materialNames);
       if (const YamlNode* r = find(on, "rotation")) o.rotation = rotationTrack(*r, owhat + " rotation");
+      if (const YamlNode* p = find(on, "pivot")) o.pivot = vec<3>(*p, owhat + " pivot");
       if (const YamlNode* t = find(on, "translation")) o.translation = vectorTrack(*t, owhat + " translation", {0, 0, 0});
       o.scale.fallback = {1, 1, 1};
       if (const YamlNode* s = find(on, "scale")) {

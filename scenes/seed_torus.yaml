@@ -5,10 +5,11 @@ fps: 24
 frames: 1-48
 output: out/seed_torus_####.png
 render: {resolution: [640, 360], samples: 16, seed: 0}
-camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], up: [0, 0, 1], fov: 35}
+camera: {position: [11, -15, 9], look_at: [-1.2, 0, 2.6], up: [0, 0, 1], fov: 35}
 lights:
-  - {type: point, position: [6, -4, 12], intensity: 400, color: [1, 1, 1]}
+  - {type: point, position: [6, -4, 14], intensity: 500, color: [1, 1, 1]}
 background: {top: [0.35, 0.5, 0.8], bottom: [0.8, 0.85, 0.9]}
+ambient: [0.08, 0.09, 0.1]
 materials:
   clay: {color: [0.8, 0.75, 0.7], specular: 0.2, roughness: 0.4}
   glaze: {color: [0.2, 0.35, 0.7], specular: 0.6, roughness: 0.15}
@@ -25,17 +26,18 @@ objects:
   - name: torus
     shape: diamond
     material: clay
+    pivot: [0, 0, 2]          # the centre of the diamond ring: it turns in place
     rotation:
       interpolation: slerp
       keys:
         - {frame: 1, axis: [1, 1, 0], angle: 0}
         - {frame: 48, axis: [1, 1, 0], angle: 150}
-    translation: {keys: [{frame: 1, value: [0, 0, 1]}]}
+    translation: {keys: [{frame: 1, value: [0, 0, 1.3]}]}
     scale: {keys: [{frame: 1, value: [1, 1, 1]}]}
   - name: vase
     shape: vase
     material: glaze
-    translation: [-3.5, 3.0, 0]
+    translation: [-4, -4, 0]
     rotation:
       keys:
         - {frame: 1, axis: [0, 0, 1], angle: 0}

@@ -8,6 +8,8 @@ add_executable(spindle_tests
   scene_loader_test.cpp
   animation_test.cpp
   geometry_test.cpp
+  render_test.cpp
+  image_io_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
@@ -15,7 +17,7 @@ target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms)
+foreach(cli_test transforms render)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()

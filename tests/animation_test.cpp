@@ -155,3 +155,18 @@ TEST(Animation, CameraOrientationTrack) {
   EXPECT_NEAR(c.forward.x, -1, 1e-12);
   EXPECT_NEAR(c.up.z, 1, 1e-12);
 }
+
+// With a pivot, rotation and scale keep the pivot fixed: the note's torus (centre line at
+// z = 2) turns about its own centre.
+TEST(Animation, PivotIsFixedByRotationAndScale) {
+  const SceneDesc s = scene(R"(    pivot: [0, 0, 2]
+    rotation: {axis: [1, 1, 0], angle: 150}
+    scale: [2, 2, 2]
+    translation: [1, 0, 0]
+)");
+  const glm::dmat4 m = evaluate(s, 1).objects[0].worldFromObject;
+  const glm::dvec4 c = m * glm::dvec4(0, 0, 2, 1);
+  EXPECT_NEAR(c.x, 1, 1e-12);
+  EXPECT_NEAR(c.y, 0, 1e-12);
+  EXPECT_NEAR(c.z, 2, 1e-12);
+}

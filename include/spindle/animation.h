@@ -23,7 +23,7 @@ struct ObjectState {
   glm::dquat rotation{1, 0, 0, 0};
   glm::dvec3 translation{0};
   glm::dvec3 scale{1};
-  glm::dmat4 worldFromObject{1};  ///< T · R · S
+  glm::dmat4 worldFromObject{1};  ///< T · R · S (about the object's pivot, default the origin)
 };
 
 struct FrameState {

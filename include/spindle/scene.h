@@ -97,6 +97,7 @@ struct ObjectDesc {
   RotationTrack rotation;
   VectorTrack translation;
   VectorTrack scale;  ///< fallback (1,1,1)
+  glm::dvec3 pivot{0};  ///< the object-space point that rotation and scale keep fixed
   SourceLoc loc;
 };
 
@@ -146,6 +147,7 @@ struct SceneDesc {
   std::vector<ObjectDesc> objects;
   GroundDesc ground;
   BackgroundDesc background;
+  glm::dvec3 ambient{0};  ///< constant light from everywhere, unshadowed (0: physically plain direct light)
 
   /// Seconds at `frame`: (frame - 1) / fps, fresh for every frame so chunks agree.
   double timeOfFrame(double frame) const { return (frame - 1.0) / fps; }

@@ -1,5 +1,6 @@
 #pragma once
 // The subcommands of `spindle`; main.cpp only parses arguments and dispatches.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,24 @@ struct TransformsArgs {
   std::string frames;  // empty = the scene's range
 };
 
+struct RenderArgs {
+  std::string scene;
+  std::string frames;          // --frames; empty = the scene's range (or -s/-e/-j, -f)
+  std::optional<int> start, end, step;  // Blender-style -s/-e/-j
+  std::string output;          // --output; empty = the scene's
+  std::string formats;         // --format exr,png; empty = the output's extension
+  int threads = 0;
+  int samples = 0;             // 0 = the scene's
+  std::string resolution;      // WxH; empty = the scene's
+  bool skipExisting = false, noOverwrite = false, dryRun = false;
+  std::string progress = "auto";
+  int chunkSize = 0, taskIndex = -1, indexBase = 1;
+  std::string statsFile;
+  std::string embreeConfig;    // empty = RenderOptions' pinned default
+  int tileSize = 16;
+};
+
+int runRender(const RenderArgs& args);
 int runValidate(const std::string& scene);
 int runTransforms(const TransformsArgs& args);
 

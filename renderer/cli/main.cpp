@@ -21,8 +21,39 @@ int main(int argc, char** argv) {
   transformsCmd->add_option("scene", transforms.scene, "Scene file (YAML)")->required();
   transformsCmd->add_option("-f,--frames", transforms.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
 
+  cli::RenderArgs render;
+  int start = 0, end = 0, step = 1, single = 0;
+  auto* renderCmd = app.add_subcommand("render", "Render frames to EXR and/or PNG files");
+  renderCmd->add_option("scene", render.scene, "Scene file (YAML)")->required();
+  auto* framesOpt = renderCmd->add_option("--frames", render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
+  auto* singleOpt = renderCmd->add_option("-f,--frame", single, "One frame (Blender's -f)");
+  auto* startOpt = renderCmd->add_option("-s,--start", start, "First frame (Blender-style, with -e and -j)");
+  auto* endOpt = renderCmd->add_option("-e,--end", end, "Last frame");
+  auto* stepOpt = renderCmd->add_option("-j,--step", step, "Frame step");
+  renderCmd->add_option("-o,--output", render.output, "Output pattern; a run of # is the zero-padded frame number");
+  renderCmd->add_option("--format", render.formats, "exr, png or exr,png (default: the output's extension)");
+  renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)");
+  renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)");
+  renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");
+  auto* skip = renderCmd->add_flag("--skip-existing", render.skipExisting, "A frame already on disk is done: do not render it");
+  renderCmd->add_flag("--no-overwrite", render.noOverwrite, "A frame already on disk is an error (exit 1); it is left untouched")
+      ->excludes(skip);
+  renderCmd->add_option("--progress", render.progress, "auto, bar, plain, json, openjd or none");
+  renderCmd->add_option("--chunk-size", render.chunkSize, "Frames per farm task (with --task-index)");
+  renderCmd->add_option("--task-index", render.taskIndex, "This task's index, e.g. $SLURM_ARRAY_TASK_ID (with --chunk-size)");
+  renderCmd->add_option("--index-base", render.indexBase, "Index of the first task (default 1)");
+  renderCmd->add_flag("--dry-run", render.dryRun, "Print the frames and paths that would be written; render nothing");
+  renderCmd->add_option("--stats", render.statsFile, "Write a JSON summary (per-frame seconds, rays/s, peak memory)");
+  renderCmd->add_option("--embree-config", render.embreeConfig, "Embree device configuration (default isa=avx2)");
+  renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)");
+  framesOpt->excludes(singleOpt);
+
   try {
     app.parse(argc, argv);
+    if (singleOpt->count()) render.frames = std::to_string(single);
+    if (startOpt->count()) render.start = start;
+    if (endOpt->count()) render.end = end;
+    if (stepOpt->count()) render.step = step;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -37,6 +68,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*validate) return cli::runValidate(validateScene);
+    if (*renderCmd) return cli::runRender(render);
     if (*transformsCmd) return cli::runTransforms(transforms);
   } catch (const SceneError& e) {
     cli::printError(e.what());

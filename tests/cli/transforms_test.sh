@@ -11,12 +11,12 @@ check "frame order" [ "$(grep -o '^{"frame": [0-9]*' "$WORK/out.txt" | uniq | he
 "$SPINDLE" transforms "$SCENE" --frames 24 >"$WORK/f24.txt"
 # Time of frame 24 at 24 fps is 23/24 s.
 check "time of frame 24" grep -q '"frame": 24, "time": 0.9583333333333334, "object": "torus"' "$WORK/f24.txt"
-check "camera line" grep -q '"camera": {"position": \[9, -12, 7\]' "$WORK/f24.txt"
+check "camera line" grep -q '"camera": {"position": \[11, -15, 9\]' "$WORK/f24.txt"
 
 "$SPINDLE" transforms "$SCENE" --frames 48 >"$WORK/f48.txt"
 # Frame 48 is the last key: 150° about (1,1,0), q = (cos 75°, sin 75°/√2, sin 75°/√2, 0).
 check "last key exact" grep -q '"rotation": \[0.25881904510252074, 0.6830127018922193, 0.6830127018922193, 0\]' "$WORK/f48.txt"
-check "translation and scale" grep -q '"translation": \[0, 0, 1\], "scale": \[1, 1, 1\]' "$WORK/f48.txt"
+check "translation and scale" grep -q '"translation": \[0, 0, 1.3\], "scale": \[1, 1, 1\]' "$WORK/f48.txt"
 
 "$SPINDLE" transforms "$SCENE" --frames 1-10:3,40 >"$WORK/list.txt"
 check "frame list" [ "$(grep -c '"camera"' "$WORK/list.txt")" -eq 5 ]

@@ -1,0 +1,18 @@
+#pragma once
+/// The pixels of one rendered frame, linear light, rows top to bottom.
+#include <vector>
+
+namespace spindle {
+
+struct Framebuffer {
+  int width = 0, height = 0;
+  std::vector<float> rgba;    ///< 4 per pixel: RGB as the camera saw it (sky included), A = coverage by geometry
+  std::vector<float> depth;   ///< 1 per pixel, camera-space distance of the nearest hit (+inf: none); empty unless asked
+  std::vector<float> normal;  ///< 3 per pixel, mean world-space shading normal of the hits; empty unless asked
+  std::vector<float> albedo;  ///< 3 per pixel, mean surface albedo (0 for sky); empty unless asked
+  std::vector<float> id;      ///< 1 per pixel: object index + 1 of the nearest hit, 0 for ground and sky; empty unless asked
+
+  size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
+};
+
+}  // namespace spindle

@@ -1,0 +1,53 @@
+#pragma once
+/// Renders frames of a scene: geometry and Embree scenes are built once when the
+/// Renderer is made; each render() evaluates the frame, sets the instance transforms,
+/// and traces 4x4 pixel blocks of 16-wide ray packets in parallel tiles.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "spindle/framebuffer.h"
+#include "spindle/scene.h"
+
+namespace spindle {
+
+struct RenderOptions {
+  int threads = 0;         ///< 0 = every CPU this process may use
+  int tileSize = 16;       ///< pixels; a multiple of 4
+  /// Embree's device configuration. The ISA is pinned so that every machine that has
+  /// it traces the same bits (README.md, "Reproducible frames").
+  std::string embreeConfig = "isa=avx2";
+};
+
+struct FrameStats {
+  double seconds = 0;
+  std::uint64_t cameraRays = 0, shadowRays = 0, secondaryRays = 0;
+  std::uint64_t rays() const { return cameraRays + shadowRays + secondaryRays; }
+};
+
+/// Thrown by render() when `cancel` was set while it ran.
+struct RenderCancelled {};
+
+class Renderer {
+ public:
+  Renderer(const SceneDesc& scene, const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders `frame`: a pure function of the scene and the frame number.
+  Framebuffer render(int frame, FrameStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
+  int threads() const;            ///< the concurrency actually used
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The CPUs this process may run on (sched_getaffinity), at least 1.
+int availableCpus();
+
+}  // namespace spindle

@@ -1,0 +1,107 @@
+#include "cli/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "json.h"
+
+namespace spindle::cli {
+
+Progress::Progress(ProgressMode mode, int totalFrames) : mode_(mode), total_(totalFrames) {
+  if (mode_ == ProgressMode::Auto) mode_ = isatty(STDOUT_FILENO) ? ProgressMode::Bar : ProgressMode::Plain;
+  start_ = std::chrono::steady_clock::now();
+}
+
+void Progress::start(const std::string& scene, int threads, double buildSeconds) {
+  if (mode_ == ProgressMode::Json)
+    std::printf("{\"event\": \"start\", \"scene\": %s, \"frames\": %d, \"threads\": %d, \"build_seconds\": %s}\n",
+                json::string(scene).c_str(), total_, threads, json::number(buildSeconds).c_str());
+  else if (mode_ == ProgressMode::OpenJd)
+    std::printf("openjd_status: Rendering %d frames of %s\n", total_, scene.c_str());
+  std::fflush(stdout);
+}
+
+void Progress::advance() { ++done_; }
+
+void Progress::bar() {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double eta = done_ > 0 ? elapsed / done_ * (total_ - done_) : 0;
+  const int width = 30, filled = total_ > 0 ? width * done_ / total_ : width;
+  std::string b(static_cast<size_t>(filled), '#');
+  b += std::string(static_cast<size_t>(width - filled), '-');
+  std::printf("\r[%s] %d/%d frames, ETA %.0f s ", b.c_str(), done_, total_, eta);
+  if (done_ == total_) std::printf("\n");
+}
+
+void Progress::frameDone(const FrameReport& r) {
+  advance();
+  const double percent = total_ > 0 ? 100.0 * done_ / total_ : 100;
+  switch (mode_) {
+    case ProgressMode::Json: {
+      std::string paths = "[";
+      for (size_t i = 0; i < r.paths.size(); ++i) paths += (i ? ", " : "") + json::string(r.paths[i]);
+      std::printf("{\"event\": \"frame_done\", \"frame\": %d, \"paths\": %s, \"path\": %s, \"seconds\": %s, \"rays_per_second\": %s, \"done\": %d, \"total\": %d}\n",
+                  r.frame, (paths + "]").c_str(), json::string(r.paths.empty() ? "" : r.paths[0]).c_str(),
+                  json::number(r.seconds).c_str(), json::number(r.raysPerSecond).c_str(), done_, total_);
+      break;
+    }
+    case ProgressMode::OpenJd:
+      std::printf("openjd_progress: %.1f\nopenjd_status: Frame %d done (%d/%d)\n", percent, r.frame, done_, total_);
+      for (const auto& p : r.paths) std::printf("Saved: '%s'\n", p.c_str());
+      break;
+    case ProgressMode::Plain:
+      std::printf("Frame %d done (%d/%d)\nProgress: %.0f%%\n", r.frame, done_, total_, percent);
+      for (const auto& p : r.paths) std::printf("Saved: '%s'\n", p.c_str());
+      break;
+    case ProgressMode::Bar:
+      for (const auto& p : r.paths) std::printf("\r\033[KSaved: '%s'\n", p.c_str());
+      bar();
+      break;
+    case ProgressMode::None:
+    case ProgressMode::Auto:
+      break;
+  }
+  std::fflush(stdout);
+}
+
+void Progress::frameSkipped(int frame, const std::vector<std::string>& paths) {
+  advance();
+  const double percent = total_ > 0 ? 100.0 * done_ / total_ : 100;
+  switch (mode_) {
+    case ProgressMode::Json:
+      std::printf("{\"event\": \"frame_skipped\", \"frame\": %d, \"path\": %s, \"done\": %d, \"total\": %d}\n", frame,
+                  json::string(paths.empty() ? "" : paths[0]).c_str(), done_, total_);
+      break;
+    case ProgressMode::OpenJd:
+      std::printf("openjd_progress: %.1f\nopenjd_status: Frame %d exists, skipped (%d/%d)\n", percent, frame, done_, total_);
+      break;
+    case ProgressMode::Plain:
+      std::printf("Frame %d skipped, already on disk (%d/%d)\nProgress: %.0f%%\n", frame, done_, total_, percent);
+      break;
+    case ProgressMode::Bar: bar(); break;
+    default: break;
+  }
+  std::fflush(stdout);
+}
+
+void Progress::error(int frame, const std::string& message) {
+  if (mode_ == ProgressMode::Json)
+    std::printf("{\"event\": \"error\", \"frame\": %s, \"message\": %s}\n", frame ? std::to_string(frame).c_str() : "null",
+                json::string(message).c_str());
+  else if (mode_ == ProgressMode::OpenJd && frame)
+    std::printf("openjd_status: Frame %d failed: %s\n", frame, message.c_str());
+  std::fflush(stdout);
+}
+
+void Progress::end(int exitCode, int rendered, int skipped, int failed) {
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (mode_ == ProgressMode::Json)
+    std::printf("{\"event\": \"end\", \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"seconds\": %s}\n",
+                exitCode, rendered, skipped, failed, json::number(elapsed).c_str());
+  else if (mode_ == ProgressMode::OpenJd && failed)
+    std::printf("openjd_fail: %d of %d frames failed\n", failed, total_);
+  std::fflush(stdout);
+}
+
+}  // namespace spindle::cli

@@ -1,0 +1,39 @@
+#pragma once
+// Progress for people and for farm managers: a bar on a terminal, plain lines
+// otherwise ("Progress: 40%", Deadline-style), OpenJD's "openjd_progress:", or one
+// JSON object per event. Every line is flushed as it is written.
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace spindle::cli {
+
+enum class ProgressMode { Auto, Bar, Plain, Json, OpenJd, None };
+
+struct FrameReport {
+  int frame = 0;
+  std::vector<std::string> paths;  // absolute
+  double seconds = 0;
+  double raysPerSecond = 0;
+};
+
+class Progress {
+ public:
+  Progress(ProgressMode mode, int totalFrames);
+  void start(const std::string& scene, int threads, double buildSeconds);
+  void frameDone(const FrameReport& r);
+  void frameSkipped(int frame, const std::vector<std::string>& paths);
+  void error(int frame, const std::string& message);  // frame 0: not about one frame
+  void end(int exitCode, int rendered, int skipped, int failed);
+
+ private:
+  void advance();
+  void bar();
+  ProgressMode mode_;
+  int total_;
+  int done_ = 0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace spindle::cli

@@ -1,0 +1,251 @@
+// `spindle render`: the frame loop of a workstation or a farm task. Each frame is
+// rendered, written under a temporary name and renamed; failures are reported and the
+// other frames still written; the exit code says whether every frame is on disk.
+#include <sys/resource.h>
+
+#include <csignal>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "cli/signals.h"
+#include "json.h"
+#include "spindle/atomic_file.h"
+#include "spindle/frame_spec.h"
+#include "spindle/image_io.h"
+#include "spindle/output_path.h"
+#include "spindle/renderer.h"
+#include "spindle/scene_loader.h"
+
+namespace fs = std::filesystem;
+
+namespace spindle::cli {
+
+namespace {
+
+ProgressMode parseProgress(const std::string& mode) {
+  if (mode == "auto") return ProgressMode::Auto;
+  if (mode == "bar") return ProgressMode::Bar;
+  if (mode == "plain") return ProgressMode::Plain;
+  if (mode == "json") return ProgressMode::Json;
+  if (mode == "openjd") return ProgressMode::OpenJd;
+  if (mode == "none") return ProgressMode::None;
+  throw UsageError("--progress: unknown mode '" + mode + "' (expected auto, bar, plain, json, openjd, none)");
+}
+
+std::vector<int> resolveFrames(const RenderArgs& a, const SceneDesc& scene) {
+  std::vector<int> frames;
+  const bool blender = a.start || a.end || a.step;
+  if (!a.frames.empty() && blender) throw UsageError("--frames cannot be combined with -s/--start, -e/--end, -j/--step");
+  if (!a.frames.empty()) {
+    frames = parseFrameSpec(a.frames);
+  } else if (blender) {
+    const int s = a.start.value_or(scene.frames.frames.front());
+    const int e = a.end.value_or(scene.frames.frames.back());
+    const int j = a.step.value_or(1);
+    if (j <= 0) throw UsageError("-j/--step must be positive");
+    if (e < s) throw UsageError("-e/--end is before -s/--start");
+    for (long long f = s; f <= e; f += j) frames.push_back(static_cast<int>(f));
+  } else {
+    frames = scene.frames.frames;
+  }
+  if (a.chunkSize > 0 || a.taskIndex >= 0) {
+    if (a.chunkSize <= 0 || a.taskIndex < 0) throw UsageError("--chunk-size and --task-index go together");
+    frames = chunkOfFrames(frames, a.chunkSize, a.taskIndex, a.indexBase);
+  }
+  return frames;
+}
+
+int resolveThreads(int requested) {
+  if (requested < 0) throw UsageError("--threads must be >= 0");
+  if (requested > 0) return requested;
+  if (const char* slurm = std::getenv("SLURM_CPUS_PER_TASK")) {
+    const int n = std::atoi(slurm);
+    if (n > 0) return std::min(n, availableCpus());
+  }
+  return availableCpus();
+}
+
+void applyResolution(const std::string& text, RenderSettings& rs) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 ||
+      w > 16384 || h > 16384)
+    throw UsageError("--resolution: expected WIDTHxHEIGHT such as 640x360, got '" + text + "'");
+  rs.width = w;
+  rs.height = h;
+}
+
+bool regularFileExists(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+long peakRssKiB() {
+  struct rusage ru = {};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss;
+}
+
+struct FrameRecord {
+  int frame;
+  std::string status;  // rendered, skipped, failed
+  double seconds = 0, raysPerSecond = 0;
+};
+
+void writeStats(const std::string& path, const std::string& scene, int threads, double buildSeconds,
+                const std::vector<FrameRecord>& records, int exitCode) {
+  std::string out = "{\n  \"scene\": " + json::string(scene) + ",\n  \"threads\": " + std::to_string(threads) +
+                    ",\n  \"build_seconds\": " + json::number(buildSeconds) + ",\n  \"exit_code\": " + std::to_string(exitCode) +
+                    ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"frames\": [";
+  for (size_t i = 0; i < records.size(); ++i) {
+    const FrameRecord& r = records[i];
+    out += std::string(i ? "," : "") + "\n    {\"frame\": " + std::to_string(r.frame) + ", \"status\": " + json::string(r.status) +
+           ", \"seconds\": " + json::number(r.seconds) + ", \"rays_per_second\": " + json::number(r.raysPerSecond) + "}";
+  }
+  out += "\n  ]\n}\n";
+  writeAtomically(path, [&](const std::string& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f << out;
+    f.close();
+    if (!f) throw RenderError("cannot write stats file '" + path + "'");
+  });
+}
+
+}  // namespace
+
+int runRender(const RenderArgs& a) {
+  installSignalHandlers();
+  SceneDesc scene = loadSceneFile(a.scene);
+  // Command-line overrides; each checked like the scene's own values.
+  if (a.samples < 0 || a.samples > 65536) throw UsageError("--samples must be in [1, 65536]");
+  if (a.samples > 0) scene.render.samples = a.samples;
+  if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
+  if (a.skipExisting && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
+  if (a.tileSize < 4 || a.tileSize > 1024) throw UsageError("--tile-size must be in [4, 1024]");
+  const ProgressMode progressMode = parseProgress(a.progress);
+  const std::vector<int> frames = resolveFrames(a, scene);
+  const int threads = resolveThreads(a.threads);
+
+  const std::string pattern = a.output.empty() ? scene.output : a.output;
+  std::vector<ImageFormat> formats;
+  if (!a.formats.empty()) {
+    formats = parseFormatList(a.formats);
+  } else {
+    const auto f = formatForPath(pattern);
+    if (!f) throw UsageError("output '" + pattern + "': the extension must be .exr or .png (or give --format)");
+    formats = {*f};
+  }
+  if (!hasFramePlaceholder(pattern) && frames.size() > 1)
+    throw UsageError("output '" + pattern + "' has no '#' for the frame number, and " + std::to_string(frames.size()) +
+                     " frames would overwrite each other (e.g. use out/name_####.exr)");
+  // Every path of every frame, decided before anything renders.
+  std::vector<std::vector<std::string>> paths;
+  for (int f : frames) {
+    std::vector<std::string> p;
+    for (ImageFormat fmt : formats) {
+      const std::string rel = expandOutputPattern(formats.size() > 1 || !a.formats.empty() ? patternForFormat(pattern, fmt) : pattern, f);
+      p.push_back(fs::absolute(rel).lexically_normal().string());
+    }
+    paths.push_back(p);
+  }
+
+  if (a.dryRun) {
+    for (size_t i = 0; i < frames.size(); ++i)
+      for (const auto& p : paths[i]) {
+        const char* state = regularFileExists(p) ? (a.skipExisting ? "skip (exists)" : a.noOverwrite ? "error (exists)" : "overwrite")
+                                                 : "render";
+        std::printf("frame %d %s %s\n", frames[i], p.c_str(), state);
+      }
+    return kExitOk;
+  }
+
+  RenderOptions options;
+  options.threads = threads;
+  options.tileSize = a.tileSize;
+  if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
+  Progress progress(progressMode, static_cast<int>(frames.size()));
+  Renderer renderer(scene, options);
+  progress.start(a.scene, renderer.threads(), renderer.buildSeconds());
+
+  std::vector<FrameRecord> records;
+  int rendered = 0, skipped = 0, failed = 0;
+  int exitCode = kExitOk;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const int frame = frames[i];
+    if (stopRequested()) break;
+    if (finishRequested()) {
+      exitCode = kExitRequeue;
+      break;
+    }
+    bool allExist = true, anyExists = false;
+    for (const auto& p : paths[i]) {
+      const bool e = regularFileExists(p);
+      allExist &= e;
+      anyExists |= e;
+    }
+    if (a.skipExisting && allExist) {
+      progress.frameSkipped(frame, paths[i]);
+      records.push_back({frame, "skipped"});
+      ++skipped;
+      continue;
+    }
+    if (a.noOverwrite && anyExists) {
+      const std::string msg = "frame " + std::to_string(frame) + ": '" + paths[i][0] + "' exists and --no-overwrite is set; left untouched";
+      printError(msg);
+      progress.error(frame, msg);
+      records.push_back({frame, "failed"});
+      ++failed;
+      continue;
+    }
+    try {
+      FrameStats stats;
+      const Framebuffer fb = renderer.render(frame, &stats, &stopRequested());
+      FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
+      for (size_t k = 0; k < formats.size(); ++k)
+        writeAtomically(paths[i][k], [&](const std::string& tmp) { writeImage(tmp, formats[k], fb, scene.render, meta); });
+      const double seconds = stats.seconds;
+      const double rps = seconds > 0 ? static_cast<double>(stats.rays()) / seconds : 0;
+      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, paths[i][0].c_str());
+      std::fflush(stderr);
+      progress.frameDone({frame, paths[i], seconds, rps});
+      records.push_back({frame, "rendered", seconds, rps});
+      ++rendered;
+    } catch (const RenderCancelled&) {
+      break;
+    } catch (const RenderError& e) {
+      const std::string msg = "frame " + std::to_string(frame) + ": " + e.what();
+      printError(msg);
+      progress.error(frame, msg);
+      records.push_back({frame, "failed"});
+      ++failed;
+    }
+  }
+  if (stopRequested()) exitCode = stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
+  else if (exitCode == kExitOk && failed > 0) exitCode = kExitFrameFailed;
+  if (exitCode == kExitOk) {
+    // 0 only when every requested frame is on disk now.
+    for (const auto& ps : paths)
+      for (const auto& p : ps)
+        if (!regularFileExists(p)) exitCode = kExitFrameFailed;
+  }
+  if (stopRequested()) printError(std::string("stopped by ") + (stopSignal() == SIGINT ? "SIGINT" : "SIGTERM") +
+                                  "; finished frames are kept, the frame in progress was discarded");
+  if (exitCode == kExitRequeue) printError("SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue");
+  progress.end(exitCode, rendered, skipped, failed);
+  if (!a.statsFile.empty()) {
+    try {
+      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.buildSeconds(), records, exitCode);
+    } catch (const RenderError& e) {
+      printError(e.what());
+      if (exitCode == kExitOk) exitCode = kExitFrameFailed;
+    }
+  }
+  return exitCode;
+}
+
+}  // namespace spindle::cli

@@ -1,0 +1,18 @@
+#pragma once
+// SIGINT/SIGTERM: stop soon (the render checks between tiles), exit 130/143.
+// SIGUSR1: finish the frame in progress, then exit kExitRequeue so a scheduler requeues.
+#include <atomic>
+
+namespace spindle::cli {
+
+constexpr int kExitRequeue = 75;  // EX_TEMPFAIL: "try again later"
+
+void installSignalHandlers();
+/// Set when SIGINT or SIGTERM arrived; the render loop polls it.
+const std::atomic<bool>& stopRequested();
+/// The signal that asked to stop (SIGINT or SIGTERM), 0 if none.
+int stopSignal();
+/// Set when SIGUSR1 arrived.
+bool finishRequested();
+
+}  // namespace spindle::cli

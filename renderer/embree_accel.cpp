@@ -1,0 +1,164 @@
+#include "embree_accel.h"
+
+#include <cstring>
+#include <mutex>
+
+#include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
+
+#include "spindle/error.h"
+
+namespace spindle {
+
+namespace {
+/// Embree reports errors through a callback; they are thrown after the call returns.
+struct ErrorSink {
+  std::mutex mutex;
+  std::string error;
+};
+
+void onEmbreeError(void* user, RTCError code, const char* message) {
+  auto* sink = static_cast<ErrorSink*>(user);
+  std::lock_guard lock(sink->mutex);
+  sink->error = "error " + std::to_string(static_cast<int>(code)) + (message ? std::string(": ") + message : "");
+}
+}  // namespace
+
+struct EmbreeAccel::Impl {
+  RTCDevice device = nullptr;
+  RTCScene top = nullptr;
+  std::vector<RTCScene> meshes;
+  std::vector<RTCGeometry> instances;
+  ErrorSink errors;
+
+  void check(const char* what) {
+    std::lock_guard lock(errors.mutex);
+    if (!errors.error.empty()) {
+      const std::string message = std::string("Embree: ") + what + ": " + errors.error;
+      errors.error.clear();
+      throw RenderError(message);
+    }
+  }
+
+  // Builds run single-threaded: they happen once per process, and a build whose
+  // primitive order depends on scheduling could change which of two equal hits wins.
+  void commitDeterministically(RTCScene scene) {
+    tbb::task_arena single(1);
+    single.execute([&] { rtcCommitScene(scene); });
+  }
+};
+
+EmbreeAccel::EmbreeAccel(const std::string& deviceConfig) : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(deviceConfig.c_str());
+  if (!impl_->device)
+    throw RenderError("Embree: cannot create a device with config '" + deviceConfig +
+                      "' (error " + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  rtcSetDeviceErrorFunction(impl_->device, onEmbreeError, &impl_->errors);
+  impl_->top = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->top, RTC_BUILD_QUALITY_LOW);  // rebuilt every frame, few instances
+  impl_->check("new scene");
+}
+
+EmbreeAccel::~EmbreeAccel() {
+  for (RTCGeometry g : impl_->instances) rtcReleaseGeometry(g);
+  if (impl_->top) rtcReleaseScene(impl_->top);
+  for (RTCScene s : impl_->meshes) rtcReleaseScene(s);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+int EmbreeAccel::addMesh(const TriangleMesh& mesh) {
+  RTCScene scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), mesh.positions.size()));
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), mesh.triangles.size()));
+  impl_->check("allocate mesh buffers");
+  std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(glm::vec3));
+  std::memcpy(idx, mesh.triangles.data(), mesh.triangles.size() * sizeof(glm::uvec3));
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  impl_->commitDeterministically(scene);
+  impl_->check("build mesh");
+  impl_->meshes.push_back(scene);
+  return static_cast<int>(impl_->meshes.size()) - 1;
+}
+
+int EmbreeAccel::addInstance(int meshIndex) {
+  RTCGeometry inst = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(inst, impl_->meshes.at(static_cast<size_t>(meshIndex)));
+  const unsigned id = rtcAttachGeometry(impl_->top, inst);
+  impl_->instances.push_back(inst);
+  impl_->check("add instance");
+  return static_cast<int>(id);
+}
+
+void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject) {
+  for (size_t i = 0; i < impl_->instances.size(); ++i) {
+    // glm is column-major: the 4x4 column-major layout Embree takes as-is.
+    rtcSetGeometryTransform(impl_->instances[i], 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &worldFromObject[i][0][0]);
+    rtcCommitGeometry(impl_->instances[i]);
+  }
+  impl_->commitDeterministically(impl_->top);
+  impl_->check("commit frame transforms");
+}
+
+void EmbreeAccel::intersect(const RayPacket& rays, HitPacket& hits, bool coherent) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  std::memcpy(rh.ray.org_x, rays.ox, sizeof rays.ox);
+  std::memcpy(rh.ray.org_y, rays.oy, sizeof rays.oy);
+  std::memcpy(rh.ray.org_z, rays.oz, sizeof rays.oz);
+  std::memcpy(rh.ray.dir_x, rays.dx, sizeof rays.dx);
+  std::memcpy(rh.ray.dir_y, rays.dy, sizeof rays.dy);
+  std::memcpy(rh.ray.dir_z, rays.dz, sizeof rays.dz);
+  std::memcpy(rh.ray.tnear, rays.tnear, sizeof rays.tnear);
+  std::memcpy(rh.ray.tfar, rays.tfar, sizeof rays.tfar);
+  for (int i = 0; i < kPacketSize; ++i) {
+    rh.ray.time[i] = 0;
+    rh.ray.mask[i] = ~0u;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(rays.valid, impl_->top, &context, &rh);
+  std::memcpy(hits.t, rh.ray.tfar, sizeof hits.t);
+  std::memcpy(hits.u, rh.hit.u, sizeof hits.u);
+  std::memcpy(hits.v, rh.hit.v, sizeof hits.v);
+  std::memcpy(hits.ngx, rh.hit.Ng_x, sizeof hits.ngx);
+  std::memcpy(hits.ngy, rh.hit.Ng_y, sizeof hits.ngy);
+  std::memcpy(hits.ngz, rh.hit.Ng_z, sizeof hits.ngz);
+  std::memcpy(hits.prim, rh.hit.primID, sizeof hits.prim);
+  for (int i = 0; i < kPacketSize; ++i)
+    hits.instance[i] = (rays.valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) ? rh.hit.instID[0][i] : kNoHit;
+}
+
+void EmbreeAccel::occluded(const RayPacket& rays, bool occluded[kPacketSize]) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
+  alignas(64) RTCRay16 r;
+  std::memcpy(r.org_x, rays.ox, sizeof rays.ox);
+  std::memcpy(r.org_y, rays.oy, sizeof rays.oy);
+  std::memcpy(r.org_z, rays.oz, sizeof rays.oz);
+  std::memcpy(r.dir_x, rays.dx, sizeof rays.dx);
+  std::memcpy(r.dir_y, rays.dy, sizeof rays.dy);
+  std::memcpy(r.dir_z, rays.dz, sizeof rays.dz);
+  std::memcpy(r.tnear, rays.tnear, sizeof rays.tnear);
+  std::memcpy(r.tfar, rays.tfar, sizeof rays.tfar);
+  for (int i = 0; i < kPacketSize; ++i) {
+    r.time[i] = 0;
+    r.mask[i] = ~0u;
+    r.id[i] = static_cast<unsigned>(i);
+    r.flags[i] = 0;
+  }
+  rtcOccluded16(rays.valid, impl_->top, &context, &r);
+  // Embree marks an occluded ray by setting tfar to -inf.
+  for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && r.tfar[i] < 0 && rays.tfar[i] >= 0;
+}
+
+}  // namespace spindle

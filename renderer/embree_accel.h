@@ -1,0 +1,40 @@
+#pragma once
+// Ray intersection: one Embree scene per mesh, built once; one instance per object in a
+// top-level scene whose transforms change per frame. The only file that knows Embree.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "ray_packet.h"
+#include "spindle/mesh.h"
+
+namespace spindle {
+
+class EmbreeAccel {
+ public:
+  /// `deviceConfig` is Embree's configuration string (e.g. "isa=avx2").
+  explicit EmbreeAccel(const std::string& deviceConfig);
+  ~EmbreeAccel();
+  EmbreeAccel(const EmbreeAccel&) = delete;
+  EmbreeAccel& operator=(const EmbreeAccel&) = delete;
+
+  /// Builds the bottom-level scene of `mesh`; returns its index.
+  int addMesh(const TriangleMesh& mesh);
+  /// Adds an instance of mesh `meshIndex` to the top level; returns the instance index.
+  int addInstance(int meshIndex);
+  /// Sets every instance's world-from-object transform and commits the top level only.
+  void setTransforms(const std::vector<glm::mat4>& worldFromObject);
+
+  /// Closest hits for the active lanes. `coherent` is for camera rays only.
+  void intersect(const RayPacket& rays, HitPacket& hits, bool coherent) const;
+  /// Sets occluded[i] for active lanes that hit anything within [tnear, tfar].
+  void occluded(const RayPacket& rays, bool occluded[kPacketSize]) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spindle

@@ -1,0 +1,54 @@
+#include "spindle/output_path.h"
+
+#include <cstdio>
+
+#include "spindle/error.h"
+
+namespace spindle {
+
+bool hasFramePlaceholder(const std::string& pattern) { return pattern.find('#') != std::string::npos; }
+
+std::string expandOutputPattern(const std::string& pattern, int frame) {
+  std::string out;
+  for (size_t i = 0; i < pattern.size();) {
+    if (pattern[i] != '#') {
+      out += pattern[i++];
+      continue;
+    }
+    size_t run = 0;
+    while (i + run < pattern.size() && pattern[i + run] == '#') ++run;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%0*d", static_cast<int>(run), frame);
+    out += buf;
+    i += run;
+  }
+  return out;
+}
+
+std::string patternForFormat(const std::string& pattern, ImageFormat format) {
+  const size_t dot = pattern.find_last_of('.');
+  const size_t slash = pattern.find_last_of('/');
+  const std::string stem = (dot == std::string::npos || (slash != std::string::npos && dot < slash)) ? pattern : pattern.substr(0, dot);
+  return stem + (format == ImageFormat::Exr ? ".exr" : ".png");
+}
+
+std::vector<ImageFormat> parseFormatList(const std::string& list) {
+  std::vector<ImageFormat> formats;
+  size_t start = 0;
+  while (start <= list.size()) {
+    size_t comma = list.find(',', start);
+    if (comma == std::string::npos) comma = list.size();
+    const std::string item = list.substr(start, comma - start);
+    ImageFormat f;
+    if (item == "exr") f = ImageFormat::Exr;
+    else if (item == "png") f = ImageFormat::Png;
+    else throw UsageError("--format: unknown format '" + item + "' (expected exr, png or exr,png)");
+    bool seen = false;
+    for (ImageFormat g : formats) seen |= g == f;
+    if (!seen) formats.push_back(f);
+    start = comma + 1;
+  }
+  return formats;
+}
+
+}  // namespace spindle

@@ -1,0 +1,51 @@
+#pragma once
+// Materials, lights and the background in render-ready form (float, precomputed),
+// and the local shading model: Lambert diffuse plus a normalised Blinn-Phong lobe.
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "spindle/scene.h"
+
+namespace spindle {
+
+struct Material {
+  glm::vec3 albedo{0.8f};
+  float specular = 0, exponent = 1, reflectivity = 0;
+};
+
+struct Light {
+  LightType type = LightType::Point;
+  AreaShape shape = AreaShape::Rectangle;
+  glm::vec3 position{0}, direction{0, 0, -1};  // direction: travel (directional) or facing (rectangle)
+  glm::vec3 edgeU{1, 0, 0}, edgeV{0, 1, 0};     // rectangle edges (full width and height)
+  glm::vec3 power{1};                           // colour × intensity
+  float radius = 0.5f;
+  int samples = 1;  // shadow rays per shading point
+};
+
+struct Background {
+  glm::vec3 top, bottom;
+  glm::vec3 radiance(const glm::vec3& dir) const {
+    const float t = glm::clamp(dir.z, 0.0f, 1.0f);
+    return bottom + (top - bottom) * t;
+  }
+};
+
+Material makeMaterial(const MaterialDesc& desc);
+Light makeLight(const LightDesc& desc);
+
+/// One light sample seen from point p: the direction to it, the distance (inf for a
+/// directional light), and the irradiance it brings on a surface facing it (no cosine
+/// of the receiving surface yet; zero when the sample faces away).
+struct LightSample {
+  glm::vec3 wi{0, 0, 1};
+  float distance = 0;
+  glm::vec3 irradiance{0};
+};
+LightSample sampleLight(const Light& light, const glm::vec3& p, float u1, float u2);
+
+/// BRDF value for light arriving from wi and leaving towards wo, around normal n.
+glm::vec3 evalBrdf(const Material& m, const glm::vec3& n, const glm::vec3& wo, const glm::vec3& wi);
+
+}  // namespace spindle

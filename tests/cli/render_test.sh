@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# `spindle render` end to end: files, formats, reproducible bytes, and clear failures.
+source "$(dirname "$0")/lib.sh"
+SCENE="$SRC/scenes/seed_torus.yaml"
+SMALL=(--resolution 160x90 --samples 4 --progress plain)
+
+expect_exit 0 "render 3 frames, EXR and PNG" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/a/s_####.exr" --format exr,png "${SMALL[@]}"
+for f in 1 2 3; do
+  check "frame $f exr" test -s "$WORK/a/s_000$f.exr"
+  check "frame $f png" test -s "$WORK/a/s_000$f.png"
+  check "Saved line for frame $f" grep -qx "Saved: '$WORK/a/s_000$f.png'" "$WORK/out.txt"
+done
+check "a stderr line per frame" [ "$(grep -c '^frame [0-9]*: [0-9.]* s, [0-9.]* Mrays/s, ' "$WORK/err.txt")" -eq 3 ]
+check "Deadline-style progress" grep -qx "Progress: 100%" "$WORK/out.txt"
+check "no temporary files" [ -z "$(find "$WORK/a" -name '*.tmp-*')" ]
+check "nothing but the frames" [ "$(ls "$WORK/a" | wc -l)" -eq 6 ]
+
+# The same frames again, in another order, in another process: the same bytes.
+expect_exit 0 "render again, reversed" "$SPINDLE" render "$SCENE" --frames 3-1 -o "$WORK/b/s_####.exr" --format exr,png "${SMALL[@]}" --threads 1
+for f in 1 2 3; do
+  check "frame $f exr identical" cmp -s "$WORK/a/s_000$f.exr" "$WORK/b/s_000$f.exr"
+  check "frame $f png identical" cmp -s "$WORK/a/s_000$f.png" "$WORK/b/s_000$f.png"
+done
+differ() { ! cmp -s "$1" "$2"; }
+check "consecutive frames differ" differ "$WORK/a/s_0001.png" "$WORK/a/s_0002.png"
+
+# Dry run: paths and states, nothing written.
+expect_exit 0 "dry run" "$SPINDLE" render "$SCENE" --frames 2-4 -o "$WORK/a/s_####.png" --dry-run --skip-existing
+check "dry run lists frames" grep -q "^frame 4 $WORK/a/s_0004.png render$" "$WORK/out.txt"
+check "dry run sees existing" grep -q "^frame 2 $WORK/a/s_0002.png skip (exists)$" "$WORK/out.txt"
+check "dry run writes nothing" [ ! -e "$WORK/a/s_0004.png" ]
+
+# Usage errors: exit 2, nothing rendered.
+expect_exit 2 "bad extension" "$SPINDLE" render "$SCENE" -o "$WORK/c/x_####.tif"
+expect_exit 2 "no # with several frames" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/c/x.png"
+check "no # message" grep -q "has no '#' for the frame number" "$WORK/err.txt"
+expect_exit 2 "bad resolution" "$SPINDLE" render "$SCENE" --resolution 160by90
+expect_exit 2 "bad progress" "$SPINDLE" render "$SCENE" --progress loud
+expect_exit 2 "skip and no-overwrite" "$SPINDLE" render "$SCENE" --skip-existing --no-overwrite
+check "usage errors render nothing" [ ! -e "$WORK/c" ]
+expect_exit 3 "missing scene" "$SPINDLE" render "$WORK/missing.yaml"
+
+# A file where the output folder should be: exit 1, a clear message, nothing left.
+echo "in the way" >"$WORK/blocker"
+expect_exit 1 "unwritable output" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/blocker/s_####.png" "${SMALL[@]}"
+check "unwritable message" grep -q "^ERROR: frame 1: cannot create output folder '$WORK/blocker'" "$WORK/err.txt"
+check "blocker untouched" [ "$(cat "$WORK/blocker")" = "in the way" ]
+
+# Read-only and full filesystems (root can write through permission bits, so use mounts).
+mkdir -p "$WORK/ro" "$WORK/full"
+if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
+  expect_exit 1 "read-only output folder" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/ro/s_####.png" "${SMALL[@]}"
+  check "read-only message" grep -q "ERROR: frame 1: .*Read-only file system" "$WORK/err.txt"
+  umount "$WORK/ro"
+  mount -t tmpfs -o size=16k tmpfs "$WORK/full"
+  expect_exit 1 "full output folder" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 --samples 1
+  check "full: no partial or temporary file" [ -z "$(ls -A "$WORK/full")" ]
+  check "full: each frame reported" [ "$(grep -c '^ERROR: frame [12]: ' "$WORK/err.txt")" -eq 2 ]
+  umount "$WORK/full"
+else
+  echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
+fi
+finish

@@ -1,0 +1,155 @@
+// Frames on disk: EXR channels and metadata, PNG's sRGB curve, whole-or-absent files.
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+
+#include "spindle/atomic_file.h"
+#include "spindle/error.h"
+#include "spindle/image_io.h"
+#include "spindle/output_path.h"
+
+using namespace spindle;
+namespace fs = std::filesystem;
+
+namespace {
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/spindle-io-XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+Framebuffer gradient(int w, int h, bool passes) {
+  Framebuffer fb;
+  fb.width = w;
+  fb.height = h;
+  const size_t n = fb.pixelCount();
+  fb.rgba.resize(4 * n);
+  for (size_t i = 0; i < n; ++i) {
+    fb.rgba[4 * i + 0] = static_cast<float>(i) / static_cast<float>(n);
+    fb.rgba[4 * i + 1] = 0.5f;
+    fb.rgba[4 * i + 2] = 0.25f;
+    fb.rgba[4 * i + 3] = 1.0f;
+  }
+  if (passes) {
+    fb.depth.assign(n, 12345.5f);
+    fb.normal.assign(3 * n, 0.5f);
+    fb.albedo.assign(3 * n, 0.25f);
+    fb.id.assign(n, 3.0f);
+  }
+  return fb;
+}
+
+std::string bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+size_t entries(const fs::path& dir) { return static_cast<size_t>(std::distance(fs::directory_iterator(dir), {})); }
+}  // namespace
+
+TEST(ImageIo, ExrChannelsAndMetadata) {
+  TempDir dir;
+  const std::string path = (dir.path / "f_0012.exr").string();
+  FrameMetadata meta{12, 11.0 / 24, 16, 42, 0xabcdef0123456789ull};
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Exr, gradient(8, 4, true), RenderSettings{}, meta); });
+  const ImageData img = readImage(path);
+  EXPECT_EQ(img.width, 8);
+  EXPECT_EQ(img.height, 4);
+  for (const char* c : {"R", "G", "B", "A", "Z", "N.x", "N.y", "N.z", "albedo.R", "albedo.G", "albedo.B", "id"})
+    EXPECT_GE(img.channel(c), 0) << c;
+  EXPECT_EQ(img.attributes.at("spindle:frame"), "12");
+  EXPECT_EQ(img.attributes.at("spindle:samples"), "16");
+  EXPECT_EQ(img.attributes.at("spindle:seed"), "42");
+  EXPECT_EQ(img.attributes.at("spindle:scene_hash"), "abcdef0123456789");
+  EXPECT_EQ(img.attributes.at("spindle:version"), SPINDLE_VERSION);
+  EXPECT_EQ(img.attributes.at("DateTime"), "2000:01:01 00:00:00");
+  // Z and id are float even when colour is half: 12345.5 is not a half value.
+  EXPECT_EQ(img.at(0, 0, img.channel("Z")), 12345.5f);
+  EXPECT_EQ(img.at(0, 0, img.channel("id")), 3.0f);
+  EXPECT_EQ(img.at(0, 0, img.channel("G")), 0.5f);
+  EXPECT_EQ(entries(dir.path), 1u);  // no temporary file left
+}
+
+TEST(ImageIo, SameFrameSameBytes) {
+  TempDir dir;
+  const Framebuffer fb = gradient(16, 8, true);
+  for (const char* name : {"a.exr", "b.exr", "a.png", "b.png"}) {
+    const auto format = *formatForPath(name);
+    writeAtomically((dir.path / name).string(), [&](const std::string& tmp) { writeImage(tmp, format, fb, RenderSettings{}, {}); });
+    sleep(0);
+  }
+  EXPECT_EQ(bytesOf(dir.path / "a.exr"), bytesOf(dir.path / "b.exr"));
+  EXPECT_EQ(bytesOf(dir.path / "a.png"), bytesOf(dir.path / "b.png"));
+}
+
+// PNG holds sRGB-encoded values by the IEC 61966-2-1 curve, 8 bit by default.
+TEST(ImageIo, PngSrgbValues) {
+  TempDir dir;
+  Framebuffer fb;
+  fb.width = 4;
+  fb.height = 1;
+  fb.rgba = {0, 0, 0, 1, 0.0031308f, 0.0031308f, 0.0031308f, 0.5f, 0.5f, 0.5f, 0.5f, 1, 1, 1, 1, 0};
+  const std::string path = (dir.path / "p.png").string();
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, RenderSettings{}, {}); });
+  const ImageData img = readImage(path);
+  ASSERT_EQ(img.channels.size(), 4u);
+  EXPECT_EQ(std::lround(img.at(0, 0, 0) * 255), 0);
+  EXPECT_EQ(std::lround(img.at(1, 0, 0) * 255), std::lround(12.92 * 0.0031308 * 255));  // 10
+  EXPECT_EQ(std::lround(img.at(2, 0, 0) * 255), 188);  // 1.055 · 0.5^(1/2.4) − 0.055 = 0.7354
+  EXPECT_EQ(std::lround(img.at(3, 0, 0) * 255), 255);
+  EXPECT_EQ(std::lround(img.at(1, 0, 3) * 255), 128);  // alpha is linear coverage
+  EXPECT_EQ(std::lround(img.at(3, 0, 3) * 255), 0);
+  RenderSettings wide;
+  wide.pngBitDepth = 16;
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, wide, {}); });
+  EXPECT_EQ(std::lround(readImage(path).at(2, 0, 0) * 65535), std::lround(65535 * (1.055 * std::pow(0.5, 1 / 2.4) - 0.055)));
+}
+
+// An output folder that cannot be made (a file is in the way) is a RenderError that
+// names the path and leaves nothing behind. Permission bits do not stop root, so the
+// read-only and full-disk cases are in tests/cli/render_test.sh.
+TEST(ImageIo, UnwritableFolderLeavesNothing) {
+  TempDir dir;
+  std::ofstream(dir.path / "blocker") << "not a folder";
+  const std::string path = (dir.path / "blocker" / "f.png").string();
+  try {
+    writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, gradient(8, 8, false), RenderSettings{}, {}); });
+    FAIL() << "expected RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("blocker"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(entries(dir.path), 1u);
+  EXPECT_EQ(bytesOf(dir.path / "blocker"), "not a folder");
+}
+
+// A writer that fails half-way leaves no temporary file and no final file.
+TEST(ImageIo, FailedWriteLeavesNoTemporary) {
+  TempDir dir;
+  const std::string path = (dir.path / "f.exr").string();
+  EXPECT_THROW(writeAtomically(path, [&](const std::string& tmp) {
+                 std::ofstream(tmp) << "partial";
+                 throw RenderError("disk full");
+               }),
+               RenderError);
+  EXPECT_EQ(entries(dir.path), 0u);
+}
+
+TEST(OutputPath, Patterns) {
+  EXPECT_EQ(expandOutputPattern("out/spin_####.exr", 12), "out/spin_0012.exr");
+  EXPECT_EQ(expandOutputPattern("out/spin_#.exr", 1234), "out/spin_1234.exr");
+  EXPECT_EQ(expandOutputPattern("out/spin_####.exr", -3), "out/spin_-003.exr");
+  EXPECT_EQ(expandOutputPattern("s##/f_###.png", 7), "s07/f_007.png");
+  EXPECT_EQ(patternForFormat("out/a.b/spin_####.exr", ImageFormat::Png), "out/a.b/spin_####.png");
+  EXPECT_EQ(parseFormatList("exr,png").size(), 2u);
+  EXPECT_THROW(parseFormatList("tiff"), UsageError);
+  EXPECT_EQ(formatForPath("x/y.EXR"), ImageFormat::Exr);
+  EXPECT_FALSE(formatForPath("x.y/z"));
+}

@@ -1,0 +1,184 @@
+// Pictures whose right answer is known in closed form, animation against static
+// scenes, and determinism across thread counts and tile sizes.
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "spindle/image_io.h"
+#include "spindle/renderer.h"
+#include "spindle/scene_loader.h"
+
+using namespace spindle;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+Framebuffer renderOne(const std::string& yaml, int frame, int threads = 0, int tile = 16) {
+  const SceneDesc scene = loadSceneFromString(yaml, "test.yaml");
+  RenderOptions options;
+  options.threads = threads;
+  options.tileSize = tile;
+  Renderer r(scene, options);
+  return r.render(frame);
+}
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+/// A unit sphere: a semicircle from pole to pole, finely tessellated.
+std::string sphereShape(int points) {
+  std::string p = "[";
+  for (int i = 0; i <= points; ++i) {
+    const double a = -kPi / 2 + kPi * i / points;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s[%.17g, %.17g]", i ? ", " : "", (i == 0 || i == points) ? 0.0 : std::cos(a), std::sin(a));
+    p += buf;
+  }
+  return p + "]";
+}
+}  // namespace
+
+// A sphere of radius R at distance D subtends a disc of radius tan(asin(R/D)) on the image
+// plane at unit distance (centred, so the silhouette is a circle). Its share of the
+// image plane (2 tan(fov/2) · aspect by 2 tan(fov/2)) is the mean alpha.
+TEST(RenderAnalytic, SphereCoverageMatchesAngularRadius) {
+  const double D = 6, R = 1, fov = 30;
+  const int W = 320, H = 240;
+  const std::string yaml = "render: {resolution: [" + std::to_string(W) + ", " + std::to_string(H) +
+                           "], samples: 16}\ncamera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
+                           "shapes: {sphere: {profile: " + sphereShape(96) + ", segments: 384}}\n"
+                           "objects: [{name: ball, shape: sphere}]\n";
+  const Framebuffer fb = renderOne(yaml, 1);
+  double alpha = 0;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) alpha += fb.rgba[4 * i + 3];
+  const double t = std::tan(std::asin(R / D)), th = std::tan(fov * kPi / 360);
+  const double expected = W * H * (kPi * t * t) / (4 * th * th * W / H);
+  EXPECT_NEAR(alpha, expected, 0.01 * expected);
+}
+
+// A diffuse plane of albedo ρ under a directional light of irradiance E at incidence θ
+// has radiance ρ E cos θ / π everywhere (no ambient, nothing else in view).
+TEST(RenderAnalytic, DiffusePlaneFollowsCosineLaw) {
+  const double albedo = 0.6, E = 2.0, theta = 60 * kPi / 180;
+  const std::string yaml =
+      "render: {resolution: [64, 48], samples: 4}\n"
+      "camera: {position: [0, 0, 5], look_at: [0, 0.001, 0], fov: 30}\n"
+      "lights: [{type: directional, direction: [" + std::to_string(std::sin(theta)) + ", 0, " + std::to_string(-std::cos(theta)) +
+      "], intensity: 2}]\nmaterials: {m: {color: [0.6, 0.6, 0.6]}}\nground: {height: 0, material: m}\n";
+  const Framebuffer fb = renderOne(yaml, 1);
+  const double expected = albedo * E * std::cos(theta) / kPi;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) {
+    ASSERT_NEAR(fb.rgba[4 * i + 0], expected, 1e-5 * expected);
+    ASSERT_NEAR(fb.rgba[4 * i + 1], expected, 1e-5 * expected);
+    ASSERT_EQ(fb.rgba[4 * i + 3], 1.0f);  // the ground covers every pixel
+  }
+}
+
+// A point light of intensity I at height h over a diffuse plane: directly below it the
+// irradiance is I / h², the radiance ρ I / (π h²).
+TEST(RenderAnalytic, PointLightInverseSquare) {
+  const std::string yaml =
+      "render: {resolution: [33, 33], samples: 1}\n"
+      "camera: {position: [0, 0, 10], look_at: [0, 0.0001, 0], fov: 1}\n"
+      "lights: [{type: point, position: [0, 0, 4], intensity: 80}]\n"
+      "materials: {m: {color: [0.5, 0.5, 0.5]}}\nground: {height: 0, material: m}\n";
+  const Framebuffer fb = renderOne(yaml, 1);
+  const size_t centre = 16 * 33 + 16;
+  EXPECT_NEAR(fb.rgba[4 * centre], 0.5 * 80 / (kPi * 16), 1e-3 * 0.5 * 80 / (kPi * 16));
+}
+
+// Shadows: a disc over the ground, lit from 45°, casts its shadow 1.1 units towards -x.
+// Seen from above (image x = world x), ground at x = -1.6 is in full shadow (no ambient:
+// exactly 0) and ground at x = +1.6 has the point-light value ρ I cos θ / (π d²).
+TEST(RenderAnalytic, ShadowOfADisc) {
+  const std::string yaml =
+      "render: {resolution: [32, 32], samples: 1}\n"
+      "camera: {position: [0, 0, 10], look_at: [0, 0.0001, 0], fov: 30}\n"
+      "lights: [{type: point, position: [10, 0, 10], intensity: 400}]\n"
+      "materials: {m: {color: [0.5, 0.5, 0.5]}}\nground: {height: 0, material: m}\n"
+      "shapes: {disc: {profile: [[0, 1], [1, 1], [1, 1.2], [0, 1.2]], closed: true, segments: 64}}\n"
+      "objects: [{name: d, shape: disc, material: m}]\n";
+  const Framebuffer fb = renderOne(yaml, 1);
+  auto red = [&](int x, int y) { return fb.rgba[4 * static_cast<size_t>(y * 32 + x)]; };
+  // Column px covers world x = ((px + 0.5) / 16 - 1) · 10 tan 15°.
+  EXPECT_EQ(red(6, 16), 0.0f);
+  const glm::dvec3 toLight(8.4, 0, 10);
+  const double lit = 0.5 * 400 * (10 / glm::length(toLight)) / (kPi * glm::dot(toLight, toLight));
+  EXPECT_NEAR(red(25, 16), lit, 0.05 * lit);
+}
+
+namespace {
+const std::string kAnimated = R"(render: {resolution: [96, 64], samples: 4, seed: 7}
+camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 35}
+lights: [{type: point, position: [6, -4, 12], intensity: 400}]
+materials: {clay: {color: [0.8, 0.75, 0.7], specular: 0.3, roughness: 0.3}}
+ground: {height: 0, material: clay}
+shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 32}}
+objects:
+  - name: torus
+    shape: diamond
+    material: clay
+    rotation:
+      keys:
+        - {frame: 1, axis: [1, 1, 0], angle: 0}
+        - {frame: 48, axis: [1, 1, 0], angle: 150}
+)";
+}  // namespace
+
+// The frame at a key time is, bit for bit, the static scene holding that key's transform.
+TEST(RenderAnimation, KeyFrameEqualsStaticScene) {
+  std::string still = kAnimated;
+  const std::string track = "    rotation:\n      keys:\n        - {frame: 1, axis: [1, 1, 0], angle: 0}\n        - {frame: 48, axis: [1, 1, 0], angle: 150}\n";
+  still.replace(still.find(track), track.size(), "    rotation: {axis: [1, 1, 0], angle: 150}\n");
+  const Framebuffer a = renderOne(kAnimated, 48), b = renderOne(still, 48);
+  EXPECT_TRUE(sameBits(a.rgba, b.rgba));
+}
+
+TEST(RenderAnimation, ConsecutiveFramesDiffer) {
+  const SceneDesc scene = loadSceneFromString(kAnimated, "t.yaml");
+  Renderer r(scene, {});
+  const Framebuffer a = r.render(10), b = r.render(11);
+  size_t differing = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) differing += a.rgba[i] != b.rgba[i];
+  EXPECT_GT(differing, a.rgba.size() / 50);
+}
+
+// No pixel depends on the thread count, the tile size, or which frames a renderer drew
+// before: the random numbers are hashes of (seed, frame, pixel, sample).
+TEST(RenderDeterminism, ThreadsTilesAndOrder) {
+  const Framebuffer one = renderOne(kAnimated, 20, 1, 16);
+  const Framebuffer two = renderOne(kAnimated, 20, 2, 16);
+  const Framebuffer tiles = renderOne(kAnimated, 20, 2, 4);
+  const Framebuffer big = renderOne(kAnimated, 20, 2, 64);
+  EXPECT_TRUE(sameBits(one.rgba, two.rgba));
+  EXPECT_TRUE(sameBits(one.rgba, tiles.rgba));
+  EXPECT_TRUE(sameBits(one.rgba, big.rgba));
+  const SceneDesc scene = loadSceneFromString(kAnimated, "t.yaml");
+  Renderer r(scene, {});
+  r.render(3);
+  r.render(40);
+  EXPECT_TRUE(sameBits(one.rgba, r.render(20).rgba));
+}
+
+// The passes the scene asks for are filled: depth, normal, albedo, id.
+TEST(RenderPasses, AovsAreFilled) {
+  std::string yaml = kAnimated;
+  yaml.replace(yaml.find("seed: 7}"), 8, "seed: 7, passes: [depth, normal, albedo, id]}");
+  yaml.erase(yaml.find("ground: {height: 0, material: clay}\n"), 36);
+  const Framebuffer fb = renderOne(yaml, 1);
+  ASSERT_EQ(fb.depth.size(), fb.pixelCount());
+  ASSERT_EQ(fb.normal.size(), 3 * fb.pixelCount());
+  ASSERT_EQ(fb.albedo.size(), 3 * fb.pixelCount());
+  ASSERT_EQ(fb.id.size(), fb.pixelCount());
+  // The image centre looks at the torus (id 1); the corner at the sky (depth inf, id 0).
+  const size_t centre = static_cast<size_t>(fb.height / 2 * fb.width + fb.width / 2);
+  EXPECT_EQ(fb.id[centre], 1.0f);
+  EXPECT_GT(fb.depth[centre], 5.0f);
+  EXPECT_LT(fb.depth[centre], 20.0f);
+  EXPECT_TRUE(std::isinf(fb.depth[0]));
+  EXPECT_EQ(fb.id[0], 0.0f);
+  EXPECT_EQ(fb.rgba[3], 0.0f);
+  EXPECT_NEAR(fb.albedo[3 * centre], 0.8f, 1e-6);
+}
