@@ -17,7 +17,7 @@ target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render)
+foreach(cli_test transforms render farm)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   cli::RenderArgs render;
   int start = 0, end = 0, step = 1, single = 0;
   auto* renderCmd = app.add_subcommand("render", "Render frames to EXR and/or PNG files");
+  // Wrapper scripts append flags to a base command line: the last one given wins.
+  renderCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   renderCmd->add_option("scene", render.scene, "Scene file (YAML)")->required();
   auto* framesOpt = renderCmd->add_option("--frames", render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
   auto* singleOpt = renderCmd->add_option("-f,--frame", single, "One frame (Blender's -f)");
