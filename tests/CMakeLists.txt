@@ -21,3 +21,9 @@ foreach(cli_test transforms render farm)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()
+set_tests_properties(cli_farm PROPERTIES TIMEOUT 300)
+
+# A real one-node Slurm cluster (root only; skipped where Slurm can't be installed).
+add_test(NAME farm_slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
+set_tests_properties(farm_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
