@@ -46,6 +46,7 @@ add_library(spindle_core STATIC
   renderer/image_io.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
+  renderer/image_diff.cpp
 )
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
 target_compile_definitions(spindle_core PUBLIC
@@ -60,7 +61,8 @@ add_executable(spindle
   renderer/cli/transforms_command.cpp
   renderer/cli/render_command.cpp
   renderer/cli/progress.cpp
-  renderer/cli/signals.cpp)
+  renderer/cli/signals.cpp
+  renderer/cli/diff_command.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
 

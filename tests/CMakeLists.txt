@@ -17,11 +17,12 @@ target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_S
 gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render farm)
+foreach(cli_test transforms render farm diff)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()
 set_tests_properties(cli_farm PROPERTIES TIMEOUT 300)
+set_tests_properties(cli_diff PROPERTIES SKIP_RETURN_CODE 77)
 
 # A real one-node Slurm cluster (root only; skipped where Slurm can't be installed).
 add_test(NAME farm_slurm

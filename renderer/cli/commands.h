@@ -29,6 +29,19 @@ struct RenderArgs {
 };
 
 int runRender(const RenderArgs& args);
+
+struct DiffArgs {
+  std::string a, b;        // files, or patterns with # when frames is given
+  std::string frames;      // compare a sequence frame by frame
+  std::string channels;    // comma list; empty = all
+  bool json = false;
+  double fail = 1e-6, failRelative = 0, failPercent = 0, hardFail = -1;
+  double warn = 1e-6, warnRelative = 0, warnPercent = 0, hardWarn = -1;
+  std::string diffImage;   // with # for sequences
+  double scale = 1;
+};
+
+int runDiff(const DiffArgs& args);
 int runValidate(const std::string& scene);
 int runTransforms(const TransformsArgs& args);
 

@@ -50,6 +50,25 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)");
   framesOpt->excludes(singleOpt);
 
+  cli::DiffArgs diff;
+  auto* diffCmd = app.add_subcommand("diff", "Compare two images (or sequences) the way idiff does; exit 0 pass, 1 warn, 2 fail, 3 mismatch, 4 unreadable");
+  diffCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  diffCmd->add_option("a", diff.a, "First image (or pattern with # and --frames)")->required();
+  diffCmd->add_option("b", diff.b, "Second image (or pattern)")->required();
+  diffCmd->add_option("--frames", diff.frames, "Compare two sequences frame by frame");
+  diffCmd->add_option("--fail", diff.fail, "A value fails when |a-b| exceeds this (default 1e-6)");
+  diffCmd->add_option("--failrelative", diff.failRelative, "... and |a-b| / mean(|a|,|b|) exceeds this (default 0)");
+  diffCmd->add_option("--failpercent", diff.failPercent, "The image fails when more than this % of pixels fail (default 0)");
+  diffCmd->add_option("--hardfail", diff.hardFail, "The image fails when any error exceeds this (default inf)");
+  diffCmd->add_option("--warn", diff.warn, "A value warns when |a-b| exceeds this (default 1e-6)");
+  diffCmd->add_option("--warnrelative", diff.warnRelative, "... and its relative difference exceeds this (default 0)");
+  diffCmd->add_option("--warnpercent", diff.warnPercent, "The image warns when more than this % of pixels warn (default 0)");
+  diffCmd->add_option("--hardwarn", diff.hardWarn, "The image warns when any error exceeds this (default inf)");
+  diffCmd->add_option("--channels", diff.channels, "Compare only these channels, e.g. R,G,B or Z");
+  diffCmd->add_option("--diff-image", diff.diffImage, "Write |A-B| (times --scale) here");
+  diffCmd->add_option("--scale", diff.scale, "Scale of the diff image (default 1)");
+  diffCmd->add_flag("--json", diff.json, "Machine-readable report, one JSON object per line");
+
   try {
     app.parse(argc, argv);
     if (singleOpt->count()) render.frames = std::to_string(single);
@@ -71,6 +90,7 @@ int main(int argc, char** argv) {
   try {
     if (*validate) return cli::runValidate(validateScene);
     if (*renderCmd) return cli::runRender(render);
+    if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);
   } catch (const SceneError& e) {
     cli::printError(e.what());

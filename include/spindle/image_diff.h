@@ -1,0 +1,43 @@
+#pragma once
+/// Image comparison with idiff's semantics (OpenImageIO's compare underneath), plus a
+/// check that idiff lacks: a NaN or infinity where the other image is finite fails.
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace spindle {
+
+/// Exit codes of `spindle diff`, the same as idiff's.
+enum class DiffVerdict : int { Pass = 0, Warn = 1, Fail = 2, Mismatch = 3, Unreadable = 4 };
+
+const char* verdictName(DiffVerdict v);
+
+struct DiffOptions {
+  /// A value fails when |a-b| > fail and |a-b| / mean(|a|, |b|) > failRelative.
+  double fail = 1e-6, failRelative = 0;
+  /// The image fails when more than failPercent of its pixels fail, or any error
+  /// exceeds hardFail. Warnings likewise.
+  double failPercent = 0, hardFail = std::numeric_limits<double>::infinity();
+  double warn = 1e-6, warnRelative = 0, warnPercent = 0, hardWarn = std::numeric_limits<double>::infinity();
+  std::vector<std::string> channels;  ///< compare only these (by name); empty = all
+  std::string diffImage;              ///< write |A - B| × diffScale here
+  double diffScale = 1;
+};
+
+struct DiffReport {
+  DiffVerdict verdict = DiffVerdict::Pass;
+  std::string message;  ///< why, for mismatches and unreadable files
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  double meanError = 0, rmsError = 0, psnr = 0, maxError = 0;
+  int maxX = 0, maxY = 0;
+  std::string maxChannel;
+  std::vector<float> maxValuesA, maxValuesB;  ///< the compared channels at the max-error pixel
+  std::uint64_t pixels = 0, warnPixels = 0, failPixels = 0;
+  std::uint64_t nonFiniteMismatches = 0;  ///< values NaN/inf in one image, finite in the other
+};
+
+DiffReport diffImages(const std::string& pathA, const std::string& pathB, const DiffOptions& options);
+
+}  // namespace spindle
