@@ -28,3 +28,8 @@ set_tests_properties(cli_diff PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME farm_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 set_tests_properties(farm_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Golden images of every scene (SPINDLE_UPDATE_GOLDEN=1 ctest -R golden rewrites them).
+add_test(NAME golden_images
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/golden-failures)

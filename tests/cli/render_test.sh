@@ -21,6 +21,11 @@ for f in 1 2 3; do
   check "frame $f exr identical" cmp -s "$WORK/a/s_000$f.exr" "$WORK/b/s_000$f.exr"
   check "frame $f png identical" cmp -s "$WORK/a/s_000$f.png" "$WORK/b/s_000$f.png"
 done
+# Tile size and thread count change nothing.
+"$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/t4/s_####.exr" "${SMALL[@]}" --tile-size 4 --threads 2 >/dev/null 2>&1
+"$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/t64/s_####.exr" "${SMALL[@]}" --tile-size 64 --threads 1 >/dev/null 2>&1
+check "tile size 4 vs 16" cmp -s "$WORK/t4/s_0002.exr" "$WORK/a/s_0002.exr"
+check "tile size 64, 1 thread vs 16" cmp -s "$WORK/t64/s_0002.exr" "$WORK/a/s_0002.exr"
 differ() { ! cmp -s "$1" "$2"; }
 check "consecutive frames differ" differ "$WORK/a/s_0001.png" "$WORK/a/s_0002.png"
 
