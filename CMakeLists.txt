@@ -27,7 +27,9 @@ target_compile_options(spindle_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
   -Wno-restrict  # GCC 12 false positives on std::string concatenation
   # Bit-identical frames: no fused multiply-add contraction, no fast-math.
-  -ffp-contract=off -fno-fast-math)
+  -ffp-contract=off -fno-fast-math
+  # sqrt() may then vectorise; results are the same IEEE values, only errno is not set.
+  -fno-math-errno)
 
 add_library(spindle_core STATIC
   renderer/rotation.cpp
@@ -42,6 +44,7 @@ add_library(spindle_core STATIC
   renderer/sampling.cpp
   renderer/embree_accel.cpp
   renderer/shading.cpp
+  renderer/packet_tracer.cpp
   renderer/renderer.cpp
   renderer/image_io.cpp
   renderer/atomic_file.cpp

@@ -33,3 +33,7 @@ set_tests_properties(farm_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_S
 add_test(NAME golden_images
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/golden-failures)
+
+# Benchmarks (not tests): tests/bench/bench.sh runs them.
+add_executable(spindle_embree_floor bench/embree_floor.cpp)
+target_link_libraries(spindle_embree_floor PRIVATE spindle_core spindle_flags)

@@ -29,6 +29,13 @@ struct FrameStats {
 /// Thrown by render() when `cancel` was set while it ran.
 struct RenderCancelled {};
 
+/// Every ray packet one frame cast, kept for benchmarks (see Renderer::captureRays).
+struct RayLog;
+struct RayLogDeleter {
+  void operator()(RayLog* log) const;
+};
+using RayLogPtr = std::unique_ptr<RayLog, RayLogDeleter>;
+
 class Renderer {
  public:
   Renderer(const SceneDesc& scene, const RenderOptions& options);
@@ -38,6 +45,12 @@ class Renderer {
 
   /// Renders `frame`: a pure function of the scene and the frame number.
   Framebuffer render(int frame, FrameStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  /// Benchmarks: renders `frame` and keeps every camera, shadow and mirror packet it cast.
+  RayLogPtr captureRays(int frame);
+  /// Benchmarks: casts the logged packets again through Embree alone, with the same
+  /// threads and query paths and nothing else; returns the seconds taken.
+  double replayRays(int frame, const RayLog& log, std::uint64_t* rays = nullptr);
 
   double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
   int threads() const;            ///< the concurrency actually used

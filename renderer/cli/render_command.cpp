@@ -9,6 +9,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <memory>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -175,6 +178,39 @@ int runRender(const RenderArgs& a) {
   std::vector<FrameRecord> records;
   int rendered = 0, skipped = 0, failed = 0;
   int exitCode = kExitOk;
+
+  // Writing a frame (encoding, compression, fsync, rename) overlaps rendering the next
+  // one: at most one frame is in flight, and it is reported, in order, before the next
+  // is handed over, so a stop never leaves more than that one frame to finish.
+  struct Pending {
+    int frame;
+    std::vector<std::string> paths;
+    FrameStats stats;
+    std::future<std::string> written;  // "" or the error
+  };
+  std::optional<Pending> pending;
+  auto collect = [&] {
+    if (!pending) return;
+    const std::string error = pending->written.get();
+    const int frame = pending->frame;
+    if (error.empty()) {
+      const double seconds = pending->stats.seconds;
+      const double rps = seconds > 0 ? static_cast<double>(pending->stats.rays()) / seconds : 0;
+      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, pending->paths[0].c_str());
+      std::fflush(stderr);
+      progress.frameDone({frame, pending->paths, seconds, rps});
+      records.push_back({frame, "rendered", seconds, rps});
+      ++rendered;
+    } else {
+      const std::string msg = "frame " + std::to_string(frame) + ": " + error;
+      printError(msg);
+      progress.error(frame, msg);
+      records.push_back({frame, "failed"});
+      ++failed;
+    }
+    pending.reset();
+  };
+
   for (size_t i = 0; i < frames.size(); ++i) {
     const int frame = frames[i];
     if (stopRequested()) break;
@@ -189,12 +225,14 @@ int runRender(const RenderArgs& a) {
       anyExists |= e;
     }
     if (a.skipExisting && allExist) {
+      collect();
       progress.frameSkipped(frame, paths[i]);
       records.push_back({frame, "skipped"});
       ++skipped;
       continue;
     }
     if (a.noOverwrite && anyExists) {
+      collect();
       const std::string msg = "frame " + std::to_string(frame) + ": '" + paths[i][0] + "' exists and --no-overwrite is set; left untouched";
       printError(msg);
       progress.error(frame, msg);
@@ -204,20 +242,24 @@ int runRender(const RenderArgs& a) {
     }
     try {
       FrameStats stats;
-      const Framebuffer fb = renderer.render(frame, &stats, &stopRequested());
+      auto fb = std::make_shared<Framebuffer>(renderer.render(frame, &stats, &stopRequested()));
+      collect();  // the previous frame's write has had this frame's render time to finish
       FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
-      for (size_t k = 0; k < formats.size(); ++k)
-        writeAtomically(paths[i][k], [&](const std::string& tmp) { writeImage(tmp, formats[k], fb, scene.render, meta); });
-      const double seconds = stats.seconds;
-      const double rps = seconds > 0 ? static_cast<double>(stats.rays()) / seconds : 0;
-      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, paths[i][0].c_str());
-      std::fflush(stderr);
-      progress.frameDone({frame, paths[i], seconds, rps});
-      records.push_back({frame, "rendered", seconds, rps});
-      ++rendered;
+      const std::vector<std::string> framePaths = paths[i];
+      const RenderSettings settings = scene.render;
+      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings]() -> std::string {
+                          try {
+                            for (size_t k = 0; k < formats.size(); ++k)
+                              writeAtomically(framePaths[k], [&](const std::string& tmp) { writeImage(tmp, formats[k], *fb, settings, meta); });
+                          } catch (const std::exception& e) {
+                            return e.what();
+                          }
+                          return "";
+                        })};
     } catch (const RenderCancelled&) {
       break;
     } catch (const RenderError& e) {
+      collect();
       const std::string msg = "frame " + std::to_string(frame) + ": " + e.what();
       printError(msg);
       progress.error(frame, msg);
@@ -225,6 +267,7 @@ int runRender(const RenderArgs& a) {
       ++failed;
     }
   }
+  collect();  // a frame being written when a stop came is finished and kept
   if (stopRequested()) exitCode = stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
   else if (exitCode == kExitOk && failed > 0) exitCode = kExitFrameFailed;
   if (exitCode == kExitOk) {

@@ -1,0 +1,354 @@
+#include "packet_tracer.h"
+
+#include <cmath>
+#include <limits>
+
+#include "spindle/sampling.h"
+
+namespace spindle {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kInvPi = 0.318309886183790671f;
+constexpr int N = kPacketSize;
+
+/// The surfaces a packet hit, one lane per ray, normals facing the incoming ray.
+struct alignas(64) SurfacePacket {
+  float px[N], py[N], pz[N];
+  float nx[N], ny[N], nz[N];  // shading normal
+  float gx[N], gy[N], gz[N];  // geometric normal
+  float ox[N], oy[N], oz[N];  // shadow/mirror ray origin: p nudged off the surface
+  float wx[N], wy[N], wz[N];  // towards the viewer (-ray direction)
+  float ar[N], ag[N], ab[N];  // albedo
+  float spec[N], expo[N], refl[N];
+  float t[N], id[N];
+  bool hit[N];
+};
+
+/// Per-lane sums over the samples of a pixel.
+struct alignas(64) PixelSums {
+  float r[N] = {}, g[N] = {}, b[N] = {}, coverage[N] = {};
+  float nx[N] = {}, ny[N] = {}, nz[N] = {}, ar[N] = {}, ag[N] = {}, ab[N] = {};
+  float depth[N], id[N] = {};
+};
+
+bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+
+/// floor() for |x| < 2^31 without a libm call (baseline x86-64 has no roundss).
+inline long floorToLong(float x) {
+  const long i = static_cast<long>(x);
+  return i - (static_cast<float>(i) > x ? 1 : 0);
+}
+
+class BlockTracer {
+ public:
+  BlockTracer(const TracerScene& s, const FrameData& f, FrameStats& st, PacketLog* log)
+      : s_(s), f_(f), stats_(st), log_(log) {}
+
+  void trace(const RayPacket& rays, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
+             PixelSums* first);
+
+ private:
+  void decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const;
+  void pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const;
+  void sampledLight(const Light& light, int li, int k, int depth, const std::uint64_t key[N], const SurfacePacket& sp,
+                    RayPacket& shadow, float contrib[3][N]) const;
+
+  const TracerScene& s_;
+  const FrameData& f_;
+  FrameStats& stats_;
+  PacketLog* log_;
+};
+
+int activeLanes(const RayPacket& p) {
+  int n = 0;
+  for (int i = 0; i < N; ++i) n += p.valid[i] != 0;
+  return n;
+}
+
+void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
+  const float gh = s_.groundHeight;
+  for (int i = 0; i < N; ++i) {
+    sp.hit[i] = false;
+    if (!rays.valid[i]) continue;
+    const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
+    const bool objectHit = hits.instance[i] != kNoHit;
+    float t = objectHit ? hits.t[i] : rays.tfar[i];
+    glm::vec3 n, g;
+    const Material* m = nullptr;
+    float id = 0;
+    bool ground = false;
+    if (s_.ground && dz != 0) {
+      const float tg = (gh - rays.oz[i]) / dz;
+      ground = tg > rays.tnear[i] && tg < t;
+      if (ground) t = tg;
+    }
+    const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
+    if (ground) {
+      n = g = glm::vec3(0, 0, dz < 0 ? 1.0f : -1.0f);
+      int mat = s_.groundMaterial;
+      if (s_.checkerMaterial >= 0) {
+        const float inv = 1.0f / s_.checkerSize;
+        const long cx = floorToLong(px * inv), cy = floorToLong(py * inv);
+        if ((cx + cy) & 1) mat = s_.checkerMaterial;
+      }
+      m = &s_.materials[static_cast<size_t>(mat)];
+    } else if (objectHit) {
+      const FrameInstance& inst = f_.instances[hits.instance[i]];
+      const TriangleMesh& mesh = *inst.mesh;
+      const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
+      const float u = hits.u[i], v = hits.v[i];
+      const glm::vec3 nObj = (1 - u - v) * mesh.normals[ni.x] + u * mesh.normals[ni.y] + v * mesh.normals[ni.z];
+      g = glm::normalize(inst.normalFromObject * glm::vec3(hits.ngx[i], hits.ngy[i], hits.ngz[i]));
+      n = glm::normalize(inst.normalFromObject * nObj);
+      // Face the viewer: the geometric normal first, then the shading normal on its side.
+      if (g.x * dx + g.y * dy + g.z * dz > 0) g = -g;
+      if (glm::dot(n, g) < 0) n = -n;
+      m = &s_.materials[static_cast<size_t>(inst.material)];
+      id = inst.id;
+    } else {
+      continue;  // sky
+    }
+    if (!finite3(px, py, pz) || !finite3(n.x, n.y, n.z)) continue;  // degenerate: dark
+    const float scale = 1e-4f * std::max(std::max(1.0f, std::abs(px)), std::max(std::abs(py), std::abs(pz)));
+    sp.hit[i] = true;
+    sp.px[i] = px, sp.py[i] = py, sp.pz[i] = pz;
+    sp.nx[i] = n.x, sp.ny[i] = n.y, sp.nz[i] = n.z;
+    sp.gx[i] = g.x, sp.gy[i] = g.y, sp.gz[i] = g.z;
+    sp.ox[i] = px + g.x * scale, sp.oy[i] = py + g.y * scale, sp.oz[i] = pz + g.z * scale;
+    sp.wx[i] = -dx, sp.wy[i] = -dy, sp.wz[i] = -dz;
+    sp.ar[i] = m->albedo.x, sp.ag[i] = m->albedo.y, sp.ab[i] = m->albedo.z;
+    sp.spec[i] = m->specular, sp.expo[i] = m->exponent, sp.refl[i] = m->reflectivity;
+    sp.t[i] = t;
+    sp.id[i] = id;
+  }
+}
+
+/// BRDF (Lambert + normalised Blinn-Phong with Schlick's rational power) times the
+/// irradiance E·cosθ, for lane i; shared by every light type.
+inline void shadeLane(const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float cosS, const glm::vec3& irradiance,
+                      float contrib[3][N]) {
+  float spec = 0;
+  if (sp.spec[i] > 0) {
+    const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
+    const float hl = std::sqrt(hx * hx + hy * hy + hz * hz);
+    const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / hl);
+    const float e = sp.expo[i];
+    spec = sp.spec[i] * (e + 8) * (0.125f * kInvPi) * (nh / (e - e * nh + nh));
+  }
+  contrib[0][i] = (sp.ar[i] * kInvPi + spec) * irradiance.x * cosS;
+  contrib[1][i] = (sp.ag[i] * kInvPi + spec) * irradiance.y * cosS;
+  contrib[2][i] = (sp.ab[i] * kInvPi + spec) * irradiance.z * cosS;
+}
+
+/// Fills lane i of a shadow packet; false when the ground plane already blocks it.
+inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float tfar,
+                       RayPacket& shadow) {
+  if (s.ground && wiz != 0) {
+    const float tg = (s.groundHeight - sp.oz[i]) / wiz;
+    if (tg > 0 && tg < tfar) return false;
+  }
+  shadow.valid[i] = -1;
+  shadow.ox[i] = sp.ox[i], shadow.oy[i] = sp.oy[i], shadow.oz[i] = sp.oz[i];
+  shadow.dx[i] = wix, shadow.dy[i] = wiy, shadow.dz[i] = wiz;
+  shadow.tnear[i] = 0;
+  shadow.tfar[i] = tfar;
+  return true;
+}
+
+void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
+  for (int i = 0; i < N; ++i) {
+    shadow.setInactive(i);
+    if (!sp.hit[i]) continue;
+    const float lx = light.position.x - sp.px[i], ly = light.position.y - sp.py[i], lz = light.position.z - sp.pz[i];
+    const float d2 = lx * lx + ly * ly + lz * lz;
+    const float d = std::sqrt(d2);
+    const float wix = lx / d, wiy = ly / d, wiz = lz / d;
+    const float cosS = sp.nx[i] * wix + sp.ny[i] * wiy + sp.nz[i] * wiz;
+    const float cosG = sp.gx[i] * wix + sp.gy[i] * wiy + sp.gz[i] * wiz;
+    if (!(cosS > 0 && cosG > 0 && d2 > 0)) continue;
+    if (!shadowLane(s_, sp, i, wix, wiy, wiz, d * (1 - 1e-4f), shadow)) continue;
+    shadeLane(sp, i, wix, wiy, wiz, cosS, light.power / d2, contrib);
+  }
+}
+
+void BlockTracer::sampledLight(const Light& light, int li, int k, int depth, const std::uint64_t key[N],
+                               const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
+  for (int i = 0; i < N; ++i) {
+    shadow.setInactive(i);
+    if (!sp.hit[i]) continue;
+    float u1 = 0, u2 = 0;
+    if (light.type == LightType::Area) {
+      const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), static_cast<std::uint64_t>(li),
+                                         static_cast<std::uint64_t>(k));
+      u1 = hashToFloat(h);
+      u2 = hashToFloat(mix64(h));
+    }
+    const LightSample ls = sampleLight(light, glm::vec3(sp.px[i], sp.py[i], sp.pz[i]), u1, u2);
+    const float cosS = sp.nx[i] * ls.wi.x + sp.ny[i] * ls.wi.y + sp.nz[i] * ls.wi.z;
+    const float cosG = sp.gx[i] * ls.wi.x + sp.gy[i] * ls.wi.y + sp.gz[i] * ls.wi.z;
+    if (!(cosS > 0 && cosG > 0) || ls.irradiance == glm::vec3(0) || !finite3(ls.wi.x, ls.wi.y, ls.wi.z)) continue;
+    const float tfar = std::isfinite(ls.distance) ? ls.distance * (1 - 1e-4f) : 1e30f;
+    if (!(tfar > 0) || !shadowLane(s_, sp, i, ls.wi.x, ls.wi.y, ls.wi.z, tfar, shadow)) continue;
+    shadeLane(sp, i, ls.wi.x, ls.wi.y, ls.wi.z, cosS, ls.irradiance * (1.0f / static_cast<float>(light.samples)), contrib);
+  }
+}
+
+void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int depth, const std::uint64_t key[N],
+                        float radiance[3][N], PixelSums* first) {
+  HitPacket hits;
+  if (log_) (depth == 0 ? log_->camera : log_->secondary).push_back(rays);
+  s_.accel->intersect(rays, hits, depth == 0);
+  (depth == 0 ? stats_.cameraRays : stats_.secondaryRays) += static_cast<std::uint64_t>(activeLanes(rays));
+
+  SurfacePacket sp;
+  decodeHits(rays, hits, sp);
+
+  // Sky for the rays that hit nothing.
+  for (int i = 0; i < N; ++i) {
+    if (!rays.valid[i] || sp.hit[i]) continue;
+    const glm::vec3 sky = s_.background.radiance(glm::vec3(rays.dx[i], rays.dy[i], rays.dz[i]));
+    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * sky[c];
+  }
+  if (first) {
+    for (int i = 0; i < N; ++i) {
+      if (!sp.hit[i]) continue;
+      first->coverage[i] += 1;
+      if (!s_.aovs) continue;
+      first->nx[i] += sp.nx[i], first->ny[i] += sp.ny[i], first->nz[i] += sp.nz[i];
+      first->ar[i] += sp.ar[i], first->ag[i] += sp.ag[i], first->ab[i] += sp.ab[i];
+      const float z = sp.t[i] * -(sp.wx[i] * f_.camForward.x + sp.wy[i] * f_.camForward.y + sp.wz[i] * f_.camForward.z);
+      if (z < first->depth[i]) first->depth[i] = z, first->id[i] = sp.id[i];
+    }
+  }
+
+  // Direct light: one shadow packet per light sample, over the lanes that face it.
+  alignas(64) float local[3][N];
+  for (int i = 0; i < N; ++i) {
+    local[0][i] = sp.hit[i] ? s_.ambient.x * sp.ar[i] : 0;
+    local[1][i] = sp.hit[i] ? s_.ambient.y * sp.ag[i] : 0;
+    local[2][i] = sp.hit[i] ? s_.ambient.z * sp.ab[i] : 0;
+  }
+  for (size_t li = 0; li < s_.lights.size(); ++li) {
+    const Light& light = s_.lights[li];
+    for (int k = 0; k < light.samples; ++k) {
+      RayPacket shadow;
+      alignas(64) float contrib[3][N];
+      if (light.type == LightType::Point) pointLight(light, sp, shadow, contrib);
+      else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
+      const int active = activeLanes(shadow);
+      if (active == 0) continue;
+      if (log_) log_->shadow.push_back(shadow);
+      bool blocked[N];
+      s_.accel->occluded(shadow, blocked);
+      stats_.shadowRays += static_cast<std::uint64_t>(active);
+      for (int i = 0; i < N; ++i)
+        if (shadow.valid[i] && !blocked[i])
+          for (int c = 0; c < 3; ++c) local[c][i] += contrib[c][i];
+    }
+  }
+
+  // Mirror reflection: the lanes on reflective surfaces continue as one packet.
+  RayPacket next;
+  alignas(64) float nextWeight[3][N];
+  bool any = false;
+  for (int i = 0; i < N; ++i) {
+    next.setInactive(i);
+    if (!sp.hit[i]) continue;
+    const float refl = sp.refl[i];
+    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * (1 - refl) * local[c][i];
+    if (refl <= 0 || depth >= s_.maxDepth) continue;
+    const float dx = -sp.wx[i], dy = -sp.wy[i], dz = -sp.wz[i];
+    const float dn = 2 * (dx * sp.nx[i] + dy * sp.ny[i] + dz * sp.nz[i]);
+    glm::vec3 r(dx - dn * sp.nx[i], dy - dn * sp.ny[i], dz - dn * sp.nz[i]);
+    r = glm::normalize(r);
+    if (r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] <= 0 || !finite3(r.x, r.y, r.z)) continue;
+    next.valid[i] = -1;
+    next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
+    next.dx[i] = r.x, next.dy[i] = r.y, next.dz[i] = r.z;
+    next.tnear[i] = 0;
+    next.tfar[i] = kInf;
+    for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;
+    any = true;
+  }
+  if (any) trace(next, nextWeight, depth + 1, key, radiance, nullptr);
+}
+
+}  // namespace
+
+void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Framebuffer& fb, FrameStats& stats, PacketLog* log) {
+  const int W = s.width, H = s.height, S = s.samples;
+  BlockTracer tracer(s, f, stats, log);
+  PixelSums sums;
+  int pixel[N];
+  float shiftX[N], shiftY[N], baseX[N], baseY[N];
+  for (int i = 0; i < N; ++i) {
+    sums.depth[i] = kInf;
+    const int x = bx + i % kBlock, y = by + i / kBlock;
+    pixel[i] = (x < W && y < H) ? y * W + x : -1;
+    baseX[i] = static_cast<float>(x);
+    baseY[i] = static_cast<float>(y);
+    // A per-pixel toroidal shift of the shared stratified pattern.
+    const std::uint64_t h = hashCoords(s.seed, static_cast<std::uint64_t>(f.frame), static_cast<std::uint64_t>(pixel[i]));
+    shiftX[i] = hashToFloat(h);
+    shiftY[i] = hashToFloat(mix64(h));
+  }
+  const float sx = 2 * f.tanHalfFov * f.aspect / static_cast<float>(W), sy = 2 * f.tanHalfFov / static_cast<float>(H);
+  const float ox = f.tanHalfFov * f.aspect, oy = f.tanHalfFov;
+  alignas(64) float one[3][N];
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < N; ++i) one[c][i] = 1;
+  for (int sIdx = 0; sIdx < S; ++sIdx) {
+    RayPacket cam;
+    alignas(64) float radiance[3][N] = {};
+    std::uint64_t key[N];
+    const glm::vec2 base = s.samplePattern[static_cast<size_t>(sIdx)];
+    for (int i = 0; i < N; ++i)
+      key[i] = hashCoords(s.seed, static_cast<std::uint64_t>(f.frame), static_cast<std::uint64_t>(pixel[i]), static_cast<std::uint64_t>(sIdx));
+    // Straight-line lane arithmetic, so that the compiler vectorises it.
+    for (int i = 0; i < N; ++i) {
+      float jx = base.x + shiftX[i], jy = base.y + shiftY[i];
+      jx = jx >= 1 ? jx - 1 : jx;
+      jy = jy >= 1 ? jy - 1 : jy;
+      const float x = (baseX[i] + jx) * sx - ox;
+      const float y = oy - (baseY[i] + jy) * sy;
+      const float dx = f.camForward.x + x * f.camRight.x + y * f.camUp.x;
+      const float dy = f.camForward.y + x * f.camRight.y + y * f.camUp.y;
+      const float dz = f.camForward.z + x * f.camRight.z + y * f.camUp.z;
+      const float len = std::sqrt(dx * dx + dy * dy + dz * dz);
+      cam.valid[i] = -1;
+      cam.ox[i] = f.camPos.x;
+      cam.oy[i] = f.camPos.y;
+      cam.oz[i] = f.camPos.z;
+      cam.dx[i] = dx / len;
+      cam.dy[i] = dy / len;
+      cam.dz[i] = dz / len;
+      cam.tnear[i] = 0;
+      cam.tfar[i] = kInf;
+    }
+    for (int i = 0; i < N; ++i)
+      if (pixel[i] < 0) cam.setInactive(i);  // past the right or bottom edge
+    tracer.trace(cam, one, 0, key, radiance, &sums);
+    for (int i = 0; i < N; ++i) {
+      sums.r[i] += radiance[0][i];
+      sums.g[i] += radiance[1][i];
+      sums.b[i] += radiance[2][i];
+    }
+  }
+  const float inv = 1.0f / static_cast<float>(S);
+  for (int i = 0; i < N; ++i) {
+    if (pixel[i] < 0) continue;
+    const size_t p = static_cast<size_t>(pixel[i]);
+    fb.rgba[4 * p + 0] = sums.r[i] * inv;
+    fb.rgba[4 * p + 1] = sums.g[i] * inv;
+    fb.rgba[4 * p + 2] = sums.b[i] * inv;
+    fb.rgba[4 * p + 3] = sums.coverage[i] * inv;
+    if (!fb.depth.empty()) fb.depth[p] = sums.depth[i];
+    if (!fb.normal.empty()) fb.normal[3 * p] = sums.nx[i] * inv, fb.normal[3 * p + 1] = sums.ny[i] * inv, fb.normal[3 * p + 2] = sums.nz[i] * inv;
+    if (!fb.albedo.empty()) fb.albedo[3 * p] = sums.ar[i] * inv, fb.albedo[3 * p + 1] = sums.ag[i] * inv, fb.albedo[3 * p + 2] = sums.ab[i] * inv;
+    if (!fb.id.empty()) fb.id[p] = sums.id[i];
+  }
+}
+
+}  // namespace spindle

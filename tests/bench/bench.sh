@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Spindle's benchmark: one run on one machine, side by side, medians of RUNS runs.
+#   tests/bench/bench.sh [BUILD_DIR]      (default build/release; RUNS=3, POV_FRAMES=12)
+# Prints seconds per frame for Spindle, POV-Ray 3.7 on the same scene
+# (tests/bench/bench_scene.pov) and an Embree-only pass casting exactly Spindle's camera
+# and shadow rays; the ratios against the targets; rays per second; the cost of 480
+# frames against 48; 1 thread against 2; and peak memory.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BUILD="${1:-build/release}"
+SPINDLE="$BUILD/spindle"
+FLOOR="$BUILD/tests/spindle_embree_floor"
+SCENE=tests/bench/bench_scene.yaml
+RUNS="${RUNS:-3}"
+POV_FRAMES="${POV_FRAMES:-12}"
+[ -x "$SPINDLE" ] && [ -x "$FLOOR" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
+if ! command -v povray >/dev/null; then
+  echo "installing povray (Debian's POV-Ray 3.7) for the comparison" >&2
+  { [ "$(id -u)" -eq 0 ] && apt-get install -y -qq --no-install-recommends povray >/dev/null 2>&1; } || echo "povray not available: its column is skipped" >&2
+fi
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+
+calc() { awk "BEGIN {print $*}"; }
+median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+now() { date +%s.%N; }
+# spindle_run FRAMES THREADS: wall seconds of a whole `spindle render`, files written.
+spindle_run() {
+  rm -rf "$TMP/out"
+  local t0 t1
+  t0=$(now)
+  "$SPINDLE" render "$SCENE" --frames "$1" --threads "$2" -o "$TMP/out/b_####.exr" --stats "$TMP/stats.json" --progress none 2>/dev/null
+  t1=$(now)
+  calc "$t1 - $t0"
+}
+peak_kib() { grep -o '"peak_rss_kib": [0-9]*' "$TMP/stats.json" | awk '{print $2}'; }
+
+echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
+
+w48=(); w480=(); w1=(); floor=(); render=(); rays=()
+for r in $(seq 1 "$RUNS"); do
+  w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
+  w480+=("$(spindle_run 1-480 2)"); peak480=$(peak_kib)
+  w1+=("$(spindle_run 1-48 1)")
+  # In-process: the render time of a frame and the Embree-only replay of its rays.
+  "$FLOOR" "$SCENE" 1 48 2 >"$TMP/floor.txt"
+  render+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
+  floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
+  rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
+done
+W48=$(printf '%s\n' "${w48[@]}" | median); W480=$(printf '%s\n' "${w480[@]}" | median); W1=$(printf '%s\n' "${w1[@]}" | median)
+R=$(printf '%s\n' "${render[@]}" | median); F=$(printf '%s\n' "${floor[@]}" | median); RAYS=$(printf '%s\n' "${rays[@]}" | median)
+SPF=$(calc "$W48 / 48")
+
+POV=""
+if command -v povray >/dev/null; then
+  pov=()
+  for r in $(seq 1 "$RUNS"); do
+    t0=$(now)
+    povray +Itests/bench/bench_scene.pov +O"$TMP/pov.png" +W640 +H360 +AM1 +A0.0 +R4 -J +KFI1 +KFF48 +SF1 +EF"$POV_FRAMES" \
+      +WT2 -D +FN8 >/dev/null 2>&1
+    t1=$(now)
+    pov+=("$(calc "($t1 - $t0) / $POV_FRAMES")")
+  done
+  POV=$(printf '%s\n' "${pov[@]}" | median)
+fi
+
+printf '\n%-44s %10s\n' "measure" "value"
+printf '%-44s %10.4f\n' "Spindle s/frame (48 frames, files written)" "$SPF"
+printf '%-44s %10.4f\n' "Spindle s/frame (render only, in process)" "$R"
+printf '%-44s %10.4f\n' "Embree-only s/frame (Spindle's rays)" "$F"
+[ -n "$POV" ] && printf '%-44s %10.4f\n' "POV-Ray 3.7 s/frame ($POV_FRAMES frames, 2 threads)" "$POV"
+printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
+printf '%-44s %10.2f\n' "Spindle Mrays/s (render only)" "$(calc "$RAYS / $R / 1000000")"
+echo
+printf '%-44s %10s %8s\n' "ratio" "value" "target"
+[ -n "$POV" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle (per frame, files written)" "$(calc "$POV / $SPF")" ">= 10"
+printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$(calc "$F / $R")" ">= 0.7"
+printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W48")" "<= 10.5"
+printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (48 frames, wall)" "$(calc "$W1 / $W48")" ">= 1.8"
+printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((peak48 / 1024)) / $((peak480 / 1024))" "equal"

@@ -1,0 +1,41 @@
+// The Embree-only floor for a scene: render a frame once keeping every ray packet it
+// cast, then time casting exactly those packets again through Embree alone (same
+// threads, same query paths, nothing else), next to the time of the full render.
+//
+//   spindle_embree_floor SCENE [FIRST LAST] [THREADS]
+// prints one line per frame: frame, render seconds, Embree-only seconds, rays.
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+
+#include "spindle/renderer.h"
+#include "spindle/scene_loader.h"
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s SCENE [FIRST LAST] [THREADS]\n", argv[0]);
+    return 2;
+  }
+  try {
+    const spindle::SceneDesc scene = spindle::loadSceneFile(argv[1]);
+    const int first = argc > 3 ? std::atoi(argv[2]) : scene.frames.frames.front();
+    const int last = argc > 3 ? std::atoi(argv[3]) : scene.frames.frames.back();
+    spindle::RenderOptions options;
+    options.threads = argc > 4 ? std::atoi(argv[4]) : 0;
+    spindle::Renderer renderer(scene, options);
+    std::printf("# frame render_s embree_only_s rays\n");
+    for (int f = first; f <= last; ++f) {
+      spindle::FrameStats stats;
+      renderer.render(f, &stats);
+      const auto log = renderer.captureRays(f);
+      std::uint64_t rays = 0;
+      const double floor = renderer.replayRays(f, *log, &rays);
+      std::printf("%d %.6f %.6f %llu\n", f, stats.seconds, floor, static_cast<unsigned long long>(rays));
+      std::fflush(stdout);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ERROR: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
