@@ -29,7 +29,9 @@ target_compile_options(spindle_flags INTERFACE
   # Bit-identical frames: no fused multiply-add contraction, no fast-math.
   -ffp-contract=off -fno-fast-math
   # sqrt() may then vectorise; results are the same IEEE values, only errno is not set.
-  -fno-math-errno)
+  -fno-math-errno
+  # Lets selects in lane loops vectorise; values are unchanged (FP exceptions are not used).
+  -fno-trapping-math)
 
 add_library(spindle_core STATIC
   renderer/rotation.cpp

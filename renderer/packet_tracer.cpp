@@ -23,7 +23,7 @@ struct alignas(64) SurfacePacket {
   float ar[N], ag[N], ab[N];  // albedo
   float spec[N], expo[N], refl[N];
   float t[N], id[N];
-  bool hit[N];
+  std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
 };
 
 /// Per-lane sums over the samples of a pixel.
@@ -70,7 +70,7 @@ int activeLanes(const RayPacket& p) {
 void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
   const float gh = s_.groundHeight;
   for (int i = 0; i < N; ++i) {
-    sp.hit[i] = false;
+    sp.hit[i] = 0;
     if (!rays.valid[i]) continue;
     const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
     const bool objectHit = hits.instance[i] != kNoHit;
@@ -90,8 +90,9 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
       int mat = s_.groundMaterial;
       if (s_.checkerMaterial >= 0) {
         const float inv = 1.0f / s_.checkerSize;
-        const long cx = floorToLong(px * inv), cy = floorToLong(py * inv);
-        if ((cx + cy) & 1) mat = s_.checkerMaterial;
+        // Branch-free: the checker's parity is a coin flip per lane.
+        const int parity = static_cast<int>((floorToLong(px * inv) + floorToLong(py * inv)) & 1);
+        mat += parity * (s_.checkerMaterial - s_.groundMaterial);
       }
       m = &s_.materials[static_cast<size_t>(mat)];
     } else if (objectHit) {
@@ -110,9 +111,10 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     } else {
       continue;  // sky
     }
-    if (!finite3(px, py, pz) || !finite3(n.x, n.y, n.z)) continue;  // degenerate: dark
+    const float all = px + py + pz + n.x + n.y + n.z;
+    if (!(all - all == 0)) continue;  // NaN or infinity somewhere: a degenerate hit, dark
     const float scale = 1e-4f * std::max(std::max(1.0f, std::abs(px)), std::max(std::abs(py), std::abs(pz)));
-    sp.hit[i] = true;
+    sp.hit[i] = 1;
     sp.px[i] = px, sp.py[i] = py, sp.pz[i] = pz;
     sp.nx[i] = n.x, sp.ny[i] = n.y, sp.nz[i] = n.z;
     sp.gx[i] = g.x, sp.gy[i] = g.y, sp.gz[i] = g.z;
@@ -158,18 +160,41 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
 }
 
 void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
+  // Straight-line lane arithmetic with selects, so that the compiler vectorises it.
+  const float Lx = light.position.x, Ly = light.position.y, Lz = light.position.z;
+  const float Pr = light.power.x, Pg = light.power.y, Pb = light.power.z;
+  const float gh = s_.groundHeight;
+  const bool ground = s_.ground;
   for (int i = 0; i < N; ++i) {
-    shadow.setInactive(i);
-    if (!sp.hit[i]) continue;
-    const float lx = light.position.x - sp.px[i], ly = light.position.y - sp.py[i], lz = light.position.z - sp.pz[i];
+    const float lx = Lx - sp.px[i], ly = Ly - sp.py[i], lz = Lz - sp.pz[i];
     const float d2 = lx * lx + ly * ly + lz * lz;
-    const float d = std::sqrt(d2);
-    const float wix = lx / d, wiy = ly / d, wiz = lz / d;
+    const float invD = 1.0f / std::sqrt(d2);
+    const float wix = lx * invD, wiy = ly * invD, wiz = lz * invD;
     const float cosS = sp.nx[i] * wix + sp.ny[i] * wiy + sp.nz[i] * wiz;
     const float cosG = sp.gx[i] * wix + sp.gy[i] * wiy + sp.gz[i] * wiz;
-    if (!(cosS > 0 && cosG > 0 && d2 > 0)) continue;
-    if (!shadowLane(s_, sp, i, wix, wiy, wiz, d * (1 - 1e-4f), shadow)) continue;
-    shadeLane(sp, i, wix, wiy, wiz, cosS, light.power / d2, contrib);
+    const float tfar = d2 * invD * (1 - 1e-4f);
+    const float tg = (gh - sp.oz[i]) / wiz;  // the ground plane between surface and light
+    const bool groundBlocks = ground & (tg > 0) & (tg < tfar);
+    const bool ok = (sp.hit[i] != 0) & (cosS > 0) & (cosG > 0) & (d2 > 0) & !groundBlocks;
+    // Lambert + normalised Blinn-Phong (Schlick's rational power instead of pow()).
+    const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
+    const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
+    const float e = sp.expo[i];
+    const float lobe = nh / std::max(e - e * nh + nh, 1e-30f);
+    const float spec = sp.spec[i] * (e + 8) * (0.125f * kInvPi) * lobe;
+    const float scale = cosS * invD * invD;  // E = I cosθ / d²
+    contrib[0][i] = ok ? (sp.ar[i] * kInvPi + spec) * Pr * scale : 0;
+    contrib[1][i] = ok ? (sp.ag[i] * kInvPi + spec) * Pg * scale : 0;
+    contrib[2][i] = ok ? (sp.ab[i] * kInvPi + spec) * Pb * scale : 0;
+    shadow.valid[i] = ok ? -1 : 0;
+    shadow.ox[i] = ok ? sp.ox[i] : 0;
+    shadow.oy[i] = ok ? sp.oy[i] : 0;
+    shadow.oz[i] = ok ? sp.oz[i] : 0;
+    shadow.dx[i] = ok ? wix : 0;
+    shadow.dy[i] = ok ? wiy : 0;
+    shadow.dz[i] = ok ? wiz : 1;
+    shadow.tnear[i] = 0;
+    shadow.tfar[i] = ok ? tfar : -kInf;
   }
 }
 
@@ -249,7 +274,15 @@ void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int dep
     }
   }
 
+  for (int i = 0; i < N; ++i) {
+    const float keep = sp.hit[i] ? 1 - sp.refl[i] : 0;
+    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * keep * local[c][i];
+  }
+
   // Mirror reflection: the lanes on reflective surfaces continue as one packet.
+  bool reflective = false;
+  for (int i = 0; i < N; ++i) reflective |= sp.hit[i] && sp.refl[i] > 0;
+  if (!reflective || depth >= s_.maxDepth) return;
   RayPacket next;
   alignas(64) float nextWeight[3][N];
   bool any = false;
@@ -257,8 +290,7 @@ void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int dep
     next.setInactive(i);
     if (!sp.hit[i]) continue;
     const float refl = sp.refl[i];
-    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * (1 - refl) * local[c][i];
-    if (refl <= 0 || depth >= s_.maxDepth) continue;
+    if (refl <= 0) continue;
     const float dx = -sp.wx[i], dy = -sp.wy[i], dz = -sp.wz[i];
     const float dn = 2 * (dx * sp.nx[i] + dy * sp.ny[i] + dz * sp.nz[i]);
     glm::vec3 r(dx - dn * sp.nx[i], dy - dn * sp.ny[i], dz - dn * sp.nz[i]);
@@ -283,6 +315,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   PixelSums sums;
   int pixel[N];
   float shiftX[N], shiftY[N], baseX[N], baseY[N];
+  std::uint64_t pixelKey[N];
   for (int i = 0; i < N; ++i) {
     sums.depth[i] = kInf;
     const int x = bx + i % kBlock, y = by + i / kBlock;
@@ -290,40 +323,45 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     baseX[i] = static_cast<float>(x);
     baseY[i] = static_cast<float>(y);
     // A per-pixel toroidal shift of the shared stratified pattern.
-    const std::uint64_t h = hashCoords(s.seed, static_cast<std::uint64_t>(f.frame), static_cast<std::uint64_t>(pixel[i]));
-    shiftX[i] = hashToFloat(h);
-    shiftY[i] = hashToFloat(mix64(h));
+    pixelKey[i] = hashCoords(s.seed, static_cast<std::uint64_t>(f.frame), static_cast<std::uint64_t>(pixel[i]));
+    shiftX[i] = hashToFloat(pixelKey[i]);
+    shiftY[i] = hashToFloat(mix64(pixelKey[i]));
   }
   const float sx = 2 * f.tanHalfFov * f.aspect / static_cast<float>(W), sy = 2 * f.tanHalfFov / static_cast<float>(H);
   const float ox = f.tanHalfFov * f.aspect, oy = f.tanHalfFov;
+  const float fx = f.camForward.x, fy = f.camForward.y, fz = f.camForward.z;
+  const float rx = f.camRight.x, ry = f.camRight.y, rz = f.camRight.z;
+  const float ux = f.camUp.x, uy = f.camUp.y, uz = f.camUp.z;
+  const float px = f.camPos.x, py = f.camPos.y, pz = f.camPos.z;
   alignas(64) float one[3][N];
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < N; ++i) one[c][i] = 1;
   for (int sIdx = 0; sIdx < S; ++sIdx) {
     RayPacket cam;
     alignas(64) float radiance[3][N] = {};
-    std::uint64_t key[N];
+    std::uint64_t key[N] = {};
     const glm::vec2 base = s.samplePattern[static_cast<size_t>(sIdx)];
-    for (int i = 0; i < N; ++i)
-      key[i] = hashCoords(s.seed, static_cast<std::uint64_t>(f.frame), static_cast<std::uint64_t>(pixel[i]), static_cast<std::uint64_t>(sIdx));
+    // Keys for the sample's random numbers; only sampled (area) lights draw any.
+    if (s.randomLights)
+      for (int i = 0; i < N; ++i) key[i] = hashCoords(pixelKey[i], static_cast<std::uint64_t>(sIdx));
     // Straight-line lane arithmetic, so that the compiler vectorises it.
     for (int i = 0; i < N; ++i) {
       float jx = base.x + shiftX[i], jy = base.y + shiftY[i];
-      jx = jx >= 1 ? jx - 1 : jx;
-      jy = jy >= 1 ? jy - 1 : jy;
+      jx -= static_cast<float>(static_cast<int>(jx));  // jx in [0, 2): wrap to [0, 1)
+      jy -= static_cast<float>(static_cast<int>(jy));
       const float x = (baseX[i] + jx) * sx - ox;
       const float y = oy - (baseY[i] + jy) * sy;
-      const float dx = f.camForward.x + x * f.camRight.x + y * f.camUp.x;
-      const float dy = f.camForward.y + x * f.camRight.y + y * f.camUp.y;
-      const float dz = f.camForward.z + x * f.camRight.z + y * f.camUp.z;
-      const float len = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const float dx = fx + x * rx + y * ux;
+      const float dy = fy + x * ry + y * uy;
+      const float dz = fz + x * rz + y * uz;
+      const float inv = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
       cam.valid[i] = -1;
-      cam.ox[i] = f.camPos.x;
-      cam.oy[i] = f.camPos.y;
-      cam.oz[i] = f.camPos.z;
-      cam.dx[i] = dx / len;
-      cam.dy[i] = dy / len;
-      cam.dz[i] = dz / len;
+      cam.ox[i] = px;
+      cam.oy[i] = py;
+      cam.oz[i] = pz;
+      cam.dx[i] = dx * inv;
+      cam.dy[i] = dy * inv;
+      cam.dz[i] = dz * inv;
       cam.tnear[i] = 0;
       cam.tfar[i] = kInf;
     }

@@ -46,6 +46,7 @@ struct TracerScene {
   int width = 1, height = 1, samples = 1, maxDepth = 0;
   std::uint64_t seed = 0;
   bool aovs = false;                    // any of depth, normal, albedo, id asked for
+  bool randomLights = false;            // an area light: shading draws random numbers
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
 };
 

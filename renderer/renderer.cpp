@@ -79,7 +79,10 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.accel = m.accel.get();
   for (const MaterialDesc& d : scene.materials) t.materials.push_back(makeMaterial(d));
   t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
-  for (const LightDesc& l : scene.lights) t.lights.push_back(makeLight(l));
+  for (const LightDesc& l : scene.lights) {
+    t.lights.push_back(makeLight(l));
+    t.randomLights |= l.type == LightType::Area;
+  }
   t.background = {glm::vec3(scene.background.top), glm::vec3(scene.background.bottom)};
   t.ambient = glm::vec3(scene.ambient);
   t.ground = scene.ground.enabled;
