@@ -1,6 +1,8 @@
 #include "embree_accel.h"
 
+#include <cstddef>
 #include <cstring>
+#include <limits>
 #include <mutex>
 
 #include <embree3/rtcore.h>
@@ -105,60 +107,38 @@ void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject) {
   impl_->check("commit frame transforms");
 }
 
-void EmbreeAccel::intersect(const RayPacket& rays, HitPacket& hits, bool coherent) const {
+// Our packets are Embree's structures field for field: passed in place, never copied.
+#define SPINDLE_SAME_FIELD(ours, theirs) static_assert(offsetof(RayHitPacket, ours) == offsetof(RTCRayHit16, theirs))
+SPINDLE_SAME_FIELD(ray.ox, ray.org_x);
+SPINDLE_SAME_FIELD(ray.tnear, ray.tnear);
+SPINDLE_SAME_FIELD(ray.dx, ray.dir_x);
+SPINDLE_SAME_FIELD(ray.time, ray.time);
+SPINDLE_SAME_FIELD(ray.tfar, ray.tfar);
+SPINDLE_SAME_FIELD(ray.mask, ray.mask);
+SPINDLE_SAME_FIELD(ray.valid, ray.id);
+SPINDLE_SAME_FIELD(ray.flags, ray.flags);
+SPINDLE_SAME_FIELD(hit.ngx, hit.Ng_x);
+SPINDLE_SAME_FIELD(hit.u, hit.u);
+SPINDLE_SAME_FIELD(hit.prim, hit.primID);
+SPINDLE_SAME_FIELD(hit.geom, hit.geomID);
+SPINDLE_SAME_FIELD(hit.instance, hit.instID);
+#undef SPINDLE_SAME_FIELD
+static_assert(sizeof(RayHitPacket) == sizeof(RTCRayHit16) && sizeof(RayPacket) == sizeof(RTCRay16));
+
+void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) RTCRayHit16 rh;
-  std::memcpy(rh.ray.org_x, rays.ox, sizeof rays.ox);
-  std::memcpy(rh.ray.org_y, rays.oy, sizeof rays.oy);
-  std::memcpy(rh.ray.org_z, rays.oz, sizeof rays.oz);
-  std::memcpy(rh.ray.dir_x, rays.dx, sizeof rays.dx);
-  std::memcpy(rh.ray.dir_y, rays.dy, sizeof rays.dy);
-  std::memcpy(rh.ray.dir_z, rays.dz, sizeof rays.dz);
-  std::memcpy(rh.ray.tnear, rays.tnear, sizeof rays.tnear);
-  std::memcpy(rh.ray.tfar, rays.tfar, sizeof rays.tfar);
-  for (int i = 0; i < kPacketSize; ++i) {
-    rh.ray.time[i] = 0;
-    rh.ray.mask[i] = ~0u;
-    rh.ray.id[i] = static_cast<unsigned>(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-  }
-  rtcIntersect16(rays.valid, impl_->top, &context, &rh);
-  std::memcpy(hits.t, rh.ray.tfar, sizeof hits.t);
-  std::memcpy(hits.u, rh.hit.u, sizeof hits.u);
-  std::memcpy(hits.v, rh.hit.v, sizeof hits.v);
-  std::memcpy(hits.ngx, rh.hit.Ng_x, sizeof hits.ngx);
-  std::memcpy(hits.ngy, rh.hit.Ng_y, sizeof hits.ngy);
-  std::memcpy(hits.ngz, rh.hit.Ng_z, sizeof hits.ngz);
-  std::memcpy(hits.prim, rh.hit.primID, sizeof hits.prim);
-  for (int i = 0; i < kPacketSize; ++i)
-    hits.instance[i] = (rays.valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) ? rh.hit.instID[0][i] : kNoHit;
+  for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect16(packet.ray.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
 }
 
-void EmbreeAccel::occluded(const RayPacket& rays, bool occluded[kPacketSize]) const {
+void EmbreeAccel::occluded(RayPacket& rays, bool occluded[kPacketSize]) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
-  alignas(64) RTCRay16 r;
-  std::memcpy(r.org_x, rays.ox, sizeof rays.ox);
-  std::memcpy(r.org_y, rays.oy, sizeof rays.oy);
-  std::memcpy(r.org_z, rays.oz, sizeof rays.oz);
-  std::memcpy(r.dir_x, rays.dx, sizeof rays.dx);
-  std::memcpy(r.dir_y, rays.dy, sizeof rays.dy);
-  std::memcpy(r.dir_z, rays.dz, sizeof rays.dz);
-  std::memcpy(r.tnear, rays.tnear, sizeof rays.tnear);
-  std::memcpy(r.tfar, rays.tfar, sizeof rays.tfar);
-  for (int i = 0; i < kPacketSize; ++i) {
-    r.time[i] = 0;
-    r.mask[i] = ~0u;
-    r.id[i] = static_cast<unsigned>(i);
-    r.flags[i] = 0;
-  }
-  rtcOccluded16(rays.valid, impl_->top, &context, &r);
-  // Embree marks an occluded ray by setting tfar to -inf.
-  for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && r.tfar[i] < 0 && rays.tfar[i] >= 0;
+  rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
+  // Embree marks an occluded ray by setting its tfar to -inf.
+  for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && rays.tfar[i] == -std::numeric_limits<float>::infinity();
 }
 
 }  // namespace spindle

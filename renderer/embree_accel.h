@@ -27,10 +27,12 @@ class EmbreeAccel {
   /// Sets every instance's world-from-object transform and commits the top level only.
   void setTransforms(const std::vector<glm::mat4>& worldFromObject);
 
-  /// Closest hits for the active lanes. `coherent` is for camera rays only.
-  void intersect(const RayPacket& rays, HitPacket& hits, bool coherent) const;
-  /// Sets occluded[i] for active lanes that hit anything within [tnear, tfar].
-  void occluded(const RayPacket& rays, bool occluded[kPacketSize]) const;
+  /// Closest hits for the active lanes, in place: ray.tfar becomes the hit distance.
+  /// `coherent` is for camera rays only.
+  void intersect(RayHitPacket& packet, bool coherent) const;
+  /// Sets occluded[i] for active lanes that hit anything within [tnear, tfar]
+  /// (Embree overwrites their tfar).
+  void occluded(RayPacket& rays, bool occluded[kPacketSize]) const;
 
  private:
   struct Impl;

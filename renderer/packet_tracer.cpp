@@ -46,7 +46,7 @@ class BlockTracer {
   BlockTracer(const TracerScene& s, const FrameData& f, FrameStats& st, PacketLog* log)
       : s_(s), f_(f), stats_(st), log_(log) {}
 
-  void trace(const RayPacket& rays, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
+  void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
              PixelSums* first);
 
  private:
@@ -74,7 +74,7 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     if (!rays.valid[i]) continue;
     const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
     const bool objectHit = hits.instance[i] != kNoHit;
-    float t = objectHit ? hits.t[i] : rays.tfar[i];
+    float t = rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     glm::vec3 n, g;
     const Material* m = nullptr;
     float id = 0;
@@ -220,11 +220,12 @@ void BlockTracer::sampledLight(const Light& light, int li, int k, int depth, con
   }
 }
 
-void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int depth, const std::uint64_t key[N],
+void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
                         float radiance[3][N], PixelSums* first) {
-  HitPacket hits;
+  const RayPacket& rays = packet.ray;
+  const HitPacket& hits = packet.hit;
   if (log_) (depth == 0 ? log_->camera : log_->secondary).push_back(rays);
-  s_.accel->intersect(rays, hits, depth == 0);
+  s_.accel->intersect(packet, depth == 0);
   (depth == 0 ? stats_.cameraRays : stats_.secondaryRays) += static_cast<std::uint64_t>(activeLanes(rays));
 
   SurfacePacket sp;
@@ -283,7 +284,8 @@ void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int dep
   bool reflective = false;
   for (int i = 0; i < N; ++i) reflective |= sp.hit[i] && sp.refl[i] > 0;
   if (!reflective || depth >= s_.maxDepth) return;
-  RayPacket next;
+  RayHitPacket nextPacket;
+  RayPacket& next = nextPacket.ray;
   alignas(64) float nextWeight[3][N];
   bool any = false;
   for (int i = 0; i < N; ++i) {
@@ -304,7 +306,7 @@ void BlockTracer::trace(const RayPacket& rays, const float weight[3][N], int dep
     for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;
     any = true;
   }
-  if (any) trace(next, nextWeight, depth + 1, key, radiance, nullptr);
+  if (any) trace(nextPacket, nextWeight, depth + 1, key, radiance, nullptr);
 }
 
 }  // namespace
@@ -337,7 +339,8 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < N; ++i) one[c][i] = 1;
   for (int sIdx = 0; sIdx < S; ++sIdx) {
-    RayPacket cam;
+    RayHitPacket camPacket;
+    RayPacket& cam = camPacket.ray;
     alignas(64) float radiance[3][N] = {};
     std::uint64_t key[N] = {};
     const glm::vec2 base = s.samplePattern[static_cast<size_t>(sIdx)];
@@ -367,7 +370,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     }
     for (int i = 0; i < N; ++i)
       if (pixel[i] < 0) cam.setInactive(i);  // past the right or bottom edge
-    tracer.trace(cam, one, 0, key, radiance, &sums);
+    tracer.trace(camPacket, one, 0, key, radiance, &sums);
     for (int i = 0; i < N; ++i) {
       sums.r[i] += radiance[0][i];
       sums.g[i] += radiance[1][i];

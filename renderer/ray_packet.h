@@ -1,6 +1,8 @@
 #pragma once
-// 16-wide ray packets in structure-of-arrays form: our own types, so that only
-// embree_accel.cpp sees Embree's. A packet covers a 4x4 block of pixels.
+// 16-wide ray packets in structure-of-arrays form. The fields mirror Embree's RTCRay16
+// and RTCHit16 (checked by static_asserts in embree_accel.cpp), so packets go to Embree
+// in place, without a copy; only embree_accel.cpp sees Embree's own types. A packet
+// covers a 4x4 block of pixels.
 #include <cstdint>
 #include <limits>
 
@@ -10,11 +12,20 @@ constexpr int kPacketSize = 16;
 constexpr unsigned kNoHit = std::numeric_limits<unsigned>::max();
 
 struct alignas(64) RayPacket {
-  float ox[kPacketSize], oy[kPacketSize], oz[kPacketSize];
-  float dx[kPacketSize], dy[kPacketSize], dz[kPacketSize];
-  float tnear[kPacketSize], tfar[kPacketSize];
-  std::int32_t valid[kPacketSize];  // -1 = active lane, 0 = unused
+  float ox[kPacketSize], oy[kPacketSize], oz[kPacketSize], tnear[kPacketSize];
+  float dx[kPacketSize], dy[kPacketSize], dz[kPacketSize], time[kPacketSize];
+  float tfar[kPacketSize];  // after an intersection: the distance to the hit
+  std::uint32_t mask[kPacketSize];
+  std::int32_t valid[kPacketSize];  // Embree's ray id field, used as the lane mask: -1 active, 0 unused
+  std::uint32_t flags[kPacketSize];
 
+  RayPacket() {
+    for (int i = 0; i < kPacketSize; ++i) {
+      time[i] = 0;
+      mask[i] = ~0u;
+      flags[i] = 0;
+    }
+  }
   void setInactive(int i) {
     valid[i] = 0;
     ox[i] = oy[i] = oz[i] = 0;
@@ -26,9 +37,16 @@ struct alignas(64) RayPacket {
 };
 
 struct alignas(64) HitPacket {
-  float t[kPacketSize], u[kPacketSize], v[kPacketSize];
   float ngx[kPacketSize], ngy[kPacketSize], ngz[kPacketSize];  // object space, unnormalised
-  unsigned prim[kPacketSize], instance[kPacketSize];           // instance == kNoHit: miss
+  float u[kPacketSize], v[kPacketSize];
+  unsigned prim[kPacketSize], geom[kPacketSize];
+  unsigned instance[kPacketSize];  // kNoHit: a miss (or an unused lane)
+};
+
+/// A packet and its hits, laid out as Embree's RTCRayHit16.
+struct alignas(64) RayHitPacket {
+  RayPacket ray;
+  HitPacket hit;
 };
 
 }  // namespace spindle

@@ -219,12 +219,16 @@ double Renderer::replayRays(int frame, const RayLog& log, std::uint64_t* rays) {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, packets.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
         std::uint64_t n = 0;
         for (size_t i = r.begin(); i < r.end(); ++i) {
+          // Embree writes into the packet: cast a copy (a memcpy, as a renderer's own
+          // ray generation would write it).
           if (shadow) {
+            RayPacket rays = packets[i];
             bool blocked[kPacketSize];
-            m.accel->occluded(packets[i], blocked);
+            m.accel->occluded(rays, blocked);
           } else {
-            HitPacket hits;
-            m.accel->intersect(packets[i], hits, coherent);
+            RayHitPacket packet;
+            packet.ray = packets[i];
+            m.accel->intersect(packet, coherent);
           }
           for (int k = 0; k < kPacketSize; ++k) n += packets[i].valid[k] != 0;
         }
