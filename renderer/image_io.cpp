@@ -107,6 +107,10 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
   spec.attribute("compression", settings.exrCompression);
   spec.attribute("oiio:ColorSpace", "Linear");
   stampMetadata(spec, meta);
+  if (nc == 4) {  // RGBA only: the framebuffer is already the interleaved image
+    writeWith(path, "openexr", spec, OIIO::TypeDesc::FLOAT, fb.rgba.data());
+    return;
+  }
   std::vector<float> data(n * nc);
   for (size_t p = 0; p < n; ++p) {
     float* px = &data[p * nc];
