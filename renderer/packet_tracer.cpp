@@ -136,8 +136,7 @@ inline void shadeLane(const SurfacePacket& sp, int i, float wix, float wiy, floa
     const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
     const float hl = std::sqrt(hx * hx + hy * hy + hz * hz);
     const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / hl);
-    const float e = sp.expo[i];
-    spec = sp.spec[i] * (e + 8) * (0.125f * kInvPi) * (nh / (e - e * nh + nh));
+    spec = specularLobe(sp.spec[i], sp.expo[i], nh);
   }
   contrib[0][i] = (sp.ar[i] * kInvPi + spec) * irradiance.x * cosS;
   contrib[1][i] = (sp.ag[i] * kInvPi + spec) * irradiance.y * cosS;
@@ -176,12 +175,10 @@ void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPac
     const float tg = (gh - sp.oz[i]) / wiz;  // the ground plane between surface and light
     const bool groundBlocks = ground & (tg > 0) & (tg < tfar);
     const bool ok = (sp.hit[i] != 0) & (cosS > 0) & (cosG > 0) & (d2 > 0) & !groundBlocks;
-    // Lambert + normalised Blinn-Phong (Schlick's rational power instead of pow()).
+    // Lambert + the glossy lobe.
     const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
     const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
-    const float e = sp.expo[i];
-    const float lobe = nh / std::max(e - e * nh + nh, 1e-30f);
-    const float spec = sp.spec[i] * (e + 8) * (0.125f * kInvPi) * lobe;
+    const float spec = specularLobe(sp.spec[i], sp.expo[i], nh);
     const float scale = cosS * invD * invD;  // E = I cosθ / d²
     contrib[0][i] = ok ? (sp.ar[i] * kInvPi + spec) * Pr * scale : 0;
     contrib[1][i] = ok ? (sp.ag[i] * kInvPi + spec) * Pg * scale : 0;

@@ -98,16 +98,4 @@ LightSample sampleLight(const Light& light, const glm::vec3& p, float u1, float 
   return s;
 }
 
-glm::vec3 evalBrdf(const Material& m, const glm::vec3& n, const glm::vec3& wo, const glm::vec3& wi) {
-  glm::vec3 f = m.albedo * (1.0f / kPi);
-  if (m.specular > 0) {
-    const glm::vec3 h = glm::normalize(wo + wi);
-    const float nh = std::max(0.0f, glm::dot(n, h));
-    // Schlick's rational form of nh^e: the same lobe within a few percent, without pow().
-    const float lobe = nh / (m.exponent - m.exponent * nh + nh);
-    f += glm::vec3(m.specular * (m.exponent + 8) / (8 * kPi) * lobe);
-  }
-  return f;
-}
-
 }  // namespace spindle

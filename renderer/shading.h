@@ -1,6 +1,7 @@
 #pragma once
 // Materials, lights and the background in render-ready form (float, precomputed),
 // and the local shading model: Lambert diffuse plus a normalised Blinn-Phong lobe.
+#include <algorithm>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -45,7 +46,12 @@ struct LightSample {
 };
 LightSample sampleLight(const Light& light, const glm::vec3& p, float u1, float u2);
 
-/// BRDF value for light arriving from wi and leaving towards wo, around normal n.
-glm::vec3 evalBrdf(const Material& m, const glm::vec3& n, const glm::vec3& wo, const glm::vec3& wi);
+/// The glossy part of the BRDF: a normalised Blinn-Phong lobe of exponent e and the
+/// given weight at n·h = nh, with Schlick's rational form nh / (e - e·nh + nh) in place
+/// of nh^e (the same lobe within a few percent, without pow()). Inline so that the lane
+/// loops that call it vectorise.
+inline float specularLobe(float weight, float e, float nh) {
+  return weight * (e + 8) * (0.125f * 0.318309886183790671f) * (nh / std::max(e - e * nh + nh, 1e-30f));
+}
 
 }  // namespace spindle
