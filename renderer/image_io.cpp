@@ -67,21 +67,27 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
   const size_t n = fb.pixelCount();
   if (format == ImageFormat::Png) {
     const bool wide = settings.pngBitDepth == 16;
+    const int nc = settings.pngAlpha ? 4 : 3;
     const float scale = wide ? 65535.0f : 255.0f;
-    OIIO::ImageSpec spec(fb.width, fb.height, 4, wide ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8);
-    spec.alpha_channel = 3;
-    spec.attribute("oiio:UnassociatedAlpha", 1);  // our RGB is not to be divided by alpha
+    OIIO::ImageSpec spec(fb.width, fb.height, nc, wide ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8);
+    if (settings.pngAlpha) {
+      spec.alpha_channel = 3;
+      spec.attribute("oiio:UnassociatedAlpha", 1);  // our RGB is not to be divided by alpha
+    }
     spec.attribute("oiio:ColorSpace", "sRGB");
     stampMetadata(spec, meta);
     std::vector<std::uint16_t> wideData;
     std::vector<std::uint8_t> narrowData;
-    (wide ? wideData.resize(4 * n) : narrowData.resize(4 * n));
-    for (size_t i = 0; i < 4 * n; ++i) {
-      const float v = (i % 4 == 3) ? std::clamp(fb.rgba[i], 0.0f, 1.0f) : linearToSrgb(fb.rgba[i]);
-      const float q = std::floor(v * scale + 0.5f);
-      if (wide) wideData[i] = static_cast<std::uint16_t>(q);
-      else narrowData[i] = static_cast<std::uint8_t>(q);
-    }
+    (wide ? wideData.resize(static_cast<size_t>(nc) * n) : narrowData.resize(static_cast<size_t>(nc) * n));
+    for (size_t p = 0; p < n; ++p)
+      for (int c = 0; c < nc; ++c) {
+        const float linear = fb.rgba[4 * p + static_cast<size_t>(c)];
+        const float v = c == 3 ? std::clamp(linear, 0.0f, 1.0f) : linearToSrgb(linear);
+        const float q = std::floor(v * scale + 0.5f);
+        const size_t i = p * static_cast<size_t>(nc) + static_cast<size_t>(c);
+        if (wide) wideData[i] = static_cast<std::uint16_t>(q);
+        else narrowData[i] = static_cast<std::uint8_t>(q);
+      }
     writeWith(path, "png", spec, wide ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8,
               wide ? static_cast<const void*>(wideData.data()) : narrowData.data());
     return;

@@ -340,8 +340,9 @@ void Loader::renderSettings(const YamlNode& n, RenderSettings& r) const {
            {"pxr24", "pxr24"}, {"b44", "b44"}, {"b44a", "b44a"}, {"dwaa", "dwaa"}, {"dwab", "dwab"}});
   }
   if (const YamlNode* p = find(n, "png")) {
-    map(*p, "render png", {"bit_depth"});
+    map(*p, "render png", {"bit_depth", "alpha"});
     if (const YamlNode* b = find(*p, "bit_depth")) r.pngBitDepth = choice<int>(*b, "render png bit_depth", {{"8", 8}, {"16", 16}});
+    if (const YamlNode* a = find(*p, "alpha")) r.pngAlpha = boolean(*a, "render png alpha");
   }
 }
 

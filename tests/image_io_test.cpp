@@ -111,6 +111,14 @@ TEST(ImageIo, PngSrgbValues) {
   wide.pngBitDepth = 16;
   writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, wide, {}); });
   EXPECT_EQ(std::lround(readImage(path).at(2, 0, 0) * 65535), std::lround(65535 * (1.055 * std::pow(0.5, 1 / 2.4) - 0.055)));
+  // render.png.alpha: false writes RGB only, the same colour values.
+  RenderSettings opaque;
+  opaque.pngAlpha = false;
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, opaque, {}); });
+  const ImageData rgb = readImage(path);
+  ASSERT_EQ(rgb.channels.size(), 3u);
+  EXPECT_EQ(std::lround(rgb.at(2, 0, 0) * 255), 188);
+  EXPECT_EQ(std::lround(rgb.at(3, 0, 0) * 255), 255);
 }
 
 // An output folder that cannot be made (a file is in the way) is a RenderError that

@@ -196,3 +196,19 @@ TEST(SceneLoader, OrientationForms) {
   EXPECT_NEAR(std::abs(k[2].q.z), 1, 1e-15);
   EXPECT_EQ(k[2].time, 1.5);
 }
+
+TEST(SceneLoader, RenderOutputSettings) {
+  const SceneDesc s = loadSceneFromString(
+      "render: {passes: [depth, id], exr: {pixel_type: float, compression: piz}, png: {bit_depth: 16, alpha: false}}\n"
+      "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n",
+      "s.yaml");
+  EXPECT_TRUE(s.render.passDepth);
+  EXPECT_TRUE(s.render.passId);
+  EXPECT_FALSE(s.render.passNormal);
+  EXPECT_EQ(s.render.exrPixelType, ExrPixelType::Float);
+  EXPECT_EQ(s.render.exrCompression, "piz");
+  EXPECT_EQ(s.render.pngBitDepth, 16);
+  EXPECT_FALSE(s.render.pngAlpha);
+  EXPECT_NE(errorOf("render: {png: {alpha: maybe}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n").find("1:23: render png alpha: expected true or false"),
+            std::string::npos);
+}

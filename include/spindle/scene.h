@@ -126,6 +126,7 @@ struct RenderSettings {
   ExrPixelType exrPixelType = ExrPixelType::Half;
   std::string exrCompression = "zip";
   int pngBitDepth = 8;
+  bool pngAlpha = true;  ///< false: RGB only, the sky opaque as the camera saw it
 };
 
 struct FrameRange {
