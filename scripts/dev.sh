@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 # (idiff for side-by-side checks, Slurm and munge for the farm test).
 BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev
                 libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
-TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge)
+TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps)
 
 install_missing() {
   local missing=()
