@@ -47,16 +47,42 @@ add_library(spindle_core STATIC
   renderer/embree_accel.cpp
   renderer/shading.cpp
   renderer/packet_tracer.cpp
+  renderer/shading_isa.cpp
   renderer/renderer.cpp
   renderer/image_io.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
   renderer/image_diff.cpp
 )
+set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
-target_compile_definitions(spindle_core PUBLIC
-  SPINDLE_VERSION="${PROJECT_VERSION}"
-  GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+target_compile_definitions(spindle_core PUBLIC ${SPINDLE_CORE_DEFINITIONS})
+
+# The shading kernels once more for wider x86-64 levels, chosen at run time by
+# renderer/shading_isa.cpp (the baseline build above runs everywhere). Same source, same
+# floating-point rules, so the same bits; tests/kernel_symbols.sh checks that these
+# objects define nothing the linker could share with the baseline code.
+set(SPINDLE_KERNEL_OBJECTS "")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  include(CheckCXXCompilerFlag)
+  foreach(_kernel "avx2;x86-64-v3" "avx512;x86-64-v4")
+    list(GET _kernel 0 _isa)
+    list(GET _kernel 1 _march)
+    string(MAKE_C_IDENTIFIER "SPINDLE_CAN_${_march}" _can)
+    check_cxx_compiler_flag(-march=${_march} ${_can})
+    if(${_can})
+      add_library(spindle_kernel_${_isa} OBJECT renderer/packet_tracer.cpp)
+      target_include_directories(spindle_kernel_${_isa} PRIVATE include renderer)
+      target_compile_definitions(spindle_kernel_${_isa} PRIVATE ${SPINDLE_CORE_DEFINITIONS} SPINDLE_KERNEL_NS=kernel_${_isa})
+      target_compile_options(spindle_kernel_${_isa} PRIVATE -march=${_march} -mtune=generic)
+      target_link_libraries(spindle_kernel_${_isa} PRIVATE spindle_flags glm::glm)
+      target_sources(spindle_core PRIVATE $<TARGET_OBJECTS:spindle_kernel_${_isa}>)
+      string(TOUPPER ${_isa} _ISA)
+      target_compile_definitions(spindle_core PRIVATE SPINDLE_HAVE_KERNEL_${_ISA})
+      list(APPEND SPINDLE_KERNEL_OBJECTS $<TARGET_OBJECTS:spindle_kernel_${_isa}>)
+    endif()
+  endforeach()
+endif()
 target_link_libraries(spindle_core
   PUBLIC glm::glm
   PRIVATE spindle_flags embree TBB::tbb OpenImageIO::OpenImageIO OpenEXR::OpenEXR yaml-cpp Threads::Threads)

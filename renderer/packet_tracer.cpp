@@ -5,7 +5,12 @@
 
 #include "spindle/sampling.h"
 
-namespace spindle {
+// Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
+#ifndef SPINDLE_KERNEL_NS
+#define SPINDLE_KERNEL_NS kernel_baseline
+#endif
+
+namespace spindle::SPINDLE_KERNEL_NS {
 
 namespace {
 
@@ -35,10 +40,13 @@ struct alignas(64) PixelSums {
 
 bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
 
-/// floor() for |x| < 2^31 without a libm call (baseline x86-64 has no roundss).
-inline long floorToLong(float x) {
-  const long i = static_cast<long>(x);
-  return i - (static_cast<float>(i) > x ? 1 : 0);
+/// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
+/// roundss), in 32-bit lanes so that it vectorises. Beyond ±2^30 floats are even
+/// integers, so the clamp changes no result and keeps the conversion in range.
+inline int floorParity(float x) {
+  x = std::min(std::max(x, -1073741824.0f), 1073741824.0f);
+  const int i = static_cast<int>(x);
+  return (i - (static_cast<float>(i) > x ? 1 : 0)) & 1;
 }
 
 class BlockTracer {
@@ -68,62 +76,108 @@ int activeLanes(const RayPacket& p) {
 }
 
 void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
-  const float gh = s_.groundHeight;
+  // 1. Gather, lane by lane, the interpolated shading normal in object space; note the
+  //    distinct instances hit (a packet covers 4x4 pixels: usually one or two).
+  alignas(64) float nox[N], noy[N], noz[N];
+  alignas(64) std::int32_t instOf[N];  // the instance hit, or -1
+  int distinct[N], distinctCount = 0;
   for (int i = 0; i < N; ++i) {
-    sp.hit[i] = 0;
-    if (!rays.valid[i]) continue;
+    const unsigned inst = hits.instance[i];
+    const bool obj = rays.valid[i] != 0 && inst != kNoHit;
+    instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
+    nox[i] = noy[i] = 0, noz[i] = 1;
+    if (!obj) continue;
+    const TriangleMesh& mesh = *f_.instances[inst].mesh;
+    const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
+    const glm::vec3 &a = mesh.normals[ni.x], &b = mesh.normals[ni.y], &c = mesh.normals[ni.z];
+    const float u = hits.u[i], v = hits.v[i], w = 1 - u - v;
+    nox[i] = w * a.x + u * b.x + v * c.x;
+    noy[i] = w * a.y + u * b.y + v * c.y;
+    noz[i] = w * a.z + u * b.z + v * c.z;
+    if (distinctCount == 0 || distinct[distinctCount - 1] != instOf[i]) {
+      bool seen = false;
+      for (int k = 0; k < distinctCount; ++k) seen |= distinct[k] == instOf[i];
+      if (!seen) distinct[distinctCount++] = instOf[i];
+    }
+  }
+
+  // 2. Per distinct instance, over all lanes with selects: object-space normals to world
+  //    space (glm's mat3 * vec3, operation for operation), the material and the id.
+  alignas(64) float gwx[N], gwy[N], gwz[N], nwx[N], nwy[N], nwz[N], objId[N];
+  alignas(64) std::int32_t objMat[N];
+  for (int i = 0; i < N; ++i) gwx[i] = gwy[i] = nwx[i] = nwy[i] = 0, gwz[i] = nwz[i] = 1, objId[i] = 0, objMat[i] = 0;
+  for (int k = 0; k < distinctCount; ++k) {
+    const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
+    const glm::mat3& M = fi.normalFromObject;
+    const std::int32_t id = distinct[k], material = fi.material;
+    const float objectId = fi.id;
+    for (int i = 0; i < N; ++i) {
+      const bool sel = instOf[i] == id;
+      const std::int32_t selMask = -static_cast<std::int32_t>(sel);
+      const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
+      gwx[i] = sel ? M[0][0] * ngx + M[1][0] * ngy + M[2][0] * ngz : gwx[i];
+      gwy[i] = sel ? M[0][1] * ngx + M[1][1] * ngy + M[2][1] * ngz : gwy[i];
+      gwz[i] = sel ? M[0][2] * ngx + M[1][2] * ngy + M[2][2] * ngz : gwz[i];
+      nwx[i] = sel ? M[0][0] * nox[i] + M[1][0] * noy[i] + M[2][0] * noz[i] : nwx[i];
+      nwy[i] = sel ? M[0][1] * nox[i] + M[1][1] * noy[i] + M[2][1] * noz[i] : nwy[i];
+      nwz[i] = sel ? M[0][2] * nox[i] + M[1][2] * noy[i] + M[2][2] * noz[i] : nwz[i];
+      objId[i] = sel ? objectId : objId[i];
+      objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+    }
+  }
+
+  // 2. Straight-line lane arithmetic with selects, so that the compiler vectorises it:
+  //    the ground plane, the hit point, world normals facing the viewer, the material.
+  const float gh = s_.groundHeight, invChecker = 1.0f / s_.checkerSize;
+  const bool groundOn = s_.ground;
+  const int groundMat = s_.groundMaterial;
+  const int checkerStep = s_.checkerMaterial >= 0 ? s_.checkerMaterial - s_.groundMaterial : 0;
+  alignas(64) std::int32_t mat[N];
+  for (int i = 0; i < N; ++i) {
     const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
-    const bool objectHit = hits.instance[i] != kNoHit;
-    float t = rays.tfar[i];  // the hit's distance, or the ray's end on a miss
-    glm::vec3 n, g;
-    const Material* m = nullptr;
-    float id = 0;
-    bool ground = false;
-    if (s_.ground && dz != 0) {
-      const float tg = (gh - rays.oz[i]) / dz;
-      ground = tg > rays.tnear[i] && tg < t;
-      if (ground) t = tg;
-    }
+    const float tg = (gh - rays.oz[i]) / dz;
+    const bool ground = groundOn & (rays.valid[i] != 0) & (dz != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
+    const float t = ground ? tg : rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
-    if (ground) {
-      n = g = glm::vec3(0, 0, dz < 0 ? 1.0f : -1.0f);
-      int mat = s_.groundMaterial;
-      if (s_.checkerMaterial >= 0) {
-        const float inv = 1.0f / s_.checkerSize;
-        // Branch-free: the checker's parity is a coin flip per lane.
-        const int parity = static_cast<int>((floorToLong(px * inv) + floorToLong(py * inv)) & 1);
-        mat += parity * (s_.checkerMaterial - s_.groundMaterial);
-      }
-      m = &s_.materials[static_cast<size_t>(mat)];
-    } else if (objectHit) {
-      const FrameInstance& inst = f_.instances[hits.instance[i]];
-      const TriangleMesh& mesh = *inst.mesh;
-      const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
-      const float u = hits.u[i], v = hits.v[i];
-      const glm::vec3 nObj = (1 - u - v) * mesh.normals[ni.x] + u * mesh.normals[ni.y] + v * mesh.normals[ni.z];
-      g = glm::normalize(inst.normalFromObject * glm::vec3(hits.ngx[i], hits.ngy[i], hits.ngz[i]));
-      n = glm::normalize(inst.normalFromObject * nObj);
-      // Face the viewer: the geometric normal first, then the shading normal on its side.
-      if (g.x * dx + g.y * dy + g.z * dz > 0) g = -g;
-      if (glm::dot(n, g) < 0) n = -n;
-      m = &s_.materials[static_cast<size_t>(inst.material)];
-      id = inst.id;
-    } else {
-      continue;  // sky
-    }
-    const float all = px + py + pz + n.x + n.y + n.z;
-    if (!(all - all == 0)) continue;  // NaN or infinity somewhere: a degenerate hit, dark
+    // glm's normalize, operation for operation.
+    const float gl = 1.0f / std::sqrt(gwx[i] * gwx[i] + gwy[i] * gwy[i] + gwz[i] * gwz[i]);
+    float gx = gwx[i] * gl, gy = gwy[i] * gl, gz = gwz[i] * gl;
+    const float nl = 1.0f / std::sqrt(nwx[i] * nwx[i] + nwy[i] * nwy[i] + nwz[i] * nwz[i]);
+    float nx = nwx[i] * nl, ny = nwy[i] * nl, nz = nwz[i] * nl;
+    // Face the viewer: the geometric normal first, then the shading normal on its side.
+    const float gFlip = gx * dx + gy * dy + gz * dz > 0 ? -1.0f : 1.0f;
+    gx *= gFlip, gy *= gFlip, gz *= gFlip;
+    const float nFlip = nx * gx + ny * gy + nz * gz < 0 ? -1.0f : 1.0f;
+    nx *= nFlip, ny *= nFlip, nz *= nFlip;
+    // The ground's normal faces the side the ray came from; its checker parity is a
+    // coin flip per lane.
+    const float groundNz = dz < 0 ? 1.0f : -1.0f;
+    nx = ground ? 0.0f : nx, ny = ground ? 0.0f : ny, nz = ground ? groundNz : nz;
+    gx = ground ? 0.0f : gx, gy = ground ? 0.0f : gy, gz = ground ? groundNz : gz;
+    const int parity = floorParity(px * invChecker) ^ floorParity(py * invChecker);
+    // Integer selects as masks: GCC's if-conversion leaves int ?: on a float condition as a branch.
+    const int groundMask = -static_cast<int>(ground);
+    const int material = ((groundMat + (-parity & checkerStep)) & groundMask) | (objMat[i] & ~groundMask);
+    const float all = px + py + pz + nx + ny + nz;
+    // Sky, or NaN or infinity somewhere (a degenerate hit, left dark): no surface.
+    const bool hit = (ground | (instOf[i] >= 0)) & (all - all == 0);
     const float scale = 1e-4f * std::max(std::max(1.0f, std::abs(px)), std::max(std::abs(py), std::abs(pz)));
-    sp.hit[i] = 1;
-    sp.px[i] = px, sp.py[i] = py, sp.pz[i] = pz;
-    sp.nx[i] = n.x, sp.ny[i] = n.y, sp.nz[i] = n.z;
-    sp.gx[i] = g.x, sp.gy[i] = g.y, sp.gz[i] = g.z;
-    sp.ox[i] = px + g.x * scale, sp.oy[i] = py + g.y * scale, sp.oz[i] = pz + g.z * scale;
+    sp.hit[i] = hit ? 1 : 0;
+    sp.px[i] = hit ? px : 0, sp.py[i] = hit ? py : 0, sp.pz[i] = hit ? pz : 0;
+    sp.nx[i] = hit ? nx : 0, sp.ny[i] = hit ? ny : 0, sp.nz[i] = hit ? nz : 1;
+    sp.gx[i] = hit ? gx : 0, sp.gy[i] = hit ? gy : 0, sp.gz[i] = hit ? gz : 1;
+    sp.ox[i] = hit ? px + gx * scale : 0, sp.oy[i] = hit ? py + gy * scale : 0, sp.oz[i] = hit ? pz + gz * scale : 0;
     sp.wx[i] = -dx, sp.wy[i] = -dy, sp.wz[i] = -dz;
-    sp.ar[i] = m->albedo.x, sp.ag[i] = m->albedo.y, sp.ab[i] = m->albedo.z;
-    sp.spec[i] = m->specular, sp.expo[i] = m->exponent, sp.refl[i] = m->reflectivity;
     sp.t[i] = t;
-    sp.id[i] = id;
+    sp.id[i] = ground ? 0.0f : objId[i];
+    mat[i] = hit ? material : 0;
+  }
+
+  // 3. The materials' parameters, gathered per lane.
+  for (int i = 0; i < N; ++i) {
+    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+    sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
+    sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
   }
 }
 
@@ -221,7 +275,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
                         float radiance[3][N], PixelSums* first) {
   const RayPacket& rays = packet.ray;
   const HitPacket& hits = packet.hit;
-  if (log_) (depth == 0 ? log_->camera : log_->secondary).push_back(rays);
+  if (log_) log_->keep(depth == 0 ? PacketLog::kCamera : PacketLog::kSecondary, rays);
   s_.accel->intersect(packet, depth == 0);
   (depth == 0 ? stats_.cameraRays : stats_.secondaryRays) += static_cast<std::uint64_t>(activeLanes(rays));
 
@@ -229,10 +283,13 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   decodeHits(rays, hits, sp);
 
   // Sky for the rays that hit nothing.
+  const glm::vec3 top = s_.background.top, bottom = s_.background.bottom, span = top - bottom;
   for (int i = 0; i < N; ++i) {
-    if (!rays.valid[i] || sp.hit[i]) continue;
-    const glm::vec3 sky = s_.background.radiance(glm::vec3(rays.dx[i], rays.dy[i], rays.dz[i]));
-    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * sky[c];
+    const bool sky = (rays.valid[i] != 0) & (sp.hit[i] == 0);
+    const float h = std::min(std::max(rays.dz[i], 0.0f), 1.0f);  // Background::radiance
+    radiance[0][i] += sky ? weight[0][i] * (bottom.x + span.x * h) : 0.0f;
+    radiance[1][i] += sky ? weight[1][i] * (bottom.y + span.y * h) : 0.0f;
+    radiance[2][i] += sky ? weight[2][i] * (bottom.z + span.z * h) : 0.0f;
   }
   if (first) {
     for (int i = 0; i < N; ++i) {
@@ -262,7 +319,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
       else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
       const int active = activeLanes(shadow);
       if (active == 0) continue;
-      if (log_) log_->shadow.push_back(shadow);
+      if (log_) log_->keep(PacketLog::kShadow, shadow);
       bool blocked[N];
       s_.accel->occluded(shadow, blocked);
       stats_.shadowRays += static_cast<std::uint64_t>(active);
@@ -389,4 +446,4 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   }
 }
 
-}  // namespace spindle
+}  // namespace spindle::SPINDLE_KERNEL_NS

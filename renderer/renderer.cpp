@@ -16,6 +16,7 @@
 #include "embree_accel.h"
 #include "packet_tracer.h"
 #include "shading.h"
+#include "shading_isa.h"
 #include "spindle/animation.h"
 #include "spindle/mesh.h"
 #include "spindle/sampling.h"
@@ -36,6 +37,10 @@ struct RayLog {
 
 void RayLogDeleter::operator()(RayLog* log) const { delete log; }
 
+void PacketLog::keep(Kind kind, const RayPacket& packet) {
+  (kind == kCamera ? camera : kind == kShadow ? shadow : secondary).push_back(packet);
+}
+
 namespace {
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 }  // namespace
@@ -47,6 +52,7 @@ struct Renderer::Impl {
   std::vector<TriangleMesh> meshes;  // per shape (empty when unused)
   std::vector<int> objectMesh;       // object → index into meshes
   TracerScene tracer;
+  ShadingKernel kernel;
   RayLog* capture = nullptr;         // benchmarks only
   tbb::task_arena arena;
   double buildSeconds = 0;
@@ -59,6 +65,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   m.scene = scene;
   m.options = options;
   m.arena.initialize(options.threads > 0 ? options.threads : availableCpus());
+  m.kernel = selectShadingKernel(options.shadingIsa);
   const auto start = std::chrono::steady_clock::now();
   m.accel = std::make_unique<EmbreeAccel>(options.embreeConfig);
 
@@ -109,6 +116,7 @@ Renderer::~Renderer() = default;
 
 double Renderer::buildSeconds() const { return impl_->buildSeconds; }
 int Renderer::threads() const { return impl_->arena.max_concurrency(); }
+const std::string& Renderer::shadingIsa() const { return impl_->kernel.isa; }
 
 FrameData Renderer::Impl::prepare(int frame) {
   const FrameState state = evaluate(scene, frame);
@@ -171,6 +179,7 @@ Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<boo
         const int x1 = std::min(x0 + tile, rs.width), y1 = std::min(y0 + tile, rs.height);
         FrameStats local;
         PacketLog tileLog;
+        const TraceBlockFn traceBlock = m.kernel.traceBlock;
         for (int by = y0; by < y1; by += kBlock)
           for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local, m.capture ? &tileLog : nullptr);
         cameraRays += local.cameraRays;

@@ -16,6 +16,10 @@ target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gt
 target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60)
 
+# The wide kernel builds share no symbol with the baseline code (see the script).
+add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_symbols.sh ${SPINDLE_KERNEL_OBJECTS})
+set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
+
 # Command-line tests: bash scripts that drive the built binary.
 foreach(cli_test transforms render farm diff)
   add_test(NAME cli_${cli_test}

@@ -162,6 +162,60 @@ TEST(RenderDeterminism, ThreadsTilesAndOrder) {
   EXPECT_TRUE(sameBits(one.rgba, r.render(20).rgba));
 }
 
+// Every build of the shading kernels (baseline x86-64, AVX2, AVX-512: whichever this CPU
+// runs) gives the same bits in every pass, on a scene that takes every shading path:
+// point, directional and both area lights, a mirror, a checker ground, flat, smooth and
+// open two-sided shapes, several instances in one packet, and pixels past the edge.
+TEST(RenderDeterminism, EveryShadingIsaGivesTheSameBits) {
+  const std::string yaml = R"(render: {resolution: [90, 61], samples: 3, seed: 11, max_depth: 2, passes: [depth, normal, albedo, id]}
+camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 40}
+lights:
+  - {type: point, position: [6, -4, 12], intensity: 300}
+  - {type: directional, direction: [-1, 0.5, -2], intensity: 0.6}
+  - {type: area, shape: sphere, position: [-5, -3, 8], radius: 1, intensity: 150, samples: 2}
+  - {type: area, position: [0, 0, 9], size: [2, 1], intensity: 100, samples: 3}
+materials:
+  clay: {color: [0.8, 0.75, 0.7], specular: 0.3, roughness: 0.3}
+  mirror: {color: [0.9, 0.9, 0.9], reflectivity: 0.7}
+  dark: {color: [0.2, 0.2, 0.25]}
+ground: {height: 0, material: clay, checker: {size: 1, material: dark}}
+shapes:
+  diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 24}
+  vase: {profile: [[0, 0], [0.9, 0.05], [1.1, 0.8], [0.7, 1.8], [0.6, 3.0]], smooth: true, segments: 20}
+  bowl: {profile: [[0.2, 0], [1, 0.3], [1.4, 1.2]], sweep: 200, segments: 16}
+objects:
+  - {name: torus, shape: diamond, material: mirror, rotation: {axis: [1, 1, 0], angle: 35}}
+  - {name: vase, shape: vase, material: clay, translation: [-3, 2, 0]}
+  - {name: bowl, shape: bowl, material: dark, translation: [2.5, -3, 0.2]}
+)";
+  const SceneDesc scene = loadSceneFromString(yaml, "isa.yaml");
+  const std::vector<std::string> isas = supportedShadingIsas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), "baseline");
+  auto renderWith = [&](const std::string& isa) {
+    RenderOptions options;
+    options.shadingIsa = isa;
+    Renderer r(scene, options);
+    EXPECT_EQ(r.shadingIsa(), isa == "auto" ? isas.back() : isa);
+    return r.render(1);
+  };
+  const Framebuffer base = renderWith("baseline");
+  for (const std::string& isa : isas) {
+    SCOPED_TRACE(isa);
+    const Framebuffer fb = renderWith(isa);
+    EXPECT_TRUE(sameBits(base.rgba, fb.rgba));
+    EXPECT_TRUE(sameBits(base.depth, fb.depth));
+    EXPECT_TRUE(sameBits(base.normal, fb.normal));
+    EXPECT_TRUE(sameBits(base.albedo, fb.albedo));
+    EXPECT_TRUE(sameBits(base.id, fb.id));
+  }
+  renderWith("auto");
+  RenderOptions bad;
+  bad.shadingIsa = "avx9000";
+  EXPECT_THROW(Renderer(scene, bad), RenderError);
+  if (isas.size() < 2) std::printf("note: this CPU runs only the baseline kernels; nothing to compare\n");
+}
+
 // The passes the scene asks for are filled: depth, normal, albedo, id.
 TEST(RenderPasses, AovsAreFilled) {
   std::string yaml = kAnimated;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "spindle/framebuffer.h"
 #include "spindle/scene.h"
@@ -18,6 +19,10 @@ struct RenderOptions {
   /// Embree's device configuration. The ISA is pinned so that every machine that has
   /// it traces the same bits (README.md, "Reproducible frames").
   std::string embreeConfig = "isa=avx2";
+  /// The build of Spindle's own kernels (ray generation, hit decoding, shading):
+  /// "auto" for the widest this CPU runs, or one of supportedShadingIsas(). Every build
+  /// gives the same bits; the choice is one of speed (and of tests that prove it).
+  std::string shadingIsa = "auto";
 };
 
 struct FrameStats {
@@ -54,6 +59,7 @@ class Renderer {
 
   double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
   int threads() const;            ///< the concurrency actually used
+  const std::string& shadingIsa() const;  ///< the kernel build in use ("avx512", ...)
 
  private:
   struct Impl;
@@ -62,5 +68,9 @@ class Renderer {
 
 /// The CPUs this process may run on (sched_getaffinity), at least 1.
 int availableCpus();
+
+/// The kernel builds (RenderOptions::shadingIsa) that this binary has and this CPU
+/// runs, narrowest first: "baseline", then "avx2" (x86-64-v3), "avx512" (x86-64-v4).
+std::vector<std::string> supportedShadingIsas();
 
 }  // namespace spindle

@@ -25,6 +25,7 @@ struct RenderArgs {
   int chunkSize = 0, taskIndex = -1, indexBase = 1;
   std::string statsFile;
   std::string embreeConfig;    // empty = RenderOptions' pinned default
+  std::string shadingIsa = "auto";
   int tileSize = 16;
 };
 

@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
   renderCmd->add_flag("--dry-run", render.dryRun, "Print the frames and paths that would be written; render nothing");
   renderCmd->add_option("--stats", render.statsFile, "Write a JSON summary (per-frame seconds, rays/s, peak memory)");
   renderCmd->add_option("--embree-config", render.embreeConfig, "Embree device configuration (default isa=avx2)");
+  renderCmd->add_option("--shading-isa", render.shadingIsa,
+                         "Build of Spindle's kernels: auto (default), baseline, avx2 or avx512; all give the same bits");
   renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)");
   framesOpt->excludes(singleOpt);
 

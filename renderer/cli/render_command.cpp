@@ -100,9 +100,19 @@ struct FrameRecord {
   double seconds = 0, raysPerSecond = 0;
 };
 
-void writeStats(const std::string& path, const std::string& scene, int threads, double buildSeconds,
-                const std::vector<FrameRecord>& records, int exitCode) {
+void checkShadingIsa(const std::string& isa) {
+  std::string known = "auto";
+  for (const std::string& s : supportedShadingIsas()) {
+    if (isa == s) return;
+    known += ", " + s;
+  }
+  if (isa != "auto") throw UsageError("--shading-isa: '" + isa + "' is not available on this CPU or in this build (available: " + known + ")");
+}
+
+void writeStats(const std::string& path, const std::string& scene, int threads, const std::string& shadingIsa,
+                double buildSeconds, const std::vector<FrameRecord>& records, int exitCode) {
   std::string out = "{\n  \"scene\": " + json::string(scene) + ",\n  \"threads\": " + std::to_string(threads) +
+                    ",\n  \"shading_isa\": " + json::string(shadingIsa) +
                     ",\n  \"build_seconds\": " + json::number(buildSeconds) + ",\n  \"exit_code\": " + std::to_string(exitCode) +
                     ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"frames\": [";
   for (size_t i = 0; i < records.size(); ++i) {
@@ -130,6 +140,7 @@ int runRender(const RenderArgs& a) {
   if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
   if (a.skipExisting && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
   if (a.tileSize < 4 || a.tileSize > 1024) throw UsageError("--tile-size must be in [4, 1024]");
+  checkShadingIsa(a.shadingIsa);
   const ProgressMode progressMode = parseProgress(a.progress);
   const std::vector<int> frames = resolveFrames(a, scene);
   const int threads = resolveThreads(a.threads);
@@ -171,6 +182,7 @@ int runRender(const RenderArgs& a) {
   options.threads = threads;
   options.tileSize = a.tileSize;
   if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
+  options.shadingIsa = a.shadingIsa;
   Progress progress(progressMode, static_cast<int>(frames.size()));
   Renderer renderer(scene, options);
   progress.start(a.scene, renderer.threads(), renderer.buildSeconds());
@@ -282,7 +294,7 @@ int runRender(const RenderArgs& a) {
   progress.end(exitCode, rendered, skipped, failed);
   if (!a.statsFile.empty()) {
     try {
-      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.buildSeconds(), records, exitCode);
+      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), records, exitCode);
     } catch (const RenderError& e) {
       printError(e.what());
       if (exitCode == kExitOk) exitCode = kExitFrameFailed;

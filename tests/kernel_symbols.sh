@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The kernel builds for wider CPUs (spindle_kernel_avx2, spindle_kernel_avx512) must
+# define nothing but their own entry point: an inline function or template instance
+# emitted there (a weak symbol) could be picked by the linker for the baseline code too,
+# and then run AVX-512 instructions on a CPU without them.
+#   kernel_symbols.sh OBJECT...
+set -euo pipefail
+[ $# -gt 0 ] || { echo "SKIP: no wide kernel builds (not x86-64)"; exit 77; }
+bad=0
+for obj in "$@"; do
+  # Defined symbols other than local ones (t, r, d, b): global T/D/B/R and weak W/V/u/i.
+  mapfile -t defined < <(nm -C --defined-only "$obj" | awk '$2 !~ /^[trdbn]$/' | cut -d' ' -f2-)
+  for sym in "${defined[@]}"; do
+    case "$sym" in
+      "T spindle::kernel_"*"::traceBlock("*) ;;
+      *) echo "FAIL: $obj defines '$sym'"; bad=1 ;;
+    esac
+  done
+  [ ${#defined[@]} -gt 0 ] || { echo "FAIL: $obj defines no traceBlock"; bad=1; }
+done
+[ $bad -eq 0 ] && echo "ok: $# kernel objects define only their entry points"
+exit $bad
