@@ -129,7 +129,11 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
+  for (int i = 0; i < kPacketSize; ++i) {
+    packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
+    // Embree leaves a miss's normal unwritten; lane loops read it (then discard it).
+    packet.hit.ngx[i] = packet.hit.ngy[i] = packet.hit.ngz[i] = 0;
+  }
   rtcIntersect16(packet.ray.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
 }
 

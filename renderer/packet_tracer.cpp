@@ -29,6 +29,7 @@ struct alignas(64) SurfacePacket {
   float spec[N], expo[N], refl[N];
   float t[N], id[N];
   std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
+  bool anyHit, anySpecular;  // over the packet: lets whole loops be skipped
 };
 
 /// Per-lane sums over the samples of a pixel.
@@ -59,6 +60,10 @@ class BlockTracer {
 
  private:
   void decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const;
+  template <bool kObjects>
+  void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
+                    const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
+  template <bool kSpecular>
   void pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const;
   void sampledLight(const Light& light, int li, int k, int depth, const std::uint64_t key[N], const SurfacePacket& sp,
                     RayPacket& shadow, float contrib[3][N]) const;
@@ -103,52 +108,76 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
 
   // 2. Per distinct instance, over all lanes with selects: object-space normals to world
   //    space (glm's mat3 * vec3, operation for operation), the material and the id.
-  alignas(64) float gwx[N], gwy[N], gwz[N], nwx[N], nwy[N], nwz[N], objId[N];
+  alignas(64) float gw[3][N], nw[3][N], objId[N];
   alignas(64) std::int32_t objMat[N];
-  for (int i = 0; i < N; ++i) gwx[i] = gwy[i] = nwx[i] = nwy[i] = 0, gwz[i] = nwz[i] = 1, objId[i] = 0, objMat[i] = 0;
+  for (int i = 0; i < N; ++i) gw[0][i] = gw[1][i] = nw[0][i] = nw[1][i] = 0, gw[2][i] = nw[2][i] = 1, objId[i] = 0, objMat[i] = 0;
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
     const glm::mat3& M = fi.normalFromObject;
+    const float m00 = M[0][0], m01 = M[0][1], m02 = M[0][2], m10 = M[1][0], m11 = M[1][1], m12 = M[1][2];
+    const float m20 = M[2][0], m21 = M[2][1], m22 = M[2][2];
     const std::int32_t id = distinct[k], material = fi.material;
     const float objectId = fi.id;
     for (int i = 0; i < N; ++i) {
       const bool sel = instOf[i] == id;
       const std::int32_t selMask = -static_cast<std::int32_t>(sel);
       const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
-      gwx[i] = sel ? M[0][0] * ngx + M[1][0] * ngy + M[2][0] * ngz : gwx[i];
-      gwy[i] = sel ? M[0][1] * ngx + M[1][1] * ngy + M[2][1] * ngz : gwy[i];
-      gwz[i] = sel ? M[0][2] * ngx + M[1][2] * ngy + M[2][2] * ngz : gwz[i];
-      nwx[i] = sel ? M[0][0] * nox[i] + M[1][0] * noy[i] + M[2][0] * noz[i] : nwx[i];
-      nwy[i] = sel ? M[0][1] * nox[i] + M[1][1] * noy[i] + M[2][1] * noz[i] : nwy[i];
-      nwz[i] = sel ? M[0][2] * nox[i] + M[1][2] * noy[i] + M[2][2] * noz[i] : nwz[i];
+      const float g0 = m00 * ngx + m10 * ngy + m20 * ngz, g1 = m01 * ngx + m11 * ngy + m21 * ngz, g2 = m02 * ngx + m12 * ngy + m22 * ngz;
+      const float n0 = m00 * nox[i] + m10 * noy[i] + m20 * noz[i], n1 = m01 * nox[i] + m11 * noy[i] + m21 * noz[i],
+                  n2 = m02 * nox[i] + m12 * noy[i] + m22 * noz[i];
+      gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
+      nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
       objId[i] = sel ? objectId : objId[i];
       objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
     }
   }
 
-  // 2. Straight-line lane arithmetic with selects, so that the compiler vectorises it:
-  //    the ground plane, the hit point, world normals facing the viewer, the material.
+  // 2. The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
+  alignas(64) std::int32_t mat[N];
+  if (distinctCount > 0) surfaceLanes<true>(rays, gw, nw, instOf, objMat, objId, sp, mat);
+  else surfaceLanes<false>(rays, gw, nw, instOf, objMat, objId, sp, mat);
+
+  // 3. The materials' parameters, gathered per lane.
+  bool anyHit = false, anySpecular = false;
+  for (int i = 0; i < N; ++i) {
+    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+    sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
+    sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
+    anyHit |= sp.hit[i] != 0;
+    anySpecular |= m.specular > 0;
+  }
+  sp.anyHit = anyHit, sp.anySpecular = anySpecular;
+}
+
+template <bool kObjects>
+void BlockTracer::surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N],
+                               const std::int32_t instOf[N], const std::int32_t objMat[N], const float objId[N],
+                               SurfacePacket& sp, std::int32_t mat[N]) const {
+  // Straight-line lane arithmetic with selects, so that the compiler vectorises it: the
+  // ground plane, the hit point, world normals facing the viewer, the material.
   const float gh = s_.groundHeight, invChecker = 1.0f / s_.checkerSize;
   const bool groundOn = s_.ground;
   const int groundMat = s_.groundMaterial;
   const int checkerStep = s_.checkerMaterial >= 0 ? s_.checkerMaterial - s_.groundMaterial : 0;
-  alignas(64) std::int32_t mat[N];
   for (int i = 0; i < N; ++i) {
     const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
     const float tg = (gh - rays.oz[i]) / dz;
     const bool ground = groundOn & (rays.valid[i] != 0) & (dz != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
     const float t = ground ? tg : rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
-    // glm's normalize, operation for operation.
-    const float gl = 1.0f / std::sqrt(gwx[i] * gwx[i] + gwy[i] * gwy[i] + gwz[i] * gwz[i]);
-    float gx = gwx[i] * gl, gy = gwy[i] * gl, gz = gwz[i] * gl;
-    const float nl = 1.0f / std::sqrt(nwx[i] * nwx[i] + nwy[i] * nwy[i] + nwz[i] * nwz[i]);
-    float nx = nwx[i] * nl, ny = nwy[i] * nl, nz = nwz[i] * nl;
-    // Face the viewer: the geometric normal first, then the shading normal on its side.
-    const float gFlip = gx * dx + gy * dy + gz * dz > 0 ? -1.0f : 1.0f;
-    gx *= gFlip, gy *= gFlip, gz *= gFlip;
-    const float nFlip = nx * gx + ny * gy + nz * gz < 0 ? -1.0f : 1.0f;
-    nx *= nFlip, ny *= nFlip, nz *= nFlip;
+    float gx = 0, gy = 0, gz = 1, nx = 0, ny = 0, nz = 1;
+    if constexpr (kObjects) {
+      // glm's normalize, operation for operation.
+      const float gl = 1.0f / std::sqrt(gw[0][i] * gw[0][i] + gw[1][i] * gw[1][i] + gw[2][i] * gw[2][i]);
+      gx = gw[0][i] * gl, gy = gw[1][i] * gl, gz = gw[2][i] * gl;
+      const float nl = 1.0f / std::sqrt(nw[0][i] * nw[0][i] + nw[1][i] * nw[1][i] + nw[2][i] * nw[2][i]);
+      nx = nw[0][i] * nl, ny = nw[1][i] * nl, nz = nw[2][i] * nl;
+      // Face the viewer: the geometric normal first, then the shading normal on its side.
+      const float gFlip = gx * dx + gy * dy + gz * dz > 0 ? -1.0f : 1.0f;
+      gx *= gFlip, gy *= gFlip, gz *= gFlip;
+      const float nFlip = nx * gx + ny * gy + nz * gz < 0 ? -1.0f : 1.0f;
+      nx *= nFlip, ny *= nFlip, nz *= nFlip;
+    }
     // The ground's normal faces the side the ray came from; its checker parity is a
     // coin flip per lane.
     const float groundNz = dz < 0 ? 1.0f : -1.0f;
@@ -171,13 +200,6 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     sp.t[i] = t;
     sp.id[i] = ground ? 0.0f : objId[i];
     mat[i] = hit ? material : 0;
-  }
-
-  // 3. The materials' parameters, gathered per lane.
-  for (int i = 0; i < N; ++i) {
-    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
-    sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
-    sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
   }
 }
 
@@ -212,6 +234,7 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
   return true;
 }
 
+template <bool kSpecular>
 void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
   // Straight-line lane arithmetic with selects, so that the compiler vectorises it.
   const float Lx = light.position.x, Ly = light.position.y, Lz = light.position.z;
@@ -230,9 +253,13 @@ void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPac
     const bool groundBlocks = ground & (tg > 0) & (tg < tfar);
     const bool ok = (sp.hit[i] != 0) & (cosS > 0) & (cosG > 0) & (d2 > 0) & !groundBlocks;
     // Lambert + the glossy lobe.
-    const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
-    const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
-    const float spec = specularLobe(sp.spec[i], sp.expo[i], nh);
+    // (Without a glossy lane in the packet the lobe is 0 everywhere, and x + 0 is x.)
+    float spec = 0;
+    if constexpr (kSpecular) {
+      const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
+      const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
+      spec = specularLobe(sp.spec[i], sp.expo[i], nh);
+    }
     const float scale = cosS * invD * invD;  // E = I cosθ / d²
     contrib[0][i] = ok ? (sp.ar[i] * kInvPi + spec) * Pr * scale : 0;
     contrib[1][i] = ok ? (sp.ag[i] * kInvPi + spec) * Pg * scale : 0;
@@ -315,7 +342,8 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
     for (int k = 0; k < light.samples; ++k) {
       RayPacket shadow;
       alignas(64) float contrib[3][N];
-      if (light.type == LightType::Point) pointLight(light, sp, shadow, contrib);
+      if (light.type == LightType::Point && sp.anySpecular) pointLight<true>(light, sp, shadow, contrib);
+      else if (light.type == LightType::Point) pointLight<false>(light, sp, shadow, contrib);
       else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
       const int active = activeLanes(shadow);
       if (active == 0) continue;
