@@ -4,7 +4,7 @@
 # Prints seconds per frame for Spindle, POV-Ray 3.7 on the same scene
 # (tests/bench/bench_scene.pov) and an Embree-only pass casting exactly Spindle's camera
 # and shadow rays; the ratios against the targets; rays per second; the cost of 480
-# frames against 48; 1 thread against 2; and peak memory.
+# frames against 48; 1 thread against 2; each kernel build the CPU runs; peak memory.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD="${1:-build/release}"
@@ -57,6 +57,14 @@ R=$(printf '%s\n' "${render[@]}" | median); F=$(printf '%s\n' "${floor[@]}" | me
 SPF=$(calc "$W48 / 48")
 R1=$(printf '%s\n' "${render1[@]}" | median); B=$(printf '%s\n' "${build[@]}" | median)
 
+# Each build of Spindle's kernels this CPU runs (--shading-isa), render only, frames 1-12;
+# the floor tool refuses a build the CPU lacks.
+isa_lines=()
+for isa in baseline avx2 avx512; do
+  "$FLOOR" "$SCENE" 1 12 2 "$isa" >"$TMP/isa.txt" 2>/dev/null || continue
+  isa_lines+=("$(awk -v isa="$isa" 'NR>1 {s+=$2; n++} END {printf "%-44s %10.4f", "Spindle s/frame, " isa " kernels (render only)", s/n}' "$TMP/isa.txt")")
+done
+
 POV=""
 if command -v povray >/dev/null; then
   pov=()
@@ -76,6 +84,7 @@ printf '%-44s %10.4f\n' "Spindle s/frame (render only, in process)" "$R"
 printf '%-44s %10.4f\n' "Embree-only s/frame (Spindle's rays)" "$F"
 [ -n "$POV" ] && printf '%-44s %10.4f\n' "POV-Ray 3.7 s/frame ($POV_FRAMES frames, 2 threads)" "$POV"
 printf '%-44s %10.4f\n' "Spindle s/frame, 1 thread (render only)" "$R1"
+printf '%s\n' "${isa_lines[@]}"
 printf '%-44s %10.4f\n' "meshes + Embree build, once per process (s)" "$B"
 printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
 printf '%-44s %10.2f\n' "Spindle Mrays/s (render only)" "$(calc "$RAYS / $R / 1000000")"

@@ -2,7 +2,7 @@
 // cast, then time casting exactly those packets again through Embree alone (same
 // threads, same query paths, nothing else), next to the time of the full render.
 //
-//   spindle_embree_floor SCENE [FIRST LAST] [THREADS]
+//   spindle_embree_floor SCENE [FIRST LAST] [THREADS] [SHADING_ISA]
 // prints one line per frame: frame, render seconds, Embree-only seconds, rays.
 #include <cstdio>
 #include <cstdlib>
@@ -13,7 +13,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s SCENE [FIRST LAST] [THREADS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s SCENE [FIRST LAST] [THREADS] [SHADING_ISA]\n", argv[0]);
     return 2;
   }
   try {
@@ -22,8 +22,9 @@ int main(int argc, char** argv) {
     const int last = argc > 3 ? std::atoi(argv[3]) : scene.frames.frames.back();
     spindle::RenderOptions options;
     options.threads = argc > 4 ? std::atoi(argv[4]) : 0;
+    if (argc > 5) options.shadingIsa = argv[5];
     spindle::Renderer renderer(scene, options);
-    std::printf("# frame render_s embree_only_s rays\n");
+    std::printf("# frame render_s embree_only_s rays (shading kernels: %s)\n", renderer.shadingIsa().c_str());
     for (int f = first; f <= last; ++f) {
       spindle::FrameStats stats;
       renderer.render(f, &stats);
