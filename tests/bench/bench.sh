@@ -38,7 +38,7 @@ peak_kib() { grep -o '"peak_rss_kib": [0-9]*' "$TMP/stats.json" | awk '{print $2
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
-w48=(); w480=(); w1=(); floor=(); render=(); render1=(); rays=(); build=()
+w48=(); w480=(); w1=(); floor=(); render=(); render12=(); render1=(); rays=(); build=()
 for r in $(seq 1 "$RUNS"); do
   w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
   build+=("$(grep -o '"build_seconds": [0-9.e-]*' "$TMP/stats.json" | awk '{print $2}')")
@@ -49,20 +49,22 @@ for r in $(seq 1 "$RUNS"); do
   render+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
   floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
   rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
+  # Frames differ in cost: one thread is compared with two on the same frames, 1-12.
+  render12+=("$(awk 'NR>1 && $1 <= 12 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
   "$FLOOR" "$SCENE" 1 12 1 >"$TMP/floor1.txt"
   render1+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor1.txt")")
 done
 W48=$(printf '%s\n' "${w48[@]}" | median); W480=$(printf '%s\n' "${w480[@]}" | median); W1=$(printf '%s\n' "${w1[@]}" | median)
 R=$(printf '%s\n' "${render[@]}" | median); F=$(printf '%s\n' "${floor[@]}" | median); RAYS=$(printf '%s\n' "${rays[@]}" | median)
 SPF=$(calc "$W48 / 48")
-R1=$(printf '%s\n' "${render1[@]}" | median); B=$(printf '%s\n' "${build[@]}" | median)
+R1=$(printf '%s\n' "${render1[@]}" | median); R12=$(printf '%s\n' "${render12[@]}" | median); B=$(printf '%s\n' "${build[@]}" | median)
 
 # Each build of Spindle's kernels this CPU runs (--shading-isa), render only, frames 1-12;
 # the floor tool refuses a build the CPU lacks.
 isa_lines=()
 for isa in baseline avx2 avx512; do
   "$FLOOR" "$SCENE" 1 12 2 "$isa" >"$TMP/isa.txt" 2>/dev/null || continue
-  isa_lines+=("$(awk -v isa="$isa" 'NR>1 {s+=$2; n++} END {printf "%-44s %10.4f", "Spindle s/frame, " isa " kernels (render only)", s/n}' "$TMP/isa.txt")")
+  isa_lines+=("$(awk -v isa="$isa" 'NR>1 {s+=$2; n++} END {printf "%-44s %10.4f", "... with the " isa " kernels", s/n}' "$TMP/isa.txt")")
 done
 
 POV=""
@@ -83,7 +85,8 @@ printf '%-44s %10.4f\n' "Spindle s/frame (48 frames, files written)" "$SPF"
 printf '%-44s %10.4f\n' "Spindle s/frame (render only, in process)" "$R"
 printf '%-44s %10.4f\n' "Embree-only s/frame (Spindle's rays)" "$F"
 [ -n "$POV" ] && printf '%-44s %10.4f\n' "POV-Ray 3.7 s/frame ($POV_FRAMES frames, 2 threads)" "$POV"
-printf '%-44s %10.4f\n' "Spindle s/frame, 1 thread (render only)" "$R1"
+printf '%-44s %10.4f\n' "Spindle s/frame, frames 1-12 (render only)" "$R12"
+printf '%-44s %10.4f\n' "... with 1 thread" "$R1"
 printf '%s\n' "${isa_lines[@]}"
 printf '%-44s %10.4f\n' "meshes + Embree build, once per process (s)" "$B"
 printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
@@ -94,5 +97,5 @@ printf '%-44s %10s %8s\n' "ratio" "value" "target"
 printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$(calc "$F / $R")" ">= 0.7"
 printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W48")" "<= 10.5"
 printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (48 frames, wall)" "$(calc "$W1 / $W48")" ">= 1.8"
-printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render only)" "$(calc "$R1 / $R")" ">= 1.8"
+printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, frames 1-12)" "$(calc "$R1 / $R12")" ">= 1.8"
 printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((peak48 / 1024)) / $((peak480 / 1024))" "equal"

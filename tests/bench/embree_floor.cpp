@@ -4,6 +4,8 @@
 //
 //   spindle_embree_floor SCENE [FIRST LAST] [THREADS] [SHADING_ISA]
 // prints one line per frame: frame, render seconds, Embree-only seconds, rays.
+#include <malloc.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -16,6 +18,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s SCENE [FIRST LAST] [THREADS] [SHADING_ISA]\n", argv[0]);
     return 2;
   }
+  // As `spindle` does (renderer/cli/main.cpp): freed frame buffers stay in the heap, so
+  // that a frame's time does not include the page faults of fresh ones.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   try {
     const spindle::SceneDesc scene = spindle::loadSceneFile(argv[1]);
     const int first = argc > 3 ? std::atoi(argv[2]) : scene.frames.frames.front();

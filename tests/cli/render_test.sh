@@ -26,6 +26,17 @@ done
 "$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/t64/s_####.exr" "${SMALL[@]}" --tile-size 64 --threads 1 >/dev/null 2>&1
 check "tile size 4 vs 16" cmp -s "$WORK/t4/s_0002.exr" "$WORK/a/s_0002.exr"
 check "tile size 64, 1 thread vs 16" cmp -s "$WORK/t64/s_0002.exr" "$WORK/a/s_0002.exr"
+# Every build of the kernels this CPU runs writes the same bytes; --stats names the one used.
+"$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/isa/s_####.exr" "${SMALL[@]}" --shading-isa auto --stats "$WORK/isa.json" >/dev/null 2>&1
+check "stats name the kernel build" grep -Eq '"shading_isa": "(baseline|avx2|avx512)"' "$WORK/isa.json"
+for isa in baseline avx2 avx512; do
+  if "$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/isa_$isa/s_####.exr" "${SMALL[@]}" --shading-isa "$isa" >/dev/null 2>&1; then
+    check "$isa kernels vs auto" cmp -s "$WORK/isa_$isa/s_0002.exr" "$WORK/isa/s_0002.exr"
+  else
+    echo "note: this CPU does not run the $isa kernels"
+  fi
+done
+check "baseline kernels run everywhere" [ -e "$WORK/isa_baseline/s_0002.exr" ]
 differ() { ! cmp -s "$1" "$2"; }
 check "consecutive frames differ" differ "$WORK/a/s_0001.png" "$WORK/a/s_0002.png"
 
@@ -41,6 +52,8 @@ expect_exit 2 "no # with several frames" "$SPINDLE" render "$SCENE" --frames 1-2
 check "no # message" grep -q "has no '#' for the frame number" "$WORK/err.txt"
 expect_exit 2 "bad resolution" "$SPINDLE" render "$SCENE" --resolution 160by90
 expect_exit 2 "bad progress" "$SPINDLE" render "$SCENE" --progress loud
+expect_exit 2 "unknown kernel build" "$SPINDLE" render "$SCENE" --shading-isa avx9000
+check "unknown kernel build message" grep -q "^ERROR: --shading-isa: 'avx9000' is not available" "$WORK/err.txt"
 expect_exit 2 "skip and no-overwrite" "$SPINDLE" render "$SCENE" --skip-existing --no-overwrite
 check "usage errors render nothing" [ ! -e "$WORK/c" ]
 expect_exit 3 "missing scene" "$SPINDLE" render "$WORK/missing.yaml"
