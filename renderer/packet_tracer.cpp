@@ -372,6 +372,9 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   bool any = false;
   for (int i = 0; i < N; ++i) {
     next.setInactive(i);
+    // Inactive lanes carry weight 0: the next bounce multiplies every lane's weight (by a
+    // zero where there is no surface), and stack garbage could be a NaN.
+    for (int c = 0; c < 3; ++c) nextWeight[c][i] = 0;
     if (!sp.hit[i]) continue;
     const float refl = sp.refl[i];
     if (refl <= 0) continue;
