@@ -74,9 +74,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
       add_library(spindle_kernel_${_isa} OBJECT renderer/packet_tracer.cpp)
       target_include_directories(spindle_kernel_${_isa} PRIVATE include renderer)
       target_compile_definitions(spindle_kernel_${_isa} PRIVATE ${SPINDLE_CORE_DEFINITIONS} SPINDLE_KERNEL_NS=kernel_${_isa})
-      # Optimised in every build type: unoptimised code would emit inline functions and
-      # templates as weak symbols that the baseline code could end up calling.
-      target_compile_options(spindle_kernel_${_isa} PRIVATE -march=${_march} -mtune=generic -O2)
+      # Optimised in Debug too: unoptimised code would emit inline functions and templates
+      # as weak symbols that the baseline code could end up calling.
+      target_compile_options(spindle_kernel_${_isa} PRIVATE -march=${_march} -mtune=generic $<$<CONFIG:Debug>:-O2>)
       target_link_libraries(spindle_kernel_${_isa} PRIVATE spindle_flags glm::glm)
       target_sources(spindle_core PRIVATE $<TARGET_OBJECTS:spindle_kernel_${_isa}>)
       string(TOUPPER ${_isa} _ISA)
