@@ -10,10 +10,11 @@ cd "$(dirname "$0")/../.."
 BUILD="${1:-build/release}"
 SPINDLE="$BUILD/spindle"
 FLOOR="$BUILD/tests/spindle_embree_floor"
+SCALING="$BUILD/tests/spindle_thread_scaling"
 SCENE=tests/bench/bench_scene.yaml
 RUNS="${RUNS:-3}"
 POV_FRAMES="${POV_FRAMES:-12}"
-[ -x "$SPINDLE" ] && [ -x "$FLOOR" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
+[ -x "$SPINDLE" ] && [ -x "$FLOOR" ] && [ -x "$SCALING" ] || { echo "build first: cmake --preset release && cmake --build --preset release" >&2; exit 2; }
 if ! command -v povray >/dev/null; then
   echo "installing povray (Debian's POV-Ray 3.7) for the comparison" >&2
   { [ "$(id -u)" -eq 0 ] && apt-get install -y -qq --no-install-recommends povray >/dev/null 2>&1; } || echo "povray not available: its column is skipped" >&2
@@ -38,9 +39,18 @@ peak_kib() { grep -o '"peak_rss_kib": [0-9]*' "$TMP/stats.json" | awk '{print $2
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
-w48=(); w480=(); w1=(); floor=(); render=(); render12=(); render1=(); rays=(); build=()
+w48=(); w480=(); w1=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
 for r in $(seq 1 "$RUNS"); do
   w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
+  # POV-Ray right after Spindle in the same run: the ratio is taken per run.
+  if command -v povray >/dev/null; then
+    t0=$(now)
+    povray +Itests/bench/bench_scene.pov +O"$TMP/pov.png" +W640 +H360 +AM1 +A0.0 +R4 -J +KFI1 +KFF48 +SF1 +EF"$POV_FRAMES" \
+      +WT2 -D +FN8 >/dev/null 2>&1
+    t1=$(now)
+    pov+=("$(calc "($t1 - $t0) / $POV_FRAMES")")
+    povRatio+=("$(calc "${pov[-1]} / (${w48[-1]} / 48)")")
+  fi
   build+=("$(grep -o '"build_seconds": [0-9.e-]*' "$TMP/stats.json" | awk '{print $2}')")
   w480+=("$(spindle_run 1-480 2)"); peak480=$(peak_kib)
   w1+=("$(spindle_run 1-48 1)")
@@ -49,14 +59,18 @@ for r in $(seq 1 "$RUNS"); do
   render+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
   floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
   rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
-  # Frames differ in cost: one thread is compared with two on the same frames, 1-12.
-  render12+=("$(awk 'NR>1 && $1 <= 12 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
-  "$FLOOR" "$SCENE" 1 12 1 >"$TMP/floor1.txt"
-  render1+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor1.txt")")
+  # One thread against two, taking turns frame by frame in one process (frames 1-12).
+  "$SCALING" "$SCENE" 1 12 >"$TMP/scaling.txt"
+  render1+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/scaling.txt")")
+  render12+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/scaling.txt")")
+  # The ratios per run (both sides from the same process), then their median.
+  floorRatio+=("$(awk 'NR>1 {r+=$2; f+=$3} END {print f/r}' "$TMP/floor.txt")")
+  scaleRatio+=("$(awk 'NR>1 {a+=$2; b+=$3} END {print a/b}' "$TMP/scaling.txt")")
 done
 W48=$(printf '%s\n' "${w48[@]}" | median); W480=$(printf '%s\n' "${w480[@]}" | median); W1=$(printf '%s\n' "${w1[@]}" | median)
 R=$(printf '%s\n' "${render[@]}" | median); F=$(printf '%s\n' "${floor[@]}" | median); RAYS=$(printf '%s\n' "${rays[@]}" | median)
 SPF=$(calc "$W48 / 48")
+FR=$(printf '%s\n' "${floorRatio[@]}" | median); SR=$(printf '%s\n' "${scaleRatio[@]}" | median)
 R1=$(printf '%s\n' "${render1[@]}" | median); R12=$(printf '%s\n' "${render12[@]}" | median); B=$(printf '%s\n' "${build[@]}" | median)
 
 # Each build of Spindle's kernels this CPU runs (--shading-isa), render only, frames 1-12;
@@ -67,17 +81,9 @@ for isa in baseline avx2 avx512; do
   isa_lines+=("$(awk -v isa="$isa" 'NR>1 {s+=$2; n++} END {printf "%-44s %10.4f", "... with the " isa " kernels", s/n}' "$TMP/isa.txt")")
 done
 
-POV=""
-if command -v povray >/dev/null; then
-  pov=()
-  for r in $(seq 1 "$RUNS"); do
-    t0=$(now)
-    povray +Itests/bench/bench_scene.pov +O"$TMP/pov.png" +W640 +H360 +AM1 +A0.0 +R4 -J +KFI1 +KFF48 +SF1 +EF"$POV_FRAMES" \
-      +WT2 -D +FN8 >/dev/null 2>&1
-    t1=$(now)
-    pov+=("$(calc "($t1 - $t0) / $POV_FRAMES")")
-  done
-  POV=$(printf '%s\n' "${pov[@]}" | median)
+POV=""; POVR=""
+if [ ${#pov[@]} -gt 0 ]; then
+  POV=$(printf '%s\n' "${pov[@]}" | median); POVR=$(printf '%s\n' "${povRatio[@]}" | median)
 fi
 
 printf '\n%-44s %10s\n' "measure" "value"
@@ -85,17 +91,17 @@ printf '%-44s %10.4f\n' "Spindle s/frame (48 frames, files written)" "$SPF"
 printf '%-44s %10.4f\n' "Spindle s/frame (render only, in process)" "$R"
 printf '%-44s %10.4f\n' "Embree-only s/frame (Spindle's rays)" "$F"
 [ -n "$POV" ] && printf '%-44s %10.4f\n' "POV-Ray 3.7 s/frame ($POV_FRAMES frames, 2 threads)" "$POV"
-printf '%-44s %10.4f\n' "Spindle s/frame, frames 1-12 (render only)" "$R12"
-printf '%-44s %10.4f\n' "... with 1 thread" "$R1"
+printf '%-44s %10.4f\n' "Spindle s/frame, frames 1-12, 2 threads" "$R12"
+printf '%-44s %10.4f\n' "... 1 thread, taking turns with the above" "$R1"
 printf '%s\n' "${isa_lines[@]}"
 printf '%-44s %10.4f\n' "meshes + Embree build, once per process (s)" "$B"
 printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
 printf '%-44s %10.2f\n' "Spindle Mrays/s (render only)" "$(calc "$RAYS / $R / 1000000")"
 echo
 printf '%-44s %10s %8s\n' "ratio" "value" "target"
-[ -n "$POV" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle (per frame, files written)" "$(calc "$POV / $SPF")" ">= 10"
-printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$(calc "$F / $R")" ">= 0.7"
+[ -n "$POV" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle (per frame, files written)" "$POVR" ">= 10"
+printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$FR" ">= 0.7"
 printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W48")" "<= 10.5"
 printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (48 frames, wall)" "$(calc "$W1 / $W48")" ">= 1.8"
-printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, frames 1-12)" "$(calc "$R1 / $R12")" ">= 1.8"
+printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, side by side)" "$SR" ">= 1.8"
 printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((peak48 / 1024)) / $((peak480 / 1024))" "equal"

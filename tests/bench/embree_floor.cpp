@@ -1,6 +1,6 @@
 // The Embree-only floor for a scene: render a frame once keeping every ray packet it
-// cast, then time casting exactly those packets again through Embree alone (same
-// threads, same query paths, nothing else), next to the time of the full render.
+// cast, time a full render of it, then time casting exactly those packets again through
+// Embree alone (same threads, same query paths, nothing else).
 //
 //   spindle_embree_floor SCENE [FIRST LAST] [THREADS] [SHADING_ISA]
 // prints one line per frame: frame, render seconds, Embree-only seconds, rays.
@@ -32,9 +32,11 @@ int main(int argc, char** argv) {
     spindle::Renderer renderer(scene, options);
     std::printf("# frame render_s embree_only_s rays (shading kernels: %s)\n", renderer.shadingIsa().c_str());
     for (int f = first; f <= last; ++f) {
+      // Each timed pass follows a full pass over the same frame (the capture, then the
+      // timed render), so that neither starts with caches the other warmed.
+      const auto log = renderer.captureRays(f);
       spindle::FrameStats stats;
       renderer.render(f, &stats);
-      const auto log = renderer.captureRays(f);
       std::uint64_t rays = 0;
       const double floor = renderer.replayRays(f, *log, &rays);
       std::printf("%d %.6f %.6f %llu\n", f, stats.seconds, floor, static_cast<unsigned long long>(rays));
