@@ -111,7 +111,9 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
   spec.channelformats = formats;
   spec.alpha_channel = 3;
   spec.z_channel = fb.depth.empty() ? -1 : 4;
-  spec.attribute("compression", settings.exrCompression);
+  // OIIO's "zip:N" names the zlib level; without one it uses OpenEXR's default, 4.
+  spec.attribute("compression", settings.exrZipLevel > 0 ? settings.exrCompression + ":" + std::to_string(settings.exrZipLevel)
+                                                         : settings.exrCompression);
   spec.attribute("oiio:ColorSpace", "Linear");
   stampMetadata(spec, meta);
   if (nc == 4 && colourType == OIIO::TypeDesc::FLOAT) {  // the framebuffer is the interleaved image

@@ -330,7 +330,7 @@ void Loader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     }
   }
   if (const YamlNode* e = find(n, "exr")) {
-    map(*e, "render exr", {"pixel_type", "compression"});
+    map(*e, "render exr", {"pixel_type", "compression", "zip_level"});
     if (const YamlNode* t = find(*e, "pixel_type"))
       r.exrPixelType = choice<ExrPixelType>(*t, "render exr pixel_type", {{"half", ExrPixelType::Half}, {"float", ExrPixelType::Float}});
     if (const YamlNode* c = find(*e, "compression"))
@@ -338,6 +338,11 @@ void Loader::renderSettings(const YamlNode& n, RenderSettings& r) const {
           *c, "render exr compression",
           {{"none", "none"}, {"zip", "zip"}, {"zips", "zips"}, {"piz", "piz"}, {"rle", "rle"},
            {"pxr24", "pxr24"}, {"b44", "b44"}, {"b44a", "b44a"}, {"dwaa", "dwaa"}, {"dwab", "dwab"}});
+    if (const YamlNode* z = find(*e, "zip_level")) {
+      r.exrZipLevel = static_cast<int>(integer(*z, "render exr zip_level", 1, 9));
+      if (r.exrCompression != "zip" && r.exrCompression != "zips")
+        fail(*z, "render exr zip_level: only for compression zip or zips (here " + r.exrCompression + ")");
+    }
   }
   if (const YamlNode* p = find(n, "png")) {
     map(*p, "render png", {"bit_depth", "alpha"});

@@ -90,6 +90,28 @@ TEST(ImageIo, SameFrameSameBytes) {
   EXPECT_EQ(bytesOf(dir.path / "a.png"), bytesOf(dir.path / "b.png"));
 }
 
+// render.exr.zip_level reaches zlib: level 1 writes a larger file than 9, both hold the
+// same pixels, and level 4 is the default's bytes.
+TEST(ImageIo, ExrZipLevel) {
+  TempDir dir;
+  Framebuffer fb = gradient(64, 64, false);
+  for (size_t i = 0; i < fb.pixelCount(); ++i)  // texture zlib's levels tell apart
+    fb.rgba[4 * i + 1] = static_cast<float>((i * 2654435761u >> 7) % 97) / 97.0f * static_cast<float>(i % 64) / 64.0f;
+  auto write = [&](const char* name, int level) {
+    RenderSettings s;
+    s.exrZipLevel = level;
+    const std::string path = (dir.path / name).string();
+    writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Exr, fb, s, {}); });
+    return path;
+  };
+  const std::string fast = write("1.exr", 1), small = write("9.exr", 9), four = write("4.exr", 4), def = write("0.exr", 0);
+  EXPECT_GT(fs::file_size(fast), fs::file_size(small));
+  EXPECT_EQ(bytesOf(four), bytesOf(def));
+  const ImageData a = readImage(fast), b = readImage(small);
+  for (int y = 0; y < 64; y += 7)
+    for (int x = 0; x < 64; x += 5) EXPECT_EQ(a.at(x, y, 1), b.at(x, y, 1));
+}
+
 // PNG holds sRGB-encoded values by the IEC 61966-2-1 curve, 8 bit by default.
 TEST(ImageIo, PngSrgbValues) {
   TempDir dir;

@@ -211,4 +211,10 @@ TEST(SceneLoader, RenderOutputSettings) {
   EXPECT_FALSE(s.render.pngAlpha);
   EXPECT_NE(errorOf("render: {png: {alpha: maybe}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n").find("1:23: render png alpha: expected true or false"),
             std::string::npos);
+  EXPECT_EQ(s.render.exrZipLevel, 0);
+  const std::string camera = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n";
+  EXPECT_EQ(loadSceneFromString("render: {exr: {compression: zips, zip_level: 1}}\n" + camera, "z.yaml").render.exrZipLevel, 1);
+  EXPECT_NE(errorOf("render: {exr: {zip_level: 0}}\n" + camera).find("1:27: render exr zip_level"), std::string::npos);
+  EXPECT_NE(errorOf("render: {exr: {compression: piz, zip_level: 3}}\n" + camera).find("only for compression zip or zips (here piz)"),
+            std::string::npos);
 }

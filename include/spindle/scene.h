@@ -125,6 +125,7 @@ struct RenderSettings {
   bool passDepth = false, passNormal = false, passAlbedo = false, passId = false;
   ExrPixelType exrPixelType = ExrPixelType::Half;
   std::string exrCompression = "zip";
+  int exrZipLevel = 0;  ///< zlib level 1-9 for zip/zips; 0 = the library's default (4)
   int pngBitDepth = 8;
   bool pngAlpha = true;  ///< false: RGB only, the sky opaque as the camera saw it
 };
