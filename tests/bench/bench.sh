@@ -41,7 +41,7 @@ peak_kib() { grep -o '"peak_rss_kib": [0-9]*' "$TMP/stats.json" | awk '{print $2
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
-w48=(); w480=(); w1=(); wcpu1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
+w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
 for r in $(seq 1 "$RUNS"); do
   w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
   # POV-Ray right after Spindle in the same run: the ratio is taken per run.
@@ -58,8 +58,8 @@ for r in $(seq 1 "$RUNS"); do
   w1+=("$(spindle_run 1-48 1)")
   # One CPU against two, wall clock with files written, back to back: the ratio per run.
   if command -v taskset >/dev/null; then
-    wcpu1+=("$(spindle_run 1-48 1 taskset -c 0)")
-    cpuRatio+=("$(calc "${wcpu1[-1]} / $(spindle_run 1-48 2)")")
+    one=$(spindle_run 1-48 1 taskset -c 0)
+    cpuRatio+=("$(calc "$one / $(spindle_run 1-48 2)")")
   fi
   # In-process: the render time of a frame and the Embree-only replay of its rays.
   "$FLOOR" "$SCENE" 1 48 2 >"$TMP/floor.txt"
