@@ -4,17 +4,14 @@ project(spindle VERSION 0.1.0 LANGUAGES CXX)
 # Dependencies: Debian 12 packages (see README.md).
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
-find_package(OpenImageIO REQUIRED)
-# Debian 12's OpenImageIO config names /usr/include/opencv4 although OIIO works without
-# OpenCV installed: drop the path rather than pulling in all of libopencv-dev.
-foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-  get_target_property(_dirs OpenImageIO::OpenImageIO ${_prop})
-  if(_dirs)
-    list(FILTER _dirs EXCLUDE REGEX "opencv4")
-    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${_prop} "${_dirs}")
-  endif()
-endforeach()
 find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+# OpenImageIO and libdeflate through pkg-config: Debian 12's OpenImageIO CMake config
+# fails unless openimageio-tools is installed (it checks for /usr/bin/iconvert), and
+# names OpenCV's headers, which OIIO's own headers do not need.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(glm REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -49,10 +46,15 @@ add_library(spindle_core STATIC
   renderer/packet_tracer.cpp
   renderer/shading_isa.cpp
   renderer/renderer.cpp
+  renderer/frame_attributes.cpp
+  renderer/deflate.cpp
+  renderer/exr_file.cpp
+  renderer/png_file.cpp
   renderer/image_io.cpp
+  renderer/image_module.cpp
+  renderer/image_diff.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
-  renderer/image_diff.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
@@ -85,9 +87,23 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     endif()
   endforeach()
 endif()
+# Frames are written with OpenEXR's Core (C) library, its C++ library for DWA (which the
+# Core of 3.1 lacks), and libpng.
 target_link_libraries(spindle_core
   PUBLIC glm::glm
-  PRIVATE spindle_flags embree TBB::tbb OpenImageIO::OpenImageIO OpenEXR::OpenEXR yaml-cpp Threads::Threads)
+  PRIVATE spindle_flags embree TBB::tbb OpenEXR::OpenEXRCore OpenEXR::OpenEXR PNG::PNG PkgConfig::DEFLATE yaml-cpp
+          Threads::Threads ${CMAKE_DL_LIBS})
+
+# The image module: OpenImageIO (reading and comparing any image) in a shared object
+# that `spindle diff` loads on demand (renderer/image_module.h), so that no other command
+# pays for OpenImageIO's ~260 shared libraries at start-up. It lives beside the executable.
+add_library(spindle_oiio MODULE renderer/oiio_images.cpp renderer/atomic_file.cpp)
+set_target_properties(spindle_oiio PROPERTIES PREFIX "" OUTPUT_NAME spindle-oiio
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_include_directories(spindle_oiio PRIVATE include renderer)
+target_compile_definitions(spindle_oiio PRIVATE ${SPINDLE_CORE_DEFINITIONS})
+target_link_libraries(spindle_oiio PRIVATE spindle_flags glm::glm PkgConfig::OIIO)
 
 add_executable(spindle
   renderer/cli/main.cpp
@@ -98,6 +114,10 @@ add_executable(spindle
   renderer/cli/diff_command.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
+add_dependencies(spindle spindle_oiio)
+
+install(TARGETS spindle RUNTIME DESTINATION bin)
+install(TARGETS spindle_oiio LIBRARY DESTINATION lib/spindle)
 
 include(CTest)
 if(BUILD_TESTING)

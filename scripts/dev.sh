@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 # Debian 12 packages: build tools and libraries, then what the test suite drives
 # (idiff for side-by-side checks, Slurm and munge for the farm test).
-BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev
+BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev libpng-dev libdeflate-dev
                 libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
 TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps)
 

@@ -11,6 +11,10 @@ enum ExitCode : int {
   kExitFrameFailed = 1,   ///< a frame failed to render or write; the others were written
   kExitUsage = 2,         ///< bad arguments or an invalid scene; nothing rendered
   kExitMissingInput = 3,  ///< the scene file (or an asset) does not exist or cannot be read
+  /// Stopped, run this again (EX_TEMPFAIL): SIGUSR1 (finish the frame, then stop so the
+  /// scheduler requeues), or a frame this machine has not the memory for.
+  kExitRetry = 75,
+  kExitRequeue = kExitRetry,
   kExitInterrupted = 130, ///< SIGINT
   kExitTerminated = 143,  ///< SIGTERM
 };
@@ -54,6 +58,20 @@ class UsageError : public std::runtime_error {
 class RenderError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A frame this machine cannot hold: its buffers could not be allocated. Exit code 75
+/// (kExitRetry): another machine, or this one later, may have the memory.
+class ResourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Spindle's image module (OpenImageIO, loaded on demand) is missing or does not match
+/// this executable: an installation problem, reported before any image is read.
+class ImageModuleError : public InputError {
+ public:
+  using InputError::InputError;
 };
 
 }  // namespace spindle

@@ -1,0 +1,17 @@
+#pragma once
+// EXR frames through OpenEXR's Core API (openexr.h), without OpenImageIO: scanline files
+// with R G B A and the passes, every compression OpenEXR has, and ZIP/ZIPS chunks
+// deflated by libdeflate (deflate.h) instead of zlib.
+#include <string>
+
+#include "spindle/framebuffer.h"
+#include "spindle/image_io.h"
+#include "spindle/scene.h"
+
+namespace spindle {
+
+/// Writes `fb` to `path`. Throws RenderError (what failed, OpenEXR's or the system's
+/// words; no path: writeAtomically names the final one).
+void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta);
+
+}  // namespace spindle
