@@ -1,11 +1,17 @@
 #include "spindle/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/random.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <random>
+#include <regex>
 
 #include "spindle/error.h"
 
@@ -23,6 +29,12 @@ std::string hostName() {
   return h.empty() ? "host" : h;
 }
 
+std::uint32_t randomTag() {
+  std::uint32_t v = 0;
+  if (getrandom(&v, sizeof v, 0) != static_cast<ssize_t>(sizeof v)) v = std::random_device{}();
+  return v;
+}
+
 void syncPath(const std::string& path, int flags, const std::string& what) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
   if (fd < 0) throw RenderError("cannot open " + what + " '" + path + "' to flush it: " + std::strerror(errno));
@@ -33,12 +45,47 @@ void syncPath(const std::string& path, int flags, const std::string& what) {
   if (rc != 0 && !(flags & O_DIRECTORY && (err == EINVAL || err == EROFS)))
     throw RenderError("cannot flush " + what + " '" + path + "' to disk: " + std::strerror(err));
 }
+
+bool sameFile(int fd, const std::string& path) {
+  struct stat a = {}, b = {};
+  return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
+}
+
+/// Creates a fresh temporary for `finalPath` and locks it; returns the descriptor.
+int createLockedTemporary(const std::string& finalPath, std::string& tmp) {
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    tmp = temporaryPathFor(finalPath);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0 && errno == EEXIST) continue;
+    // errno says why a folder is unwritable (read-only, permissions, full) where an
+    // image library would only say "cannot open".
+    if (fd < 0) throw RenderError("cannot write '" + finalPath + "': " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX) != 0) {
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw RenderError("cannot lock '" + tmp + "': " + std::strerror(err));
+    }
+    // A cleaner may have taken the lock in the instant between open and flock, judged
+    // the file stale and removed it: then start again under a new name.
+    if (sameFile(fd, tmp)) return fd;
+    ::close(fd);
+  }
+  throw RenderError("cannot write '" + finalPath + "': no free temporary name");
+}
 }  // namespace
 
 std::string temporaryPathFor(const std::string& finalPath) {
   const fs::path p(finalPath);
-  const std::string name = "." + p.filename().string() + ".tmp-" + hostName() + "-" + std::to_string(::getpid());
+  char tag[9];
+  std::snprintf(tag, sizeof tag, "%08x", randomTag());
+  const std::string name = "." + p.filename().string() + ".tmp-" + hostName() + "-" + std::to_string(::getpid()) + "-" + tag;
   return (p.parent_path() / name).string();
+}
+
+bool isTemporaryName(const std::string& fileName) {
+  static const std::regex pattern(R"(\..+\.tmp-.+-[0-9]+(-[0-9a-f]{8})?)");
+  return std::regex_match(fileName, pattern);
 }
 
 void writeAtomically(const std::string& finalPath, const std::function<void(const std::string&)>& write) {
@@ -50,25 +97,49 @@ void writeAtomically(const std::string& finalPath, const std::function<void(cons
   std::error_code typeEc;
   if (fs::exists(p, typeEc) && !fs::is_regular_file(p, typeEc))
     throw RenderError("cannot write '" + finalPath + "': a file of another kind (folder, device) is in the way");
-  const std::string tmp = temporaryPathFor(finalPath);
-  // Create the temporary file ourselves first: errno says why a folder is unwritable
-  // (read-only, permissions, full) where an image library would only say "cannot open".
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw RenderError("cannot write '" + finalPath + "': " + std::strerror(errno));
-  ::close(fd);
+  std::string tmp;
+  const int lockFd = createLockedTemporary(finalPath, tmp);
   try {
     write(tmp);
     syncPath(tmp, O_RDONLY, "file");
     if (::rename(tmp.c_str(), finalPath.c_str()) != 0)
       throw RenderError("cannot rename '" + tmp + "' to '" + finalPath + "': " + std::strerror(errno));
+  } catch (const ResourceError&) {
+    ::unlink(tmp.c_str());
+    ::close(lockFd);
+    throw;
   } catch (const std::exception& e) {
     ::unlink(tmp.c_str());
+    ::close(lockFd);
     throw RenderError("cannot write '" + finalPath + "': " + e.what());
   } catch (...) {
     ::unlink(tmp.c_str());
+    ::close(lockFd);
     throw;
   }
+  // The lock goes only after the rename: until then the temporary is visibly in use.
+  ::close(lockFd);
   syncPath(dir.string(), O_RDONLY | O_DIRECTORY, "folder");
+}
+
+std::vector<std::string> removeStaleTemporaries(const std::string& folder) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  fs::directory_iterator it(folder.empty() ? "." : folder, ec);
+  if (ec) return removed;
+  for (; it != fs::directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    const std::string name = it->path().filename().string();
+    if (!isTemporaryName(name) || !it->is_regular_file(ec)) continue;
+    const std::string path = it->path().string();
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    // Free lock: no writer. Still the same file at that name (not renamed away by its
+    // writer in the meantime): nobody else can bring it back, the name is unique.
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && sameFile(fd, path) && ::unlink(path.c_str()) == 0) removed.push_back(path);
+    ::close(fd);
+  }
+  return removed;
 }
 
 }  // namespace spindle

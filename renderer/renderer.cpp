@@ -7,7 +7,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
+#include <new>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -18,6 +20,7 @@
 #include "shading.h"
 #include "shading_isa.h"
 #include "spindle/animation.h"
+#include "spindle/error.h"
 #include "spindle/mesh.h"
 #include "spindle/sampling.h"
 
@@ -39,6 +42,24 @@ void RayLogDeleter::operator()(RayLog* log) const { delete log; }
 
 void PacketLog::keep(Kind kind, const RayPacket& packet) {
   (kind == kCamera ? camera : kind == kShadow ? shadow : secondary).push_back(packet);
+}
+
+std::uint64_t framebufferBytes(const RenderSettings& rs) {
+  const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0);
+  return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
+         sizeof(float);
+}
+
+std::string outOfMemoryMessage(const RenderSettings& rs) {
+  auto gib = [](std::uint64_t bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+    return std::string(buf);
+  };
+  const std::uint64_t one = framebufferBytes(rs);
+  return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
+         gib(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
+         " bytes a pixel), and " + gib(2 * one) + " while the previous frame is still being written";
 }
 
 namespace {
@@ -157,11 +178,15 @@ Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<boo
   fb.width = rs.width;
   fb.height = rs.height;
   const size_t n = fb.pixelCount();
-  fb.rgba.assign(4 * n, 0.0f);
-  if (rs.passDepth) fb.depth.assign(n, 0.0f);
-  if (rs.passNormal) fb.normal.assign(3 * n, 0.0f);
-  if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
-  if (rs.passId) fb.id.assign(n, 0.0f);
+  try {
+    fb.rgba.assign(4 * n, 0.0f);
+    if (rs.passDepth) fb.depth.assign(n, 0.0f);
+    if (rs.passNormal) fb.normal.assign(3 * n, 0.0f);
+    if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
+    if (rs.passId) fb.id.assign(n, 0.0f);
+  } catch (const std::bad_alloc&) {
+    throw ResourceError(outOfMemoryMessage(rs));
+  }
 
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);

@@ -1,18 +1,33 @@
 #pragma once
 /// Files that are whole or absent: written under a temporary name in the same folder,
 /// flushed to disk, then renamed into place (rename is atomic within one filesystem).
+/// The writer holds an flock on its temporary until the rename, so a temporary whose
+/// lock is free belongs to no live writer: a process killed with SIGKILL left it, and a
+/// later render removes it (removeStaleTemporaries).
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace spindle {
 
-/// The temporary name for `finalPath`: ".<name>.tmp-<host>-<pid>" beside it, so two
-/// machines of a farm writing into one shared folder never collide.
+/// The temporary name for `finalPath`: ".<name>.tmp-<host>-<pid>-<8 hex digits>" beside
+/// it. Host and pid say who wrote it (for a person reading a folder listing); the random
+/// digits keep it unique where containers share a host name and pids repeat.
 std::string temporaryPathFor(const std::string& finalPath);
 
-/// Creates the parent folder, calls write(temporaryPath), fsyncs the file, renames it
-/// to finalPath and fsyncs the folder. On any failure the temporary file is removed and
-/// RenderError is thrown; an existing file at finalPath is only ever replaced whole.
+/// Whether `fileName` (no folder) has the form of one of Spindle's temporaries: the one
+/// above, or ".<name>.tmp-<host>-<pid>" as Spindle 0.1 named them.
+bool isTemporaryName(const std::string& fileName);
+
+/// Creates the parent folder, creates and locks a temporary, calls write(temporaryPath),
+/// fsyncs the file, renames it to finalPath, fsyncs the folder, and only then releases
+/// the lock. On any failure the temporary file is removed and RenderError is thrown
+/// (ResourceError passes through as it is); an existing file at finalPath is only ever
+/// replaced whole.
 void writeAtomically(const std::string& finalPath, const std::function<void(const std::string&)>& write);
+
+/// Removes the temporaries in `folder` (isTemporaryName) that no process holds locked,
+/// and returns their paths. Touches nothing else; a folder that does not exist has none.
+std::vector<std::string> removeStaleTemporaries(const std::string& folder);
 
 }  // namespace spindle

@@ -48,7 +48,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Renders `frame`: a pure function of the scene and the frame number.
+  /// Renders `frame`: a pure function of the scene and the frame number. Throws
+  /// ResourceError (outOfMemoryMessage) when the frame's buffers cannot be allocated.
   Framebuffer render(int frame, FrameStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
 
   /// Benchmarks: renders `frame` and keeps every camera, shadow and mirror packet it cast.
@@ -65,6 +66,11 @@ class Renderer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The bytes of one frame's buffers (RGBA and the passes the settings ask for, as float).
+std::uint64_t framebufferBytes(const RenderSettings& settings);
+/// Why a frame could not be allocated, with its resolution and the memory it needs.
+std::string outOfMemoryMessage(const RenderSettings& settings);
 
 /// The CPUs this process may run on (sched_getaffinity), at least 1.
 int availableCpus();

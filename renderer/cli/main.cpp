@@ -109,6 +109,12 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     cli::printError(e.what());
     return kExitMissingInput;
+  } catch (const ResourceError& e) {
+    cli::printError(e.what());
+    return kExitRetry;
+  } catch (const std::bad_alloc&) {
+    cli::printError("out of memory (another machine, or this one later, may have enough: exit 75 asks to run again)");
+    return kExitRetry;
   } catch (const std::exception& e) {
     cli::printError(e.what());
     return kExitFrameFailed;

@@ -12,6 +12,7 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -93,6 +94,11 @@ long peakRssKiB() {
   getrusage(RUSAGE_SELF, &ru);
   return ru.ru_maxrss;
 }
+
+struct WriteResult {
+  std::string error;         // empty: written
+  bool outOfMemory = false;  // the encoder's buffers could not be allocated
+};
 
 struct FrameRecord {
   int frame;
@@ -178,6 +184,19 @@ int runRender(const RenderArgs& a) {
     return kExitOk;
   }
 
+  // Temporaries that an earlier Spindle left behind (killed with SIGKILL, say) in the
+  // folders this run writes to: removed when no process holds their lock.
+  {
+    std::set<std::string> folders;
+    for (const auto& ps : paths)
+      for (const auto& p : ps) folders.insert(fs::path(p).parent_path().string());
+    if (!a.statsFile.empty()) folders.insert(fs::absolute(a.statsFile).lexically_normal().parent_path().string());
+    for (const std::string& folder : folders)
+      for (const std::string& stale : removeStaleTemporaries(folder))
+        std::fprintf(stderr, "removed stale temporary '%s' (no process was writing it)\n", stale.c_str());
+    std::fflush(stderr);
+  }
+
   RenderOptions options;
   options.threads = threads;
   options.tileSize = a.tileSize;
@@ -198,13 +217,25 @@ int runRender(const RenderArgs& a) {
     int frame;
     std::vector<std::string> paths;
     FrameStats stats;
-    std::future<std::string> written;  // "" or the error
+    std::future<WriteResult> written;
   };
   std::optional<Pending> pending;
+  auto fail = [&](int frame, const std::string& error) {
+    const std::string msg = "frame " + std::to_string(frame) + ": " + error;
+    printError(msg);
+    progress.error(frame, msg);
+    records.push_back({frame, "failed"});
+    ++failed;
+  };
+  // A frame this machine has not the memory for: the frames after it would fail alike,
+  // so the run stops and asks to be run again (on another machine, or later).
+  bool outOfMemory = false;
   auto collect = [&] {
     if (!pending) return;
-    const std::string error = pending->written.get();
+    const WriteResult result = pending->written.get();
+    const std::string& error = result.error;
     const int frame = pending->frame;
+    outOfMemory |= result.outOfMemory;
     if (error.empty()) {
       const double seconds = pending->stats.seconds;
       const double rps = seconds > 0 ? static_cast<double>(pending->stats.rays()) / seconds : 0;
@@ -214,18 +245,14 @@ int runRender(const RenderArgs& a) {
       records.push_back({frame, "rendered", seconds, rps});
       ++rendered;
     } else {
-      const std::string msg = "frame " + std::to_string(frame) + ": " + error;
-      printError(msg);
-      progress.error(frame, msg);
-      records.push_back({frame, "failed"});
-      ++failed;
+      fail(frame, error);
     }
     pending.reset();
   };
 
   for (size_t i = 0; i < frames.size(); ++i) {
     const int frame = frames[i];
-    if (stopRequested()) break;
+    if (stopRequested() || outOfMemory) break;
     if (finishRequested()) {
       exitCode = kExitRequeue;
       break;
@@ -245,11 +272,7 @@ int runRender(const RenderArgs& a) {
     }
     if (a.noOverwrite && anyExists) {
       collect();
-      const std::string msg = "frame " + std::to_string(frame) + ": '" + paths[i][0] + "' exists and --no-overwrite is set; left untouched";
-      printError(msg);
-      progress.error(frame, msg);
-      records.push_back({frame, "failed"});
-      ++failed;
+      fail(frame, "'" + paths[i][0] + "' exists and --no-overwrite is set; left untouched");
       continue;
     }
     try {
@@ -259,28 +282,33 @@ int runRender(const RenderArgs& a) {
       FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
       const std::vector<std::string> framePaths = paths[i];
       const RenderSettings settings = scene.render;
-      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings]() -> std::string {
+      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings]() -> WriteResult {
                           try {
                             for (size_t k = 0; k < formats.size(); ++k)
                               writeAtomically(framePaths[k], [&](const std::string& tmp) { writeImage(tmp, formats[k], *fb, settings, meta); });
+                          } catch (const ResourceError& e) {
+                            return {e.what(), true};
+                          } catch (const std::bad_alloc&) {
+                            return {"out of memory while writing the frame", true};
                           } catch (const std::exception& e) {
-                            return e.what();
+                            return {e.what(), false};
                           }
-                          return "";
+                          return {};
                         })};
     } catch (const RenderCancelled&) {
       break;
+    } catch (const ResourceError& e) {
+      collect();
+      fail(frame, e.what());
+      outOfMemory = true;
     } catch (const RenderError& e) {
       collect();
-      const std::string msg = "frame " + std::to_string(frame) + ": " + e.what();
-      printError(msg);
-      progress.error(frame, msg);
-      records.push_back({frame, "failed"});
-      ++failed;
+      fail(frame, e.what());
     }
   }
   collect();  // a frame being written when a stop came is finished and kept
   if (stopRequested()) exitCode = stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
+  else if (outOfMemory) exitCode = kExitRetry;
   else if (exitCode == kExitOk && failed > 0) exitCode = kExitFrameFailed;
   if (exitCode == kExitOk) {
     // 0 only when every requested frame is on disk now.
@@ -290,7 +318,9 @@ int runRender(const RenderArgs& a) {
   }
   if (stopRequested()) printError(std::string("stopped by ") + (stopSignal() == SIGINT ? "SIGINT" : "SIGTERM") +
                                   "; finished frames are kept, the frame in progress was discarded");
-  if (exitCode == kExitRequeue) printError("SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue");
+  if (exitCode == kExitRequeue && !outOfMemory)
+    printError("SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue");
+  if (outOfMemory) printError("stopped: this machine has not the memory for these frames; exit 75 asks to run them again (elsewhere)");
   progress.end(exitCode, rendered, skipped, failed);
   if (!a.statsFile.empty()) {
     try {

@@ -3,9 +3,9 @@
 // SIGUSR1: finish the frame in progress, then exit kExitRequeue so a scheduler requeues.
 #include <atomic>
 
-namespace spindle::cli {
+#include "spindle/error.h"
 
-constexpr int kExitRequeue = 75;  // EX_TEMPFAIL: "try again later"
+namespace spindle::cli {
 
 void installSignalHandlers();
 /// Set when SIGINT or SIGTERM arrived; the render loop polls it.
