@@ -59,7 +59,7 @@ std::string outOfMemoryMessage(const RenderSettings& rs) {
   const std::uint64_t one = framebufferBytes(rs);
   return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
          gib(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
-         " bytes a pixel), and " + gib(2 * one) + " while the previous frame is still being written";
+         " bytes a pixel), " + gib(2 * one) + " while the frame before it is being written";
 }
 
 namespace {

@@ -10,6 +10,7 @@ add_executable(spindle_tests
   geometry_test.cpp
   render_test.cpp
   image_io_test.cpp
+  atomic_file_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
@@ -24,7 +25,7 @@ add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_sym
 set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render farm diff)
+foreach(cli_test transforms render farm diff startup)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()

@@ -1,7 +1,9 @@
 // Frames on disk: EXR channels and metadata, PNG's sRGB curve, whole-or-absent files.
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -12,6 +14,7 @@
 #include "spindle/error.h"
 #include "spindle/image_io.h"
 #include "spindle/output_path.h"
+#include "writer_reference.h"
 
 using namespace spindle;
 namespace fs = std::filesystem;
@@ -183,3 +186,49 @@ TEST(OutputPath, Patterns) {
   EXPECT_EQ(formatForPath("x/y.EXR"), ImageFormat::Exr);
   EXPECT_FALSE(formatForPath("x.y/z"));
 }
+
+// The writers (OpenEXR and libpng, no OpenImageIO) against the files Spindle 0.1 wrote
+// through OpenImageIO (tests/golden/writers/, from writer_reference.h): read back by
+// OpenImageIO, every variant has the same channels, the same values bit for bit (lossy
+// compressions included: the same codecs), and the same header attributes. Bytes may
+// differ (libdeflate, not zlib; PNGs gained spindle:frame, :time and :samples).
+namespace spindle::test {
+void PrintTo(const WriterVariant& v, std::ostream* os) { *os << v.name; }
+}  // namespace spindle::test
+
+class WriterReference : public ::testing::TestWithParam<test::WriterVariant> {};
+
+TEST_P(WriterReference, SameChannelsValuesAndAttributesAsOpenImageIOWrote) {
+  const test::WriterVariant& v = GetParam();
+  TempDir dir;
+  const std::string path = (dir.path / v.name).string();
+  writeAtomically(path, [&](const std::string& tmp) {
+    writeImage(tmp, v.format, test::writerReferenceFrameFor(v), v.settings, test::writerReferenceMetadata());
+  });
+  const ImageData ours = readImage(path);
+  const ImageData theirs = readImage(std::string(SPINDLE_SOURCE_DIR) + "/tests/golden/writers/" + v.name);
+  ASSERT_EQ(ours.width, theirs.width);
+  ASSERT_EQ(ours.height, theirs.height);
+  ASSERT_EQ(ours.channels, theirs.channels);
+  ASSERT_EQ(ours.pixels.size(), theirs.pixels.size());
+  size_t differing = 0;
+  for (size_t i = 0; i < ours.pixels.size(); ++i)
+    differing += std::memcmp(&ours.pixels[i], &theirs.pixels[i], sizeof(float)) != 0;
+  EXPECT_EQ(differing, 0u) << "values that differ from OpenImageIO's file";
+  for (const auto& [name, value] : theirs.attributes) {
+    const auto it = ours.attributes.find(name);
+    ASSERT_NE(it, ours.attributes.end()) << "attribute " << name << " is missing";
+    EXPECT_EQ(it->second, value) << name;
+  }
+  EXPECT_EQ(ours.attributes.at("spindle:frame"), "12");
+  EXPECT_EQ(ours.attributes.at("spindle:samples"), "16");
+  EXPECT_EQ(ours.attributes.at("DateTime"), "2000:01:01 00:00:00");
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, WriterReference, ::testing::ValuesIn(test::writerVariants()),
+                         [](const ::testing::TestParamInfo<test::WriterVariant>& info) {
+                           std::string n = info.param.name;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });

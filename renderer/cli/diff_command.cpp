@@ -80,7 +80,23 @@ std::string reportJson(const std::string& a, const std::string& b, const DiffRep
 
 }  // namespace
 
+namespace {
+int diff(const DiffArgs& a);
+}  // namespace
+
 int runDiff(const DiffArgs& a) {
+  try {
+    return diff(a);
+  } catch (const ImageModuleError& e) {
+    // Nothing could be read: idiff's "unreadable", not the scene-file code 3.
+    printError(e.what());
+    return static_cast<int>(DiffVerdict::Unreadable);
+  }
+}
+
+namespace {
+
+int diff(const DiffArgs& a) {
   DiffOptions o;
   o.fail = a.fail;
   o.failRelative = a.failRelative;
@@ -137,5 +153,7 @@ int runDiff(const DiffArgs& a) {
                 counts[1], counts[2], counts[3], counts[4], fmt(maxError).c_str(), verdictName(static_cast<DiffVerdict>(worst)));
   return worst;
 }
+
+}  // namespace
 
 }  // namespace spindle::cli

@@ -78,4 +78,50 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
 else
   echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
 fi
+# Temporaries a killed Spindle left (SIGKILL, the OOM killer) are removed by the next run
+# into the folder once no process holds their lock; a locked one (a live writer, maybe on
+# another machine) stays, whatever host and pid its name carries.
+mkdir -p "$WORK/k"
+stale="$WORK/k/.s_0009.exr.tmp-$(hostname)-$$-0badc0de"
+locked="$WORK/k/.s_0008.exr.tmp-othermachine-12-89abcdef"
+echo partial >"$stale"
+echo partial >"$locked"
+echo mine >"$WORK/k/.s_0007.exr.notes"
+flock "$locked" sleep 60 &
+holder=$!
+for _ in $(seq 100); do flock -n "$locked" true || break; sleep 0.05; done
+expect_exit 0 "render beside temporaries" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/k/s_####.exr" "${SMALL[@]}"
+check "stale temporary removed" [ ! -e "$stale" ]
+check "removal reported" grep -q "^removed stale temporary '$stale' (no process was writing it)$" "$WORK/err.txt"
+check "a locked temporary stays" [ -e "$locked" ]
+check "other files stay" [ -e "$WORK/k/.s_0007.exr.notes" ]
+kill "$holder"; wait "$holder" 2>/dev/null || true
+# The real thing: kill -9 while a frame is being written, then run again.
+"$SPINDLE" render "$SCENE" --frames 1-200 -o "$WORK/k9/s_####.exr" --samples 1 --progress none 2>/dev/null &
+victim=$!
+caught=""
+for _ in $(seq 1500); do
+  caught=$(ls -A "$WORK/k9" 2>/dev/null | grep '\.tmp-' | head -1) && [ -n "$caught" ] && kill -9 "$victim" && break
+  sleep 0.005
+done
+wait "$victim" 2>/dev/null || true
+if [ -n "$caught" ] && ls -A "$WORK/k9" | grep -q '\.tmp-'; then
+  expect_exit 0 "render after kill -9" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/k9/s_####.exr" "${SMALL[@]}"
+  check "kill -9 leftover removed" [ -z "$(ls -A "$WORK/k9" | grep '\.tmp-')" ]
+else
+  echo "note: no frame was being written at the kill (the locked-temporary cases above still ran)"
+fi
+
+# A frame whose buffers cannot be allocated: exit 75 (run again, elsewhere), a message
+# naming the resolution and the memory it needs, nothing written.
+if ldd "$SPINDLE" | grep -q libasan; then
+  echo "SKIP: out-of-memory case (AddressSanitizer needs more address space than the limit)"
+else
+  expect_exit 75 "frame too large for the memory" bash -c 'ulimit -v 3000000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-3 \
+    --resolution 16384x16384 -o "$WORK/big/s_####.exr" --progress plain
+  check "memory message" grep -q "^ERROR: frame 1: cannot allocate the buffers of a 16384x16384 frame: it needs 4.00 GiB" "$WORK/err.txt"
+  check "no bad_alloc" bash -c "! grep -q bad_alloc '$WORK/err.txt'"
+  check "the run stopped at the first frame" [ "$(grep -c '^ERROR: frame' "$WORK/err.txt")" -eq 1 ]
+  check "nothing written" [ -z "$(ls -A "$WORK/big" 2>/dev/null)" ]
+fi
 finish

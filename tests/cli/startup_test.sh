@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Start-up cost: only `spindle diff` loads OpenImageIO (through the image module,
+# spindle-oiio.so); --version, validate, transforms and render never map it. The dynamic
+# loader's own log (LD_DEBUG=libs, written to a file) lists every library a process
+# loaded, dlopen'ed ones included.
+source "$(dirname "$0")/lib.sh"
+SCENE="$SRC/scenes/seed_torus.yaml"
+
+# traced NAME COMMAND...: runs COMMAND with the loader's log in $WORK/NAME.libs
+traced() {
+  local name="$1"; shift
+  rm -f "$WORK"/ld.*
+  set +e
+  LD_DEBUG=libs LD_DEBUG_OUTPUT="$WORK/ld" "$@" >"$WORK/out.txt" 2>"$WORK/err.txt"
+  echo $? >"$WORK/$name.code"
+  set -e
+  cat "$WORK"/ld.* >"$WORK/$name.libs" 2>/dev/null || true
+}
+loads_oiio() { grep -Eq "(libOpenImageIO|spindle-oiio)" "$WORK/$1.libs"; }
+ran() { [ "$(cat "$WORK/$1.code")" -eq "$2" ]; }
+
+check "the executable does not link OpenImageIO" bash -c "! ldd '$SPINDLE' | grep -q OpenImageIO"
+traced version "$SPINDLE" --version
+check "--version ran" ran version 0
+check "the loader log is readable" grep -q "libembree3" "$WORK/version.libs"
+check "--version loads no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/version.libs'"
+traced validate "$SPINDLE" validate "$SCENE"
+check "validate ran" ran validate 0
+check "validate loads no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/validate.libs'"
+traced transforms "$SPINDLE" transforms "$SCENE" --frames 1-3
+check "transforms ran" ran transforms 0
+check "transforms loads no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/transforms.libs'"
+traced render "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r/s_####.exr" --format exr,png --resolution 160x90 --samples 4 \
+  --stats "$WORK/stats.json" --progress json
+check "render ran" ran render 0
+check "render wrote EXR and PNG" test -s "$WORK/r/s_0002.exr" -a -s "$WORK/r/s_0002.png"
+check "render loads no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/render.libs'"
+
+# diff loads it, and works: a frame against itself passes, against the next one fails.
+traced diff "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
+check "diff of a frame with itself passes" ran diff 0
+check "diff loads the image module" loads_oiio diff
+check "diff says PASS" grep -qx PASS "$WORK/out.txt"
+expect_exit 2 "diff of two frames fails" "$SPINDLE" diff "$WORK/r/s_0001.png" "$WORK/r/s_0002.png"
+# Without its module, diff says so and exits 4 (idiff's "unreadable").
+SPINDLE_IMAGE_MODULE="$WORK/nowhere/spindle-oiio.so" expect_exit 4 "diff without its module" "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
+check "the missing module is named" grep -q "^ERROR: cannot load Spindle's image module (OpenImageIO).*nowhere/spindle-oiio.so" "$WORK/err.txt"
+finish
