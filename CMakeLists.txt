@@ -49,6 +49,7 @@ add_library(spindle_core STATIC
   renderer/frame_attributes.cpp
   renderer/deflate.cpp
   renderer/exr_file.cpp
+  renderer/srgb8.cpp
   renderer/png_file.cpp
   renderer/image_io.cpp
   renderer/image_module.cpp
