@@ -48,6 +48,7 @@ add_library(spindle_core STATIC
   renderer/renderer.cpp
   renderer/frame_attributes.cpp
   renderer/deflate.cpp
+  renderer/half_float.cpp
   renderer/exr_file.cpp
   renderer/srgb8.cpp
   renderer/png_file.cpp

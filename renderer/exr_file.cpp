@@ -12,8 +12,12 @@
 #include <bit>
 #include <cerrno>
 #include <cstring>
+#include <algorithm>
 #include <memory>
 #include <vector>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -27,6 +31,7 @@
 
 #include "deflate.h"
 #include "frame_attributes.h"
+#include "half_float.h"
 #include "spindle/error.h"
 
 namespace spindle {
@@ -34,6 +39,10 @@ namespace spindle {
 static_assert(std::endian::native == std::endian::little, "EXR chunks are packed little-endian, as the host holds them");
 
 namespace {
+
+constexpr const char* kRgba[] = {"R", "G", "B", "A"};
+constexpr const char* kNormal[] = {"N.x", "N.y", "N.z"};
+constexpr const char* kAlbedo[] = {"albedo.R", "albedo.G", "albedo.B"};
 
 /// OpenEXR's default zlib level, which OpenImageIO used too.
 constexpr int kDefaultZipLevel = 4;
@@ -44,21 +53,21 @@ thread_local std::string lastExrError;
 
 void recordError(exr_const_context_t, exr_result_t, const char* message) { lastExrError = message ? message : ""; }
 
-/// Where a file channel's values come from: every `stride`-th float from `data`.
+/// Where a file channel's values come from: float `offset` of each pixel's `components`
+/// in `buffer`.
 struct ChannelSource {
   const char* name;
   exr_pixel_type_t type;
-  const float* data;
-  int stride;
+  const float* buffer;
+  int components, offset;
 };
 
 struct Job {
   std::vector<ChannelSource> sources;  // in the file's channel order
   int width = 0;
-  std::unique_ptr<ZlibCompressor> zlib;  // ZIP and ZIPS only
-  std::vector<std::uint8_t> scratch, compressed;
   int fd = -1;
   std::string ioError;
+  std::vector<std::uint16_t> halves;  // packChunk's scratch
 };
 
 void check(exr_result_t rv, const char* what) {
@@ -84,53 +93,154 @@ int64_t writeToFd(exr_const_context_t, void* userData, const void* buffer, uint6
   return static_cast<int64_t>(size);
 }
 
-/// Scanlines of the chunk, channel after channel in the file's order, as EXR stores them.
-exr_result_t packChunk(exr_encode_pipeline_t* e) {
-  const Job& job = *static_cast<const Job*>(e->encoding_user_data);
-  auto* out = static_cast<std::uint8_t*>(e->packed_buffer);
-  const int w = e->chunk.width;
-  for (int y = e->chunk.start_y; y < e->chunk.start_y + e->chunk.height; ++y) {
-    const size_t row = static_cast<size_t>(y) * static_cast<size_t>(job.width);
+/// Scanlines [y0, y0 + lines), channel after channel in the file's order, as EXR stores
+/// them; returns the bytes written to `out`. Half channels come from one conversion of
+/// each buffer's row (`halves`: scratch).
+size_t packRows(const Job& job, int y0, int lines, std::uint8_t* out, std::vector<std::uint16_t>& halves) {
+  std::uint8_t* const start = out;
+  const auto w = static_cast<size_t>(job.width);
+  halves.resize(4 * w);
+  for (int y = y0; y < y0 + lines; ++y) {
+    const float* converted = nullptr;  // the buffer whose row `halves` holds
     for (const ChannelSource& src : job.sources) {
-      const float* in = src.data + row * static_cast<size_t>(src.stride);
+      const auto n = static_cast<size_t>(src.components);
+      const float* row = src.buffer + static_cast<size_t>(y) * w * n;
       if (src.type == EXR_PIXEL_HALF) {
-        for (int x = 0; x < w; ++x, out += 2) {
-          const std::uint16_t h = imath_float_to_half(in[static_cast<size_t>(x) * static_cast<size_t>(src.stride)]);
-          std::memcpy(out, &h, 2);
+        if (converted != src.buffer) {
+          floatsToHalves(row, w * n, halves.data());
+          converted = src.buffer;
         }
+        const std::uint16_t* h = halves.data() + src.offset;
+        for (size_t x = 0; x < w; ++x, out += 2) std::memcpy(out, &h[x * n], 2);
       } else {
-        for (int x = 0; x < w; ++x, out += 4) std::memcpy(out, &in[static_cast<size_t>(x) * static_cast<size_t>(src.stride)], 4);
+        const float* in = row + src.offset;
+        for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &in[x * n], 4);
       }
     }
   }
-  e->packed_bytes = static_cast<uint64_t>(out - static_cast<std::uint8_t*>(e->packed_buffer));
+  return static_cast<size_t>(out - start);
+}
+
+size_t bytesPerRow(const Job& job) {
+  size_t n = 0;
+  for (const ChannelSource& src : job.sources) n += static_cast<size_t>(job.width) * (src.type == EXR_PIXEL_HALF ? 2 : 4);
+  return n;
+}
+
+/// The pipeline's packing step, for the compressions OpenEXR performs.
+exr_result_t packChunk(exr_encode_pipeline_t* e) {
+  Job& job = *static_cast<Job*>(e->encoding_user_data);
+  e->packed_bytes =
+      packRows(job, e->chunk.start_y, e->chunk.height, static_cast<std::uint8_t*>(e->packed_buffer), job.halves);
   return EXR_ERR_SUCCESS;
 }
 
-/// ZIP/ZIPS as OpenEXR encodes them: bytes split into even and odd halves, each byte
-/// replaced by its difference to the previous one (+128), then a zlib stream; a chunk
-/// that would not shrink is stored as it is.
-exr_result_t zipChunk(exr_encode_pipeline_t* e) {
-  Job& job = *static_cast<Job*>(e->encoding_user_data);
-  const size_t n = e->packed_bytes;
-  const auto* raw = static_cast<const std::uint8_t*>(e->packed_buffer);
-  job.scratch.resize(n);
-  std::uint8_t* t = job.scratch.data();
-  const size_t half = (n + 1) / 2;
-  for (size_t i = 0; i < half; ++i) t[i] = raw[2 * i];
-  for (size_t i = 0; i + half < n; ++i) t[half + i] = raw[2 * i + 1];
-  for (size_t i = n - 1; i > 0; --i) t[i] = static_cast<std::uint8_t>(t[i] - t[i - 1] + 128);
-  job.compressed.resize(job.zlib->bound(n));
-  size_t size = job.zlib->compress(t, n, job.compressed.data(), job.compressed.size());
-  // A chunk as large as its data reads back as uncompressed: store it so.
-  if (size == 0 || size >= n) {
-    std::memcpy(job.compressed.data(), raw, n);
-    size = n;
+/// One ZIP/ZIPS chunk as OpenEXR encodes it: the bytes split into even and odd halves,
+/// each byte replaced by its difference to the one before (+128), then a zlib stream;
+/// a chunk that would not shrink is stored as it is (a reader takes a chunk of the
+/// unpacked size as uncompressed).
+struct ZipChunkEncoder {
+  int level;
+  ZlibCompressor zlib;
+  std::vector<std::uint8_t> packed, predicted;
+  std::vector<std::uint16_t> halves;
+  explicit ZipChunkEncoder(int zlibLevel) : level(zlibLevel), zlib(zlibLevel) {}
+
+  void encode(const Job& job, int y0, int lines, std::vector<std::uint8_t>& out) {
+    packed.resize(bytesPerRow(job) * static_cast<size_t>(lines));
+    const size_t n = packRows(job, y0, lines, packed.data(), halves);
+    predicted.resize(n);
+    const std::uint8_t* raw = packed.data();
+    std::uint8_t* t = predicted.data();
+    // t = even bytes then odd bytes; t[i] - t[i - 1] + 128, with t[0] as it is.
+    const size_t half = (n + 1) / 2;
+    t[0] = raw[0];
+    for (size_t i = 1; i < half; ++i) t[i] = static_cast<std::uint8_t>(raw[2 * i] - raw[2 * i - 2] + 128);
+    if (half < n) t[half] = static_cast<std::uint8_t>(raw[1] - raw[2 * half - 2] + 128);
+    for (size_t j = 1; half + j < n; ++j) t[half + j] = static_cast<std::uint8_t>(raw[2 * j + 1] - raw[2 * j - 1] + 128);
+    out.resize(zlib.bound(n));
+    size_t size = zlib.compress(t, n, out.data(), out.size());
+    if (size == 0 || size >= n) {
+      std::memcpy(out.data(), raw, n);
+      size = n;
+    }
+    out.resize(size);
   }
-  e->compressed_buffer = job.compressed.data();
-  e->compressed_bytes = size;
-  e->compressed_alloc_size = 0;  // ours: OpenEXR frees only what it allocated
-  return EXR_ERR_SUCCESS;
+};
+
+/// ZIP/ZIPS: chunks deflated in parallel on up to `threads` threads, a batch at a time
+/// (bounded memory for large frames), written in order.
+void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int linesPerChunk, int chunks, int level,
+                    int threads) {
+  constexpr int kBatch = 64;
+  tbb::task_arena arena(std::max(1, threads));
+  // One encoder per thread, kept for the next frame: a compressor's tables are 0.5 MB of
+  // fresh pages each time otherwise.
+  auto encoder = [level]() -> ZipChunkEncoder& {
+    thread_local std::unique_ptr<ZipChunkEncoder> mine;
+    if (!mine || mine->level != level) mine = std::make_unique<ZipChunkEncoder>(level);
+    return *mine;
+  };
+  std::vector<std::vector<std::uint8_t>> encoded(static_cast<size_t>(std::min(chunks, kBatch)));
+  for (int first = 0; first < chunks; first += kBatch) {
+    const int last = std::min(chunks, first + kBatch);
+    arena.execute([&] {
+      tbb::parallel_for(first, last, [&](int c) {
+        const int y0 = c * linesPerChunk;
+        encoder().encode(job, y0, std::min(linesPerChunk, height - y0), encoded[static_cast<size_t>(c - first)]);
+      });
+    });
+    for (int c = first; c < last; ++c) {
+      const std::vector<std::uint8_t>& data = encoded[static_cast<size_t>(c - first)];
+      const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
+      if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+      check(rv, "cannot write an EXR chunk");
+    }
+  }
+}
+
+/// Every other compression: OpenEXR's own, chunk after chunk through its pipeline, which
+/// packs with packChunk.
+void writePipelineChunks(exr_context_t ctx, int part, Job& job, int chunks, int linesPerChunk) {
+  exr_encode_pipeline_t encode = {};
+  struct PipelineGuard {
+    exr_context_t ctx;
+    exr_encode_pipeline_t& e;
+    bool live = false;
+    ~PipelineGuard() {
+      if (live) exr_encoding_destroy(ctx, &e);
+    }
+  } guard{ctx, encode};
+  for (int c = 0; c < chunks; ++c) {
+    exr_chunk_info_t chunk;
+    check(exr_write_scanline_chunk_info(ctx, part, c * linesPerChunk, &chunk), "cannot lay out an EXR chunk");
+    if (!guard.live) {
+      check(exr_encoding_initialize(ctx, part, &chunk, &encode), "cannot start the EXR encoder");
+      guard.live = true;
+    } else {
+      check(exr_encoding_update(ctx, part, &chunk, &encode), "cannot encode an EXR chunk");
+    }
+    // packChunk reads the framebuffer itself; the pipeline only checks that each
+    // channel names a source and an element size.
+    for (int k = 0; k < encode.channel_count; ++k) {
+      exr_coding_channel_info_t& ch = encode.channels[k];
+      ch.encode_from_ptr = reinterpret_cast<const std::uint8_t*>(job.sources[static_cast<size_t>(k)].buffer);
+      ch.user_bytes_per_element = ch.bytes_per_element;
+      ch.user_data_type = ch.data_type;
+      ch.user_pixel_stride = ch.bytes_per_element;
+      ch.user_line_stride = ch.bytes_per_element * ch.width;
+    }
+    if (c == 0) {
+      check(exr_encoding_choose_default_routines(ctx, part, &encode), "cannot set up the EXR encoder");
+      encode.convert_and_pack_fn = &packChunk;
+      encode.encoding_user_data = &job;
+    }
+    const exr_result_t rv = exr_encoding_run(ctx, part, &encode);
+    if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+    check(rv, "cannot encode an EXR chunk");
+  }
+  guard.live = false;
+  check(exr_encoding_destroy(ctx, &encode), "cannot finish the EXR encoder");
 }
 
 exr_compression_t compressionOf(const std::string& name) {
@@ -166,12 +276,13 @@ void writeExrWithImf(const std::string& path, const Framebuffer& fb, const std::
     if (c.type == EXR_PIXEL_HALF) {
       header.channels().insert(c.name, Imf::Channel(Imf::HALF));
       std::vector<half>& h = halves.emplace_back(n);
-      for (size_t i = 0; i < n; ++i) h[i] = half(c.data[i * static_cast<size_t>(c.stride)]);
+      for (size_t i = 0; i < n; ++i) h[i] = half(c.buffer[i * static_cast<size_t>(c.components) + static_cast<size_t>(c.offset)]);
       slices.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data()), sizeof(half), sizeof(half) * w));
     } else {
       header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
-      const size_t xStride = sizeof(float) * static_cast<size_t>(c.stride);
-      slices.insert(c.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.data)), xStride, xStride * w));
+      const size_t xStride = sizeof(float) * static_cast<size_t>(c.components);
+      slices.insert(c.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.buffer + c.offset)), xStride,
+                                       xStride * w));
     }
   }
   try {
@@ -195,20 +306,18 @@ struct ContextGuard {
 
 }  // namespace
 
-void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta) {
+void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
+              int threads) {
   const exr_pixel_type_t colour = settings.exrPixelType == ExrPixelType::Float ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   // Z and id always float: half cannot hold large depths or ids exactly.
-  std::vector<ChannelSource> channels = {{"R", colour, fb.rgba.data() + 0, 4},
-                                         {"G", colour, fb.rgba.data() + 1, 4},
-                                         {"B", colour, fb.rgba.data() + 2, 4},
-                                         {"A", colour, fb.rgba.data() + 3, 4}};
-  if (!fb.depth.empty()) channels.push_back({"Z", EXR_PIXEL_FLOAT, fb.depth.data(), 1});
+  std::vector<ChannelSource> channels;
+  for (int k = 0; k < 4; ++k) channels.push_back({kRgba[k], colour, fb.rgba.data(), 4, k});
+  if (!fb.depth.empty()) channels.push_back({"Z", EXR_PIXEL_FLOAT, fb.depth.data(), 1, 0});
   if (!fb.normal.empty())
-    for (int k = 0; k < 3; ++k) channels.push_back({k == 0 ? "N.x" : k == 1 ? "N.y" : "N.z", colour, fb.normal.data() + k, 3});
+    for (int k = 0; k < 3; ++k) channels.push_back({kNormal[k], colour, fb.normal.data(), 3, k});
   if (!fb.albedo.empty())
-    for (int k = 0; k < 3; ++k)
-      channels.push_back({k == 0 ? "albedo.R" : k == 1 ? "albedo.G" : "albedo.B", colour, fb.albedo.data() + k, 3});
-  if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1});
+    for (int k = 0; k < 3; ++k) channels.push_back({kAlbedo[k], colour, fb.albedo.data(), 3, k});
+  if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1, 0});
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
   if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB)
@@ -246,60 +355,22 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
     check(rv, "cannot set an EXR attribute");
   }
 
-  // The pipeline meets the channels in the file's (sorted) order: line the sources up.
+  // Chunks hold the channels in the file's (sorted) order: line the sources up.
   const exr_attr_chlist_t* fileChannels = nullptr;
   check(exr_get_channels(ctx, part, &fileChannels), "cannot list the EXR channels");
   for (int i = 0; i < fileChannels->num_channels; ++i)
     for (const ChannelSource& c : channels)
       if (std::strcmp(c.name, fileChannels->entries[i].name.str) == 0) job.sources.push_back(c);
-  if (compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS)
-    job.zlib = std::make_unique<ZlibCompressor>(settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel);
-
   check(exr_write_header(ctx), "cannot write the EXR header");
   int chunks = 0, linesPerChunk = 0;
   check(exr_get_chunk_count(ctx, part, &chunks), "cannot count the EXR chunks");
   check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");
-  exr_encode_pipeline_t encode = {};
-  struct PipelineGuard {
-    exr_context_t ctx;
-    exr_encode_pipeline_t& e;
-    bool live = false;
-    ~PipelineGuard() {
-      if (live) exr_encoding_destroy(ctx, &e);
-    }
-  } pipelineGuard{ctx, encode};
-  for (int c = 0; c < chunks; ++c) {
-    exr_chunk_info_t chunk;
-    check(exr_write_scanline_chunk_info(ctx, part, c * linesPerChunk, &chunk), "cannot lay out an EXR chunk");
-    if (!pipelineGuard.live) {
-      check(exr_encoding_initialize(ctx, part, &chunk, &encode), "cannot start the EXR encoder");
-      pipelineGuard.live = true;
-    } else {
-      check(exr_encoding_update(ctx, part, &chunk, &encode), "cannot encode an EXR chunk");
-    }
-    // packChunk reads the framebuffer itself; the pipeline only checks that each
-    // channel names a source and an element size.
-    for (int k = 0; k < encode.channel_count; ++k) {
-      exr_coding_channel_info_t& ch = encode.channels[k];
-      ch.encode_from_ptr = reinterpret_cast<const std::uint8_t*>(job.sources[static_cast<size_t>(k)].data);
-      ch.user_bytes_per_element = ch.bytes_per_element;
-      ch.user_data_type = ch.data_type;
-      ch.user_pixel_stride = ch.bytes_per_element;
-      ch.user_line_stride = ch.bytes_per_element * ch.width;
-    }
-    if (c == 0) {
-      check(exr_encoding_choose_default_routines(ctx, part, &encode), "cannot set up the EXR encoder");
-      encode.convert_and_pack_fn = &packChunk;
-      if (job.zlib) encode.compress_fn = &zipChunk;
-      encode.encoding_user_data = &job;
-    }
-    const exr_result_t rv = exr_encoding_run(ctx, part, &encode);
-    if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
-    check(rv, "cannot encode an EXR chunk");
+  if (compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS) {
+    writeZipChunks(ctx, part, job, fb.height, linesPerChunk, chunks,
+                   settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel, threads);
+  } else {
+    writePipelineChunks(ctx, part, job, chunks, linesPerChunk);
   }
-  if (encode.compressed_buffer == job.compressed.data()) encode.compressed_buffer = nullptr;
-  pipelineGuard.live = false;
-  check(exr_encoding_destroy(ctx, &encode), "cannot finish the EXR encoder");
   guard.ctx = nullptr;
   const exr_result_t finished = exr_finish(&ctx);
   if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);

@@ -10,8 +10,10 @@
 
 namespace spindle {
 
-/// Writes `fb` to `path`. Throws RenderError (what failed, OpenEXR's or the system's
-/// words; no path: writeAtomically names the final one).
-void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta);
+/// Writes `fb` to `path`, deflating ZIP/ZIPS chunks on up to `threads` threads (the file
+/// is the same for any number). Throws RenderError (what failed, OpenEXR's or the
+/// system's words; no path: writeAtomically names the final one).
+void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
+              int threads = 1);
 
 }  // namespace spindle

@@ -30,10 +30,10 @@ float linearToSrgb(float v) {
 }
 
 void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
-                const FrameMetadata& meta) {
+                const FrameMetadata& meta, int threads) {
   try {
     if (format == ImageFormat::Png) writePng(path, fb, settings, meta);
-    else writeExr(path, fb, settings, meta);
+    else writeExr(path, fb, settings, meta, threads);
   } catch (const std::bad_alloc&) {
     throw ResourceError("out of memory while encoding a " + std::to_string(fb.width) + "x" + std::to_string(fb.height) +
                         (format == ImageFormat::Png ? " PNG" : " EXR"));

@@ -1,6 +1,7 @@
 #pragma once
 /// Frames to files and back: EXR (linear, named channels, metadata) and PNG (sRGB by
-/// Spindle's own curve). The only interface to OpenImageIO besides image_diff.h.
+/// Spindle's own curve), written by OpenEXR and libpng; any image read back through
+/// OpenImageIO, which the first readImage loads (image_module.h).
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -26,10 +27,12 @@ struct FrameMetadata {
   std::uint64_t sceneHash = 0;
 };
 
-/// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename). Throws
-/// RenderError when the file cannot be written.
+/// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on
+/// up to `threads` threads where the format allows (EXR ZIP chunks; the bytes are the
+/// same for any number). Throws RenderError when the file cannot be written, and
+/// ResourceError when its buffers cannot be allocated.
 void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
-                const FrameMetadata& meta);
+                const FrameMetadata& meta, int threads = 1);
 
 /// The sRGB transfer curve (IEC 61966-2-1) from linear [0, 1].
 float linearToSrgb(float linear);

@@ -282,10 +282,13 @@ int runRender(const RenderArgs& a) {
       FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
       const std::vector<std::string> framePaths = paths[i];
       const RenderSettings settings = scene.render;
-      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings]() -> WriteResult {
+      const int encodeThreads = renderer.threads();
+      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
                           try {
                             for (size_t k = 0; k < formats.size(); ++k)
-                              writeAtomically(framePaths[k], [&](const std::string& tmp) { writeImage(tmp, formats[k], *fb, settings, meta); });
+                              writeAtomically(framePaths[k], [&](const std::string& tmp) {
+                                writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads);
+                              });
                           } catch (const ResourceError& e) {
                             return {e.what(), true};
                           } catch (const std::bad_alloc&) {

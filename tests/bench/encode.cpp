@@ -1,9 +1,11 @@
 // The cost of writing a frame: renders one frame of a scene, then writes it again and
-// again in each format, one core, timing the encode alone (writeImage) and the whole
-// atomic write (temporary, fsync, rename), medians of the repeats.
+// again in each format, timing the encode alone on one thread (writeImage), the whole
+// atomic write (temporary, fsync, rename), and the encode on every CPU, medians of the
+// repeats.
 //
 //   spindle_encode SCENE [FRAME] [REPEATS]
-// prints one line per format: format, encode ms, atomic write ms, bytes.
+// prints one line per format: format, encode ms, atomic write ms, parallel encode ms, bytes.
+#include <malloc.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s SCENE [FRAME] [REPEATS]\n", argv[0]);
     return 2;
   }
+  // As `spindle` does (renderer/cli/main.cpp): freed buffers stay in the heap.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   try {
     const spindle::SceneDesc scene = spindle::loadSceneFile(argv[1]);
     const int frame = argc > 2 ? std::atoi(argv[2]) : scene.frames.frames.front();
@@ -48,18 +53,20 @@ int main(int argc, char** argv) {
     const spindle::FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
     char tmpl[] = "/tmp/spindle-encode-XXXXXX";
     const std::filesystem::path dir = mkdtemp(tmpl);
-    std::printf("# format encode_ms atomic_write_ms bytes (%dx%d, frame %d)\n", fb.width, fb.height, frame);
+    std::printf("# format encode_ms atomic_write_ms encode_ms_%d_threads bytes (%dx%d, frame %d)\n", renderer.threads(), fb.width,
+                fb.height, frame);
     for (const spindle::ImageFormat format : {spindle::ImageFormat::Exr, spindle::ImageFormat::Png}) {
       const std::string path = (dir / (format == spindle::ImageFormat::Exr ? "f.exr" : "f.png")).string();
-      std::vector<double> encode, atomic;
+      std::vector<double> encode, atomic, parallel;
       for (int r = 0; r < repeats; ++r) {
-        encode.push_back(millisecondsOf([&] { spindle::writeImage(path, format, fb, scene.render, meta); }));
+        encode.push_back(millisecondsOf([&] { spindle::writeImage(path, format, fb, scene.render, meta, 1); }));
         atomic.push_back(millisecondsOf([&] {
-          spindle::writeAtomically(path, [&](const std::string& tmp) { spindle::writeImage(tmp, format, fb, scene.render, meta); });
+          spindle::writeAtomically(path, [&](const std::string& tmp) { spindle::writeImage(tmp, format, fb, scene.render, meta, 1); });
         }));
+        parallel.push_back(millisecondsOf([&] { spindle::writeImage(path, format, fb, scene.render, meta, renderer.threads()); }));
       }
-      std::printf("%s %.3f %.3f %lld\n", format == spindle::ImageFormat::Exr ? "exr" : "png", median(encode), median(atomic),
-                  static_cast<long long>(std::filesystem::file_size(path)));
+      std::printf("%s %.3f %.3f %.3f %lld\n", format == spindle::ImageFormat::Exr ? "exr" : "png", median(encode), median(atomic),
+                  median(parallel), static_cast<long long>(std::filesystem::file_size(path)));
     }
     std::filesystem::remove_all(dir);
   } catch (const std::exception& e) {
