@@ -45,6 +45,7 @@ add_library(spindle_core STATIC
   renderer/shading.cpp
   renderer/packet_tracer.cpp
   renderer/shading_isa.cpp
+  renderer/row_progress.cpp
   renderer/renderer.cpp
   renderer/frame_attributes.cpp
   renderer/deflate.cpp
@@ -53,7 +54,7 @@ add_library(spindle_core STATIC
   renderer/srgb8.cpp
   renderer/png_file.cpp
   renderer/image_io.cpp
-  renderer/image_module.cpp
+  renderer/module_loader.cpp
   renderer/image_diff.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
@@ -89,23 +90,31 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     endif()
   endforeach()
 endif()
-# Frames are written with OpenEXR's Core (C) library, its C++ library for DWA (which the
-# Core of 3.1 lacks), and libpng.
+# Frames are written with OpenEXR's Core (C) library and libpng; Imath only for its
+# (header-only) half conversion.
+target_include_directories(spindle_core PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(spindle_core
   PUBLIC glm::glm
-  PRIVATE spindle_flags embree TBB::tbb OpenEXR::OpenEXRCore OpenEXR::OpenEXR PNG::PNG PkgConfig::DEFLATE yaml-cpp
-          Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE spindle_flags embree TBB::tbb OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE yaml-cpp Threads::Threads
+          ${CMAKE_DL_LIBS})
 
-# The image module: OpenImageIO (reading and comparing any image) in a shared object
-# that `spindle diff` loads on demand (renderer/image_module.h), so that no other command
-# pays for OpenImageIO's ~260 shared libraries at start-up. It lives beside the executable.
-add_library(spindle_oiio MODULE renderer/oiio_images.cpp renderer/atomic_file.cpp)
-set_target_properties(spindle_oiio PROPERTIES PREFIX "" OUTPUT_NAME spindle-oiio
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_include_directories(spindle_oiio PRIVATE include renderer)
-target_compile_definitions(spindle_oiio PRIVATE ${SPINDLE_CORE_DEFINITIONS})
-target_link_libraries(spindle_oiio PRIVATE spindle_flags glm::glm PkgConfig::OIIO)
+# Modules (renderer/module_loader.h): libraries that are costly to load, in shared objects
+# beside the executable that it loads only when a command needs them.
+#   spindle-oiio.so     OpenImageIO (~260 shared libraries, 0.3 s): reading and comparing images
+#   spindle-exr-dwa.so  OpenEXR's C++ library (2.3 ms): DWAA/DWAB frames
+function(spindle_module target file)
+  add_library(${target} MODULE ${ARGN})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${file}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_include_directories(${target} PRIVATE include renderer)
+  target_compile_definitions(${target} PRIVATE ${SPINDLE_CORE_DEFINITIONS})
+  target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
+endfunction()
+spindle_module(spindle_oiio spindle-oiio renderer/oiio_images.cpp renderer/atomic_file.cpp)
+target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
+spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/exr_dwa.cpp renderer/frame_attributes.cpp)
+target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)
 
 add_executable(spindle
   renderer/cli/main.cpp
@@ -116,10 +125,10 @@ add_executable(spindle
   renderer/cli/diff_command.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
-add_dependencies(spindle spindle_oiio)
+add_dependencies(spindle spindle_oiio spindle_exr_dwa)
 
 install(TARGETS spindle RUNTIME DESTINATION bin)
-install(TARGETS spindle_oiio LIBRARY DESTINATION lib/spindle)
+install(TARGETS spindle_oiio spindle_exr_dwa LIBRARY DESTINATION lib/spindle)
 
 include(CTest)
 if(BUILD_TESTING)

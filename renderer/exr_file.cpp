@@ -3,7 +3,7 @@
 // ZIP/ZIPS the compression step is ours: OpenEXR's byte interleave and delta predictor,
 // then libdeflate instead of zlib (several times faster at the same level). Every other
 // compression is OpenEXR's own; DWAA/DWAB, which the Core of OpenEXR 3.1 cannot write
-// yet, go through its C++ library (Imf) with the same channels and attributes.
+// yet, go through its C++ library in the DWA module (exr_dwa.cpp), loaded on demand.
 #include "exr_file.h"
 
 #include <fcntl.h>
@@ -19,17 +19,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include <Imath/half.h>
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfFloatAttribute.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfIntAttribute.h>
-#include <OpenEXR/ImfOutputFile.h>
-#include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/openexr.h>
 
 #include "deflate.h"
+#include "exr_dwa_module.h"
 #include "frame_attributes.h"
 #include "half_float.h"
 #include "spindle/error.h"
@@ -168,12 +161,13 @@ struct ZipChunkEncoder {
   }
 };
 
-/// ZIP/ZIPS: chunks deflated in parallel on up to `threads` threads, a batch at a time
-/// (bounded memory for large frames), written in order.
+/// ZIP/ZIPS: while the frame renders, each chunk is encoded on this thread as soon as its
+/// rows are final; once every row is, the chunks left are deflated in parallel on up to
+/// `threads` threads, a batch at a time (bounded memory for large frames). Chunks are
+/// written in order.
 void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int linesPerChunk, int chunks, int level,
-                    int threads) {
+                    int threads, RowProgress* rows) {
   constexpr int kBatch = 64;
-  tbb::task_arena arena(std::max(1, threads));
   // One encoder per thread, kept for the next frame: a compressor's tables are 0.5 MB of
   // fresh pages each time otherwise.
   auto encoder = [level]() -> ZipChunkEncoder& {
@@ -181,27 +175,35 @@ void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int
     if (!mine || mine->level != level) mine = std::make_unique<ZipChunkEncoder>(level);
     return *mine;
   };
+  auto write = [&](int c, const std::vector<std::uint8_t>& data) {
+    const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
+    if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+    check(rv, "cannot write an EXR chunk");
+  };
+  auto linesOf = [&](int c) { return std::min(linesPerChunk, height - c * linesPerChunk); };
+  int c = 0;
+  std::vector<std::uint8_t> one;
+  while (c < chunks && rows && rows->ready() < height) {
+    waitForRows(rows, c * linesPerChunk + linesOf(c));
+    encoder().encode(job, c * linesPerChunk, linesOf(c), one);
+    write(c++, one);
+  }
+  tbb::task_arena arena(std::max(1, threads));
   std::vector<std::vector<std::uint8_t>> encoded(static_cast<size_t>(std::min(chunks, kBatch)));
-  for (int first = 0; first < chunks; first += kBatch) {
+  for (int first = c; first < chunks; first += kBatch) {
     const int last = std::min(chunks, first + kBatch);
     arena.execute([&] {
-      tbb::parallel_for(first, last, [&](int c) {
-        const int y0 = c * linesPerChunk;
-        encoder().encode(job, y0, std::min(linesPerChunk, height - y0), encoded[static_cast<size_t>(c - first)]);
+      tbb::parallel_for(first, last, [&](int k) {
+        encoder().encode(job, k * linesPerChunk, linesOf(k), encoded[static_cast<size_t>(k - first)]);
       });
     });
-    for (int c = first; c < last; ++c) {
-      const std::vector<std::uint8_t>& data = encoded[static_cast<size_t>(c - first)];
-      const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
-      if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
-      check(rv, "cannot write an EXR chunk");
-    }
+    for (int k = first; k < last; ++k) write(k, encoded[static_cast<size_t>(k - first)]);
   }
 }
 
 /// Every other compression: OpenEXR's own, chunk after chunk through its pipeline, which
 /// packs with packChunk.
-void writePipelineChunks(exr_context_t ctx, int part, Job& job, int chunks, int linesPerChunk) {
+void writePipelineChunks(exr_context_t ctx, int part, Job& job, int height, int chunks, int linesPerChunk, RowProgress* rows) {
   exr_encode_pipeline_t encode = {};
   struct PipelineGuard {
     exr_context_t ctx;
@@ -212,6 +214,7 @@ void writePipelineChunks(exr_context_t ctx, int part, Job& job, int chunks, int 
     }
   } guard{ctx, encode};
   for (int c = 0; c < chunks; ++c) {
+    waitForRows(rows, std::min(height, (c + 1) * linesPerChunk));
     exr_chunk_info_t chunk;
     check(exr_write_scanline_chunk_info(ctx, part, c * linesPerChunk, &chunk), "cannot lay out an EXR chunk");
     if (!guard.live) {
@@ -254,48 +257,6 @@ exr_compression_t compressionOf(const std::string& name) {
   throw RenderError("unknown EXR compression '" + name + "'");
 }
 
-/// DWAA/DWAB through Imf. Its writer takes each channel in the file's own type: half
-/// channels are converted first, with the same Imath rounding; float ones are read in place.
-void writeExrWithImf(const std::string& path, const Framebuffer& fb, const std::vector<ChannelSource>& channels,
-                     exr_compression_t compression, const FrameMetadata& meta) {
-  Imf::Header header(fb.width, fb.height);
-  header.compression() = compression == EXR_COMPRESSION_DWAA ? Imf::DWAA_COMPRESSION : Imf::DWAB_COMPRESSION;
-  header.dwaCompressionLevel() = 45.0f;
-  header.insert("dwaCompressionLevel", Imf::FloatAttribute(45.0f));  // as OpenImageIO wrote it
-  header.insert("capDate", Imf::StringAttribute(kFixedDateTime));
-  for (const FrameAttribute& a : frameAttributes(meta)) {
-    if (a.kind == FrameAttribute::Kind::Int) header.insert(a.name, Imf::IntAttribute(a.intValue));
-    else if (a.kind == FrameAttribute::Kind::Float) header.insert(a.name, Imf::FloatAttribute(a.floatValue));
-    else header.insert(a.name, Imf::StringAttribute(a.text));
-  }
-  Imf::FrameBuffer slices;
-  std::vector<std::vector<half>> halves;
-  halves.reserve(channels.size());
-  const size_t n = fb.pixelCount(), w = static_cast<size_t>(fb.width);
-  for (const ChannelSource& c : channels) {
-    if (c.type == EXR_PIXEL_HALF) {
-      header.channels().insert(c.name, Imf::Channel(Imf::HALF));
-      std::vector<half>& h = halves.emplace_back(n);
-      for (size_t i = 0; i < n; ++i) h[i] = half(c.buffer[i * static_cast<size_t>(c.components) + static_cast<size_t>(c.offset)]);
-      slices.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data()), sizeof(half), sizeof(half) * w));
-    } else {
-      header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
-      const size_t xStride = sizeof(float) * static_cast<size_t>(c.components);
-      slices.insert(c.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.buffer + c.offset)), xStride,
-                                       xStride * w));
-    }
-  }
-  try {
-    Imf::OutputFile out(path.c_str(), header, 1);
-    out.setFrameBuffer(slices);
-    out.writePixels(fb.height);
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw RenderError(e.what());
-  }
-}
-
 /// Closes the context (and with it the file's chunk table) however the write ends.
 struct ContextGuard {
   exr_context_t ctx = nullptr;
@@ -307,7 +268,7 @@ struct ContextGuard {
 }  // namespace
 
 void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
-              int threads) {
+              int threads, RowProgress* rows) {
   const exr_pixel_type_t colour = settings.exrPixelType == ExrPixelType::Float ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   // Z and id always float: half cannot hold large depths or ids exactly.
   std::vector<ChannelSource> channels;
@@ -320,8 +281,14 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1, 0});
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
-  if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB)
-    return writeExrWithImf(path, fb, channels, compression, meta);
+  if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {
+    const exr_dwa_module::Api& dwa = exr_dwa_module::get();
+    waitForRows(rows, fb.height);
+    std::vector<exr_dwa_module::Channel> list;
+    for (const ChannelSource& c : channels) list.push_back({c.name, c.type == EXR_PIXEL_HALF, c.buffer, c.components, c.offset});
+    modules::rethrow(dwa.write(path, fb, list.data(), static_cast<int>(list.size()), compression == EXR_COMPRESSION_DWAB, meta));
+    return;
+  }
   Job job;
   job.width = fb.width;
   job.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -367,9 +334,9 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");
   if (compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS) {
     writeZipChunks(ctx, part, job, fb.height, linesPerChunk, chunks,
-                   settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel, threads);
+                   settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel, threads, rows);
   } else {
-    writePipelineChunks(ctx, part, job, chunks, linesPerChunk);
+    writePipelineChunks(ctx, part, job, fb.height, chunks, linesPerChunk, rows);
   }
   guard.ctx = nullptr;
   const exr_result_t finished = exr_finish(&ctx);

@@ -20,9 +20,7 @@ const char* verdictName(DiffVerdict v) {
 
 DiffReport diffImages(const std::string& pathA, const std::string& pathB, const DiffOptions& options) {
   DiffReport report;
-  const image_module::Status s = image_module::get().diffImages(pathA, pathB, options, report);
-  if (s.kind == image_module::Status::Input) throw InputError(s.message);
-  if (s.kind != image_module::Status::Ok) throw RenderError(s.message);
+  modules::rethrow(image_module::get().diffImages(pathA, pathB, options, report));
   return report;
 }
 

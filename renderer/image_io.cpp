@@ -6,6 +6,7 @@
 #include <cmath>
 #include <new>
 
+#include "exr_dwa_module.h"
 #include "exr_file.h"
 #include "image_module.h"
 #include "png_file.h"
@@ -30,21 +31,23 @@ float linearToSrgb(float v) {
 }
 
 void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
-                const FrameMetadata& meta, int threads) {
+                const FrameMetadata& meta, int threads, RowProgress* rows) {
   try {
-    if (format == ImageFormat::Png) writePng(path, fb, settings, meta);
-    else writeExr(path, fb, settings, meta, threads);
+    if (format == ImageFormat::Png) writePng(path, fb, settings, meta, rows);
+    else writeExr(path, fb, settings, meta, threads, rows);
   } catch (const std::bad_alloc&) {
     throw ResourceError("out of memory while encoding a " + std::to_string(fb.width) + "x" + std::to_string(fb.height) +
                         (format == ImageFormat::Png ? " PNG" : " EXR"));
   }
 }
 
+void prepareWriter(ImageFormat format, const RenderSettings& settings) {
+  if (format == ImageFormat::Exr && (settings.exrCompression == "dwaa" || settings.exrCompression == "dwab")) exr_dwa_module::get();
+}
+
 ImageData readImage(const std::string& path) {
   ImageData img;
-  const image_module::Status s = image_module::get().readImage(path, img);
-  if (s.kind == image_module::Status::Input) throw InputError(s.message);
-  if (s.kind != image_module::Status::Ok) throw RenderError(s.message);
+  modules::rethrow(image_module::get().readImage(path, img));
   return img;
 }
 

@@ -1,46 +1,33 @@
 #pragma once
-// Spindle's image module: the OpenImageIO code (reading any image, comparing images) in
-// a shared object of its own, spindle-oiio.so, that the spindle executable loads with
-// dlopen only when a command reads images (`spindle diff`). Debian's OpenImageIO pulls in
-// some 260 shared libraries, 0.3 s and 130 MiB at start-up; render, validate and
-// transforms never load it. This header is the interface between the two sides, built
-// from the same sources: no exception crosses it, and the loader checks that both sides
-// agree on it before any call.
-#include <cstddef>
-#include <string>
-
+// The image module, spindle-oiio.so (module_loader.h): OpenImageIO reads any image and
+// compares images. Debian's OpenImageIO pulls in some 260 shared libraries, 0.3 s and
+// 130 MiB at start-up: only `spindle diff` (and tests reading frames back) load it.
+#include "module_loader.h"
 #include "spindle/image_diff.h"
 #include "spindle/image_io.h"
 
 namespace spindle::image_module {
 
-inline constexpr int kAbiVersion = 1;
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-/// Overrides where the loader looks (a path to the module file).
-inline constexpr const char* kPathVariable = "SPINDLE_IMAGE_MODULE";
-
-/// How a call ended: Ok, or the error the caller rethrows (InputError, RenderError).
-struct Status {
-  enum Kind { Ok, Input, Render } kind = Ok;
-  std::string message;
-};
+inline constexpr int kAbiVersion = 1;
 
 struct Api {
-  int abiVersion;
-  const char* spindleVersion;
+  modules::ModuleHeader header;
   size_t imageDataSize, diffOptionsSize, diffReportSize;  ///< as the module was built
-  Status (*readImage)(const std::string& path, ImageData& out);
-  Status (*diffImages)(const std::string& pathA, const std::string& pathB, const DiffOptions& options, DiffReport& out);
+  modules::ModuleStatus (*readImage)(const std::string& path, ImageData& out);
+  modules::ModuleStatus (*diffImages)(const std::string& pathA, const std::string& pathB, const DiffOptions& options,
+                                      DiffReport& out);
 };
 
-using EntryPoint = const Api* (*)();
-
-/// The loaded module (loaded on first use, then kept). Throws ImageModuleError when it
-/// cannot be found or loaded, or was built from other sources.
-const Api& get();
-
-/// Whether this process has loaded the module (tests of start-up cost).
-bool loaded();
+/// The module's functions, loading it on first use; throws ModuleError when it cannot.
+inline const Api& get() {
+  const auto& api = *static_cast<const Api*>(
+      modules::load(kFileName, kEntryPoint, kAbiVersion, sizeof(Api), "OpenImageIO, which reading images needs"));
+  if (api.imageDataSize != sizeof(ImageData) || api.diffOptionsSize != sizeof(DiffOptions) ||
+      api.diffReportSize != sizeof(DiffReport))
+    throw ModuleError(std::string(kFileName) + " was built from other Spindle sources (rebuild both)");
+  return api;
+}
 
 }  // namespace spindle::image_module

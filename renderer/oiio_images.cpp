@@ -1,4 +1,4 @@
-// The image module (spindle-oiio.so; see image_module.h): OpenImageIO reads any image and
+// The image module (spindle-oiio.so; see image_module.h and module_loader.h): OpenImageIO reads any image and
 // compares images for `spindle diff`. The comparison is OpenImageIO's
 // ImageBufAlgo::compare; the verdict follows idiff's documented rules, and where idiff
 // 2.4 departs from them (README.md, "Image diff") the rules win.
@@ -10,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "image_module.h"
+#include "module_entry.h"
 #include "spindle/atomic_file.h"
 #include "spindle/error.h"
 
@@ -152,34 +153,19 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   return r;
 }
 
-/// Runs `f`, turning what it throws into a Status: nothing may unwind into the executable.
-template <class F>
-image_module::Status guarded(F&& f) {
-  try {
-    f();
-    return {};
-  } catch (const InputError& e) {
-    return {image_module::Status::Input, e.what()};
-  } catch (const std::exception& e) {
-    return {image_module::Status::Render, e.what()};
-  } catch (...) {
-    return {image_module::Status::Render, "unknown error in the image module"};
-  }
+modules::ModuleStatus readImageEntry(const std::string& path, ImageData& out) {
+  return modules::guarded([&] { out = readImageWithOiio(path); });
 }
 
-image_module::Status readImageEntry(const std::string& path, ImageData& out) {
-  return guarded([&] { out = readImageWithOiio(path); });
+modules::ModuleStatus diffImagesEntry(const std::string& a, const std::string& b, const DiffOptions& o, DiffReport& out) {
+  return modules::guarded([&] { out = diffWithOiio(a, b, o); });
 }
 
-image_module::Status diffImagesEntry(const std::string& a, const std::string& b, const DiffOptions& o, DiffReport& out) {
-  return guarded([&] { out = diffWithOiio(a, b, o); });
-}
-
-const image_module::Api kApi = {image_module::kAbiVersion, SPINDLE_VERSION, sizeof(ImageData), sizeof(DiffOptions),
-                                sizeof(DiffReport), &readImageEntry, &diffImagesEntry};
+const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion), sizeof(ImageData),
+                                sizeof(DiffOptions), sizeof(DiffReport), &readImageEntry, &diffImagesEntry};
 
 }  // namespace
 
 }  // namespace spindle
 
-extern "C" __attribute__((visibility("default"))) const spindle::image_module::Api* spindle_image_module() { return &spindle::kApi; }
+SPINDLE_MODULE_ENTRY const spindle::modules::ModuleHeader* spindle_image_module() { return &spindle::kApi.header; }

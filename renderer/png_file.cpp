@@ -24,6 +24,8 @@ namespace {
 
 struct PngJob {
   const Framebuffer* fb;
+  RowProgress* rows;  // null: every row is final
+  bool abandoned;
   bool wide, alpha;
   std::FILE* file;
   png_text* texts;
@@ -92,7 +94,16 @@ bool encode(PngJob& job) {
   png_set_tIME(png, info, &when);
   png_set_text(png, info, job.texts, job.textCount);
   png_write_info(png, info);
+  int ready = job.rows ? job.rows->ready() : job.fb->height;
   for (int y = 0; y < job.fb->height; ++y) {
+    if (y >= ready) {
+      if (!job.rows->waitFor(y + 1)) {
+        job.abandoned = true;
+        png_destroy_write_struct(&png, &info);
+        return false;
+      }
+      ready = job.rows->ready();
+    }
     encodeRow(job, y);
     png_write_row(png, job.row);
   }
@@ -103,7 +114,8 @@ bool encode(PngJob& job) {
 
 }  // namespace
 
-void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta) {
+void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
+              RowProgress* rows) {
   // Text chunks: OpenImageIO's colour-space key (it reads the file back as sRGB), then
   // the frame's attributes.
   std::vector<FrameAttribute> attrs = frameAttributes(meta);
@@ -118,6 +130,7 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   }
   PngJob job = {};
   job.fb = &fb;
+  job.rows = rows;
   job.wide = settings.pngBitDepth == 16;
   job.alpha = settings.pngAlpha;
   std::vector<std::uint8_t> row(static_cast<size_t>(fb.width) * (job.alpha ? 4 : 3) * (job.wide ? 2 : 1));
@@ -132,6 +145,7 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   int ioErrno = std::ferror(job.file) ? errno : 0;
   if (std::fflush(job.file) != 0 && ioErrno == 0) ioErrno = errno;
   if (std::fclose(job.file) != 0 && ioErrno == 0) ioErrno = errno;
+  if (job.abandoned) throw FrameAbandoned{};
   if (ioErrno != 0) throw RenderError(std::string("cannot write: ") + std::strerror(ioErrno));
   if (!encoded) throw RenderError(std::string("cannot encode PNG: ") + job.error);
 }

@@ -5,12 +5,15 @@
 
 #include "spindle/framebuffer.h"
 #include "spindle/image_io.h"
+#include "spindle/row_progress.h"
 #include "spindle/scene.h"
 
 namespace spindle {
 
-/// Writes `fb` to `path`. Throws RenderError (libpng's or the system's words; no path:
-/// writeAtomically names the final one).
-void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta);
+/// Writes `fb` to `path`, each row once `rows` (if given) says it is final. Throws
+/// RenderError (libpng's or the system's words; no path: writeAtomically names the final
+/// one), FrameAbandoned when the frame will not be finished.
+void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
+              RowProgress* rows = nullptr);
 
 }  // namespace spindle

@@ -170,10 +170,8 @@ FrameData Renderer::Impl::prepare(int frame) {
   return fd;
 }
 
-Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<bool>* cancel) {
-  Impl& m = *impl_;
-  const auto start = std::chrono::steady_clock::now();
-  const RenderSettings& rs = m.scene.render;
+Framebuffer Renderer::newFramebuffer() const {
+  const RenderSettings& rs = impl_->scene.render;
   Framebuffer fb;
   fb.width = rs.width;
   fb.height = rs.height;
@@ -187,47 +185,89 @@ Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<boo
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
+  return fb;
+}
 
+Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<bool>* cancel) {
+  Framebuffer fb = newFramebuffer();
+  renderInto(frame, fb, stats, cancel, nullptr);
+  return fb;
+}
+
+void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const std::atomic<bool>* cancel, RowProgress* rows) {
+  Impl& m = *impl_;
+  // Whatever ends this call early (a bad camera, a cancel), a writer waiting on the rows
+  // learns that the frame will not come.
+  struct Abandon {
+    RowProgress* rows;
+    ~Abandon() {
+      if (rows) rows->abandon();
+    }
+  } abandon{rows};
+  const auto start = std::chrono::steady_clock::now();
+  const RenderSettings& rs = m.scene.render;
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
   const int tilesX = (rs.width + tile - 1) / tile, tilesY = (rs.height + tile - 1) / tile;
   std::atomic<std::uint64_t> cameraRays{0}, shadowRays{0}, secondaryRays{0};
   std::atomic<bool> cancelled{false};
+  // Tiles are handed out in order, top row of tiles first, to whichever thread is free,
+  // so rows become final from the top down (RowProgress). A tile's pixels do not depend
+  // on which thread renders it or when.
+  std::atomic<int> nextTile{0};
+  std::vector<std::atomic<int>> tilesDoneInRow(static_cast<size_t>(tilesY));
+  std::mutex rowsMutex;
+  int firstOpenRow = 0;  // of tiles; guarded by rowsMutex
+  auto tileDone = [&](int t) {
+    const int row = t / tilesX;
+    if (tilesDoneInRow[static_cast<size_t>(row)].fetch_add(1) + 1 != tilesX || !rows) return;
+    std::lock_guard lock(rowsMutex);
+    while (firstOpenRow < tilesY && tilesDoneInRow[static_cast<size_t>(firstOpenRow)].load() == tilesX) ++firstOpenRow;
+    rows->advance(std::min(rs.height, firstOpenRow * tile));
+  };
+  auto renderTile = [&](int t) {
+    const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
+    const int x1 = std::min(x0 + tile, rs.width), y1 = std::min(y0 + tile, rs.height);
+    FrameStats local;
+    PacketLog tileLog;
+    const TraceBlockFn traceBlock = m.kernel.traceBlock;
+    for (int by = y0; by < y1; by += kBlock)
+      for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local, m.capture ? &tileLog : nullptr);
+    cameraRays += local.cameraRays;
+    shadowRays += local.shadowRays;
+    secondaryRays += local.secondaryRays;
+    if (m.capture) {
+      std::lock_guard lock(m.capture->mutex);
+      auto append = [](std::vector<RayPacket>& to, const std::vector<RayPacket>& from) { to.insert(to.end(), from.begin(), from.end()); };
+      append(m.capture->packets.camera, tileLog.camera);
+      append(m.capture->packets.shadow, tileLog.shadow);
+      append(m.capture->packets.secondary, tileLog.secondary);
+    }
+  };
+  const int tiles = tilesX * tilesY;
   m.arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t < r.end(); ++t) {
-        if (cancel && cancel->load(std::memory_order_relaxed)) {
-          cancelled = true;
-          return;
-        }
-        const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
-        const int x1 = std::min(x0 + tile, rs.width), y1 = std::min(y0 + tile, rs.height);
-        FrameStats local;
-        PacketLog tileLog;
-        const TraceBlockFn traceBlock = m.kernel.traceBlock;
-        for (int by = y0; by < y1; by += kBlock)
-          for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local, m.capture ? &tileLog : nullptr);
-        cameraRays += local.cameraRays;
-        shadowRays += local.shadowRays;
-        secondaryRays += local.secondaryRays;
-        if (m.capture) {
-          std::lock_guard lock(m.capture->mutex);
-          auto append = [](std::vector<RayPacket>& to, const std::vector<RayPacket>& from) { to.insert(to.end(), from.begin(), from.end()); };
-          append(m.capture->packets.camera, tileLog.camera);
-          append(m.capture->packets.shadow, tileLog.shadow);
-          append(m.capture->packets.secondary, tileLog.secondary);
-        }
-      }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, m.arena.max_concurrency(), 1),
+        [&](const tbb::blocked_range<int>&) {
+          for (int t = nextTile++; t < tiles; t = nextTile++) {
+            if (cancel && cancel->load(std::memory_order_relaxed)) {
+              cancelled = true;
+              return;
+            }
+            renderTile(t);
+            tileDone(t);
+          }
+        },
+        tbb::simple_partitioner());
   });
   if (cancelled) throw RenderCancelled{};
+  abandon.rows = nullptr;  // every row advanced
   if (stats) {
     stats->cameraRays = cameraRays;
     stats->shadowRays = shadowRays;
     stats->secondaryRays = secondaryRays;
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  return fb;
 }
 
 RayLogPtr Renderer::captureRays(int frame) {

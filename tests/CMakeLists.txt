@@ -15,10 +15,11 @@ add_executable(spindle_tests
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
 target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The tests read images back through the image module (OpenImageIO), built beside spindle.
+# The tests read images back through the image module (OpenImageIO) and write DWA
+# through its module: both are built beside spindle.
 gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES ENVIRONMENT "SPINDLE_IMAGE_MODULE=${CMAKE_BINARY_DIR}/spindle-oiio.so")
-add_dependencies(spindle_tests spindle_oiio)
+                     PROPERTIES ENVIRONMENT "SPINDLE_MODULE_DIR=${CMAKE_BINARY_DIR}")
+add_dependencies(spindle_tests spindle_oiio spindle_exr_dwa)
 
 # The wide kernel builds share no symbol with the baseline code (see the script).
 add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_symbols.sh ${SPINDLE_KERNEL_OBJECTS})

@@ -67,9 +67,10 @@ class ResourceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Spindle's image module (OpenImageIO, loaded on demand) is missing or does not match
-/// this executable: an installation problem, reported before any image is read.
-class ImageModuleError : public InputError {
+/// One of Spindle's modules (spindle-oiio.so, spindle-exr-dwa.so: loaded on demand) is
+/// missing or does not match this executable: an installation problem, reported before
+/// anything is read or rendered. Exit code 3 (`spindle diff`: 4, idiff's "unreadable").
+class ModuleError : public InputError {
  public:
   using InputError::InputError;
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spindle/framebuffer.h"
+#include "spindle/row_progress.h"
 #include "spindle/scene.h"
 
 namespace spindle {
@@ -29,10 +30,17 @@ struct FrameMetadata {
 
 /// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on
 /// up to `threads` threads where the format allows (EXR ZIP chunks; the bytes are the
-/// same for any number). Throws RenderError when the file cannot be written, and
-/// ResourceError when its buffers cannot be allocated.
+/// same for any number). With `rows`, `fb` is still being rendered: rows are encoded as
+/// they become final, on this thread, and what is left when the last one is, on
+/// `threads`; an abandoned frame throws FrameAbandoned. Throws RenderError when the file
+/// cannot be written, and ResourceError when its buffers cannot be allocated.
 void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
-                const FrameMetadata& meta, int threads = 1);
+                const FrameMetadata& meta, int threads = 1, RowProgress* rows = nullptr);
+
+/// Loads what writing `format` with `settings` needs beyond the executable (the DWA
+/// module for dwaa/dwab), so that a missing piece stops a run before anything renders.
+/// Throws ModuleError.
+void prepareWriter(ImageFormat format, const RenderSettings& settings);
 
 /// The sRGB transfer curve (IEC 61966-2-1) from linear [0, 1].
 float linearToSrgb(float linear);

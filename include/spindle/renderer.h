@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spindle/framebuffer.h"
+#include "spindle/row_progress.h"
 #include "spindle/scene.h"
 
 namespace spindle {
@@ -51,6 +52,14 @@ class Renderer {
   /// Renders `frame`: a pure function of the scene and the frame number. Throws
   /// ResourceError (outOfMemoryMessage) when the frame's buffers cannot be allocated.
   Framebuffer render(int frame, FrameStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  /// The zeroed buffers of one frame: RGBA and the passes the scene asks for. Throws
+  /// ResourceError (outOfMemoryMessage) when they cannot be allocated.
+  Framebuffer newFramebuffer() const;
+  /// render(), into `fb` (from newFramebuffer()), telling `rows` (if given) as rows
+  /// become final, top to bottom, so that a writer can encode them meanwhile. When it
+  /// throws (RenderCancelled, RenderError), `rows` is abandoned.
+  void renderInto(int frame, Framebuffer& fb, FrameStats* stats, const std::atomic<bool>* cancel, RowProgress* rows);
 
   /// Benchmarks: renders `frame` and keeps every camera, shadow and mirror packet it cast.
   RayLogPtr captureRays(int frame);

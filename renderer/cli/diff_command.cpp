@@ -87,7 +87,7 @@ int diff(const DiffArgs& a);
 int runDiff(const DiffArgs& a) {
   try {
     return diff(a);
-  } catch (const ImageModuleError& e) {
+  } catch (const ModuleError& e) {
     // Nothing could be read: idiff's "unreadable", not the scene-file code 3.
     printError(e.what());
     return static_cast<int>(DiffVerdict::Unreadable);

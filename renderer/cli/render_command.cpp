@@ -96,8 +96,9 @@ long peakRssKiB() {
 }
 
 struct WriteResult {
-  std::string error;         // empty: written
+  std::string error;         // empty: written (or abandoned)
   bool outOfMemory = false;  // the encoder's buffers could not be allocated
+  bool abandoned = false;    // the render stopped before the frame was finished
 };
 
 struct FrameRecord {
@@ -173,6 +174,8 @@ int runRender(const RenderArgs& a) {
     }
     paths.push_back(p);
   }
+
+  for (ImageFormat f : formats) prepareWriter(f, scene.render);
 
   if (a.dryRun) {
     for (size_t i = 0; i < frames.size(); ++i)
@@ -276,28 +279,41 @@ int runRender(const RenderArgs& a) {
       continue;
     }
     try {
-      FrameStats stats;
-      auto fb = std::make_shared<Framebuffer>(renderer.render(frame, &stats, &stopRequested()));
-      collect();  // the previous frame's write has had this frame's render time to finish
-      FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
+      // The frame's writer starts with the render and encodes rows as they become final
+      // (RowProgress); the previous frame's write has had this render's time to finish.
+      auto fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
+      auto rows = std::make_shared<RowProgress>(fb->height);
+      const FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
       const std::vector<std::string> framePaths = paths[i];
       const RenderSettings settings = scene.render;
       const int encodeThreads = renderer.threads();
-      pending = Pending{frame, framePaths, stats, std::async(std::launch::async, [fb, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
-                          try {
-                            for (size_t k = 0; k < formats.size(); ++k)
-                              writeAtomically(framePaths[k], [&](const std::string& tmp) {
-                                writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads);
-                              });
-                          } catch (const ResourceError& e) {
-                            return {e.what(), true};
-                          } catch (const std::bad_alloc&) {
-                            return {"out of memory while writing the frame", true};
-                          } catch (const std::exception& e) {
-                            return {e.what(), false};
-                          }
-                          return {};
-                        })};
+      std::future<WriteResult> written =
+          std::async(std::launch::async, [fb, rows, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
+            try {
+              for (size_t k = 0; k < formats.size(); ++k)
+                writeAtomically(framePaths[k], [&](const std::string& tmp) {
+                  writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
+                });
+            } catch (const FrameAbandoned&) {
+              return {"", false, true};  // the render's own error (or the stop) is what is told
+            } catch (const ResourceError& e) {
+              return {e.what(), true};
+            } catch (const std::bad_alloc&) {
+              return {"out of memory while writing the frame", true};
+            } catch (const std::exception& e) {
+              return {e.what(), false};
+            }
+            return {};
+          });
+      FrameStats stats;
+      try {
+        renderer.renderInto(frame, *fb, &stats, &stopRequested(), rows.get());
+      } catch (...) {
+        written.wait();  // it saw the frame abandoned and removed its temporary
+        throw;
+      }
+      collect();
+      pending = Pending{frame, framePaths, stats, std::move(written)};
     } catch (const RenderCancelled&) {
       break;
     } catch (const ResourceError& e) {

@@ -36,6 +36,18 @@ check "render ran" ran render 0
 check "render wrote EXR and PNG" test -s "$WORK/r/s_0002.exr" -a -s "$WORK/r/s_0002.png"
 check "render loads no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/render.libs'"
 
+check "render loads no DWA module either" bash -c "! grep -Eq '(libOpenEXR-3_1|spindle-exr-dwa)' '$WORK/render.libs'"
+# DWA frames load OpenEXR's C++ library through their module, and still no OpenImageIO.
+sed 's/^render: {/render: {exr: {compression: dwaa}, /' "$SCENE" >"$WORK/dwa.yaml"
+traced dwa "$SPINDLE" render "$WORK/dwa.yaml" --frames 1 -o "$WORK/d/s_####.exr" --resolution 160x90 --samples 4 --progress none
+check "a DWA render ran" ran dwa 0
+check "it wrote the frame" test -s "$WORK/d/s_0001.exr"
+check "it loaded the DWA module" grep -q "spindle-exr-dwa" "$WORK/dwa.libs"
+check "and no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/dwa.libs'"
+SPINDLE_MODULE_DIR="$WORK/nowhere" expect_exit 3 "DWA without its module" "$SPINDLE" render "$WORK/dwa.yaml" --frames 1 -o "$WORK/d2/s_####.exr"
+check "the DWA module is named" grep -q "^ERROR: cannot load Spindle's module spindle-exr-dwa.so" "$WORK/err.txt"
+check "nothing rendered without it" [ ! -e "$WORK/d2" ]
+
 # diff loads it, and works: a frame against itself passes, against the next one fails.
 traced diff "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
 check "diff of a frame with itself passes" ran diff 0
@@ -43,6 +55,6 @@ check "diff loads the image module" loads_oiio diff
 check "diff says PASS" grep -qx PASS "$WORK/out.txt"
 expect_exit 2 "diff of two frames fails" "$SPINDLE" diff "$WORK/r/s_0001.png" "$WORK/r/s_0002.png"
 # Without its module, diff says so and exits 4 (idiff's "unreadable").
-SPINDLE_IMAGE_MODULE="$WORK/nowhere/spindle-oiio.so" expect_exit 4 "diff without its module" "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
-check "the missing module is named" grep -q "^ERROR: cannot load Spindle's image module (OpenImageIO).*nowhere/spindle-oiio.so" "$WORK/err.txt"
+SPINDLE_MODULE_DIR="$WORK/nowhere" expect_exit 4 "diff without its module" "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
+check "the missing module is named" grep -q "^ERROR: cannot load Spindle's module spindle-oiio.so (OpenImageIO.*nowhere/spindle-oiio.so" "$WORK/err.txt"
 finish
