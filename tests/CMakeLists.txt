@@ -11,6 +11,7 @@ add_executable(spindle_tests
   render_test.cpp
   image_io_test.cpp
   atomic_file_test.cpp
+  streaming_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
