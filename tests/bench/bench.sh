@@ -4,7 +4,9 @@
 # Prints seconds per frame for Spindle, POV-Ray 3.7 on the same scene
 # (tests/bench/bench_scene.pov) and an Embree-only pass casting exactly Spindle's camera
 # and shadow rays; the ratios against the targets; rays per second; the cost of 480
-# frames against 48; 1 thread against 2; each kernel build the CPU runs; peak memory.
+# frames against 48; 1 thread against 2; each kernel build the CPU runs; peak memory;
+# start-up (--version, validate) and short farm tasks as whole processes (one frame,
+# a 6-frame chunk) against the same frames in a long run and against POV-Ray.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD="${1:-build/release}"
@@ -37,12 +39,38 @@ spindle_run() {
   calc "$t1 - $t0"
 }
 peak_kib() { grep -o '"peak_rss_kib": [0-9]*' "$TMP/stats.json" | awk '{print $2}'; }
+# wall COMMAND...: seconds of one whole process (bash's own timer: no extra fork inside).
+wall() { local TIMEFORMAT=%3R; { time "$@" >/dev/null 2>&1; } 2>&1; }
+# task FRAMES EXT: a farm task of its own, as Slurm or Deadline start one: a whole process.
+task() {
+  rm -rf "$TMP/task"
+  wall "$SPINDLE" render "$SCENE" --frames "$1" -o "$TMP/task/b_####.$2" --stats "$TMP/task.json" --progress none
+}
+# pov_task FIRST LAST: POV-Ray rendering frames FIRST..LAST of the same 48, a whole process.
+pov_task() {
+  wall povray +Itests/bench/bench_scene.pov +O"$TMP/pov.png" +W640 +H360 +AM1 +A0.0 +R4 -J +KFI1 +KFF48 +SF"$1" +EF"$2" +WT2 -D +FN8
+}
 
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
 w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
+oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=()
 for r in $(seq 1 "$RUNS"); do
+  # Start-up, and short farm tasks as whole processes: frame 24 alone (EXR, PNG) and the
+  # 6-frame chunk 19-24, each beside the same frames inside a long run (the median of
+  # --stats render seconds over frames 20-27) and beside POV-Ray rendering them alone.
+  for _ in $(seq 11); do version+=("$(wall "$SPINDLE" --version)"); validate+=("$(wall "$SPINDLE" validate "$SCENE")"); done
+  "$SPINDLE" render "$SCENE" --frames 20-27 -o "$TMP/run/b_####.exr" --stats "$TMP/run.json" --progress none 2>/dev/null
+  inrun=$(grep -o '"seconds": [0-9.e-]*' "$TMP/run.json" | awk '{print $2}' | median)
+  oneExr+=("$(task 24 exr)"); peakOne=$(grep -o '"peak_rss_kib": [0-9]*' "$TMP/task.json" | awk '{print $2}')
+  onePng+=("$(task 24 png)")
+  oneRatio+=("$(calc "${oneExr[-1]} / $inrun")"); onePngRatio+=("$(calc "${onePng[-1]} / $inrun")")
+  six+=("$(task 19-24 exr)")
+  if command -v povray >/dev/null; then
+    pov1Ratio+=("$(calc "$(pov_task 24 24) / ${oneExr[-1]}")")
+    pov6Ratio+=("$(calc "$(pov_task 19 24) / ${six[-1]}")")
+  fi
   w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
   # POV-Ray right after Spindle in the same run: the ratio is taken per run.
   if command -v povray >/dev/null; then
@@ -89,6 +117,13 @@ for isa in baseline avx2 avx512; do
   isa_lines+=("$(awk -v isa="$isa" 'NR>1 {s+=$2; n++} END {printf "%-44s %10.4f", "... with the " isa " kernels", s/n}' "$TMP/isa.txt")")
 done
 
+VER=$(printf '%s\n' "${version[@]}" | median); VAL=$(printf '%s\n' "${validate[@]}" | median)
+ONE=$(printf '%s\n' "${oneExr[@]}" | median); ONEPNG=$(printf '%s\n' "${onePng[@]}" | median); SIX=$(printf '%s\n' "${six[@]}" | median)
+ONER=$(printf '%s\n' "${oneRatio[@]}" | median); ONEPNGR=$(printf '%s\n' "${onePngRatio[@]}" | median)
+POV1R=""; POV6R=""
+if [ ${#pov1Ratio[@]} -gt 0 ]; then
+  POV1R=$(printf '%s\n' "${pov1Ratio[@]}" | median); POV6R=$(printf '%s\n' "${pov6Ratio[@]}" | median)
+fi
 POV=""; POVR=""
 if [ ${#pov[@]} -gt 0 ]; then
   POV=$(printf '%s\n' "${pov[@]}" | median); POVR=$(printf '%s\n' "${povRatio[@]}" | median)
@@ -103,17 +138,29 @@ printf '%-44s %10.4f\n' "Spindle s/frame, frames 1-12, 2 threads" "$R12"
 printf '%-44s %10.4f\n' "... 1 thread, taking turns with the above" "$R1"
 printf '%s\n' "${isa_lines[@]}"
 printf '%-44s %10.4f\n' "meshes + Embree build, once per process (s)" "$B"
+printf '%-44s %10.4f\n' "spindle --version (s, whole process)" "$VER"
+printf '%-44s %10.4f\n' "spindle validate SCENE (s, whole process)" "$VAL"
+printf '%-44s %10.4f\n' "one-frame task, EXR (s, whole process)" "$ONE"
+printf '%-44s %10.4f\n' "one-frame task, PNG (s, whole process)" "$ONEPNG"
+printf '%-44s %10.4f\n' "6-frame task, EXR (s, whole process)" "$SIX"
+printf '%-44s %10s\n' "peak memory, one-frame task (MiB)" "$((peakOne / 1024))"
 printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
 printf '%-44s %10.2f\n' "Spindle Mrays/s (render only)" "$(calc "$RAYS / $R / 1000000")"
 echo
 printf '%-44s %10s %8s\n' "ratio" "value" "target"
-[ -n "$POV" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle (per frame, files written)" "$POVR" ">= 10"
+[ -n "$POV" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle (per frame, files written)" "$POVR" ">= 14"
+[ -n "$POV1R" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle, one-frame task" "$POV1R" ">= 9"
+[ -n "$POV6R" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle, 6-frame task" "$POV6R" ">= 12"
+printf '%-44s %10.2f %8s\n' "one-frame task EXR / frame in a long run" "$ONER" "<= 1.5"
+printf '%-44s %10.2f %8s\n' "one-frame task PNG / frame in a long run" "$ONEPNGR" "<= 1.5"
 printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$FR" ">= 0.7"
 # The same floor against the wall time with EXR files written (zlib runs beside rendering).
-printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (files written)" "$(calc "$F / $SPF")" ""
+printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (files written)" "$(calc "$F / $SPF")" ">= 0.7"
 printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W48")" "<= 10.5"
 [ -n "$CPUR" ] && printf '%-44s %10.2f %8s\n' "1 CPU / 2 CPUs (48 frames, wall, taskset)" "$CPUR" ">= 1.8"
 # --threads 1 still writes frames on a second thread, which then has a core to itself.
 printf '%-44s %10.2f %8s\n' "--threads 1 / 2 (48 frames, wall)" "$(calc "$W1 / $W48")" ""
 printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, side by side)" "$SR" ">= 1.8"
 printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((peak48 / 1024)) / $((peak480 / 1024))" "equal"
+printf '%-44s %10s %8s\n' "spindle --version / validate (ms)" "$(calc "$VER * 1000") / $(calc "$VAL * 1000")" "<= 20 / 40"
+printf '%-44s %10s %8s\n' "peak memory, one-frame task (MiB)" "$((peakOne / 1024))" "<= 48"
