@@ -1,18 +1,19 @@
-// OpenEXR behind writeExr (exr_file.h). Its Core (C) API's pipeline packs each chunk of
-// scanlines straight from the framebuffer (half by Imath's rounding, as before), and for
-// ZIP/ZIPS the compression step is ours: OpenEXR's byte interleave and delta predictor,
-// then libdeflate instead of zlib (several times faster at the same level). Every other
-// compression is OpenEXR's own; DWAA/DWAB, which the Core of OpenEXR 3.1 cannot write
-// yet, go through its C++ library in the DWA module (exr_dwa.cpp), loaded on demand.
+// OpenEXR behind writeExr (exr_file.h), through its Core (C) API. Chunks of scanlines
+// are packed straight from the framebuffer (half by Imath's rounding, F16C where the CPU
+// has it: half_float.h). For ZIP/ZIPS the compression is ours: OpenEXR's byte interleave
+// and delta predictor, then libdeflate instead of zlib (1.8x faster at the same level),
+// chunks in parallel; every other compression is OpenEXR's own, through its pipeline.
+// DWAA/DWAB, which the Core of OpenEXR 3.1 cannot write yet, go through its C++ library
+// in the DWA module (exr_dwa.cpp), loaded on demand.
 #include "exr_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstring>
-#include <algorithm>
 #include <memory>
 #include <vector>
 

@@ -96,9 +96,8 @@ long peakRssKiB() {
 }
 
 struct WriteResult {
-  std::string error;         // empty: written (or abandoned)
+  std::string error;         // empty: written
   bool outOfMemory = false;  // the encoder's buffers could not be allocated
-  bool abandoned = false;    // the render stopped before the frame was finished
 };
 
 struct FrameRecord {
@@ -213,9 +212,10 @@ int runRender(const RenderArgs& a) {
   int rendered = 0, skipped = 0, failed = 0;
   int exitCode = kExitOk;
 
-  // Writing a frame (encoding, compression, fsync, rename) overlaps rendering the next
-  // one: at most one frame is in flight, and it is reported, in order, before the next
-  // is handed over, so a stop never leaves more than that one frame to finish.
+  // A frame's writer starts with its render and encodes rows as they become final; what
+  // is left (the last rows, fsync, rename) overlaps the next frame's render. Frames are
+  // reported in order, each before the one after it is handed over, so a stop never
+  // leaves more than one frame to finish.
   struct Pending {
     int frame;
     std::vector<std::string> paths;
@@ -281,6 +281,7 @@ int runRender(const RenderArgs& a) {
     try {
       // The frame's writer starts with the render and encodes rows as they become final
       // (RowProgress); the previous frame's write has had this render's time to finish.
+      // The writer gets the render's thread count for what is left at the end.
       auto fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
       auto rows = std::make_shared<RowProgress>(fb->height);
       const FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
@@ -295,7 +296,7 @@ int runRender(const RenderArgs& a) {
                   writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
                 });
             } catch (const FrameAbandoned&) {
-              return {"", false, true};  // the render's own error (or the stop) is what is told
+              return {};  // nothing to tell: the render's own error (or the stop) is reported
             } catch (const ResourceError& e) {
               return {e.what(), true};
             } catch (const std::bad_alloc&) {
