@@ -22,7 +22,7 @@ add_library(spindle_flags INTERFACE)
 target_compile_features(spindle_flags INTERFACE cxx_std_20)
 target_compile_options(spindle_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wno-missing-field-initializers
-  -Wno-restrict  # GCC 12 false positives on std::string concatenation
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>  # GCC 12 false positives on std::string concatenation
   # Bit-identical frames: no fused multiply-add contraction, no fast-math.
   -ffp-contract=off -fno-fast-math
   # sqrt() may then vectorise; results are the same IEEE values, only errno is not set.
@@ -44,6 +44,7 @@ add_library(spindle_core STATIC
   renderer/embree_accel.cpp
   renderer/shading.cpp
   renderer/packet_tracer.cpp
+  renderer/cpu_features.cpp
   renderer/shading_isa.cpp
   renderer/row_progress.cpp
   renderer/renderer.cpp

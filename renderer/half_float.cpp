@@ -4,6 +4,8 @@
 
 #include <Imath/half.h>
 
+#include "cpu_features.h"
+
 namespace spindle {
 
 namespace {
@@ -27,13 +29,7 @@ __attribute__((target("avx,f16c"))) void withF16c(const float* in, size_t n, std
 
 }  // namespace
 
-bool halvesUseF16c() {
-  static const bool f16c = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
-  }();
-  return f16c;
-}
+bool halvesUseF16c() { return cpuFeatures().f16c; }
 
 void floatsToHalves(const float* in, size_t n, std::uint16_t* out) {
   if (halvesUseF16c()) withF16c(in, n, out);

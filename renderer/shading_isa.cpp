@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "cpu_features.h"
 #include "spindle/error.h"
 #include "spindle/renderer.h"
 
@@ -21,10 +22,10 @@ struct KernelBuild {
 
 bool always() { return true; }
 #if defined(SPINDLE_HAVE_KERNEL_AVX2)
-bool hasX86v3() { return __builtin_cpu_supports("x86-64-v3"); }
+bool hasX86v3() { return cpuFeatures().x86_64_v3; }
 #endif
 #if defined(SPINDLE_HAVE_KERNEL_AVX512)
-bool hasX86v4() { return __builtin_cpu_supports("x86-64-v4"); }
+bool hasX86v4() { return cpuFeatures().x86_64_v4; }
 #endif
 
 // Narrowest first.

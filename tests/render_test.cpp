@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cpu_features.h"
 #include "spindle/image_io.h"
 #include "spindle/renderer.h"
 #include "spindle/scene_loader.h"
@@ -235,4 +236,18 @@ TEST(RenderPasses, AovsAreFilled) {
   EXPECT_EQ(fb.id[0], 0.0f);
   EXPECT_EQ(fb.rgba[3], 0.0f);
   EXPECT_NEAR(fb.albedo[3 * centre], 0.8f, 1e-6);
+}
+
+// The CPUID reading that picks the kernels (clang 14 has no level names for
+// __builtin_cpu_supports) agrees with GCC's own reading of the psABI levels.
+TEST(CpuFeatures, AgreeWithTheCompilersReading) {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+  __builtin_cpu_init();
+  EXPECT_EQ(cpuFeatures().x86_64_v3, __builtin_cpu_supports("x86-64-v3") != 0);
+  EXPECT_EQ(cpuFeatures().x86_64_v4, __builtin_cpu_supports("x86-64-v4") != 0);
+  EXPECT_EQ(cpuFeatures().f16c, __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx"));
+#else
+  GTEST_SKIP() << "GCC's __builtin_cpu_supports levels are the reference";
+#endif
+  EXPECT_TRUE(!cpuFeatures().x86_64_v4 || cpuFeatures().x86_64_v3);
 }

@@ -86,7 +86,8 @@ TEST_P(Streaming, SameBytesAsWritingTheFinishedFrame) {
   const SceneDesc scene = seedScene(GetParam());
   const ImageFormat format = GetParam().rfind("png", 0) == 0 ? ImageFormat::Png : ImageFormat::Exr;
   TempDir dir;
-  for (const auto& [tile, threads] : {std::pair{16, 2}, std::pair{4, 2}, std::pair{64, 1}}) {
+  for (const auto& [tileSize, threadCount] : {std::pair{16, 2}, std::pair{4, 2}, std::pair{64, 1}}) {
+    const int tile = tileSize, threads = threadCount;  // clang 14 does not capture structured bindings
     RenderOptions options;
     options.tileSize = tile;
     options.threads = threads;
