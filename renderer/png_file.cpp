@@ -78,11 +78,11 @@ bool encode(PngJob& job) {
     return false;
   }
   png_init_io(png, job.file);
-  // zlib level 6 and its default strategy, as OpenImageIO wrote PNGs. No row filter:
-  // libpng's adaptive choice made the scenes' frames larger (seed_torus 522 KB against
-  // 483 KB for frames 1, 24, 48; reflections 493 against 434; camera_flyaround 464
-  // against 467) and cost 16 ms more per 640x360 frame.
-  png_set_compression_level(png, 6);
+  // No row filter, zlib level 5 and its default strategy. Frames 1, 24 and 48 of the five
+  // scenes come to 2% less than OpenImageIO's files (libpng's adaptive filters, level 6:
+  // 2.38 MB against 2.33), and a 640x360 frame encodes in 16 ms instead of 60. Level 6
+  // would be 4% smaller again at 28 ms; 4, 5% larger at 12.
+  png_set_compression_level(png, 5);
   png_set_compression_strategy(png, 0 /* Z_DEFAULT_STRATEGY */);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_IHDR(png, info, static_cast<png_uint_32>(job.fb->width), static_cast<png_uint_32>(job.fb->height), job.wide ? 16 : 8,
