@@ -84,7 +84,8 @@ std::string temporaryPathFor(const std::string& finalPath) {
 }
 
 bool isTemporaryName(const std::string& fileName) {
-  static const std::regex pattern(R"(\..+\.tmp-.+-[0-9]+(-[0-9a-f]{8})?)");
+  // Only the kinds of file Spindle writes: frames and stats.
+  static const std::regex pattern(R"(\..+\.(exr|png|json)\.tmp-.+-[0-9]+(-[0-9a-f]{8})?)", std::regex::icase);
   return std::regex_match(fileName, pattern);
 }
 

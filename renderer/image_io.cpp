@@ -11,6 +11,7 @@
 #include "image_module.h"
 #include "png_file.h"
 #include "spindle/error.h"
+#include "spindle/renderer.h"
 
 namespace spindle {
 
@@ -37,7 +38,7 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
     else writeExr(path, fb, settings, meta, threads, rows);
   } catch (const std::bad_alloc&) {
     throw ResourceError("out of memory while encoding a " + std::to_string(fb.width) + "x" + std::to_string(fb.height) +
-                        (format == ImageFormat::Png ? " PNG" : " EXR"));
+                        (format == ImageFormat::Png ? " PNG" : " EXR") + memoryLimitsNote());
   }
 }
 

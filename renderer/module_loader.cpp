@@ -17,11 +17,15 @@ namespace spindle::modules {
 namespace {
 
 std::vector<fs::path> folders() {
-  if (const char* dir = std::getenv(kDirVariable); dir && *dir) return {dir};
+  std::vector<fs::path> dirs;
+  if (const char* dir = std::getenv(kDirVariable); dir && *dir) dirs.emplace_back(dir);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {"."};
-  return {exe.parent_path(), (exe.parent_path() / ".." / "lib" / "spindle").lexically_normal()};
+  if (!ec) {
+    dirs.push_back(exe.parent_path());
+    dirs.push_back((exe.parent_path() / ".." / "lib" / "spindle").lexically_normal());
+  }
+  return dirs;
 }
 
 struct Loaded {
@@ -70,7 +74,8 @@ const void* load(const char* fileName, const char* entryPoint, int abiVersion, s
   if (it == modules.end()) it = modules.emplace(fileName, tryLoad(fileName, entryPoint, abiVersion, tableSize)).first;
   if (!it->second.table)
     throw ModuleError(std::string("cannot load Spindle's module ") + fileName + " (" + purpose + "): " + it->second.why +
-                      ". It is built beside the spindle executable; set " + kDirVariable + " to its folder if it is elsewhere");
+                      ". It is built beside the spindle executable and installed in ../lib/spindle/ beside it; " +
+                      kDirVariable + " names another folder to look in first");
   return it->second.table;
 }
 

@@ -11,7 +11,7 @@
 
 namespace spindle::modules {
 
-/// Where to look first (a folder holding the modules); else beside the executable, else
+/// Where to look first (a folder holding the modules); then beside the executable, then
 /// ../lib/spindle/ beside it (an installed tree).
 inline constexpr const char* kDirVariable = "SPINDLE_MODULE_DIR";
 
@@ -28,8 +28,9 @@ struct ModuleStatus {
 };
 
 /// Loads `fileName` once and returns its entry point's table, after checking its header
-/// against `abiVersion`, this executable's version and `tableSize`. Throws ModuleError
-/// (naming the module, what it is for, where it was looked for) when it cannot.
+/// against `abiVersion`, this executable's version and `tableSize`: the first folder that
+/// holds a matching one wins. Throws ModuleError (naming the module, what it is for, and
+/// every place it looked) when none does.
 const void* load(const char* fileName, const char* entryPoint, int abiVersion, size_t tableSize, const char* purpose);
 
 /// Whether this process has loaded `fileName` (tests of start-up cost).

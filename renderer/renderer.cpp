@@ -4,10 +4,12 @@
 #include "spindle/renderer.h"
 
 #include <sched.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <mutex>
 #include <new>
 
@@ -50,16 +52,42 @@ std::uint64_t framebufferBytes(const RenderSettings& rs) {
          sizeof(float);
 }
 
+namespace {
+std::string gib(std::uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  return buf;
+}
+
+}  // namespace
+
+std::string memoryLimitsNote() {
+  std::string out;
+  struct rlimit as = {};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+    out += "; this process may map at most " + gib(as.rlim_cur) + " (ulimit -v)";
+  std::ifstream cgroups("/proc/self/cgroup");
+  for (std::string line; std::getline(cgroups, line);) {
+    const size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    const std::string file = controllers.empty() ? "/sys/fs/cgroup" + path + "/memory.max"  // cgroup v2
+                             : controllers.find("memory") != std::string::npos
+                                 ? "/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes"  // v1
+                                 : "";
+    std::ifstream limit(file);
+    unsigned long long bytes = 0;
+    if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
+      out += "; its cgroup allows " + gib(bytes) + " (" + file + ")";
+  }
+  return out;
+}
+
 std::string outOfMemoryMessage(const RenderSettings& rs) {
-  auto gib = [](std::uint64_t bytes) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
-    return std::string(buf);
-  };
   const std::uint64_t one = framebufferBytes(rs);
   return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
          gib(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
-         " bytes a pixel), " + gib(2 * one) + " while the frame before it is being written";
+         " bytes a pixel)" + memoryLimitsNote();
 }
 
 namespace {
@@ -206,6 +234,11 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   } abandon{rows};
   const auto start = std::chrono::steady_clock::now();
   const RenderSettings& rs = m.scene.render;
+  const size_t n = static_cast<size_t>(rs.width) * static_cast<size_t>(rs.height);
+  if (fb.width != rs.width || fb.height != rs.height || fb.rgba.size() != 4 * n || fb.depth.size() != (rs.passDepth ? n : 0) ||
+      fb.normal.size() != (rs.passNormal ? 3 * n : 0) || fb.albedo.size() != (rs.passAlbedo ? 3 * n : 0) ||
+      fb.id.size() != (rs.passId ? n : 0))
+    throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
   const int tilesX = (rs.width + tile - 1) / tile, tilesY = (rs.height + tile - 1) / tile;

@@ -86,8 +86,11 @@ TEST(Temporaries, NamesAreUniqueAndRecognised) {
   EXPECT_EQ(name.rfind(".f_0001.exr.tmp-" + hostName() + "-" + std::to_string(getpid()) + "-", 0), 0u) << name;
   EXPECT_TRUE(isTemporaryName(name));
   EXPECT_TRUE(isTemporaryName(".f_0010.exr.tmp-render-node-7-1234"));  // Spindle 0.1's form
+  for (const char* ours : {".stats.json.tmp-h-1-0123abcd", ".F.EXR.tmp-h-2", ".f.png.tmp-h-3-89abcdef"})
+    EXPECT_TRUE(isTemporaryName(ours)) << ours;
+  // Other tools' temporaries in a shared folder are not Spindle's, however alike.
   for (const char* other : {"f_0001.exr", ".hidden", ".f.exr.tmp", ".f.exr.tmp-host", ".f.exr.tmp-host-abc", "x.tmp-host-12",
-                            ".f.exr.tmp-host-12-XYZ"})
+                            ".f.exr.tmp-host-12-XYZ", ".report.pdf.tmp-build-1234", ".foo.tmp-vm-1", "f.exr.tmp-vm-1-abcdef12"})
     EXPECT_FALSE(isTemporaryName(other)) << other;
 }
 
@@ -97,6 +100,7 @@ TEST(Temporaries, StaleOnesAreRemovedLiveOnesKept) {
   TempDir dir;
   const std::string frame = touch(dir.path / "f_0001.exr");
   const std::string notOurs = touch(dir.path / ".f_0002.exr.tmp");
+  const std::string otherTool = touch(dir.path / ".report.pdf.tmp-build-1234");
   const std::string dead = touch(dir.path / (".f_0003.exr.tmp-" + hostName() + "-" + std::to_string(deadPid()) + "-0badc0de"));
   // Our own pid and host, but no lock: the pid was reused, the writer is gone.
   const std::string reused = touch(dir.path / (".f_0004.exr.tmp-" + hostName() + "-" + std::to_string(getpid()) + "-12345678"));
@@ -112,7 +116,7 @@ TEST(Temporaries, StaleOnesAreRemovedLiveOnesKept) {
     EXPECT_TRUE(contains(removed, p)) << p;
     EXPECT_FALSE(fs::exists(p)) << p;
   }
-  for (const std::string& p : {frame, notOurs, live, otherHost}) EXPECT_TRUE(fs::exists(p)) << p;
+  for (const std::string& p : {frame, notOurs, otherTool, live, otherHost}) EXPECT_TRUE(fs::exists(p)) << p;
   EXPECT_TRUE(removeStaleTemporaries((dir.path / "missing").string()).empty());
 }
 

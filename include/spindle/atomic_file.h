@@ -16,7 +16,8 @@ namespace spindle {
 std::string temporaryPathFor(const std::string& finalPath);
 
 /// Whether `fileName` (no folder) has the form of one of Spindle's temporaries: the one
-/// above, or ".<name>.tmp-<host>-<pid>" as Spindle 0.1 named them.
+/// above, or ".<name>.tmp-<host>-<pid>" as Spindle 0.1 named them, for a <name> that ends
+/// in .exr, .png or .json (what Spindle writes: frames, stats).
 bool isTemporaryName(const std::string& fileName);
 
 /// Creates the parent folder, creates and locks a temporary, calls write(temporaryPath),

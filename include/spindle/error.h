@@ -11,6 +11,9 @@ enum ExitCode : int {
   kExitFrameFailed = 1,   ///< a frame failed to render or write; the others were written
   kExitUsage = 2,         ///< bad arguments or an invalid scene; nothing rendered
   kExitMissingInput = 3,  ///< the scene file (or an asset) does not exist or cannot be read
+  /// Spindle's installation is incomplete: a module (spindle-oiio.so, spindle-exr-dwa.so)
+  /// is missing or from another build (EX_UNAVAILABLE). `spindle diff` too.
+  kExitUnavailable = 69,
   /// Stopped, run this again (EX_TEMPFAIL): SIGUSR1 (finish the frame, then stop so the
   /// scheduler requeues), or a frame this machine has not the memory for.
   kExitRetry = 75,
@@ -69,10 +72,10 @@ class ResourceError : public std::runtime_error {
 
 /// One of Spindle's modules (spindle-oiio.so, spindle-exr-dwa.so: loaded on demand) is
 /// missing or does not match this executable: an installation problem, reported before
-/// anything is read or rendered. Exit code 3 (`spindle diff`: 4, idiff's "unreadable").
-class ModuleError : public InputError {
+/// anything is read or rendered. Exit code 69 (kExitUnavailable), for every command.
+class ModuleError : public std::runtime_error {
  public:
-  using InputError::InputError;
+  using std::runtime_error::runtime_error;
 };
 
 }  // namespace spindle

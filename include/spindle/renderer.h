@@ -80,6 +80,10 @@ class Renderer {
 std::uint64_t framebufferBytes(const RenderSettings& settings);
 /// Why a frame could not be allocated, with its resolution and the memory it needs.
 std::string outOfMemoryMessage(const RenderSettings& settings);
+/// The limits a farm task may have hit rather than the machine's memory, as
+/// "; this process may map at most 3.00 GiB (ulimit -v)" and "; its cgroup allows ..."
+/// (memory.max: Slurm --mem, systemd, containers); empty when neither is set.
+std::string memoryLimitsNote();
 
 /// The CPUs this process may run on (sched_getaffinity), at least 1.
 int availableCpus();

@@ -88,9 +88,9 @@ int runDiff(const DiffArgs& a) {
   try {
     return diff(a);
   } catch (const ModuleError& e) {
-    // Nothing could be read: idiff's "unreadable", not the scene-file code 3.
+    // A broken installation, not a missing image (4): a check job must tell them apart.
     printError(e.what());
-    return static_cast<int>(DiffVerdict::Unreadable);
+    return kExitUnavailable;
   }
 }
 

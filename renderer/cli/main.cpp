@@ -109,6 +109,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     cli::printError(e.what());
     return kExitMissingInput;
+  } catch (const ModuleError& e) {
+    cli::printError(e.what());
+    return kExitUnavailable;
   } catch (const ResourceError& e) {
     cli::printError(e.what());
     return kExitRetry;

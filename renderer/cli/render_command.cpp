@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <system_error>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -242,7 +243,9 @@ int runRender(const RenderArgs& a) {
     if (error.empty()) {
       const double seconds = pending->stats.seconds;
       const double rps = seconds > 0 ? static_cast<double>(pending->stats.rays()) / seconds : 0;
-      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, pending->paths[0].c_str());
+      std::string where;
+      for (const std::string& p : pending->paths) where += (where.empty() ? "" : ", ") + p;
+      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, where.c_str());
       std::fflush(stderr);
       progress.frameDone({frame, pending->paths, seconds, rps});
       records.push_back({frame, "rendered", seconds, rps});
@@ -282,35 +285,50 @@ int runRender(const RenderArgs& a) {
       // The frame's writer starts with the render and encodes rows as they become final
       // (RowProgress); the previous frame's write has had this render's time to finish.
       // The writer gets the render's thread count for what is left at the end.
-      auto fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
+      std::shared_ptr<Framebuffer> fb;
+      try {
+        fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
+      } catch (const ResourceError&) {
+        if (!pending) throw;
+        // The frame before it still holds its buffers while it is written: wait for that,
+        // and try again with them freed (one frame in memory at a time).
+        collect();
+        fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
+      }
       auto rows = std::make_shared<RowProgress>(fb->height);
       const FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
       const std::vector<std::string> framePaths = paths[i];
       const RenderSettings settings = scene.render;
       const int encodeThreads = renderer.threads();
-      std::future<WriteResult> written =
-          std::async(std::launch::async, [fb, rows, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
-            try {
-              for (size_t k = 0; k < formats.size(); ++k)
-                writeAtomically(framePaths[k], [&](const std::string& tmp) {
-                  writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
-                });
-            } catch (const FrameAbandoned&) {
-              return {};  // nothing to tell: the render's own error (or the stop) is reported
-            } catch (const ResourceError& e) {
-              return {e.what(), true};
-            } catch (const std::bad_alloc&) {
-              return {"out of memory while writing the frame", true};
-            } catch (const std::exception& e) {
-              return {e.what(), false};
-            }
-            return {};
-          });
+      auto write = [fb, rows, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
+        try {
+          for (size_t k = 0; k < formats.size(); ++k)
+            writeAtomically(framePaths[k], [&](const std::string& tmp) {
+              writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
+            });
+        } catch (const FrameAbandoned&) {
+          return {};  // nothing to tell: the render's own error (or the stop) is reported
+        } catch (const ResourceError& e) {
+          return {e.what(), true};
+        } catch (const std::bad_alloc&) {
+          return {"out of memory while writing the frame", true};
+        } catch (const std::exception& e) {
+          return {e.what(), false};
+        }
+        return {};
+      };
+      std::future<WriteResult> written;
+      try {
+        written = std::async(std::launch::async, write);
+      } catch (const std::system_error&) {
+        // No thread to be had (a memory or process limit): write after the render instead.
+        written = std::async(std::launch::deferred, write);
+      }
       FrameStats stats;
       try {
         renderer.renderInto(frame, *fb, &stats, &stopRequested(), rows.get());
       } catch (...) {
-        written.wait();  // it saw the frame abandoned and removed its temporary
+        written.wait();  // it sees the frame abandoned and removes its temporary
         throw;
       }
       collect();
@@ -340,7 +358,9 @@ int runRender(const RenderArgs& a) {
                                   "; finished frames are kept, the frame in progress was discarded");
   if (exitCode == kExitRequeue && !outOfMemory)
     printError("SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue");
-  if (outOfMemory) printError("stopped: this machine has not the memory for these frames; exit 75 asks to run them again (elsewhere)");
+  if (outOfMemory)
+    printError("stopped: a frame did not fit in the memory this process may use (see above); exit 75 asks to run the rest "
+               "again, where more is available");
   progress.end(exitCode, rendered, skipped, failed);
   if (!a.statsFile.empty()) {
     try {

@@ -6,6 +6,7 @@
 #include "json.h"
 #include "spindle/animation.h"
 #include "spindle/frame_spec.h"
+#include "spindle/image_io.h"
 #include "spindle/scene_loader.h"
 
 namespace spindle::cli {
@@ -18,6 +19,8 @@ void printError(const std::string& message) {
 
 int runValidate(const std::string& scenePath) {
   const SceneDesc scene = loadSceneFile(scenePath);
+  // What rendering it would load beyond the executable (the DWA module) is there.
+  prepareWriter(ImageFormat::Exr, scene.render);
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
               scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
   return kExitOk;

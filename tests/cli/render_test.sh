@@ -87,7 +87,9 @@ locked="$WORK/k/.s_0008.exr.tmp-othermachine-12-89abcdef"
 echo partial >"$stale"
 echo partial >"$locked"
 echo mine >"$WORK/k/.s_0007.exr.notes"
-flock "$locked" sleep 60 &
+# The holder: a sleep that inherits a locked descriptor (exec: one process, nothing left
+# holding the test's output open once it is killed).
+( exec 9>>"$locked"; flock 9; exec sleep 60 ) </dev/null >/dev/null 2>&1 &
 holder=$!
 for _ in $(seq 100); do flock -n "$locked" true || break; sleep 0.05; done
 expect_exit 0 "render beside temporaries" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/k/s_####.exr" "${SMALL[@]}"
@@ -120,8 +122,14 @@ else
   expect_exit 75 "frame too large for the memory" bash -c 'ulimit -v 3000000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-3 \
     --resolution 16384x16384 -o "$WORK/big/s_####.exr" --progress plain
   check "memory message" grep -q "^ERROR: frame 1: cannot allocate the buffers of a 16384x16384 frame: it needs 4.00 GiB" "$WORK/err.txt"
+  check "the message names the limit" grep -q "this process may map at most 2.86 GiB (ulimit -v)" "$WORK/err.txt"
   check "no bad_alloc" bash -c "! grep -q bad_alloc '$WORK/err.txt'"
   check "the run stopped at the first frame" [ "$(grep -c '^ERROR: frame' "$WORK/err.txt")" -eq 1 ]
   check "nothing written" [ -z "$(ls -A "$WORK/big" 2>/dev/null)" ]
+  # A limit one 512 MiB frame fits in (one frame peaks at about 0.95 GB here), though not
+  # two at once: the second waits for the first to be written, and both land.
+  expect_exit 0 "frames that fit one at a time" bash -c 'ulimit -v 1250000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
+    --resolution 8192x4096 --samples 1 -o "$WORK/fit/s_####.exr" --progress plain
+  check "both frames written" [ -s "$WORK/fit/s_0001.exr" -a -s "$WORK/fit/s_0002.exr" ]
 fi
 finish

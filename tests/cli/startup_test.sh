@@ -44,9 +44,20 @@ check "a DWA render ran" ran dwa 0
 check "it wrote the frame" test -s "$WORK/d/s_0001.exr"
 check "it loaded the DWA module" grep -q "spindle-exr-dwa" "$WORK/dwa.libs"
 check "and no OpenImageIO" bash -c "! grep -Eq '(libOpenImageIO|spindle-oiio)' '$WORK/dwa.libs'"
-SPINDLE_MODULE_DIR="$WORK/nowhere" expect_exit 3 "DWA without its module" "$SPINDLE" render "$WORK/dwa.yaml" --frames 1 -o "$WORK/d2/s_####.exr"
+# Without a module (an executable copied alone): exit 69 naming it, nothing rendered, and
+# validate says so too.
+mkdir -p "$WORK/alone"
+cp "$SPINDLE" "$WORK/alone/spindle"
+expect_exit 69 "DWA without its module" "$WORK/alone/spindle" render "$WORK/dwa.yaml" --frames 1 -o "$WORK/d2/s_####.exr"
 check "the DWA module is named" grep -q "^ERROR: cannot load Spindle's module spindle-exr-dwa.so" "$WORK/err.txt"
 check "nothing rendered without it" [ ! -e "$WORK/d2" ]
+expect_exit 69 "validate of a DWA scene without its module" "$WORK/alone/spindle" validate "$WORK/dwa.yaml"
+expect_exit 0 "ZIP frames need no module" "$WORK/alone/spindle" render "$SCENE" --frames 1 -o "$WORK/d3/s_####.exr" --resolution 160x90 --samples 4
+# SPINDLE_MODULE_DIR is looked in first, then beside the executable.
+SPINDLE_MODULE_DIR="$WORK/nowhere" expect_exit 0 "a wrong SPINDLE_MODULE_DIR falls back" "$SPINDLE" render "$WORK/dwa.yaml" --frames 1 \
+  -o "$WORK/d4/s_####.exr" --resolution 160x90 --samples 4
+SPINDLE_MODULE_DIR="$(dirname "$SPINDLE")" expect_exit 0 "SPINDLE_MODULE_DIR finds the modules" "$WORK/alone/spindle" render \
+  "$WORK/dwa.yaml" --frames 1 -o "$WORK/d5/s_####.exr" --resolution 160x90 --samples 4
 
 # diff loads it, and works: a frame against itself passes, against the next one fails.
 traced diff "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
@@ -54,7 +65,7 @@ check "diff of a frame with itself passes" ran diff 0
 check "diff loads the image module" loads_oiio diff
 check "diff says PASS" grep -qx PASS "$WORK/out.txt"
 expect_exit 2 "diff of two frames fails" "$SPINDLE" diff "$WORK/r/s_0001.png" "$WORK/r/s_0002.png"
-# Without its module, diff says so and exits 4 (idiff's "unreadable").
-SPINDLE_MODULE_DIR="$WORK/nowhere" expect_exit 4 "diff without its module" "$SPINDLE" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
-check "the missing module is named" grep -q "^ERROR: cannot load Spindle's module spindle-oiio.so (OpenImageIO.*nowhere/spindle-oiio.so" "$WORK/err.txt"
+# Without its module, diff says so and exits 69, not idiff's 4 ("a file is missing").
+expect_exit 69 "diff without its module" "$WORK/alone/spindle" diff "$WORK/r/s_0002.exr" "$WORK/r/s_0002.exr"
+check "the missing module is named" grep -q "^ERROR: cannot load Spindle's module spindle-oiio.so (OpenImageIO.*alone/spindle-oiio.so" "$WORK/err.txt"
 finish
