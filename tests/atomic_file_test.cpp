@@ -13,20 +13,14 @@
 
 #include "spindle/atomic_file.h"
 #include "spindle/error.h"
+#include "test_files.h"
 
 using namespace spindle;
+using test::bytesOf;
+using test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/spindle-tmp-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
 std::string touch(const fs::path& p) {
   std::ofstream(p) << "partial frame";
   return p.string();

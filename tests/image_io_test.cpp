@@ -12,27 +12,21 @@
 #include <gtest/gtest.h>
 #include <Imath/half.h>
 
+#include "half_float.h"
 #include "spindle/atomic_file.h"
 #include "spindle/error.h"
 #include "spindle/image_io.h"
 #include "spindle/output_path.h"
-#include "half_float.h"
 #include "srgb8.h"
+#include "test_files.h"
 #include "writer_reference.h"
 
 using namespace spindle;
+using test::bytesOf;
+using test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/spindle-io-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
 Framebuffer gradient(int w, int h, bool passes) {
   Framebuffer fb;
   fb.width = w;
@@ -52,11 +46,6 @@ Framebuffer gradient(int w, int h, bool passes) {
     fb.id.assign(n, 3.0f);
   }
   return fb;
-}
-
-std::string bytesOf(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 size_t entries(const fs::path& dir) { return static_cast<size_t>(std::distance(fs::directory_iterator(dir), {})); }

@@ -16,25 +16,14 @@
 #include "spindle/renderer.h"
 #include "spindle/row_progress.h"
 #include "spindle/scene_loader.h"
+#include "test_files.h"
 
 using namespace spindle;
+using test::bytesOf;
+using test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    char tmpl[] = "/tmp/spindle-stream-XXXXXX";
-    path = mkdtemp(tmpl);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-std::string bytesOf(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
 SceneDesc seedScene(const std::string& extra) {
   SceneDesc scene = loadSceneFile(std::string(SPINDLE_SOURCE_DIR) + "/scenes/seed_torus.yaml");
   scene.render.width = 200;  // not a multiple of the tile or chunk size
