@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -99,10 +100,13 @@ glm::dvec3 anyPerpendicular(const glm::dvec3& f) {
   return glm::normalize(glm::cross(f, helper));
 }
 
-glm::dvec3 forwardAt(const CameraDesc& camera, double time, const glm::dvec3& position) {
+/// The view direction at `time`, or nothing where position and look_at meet.
+bool viewDirection(const CameraDesc& camera, double time, const glm::dvec3& position, glm::dvec3& forward) {
   const glm::dvec3 d = evaluateVector(camera.lookAt, time) - position;
   const double len = glm::length(d);
-  return len > 1e-12 ? d / len : glm::dvec3(0, 1, 0);
+  if (!(len > 1e-12)) return false;
+  forward = d / len;
+  return true;
 }
 
 /// The right vector for `forward`, continuous with `previous`: the sign follows the
@@ -118,7 +122,64 @@ glm::dvec3 continuousRight(const glm::dvec3& forward, const glm::dvec3& up, cons
   return glm::dot(n, previous) < 0 ? -n : n;
 }
 
+constexpr size_t kMaxRollPoints = size_t{1} << 20;
+
 }  // namespace
+
+void buildCameraRoll(CameraDesc& camera, double fps) {
+  CameraRoll roll;
+  roll.fps = fps;
+  // The span where the view can change: from the first key to the last of either track.
+  const auto& pk = camera.position.keys;
+  const auto& lk = camera.lookAt.keys;
+  double t0 = 0, t1 = 0;
+  bool animated = false;
+  for (const auto* keys : {&pk, &lk})
+    if (keys->size() > 1) {
+      t0 = animated ? std::min(t0, keys->front().time) : keys->front().time;
+      t1 = animated ? std::max(t1, keys->back().time) : keys->back().time;
+      animated = true;
+    }
+  roll.t0 = t0;
+  roll.step = 1.0 / (4.0 * fps);
+  size_t points = animated ? static_cast<size_t>(std::ceil((t1 - t0) / roll.step)) + 1 : 1;
+  if (points > kMaxRollPoints) {
+    points = kMaxRollPoints;
+    roll.step = (t1 - t0) / static_cast<double>(points - 1);
+  }
+  const glm::dvec3 up = glm::normalize(camera.up);
+  std::vector<glm::dvec3> seen(points);
+  std::vector<bool> defined(points);
+  for (size_t k = 0; k < points; ++k) {
+    const double t = std::min(t1, t0 + static_cast<double>(k) * roll.step);
+    defined[k] = viewDirection(camera, t, evaluateVector(camera.position, t), seen[k]);
+  }
+  // Where position meets look_at, the last direction defined (the first one, before it).
+  glm::dvec3 last(0, 1, 0);
+  for (size_t k = 0; k < points; ++k)
+    if (defined[k]) {
+      last = seen[k];
+      break;
+    }
+  roll.forward.resize(points);
+  roll.right.resize(points);
+  for (size_t k = 0; k < points; ++k) {
+    if (defined[k]) last = seen[k];
+    roll.forward[k] = last;
+    // The sign is carried from the point before, unless the view turned by more than 90°
+    // in one step: the camera went through its look_at point and now looks back, and a
+    // camera operator turns round rather than upside down, so it starts afresh.
+    if (k == 0 || glm::dot(last, roll.forward[k - 1]) < 0) {
+      const glm::dvec3 r = glm::cross(last, up);
+      roll.right[k] = glm::length(r) > kDegenerate ? glm::normalize(r)
+                      : k == 0                     ? anyPerpendicular(last)
+                                                   : continuousRight(last, up, roll.right[k - 1]);
+    } else {
+      roll.right[k] = continuousRight(last, up, roll.right[k - 1]);
+    }
+  }
+  camera.roll = std::move(roll);
+}
 
 CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   CameraState state;
@@ -131,36 +192,46 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
     state.right = glm::cross(state.forward, state.up);
     return state;
   }
+  CameraDesc built;
+  const CameraRoll* roll = &camera.roll;
+  if (roll->fps != fps || roll->right.empty()) {  // a scene not from the loader, or its tracks changed
+    built = camera;
+    buildCameraRoll(built, fps);
+    roll = &built.roll;
+  }
+  // The grid point at or before `time` decides the sign; its view direction stands in
+  // where position meets look_at.
+  const double k = std::floor((time - roll->t0) / roll->step);
+  const size_t i = k <= 0 ? 0 : std::min(roll->right.size() - 1, static_cast<size_t>(k));
+  if (!viewDirection(camera, time, state.position, state.forward)) state.forward = roll->forward[i];
   const glm::dvec3 up = glm::normalize(camera.up);
-  state.forward = forwardAt(camera, time, state.position);
-
-  // Roll continuity: a look-at camera passing over the pole would flip its roll by 180°
-  // in one frame. Walk the path from the first key at a fixed rate so that the right
-  // vector never jumps; the walk is recomputed from scratch for every frame.
-  const auto& pk = camera.position.keys;
-  const auto& lk = camera.lookAt.keys;
-  double t0 = time;
-  if (pk.size() > 1) t0 = std::min(t0, pk.front().time);
-  if (lk.size() > 1) t0 = std::min(t0, lk.front().time);
-  glm::dvec3 right;
-  {
-    const glm::dvec3 p0 = evaluateVector(camera.position, t0);
-    const glm::dvec3 f0 = forwardAt(camera, t0, p0);
-    const glm::dvec3 r0 = glm::cross(f0, up);
-    right = glm::length(r0) > kDegenerate ? glm::normalize(r0) : anyPerpendicular(f0);
-  }
-  if (time > t0) {
-    const double h = 1.0 / (4.0 * fps);
-    const int steps = static_cast<int>(std::min(200000.0, std::ceil((time - t0) / h)));
-    for (int k = 1; k <= steps; ++k) {
-      const double tk = k == steps ? time : t0 + (time - t0) * k / steps;
-      const glm::dvec3 pk_ = evaluateVector(camera.position, tk);
-      right = continuousRight(forwardAt(camera, tk, pk_), up, right);
-    }
-  }
-  state.right = continuousRight(state.forward, up, right);
+  state.right = continuousRight(state.forward, up, roll->right[i]);
   state.up = glm::normalize(glm::cross(state.right, state.forward));
   return state;
+}
+
+bool isVisible(const ObjectState& o) {
+  return std::abs(o.scale.x) >= kZeroScale && std::abs(o.scale.y) >= kZeroScale && std::abs(o.scale.z) >= kZeroScale;
+}
+
+std::string frameProblem(const SceneDesc& scene, const FrameState& state) {
+  // Finite as a float: a double beyond FLT_MAX becomes infinite on the way to Embree.
+  auto finite = [](const glm::dvec3& v) {
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(v[i]) || std::abs(v[i]) > std::numeric_limits<float>::max()) return false;
+    return true;
+  };
+  const CameraState& c = state.camera;
+  if (!finite(c.position) || !finite(c.forward) || !finite(c.right) || !finite(c.up))
+    return "the camera is not finite (check its keys)";
+  for (size_t i = 0; i < state.objects.size(); ++i) {
+    const ObjectState& o = state.objects[i];
+    if (!isVisible(o)) continue;
+    for (int col = 0; col < 4; ++col)
+      if (!finite(glm::dvec3(o.worldFromObject[col])) || !std::isfinite(o.worldFromObject[col].w))
+        return "object '" + scene.objects[i].name + "' has a transform that is not finite (check its keys)";
+  }
+  return "";
 }
 
 FrameState evaluate(const SceneDesc& scene, double frame) {

@@ -99,11 +99,17 @@ int EmbreeAccel::addInstance(int meshIndex) {
   return static_cast<int>(id);
 }
 
-void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject) {
+void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible) {
   for (size_t i = 0; i < impl_->instances.size(); ++i) {
+    RTCGeometry inst = impl_->instances[i];
+    if (!visible[i]) {
+      rtcDisableGeometry(inst);
+      continue;
+    }
+    rtcEnableGeometry(inst);
     // glm is column-major: the 4x4 column-major layout Embree takes as-is.
-    rtcSetGeometryTransform(impl_->instances[i], 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &worldFromObject[i][0][0]);
-    rtcCommitGeometry(impl_->instances[i]);
+    rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &worldFromObject[i][0][0]);
+    rtcCommitGeometry(inst);
   }
   impl_->commitDeterministically(impl_->top);
   impl_->check("commit frame transforms");

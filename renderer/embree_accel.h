@@ -24,8 +24,9 @@ class EmbreeAccel {
   int addMesh(const TriangleMesh& mesh);
   /// Adds an instance of mesh `meshIndex` to the top level; returns the instance index.
   int addInstance(int meshIndex);
-  /// Sets every instance's world-from-object transform and commits the top level only.
-  void setTransforms(const std::vector<glm::mat4>& worldFromObject);
+  /// Sets every instance's world-from-object transform and whether it is there at all
+  /// this frame, then commits the top level only.
+  void setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible);
 
   /// Closest hits for the active lanes, in place: ray.tfar becomes the hit distance.
   /// `coherent` is for camera rays only.

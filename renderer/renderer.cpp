@@ -90,9 +90,6 @@ std::string outOfMemoryMessage(const RenderSettings& rs) {
          " bytes a pixel)" + memoryLimitsNote();
 }
 
-namespace {
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-}  // namespace
 
 struct Renderer::Impl {
   SceneDesc scene;
@@ -177,24 +174,26 @@ FrameData Renderer::Impl::prepare(int frame) {
   fd.camUp = glm::vec3(state.camera.up);
   fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
   fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
-  // Debian's Embree aborts the process on NaN/inf ray data: refuse a bad camera here.
-  if (!finite(fd.camPos) || !finite(fd.camForward) || !finite(fd.camRight) || !finite(fd.camUp))
-    throw RenderError("frame " + std::to_string(frame) + ": the camera is not finite (check its keys)");
+  // Debian's Embree aborts the process on NaN/inf ray data: refuse such a frame here.
+  if (const std::string problem = frameProblem(scene, state); !problem.empty())
+    throw RenderError("frame " + std::to_string(frame) + ": " + problem);
   std::vector<glm::mat4> transforms;
+  std::vector<bool> visible;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const glm::dmat4& w = state.objects[i].worldFromObject;
-    transforms.emplace_back(w);
-    for (int c = 0; c < 4; ++c)
-      if (!finite(glm::vec3(transforms.back()[c])) || !std::isfinite(transforms.back()[c].w))
-        throw RenderError("frame " + std::to_string(frame) + ": object '" + scene.objects[i].name + "' has a non-finite transform");
+    // A zero scale makes the object vanish for this frame: its transform has no inverse,
+    // so Embree never sees it. A negative one mirrors it; the inverse transpose keeps
+    // its normals outward.
+    visible.push_back(isVisible(state.objects[i]));
+    transforms.emplace_back(visible.back() ? glm::mat4(w) : glm::mat4(1));
     FrameInstance inst;
-    inst.normalFromObject = glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w))));
+    inst.normalFromObject = visible.back() ? glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w)))) : glm::mat3(1);
     inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
     inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
     inst.id = static_cast<float>(i + 1);
     fd.instances.push_back(inst);
   }
-  accel->setTransforms(transforms);
+  accel->setTransforms(transforms, visible);
   return fd;
 }
 

@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "spindle/animation.h"
 #include "spindle/frame_spec.h"
 #include "spindle/profile.h"
 #include "yaml_document.h"
@@ -555,14 +556,8 @@ SceneDesc Loader::load(const YamlNode& root) {
       if (const YamlNode* p = find(on, "pivot")) o.pivot = vec<3>(*p, owhat + " pivot");
       if (const YamlNode* t = find(on, "translation")) o.translation = vectorTrack(*t, owhat + " translation", {0, 0, 0});
       o.scale.fallback = {1, 1, 1};
-      if (const YamlNode* s = find(on, "scale")) {
-        o.scale = vectorTrack(*s, owhat + " scale", {1, 1, 1});
-        for (const auto& k : o.scale.keys)
-          if (std::abs(k.value.x * k.value.y * k.value.z) < 1e-12)
-            throw SceneError(k.loc, owhat + " scale: a zero scale makes the object vanish; use a small positive value");
-        const glm::dvec3 f = o.scale.fallback;
-        if (o.scale.keys.empty() && std::abs(f.x * f.y * f.z) < 1e-12) fail(*s, owhat + " scale: must not be zero");
-      }
+      // Any scale, zero (the object vanishes) and negative (a mirror image) included.
+      if (const YamlNode* s = find(on, "scale")) o.scale = vectorTrack(*s, owhat + " scale", {1, 1, 1});
       scene.objects.push_back(std::move(o));
     }
   }
@@ -586,6 +581,7 @@ SceneDesc loadSceneFromString(const std::string& text, const std::string& name) 
   const auto root = parseYaml(text, name);
   SceneDesc scene = Loader(name).load(*root);
   scene.contentHash = fnv1a(text);
+  buildCameraRoll(scene.camera, scene.fps);
   return scene;
 }
 

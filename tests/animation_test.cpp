@@ -170,3 +170,63 @@ TEST(Animation, PivotIsFixedByRotationAndScale) {
   EXPECT_NEAR(c.y, 0, 1e-12);
   EXPECT_NEAR(c.z, 2, 1e-12);
 }
+
+// The crane shot of issue 11: over the top of its look_at point, 0.05 to the side of the
+// pole. The right vector turns once there and never alternates, the camera ends upright,
+// and every frame's camera is the same whether the frames are evaluated in order, alone,
+// or from a scene loaded afresh (one farm task per frame).
+TEST(Animation, CraneOverThePoleTurnsOnceAndNeverAlternates) {
+  const std::string crane = R"({position: {interpolation: linear, keys: [{frame: 1, value: [0, -8, 6]}, {frame: 5, value: [0.05, 0, 10]}, {frame: 9, value: [0, 8, 6]}]}, look_at: [0, 0, 0]})";
+  const SceneDesc s = scene("", crane);
+  glm::dvec3 previous = evaluate(s, 1).camera.right;
+  for (double f = 1; f <= 9; f += 0.125) {
+    const CameraState c = evaluate(s, f).camera;
+    EXPECT_GT(glm::dot(c.right, previous), 0) << "frame " << f << ": the right vector reversed";
+    EXPECT_NEAR(glm::dot(c.right, c.forward), 0, 1e-9);
+    previous = c.right;
+  }
+  EXPECT_GT(evaluate(s, 1).camera.up.z, 0.5);
+  EXPECT_GT(evaluate(s, 9).camera.up.z, 0.5) << "upside down after the pole";
+  for (int f : {9, 6, 5, 7, 1, 8}) {  // any order, and a fresh load for each
+    const CameraState alone = evaluate(scene("", crane), f).camera, inOrder = evaluate(s, f).camera;
+    EXPECT_EQ(alone.right, inOrder.right) << "frame " << f;
+    EXPECT_EQ(alone.up, inOrder.up) << "frame " << f;
+  }
+}
+
+// Straight through the look_at point: the view turns round, the camera stays upright,
+// and at the instant position and look_at meet it keeps the last direction it had.
+TEST(Animation, CameraThroughItsLookAtStaysUpright) {
+  const SceneDesc s = scene("", R"({position: {interpolation: linear, keys: [{frame: 1, value: [0, -4, 1]}, {frame: 9, value: [0, 4, 1]}]}, look_at: [0, 0, 1]})");
+  for (double f = 1; f <= 9; f += 0.25) {
+    const CameraState c = evaluate(s, f).camera;
+    EXPECT_NEAR(c.up.z, 1, 1e-12) << "frame " << f;
+    EXPECT_NEAR(c.forward.y, f <= 5 ? 1 : -1, 1e-12) << "frame " << f;
+  }
+}
+
+// A scene built in code (no loader, so no roll grid yet) gets the same camera.
+TEST(Animation, CameraRollWithoutTheLoadersGrid) {
+  const SceneDesc loaded = scene("", R"({position: {keys: [{frame: 1, value: [0, -5, 5]}, {frame: 25, value: [0, 5, 5]}]}, look_at: [0, 0, 0]})");
+  SceneDesc bare = loaded;
+  bare.camera.roll = {};
+  for (int f : {1, 12, 13, 14, 25}) EXPECT_EQ(evaluate(bare, f).camera.right, evaluate(loaded, f).camera.right) << f;
+}
+
+// Zero scale hides an object (any component below 1e-12); negative scale mirrors it and
+// keeps it. frameProblem finds nothing wrong with either.
+TEST(Animation, ZeroScaleHidesNegativeScaleMirrors) {
+  const SceneDesc s = scene(R"(    scale: {interpolation: linear, keys: [{frame: 1, value: [1, 1, 1]}, {frame: 5, value: [-1, 1, 1]}]}
+)");
+  EXPECT_TRUE(isVisible(evaluate(s, 1).objects[0]));
+  EXPECT_FALSE(isVisible(evaluate(s, 3).objects[0]));  // x scale 0
+  const ObjectState mirrored = evaluate(s, 5).objects[0];
+  EXPECT_TRUE(isVisible(mirrored));
+  EXPECT_LT(glm::determinant(glm::dmat3(mirrored.worldFromObject)), 0);
+  for (int f = 1; f <= 5; ++f) EXPECT_EQ(frameProblem(s, evaluate(s, f)), "") << f;
+  ObjectState tiny;
+  tiny.scale = {1, 1e-13, 1};
+  EXPECT_FALSE(isVisible(tiny));
+  tiny.scale = {1, -1e-11, 1};
+  EXPECT_TRUE(isVisible(tiny));
+}

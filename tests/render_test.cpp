@@ -251,3 +251,39 @@ TEST(CpuFeatures, AgreeWithTheCompilersReading) {
 #endif
   EXPECT_TRUE(!cpuFeatures().x86_64_v4 || cpuFeatures().x86_64_v3);
 }
+
+// A scale animated through zero to -1 renders every frame: the object vanishes at zero
+// and comes back mirrored, its normals outward. A mirrored sphere is the same sphere:
+// its coverage and normal pass match the unmirrored one's.
+TEST(RenderAnimation, ScaleThroughZeroAndMirrored) {
+  const std::string base = "frames: 1-5\nrender: {resolution: [96, 72], samples: 4, passes: [normal]}\n"
+                           "camera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
+                           "shapes: {sphere: {profile: " + sphereShape(48) + ", segments: 96}}\n"
+                           "objects:\n  - name: ball\n    shape: sphere\n";
+  const SceneDesc s = loadSceneFromString(
+      base + "    scale: {interpolation: linear, keys: [{frame: 1, value: [1, 1, 1]}, {frame: 5, value: [-1, 1, 1]}]}\n", "t.yaml");
+  Renderer r(s, {});
+  auto coverage = [](const Framebuffer& fb) {
+    double a = 0;
+    for (size_t i = 0; i < fb.pixelCount(); ++i) a += fb.rgba[4 * i + 3];
+    return a;
+  };
+  const Framebuffer first = r.render(1), hidden = r.render(3), mirrored = r.render(5);
+  EXPECT_GT(coverage(first), 100);
+  EXPECT_EQ(coverage(hidden), 0) << "a zero scale hides the object";
+  EXPECT_NEAR(coverage(mirrored), coverage(first), 0.01 * coverage(first));
+  double sum = 0;
+  size_t facing = 0, covered = 0;
+  for (size_t i = 0; i < first.pixelCount(); ++i) {
+    if (first.rgba[4 * i + 3] < 1 || mirrored.rgba[4 * i + 3] < 1) continue;
+    ++covered;
+    // Outward on a sphere seen from -y: towards the camera.
+    facing += mirrored.normal[3 * i + 1] < 0;
+    for (int c = 0; c < 3; ++c) sum += std::abs(first.normal[3 * i + c] - mirrored.normal[3 * i + c]);
+  }
+  EXPECT_GT(covered, 100u);
+  EXPECT_EQ(facing, covered) << "mirrored normals point outward";
+  // The facets are the same; only pixels whose samples straddle a facet edge differ
+  // (the sample pattern is not mirrored with the object).
+  EXPECT_LT(sum / (3.0 * static_cast<double>(covered)), 0.005) << "the mirrored sphere's normals are the sphere's";
+}

@@ -37,8 +37,28 @@ struct FrameState {
 glm::dquat evaluateRotation(const RotationTrack& track, double time);
 /// Value of a vector track at `time` seconds (clamped outside the keys).
 glm::dvec3 evaluateVector(const VectorTrack& track, double time);
+/// The camera at `time`. A look-at camera's right vector is ±normalize(forward × up),
+/// its sign carried over continuously along camera.roll's grid (built here when it is
+/// missing or for another fps); where position meets look_at, the last defined view
+/// direction is kept.
 CameraState evaluateCamera(const CameraDesc& camera, double time, double fps);
 
+/// Resolves a look-at camera's roll on the grid t0 + k/(4·fps) over its keys (at most
+/// 2^20 points); call again after changing its tracks. The loader does it.
+void buildCameraRoll(CameraDesc& camera, double fps);
+
 FrameState evaluate(const SceneDesc& scene, double frame);
+
+/// A scale component smaller than this in magnitude counts as zero: the object vanishes
+/// for that frame (scaling to zero is how an object is made to disappear).
+inline constexpr double kZeroScale = 1e-12;
+
+/// Whether the object is drawn in this state (no zero scale component).
+bool isVisible(const ObjectState& object);
+
+/// What makes this frame unrenderable, or "" when nothing does: a camera or a visible
+/// object's transform that is not finite in single precision (what Embree and the
+/// kernels get). validate samples every frame with it; the renderer checks each frame.
+std::string frameProblem(const SceneDesc& scene, const FrameState& state);
 
 }  // namespace spindle

@@ -44,6 +44,16 @@ struct VectorTrack {
   glm::dvec3 fallback{0};
 };
 
+/// A look-at camera's view direction and right vector on a fixed time grid,
+/// t0 + k·step: the sign of right = ±(forward × up) is carried along the grid once, so
+/// the roll at any time is the same whichever frames a process renders (animation.h,
+/// buildCameraRoll). Derived from the tracks; the loader fills it.
+struct CameraRoll {
+  double fps = 0;  ///< the rate it was built for (0: not built)
+  double t0 = 0, step = 1;
+  std::vector<glm::dvec3> forward, right;  ///< per grid point; forward the last one defined
+};
+
 struct CameraDesc {
   VectorTrack position;
   VectorTrack lookAt;                  ///< used unless `orientation` has keys
@@ -52,6 +62,7 @@ struct CameraDesc {
   glm::dvec3 up{0, 0, 1};
   double fovDegrees = 40;              ///< vertical field of view
   SourceLoc loc;
+  CameraRoll roll;                     ///< derived: buildCameraRoll(*this, fps)
 };
 
 enum class LightType { Point, Directional, Area };
