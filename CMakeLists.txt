@@ -36,6 +36,7 @@ add_library(spindle_core STATIC
   renderer/frame_spec.cpp
   renderer/yaml_document.cpp
   renderer/scene_loader.cpp
+  renderer/scene_check.cpp
   renderer/animation.cpp
   renderer/profile.cpp
   renderer/revolve.cpp

@@ -214,7 +214,7 @@ bool isVisible(const ObjectState& o) {
   return std::abs(o.scale.x) >= kZeroScale && std::abs(o.scale.y) >= kZeroScale && std::abs(o.scale.z) >= kZeroScale;
 }
 
-std::string frameProblem(const SceneDesc& scene, const FrameState& state) {
+std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state) {
   // Finite as a float: a double beyond FLT_MAX becomes infinite on the way to Embree.
   auto finite = [](const glm::dvec3& v) {
     for (int i = 0; i < 3; ++i)
@@ -223,15 +223,16 @@ std::string frameProblem(const SceneDesc& scene, const FrameState& state) {
   };
   const CameraState& c = state.camera;
   if (!finite(c.position) || !finite(c.forward) || !finite(c.right) || !finite(c.up))
-    return "the camera is not finite (check its keys)";
+    return FrameProblem{"the camera is not finite (check its keys)", -1};
   for (size_t i = 0; i < state.objects.size(); ++i) {
     const ObjectState& o = state.objects[i];
     if (!isVisible(o)) continue;
     for (int col = 0; col < 4; ++col)
       if (!finite(glm::dvec3(o.worldFromObject[col])) || !std::isfinite(o.worldFromObject[col].w))
-        return "object '" + scene.objects[i].name + "' has a transform that is not finite (check its keys)";
+        return FrameProblem{"object '" + scene.objects[i].name + "' has a transform that is not finite (check its keys)",
+                            static_cast<int>(i)};
   }
-  return "";
+  return std::nullopt;
 }
 
 FrameState evaluate(const SceneDesc& scene, double frame) {

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <set>
 
 #include <embree3/rtcore.h>
 #include <tbb/task_arena.h>
@@ -49,6 +50,39 @@ struct EmbreeAccel::Impl {
     single.execute([&] { rtcCommitScene(scene); });
   }
 };
+
+std::string embreeConfigProblem(const std::string& config) {
+  // The keys Embree 3.13's device configuration parser reads (kernels/common/state.cpp).
+  static const std::set<std::string> keys = {
+      "threads", "user_threads", "set_affinity", "affinity", "start_threads", "isa", "max_isa", "max_builder_isa",
+      "frequency_level", "enable_selockmemoryprivilege", "hugepages", "float_exceptions", "verbose", "benchmark", "quality",
+      "scene_flags", "max_spatial_split_replications", "presplits", "tessellation_cache_size", "cache_size",
+      "alloc_main_block_size", "alloc_num_main_slots", "alloc_thread_block_size", "alloc_single_thread_alloc",
+      "instancing_open_min", "instancing_block_size", "instancing_open_max_depth", "instancing_open_factor",
+      "instancing_open_max", "object_accel_min_leaf_size", "object_accel_max_leaf_size", "object_accel_mb_min_leaf_size",
+      "object_accel_mb_max_leaf_size"};
+  static const char* const kinds[] = {"tri", "quad", "line", "hair", "object", "subdiv", "grid", ""};
+  size_t start = 0;
+  while (start < config.size()) {
+    size_t comma = config.find(',', start);
+    if (comma == std::string::npos) comma = config.size();
+    std::string item = config.substr(start, comma - start);
+    start = comma + 1;
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) return "'" + item + "' has no '=value'";
+    std::string key = item.substr(0, eq);
+    key.erase(key.find_last_not_of(' ') + 1);
+    bool known = keys.count(key) > 0;
+    for (const char* kind : kinds)  // tri_accel, quad_builder_mb, accel, builder, traverser...
+      for (const char* what : {"accel", "builder", "traverser", "accel_mb", "builder_mb", "traverser_mb"})
+        known |= key == (*kind ? std::string(kind) + "_" : std::string()) + what;
+    if (!known) return "Embree has no setting '" + key + "' (it would ignore it); e.g. isa=avx2, threads=4, verbose=1";
+  }
+  return "";
+}
 
 EmbreeAccel::EmbreeAccel(const std::string& deviceConfig) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(deviceConfig.c_str());

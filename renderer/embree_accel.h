@@ -12,6 +12,10 @@
 
 namespace spindle {
 
+/// Why Embree would not take `config` as meant (a key it does not know, a key without
+/// '=value'), or "" when it would. Embree itself skips what it does not know.
+std::string embreeConfigProblem(const std::string& config);
+
 class EmbreeAccel {
  public:
   /// `deviceConfig` is Embree's configuration string (e.g. "isa=avx2").

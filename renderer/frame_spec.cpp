@@ -1,5 +1,6 @@
 #include "spindle/frame_spec.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdlib>
 
@@ -25,7 +26,8 @@ int parseInt(const std::string& spec, const std::string& part) {
 
 std::vector<int> parseFrameSpec(const std::string& spec) {
   std::vector<int> frames;
-  if (spec.empty()) throw UsageError("invalid frame spec '': expected e.g. 12, 1-48, 1-48:2, 1-10,20");
+  if (spec.empty())
+    throw UsageError("invalid frame spec '': it is empty (an unset variable in a job script?); expected e.g. 12, 1-48, 1-48:2, 1-10,20");
   size_t start = 0;
   while (start <= spec.size()) {
     size_t comma = spec.find(',', start);
@@ -38,6 +40,9 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
     size_t stepPos = item.find_first_of(":x");
     if (stepPos != std::string::npos) {
       range = item.substr(0, stepPos);
+      if (stepPos + 1 == item.size())
+        throw UsageError("invalid frame spec '" + spec + "': '" + item + "' has no step after its '" + item[stepPos] + "' (e.g. " +
+                         range + item[stepPos] + "2)");
       step = parseInt(spec, item.substr(stepPos + 1));
       if (step <= 0) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
     }
@@ -62,14 +67,37 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
     start = comma + 1;
     if (comma == spec.size()) break;
   }
+  // A frame listed twice would be rendered twice (and fail on its own output with
+  // --no-overwrite): name it.
+  const auto [lo, hi] = std::minmax_element(frames.begin(), frames.end());
+  const long long span = static_cast<long long>(*hi) - *lo + 1;
+  auto twice = [&](int f) {
+    throw UsageError("invalid frame spec '" + spec + "': frame " + std::to_string(f) + " is listed twice");
+  };
+  if (span <= 64LL * 1024 * 1024) {
+    std::vector<bool> seen(static_cast<size_t>(span));
+    for (int f : frames) {
+      const auto i = static_cast<size_t>(static_cast<long long>(f) - *lo);
+      if (seen[i]) twice(f);
+      seen[i] = true;
+    }
+  } else {
+    std::vector<int> sorted = frames;
+    std::sort(sorted.begin(), sorted.end());
+    const auto d = std::adjacent_find(sorted.begin(), sorted.end());
+    if (d != sorted.end()) twice(*d);
+  }
   return frames;
 }
 
 std::vector<int> chunkOfFrames(const std::vector<int>& frames, int chunkSize, int taskIndex,
                                int indexBase) {
-  if (chunkSize <= 0) throw UsageError("--chunk-size must be positive");
+  if (chunkSize <= 0) throw UsageError("--chunk-size must be at least 1 (got " + std::to_string(chunkSize) + ")");
   const long long chunk = static_cast<long long>(taskIndex) - indexBase;
-  if (chunk < 0) throw UsageError("--task-index is below --index-base");
+  if (chunk < 0)
+    throw UsageError("--task-index " + std::to_string(taskIndex) + " is below --index-base " + std::to_string(indexBase) +
+                     ", the first task's index" +
+                     (indexBase == 1 ? " (1 unless given; Slurm arrays declared from 0 need --index-base 0)" : ""));
   const long long begin = chunk * chunkSize;
   if (begin >= static_cast<long long>(frames.size()))
     throw UsageError("--task-index " + std::to_string(taskIndex) + " is past the last chunk (" +

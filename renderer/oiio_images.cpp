@@ -145,10 +145,14 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
     if (o.diffScale != 1) d = OIIO::ImageBufAlgo::mul(d, static_cast<float>(o.diffScale));
     d.specmod().extra_attribs.clear();
     d.specmod().attribute("DateTime", "2000:01:01 00:00:00");
-    writeAtomically(o.diffImage, [&](const std::string& tmp) {
-      if (!d.write(tmp, OIIO::TypeUnknown, std::filesystem::path(o.diffImage).extension().string().substr(1)))
-        throw RenderError(d.geterror());
-    });
+    try {
+      writeAtomically(o.diffImage, [&](const std::string& tmp) {
+        if (!d.write(tmp, OIIO::TypeUnknown, std::filesystem::path(o.diffImage).extension().string().substr(1)))
+          throw RenderError(d.geterror());
+      });
+    } catch (const std::exception& e) {
+      r.diffImageError = e.what();  // the verdict stands; the caller reports this beside it
+    }
   }
   return r;
 }

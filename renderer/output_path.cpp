@@ -51,4 +51,17 @@ std::vector<ImageFormat> parseFormatList(const std::string& list) {
   return formats;
 }
 
+std::vector<ImageFormat> outputFormats(const std::string& pattern, const std::string& formatList) {
+  if (!formatList.empty()) return parseFormatList(formatList);
+  const auto f = formatForPath(pattern);
+  if (!f) throw UsageError("output '" + pattern + "': the extension must be .exr or .png (or give --format)");
+  return {*f};
+}
+
+void checkFramesFit(const std::string& pattern, size_t frameCount) {
+  if (!hasFramePlaceholder(pattern) && frameCount > 1)
+    throw UsageError("output '" + pattern + "' has no '#' for the frame number, and " + std::to_string(frameCount) +
+                     " frames would overwrite each other (e.g. use out/name_####.exr)");
+}
+
 }  // namespace spindle

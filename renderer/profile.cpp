@@ -75,13 +75,14 @@ bool segmentsTouch(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
 }
 }  // namespace
 
-bool selfIntersects(const std::vector<glm::dvec2>& polygon) {
-  const size_t n = polygon.size();
-  if (n < 4) return false;
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = i + 2; j < n; ++j) {
-      if (i == 0 && j == n - 1) continue;  // adjacent through the closing edge
-      if (segmentsTouch(polygon[i], polygon[(i + 1) % n], polygon[j], polygon[(j + 1) % n])) return true;
+bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed) {
+  const size_t n = points.size();
+  const size_t edges = closed ? n : n - 1;
+  if (n < (closed ? 4u : 3u)) return false;
+  for (size_t i = 0; i < edges; ++i)
+    for (size_t j = i + 2; j < edges; ++j) {
+      if (closed && i == 0 && j == n - 1) continue;  // adjacent through the closing edge
+      if (segmentsTouch(points[i], points[(i + 1) % n], points[j], points[(j + 1) % n])) return true;
     }
   return false;
 }

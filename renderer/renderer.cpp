@@ -46,6 +46,21 @@ void PacketLog::keep(Kind kind, const RayPacket& packet) {
   (kind == kCamera ? camera : kind == kShadow ? shadow : secondary).push_back(packet);
 }
 
+void checkRenderOptions(const RenderOptions& o) {
+  if (o.tileSize < 4 || o.tileSize > 1024 || o.tileSize % kBlock != 0)
+    throw UsageError("--tile-size must be a multiple of 4 in [4, 1024] (got " + std::to_string(o.tileSize) + ")");
+  if (const std::string problem = embreeConfigProblem(o.embreeConfig); !problem.empty())
+    throw UsageError("--embree-config '" + o.embreeConfig + "': " + problem);
+  std::string known = "auto";
+  bool found = o.shadingIsa == "auto";
+  for (const std::string& s : supportedShadingIsas()) {
+    found |= o.shadingIsa == s;
+    known += ", " + s;
+  }
+  if (!found)
+    throw UsageError("--shading-isa: '" + o.shadingIsa + "' is not available on this CPU or in this build (available: " + known + ")");
+}
+
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
   const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0);
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
@@ -175,8 +190,7 @@ FrameData Renderer::Impl::prepare(int frame) {
   fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
   fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
   // Debian's Embree aborts the process on NaN/inf ray data: refuse such a frame here.
-  if (const std::string problem = frameProblem(scene, state); !problem.empty())
-    throw RenderError("frame " + std::to_string(frame) + ": " + problem);
+  if (const auto problem = frameProblem(scene, state)) throw RenderError("frame " + std::to_string(frame) + ": " + problem->message);
   std::vector<glm::mat4> transforms;
   std::vector<bool> visible;
   for (size_t i = 0; i < scene.objects.size(); ++i) {

@@ -451,14 +451,16 @@ ShapeDesc Loader::shape(const std::string& name, const YamlNode& n) const {
   if (const YamlNode* sw = find(n, "sweep")) s.sweepDegrees = number(*sw, what + " sweep", 0, 360, true);
   if (const YamlNode* seg = find(n, "segments")) s.segments = static_cast<int>(integer(*seg, what + " segments", 1, 100000));
   if (const YamlNode* t = find(n, "tolerance")) s.tolerance = number(*t, what + " tolerance", 0, 1e6, true);
+  // Crossing first: a symmetric bow-tie has no net area, but what is wrong is the crossing.
+  if (selfIntersects(s.profile, s.closed))
+    fail(profile, what + " profile: the " + (s.closed ? "closed" : "open") + " profile intersects itself");
   if (s.closed && std::abs(signedArea(s.profile)) < 1e-12) fail(profile, what + " profile: the closed profile encloses no area");
-  if (s.closed && selfIntersects(s.profile)) fail(profile, what + " profile: the closed profile intersects itself");
   // The smooth curve may overshoot where the points do not: check what will be built.
   const SampledProfile sampled = sampleProfile(s);
   for (const auto& p : sampled.points)
     if (p.x < -1e-9) fail(profile, what + " profile: the smooth curve through these points crosses the axis (r < 0); move points away from r = 0 or use smooth: false");
-  if (s.closed && s.smooth && selfIntersects(sampled.points))
-    fail(profile, what + " profile: the smooth curve through these points intersects itself");
+  if (s.smooth && selfIntersects(sampled.points, s.closed))
+    fail(profile, what + " profile: the smooth curve through these points intersects itself; move them apart or use smooth: false");
   return s;
 }
 
@@ -493,7 +495,8 @@ SceneDesc Loader::load(const YamlNode& root) {
     scene.frames.frames = {1};
     scene.frames.spec = "1";
   }
-  if (const YamlNode* o = find(root, "output")) scene.output = string(*o, "output");
+  scene.outputLoc = SourceLoc{file_, 0, 0};
+  if (const YamlNode* o = find(root, "output")) scene.output = string(*o, "output"), scene.outputLoc = loc(*o);
   if (const YamlNode* r = find(root, "render")) renderSettings(*r, scene.render);
   scene.camera = camera(required(root, "camera", "scene"));
 

@@ -223,7 +223,7 @@ TEST(Animation, ZeroScaleHidesNegativeScaleMirrors) {
   const ObjectState mirrored = evaluate(s, 5).objects[0];
   EXPECT_TRUE(isVisible(mirrored));
   EXPECT_LT(glm::determinant(glm::dmat3(mirrored.worldFromObject)), 0);
-  for (int f = 1; f <= 5; ++f) EXPECT_EQ(frameProblem(s, evaluate(s, f)), "") << f;
+  for (int f = 1; f <= 5; ++f) EXPECT_FALSE(frameProblem(s, evaluate(s, f))) << f;
   ObjectState tiny;
   tiny.scale = {1, 1e-13, 1};
   EXPECT_FALSE(isVisible(tiny));

@@ -1,6 +1,7 @@
 #pragma once
 /// evaluate(scene, frame): the pure function from a frame number to every object's
 /// transform and the camera. Nothing is accumulated between frames.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,9 +57,15 @@ inline constexpr double kZeroScale = 1e-12;
 /// Whether the object is drawn in this state (no zero scale component).
 bool isVisible(const ObjectState& object);
 
-/// What makes this frame unrenderable, or "" when nothing does: a camera or a visible
-/// object's transform that is not finite in single precision (what Embree and the
-/// kernels get). validate samples every frame with it; the renderer checks each frame.
-std::string frameProblem(const SceneDesc& scene, const FrameState& state);
+/// What makes a frame unrenderable: a camera or a visible object's transform that is not
+/// finite in single precision (what Embree and the kernels get).
+struct FrameProblem {
+  std::string message;
+  int object = -1;  ///< the object at fault (index into SceneDesc::objects), -1: the camera
+};
+
+/// The frame's problem, if any. validate samples the scene's frames with it; the
+/// renderer checks each frame.
+std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state);
 
 }  // namespace spindle

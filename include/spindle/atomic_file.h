@@ -27,6 +27,13 @@ bool isTemporaryName(const std::string& fileName);
 /// replaced whole.
 void writeAtomically(const std::string& finalPath, const std::function<void(const std::string&)>& write);
 
+/// Why files cannot be written into `folder` ("" when they can): with `create`, makes it
+/// (as a write would) and creates and removes a probe file there, so that a read-only
+/// file system or a missing permission shows before any work; without, touches nothing
+/// and asks the nearest folder that exists. The reason reads after the folder's name
+/// ("cannot be created: Permission denied").
+std::string writableFolderProblem(const std::string& folder, bool create);
+
 /// Removes the temporaries in `folder` (isTemporaryName) that no process holds locked,
 /// and returns their paths. Touches nothing else; a folder that does not exist has none.
 std::vector<std::string> removeStaleTemporaries(const std::string& folder);

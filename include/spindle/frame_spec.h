@@ -1,6 +1,7 @@
 #pragma once
 /// Frame lists: `12`, `1-48`, `1-48:2` or `1-48x2` (step), `48-1` (descending) and
-/// comma lists `1-10,20,30-40:5`. Throws UsageError on anything else.
+/// comma lists `1-10,20,30-40:5`. Throws UsageError on anything else, an empty spec and
+/// a frame listed twice included.
 #include <string>
 #include <vector>
 

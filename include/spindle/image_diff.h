@@ -36,6 +36,7 @@ struct DiffReport {
   std::vector<float> maxValuesA, maxValuesB;  ///< the compared channels at the max-error pixel
   std::uint64_t pixels = 0, warnPixels = 0, failPixels = 0;
   std::uint64_t nonFiniteMismatches = 0;  ///< values NaN/inf in one image, finite in the other
+  std::string diffImageError;  ///< why the diff image could not be written ("" when it was, or none was asked)
 };
 
 DiffReport diffImages(const std::string& pathA, const std::string& pathB, const DiffOptions& options);

@@ -18,4 +18,12 @@ std::string patternForFormat(const std::string& pattern, ImageFormat format);
 /// Parses `--format` ("exr", "png", "exr,png"); throws UsageError.
 std::vector<ImageFormat> parseFormatList(const std::string& list);
 
+/// The formats `pattern` writes: `formatList` (`--format`) when given, else the one its
+/// extension names. Throws UsageError saying what would do.
+std::vector<ImageFormat> outputFormats(const std::string& pattern, const std::string& formatList);
+
+/// Throws UsageError when `frameCount` frames written to `pattern` would overwrite each
+/// other (no run of '#').
+void checkFramesFit(const std::string& pattern, size_t frameCount);
+
 }  // namespace spindle

@@ -30,8 +30,9 @@ SampledProfile sampleProfile(const ShapeDesc& shape);
 /// Signed area of a closed polygon in (r, z); positive when counter-clockwise.
 double signedArea(const std::vector<glm::dvec2>& polygon);
 
-/// True when the closed polygon has two non-adjacent edges that touch or cross.
-bool selfIntersects(const std::vector<glm::dvec2>& polygon);
+/// True when two non-adjacent edges touch or cross: of the polygon through `points`
+/// when `closed`, else of the polyline (its ends not joined).
+bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed = true);
 
 /// The chordal tolerance used when a shape gives none: 0.2% of the profile's size.
 double defaultTolerance(const ShapeDesc& shape);

@@ -76,6 +76,12 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Throws UsageError, naming the flag, for options the Renderer would refuse or that
+/// would be silently ignored: a tile size that is not a multiple of 4 in [4, 1024], an
+/// Embree configuration key Embree does not know (it ignores those without a word), a
+/// shading ISA this CPU or build lacks.
+void checkRenderOptions(const RenderOptions& options);
+
 /// The bytes of one frame's buffers (RGBA and the passes the settings ask for, as float).
 std::uint64_t framebufferBytes(const RenderSettings& settings);
 /// Why a frame could not be allocated, with its resolution and the memory it needs.

@@ -152,6 +152,7 @@ struct SceneDesc {
   double fps = 24;
   FrameRange frames;
   std::string output = "out/frame_####.exr";
+  SourceLoc outputLoc;      ///< where `output` was written (the file, when it was not)
   RenderSettings render;
   CameraDesc camera;
   std::vector<LightDesc> lights;

@@ -8,21 +8,22 @@ namespace spindle::cli {
 
 struct TransformsArgs {
   std::string scene;
-  std::string frames;  // empty = the scene's range
+  std::optional<std::string> frames;  // not given: the scene's range
 };
 
 struct RenderArgs {
   std::string scene;
-  std::string frames;          // --frames; empty = the scene's range (or -s/-e/-j, -f)
+  std::optional<std::string> frames;  // --frames or -f; not given: the scene's range (or -s/-e/-j)
   std::optional<int> start, end, step;  // Blender-style -s/-e/-j
   std::string output;          // --output; empty = the scene's
   std::string formats;         // --format exr,png; empty = the output's extension
   int threads = 0;
-  int samples = 0;             // 0 = the scene's
+  std::optional<int> samples;  // not given: the scene's
   std::string resolution;      // WxH; empty = the scene's
   bool skipExisting = false, noOverwrite = false, dryRun = false;
   std::string progress = "auto";
-  int chunkSize = 0, taskIndex = -1, indexBase = 1;
+  std::optional<int> chunkSize, taskIndex;
+  int indexBase = 1;
   std::string statsFile;
   std::string embreeConfig;    // empty = RenderOptions' pinned default
   std::string shadingIsa = "auto";
@@ -33,7 +34,7 @@ int runRender(const RenderArgs& args);
 
 struct DiffArgs {
   std::string a, b;        // files, or patterns with # when frames is given
-  std::string frames;      // compare a sequence frame by frame
+  std::optional<std::string> frames;  // compare a sequence frame by frame
   std::string channels;    // comma list; empty = all
   bool json = false;
   double fail = 1e-6, failRelative = 0, failPercent = 0, hardFail = -1;

@@ -91,6 +91,10 @@ int runDiff(const DiffArgs& a) {
     // A broken installation, not a missing image (4): a check job must tell them apart.
     printError(e.what());
     return kExitUnavailable;
+  } catch (const UsageError& e) {
+    // 0-3 are verdicts: no comparison was made.
+    printError(e.what());
+    return static_cast<int>(DiffVerdict::Unreadable);
   }
 }
 
@@ -111,7 +115,7 @@ int diff(const DiffArgs& a) {
   for (double v : {a.fail, a.failRelative, a.failPercent, a.warn, a.warnRelative, a.warnPercent})
     if (!(v >= 0) || !std::isfinite(v)) throw UsageError("diff thresholds must be finite and >= 0");
 
-  const bool sequence = !a.frames.empty();
+  const bool sequence = a.frames.has_value();
   if (!sequence && (hasFramePlaceholder(a.a) || hasFramePlaceholder(a.b)))
     throw UsageError("'#' in a diff path names a sequence: give --frames");
   if (sequence && (!hasFramePlaceholder(a.a) || !hasFramePlaceholder(a.b)))
@@ -121,10 +125,16 @@ int diff(const DiffArgs& a) {
     const DiffReport r = diffImages(a.a, a.b, o);
     if (a.json) std::printf("%s\n", reportJson(a.a, a.b, r, std::numeric_limits<int>::min()).c_str());
     else printText(a.a, a.b, r, o);
+    std::fflush(stdout);
+    if (!r.diffImageError.empty()) {
+      printError("--diff-image: " + r.diffImageError);  // the verdict above stands; the output asked for is missing
+      return static_cast<int>(DiffVerdict::Unreadable);
+    }
     return static_cast<int>(r.verdict);
   }
 
-  const std::vector<int> frames = parseFrameSpec(a.frames);
+  const std::vector<int> frames = parseFrameSpec(*a.frames);
+  bool outputFailed = false;
   int worst = 0;
   int counts[5] = {};
   double maxError = 0;
@@ -143,6 +153,7 @@ int diff(const DiffArgs& a) {
       printText(pa, pb, r, o);
     }
     std::fflush(stdout);
+    if (!r.diffImageError.empty()) printError("frame " + std::to_string(f) + ": --diff-image: " + r.diffImageError), outputFailed = true;
   }
   if (a.json)
     std::printf("{\"summary\": true, \"frames\": %zu, \"pass\": %d, \"warn\": %d, \"fail\": %d, \"mismatch\": %d, \"unreadable\": %d, \"max_error\": %s, \"verdict\": %s, \"exit_code\": %d}\n",
@@ -151,7 +162,7 @@ int diff(const DiffArgs& a) {
   else
     std::printf("%zu frames: %d pass, %d warn, %d fail, %d mismatch, %d unreadable; max error %s\n%s\n", frames.size(), counts[0],
                 counts[1], counts[2], counts[3], counts[4], fmt(maxError).c_str(), verdictName(static_cast<DiffVerdict>(worst)));
-  return worst;
+  return outputFailed ? static_cast<int>(DiffVerdict::Unreadable) : worst;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "spindle/error.h"
+#include "spindle/image_diff.h"
 
 using namespace spindle;
 
@@ -28,13 +29,14 @@ int main(int argc, char** argv) {
   transformsCmd->add_option("-f,--frames", transforms.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
 
   cli::RenderArgs render;
-  int start = 0, end = 0, step = 1, single = 0;
+  int start = 0, end = 0, step = 1;
+  std::string single;
   auto* renderCmd = app.add_subcommand("render", "Render frames to EXR and/or PNG files");
   // Wrapper scripts append flags to a base command line: the last one given wins.
   renderCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   renderCmd->add_option("scene", render.scene, "Scene file (YAML)")->required();
   auto* framesOpt = renderCmd->add_option("--frames", render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
-  auto* singleOpt = renderCmd->add_option("-f,--frame", single, "One frame (Blender's -f)");
+  auto* singleOpt = renderCmd->add_option("-f,--frame", single, "Frames, as --frames (Blender's -f: one frame, or a list)");
   auto* startOpt = renderCmd->add_option("-s,--start", start, "First frame (Blender-style, with -e and -j)");
   auto* endOpt = renderCmd->add_option("-e,--end", end, "Last frame");
   auto* stepOpt = renderCmd->add_option("-j,--step", step, "Frame step");
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-    if (singleOpt->count()) render.frames = std::to_string(single);
+    if (singleOpt->count()) render.frames = single;
     if (startOpt->count()) render.start = start;
     if (endOpt->count()) render.end = end;
     if (stepOpt->count()) render.step = step;
@@ -92,7 +94,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     cli::printError(e.what());
     std::fprintf(stderr, "Run 'spindle --help' for usage.\n");
-    return kExitUsage;
+    // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
+    return diffCmd->parsed() ? static_cast<int>(DiffVerdict::Unreadable) : kExitUsage;
   }
 
   try {

@@ -104,4 +104,20 @@ void Progress::end(int exitCode, int rendered, int skipped, int failed) {
   std::fflush(stdout);
 }
 
+void Progress::planned(int frame, const std::string& path, const std::string& state) {
+  if (mode_ == ProgressMode::Json)
+    std::printf("{\"event\": \"planned\", \"frame\": %d, \"path\": %s, \"state\": %s}\n", frame, json::string(path).c_str(),
+                json::string(state).c_str());
+  else
+    std::printf("frame %d %s %s\n", frame, path.c_str(), state.c_str());
+  std::fflush(stdout);
+}
+
+void Progress::plannedEnd(int exitCode, int render, int skip, int failed) {
+  if (mode_ == ProgressMode::Json)
+    std::printf("{\"event\": \"end\", \"dry_run\": true, \"exit_code\": %d, \"render\": %d, \"skipped\": %d, \"failed\": %d}\n",
+                exitCode, render, skip, failed);
+  std::fflush(stdout);
+}
+
 }  // namespace spindle::cli

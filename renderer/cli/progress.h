@@ -26,6 +26,11 @@ class Progress {
   void frameSkipped(int frame, const std::vector<std::string>& paths);
   void error(int frame, const std::string& message);  // frame 0: not about one frame
   void end(int exitCode, int rendered, int skipped, int failed);
+  /// --dry-run: what would happen to one output file (state: render, overwrite,
+  /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events.
+  void planned(int frame, const std::string& path, const std::string& state);
+  /// --dry-run's last line in JSON: the exit code the real run would have.
+  void plannedEnd(int exitCode, int render, int skip, int failed);
 
  private:
   void advance();

@@ -45,9 +45,9 @@ ProgressMode parseProgress(const std::string& mode) {
 std::vector<int> resolveFrames(const RenderArgs& a, const SceneDesc& scene) {
   std::vector<int> frames;
   const bool blender = a.start || a.end || a.step;
-  if (!a.frames.empty() && blender) throw UsageError("--frames cannot be combined with -s/--start, -e/--end, -j/--step");
-  if (!a.frames.empty()) {
-    frames = parseFrameSpec(a.frames);
+  if (a.frames && blender) throw UsageError("--frames cannot be combined with -s/--start, -e/--end, -j/--step");
+  if (a.frames) {
+    frames = parseFrameSpec(*a.frames);
   } else if (blender) {
     const int s = a.start.value_or(scene.frames.frames.front());
     const int e = a.end.value_or(scene.frames.frames.back());
@@ -58,9 +58,11 @@ std::vector<int> resolveFrames(const RenderArgs& a, const SceneDesc& scene) {
   } else {
     frames = scene.frames.frames;
   }
-  if (a.chunkSize > 0 || a.taskIndex >= 0) {
-    if (a.chunkSize <= 0 || a.taskIndex < 0) throw UsageError("--chunk-size and --task-index go together");
-    frames = chunkOfFrames(frames, a.chunkSize, a.taskIndex, a.indexBase);
+  if (a.chunkSize || a.taskIndex) {
+    if (!a.chunkSize || !a.taskIndex)
+      throw UsageError(std::string("--chunk-size and --task-index go together: ") + (a.chunkSize ? "--task-index" : "--chunk-size") +
+                       " is missing");
+    frames = chunkOfFrames(frames, *a.chunkSize, *a.taskIndex, a.indexBase);
   }
   return frames;
 }
@@ -107,15 +109,6 @@ struct FrameRecord {
   double seconds = 0, raysPerSecond = 0;
 };
 
-void checkShadingIsa(const std::string& isa) {
-  std::string known = "auto";
-  for (const std::string& s : supportedShadingIsas()) {
-    if (isa == s) return;
-    known += ", " + s;
-  }
-  if (isa != "auto") throw UsageError("--shading-isa: '" + isa + "' is not available on this CPU or in this build (available: " + known + ")");
-}
-
 void writeStats(const std::string& path, const std::string& scene, int threads, const std::string& shadingIsa,
                 double buildSeconds, const std::vector<FrameRecord>& records, int exitCode) {
   std::string out = "{\n  \"scene\": " + json::string(scene) + ",\n  \"threads\": " + std::to_string(threads) +
@@ -142,28 +135,24 @@ int runRender(const RenderArgs& a) {
   installSignalHandlers();
   SceneDesc scene = loadSceneFile(a.scene);
   // Command-line overrides; each checked like the scene's own values.
-  if (a.samples < 0 || a.samples > 65536) throw UsageError("--samples must be in [1, 65536]");
-  if (a.samples > 0) scene.render.samples = a.samples;
+  if (a.samples) {
+    if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");
+    scene.render.samples = *a.samples;
+  }
   if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
   if (a.skipExisting && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
-  if (a.tileSize < 4 || a.tileSize > 1024) throw UsageError("--tile-size must be in [4, 1024]");
-  checkShadingIsa(a.shadingIsa);
+  RenderOptions options;
+  options.tileSize = a.tileSize;
+  if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
+  options.shadingIsa = a.shadingIsa;
+  checkRenderOptions(options);
   const ProgressMode progressMode = parseProgress(a.progress);
   const std::vector<int> frames = resolveFrames(a, scene);
   const int threads = resolveThreads(a.threads);
 
   const std::string pattern = a.output.empty() ? scene.output : a.output;
-  std::vector<ImageFormat> formats;
-  if (!a.formats.empty()) {
-    formats = parseFormatList(a.formats);
-  } else {
-    const auto f = formatForPath(pattern);
-    if (!f) throw UsageError("output '" + pattern + "': the extension must be .exr or .png (or give --format)");
-    formats = {*f};
-  }
-  if (!hasFramePlaceholder(pattern) && frames.size() > 1)
-    throw UsageError("output '" + pattern + "' has no '#' for the frame number, and " + std::to_string(frames.size()) +
-                     " frames would overwrite each other (e.g. use out/name_####.exr)");
+  const std::vector<ImageFormat> formats = outputFormats(pattern, a.formats);
+  checkFramesFit(pattern, frames.size());
   // Every path of every frame, decided before anything renders.
   std::vector<std::vector<std::string>> paths;
   for (int f : frames) {
@@ -177,34 +166,54 @@ int runRender(const RenderArgs& a) {
 
   for (ImageFormat f : formats) prepareWriter(f, scene.render);
 
+  // Every folder the run writes to must be writable before any frame renders: one error,
+  // exit 2, instead of one per frame after each has rendered. A dry run creates nothing.
+  std::set<std::string> folders;
+  for (const auto& ps : paths)
+    for (const auto& p : ps) folders.insert(fs::path(p).parent_path().string());
+  std::string statsPath;
+  if (!a.statsFile.empty()) {
+    statsPath = fs::absolute(a.statsFile).lexically_normal().string();
+    std::error_code ec;
+    if (fs::is_directory(statsPath, ec)) throw UsageError("--stats '" + a.statsFile + "' is a folder; give a file name");
+    folders.insert(fs::path(statsPath).parent_path().string());
+  }
+  for (const std::string& folder : folders) {
+    const std::string problem = writableFolderProblem(folder, !a.dryRun);
+    if (!problem.empty())
+      throw UsageError((!statsPath.empty() && folder == fs::path(statsPath).parent_path().string() ? "--stats folder '" : "output folder '") +
+                       folder + "' " + problem);
+  }
+
   if (a.dryRun) {
-    for (size_t i = 0; i < frames.size(); ++i)
+    // What the run would do, and the exit code it would end with.
+    Progress plan(progressMode, static_cast<int>(frames.size()));
+    int render = 0, skip = 0, failed = 0;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      bool allExist = true, anyExists = false;
       for (const auto& p : paths[i]) {
-        const char* state = regularFileExists(p) ? (a.skipExisting ? "skip (exists)" : a.noOverwrite ? "error (exists)" : "overwrite")
-                                                 : "render";
-        std::printf("frame %d %s %s\n", frames[i], p.c_str(), state);
+        const bool e = regularFileExists(p);
+        allExist &= e;
+        anyExists |= e;
       }
-    return kExitOk;
+      const bool skipped = a.skipExisting && allExist, refused = a.noOverwrite && anyExists;
+      (skipped ? skip : refused ? failed : render)++;
+      for (const auto& p : paths[i])
+        plan.planned(frames[i], p, !regularFileExists(p) ? "render" : skipped ? "skip (exists)" : refused ? "error (exists)" : "overwrite");
+    }
+    const int code = failed > 0 ? kExitFrameFailed : kExitOk;
+    plan.plannedEnd(code, render, skip, failed);
+    return code;
   }
 
   // Temporaries that an earlier Spindle left behind (killed with SIGKILL, say) in the
   // folders this run writes to: removed when no process holds their lock.
-  {
-    std::set<std::string> folders;
-    for (const auto& ps : paths)
-      for (const auto& p : ps) folders.insert(fs::path(p).parent_path().string());
-    if (!a.statsFile.empty()) folders.insert(fs::absolute(a.statsFile).lexically_normal().parent_path().string());
-    for (const std::string& folder : folders)
-      for (const std::string& stale : removeStaleTemporaries(folder))
-        std::fprintf(stderr, "removed stale temporary '%s' (no process was writing it)\n", stale.c_str());
-    std::fflush(stderr);
-  }
+  for (const std::string& folder : folders)
+    for (const std::string& stale : removeStaleTemporaries(folder))
+      std::fprintf(stderr, "removed stale temporary '%s' (no process was writing it)\n", stale.c_str());
+  std::fflush(stderr);
 
-  RenderOptions options;
   options.threads = threads;
-  options.tileSize = a.tileSize;
-  if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
-  options.shadingIsa = a.shadingIsa;
   Progress progress(progressMode, static_cast<int>(frames.size()));
   Renderer renderer(scene, options);
   progress.start(a.scene, renderer.threads(), renderer.buildSeconds());
@@ -243,10 +252,12 @@ int runRender(const RenderArgs& a) {
     if (error.empty()) {
       const double seconds = pending->stats.seconds;
       const double rps = seconds > 0 ? static_cast<double>(pending->stats.rays()) / seconds : 0;
-      std::string where;
-      for (const std::string& p : pending->paths) where += (where.empty() ? "" : ", ") + p;
-      std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, where.c_str());
-      std::fflush(stderr);
+      if (progressMode != ProgressMode::None) {  // none: errors only
+        std::string where;
+        for (const std::string& p : pending->paths) where += (where.empty() ? "" : ", ") + p;
+        std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, where.c_str());
+        std::fflush(stderr);
+      }
       progress.frameDone({frame, pending->paths, seconds, rps});
       records.push_back({frame, "rendered", seconds, rps});
       ++rendered;

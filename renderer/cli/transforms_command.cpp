@@ -6,7 +6,7 @@
 #include "json.h"
 #include "spindle/animation.h"
 #include "spindle/frame_spec.h"
-#include "spindle/image_io.h"
+#include "spindle/scene_check.h"
 #include "spindle/scene_loader.h"
 
 namespace spindle::cli {
@@ -19,8 +19,7 @@ void printError(const std::string& message) {
 
 int runValidate(const std::string& scenePath) {
   const SceneDesc scene = loadSceneFile(scenePath);
-  // What rendering it would load beyond the executable (the DWA module) is there.
-  prepareWriter(ImageFormat::Exr, scene.render);
+  checkRenderable(scene);
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
               scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
   return kExitOk;
@@ -28,7 +27,7 @@ int runValidate(const std::string& scenePath) {
 
 int runTransforms(const TransformsArgs& args) {
   const SceneDesc scene = loadSceneFile(args.scene);
-  const std::vector<int> frames = args.frames.empty() ? scene.frames.frames : parseFrameSpec(args.frames);
+  const std::vector<int> frames = args.frames ? parseFrameSpec(*args.frames) : scene.frames.frames;
   std::string out;
   for (int frame : frames) {
     const FrameState state = evaluate(scene, frame);

@@ -71,7 +71,19 @@ expect_exit 2 "json report" "$SPINDLE" diff --json a.exr b.exr --diff-image "$WO
 check "json fields" grep -q '"verdict": "FAILURE", "exit_code": 2, "width": 10, "height": 10, "mean_error": .*"max_pixel": \[0, 0\], "max_channel": "R", "pixels": 100, "warn_pixels": 2, "fail_pixels": 2' "$WORK/out.txt"
 expect_exit 0 "diff image is |A-B| x scale" bash -c "oiiotool '$WORK/d/diff.exr' --printstats | grep -q 'Max: 1.0000'"
 check "text report like idiff" bash -c "'$SPINDLE' diff a.exr b.exr | grep -q '^  Max error  = 0.1 @ (0, 0, R)  values are 0.5, 0.5, 0.5 vs 0.6, 0.5, 0.5$'"
-expect_exit 2 "'#' without --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr"
+# 0-3 are verdicts; 4 is "no comparison was made" (a missing file, bad arguments) or an
+# output that could not be written (after the verdict, which stands).
+expect_exit 4 "'#' without --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr"
+check "usage error message" grep -q "^ERROR: '#' in a diff path names a sequence" "$WORK/err.txt"
+expect_exit 4 "a negative threshold" "$SPINDLE" diff a.exr a.exr --fail -1
+expect_exit 4 "an unknown flag" "$SPINDLE" diff a.exr a.exr --bogus
+expect_exit 4 "an empty --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames ""
+expect_exit 4 "a frame listed twice" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1,1-2
+check "the twice-listed frame named" grep -q "frame 1 is listed twice" "$WORK/err.txt"
+echo "in the way" >"$WORK/dblock"
+expect_exit 4 "unwritable --diff-image on identical images" "$SPINDLE" diff a.exr a.exr --diff-image "$WORK/dblock/d.exr"
+check "the verdict is printed first" grep -qx "PASS" "$WORK/out.txt"
+check "then the output error" grep -q "^ERROR: --diff-image: cannot create output folder '$WORK/dblock'" "$WORK/err.txt"
 
 # Two sequences frame by frame: the worst verdict, and a summary.
 expect_exit 2 "sequence diff" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3

@@ -58,17 +58,23 @@ expect_exit 2 "skip and no-overwrite" "$SPINDLE" render "$SCENE" --skip-existing
 check "usage errors render nothing" [ ! -e "$WORK/c" ]
 expect_exit 3 "missing scene" "$SPINDLE" render "$WORK/missing.yaml"
 
-# A file where the output folder should be: exit 1, a clear message, nothing left.
+# A file where the output folder should be: exit 2 before any frame renders, one clear
+# message, nothing left; the dry run says the same.
 echo "in the way" >"$WORK/blocker"
-expect_exit 1 "unwritable output" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/blocker/s_####.png" "${SMALL[@]}"
-check "unwritable message" grep -q "^ERROR: frame 1: cannot create output folder '$WORK/blocker'" "$WORK/err.txt"
+expect_exit 2 "unwritable output" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/blocker/s_####.png" "${SMALL[@]}"
+check "unwritable message" grep -qx "ERROR: output folder '$WORK/blocker' cannot be created: Not a directory" "$WORK/err.txt"
+check "one error, no frame rendered" [ "$(wc -l <"$WORK/err.txt")" -eq 1 ]
 check "blocker untouched" [ "$(cat "$WORK/blocker")" = "in the way" ]
+expect_exit 2 "unwritable output, dry run" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/blocker/s_####.png" --dry-run
+expect_exit 2 "unwritable stats" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/st/s_####.png" --stats "$WORK/blocker/s.json" "${SMALL[@]}"
+check "stats message" grep -q "^ERROR: --stats folder '$WORK/blocker' cannot be created" "$WORK/err.txt"
+check "nothing rendered before the stats error" [ ! -e "$WORK/st/s_0001.png" ]
 
 # Read-only and full filesystems (root can write through permission bits, so use mounts).
 mkdir -p "$WORK/ro" "$WORK/full"
 if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
-  expect_exit 1 "read-only output folder" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/ro/s_####.png" "${SMALL[@]}"
-  check "read-only message" grep -q "ERROR: frame 1: .*Read-only file system" "$WORK/err.txt"
+  expect_exit 2 "read-only output folder" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/ro/s_####.png" "${SMALL[@]}"
+  check "read-only message" grep -qx "ERROR: output folder '$WORK/ro' is not writable: Read-only file system" "$WORK/err.txt"
   umount "$WORK/ro"
   mount -t tmpfs -o size=16k tmpfs "$WORK/full"
   expect_exit 1 "full output folder" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 --samples 1
@@ -132,4 +138,42 @@ else
     --resolution 8192x4096 --samples 1 -o "$WORK/fit/s_####.exr" --progress plain
   check "both frames written" [ -s "$WORK/fit/s_0001.exr" -a -s "$WORK/fit/s_0002.exr" ]
 fi
+# Farm inputs that used to misfire: an empty frame spec (an unset $FRAMES), a frame listed
+# twice, and flags that were silently taken: exit 2 naming the value, nothing rendered.
+expect_exit 2 "empty --frames" "$SPINDLE" render "$SCENE" --frames "" -o "$WORK/fi/s_####.exr"
+check "empty spec message" grep -q "it is empty (an unset variable in a job script?)" "$WORK/err.txt"
+expect_exit 2 "a frame listed twice" "$SPINDLE" render "$SCENE" --frames 3,1-3 -o "$WORK/fi/s_####.exr" --no-overwrite
+check "the frame is named" grep -q "frame 3 is listed twice" "$WORK/err.txt"
+expect_exit 2 "--samples 0" "$SPINDLE" render "$SCENE" --samples 0 -o "$WORK/fi/s_####.exr"
+expect_exit 2 "--tile-size 6" "$SPINDLE" render "$SCENE" --tile-size 6 -o "$WORK/fi/s_####.exr"
+check "tile size message" grep -q "multiple of 4 in \[4, 1024\] (got 6)" "$WORK/err.txt"
+expect_exit 2 "an unknown Embree setting" "$SPINDLE" render "$SCENE" --embree-config bogus=1 -o "$WORK/fi/s_####.exr"
+check "Embree setting named" grep -q "Embree has no setting 'bogus'" "$WORK/err.txt"
+expect_exit 2 "--chunk-size 0" "$SPINDLE" render "$SCENE" --chunk-size 0 --task-index 1 -o "$WORK/fi/s_####.exr"
+check "chunk size message" grep -q "at least 1 (got 0)" "$WORK/err.txt"
+expect_exit 2 "--task-index below the base" "$SPINDLE" render "$SCENE" --chunk-size 10 --task-index 0 -o "$WORK/fi/s_####.exr"
+check "task index message names the values and the fix" grep -q "task-index 0 is below --index-base 1.*--index-base 0" "$WORK/err.txt"
+expect_exit 2 "a step without its number" "$SPINDLE" render "$SCENE" --frames 1-5x -o "$WORK/fi/s_####.exr"
+check "step message" grep -q "'1-5x' has no step after its 'x'" "$WORK/err.txt"
+check "nothing rendered by any of them" [ ! -e "$WORK/fi" ]
+# -f takes a frame list in render as in transforms (Blender's -f takes one or a list).
+expect_exit 0 "-f with a range" "$SPINDLE" render "$SCENE" -f 1-2 -o "$WORK/fl/s_####.exr" "${SMALL[@]}"
+check "-f rendered both" [ -s "$WORK/fl/s_0001.exr" -a -s "$WORK/fl/s_0002.exr" ]
+# --progress none: no per-frame lines on stderr either.
+expect_exit 0 "--progress none" "$SPINDLE" render "$SCENE" -f 1 -o "$WORK/pn/s_####.exr" --resolution 160x90 --samples 4 --progress none
+check "nothing on stdout or stderr" [ ! -s "$WORK/out.txt" -a ! -s "$WORK/err.txt" ]
+# A dry run speaks the progress format asked for and ends as the real run would.
+expect_exit 1 "dry run with --no-overwrite and frames on disk" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/a/s_####.png" \
+  --dry-run --no-overwrite --progress json
+check "dry run events" grep -q '^{"event": "planned", "frame": 1, "path": "'"$WORK"'/a/s_0001.png", "state": "error (exists)"}$' "$WORK/out.txt"
+check "dry run end" grep -q '^{"event": "end", "dry_run": true, "exit_code": 1, "render": 0, "skipped": 0, "failed": 3}$' "$WORK/out.txt"
+expect_exit 0 "dry run with --skip-existing" "$SPINDLE" render "$SCENE" --frames 1-4 -o "$WORK/a/s_####.png" --dry-run --skip-existing
+
+# A scale through zero to a mirror image: every frame renders (Embree aborted on these).
+sed 's/^    scale: {keys: \[{frame: 1, value: \[1, 1, 1\]}\]}$/    scale: {interpolation: linear, keys: [{frame: 1, value: [1, 1, 1]}, {frame: 5, value: [-1, 1, 1]}]}/' \
+  "$SCENE" >"$WORK/flip.yaml"
+check "the flip scene has the scale track" grep -q "value: \[-1, 1, 1\]" "$WORK/flip.yaml"
+expect_exit 0 "validate a scale through zero" "$SPINDLE" validate "$WORK/flip.yaml"
+expect_exit 0 "render a scale through zero" "$SPINDLE" render "$WORK/flip.yaml" --frames 1-5 -o "$WORK/flip/s_####.exr" "${SMALL[@]}"
+check "every frame written, nothing left over" [ "$(ls -A "$WORK/flip" | wc -l)" -eq 5 ]
 finish

@@ -35,4 +35,45 @@ expect_exit 0 "validate the seed scene" "$SPINDLE" validate "$SCENE"
 for scene in "$SRC"/scenes/*.yaml; do
   expect_exit 0 "validate $(basename "$scene")" "$SPINDLE" validate "$scene"
 done
+# validate runs render's checks on the scene itself: what render refuses, validate refuses
+# first, at file:line:col.
+printf 'frames: 1-3\noutput: single.exr\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n' >"$WORK/single.yaml"
+printf 'output: x.jpg\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n' >"$WORK/jpg.yaml"
+for bad in single jpg; do
+  expect_exit 2 "render refuses $bad.yaml" "$SPINDLE" render "$WORK/$bad.yaml"
+  expect_exit 2 "validate refuses $bad.yaml" "$SPINDLE" validate "$WORK/$bad.yaml"
+  check "validate names the output key of $bad.yaml" grep -q "^ERROR: $WORK/$bad.yaml:[12]:9: output '" "$WORK/err.txt"
+done
+printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [2, 1], [2, 0], [1, 1]], smooth: true}}\nobjects: [{name: o, shape: s}]\n' >"$WORK/cross.yaml"
+expect_exit 2 "an open profile that crosses itself" "$SPINDLE" validate "$WORK/cross.yaml"
+check "crossing message" grep -q "cross.yaml:2:23: shape 's' profile: the open profile intersects itself" "$WORK/err.txt"
+printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [2, 1], [2, 0], [1, 1]], closed: true}}\nobjects: [{name: o, shape: s}]\n' >"$WORK/bow.yaml"
+expect_exit 2 "a bow-tie" "$SPINDLE" validate "$WORK/bow.yaml"
+check "a bow-tie crosses itself (not: encloses no area)" grep -q "the closed profile intersects itself" "$WORK/err.txt"
+printf 'frames: 1-3\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {keys: [{frame: 1, value: [0, 0, 0]}, {frame: 3, value: [1e39, 0, 0]}]}}]\n' >"$WORK/far.yaml"
+expect_exit 2 "a transform beyond float in some frame" "$SPINDLE" validate "$WORK/far.yaml"
+check "the frame and object are named" grep -q "far.yaml:4:11: frame 2: object 'o' has a transform that is not finite" "$WORK/err.txt"
+expect_exit 1 "render fails that frame only" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
+check "the others are written" [ -s "$WORK/far/f_0001.exr" ]
+
+# A crane over the pole (issue 11): the camera's right vector never reverses between
+# frames, it ends upright, and a frame alone (one farm task per frame) agrees with it in
+# a run of all frames.
+cat >"$WORK/crane.yaml" <<'YAML'
+frames: 1-9
+camera:
+  position: {interpolation: linear, keys: [{frame: 1, value: [0, -8, 6]}, {frame: 5, value: [0.05, 0, 10]}, {frame: 9, value: [0, 8, 6]}]}
+  look_at: [0, 0, 0]
+YAML
+"$SPINDLE" transforms "$WORK/crane.yaml" | grep '"camera"' >"$WORK/crane_all.txt"
+check "nine camera lines" [ "$(wc -l <"$WORK/crane_all.txt")" -eq 9 ]
+rights() { sed 's/.*"right": \[\([^]]*\)\].*/\1/' "$1"; }
+check "right never reverses" bash -c "$(declare -f rights); rights '$WORK/crane_all.txt' | awk -F', ' 'NR > 1 && \$1 * px + \$2 * py + \$3 * pz <= 0 {bad = 1} {px = \$1; py = \$2; pz = \$3} END {exit bad}'"
+check "upright at the end" bash -c "tail -1 '$WORK/crane_all.txt' | grep -q '\"up\": \[[^]]*, 0.8\]'"
+for f in 4 5 6 7 9; do
+  "$SPINDLE" transforms "$WORK/crane.yaml" --frames "$f" | grep '"camera"' >"$WORK/crane_$f.txt"
+  check "frame $f alone matches" grep -qxF "$(cat "$WORK/crane_$f.txt")" "$WORK/crane_all.txt"
+done
+expect_exit 2 "transforms: empty --frames" "$SPINDLE" transforms "$WORK/crane.yaml" --frames ""
+expect_exit 2 "transforms: a frame twice" "$SPINDLE" transforms "$WORK/crane.yaml" --frames 2,2
 finish
