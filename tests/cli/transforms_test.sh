@@ -76,4 +76,20 @@ for f in 4 5 6 7 9; do
 done
 expect_exit 2 "transforms: empty --frames" "$SPINDLE" transforms "$WORK/crane.yaml" --frames ""
 expect_exit 2 "transforms: a frame twice" "$SPINDLE" transforms "$WORK/crane.yaml" --frames 2,2
+# The scene reference's Euler table: euler [90, 90, 0] in each order, the images of x and y
+# (world_from_object is column-major: x's image is its first three numbers, y's the next
+# but one three).
+while read -r order x y; do
+  printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, rotation: {euler: [90, 90, 0], order: %s}}]\n' "$order" >"$WORK/e.yaml"
+  got=$("$SPINDLE" transforms "$WORK/e.yaml" | head -1 | grep -o '"world_from_object": \[[^]]*' | cut -d'[' -f2 |
+        awk -F', ' '{printf "%.0f,%.0f,%.0f %.0f,%.0f,%.0f", $1, $2, $3, $5, $6, $7}' | sed 's/-0\b/0/g')
+  check "euler order $order" [ "$got" = "$x $y" ]
+done <<'TABLE'
+xyz 0,0,-1 1,0,0
+xzy 0,1,0 0,0,1
+yxz 0,1,0 0,0,1
+yzx 0,0,-1 -1,0,0
+zxy 0,0,1 -1,0,0
+zyx 0,1,0 0,0,1
+TABLE
 finish
