@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -122,61 +123,67 @@ glm::dvec3 continuousRight(const glm::dvec3& forward, const glm::dvec3& up, cons
   return glm::dot(n, previous) < 0 ? -n : n;
 }
 
-constexpr size_t kMaxRollPoints = size_t{1} << 20;
+/// At most this many grid points (four a frame for a million frames of keys); a camera
+/// whose keys span longer gets a coarser grid.
+constexpr size_t kMaxRollPoints = size_t{1} << 22;
+
+double gridTime(const CameraRoll& roll, size_t k, double t1) { return std::min(t1, roll.t0 + static_cast<double>(k) * roll.step); }
+
+/// The camera's keys' span (t0, t1), and whether anything in it moves.
+bool keySpan(const CameraDesc& camera, double& t0, double& t1) {
+  bool animated = false;
+  for (const auto* keys : {&camera.position.keys, &camera.lookAt.keys})
+    if (keys->size() > 1) {
+      t0 = animated ? std::min(t0, keys->front().time) : keys->front().time;
+      t1 = animated ? std::max(t1, keys->back().time) : keys->back().time;
+      animated = true;
+    }
+  return animated;
+}
 
 }  // namespace
 
 void buildCameraRoll(CameraDesc& camera, double fps) {
   CameraRoll roll;
   roll.fps = fps;
-  // The span where the view can change: from the first key to the last of either track.
-  const auto& pk = camera.position.keys;
-  const auto& lk = camera.lookAt.keys;
   double t0 = 0, t1 = 0;
-  bool animated = false;
-  for (const auto* keys : {&pk, &lk})
-    if (keys->size() > 1) {
-      t0 = animated ? std::min(t0, keys->front().time) : keys->front().time;
-      t1 = animated ? std::max(t1, keys->back().time) : keys->back().time;
-      animated = true;
-    }
+  const bool animated = keySpan(camera, t0, t1);
   roll.t0 = t0;
   roll.step = 1.0 / (4.0 * fps);
-  size_t points = animated ? static_cast<size_t>(std::ceil((t1 - t0) / roll.step)) + 1 : 1;
-  if (points > kMaxRollPoints) {
-    points = kMaxRollPoints;
-    roll.step = (t1 - t0) / static_cast<double>(points - 1);
+  roll.points = animated ? static_cast<size_t>(std::ceil((t1 - t0) / roll.step)) + 1 : 1;
+  if (roll.points > kMaxRollPoints) {
+    roll.points = kMaxRollPoints;
+    roll.step = (t1 - t0) / static_cast<double>(kMaxRollPoints - 1);
   }
   const glm::dvec3 up = glm::normalize(camera.up);
-  std::vector<glm::dvec3> seen(points);
-  std::vector<bool> defined(points);
-  for (size_t k = 0; k < points; ++k) {
-    const double t = std::min(t1, t0 + static_cast<double>(k) * roll.step);
-    defined[k] = viewDirection(camera, t, evaluateVector(camera.position, t), seen[k]);
+  // The view before the first grid point that has one: the first that has one.
+  glm::dvec3 forward(0, 1, 0);
+  for (size_t k = 0; k < roll.points; ++k) {
+    const double t = gridTime(roll, k, t1);
+    if (viewDirection(camera, t, evaluateVector(camera.position, t), forward)) break;
   }
-  // Where position meets look_at, the last direction defined (the first one, before it).
-  glm::dvec3 last(0, 1, 0);
-  for (size_t k = 0; k < points; ++k)
-    if (defined[k]) {
-      last = seen[k];
-      break;
-    }
-  roll.forward.resize(points);
-  roll.right.resize(points);
-  for (size_t k = 0; k < points; ++k) {
-    if (defined[k]) last = seen[k];
-    roll.forward[k] = last;
+  // Walk the grid once, carrying the right vector; keep what a query cannot recompute.
+  glm::dvec3 right(0), previousForward = forward;
+  int sign = 1;
+  for (size_t k = 0; k < roll.points; ++k) {
+    const double t = gridTime(roll, k, t1);
+    if (!viewDirection(camera, t, evaluateVector(camera.position, t), forward)) roll.heldForward[k] = forward;
+    const glm::dvec3 r = glm::cross(forward, up);
+    const double len = glm::length(r);
     // The sign is carried from the point before, unless the view turned by more than 90°
     // in one step: the camera went through its look_at point and now looks back, and a
     // camera operator turns round rather than upside down, so it starts afresh.
-    if (k == 0 || glm::dot(last, roll.forward[k - 1]) < 0) {
-      const glm::dvec3 r = glm::cross(last, up);
-      roll.right[k] = glm::length(r) > kDegenerate ? glm::normalize(r)
-                      : k == 0                     ? anyPerpendicular(last)
-                                                   : continuousRight(last, up, roll.right[k - 1]);
+    const bool fresh = k == 0 || glm::dot(forward, previousForward) < 0;
+    if (len < kDegenerate) {  // at the pole: carry the previous right over
+      right = k == 0 ? anyPerpendicular(forward) : continuousRight(forward, up, right);
+      roll.poleRight[k] = right;
     } else {
-      roll.right[k] = continuousRight(last, up, roll.right[k - 1]);
+      const glm::dvec3 n = r / len;
+      const int s = fresh || glm::dot(n, right) >= 0 ? 1 : -1;
+      if (s != sign) roll.signChanges.push_back(k), sign = s;
+      right = static_cast<double>(s) * n;
     }
+    previousForward = forward;
   }
   camera.roll = std::move(roll);
 }
@@ -194,18 +201,42 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   }
   CameraDesc built;
   const CameraRoll* roll = &camera.roll;
-  if (roll->fps != fps || roll->right.empty()) {  // a scene not from the loader, or its tracks changed
+  if (roll->fps != fps || roll->points == 0) {  // a scene not from the loader, or its tracks changed
     built = camera;
     buildCameraRoll(built, fps);
     roll = &built.roll;
   }
-  // The grid point at or before `time` decides the sign; its view direction stands in
-  // where position meets look_at.
+  // The grid point at or before `time` decides the sign: its right vector, recomputed
+  // from the tracks (or kept, at the pole), then carried to `time`.
+  double t0 = 0, t1 = 0;
+  keySpan(camera, t0, t1);
   const double k = std::floor((time - roll->t0) / roll->step);
-  const size_t i = k <= 0 ? 0 : std::min(roll->right.size() - 1, static_cast<size_t>(k));
-  if (!viewDirection(camera, time, state.position, state.forward)) state.forward = roll->forward[i];
+  const size_t i = k <= 0 ? 0 : std::min(roll->points - 1, static_cast<size_t>(k));
   const glm::dvec3 up = glm::normalize(camera.up);
-  state.right = continuousRight(state.forward, up, roll->right[i]);
+  glm::dvec3 gridRight;
+  if (const auto pole = roll->poleRight.find(i); pole != roll->poleRight.end()) {
+    gridRight = pole->second;
+  } else {
+    glm::dvec3 f(0, 1, 0);  // every grid point without a view is in heldForward
+    const double ti = gridTime(*roll, i, t1);
+    if (const auto held = roll->heldForward.find(i); held != roll->heldForward.end()) f = held->second;
+    else viewDirection(camera, ti, evaluateVector(camera.position, ti), f);
+    const glm::dvec3 r = glm::cross(f, up);
+    const size_t changes = static_cast<size_t>(std::upper_bound(roll->signChanges.begin(), roll->signChanges.end(), i) -
+                                               roll->signChanges.begin());
+    gridRight = (changes % 2 ? -1.0 : 1.0) * (r / glm::length(r));
+  }
+  if (!viewDirection(camera, time, state.position, state.forward)) {
+    // Where position meets look_at: the view held at (or last before) the grid point.
+    auto held = roll->heldForward.upper_bound(i);
+    const bool atGrid = held != roll->heldForward.begin() && std::prev(held)->first == i;
+    if (atGrid) state.forward = std::prev(held)->second;
+    else {
+      const double ti = gridTime(*roll, i, t1);
+      if (!viewDirection(camera, ti, evaluateVector(camera.position, ti), state.forward)) state.forward = glm::dvec3(0, 1, 0);
+    }
+  }
+  state.right = continuousRight(state.forward, up, gridRight);
   state.up = glm::normalize(glm::cross(state.right, state.forward));
   return state;
 }
@@ -214,23 +245,48 @@ bool isVisible(const ObjectState& o) {
   return std::abs(o.scale.x) >= kZeroScale && std::abs(o.scale.y) >= kZeroScale && std::abs(o.scale.z) >= kZeroScale;
 }
 
+namespace {
+/// The largest distance from the origin of a point of `shape` (in object space).
+double shapeRadius(const ShapeDesc& shape) {
+  double r = 0;
+  for (const glm::dvec2& p : shape.profile) r = std::max(r, glm::length(p));
+  return 1.5 * r;  // a smooth curve may bulge past its points
+}
+
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+}  // namespace
+
 std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state) {
-  // Finite as a float: a double beyond FLT_MAX becomes infinite on the way to Embree.
-  auto finite = [](const glm::dvec3& v) {
-    for (int i = 0; i < 3; ++i)
-      if (!std::isfinite(v[i]) || std::abs(v[i]) > std::numeric_limits<float>::max()) return false;
-    return true;
-  };
+  auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  auto farthest = [](const glm::dvec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); };
   const CameraState& c = state.camera;
   if (!finite(c.position) || !finite(c.forward) || !finite(c.right) || !finite(c.up))
-    return FrameProblem{"the camera is not finite (check its keys)", -1};
+    return FrameProblem{"the camera is not finite (check its keys)", -1, scene.camera.loc};
+  if (farthest(c.position) > kMaxCoordinate)
+    return FrameProblem{"the camera is " + shortNumber(farthest(c.position)) + " from the origin, beyond the ±1e15 Spindle traces",
+                        -1, scene.camera.loc};
   for (size_t i = 0; i < state.objects.size(); ++i) {
     const ObjectState& o = state.objects[i];
     if (!isVisible(o)) continue;
-    for (int col = 0; col < 4; ++col)
-      if (!finite(glm::dvec3(o.worldFromObject[col])) || !std::isfinite(o.worldFromObject[col].w))
-        return FrameProblem{"object '" + scene.objects[i].name + "' has a transform that is not finite (check its keys)",
-                            static_cast<int>(i)};
+    const glm::dmat4& m = o.worldFromObject;
+    bool ok = std::isfinite(m[3].w);
+    for (int col = 0; col < 4; ++col) ok &= finite(glm::dvec3(m[col]));
+    const ObjectDesc& desc = scene.objects[i];
+    if (!ok)
+      return FrameProblem{"object '" + desc.name + "' has a transform that is not finite (check its keys)", static_cast<int>(i), desc.loc};
+    // The farthest its surface can reach: the translation plus the linear part's largest
+    // stretch (at most its Frobenius norm) times the shape's radius.
+    const glm::dmat3 linear(m);
+    const double stretch = std::sqrt(glm::dot(linear[0], linear[0]) + glm::dot(linear[1], linear[1]) + glm::dot(linear[2], linear[2]));
+    const double reach = farthest(glm::dvec3(m[3])) + stretch * shapeRadius(scene.shapes[static_cast<size_t>(desc.shape)]);
+    if (!(reach <= kMaxCoordinate))
+      return FrameProblem{"object '" + desc.name + "' reaches " + shortNumber(reach) +
+                              " from the origin, beyond the ±1e15 Spindle traces (check its translation and scale keys)",
+                          static_cast<int>(i), desc.loc};
   }
   return std::nullopt;
 }

@@ -32,7 +32,10 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
   while (start <= spec.size()) {
     size_t comma = spec.find(',', start);
     if (comma == std::string::npos) comma = spec.size();
-    const std::string item = spec.substr(start, comma - start);
+    std::string item = spec.substr(start, comma - start);
+    // "1, 5, 9" from a farm form: spaces around an item are not part of it.
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
     if (item.empty()) throw UsageError("invalid frame spec '" + spec + "': empty item");
     // Step: `a-b:s` or `a-b x s` (OpenCue writes 1-100x2).
     std::string range = item;

@@ -57,8 +57,12 @@ void checkRenderOptions(const RenderOptions& o) {
     found |= o.shadingIsa == s;
     known += ", " + s;
   }
-  if (!found)
-    throw UsageError("--shading-isa: '" + o.shadingIsa + "' is not available on this CPU or in this build (available: " + known + ")");
+  if (!found) {
+    const bool aName = o.shadingIsa == "baseline" || o.shadingIsa == "avx2" || o.shadingIsa == "avx512";
+    throw UsageError("--shading-isa: '" + o.shadingIsa + "' " +
+                     (aName ? "is not available on this CPU or in this build" : "is not a kernel build (auto, baseline, avx2, avx512)") +
+                     " (available here: " + known + ")");
+  }
 }
 
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
@@ -190,7 +194,7 @@ FrameData Renderer::Impl::prepare(int frame) {
   fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
   fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
   // Debian's Embree aborts the process on NaN/inf ray data: refuse such a frame here.
-  if (const auto problem = frameProblem(scene, state)) throw RenderError("frame " + std::to_string(frame) + ": " + problem->message);
+  if (const auto problem = frameProblem(scene, state)) throw RenderError(problem->loc.str() + ": " + problem->message);
   std::vector<glm::mat4> transforms;
   std::vector<bool> visible;
   for (size_t i = 0; i < scene.objects.size(); ++i) {

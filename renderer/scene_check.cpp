@@ -1,5 +1,8 @@
 #include "spindle/scene_check.h"
 
+#include <algorithm>
+#include <cstdio>
+
 #include "spindle/animation.h"
 #include "spindle/error.h"
 #include "spindle/image_io.h"
@@ -19,16 +22,33 @@ void checkRenderable(const SceneDesc& scene) {
   // DWA is an EXR setting: its module is needed whenever EXR frames are written, -o too.
   prepareWriter(ImageFormat::Exr, scene.render);
 
+  // Every frame of the range (evenly sampled beyond kMaxCheckedFrames), and the frames of
+  // every key inside the range: a spike at one key is caught however the range is sampled.
   const std::vector<int>& frames = scene.frames.frames;
-  const size_t n = frames.size(), checked = std::min(n, kMaxCheckedFrames);
-  for (size_t k = 0; k < checked; ++k) {
-    const size_t i = checked < 2 ? 0 : k * (n - 1) / (checked - 1);
-    const FrameState state = evaluate(scene, frames[i]);
-    if (const auto problem = frameProblem(scene, state)) {
-      const SourceLoc& at = problem->object >= 0 ? scene.objects[static_cast<size_t>(problem->object)].loc : scene.camera.loc;
-      throw SceneError(at, "frame " + std::to_string(frames[i]) + ": " + problem->message);
+  std::vector<double> check;
+  const size_t n = frames.size(), sampled = std::min(n, kMaxCheckedFrames);
+  for (size_t k = 0; k < sampled; ++k) check.push_back(frames[sampled < 2 ? 0 : k * (n - 1) / (sampled - 1)]);
+  const auto [lo, hi] = std::minmax_element(frames.begin(), frames.end());
+  auto keyFrames = [&](const auto& keys) {
+    for (const auto& key : keys) {
+      const double f = key.time * scene.fps + 1;
+      if (f >= *lo && f <= *hi) check.push_back(f);
     }
+  };
+  keyFrames(scene.camera.position.keys);
+  keyFrames(scene.camera.lookAt.keys);
+  keyFrames(scene.camera.orientation.keys);
+  for (const ObjectDesc& o : scene.objects) {
+    keyFrames(o.rotation.keys);
+    keyFrames(o.translation.keys);
+    keyFrames(o.scale.keys);
   }
+  for (double f : check)
+    if (const auto problem = frameProblem(scene, evaluate(scene, f))) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%.10g", f);
+      throw SceneError(problem->loc, std::string("frame ") + name + ": " + problem->message);
+    }
 }
 
 }  // namespace spindle

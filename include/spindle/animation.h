@@ -57,11 +57,16 @@ inline constexpr double kZeroScale = 1e-12;
 /// Whether the object is drawn in this state (no zero scale component).
 bool isVisible(const ObjectState& object);
 
-/// What makes a frame unrenderable: a camera or a visible object's transform that is not
-/// finite in single precision (what Embree and the kernels get).
+/// Coordinates Spindle traces: Embree refuses rays beyond ±1.8e18 (and Debian's build
+/// aborts on them); a thousand times less leaves room for the rays that leave a surface.
+inline constexpr double kMaxCoordinate = 1e15;
+
+/// What makes a frame unrenderable: a camera, or a visible object, that is not finite or
+/// lies (in part) beyond ±kMaxCoordinate.
 struct FrameProblem {
-  std::string message;
-  int object = -1;  ///< the object at fault (index into SceneDesc::objects), -1: the camera
+  std::string message;  ///< e.g. "object 'p' has a transform that is not finite (check its keys)"
+  int object = -1;      ///< the object at fault (index into SceneDesc::objects), -1: the camera
+  SourceLoc loc;        ///< where it is written in the scene file
 };
 
 /// The frame's problem, if any. validate samples the scene's frames with it; the

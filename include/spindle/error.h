@@ -1,5 +1,6 @@
 #pragma once
 /// Errors and the exit codes that scripts and farm managers depend on.
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -77,5 +78,14 @@ class ModuleError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// The exit code that an error ending the command stands for (the table above).
+inline int exitCodeFor(const std::exception& e) {
+  if (dynamic_cast<const SceneError*>(&e) || dynamic_cast<const UsageError*>(&e)) return kExitUsage;
+  if (dynamic_cast<const InputError*>(&e)) return kExitMissingInput;
+  if (dynamic_cast<const ModuleError*>(&e)) return kExitUnavailable;
+  if (dynamic_cast<const ResourceError*>(&e) || dynamic_cast<const std::bad_alloc*>(&e)) return kExitRetry;
+  return kExitFrameFailed;
+}
 
 }  // namespace spindle

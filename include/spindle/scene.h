@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <map>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -44,14 +45,18 @@ struct VectorTrack {
   glm::dvec3 fallback{0};
 };
 
-/// A look-at camera's view direction and right vector on a fixed time grid,
-/// t0 + k·step: the sign of right = ±(forward × up) is carried along the grid once, so
-/// the roll at any time is the same whichever frames a process renders (animation.h,
-/// buildCameraRoll). Derived from the tracks; the loader fills it.
+/// A look-at camera's roll resolved on a fixed time grid t0 + k·step: the sign of
+/// right = ±(forward × up) is carried along the grid once, so that the roll at any time
+/// is the same whichever frames a process renders (animation.h, buildCameraRoll). Only
+/// what the tracks cannot give again is kept: where the sign changes, and the few grid
+/// points at the pole or where position meets look_at. The loader fills it.
 struct CameraRoll {
-  double fps = 0;  ///< the rate it was built for (0: not built)
+  double fps = 0;     ///< the rate it was built for (0: not built)
   double t0 = 0, step = 1;
-  std::vector<glm::dvec3> forward, right;  ///< per grid point; forward the last one defined
+  size_t points = 0;  ///< grid points
+  std::vector<size_t> signChanges;         ///< grid points from which the sign is the other one
+  std::map<size_t, glm::dvec3> poleRight;  ///< right where forward × up vanishes
+  std::map<size_t, glm::dvec3> heldForward;  ///< the last view direction where there is none
 };
 
 struct CameraDesc {

@@ -114,6 +114,7 @@ int diff(const DiffArgs& a) {
   o.diffScale = a.scale;
   for (double v : {a.fail, a.failRelative, a.failPercent, a.warn, a.warnRelative, a.warnPercent})
     if (!(v >= 0) || !std::isfinite(v)) throw UsageError("diff thresholds must be finite and >= 0");
+  if (a.scale != 1 && a.diffImage.empty()) throw UsageError("--scale is the diff image's: give --diff-image OUT with it");
 
   const bool sequence = a.frames.has_value();
   if (!sequence && (hasFramePlaceholder(a.a) || hasFramePlaceholder(a.b)))

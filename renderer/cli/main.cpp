@@ -93,9 +93,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     cli::printError(e.what());
-    std::fprintf(stderr, "Run 'spindle --help' for usage.\n");
+    if (!diffCmd->parsed()) std::fprintf(stderr, "Run 'spindle --help' for usage.\n");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
-    return diffCmd->parsed() ? static_cast<int>(DiffVerdict::Unreadable) : kExitUsage;
+    if (diffCmd->parsed()) {
+      std::fprintf(stderr, "Run 'spindle diff --help' for its options.\n");
+      return static_cast<int>(DiffVerdict::Unreadable);
+    }
+    return kExitUsage;
   }
 
   try {
@@ -103,27 +107,12 @@ int main(int argc, char** argv) {
     if (*renderCmd) return cli::runRender(render);
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);
-  } catch (const SceneError& e) {
-    cli::printError(e.what());
-    return kExitUsage;
-  } catch (const UsageError& e) {
-    cli::printError(e.what());
-    return kExitUsage;
-  } catch (const InputError& e) {
-    cli::printError(e.what());
-    return kExitMissingInput;
-  } catch (const ModuleError& e) {
-    cli::printError(e.what());
-    return kExitUnavailable;
-  } catch (const ResourceError& e) {
-    cli::printError(e.what());
-    return kExitRetry;
-  } catch (const std::bad_alloc&) {
+  } catch (const std::bad_alloc& e) {
     cli::printError("out of memory (another machine, or this one later, may have enough: exit 75 asks to run again)");
-    return kExitRetry;
+    return exitCodeFor(e);
   } catch (const std::exception& e) {
     cli::printError(e.what());
-    return kExitFrameFailed;
+    return exitCodeFor(e);
   }
   return kExitUsage;
 }

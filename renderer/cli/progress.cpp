@@ -115,7 +115,7 @@ void Progress::planned(int frame, const std::string& path, const std::string& st
 
 void Progress::plannedEnd(int exitCode, int render, int skip, int failed) {
   if (mode_ == ProgressMode::Json)
-    std::printf("{\"event\": \"end\", \"dry_run\": true, \"exit_code\": %d, \"render\": %d, \"skipped\": %d, \"failed\": %d}\n",
+    std::printf("{\"event\": \"end\", \"dry_run\": true, \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d}\n",
                 exitCode, render, skip, failed);
   std::fflush(stdout);
 }

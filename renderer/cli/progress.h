@@ -29,7 +29,8 @@ class Progress {
   /// --dry-run: what would happen to one output file (state: render, overwrite,
   /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events.
   void planned(int frame, const std::string& path, const std::string& state);
-  /// --dry-run's last line in JSON: the exit code the real run would have.
+  /// --dry-run's last line in JSON: the exit code the real run would have, and how many
+  /// frames it would render, skip and fail ("rendered" as in the real run's end).
   void plannedEnd(int exitCode, int render, int skip, int failed);
 
  private:

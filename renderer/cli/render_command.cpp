@@ -80,9 +80,10 @@ int resolveThreads(int requested) {
 void applyResolution(const std::string& text, RenderSettings& rs) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 ||
-      w > 16384 || h > 16384)
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
     throw UsageError("--resolution: expected WIDTHxHEIGHT such as 640x360, got '" + text + "'");
+  if (w < 1 || h < 1 || w > 16384 || h > 16384)
+    throw UsageError("--resolution " + text + ": width and height must be in [1, 16384]");
   rs.width = w;
   rs.height = h;
 }
@@ -129,9 +130,29 @@ void writeStats(const std::string& path, const std::string& scene, int threads, 
   });
 }
 
+int renderWithArgs(const RenderArgs& a);
+
 }  // namespace
 
 int runRender(const RenderArgs& a) {
+  try {
+    return renderWithArgs(a);
+  } catch (const std::exception& e) {
+    // Farm managers that read --progress json see why the run never started, on stdout
+    // too (stderr gets the ERROR: line from main).
+    if (a.progress == "json") {
+      std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
+                  "\"rendered\": 0, \"skipped\": 0, \"failed\": 0}\n",
+                  json::string(e.what()).c_str(), exitCodeFor(e));
+      std::fflush(stdout);
+    }
+    throw;
+  }
+}
+
+namespace {
+
+int renderWithArgs(const RenderArgs& a) {
   installSignalHandlers();
   SceneDesc scene = loadSceneFile(a.scene);
   // Command-line overrides; each checked like the scene's own values.
@@ -151,8 +172,14 @@ int runRender(const RenderArgs& a) {
   const int threads = resolveThreads(a.threads);
 
   const std::string pattern = a.output.empty() ? scene.output : a.output;
-  const std::vector<ImageFormat> formats = outputFormats(pattern, a.formats);
-  checkFramesFit(pattern, frames.size());
+  std::vector<ImageFormat> formats;
+  try {
+    formats = outputFormats(pattern, a.formats);
+    checkFramesFit(pattern, frames.size());
+  } catch (const UsageError& e) {
+    if (a.output.empty()) throw SceneError(scene.outputLoc, e.what());  // the scene's own output: where it is written
+    throw;
+  }
   // Every path of every frame, decided before anything renders.
   std::vector<std::vector<std::string>> paths;
   for (int f : frames) {
@@ -383,5 +410,7 @@ int runRender(const RenderArgs& a) {
   }
   return exitCode;
 }
+
+}  // namespace
 
 }  // namespace spindle::cli

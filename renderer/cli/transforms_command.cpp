@@ -40,7 +40,7 @@ int runTransforms(const TransformsArgs& args) {
         for (int r = 0; r < 4; ++r) m[c * 4 + r] = o.worldFromObject[c][r];
       out += head + ", \"object\": " + json::string(scene.objects[i].name) + ", \"rotation\": " + json::array(q, 4) +
              ", \"translation\": " + json::vec3(o.translation) + ", \"scale\": " + json::vec3(o.scale) +
-             ", \"world_from_object\": " + json::array(m, 16) + "}\n";
+             ", \"world_from_object\": " + json::array(m, 16) + ", \"visible\": " + (isVisible(o) ? "true" : "false") + "}\n";
     }
     const CameraState& c = state.camera;
     out += head + ", \"camera\": {\"position\": " + json::vec3(c.position) + ", \"forward\": " + json::vec3(c.forward) +

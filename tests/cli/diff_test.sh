@@ -91,4 +91,6 @@ check "sequence summary" grep -q "^3 frames: 2 pass, 0 warn, 1 fail, 0 mismatch,
 expect_exit 0 "sequence pass" "$SPINDLE" diff "$WORK/r1/f_####.png" "$WORK/r2/f_####.png" --frames 1-3
 expect_exit 4 "sequence with a missing frame" "$SPINDLE" diff "$WORK/r1/f_####.png" "$WORK/r2/f_####.png" --frames 1-4 --json
 check "sequence json summary" grep -q '^{"summary": true, "frames": 4, "pass": 3, .*"unreadable": 1' "$WORK/out.txt"
+expect_exit 4 "--scale without --diff-image" "$SPINDLE" diff a.exr a.exr --scale 10
+check "scale message" grep -q "give --diff-image OUT with it" "$WORK/err.txt"
 finish

@@ -53,7 +53,7 @@ check "no # message" grep -q "has no '#' for the frame number" "$WORK/err.txt"
 expect_exit 2 "bad resolution" "$SPINDLE" render "$SCENE" --resolution 160by90
 expect_exit 2 "bad progress" "$SPINDLE" render "$SCENE" --progress loud
 expect_exit 2 "unknown kernel build" "$SPINDLE" render "$SCENE" --shading-isa avx9000
-check "unknown kernel build message" grep -q "^ERROR: --shading-isa: 'avx9000' is not available" "$WORK/err.txt"
+check "unknown kernel build message" grep -q "^ERROR: --shading-isa: 'avx9000' is not a kernel build (auto, baseline, avx2, avx512)" "$WORK/err.txt"
 expect_exit 2 "skip and no-overwrite" "$SPINDLE" render "$SCENE" --skip-existing --no-overwrite
 check "usage errors render nothing" [ ! -e "$WORK/c" ]
 expect_exit 3 "missing scene" "$SPINDLE" render "$WORK/missing.yaml"
@@ -166,7 +166,7 @@ check "nothing on stdout or stderr" [ ! -s "$WORK/out.txt" -a ! -s "$WORK/err.tx
 expect_exit 1 "dry run with --no-overwrite and frames on disk" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/a/s_####.png" \
   --dry-run --no-overwrite --progress json
 check "dry run events" grep -q '^{"event": "planned", "frame": 1, "path": "'"$WORK"'/a/s_0001.png", "state": "error (exists)"}$' "$WORK/out.txt"
-check "dry run end" grep -q '^{"event": "end", "dry_run": true, "exit_code": 1, "render": 0, "skipped": 0, "failed": 3}$' "$WORK/out.txt"
+check "dry run end" grep -q '^{"event": "end", "dry_run": true, "exit_code": 1, "rendered": 0, "skipped": 0, "failed": 3}$' "$WORK/out.txt"
 expect_exit 0 "dry run with --skip-existing" "$SPINDLE" render "$SCENE" --frames 1-4 -o "$WORK/a/s_####.png" --dry-run --skip-existing
 
 # A scale through zero to a mirror image: every frame renders (Embree aborted on these).
@@ -176,4 +176,8 @@ check "the flip scene has the scale track" grep -q "value: \[-1, 1, 1\]" "$WORK/
 expect_exit 0 "validate a scale through zero" "$SPINDLE" validate "$WORK/flip.yaml"
 expect_exit 0 "render a scale through zero" "$SPINDLE" render "$WORK/flip.yaml" --frames 1-5 -o "$WORK/flip/s_####.exr" "${SMALL[@]}"
 check "every frame written, nothing left over" [ "$(ls -A "$WORK/flip" | wc -l)" -eq 5 ]
+# With --progress json, a run that never starts says why on stdout too.
+expect_exit 2 "json: a setup error" "$SPINDLE" render "$SCENE" --frames 1-5x --progress json -o "$WORK/fj/s_####.exr"
+check "json error event" grep -q '^{"event": "error", "frame": null, "message": "invalid frame spec' "$WORK/out.txt"
+check "json end event" grep -q '^{"event": "end", "exit_code": 2, ' "$WORK/out.txt"
 finish

@@ -52,7 +52,7 @@ expect_exit 2 "a bow-tie" "$SPINDLE" validate "$WORK/bow.yaml"
 check "a bow-tie crosses itself (not: encloses no area)" grep -q "the closed profile intersects itself" "$WORK/err.txt"
 printf 'frames: 1-3\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {keys: [{frame: 1, value: [0, 0, 0]}, {frame: 3, value: [1e39, 0, 0]}]}}]\n' >"$WORK/far.yaml"
 expect_exit 2 "a transform beyond float in some frame" "$SPINDLE" validate "$WORK/far.yaml"
-check "the frame and object are named" grep -q "far.yaml:4:11: frame 2: object 'o' has a transform that is not finite" "$WORK/err.txt"
+check "the frame and object are named" grep -q "far.yaml:4:11: frame 2: object 'o' reaches 5e+38 from the origin, beyond the ±1e15 Spindle traces" "$WORK/err.txt"
 expect_exit 1 "render fails that frame only" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
 check "the others are written" [ -s "$WORK/far/f_0001.exr" ]
 
@@ -92,4 +92,20 @@ yzx 0,0,-1 -1,0,0
 zxy 0,0,1 -1,0,0
 zyx 0,1,0 0,0,1
 TABLE
+# Beyond the coordinates Embree traces (it aborted on a camera at 1.9e18): validate names
+# it; render fails those frames, exit 1, without aborting and without leftovers.
+printf 'frames: 1-2\ncamera: {position: [0, -1.9e18, 1], look_at: [0, 0, 0]}\n' >"$WORK/farcam.yaml"
+expect_exit 2 "validate a camera beyond range" "$SPINDLE" validate "$WORK/farcam.yaml"
+check "camera range message" grep -q "farcam.yaml:2:9: frame 1: the camera is 1.9e+18 from the origin, beyond the ±1e15 Spindle traces" "$WORK/err.txt"
+expect_exit 1 "render it: no abort" "$SPINDLE" render "$WORK/farcam.yaml" -o "$WORK/fc/f_####.png" --resolution 32x18 --samples 1
+check "each frame reported once, with the location" grep -q "^ERROR: frame 2: $WORK/farcam.yaml:2:9: the camera is" "$WORK/err.txt"
+check "no leftovers" [ -z "$(ls -A "$WORK/fc" 2>/dev/null)" ]
+# render names the scene's own output key too.
+expect_exit 2 "render a scene with output x.jpg" "$SPINDLE" render "$WORK/jpg.yaml"
+check "with its location" grep -q "^ERROR: $WORK/jpg.yaml:1:9: output 'x.jpg'" "$WORK/err.txt"
+# transforms says which objects a frame hides; frame lists may have spaces ("1, 3").
+printf 'frames: 1-3\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, scale: {interpolation: linear, keys: [{frame: 1, value: [1, 1, 1]}, {frame: 3, value: [-1, 1, 1]}]}}]\n' >"$WORK/hide.yaml"
+"$SPINDLE" transforms "$WORK/hide.yaml" --frames "1, 2" >"$WORK/hide.txt"
+check "visible at frame 1" grep -q '"frame": 1, .*"visible": true}' "$WORK/hide.txt"
+check "hidden at frame 2 (scale x 0)" grep -q '"frame": 2, .*"scale": \[0, 1, 1\].*"visible": false}' "$WORK/hide.txt"
 finish
