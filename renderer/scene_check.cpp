@@ -28,11 +28,12 @@ void checkRenderable(const SceneDesc& scene) {
   std::vector<double> check;
   const size_t n = frames.size(), sampled = std::min(n, kMaxCheckedFrames);
   for (size_t k = 0; k < sampled; ++k) check.push_back(frames[sampled < 2 ? 0 : k * (n - 1) / (sampled - 1)]);
-  const auto [lo, hi] = std::minmax_element(frames.begin(), frames.end());
+  const auto range = std::minmax_element(frames.begin(), frames.end());
+  const int lo = *range.first, hi = *range.second;
   auto keyFrames = [&](const auto& keys) {
     for (const auto& key : keys) {
       const double f = key.time * scene.fps + 1;
-      if (f >= *lo && f <= *hi) check.push_back(f);
+      if (f >= lo && f <= hi) check.push_back(f);
     }
   };
   keyFrames(scene.camera.position.keys);
