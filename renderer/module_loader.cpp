@@ -79,12 +79,6 @@ const void* load(const char* fileName, const char* entryPoint, int abiVersion, s
   return it->second.table;
 }
 
-bool loaded(const char* fileName) {
-  std::lock_guard lock(mutex);
-  const auto it = modules.find(fileName);
-  return it != modules.end() && it->second.table;
-}
-
 void rethrow(const ModuleStatus& s) {
   switch (s.kind) {
     case ModuleStatus::Ok: return;

@@ -33,9 +33,6 @@ struct ModuleStatus {
 /// every place it looked) when none does.
 const void* load(const char* fileName, const char* entryPoint, int abiVersion, size_t tableSize, const char* purpose);
 
-/// Whether this process has loaded `fileName` (tests of start-up cost).
-bool loaded(const char* fileName);
-
 /// Rethrows a failed status as the exception it stands for.
 void rethrow(const ModuleStatus& status);
 

@@ -267,7 +267,7 @@ int renderWithArgs(const RenderArgs& a) {
     records.push_back({frame, "failed"});
     ++failed;
   };
-  // A frame this machine has not the memory for: the frames after it would fail alike,
+  // A frame there is not the memory for: the frames after it would fail alike,
   // so the run stops and asks to be run again (on another machine, or later).
   bool outOfMemory = false;
   auto collect = [&] {
