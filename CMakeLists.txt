@@ -123,6 +123,7 @@ add_executable(spindle
   renderer/cli/transforms_command.cpp
   renderer/cli/render_command.cpp
   renderer/cli/progress.cpp
+  renderer/cli/frame_report.cpp
   renderer/cli/signals.cpp
   renderer/cli/diff_command.cpp)
 target_include_directories(spindle PRIVATE renderer)

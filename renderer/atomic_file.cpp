@@ -37,13 +37,13 @@ std::uint32_t randomTag() {
 
 void syncPath(const std::string& path, int flags, const std::string& what) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
-  if (fd < 0) throw RenderError("cannot open " + what + " '" + path + "' to flush it: " + std::strerror(errno));
+  if (fd < 0) throw IoError("cannot open " + what + " '" + path + "' to flush it: " + std::strerror(errno), errno);
   const int rc = ::fsync(fd);
   const int err = errno;
   ::close(fd);
   // Folders on some filesystems refuse fsync (EINVAL): the rename is still atomic.
   if (rc != 0 && !(flags & O_DIRECTORY && (err == EINVAL || err == EROFS)))
-    throw RenderError("cannot flush " + what + " '" + path + "' to disk: " + std::strerror(err));
+    throw IoError("cannot flush " + what + " '" + path + "' to disk: " + std::strerror(err), err);
 }
 
 bool sameFile(int fd, const std::string& path) {
@@ -59,12 +59,12 @@ int createLockedTemporary(const std::string& finalPath, std::string& tmp) {
     if (fd < 0 && errno == EEXIST) continue;
     // errno says why a folder is unwritable (read-only, permissions, full) where an
     // image library would only say "cannot open".
-    if (fd < 0) throw RenderError("cannot write '" + finalPath + "': " + std::strerror(errno));
+    if (fd < 0) throw IoError("cannot write '" + finalPath + "': " + std::strerror(errno), errno);
     if (::flock(fd, LOCK_EX) != 0) {
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw RenderError("cannot lock '" + tmp + "': " + std::strerror(err));
+      throw IoError("cannot lock '" + tmp + "': " + std::strerror(err), err);
     }
     // A cleaner may have taken the lock in the instant between open and flock, judged
     // the file stale and removed it: then start again under a new name.
@@ -94,7 +94,7 @@ void writeAtomically(const std::string& finalPath, const std::function<void(cons
   const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw RenderError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  if (ec) throw IoError("cannot create output folder '" + dir.string() + "': " + ec.message(), ec.value());
   std::error_code typeEc;
   if (fs::exists(p, typeEc) && !fs::is_regular_file(p, typeEc))
     throw RenderError("cannot write '" + finalPath + "': a file of another kind (folder, device) is in the way");
@@ -104,11 +104,15 @@ void writeAtomically(const std::string& finalPath, const std::function<void(cons
     write(tmp);
     syncPath(tmp, O_RDONLY, "file");
     if (::rename(tmp.c_str(), finalPath.c_str()) != 0)
-      throw RenderError("cannot rename '" + tmp + "' to '" + finalPath + "': " + std::strerror(errno));
+      throw IoError("cannot rename '" + tmp + "' to '" + finalPath + "': " + std::strerror(errno), errno);
   } catch (const ResourceError&) {
     ::unlink(tmp.c_str());
     ::close(lockFd);
     throw;
+  } catch (const IoError& e) {
+    ::unlink(tmp.c_str());
+    ::close(lockFd);
+    throw IoError("cannot write '" + finalPath + "': " + e.what(), e.errorNumber());  // the system's number kept
   } catch (const std::exception& e) {
     ::unlink(tmp.c_str());
     ::close(lockFd);

@@ -60,7 +60,8 @@ struct Job {
   std::vector<ChannelSource> sources;  // in the file's channel order
   int width = 0;
   int fd = -1;
-  std::string ioError;
+  std::string ioError;  // the system's words for a failed write, and its number
+  int ioErrno = 0;
   std::vector<std::uint16_t> halves;  // packChunk's scratch
 };
 
@@ -79,7 +80,8 @@ int64_t writeToFd(exr_const_context_t, void* userData, const void* buffer, uint6
     const ssize_t n = ::pwrite(job.fd, p + done, size - done, static_cast<off_t>(offset + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      job.ioError = std::strerror(n < 0 ? errno : ENOSPC);
+      job.ioErrno = n < 0 ? errno : ENOSPC;
+      job.ioError = std::strerror(job.ioErrno);
       return -1;
     }
     done += static_cast<uint64_t>(n);
@@ -178,7 +180,7 @@ void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int
   };
   auto write = [&](int c, const std::vector<std::uint8_t>& data) {
     const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
-    if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
     check(rv, "cannot write an EXR chunk");
   };
   auto linesOf = [&](int c) { return std::min(linesPerChunk, height - c * linesPerChunk); };
@@ -240,7 +242,7 @@ void writePipelineChunks(exr_context_t ctx, int part, Job& job, int height, int 
       encode.encoding_user_data = &job;
     }
     const exr_result_t rv = exr_encoding_run(ctx, part, &encode);
-    if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
     check(rv, "cannot encode an EXR chunk");
   }
   guard.live = false;
@@ -293,7 +295,7 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   Job job;
   job.width = fb.width;
   job.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (job.fd < 0) throw RenderError(std::string("cannot open for writing: ") + std::strerror(errno));
+  if (job.fd < 0) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
   struct FdGuard {
     int& fd;
     ~FdGuard() {
@@ -341,11 +343,11 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   }
   guard.ctx = nullptr;
   const exr_result_t finished = exr_finish(&ctx);
-  if (!job.ioError.empty()) throw RenderError("cannot write: " + job.ioError);
+  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
   check(finished, "cannot finish the EXR file");
   const int fd = job.fd;
   job.fd = -1;
-  if (::close(fd) != 0) throw RenderError(std::string("cannot write: ") + std::strerror(errno));
+  if (::close(fd) != 0) throw IoError(std::strerror(errno), errno);
 }
 
 }  // namespace spindle

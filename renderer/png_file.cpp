@@ -138,7 +138,7 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   job.texts = texts.data();
   job.textCount = static_cast<int>(texts.size());
   job.file = std::fopen(path.c_str(), "wb");
-  if (!job.file) throw RenderError(std::string("cannot open for writing: ") + std::strerror(errno));
+  if (!job.file) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
   errno = 0;
   const bool encoded = encode(job);
   // A failed fwrite is libpng's "Write Error": errno says why (disk full, quota).
@@ -146,7 +146,7 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   if (std::fflush(job.file) != 0 && ioErrno == 0) ioErrno = errno;
   if (std::fclose(job.file) != 0 && ioErrno == 0) ioErrno = errno;
   if (job.abandoned) throw FrameAbandoned{};
-  if (ioErrno != 0) throw RenderError(std::string("cannot write: ") + std::strerror(ioErrno));
+  if (ioErrno != 0) throw IoError(std::strerror(ioErrno), ioErrno);
   if (!encoded) throw RenderError(std::string("cannot encode PNG: ") + job.error);
 }
 

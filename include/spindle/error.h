@@ -1,5 +1,6 @@
 #pragma once
 /// Errors and the exit codes that scripts and farm managers depend on.
+#include <cerrno>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -63,6 +64,36 @@ class RenderError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// A failure while reading or writing a file, with the system's error number: it tells a
+/// scheduler whether running the task again can help (failureKindOf).
+class IoError : public RenderError {
+ public:
+  IoError(const std::string& message, int errorNumber) : RenderError(message), errorNumber_(errorNumber) {}
+  int errorNumber() const { return errorNumber_; }
+
+ private:
+  int errorNumber_;
+};
+
+/// What a failed frame asks of whoever runs the task.
+enum class FailureKind {
+  Permanent,  ///< running it again will not help: exit 1
+  BadInput,   ///< the output cannot be written here (permission, read-only): exit 2
+  Retry,      ///< it may well work again, possibly elsewhere (memory, space, I/O, a lost mount): exit 75
+};
+
+/// The failure kind of a system error number.
+inline FailureKind failureKindOf(int errorNumber) {
+  switch (errorNumber) {
+    case ENOMEM: case ENOSPC: case EDQUOT: case EIO: case ESTALE: case ENOTCONN: case ETIMEDOUT: case EAGAIN:
+      return FailureKind::Retry;
+    case EACCES: case EPERM: case EROFS:
+      return FailureKind::BadInput;
+    default:
+      return FailureKind::Permanent;
+  }
+}
 
 /// A frame this machine cannot hold: its buffers could not be allocated. Exit code 75
 /// (kExitRetry): another machine, or this one later, may have the memory.

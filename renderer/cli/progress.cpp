@@ -34,7 +34,7 @@ void Progress::bar() {
   if (done_ == total_) std::printf("\n");
 }
 
-void Progress::frameDone(const FrameReport& r) {
+void Progress::frameDone(const FrameDone& r) {
   advance();
   const double percent = total_ > 0 ? 100.0 * done_ / total_ : 100;
   switch (mode_) {
@@ -94,13 +94,14 @@ void Progress::error(int frame, const std::string& message) {
   std::fflush(stdout);
 }
 
-void Progress::end(int exitCode, int rendered, int skipped, int failed) {
+void Progress::end(int exitCode, int rendered, int skipped, int failed, const std::string& why) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (mode_ == ProgressMode::Json)
-    std::printf("{\"event\": \"end\", \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"seconds\": %s}\n",
-                exitCode, rendered, skipped, failed, json::number(elapsed).c_str());
+    std::printf("{\"event\": \"end\", \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"seconds\": %s%s}\n",
+                exitCode, rendered, skipped, failed, json::number(elapsed).c_str(),
+                why.empty() ? "" : (", \"message\": " + json::string(why)).c_str());
   else if (mode_ == ProgressMode::OpenJd && failed)
-    std::printf("openjd_fail: %d of %d frames failed\n", failed, total_);
+    std::printf("openjd_fail: %s\n", why.c_str());
   std::fflush(stdout);
 }
 

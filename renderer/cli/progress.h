@@ -11,7 +11,7 @@ namespace spindle::cli {
 
 enum class ProgressMode { Auto, Bar, Plain, Json, OpenJd, None };
 
-struct FrameReport {
+struct FrameDone {
   int frame = 0;
   std::vector<std::string> paths;  // absolute
   double seconds = 0;
@@ -22,10 +22,12 @@ class Progress {
  public:
   Progress(ProgressMode mode, int totalFrames);
   void start(const std::string& scene, int threads, double buildSeconds);
-  void frameDone(const FrameReport& r);
+  void frameDone(const FrameDone& r);
   void frameSkipped(int frame, const std::vector<std::string>& paths);
   void error(int frame, const std::string& message);  // frame 0: not about one frame
-  void end(int exitCode, int rendered, int skipped, int failed);
+  /// The run's end; `why` (empty when all went well) is what the last stderr line says:
+  /// JSON's `message`, and OpenJD's `openjd_fail: <why>` when frames failed.
+  void end(int exitCode, int rendered, int skipped, int failed, const std::string& why = "");
   /// --dry-run: what would happen to one output file (state: render, overwrite,
   /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events.
   void planned(int frame, const std::string& path, const std::string& state);

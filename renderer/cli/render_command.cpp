@@ -16,6 +16,7 @@
 #include <system_error>
 
 #include "cli/commands.h"
+#include "cli/frame_report.h"
 #include "cli/progress.h"
 #include "cli/signals.h"
 #include "json.h"
@@ -98,17 +99,6 @@ long peakRssKiB() {
   getrusage(RUSAGE_SELF, &ru);
   return ru.ru_maxrss;
 }
-
-struct WriteResult {
-  std::string error;         // empty: written
-  bool outOfMemory = false;  // the encoder's buffers could not be allocated
-};
-
-struct FrameRecord {
-  int frame;
-  std::string status;  // rendered, skipped, failed
-  double seconds = 0, raysPerSecond = 0;
-};
 
 void writeStats(const std::string& path, const std::string& scene, int threads, const std::string& shadingIsa,
                 double buildSeconds, const std::vector<FrameRecord>& records, int exitCode) {
@@ -245,60 +235,30 @@ int renderWithArgs(const RenderArgs& a) {
   Renderer renderer(scene, options);
   progress.start(a.scene, renderer.threads(), renderer.buildSeconds());
 
-  std::vector<FrameRecord> records;
-  int rendered = 0, skipped = 0, failed = 0;
-  int exitCode = kExitOk;
-
-  // A frame's writer starts with its render and encodes rows as they become final; what
-  // is left (the last rows, fsync, rename) overlaps the next frame's render. Frames are
-  // reported in order, each before the one after it is handed over, so a stop never
-  // leaves more than one frame to finish.
-  struct Pending {
-    int frame;
-    std::vector<std::string> paths;
-    FrameStats stats;
-    std::future<WriteResult> written;
+  FrameReport report(progress, progressMode, frames.size());
+  // A frame's writer starts with its render, encodes rows as they become final and, once
+  // its files are in place, tells the report (which keeps the frame list's order). What
+  // is left of it (the last rows, fsync, rename) overlaps the next frame's render; at most
+  // one earlier write is still going when a frame starts, so two frames at most are in
+  // memory, and a stop leaves at most one frame to finish.
+  std::optional<std::future<void>> previousWrite;
+  auto waitForPreviousWrite = [&] {
+    if (previousWrite) previousWrite->get(), previousWrite.reset();
   };
-  std::optional<Pending> pending;
-  auto fail = [&](int frame, const std::string& error) {
-    const std::string msg = "frame " + std::to_string(frame) + ": " + error;
-    printError(msg);
-    progress.error(frame, msg);
-    records.push_back({frame, "failed"});
-    ++failed;
+  auto failed = [&](size_t slot, int frame, const std::vector<std::string>& ps, const std::string& error, FailureKind kind) {
+    FrameOutcome o{FrameOutcome::Kind::Failed, frame, ps};
+    o.error = error;
+    o.failure = kind;
+    report.post(slot, std::move(o));
   };
-  // A frame there is not the memory for: the frames after it would fail alike,
-  // so the run stops and asks to be run again (on another machine, or later).
-  bool outOfMemory = false;
-  auto collect = [&] {
-    if (!pending) return;
-    const WriteResult result = pending->written.get();
-    const std::string& error = result.error;
-    const int frame = pending->frame;
-    outOfMemory |= result.outOfMemory;
-    if (error.empty()) {
-      const double seconds = pending->stats.seconds;
-      const double rps = seconds > 0 ? static_cast<double>(pending->stats.rays()) / seconds : 0;
-      if (progressMode != ProgressMode::None) {  // none: errors only
-        std::string where;
-        for (const std::string& p : pending->paths) where += (where.empty() ? "" : ", ") + p;
-        std::fprintf(stderr, "frame %d: %.3f s, %.2f Mrays/s, %s\n", frame, seconds, rps / 1e6, where.c_str());
-        std::fflush(stderr);
-      }
-      progress.frameDone({frame, pending->paths, seconds, rps});
-      records.push_back({frame, "rendered", seconds, rps});
-      ++rendered;
-    } else {
-      fail(frame, error);
-    }
-    pending.reset();
-  };
-
+  bool requeue = false;
   for (size_t i = 0; i < frames.size(); ++i) {
     const int frame = frames[i];
-    if (stopRequested() || outOfMemory) break;
+    // A failure that a run elsewhere may not have (memory, space, a lost mount) would
+    // meet the frames after it too: stop, and let the task run again.
+    if (stopRequested() || report.retryRequested()) break;
     if (finishRequested()) {
-      exitCode = kExitRequeue;
+      requeue = true;
       break;
     }
     bool allExist = true, anyExists = false;
@@ -308,101 +268,114 @@ int renderWithArgs(const RenderArgs& a) {
       anyExists |= e;
     }
     if (a.skipExisting && allExist) {
-      collect();
-      progress.frameSkipped(frame, paths[i]);
-      records.push_back({frame, "skipped"});
-      ++skipped;
+      report.post(i, FrameOutcome{FrameOutcome::Kind::Skipped, frame, paths[i]});
       continue;
     }
     if (a.noOverwrite && anyExists) {
-      collect();
-      fail(frame, "'" + paths[i][0] + "' exists and --no-overwrite is set; left untouched");
+      failed(i, frame, paths[i], "'" + paths[i][0] + "' exists and --no-overwrite is set; left untouched", FailureKind::Permanent);
       continue;
     }
     try {
-      // The frame's writer starts with the render and encodes rows as they become final
-      // (RowProgress); the previous frame's write has had this render's time to finish.
-      // The writer gets the render's thread count for what is left at the end.
       std::shared_ptr<Framebuffer> fb;
       try {
         fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
       } catch (const ResourceError&) {
-        if (!pending) throw;
+        if (!previousWrite) throw;
         // The frame before it still holds its buffers while it is written: wait for that,
         // and try again with them freed (one frame in memory at a time).
-        collect();
+        waitForPreviousWrite();
         fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
       }
       auto rows = std::make_shared<RowProgress>(fb->height);
+      auto stats = std::make_shared<std::promise<FrameStats>>();
       const FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
       const std::vector<std::string> framePaths = paths[i];
       const RenderSettings settings = scene.render;
       const int encodeThreads = renderer.threads();
-      auto write = [fb, rows, meta, framePaths, formats, settings, encodeThreads]() -> WriteResult {
+      std::shared_future<FrameStats> statsKnown = stats->get_future().share();
+      auto write = [fb, rows, statsKnown, meta, framePaths, formats, settings, encodeThreads, &report, i, frame] {
+        FrameOutcome o{FrameOutcome::Kind::Failed, frame, framePaths};
         try {
           for (size_t k = 0; k < formats.size(); ++k)
             writeAtomically(framePaths[k], [&](const std::string& tmp) {
               writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
             });
+          o.kind = FrameOutcome::Kind::Rendered;
+          o.stats = statsKnown.get();
         } catch (const FrameAbandoned&) {
-          return {};  // nothing to tell: the render's own error (or the stop) is reported
+          return;  // nothing to tell: the render's own error (or the stop) is
         } catch (const ResourceError& e) {
-          return {e.what(), true};
+          o.error = e.what(), o.failure = FailureKind::Retry;
         } catch (const std::bad_alloc&) {
-          return {"out of memory while writing the frame", true};
+          o.error = "out of memory while writing the frame", o.failure = FailureKind::Retry;
+        } catch (const IoError& e) {
+          o.error = e.what(), o.failure = failureKindOf(e.errorNumber());
         } catch (const std::exception& e) {
-          return {e.what(), false};
+          o.error = e.what(), o.failure = FailureKind::Permanent;
         }
-        return {};
+        report.post(i, std::move(o));
       };
-      std::future<WriteResult> written;
+      std::future<void> written;
       try {
         written = std::async(std::launch::async, write);
       } catch (const std::system_error&) {
         // No thread to be had (a memory or process limit): write after the render instead.
         written = std::async(std::launch::deferred, write);
       }
-      FrameStats stats;
+      FrameStats frameStats;
       try {
-        renderer.renderInto(frame, *fb, &stats, &stopRequested(), rows.get());
+        renderer.renderInto(frame, *fb, &frameStats, &stopRequested(), rows.get());
       } catch (...) {
+        stats->set_value({});
         written.wait();  // it sees the frame abandoned and removes its temporary
         throw;
       }
-      collect();
-      pending = Pending{frame, framePaths, stats, std::move(written)};
+      stats->set_value(frameStats);
+      waitForPreviousWrite();
+      previousWrite = std::move(written);
     } catch (const RenderCancelled&) {
       break;
     } catch (const ResourceError& e) {
-      collect();
-      fail(frame, e.what());
-      outOfMemory = true;
+      waitForPreviousWrite();
+      failed(i, frame, paths[i], e.what(), FailureKind::Retry);
     } catch (const RenderError& e) {
-      collect();
-      fail(frame, e.what());
+      failed(i, frame, paths[i], e.what(), FailureKind::Permanent);
     }
   }
-  collect();  // a frame being written when a stop came is finished and kept
+  waitForPreviousWrite();  // a frame being written when a stop came is finished and kept
+
+  // The exit code: a signal's; else the worst failure, bad input and permanent failures
+  // before those a retry may fix; 0 only when every requested frame is on disk now.
+  const FrameReport::Totals totals = report.totals();
+  int exitCode = kExitOk;
   if (stopRequested()) exitCode = stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
-  else if (outOfMemory) exitCode = kExitRetry;
-  else if (exitCode == kExitOk && failed > 0) exitCode = kExitFrameFailed;
-  if (exitCode == kExitOk) {
-    // 0 only when every requested frame is on disk now.
+  else if (totals.badInput) exitCode = kExitUsage;
+  else if (totals.permanent) exitCode = kExitFrameFailed;
+  else if (totals.retry || requeue) exitCode = kExitRetry;
+  if (exitCode == kExitOk)
     for (const auto& ps : paths)
       for (const auto& p : ps)
         if (!regularFileExists(p)) exitCode = kExitFrameFailed;
+  // The last line on stderr says why the run ends as it does.
+  std::string why;
+  if (stopRequested()) {
+    why = std::string("stopped by ") + (stopSignal() == SIGINT ? "SIGINT" : "SIGTERM") +
+          "; finished frames are kept, the frame in progress was discarded";
+  } else if (totals.failed > 0) {
+    const int told = totals.rendered + totals.skipped + totals.failed;
+    why = std::to_string(totals.failed) + " of " + std::to_string(frames.size()) + " frames failed (first: " + totals.firstFailure +
+          ")" + (told < static_cast<int>(frames.size()) ? "; the run stopped there" : "") + "; exit " + std::to_string(exitCode) +
+          (exitCode == kExitRetry  ? ": run the rest again, where there is the memory, space or mount they need"
+           : exitCode == kExitUsage ? ": the output cannot be written there (fix it first)"
+                                    : ": running again will not help without a change");
+  } else if (requeue) {
+    why = "SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue";
   }
-  if (stopRequested()) printError(std::string("stopped by ") + (stopSignal() == SIGINT ? "SIGINT" : "SIGTERM") +
-                                  "; finished frames are kept, the frame in progress was discarded");
-  if (exitCode == kExitRequeue && !outOfMemory)
-    printError("SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue");
-  if (outOfMemory)
-    printError("stopped: a frame did not fit in the memory this process may use (see above); exit 75 asks to run the rest "
-               "again, where more is available");
-  progress.end(exitCode, rendered, skipped, failed);
+  if (!why.empty()) printError(why);
+  progress.end(exitCode, totals.rendered, totals.skipped, totals.failed, why);
   if (!a.statsFile.empty()) {
     try {
-      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), records, exitCode);
+      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), totals.records, exitCode);
     } catch (const RenderError& e) {
       printError(e.what());
       if (exitCode == kExitOk) exitCode = kExitFrameFailed;

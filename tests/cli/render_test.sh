@@ -77,9 +77,15 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
   check "read-only message" grep -qx "ERROR: output folder '$WORK/ro' is not writable: Read-only file system" "$WORK/err.txt"
   umount "$WORK/ro"
   mount -t tmpfs -o size=16k tmpfs "$WORK/full"
-  expect_exit 1 "full output folder" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 --samples 1
+  # A full disk is a failure a run elsewhere may not have: exit 75, and the run stops
+  # there (the next frames would fail alike); the last line says why.
+  expect_exit 75 "full output folder" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 --samples 1
   check "full: no partial or temporary file" [ -z "$(ls -A "$WORK/full")" ]
-  check "full: each frame reported" [ "$(grep -c '^ERROR: frame [12]: ' "$WORK/err.txt")" -eq 2 ]
+  check "full: the frame and the reason" grep -q "^ERROR: frame 1: cannot write '$WORK/full/s_0001.exr': No space left on device$" "$WORK/err.txt"
+  check "full: the last line says why" bash -c "tail -1 '$WORK/err.txt' | grep -q '^ERROR: [12] of 2 frames failed (first: frame 1: .*No space left on device).*; exit 75: run the rest again'"
+  expect_exit 75 "full output folder, openjd" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 \
+    --samples 1 --progress openjd
+  check "openjd_fail with the reason" grep -q "^openjd_fail: [12] of 2 frames failed (first: frame 1: cannot write .*No space left on device)" "$WORK/out.txt"
   umount "$WORK/full"
 else
   echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
@@ -180,4 +186,19 @@ check "every frame written, nothing left over" [ "$(ls -A "$WORK/flip" | wc -l)"
 expect_exit 2 "json: a setup error" "$SPINDLE" render "$SCENE" --frames 1-5x --progress json -o "$WORK/fj/s_####.exr"
 check "json error event" grep -q '^{"event": "error", "frame": null, "message": "invalid frame spec' "$WORK/out.txt"
 check "json end event" grep -q '^{"event": "end", "exit_code": 2, ' "$WORK/out.txt"
+# Progress is told when a frame's file is in place, not after the next frame renders:
+# 'Saved:' for frame 1 comes a frame's render time before frame 2's file.
+"$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/sv/s_####.png" --resolution 640x360 --samples 128 --progress plain \
+  >"$WORK/sv.out" 2>/dev/null &
+renderer=$!
+saved1="" file2=""
+for _ in $(seq 3000); do
+  [ -z "$saved1" ] && grep -q "^Saved: '$WORK/sv/s_0001.png'" "$WORK/sv.out" 2>/dev/null && saved1=$(date +%s.%N)
+  [ -z "$file2" ] && [ -e "$WORK/sv/s_0002.png" ] && file2=$(date +%s.%N)
+  [ -n "$file2" ] && break
+  sleep 0.01
+done
+wait "$renderer"
+check "Saved: for frame 1 came first" [ -n "$saved1" ] && [ -n "$file2" ]
+check "... a render's time before frame 2's file" awk -v a="$saved1" -v b="$file2" 'BEGIN {exit !(b - a > 0.2)}'
 finish
