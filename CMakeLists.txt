@@ -60,6 +60,7 @@ add_library(spindle_core STATIC
   renderer/image_diff.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
+  renderer/path_map.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)

@@ -4,15 +4,19 @@
 #include <string>
 #include <vector>
 
+#include "spindle/scene.h"
+
 namespace spindle::cli {
 
 struct TransformsArgs {
   std::string scene;
+  std::string pathMap;  // --path-map: OpenJD pathmapping-1.0 rules
   std::optional<std::string> frames;  // not given: the scene's range
 };
 
 struct RenderArgs {
   std::string scene;
+  std::string pathMap;         // --path-map: OpenJD pathmapping-1.0 rules for the scene, output and the scene's paths
   std::optional<std::string> frames;  // --frames or -f; not given: the scene's range (or -s/-e/-j)
   std::optional<int> start, end, step;  // Blender-style -s/-e/-j
   std::string output;          // --output; empty = the scene's
@@ -44,7 +48,11 @@ struct DiffArgs {
 };
 
 int runDiff(const DiffArgs& args);
-int runValidate(const std::string& scene);
+int runValidate(const std::string& scene, const std::string& pathMap);
+
+/// Loads `scene` through the path mapping rules in `pathMap` (none when empty): the scene
+/// file's own path first, then the paths in it; `pattern`, if given, too.
+SceneDesc loadMappedScene(const std::string& scene, const std::string& pathMap, std::string* pattern = nullptr);
 int runTransforms(const TransformsArgs& args);
 
 /// Prints "ERROR: message" on stderr: the stable prefix farm error regexes look for.

@@ -19,14 +19,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("spindle ") + SPINDLE_VERSION);
 
-  std::string validateScene;
-  auto* validate = app.add_subcommand("validate", "Check a scene file; render nothing");
+  std::string validateScene, validatePathMap;
+  auto* validate = app.add_subcommand("validate", "Check a scene file as render would; render nothing");
   validate->add_option("scene", validateScene, "Scene file (YAML)")->required();
+  validate->add_option("--path-map", validatePathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
 
   cli::TransformsArgs transforms;
   auto* transformsCmd = app.add_subcommand("transforms", "Print per-frame transforms as JSON lines");
   transformsCmd->add_option("scene", transforms.scene, "Scene file (YAML)")->required();
   transformsCmd->add_option("-f,--frames", transforms.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
+  transformsCmd->add_option("--path-map", transforms.pathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
 
   cli::RenderArgs render;
   int start = 0, end = 0, step = 1;
@@ -54,6 +56,8 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--index-base", render.indexBase, "Index of the first task (default 1)");
   renderCmd->add_flag("--dry-run", render.dryRun, "Print the frames and paths that would be written; render nothing");
   renderCmd->add_option("--stats", render.statsFile, "Write a JSON summary (per-frame seconds, rays/s, peak memory)");
+  renderCmd->add_option("--path-map", render.pathMap,
+                        "OpenJD pathmapping-1.0 rules applied to the scene path, the output pattern and the scene's paths");
   renderCmd->add_option("--embree-config", render.embreeConfig, "Embree device configuration (default isa=avx2)");
   renderCmd->add_option("--shading-isa", render.shadingIsa,
                          "Build of Spindle's kernels: auto (default), baseline, avx2 or avx512; all give the same bits");
@@ -103,7 +107,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*validate) return cli::runValidate(validateScene);
+    if (*validate) return cli::runValidate(validateScene, validatePathMap);
     if (*renderCmd) return cli::runRender(render);
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);

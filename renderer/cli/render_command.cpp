@@ -142,9 +142,10 @@ int runRender(const RenderArgs& a) {
 
 namespace {
 
-int renderWithArgs(const RenderArgs& a) {
+int renderWithArgs(const RenderArgs& args) {
   installSignalHandlers();
-  SceneDesc scene = loadSceneFile(a.scene);
+  RenderArgs a = args;  // the output pattern goes through the path mapping too
+  SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output);
   // Command-line overrides; each checked like the scene's own values.
   if (a.samples) {
     if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");

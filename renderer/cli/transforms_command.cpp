@@ -6,6 +6,7 @@
 #include "json.h"
 #include "spindle/animation.h"
 #include "spindle/frame_spec.h"
+#include "spindle/path_map.h"
 #include "spindle/scene_check.h"
 #include "spindle/scene_loader.h"
 
@@ -17,8 +18,17 @@ void printError(const std::string& message) {
   std::fflush(stderr);
 }
 
-int runValidate(const std::string& scenePath) {
-  const SceneDesc scene = loadSceneFile(scenePath);
+SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathMap, std::string* pattern) {
+  if (pathMap.empty()) return loadSceneFile(scenePath);
+  const PathMap map = PathMap::fromFile(pathMap);
+  SceneDesc scene = loadSceneFile(map.map(scenePath));
+  map.mapScenePaths(scene);
+  if (pattern && !pattern->empty()) *pattern = map.map(*pattern);
+  return scene;
+}
+
+int runValidate(const std::string& scenePath, const std::string& pathMap) {
+  const SceneDesc scene = loadMappedScene(scenePath, pathMap);
   checkRenderable(scene);
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
               scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
@@ -26,7 +36,7 @@ int runValidate(const std::string& scenePath) {
 }
 
 int runTransforms(const TransformsArgs& args) {
-  const SceneDesc scene = loadSceneFile(args.scene);
+  const SceneDesc scene = loadMappedScene(args.scene, args.pathMap);
   const std::vector<int> frames = args.frames ? parseFrameSpec(*args.frames) : scene.frames.frames;
   std::string out;
   for (int frame : frames) {

@@ -201,4 +201,26 @@ done
 wait "$renderer"
 check "Saved: for frame 1 came first" [ -n "$saved1" ] && [ -n "$file2" ]
 check "... a render's time before frame 2's file" awk -v a="$saved1" -v b="$file2" 'BEGIN {exit !(b - a > 0.2)}'
+# Path mapping (OpenJD pathmapping-1.0): a scene written on Windows, its output and the
+# scene path given the Windows way, rendered on Linux.
+mkdir -p "$WORK/pm/shots"
+sed 's|^output: .*|output: "Z:\\\\Shots\\\\renders\\\\torus_####.png"|' "$SCENE" >"$WORK/pm/shots/scene.yaml"
+check "the scene names a Windows output" grep -q '^output: "Z:' "$WORK/pm/shots/scene.yaml"
+cat >"$WORK/pm/rules.json" <<JSON
+{"version": "pathmapping-1.0",
+ "path_mapping_rules": [
+   {"source_path_format": "WINDOWS", "source_path": "Z:\\\\", "destination_path": "$WORK/pm/elsewhere"},
+   {"source_path_format": "WINDOWS", "source_path": "z:/shots", "destination_path": "$WORK/pm/shots"}]}
+JSON
+expect_exit 0 "render with --path-map" "$SPINDLE" render 'Z:\shots\scene.yaml' --path-map "$WORK/pm/rules.json" -f 1 \
+  --resolution 64x36 --samples 1 --progress plain
+check "the mapped output" grep -qx "Saved: '$WORK/pm/shots/renders/torus_0001.png'" "$WORK/out.txt"
+check "the longest rule won" [ ! -e "$WORK/pm/elsewhere" ]
+expect_exit 0 "validate with --path-map" "$SPINDLE" validate 'Z:\shots\scene.yaml' --path-map "$WORK/pm/rules.json"
+expect_exit 0 "-o through the map too" "$SPINDLE" render 'Z:\shots\scene.yaml' --path-map "$WORK/pm/rules.json" -f 1 \
+  -o 'Z:\shots\o\f_####.exr' --resolution 64x36 --samples 1
+check "-o mapped" [ -s "$WORK/pm/shots/o/f_0001.exr" ]
+printf '{"version": "pathmapping-9"}' >"$WORK/pm/bad.json"
+expect_exit 2 "a bad rules file" "$SPINDLE" render "$SCENE" --path-map "$WORK/pm/bad.json"
+check "its location" grep -q "bad.json:1:13: path mapping: version" "$WORK/err.txt"
 finish

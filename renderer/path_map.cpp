@@ -1,0 +1,159 @@
+#include "spindle/path_map.h"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+#include "spindle/error.h"
+#include "yaml_document.h"
+
+namespace spindle {
+
+namespace {
+
+/// A path's components: the first is the root ("/", "Z:\", "\\server\share\") when it
+/// has one; empty components and "." are dropped, ".." is kept (as OpenJD keeps it).
+struct Parts {
+  std::vector<std::string> parts;
+  bool trailingSlash = false;
+};
+
+Parts split(const std::string& path, bool windows) {
+  Parts out;
+  auto isSep = [&](char c) { return c == '/' || (windows && c == '\\'); };
+  size_t i = 0;
+  if (windows) {
+    if (path.size() >= 2 && std::isalpha(static_cast<unsigned char>(path[0])) && path[1] == ':') {
+      std::string root = path.substr(0, 2);
+      i = 2;
+      if (i < path.size() && isSep(path[i])) root += '\\', ++i;
+      out.parts.push_back(root);
+    } else if (path.size() >= 2 && isSep(path[0]) && isSep(path[1])) {  // \\server\share
+      size_t j = 2, k = 0;
+      std::string root = "\\\\";
+      for (; j < path.size() && k < 2; ++j) {
+        if (isSep(path[j])) {
+          root += '\\';
+          ++k;
+          continue;
+        }
+        root += path[j];
+      }
+      if (k < 2) root += '\\';
+      out.parts.push_back(root);
+      i = j;
+    } else if (!path.empty() && isSep(path[0])) {
+      out.parts.push_back("\\");
+      i = 1;
+    }
+  } else if (!path.empty() && path[0] == '/') {
+    out.parts.push_back("/");
+    i = 1;
+  }
+  std::string part;
+  for (; i <= path.size(); ++i) {
+    if (i == path.size() || isSep(path[i])) {
+      if (!part.empty() && part != ".") out.parts.push_back(part);
+      part.clear();
+    } else {
+      part += path[i];
+    }
+  }
+  out.trailingSlash = !path.empty() && isSep(path.back()) && out.parts.size() > 1;
+  return out;
+}
+
+bool sameComponent(const std::string& a, const std::string& b, bool windows) {
+  if (!windows) return a == b;
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const char x = a[i] == '/' ? '\\' : a[i], y = b[i] == '/' ? '\\' : b[i];
+    if (std::tolower(static_cast<unsigned char>(x)) != std::tolower(static_cast<unsigned char>(y))) return false;
+  }
+  return true;
+}
+
+std::string join(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const std::string& p : parts) {
+    if (out.empty()) out = p;
+    else out += (out.back() == '/' ? "" : "/") + p;
+  }
+  return out;
+}
+
+}  // namespace
+
+PathMap::PathMap(std::vector<Rule> rules) : rules_(std::move(rules)) {
+  std::stable_sort(rules_.begin(), rules_.end(), [](const Rule& a, const Rule& b) {
+    return split(a.source, a.windows).parts.size() > split(b.source, b.windows).parts.size();
+  });
+}
+
+std::string PathMap::map(const std::string& path) const {
+  for (const Rule& rule : rules_) {
+    const Parts source = split(rule.source, rule.windows), in = split(path, rule.windows);
+    if (source.parts.empty() || in.parts.size() < source.parts.size()) continue;
+    bool match = true;
+    for (size_t i = 0; i < source.parts.size() && match; ++i) match = sameComponent(source.parts[i], in.parts[i], rule.windows);
+    if (!match) continue;
+    std::vector<std::string> out = split(rule.destination, false).parts;
+    out.insert(out.end(), in.parts.begin() + static_cast<long>(source.parts.size()), in.parts.end());
+    return join(out) + (in.trailingSlash ? "/" : "");
+  }
+  return path;
+}
+
+void PathMap::mapScenePaths(SceneDesc& scene) const { scene.output = map(scene.output); }
+
+PathMap PathMap::fromFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError("cannot read path mapping rules '" + file + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  // JSON is YAML: the scene parser reads it, positions and limits included.
+  const auto root = parseYaml(text.str(), file);
+  auto fail = [&](const YamlNode& n, const std::string& message) { throw SceneError({file, n.line, n.col}, message); };
+  auto find = [](const YamlNode& map, const std::string& key) -> const YamlNode* {
+    for (size_t i = 0; i < map.keys.size(); ++i)
+      if (map.keys[i]->text == key) return map.items[i].get();
+    return nullptr;
+  };
+  if (!root->isMap()) fail(*root, "path mapping: expected an object with version and path_mapping_rules");
+  const YamlNode* version = find(*root, "version");
+  if (!version || version->text != "pathmapping-1.0")
+    fail(version ? *version : *root, "path mapping: version must be \"pathmapping-1.0\"");
+  const YamlNode* list = find(*root, "path_mapping_rules");
+  if (!list || !list->isSequence()) fail(list ? *list : *root, "path mapping: path_mapping_rules must be a list");
+  for (size_t i = 0; i < root->keys.size(); ++i)
+    if (root->keys[i]->text != "version" && root->keys[i]->text != "path_mapping_rules")
+      fail(*root->keys[i], "path mapping: unknown key '" + root->keys[i]->text + "'");
+  std::vector<Rule> rules;
+  for (const auto& item : list->items) {
+    if (!item->isMap()) fail(*item, "path mapping rule: expected an object");
+    for (size_t i = 0; i < item->keys.size(); ++i) {
+      const std::string& k = item->keys[i]->text;
+      if (k != "source_path_format" && k != "source_path" && k != "destination_path")
+        fail(*item->keys[i], "path mapping rule: unknown key '" + k + "' (source_path_format, source_path, destination_path)");
+    }
+    Rule rule;
+    const YamlNode* format = find(*item, "source_path_format");
+    const YamlNode* source = find(*item, "source_path");
+    const YamlNode* dest = find(*item, "destination_path");
+    if (!format || !source || !dest) fail(*item, "path mapping rule: needs source_path_format, source_path and destination_path");
+    std::string f = format->text;
+    std::transform(f.begin(), f.end(), f.begin(), [](unsigned char c) { return std::toupper(c); });
+    if (f != "WINDOWS" && f != "POSIX") fail(*format, "path mapping rule: source_path_format must be WINDOWS or POSIX");
+    rule.windows = f == "WINDOWS";
+    if (!source->isScalar() || source->text.empty()) fail(*source, "path mapping rule: source_path must be a non-empty string");
+    if (!dest->isScalar() || dest->text.empty() || dest->text[0] != '/')
+      fail(*dest, "path mapping rule: destination_path must be an absolute POSIX path (this is Linux)");
+    rule.source = source->text;
+    rule.destination = dest->text;
+    rules.push_back(std::move(rule));
+  }
+  return PathMap(std::move(rules));
+}
+
+}  // namespace spindle
