@@ -6,18 +6,23 @@
 #
 #   source tests/farm/slurm_cluster.sh; slurm_up; ...; slurm_down
 #
-# After slurm_up, SLURM_CONF is exported for sbatch/squeue/scontrol.
-set -euo pipefail
+# After slurm_up, SLURM_CONF is exported for sbatch/squeue/scontrol. Sourcing it changes
+# none of the caller's shell options, and slurm_down removes only what slurm_up made:
+# its subfolders, and $SLURM_CI_DIR itself only when slurm_up created it and it is then
+# empty. Its own names start with _sc_ or _SC_, so none of the caller's variables change.
 
-W="${SLURM_CI_DIR:-/tmp/slurm-ci}"
-CTLD_PORT="${SLURM_CI_CTLD_PORT:-6817}"
-SLURMD_PORT="${SLURM_CI_SLURMD_PORT:-6818}"
+_SC_DIR="${SLURM_CI_DIR:-/tmp/slurm-ci}"
+_SC_PARTS=(etc munge state spool log pid)
+_SC_MADE_DIR=".slurm-cluster-made-this-folder"   # in $_SC_DIR: slurm_up created $_SC_DIR
+_SC_MADE_PARTS=".slurm-cluster-made-its-parts"   # in $_SC_DIR: slurm_up created the _SC_PARTS
+_SC_CTLD_PORT="${SLURM_CI_CTLD_PORT:-6817}"
+_SC_SLURMD_PORT="${SLURM_CI_SLURMD_PORT:-6818}"
 
-_log() { echo "slurm_cluster: $*" >&2; }
+_sc_log() { echo "slurm_cluster: $*" >&2; }
 
-# Stops one daemon by the PID in $W/pid/NAME, checking it is the process we started.
-_stop_pid() {
-  local name="$1" file="$W/pid/$1" pid comm
+# Stops one daemon by the PID in $_SC_DIR/pid/NAME, checking it is the process we started.
+_sc_stop_pid() {
+  local name="$1" file="$_SC_DIR/pid/$1" pid comm
   [ -f "$file" ] || return 0
   pid=$(cat "$file")
   comm=$(cat "/proc/$pid/comm" 2>/dev/null || true)
@@ -36,52 +41,68 @@ _stop_pid() {
 }
 
 slurm_down() {
-  if [ -f "$W/etc/slurm.conf" ] && [ -f "$W/pid/slurmctld" ]; then
-    export SLURM_CONF="$W/etc/slurm.conf"
+  [ -f "$_SC_DIR/$_SC_MADE_PARTS" ] || return 0  # nothing of ours here
+  if [ -f "$_SC_DIR/etc/slurm.conf" ] && [ -f "$_SC_DIR/pid/slurmctld" ]; then
+    export SLURM_CONF="$_SC_DIR/etc/slurm.conf"
     scancel --quiet --user=root >/dev/null 2>&1 || true
     for _ in $(seq 1 50); do
       [ -z "$(squeue -h 2>/dev/null)" ] && break
       sleep 0.2
     done
   fi
-  _stop_pid slurmd slurmd
-  _stop_pid slurmctld slurmctld
-  _stop_pid munged munged
-  rm -rf "$W"
+  _sc_stop_pid slurmd slurmd
+  _sc_stop_pid slurmctld slurmctld
+  _sc_stop_pid munged munged
+  local p
+  for p in "${_SC_PARTS[@]}"; do rm -rf "${_SC_DIR:?}/$p"; done
+  rm -f "$_SC_DIR/$_SC_MADE_PARTS"
+  if [ -f "$_SC_DIR/$_SC_MADE_DIR" ]; then
+    rm -f "$_SC_DIR/$_SC_MADE_DIR"
+    rmdir "$_SC_DIR" 2>/dev/null || true  # only when nothing else is left in it
+  fi
 }
 
-_port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
+_sc_port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
 
 slurm_up() {
+  local p
   slurm_down
-  for p in "$CTLD_PORT" "$SLURMD_PORT"; do
-    _port_free "$p" || { _log "port $p is in use (set SLURM_CI_CTLD_PORT / SLURM_CI_SLURMD_PORT)"; return 1; }
+  for p in "$_SC_CTLD_PORT" "$_SC_SLURMD_PORT"; do
+    _sc_port_free "$p" || { _sc_log "port $p is in use (set SLURM_CI_CTLD_PORT / SLURM_CI_SLURMD_PORT)"; return 1; }
   done
-  mkdir -p "$W"/{etc,munge,state,spool,log,pid}
-  chmod 0755 "$W" "$W/munge"  # munged needs its socket folder world-executable
+  for p in "${_SC_PARTS[@]}"; do
+    [ ! -e "$_SC_DIR/$p" ] || { _sc_log "$_SC_DIR/$p is in the way (not ours to remove): choose another SLURM_CI_DIR"; return 1; }
+  done
+  if [ ! -e "$_SC_DIR" ]; then
+    mkdir -p "$_SC_DIR"
+    : >"$_SC_DIR/$_SC_MADE_DIR"
+  fi
+  : >"$_SC_DIR/$_SC_MADE_PARTS"
+  for p in "${_SC_PARTS[@]}"; do mkdir "$_SC_DIR/$p"; done
+  chmod 0755 "$_SC_DIR" "$_SC_DIR/munge"  # munged needs its socket folder world-executable
 
-  mungekey --create --keyfile="$W/munge/munge.key" >/dev/null 2>&1 || mungekey -c -k "$W/munge/munge.key"
-  chmod 400 "$W/munge/munge.key"
-  munged -F --key-file "$W/munge/munge.key" --socket "$W/munge/munge.sock" \
-    --pid-file "$W/munge/munged.pid" --log-file "$W/log/munged.log" --seed-file "$W/munge/munge.seed" \
-    >"$W/log/munged.out" 2>&1 &
-  echo $! >"$W/pid/munged"
+  mungekey --create --keyfile="$_SC_DIR/munge/munge.key" >/dev/null 2>&1 || mungekey -c -k "$_SC_DIR/munge/munge.key"
+  chmod 400 "$_SC_DIR/munge/munge.key"
+  munged -F --key-file "$_SC_DIR/munge/munge.key" --socket "$_SC_DIR/munge/munge.sock" \
+    --pid-file "$_SC_DIR/munge/munged.pid" --log-file "$_SC_DIR/log/munged.log" --seed-file "$_SC_DIR/munge/munge.seed" \
+    >"$_SC_DIR/log/munged.out" 2>&1 &
+  echo $! >"$_SC_DIR/pid/munged"
   local end=$((SECONDS + 15))
-  until munge -S "$W/munge/munge.sock" -n 2>/dev/null | unmunge -S "$W/munge/munge.sock" >/dev/null 2>&1; do
-    [ $SECONDS -lt $end ] || { _log "munged did not come up"; cat "$W/log/munged.log" "$W/log/munged.out" >&2 || true; return 1; }
+  until munge -S "$_SC_DIR/munge/munge.sock" -n 2>/dev/null | unmunge -S "$_SC_DIR/munge/munge.sock" >/dev/null 2>&1; do
+    [ $SECONDS -lt $end ] || { _sc_log "munged did not come up"; cat "$_SC_DIR/log/munged.log" "$_SC_DIR/log/munged.out" >&2 || true; return 1; }
     sleep 0.05
   done
 
-  cat >"$W/etc/slurm.conf" <<CONF
+  cat >"$_SC_DIR/etc/slurm.conf" <<CONF
 ClusterName=spindle-ci
 SlurmctldHost=localhost(127.0.0.1)
-SlurmctldPort=$CTLD_PORT
-SlurmdPort=$SLURMD_PORT
+SlurmctldPort=$_SC_CTLD_PORT
+SlurmdPort=$_SC_SLURMD_PORT
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$W/munge/munge.sock
+AuthInfo=socket=$_SC_DIR/munge/munge.sock
 MpiDefault=none
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
@@ -91,40 +112,40 @@ SelectTypeParameters=CR_CPU
 SchedulerParameters=batch_sched_delay=0
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/filetxt
-JobCompLoc=$W/log/jobcomp.txt
+JobCompLoc=$_SC_DIR/log/jobcomp.txt
 MailProg=/bin/true
 ReturnToService=2
 SlurmdParameters=config_overrides
-StateSaveLocation=$W/state
-SlurmdSpoolDir=$W/spool
-SlurmctldPidFile=$W/pid/slurmctld.pid
-SlurmdPidFile=$W/pid/slurmd.pid
-SlurmctldLogFile=$W/log/slurmctld.log
-SlurmdLogFile=$W/log/slurmd.log
+StateSaveLocation=$_SC_DIR/state
+SlurmdSpoolDir=$_SC_DIR/spool
+SlurmctldPidFile=$_SC_DIR/pid/slurmctld.pid
+SlurmdPidFile=$_SC_DIR/pid/slurmd.pid
+SlurmctldLogFile=$_SC_DIR/log/slurmctld.log
+SlurmdLogFile=$_SC_DIR/log/slurmd.log
 KillWait=5
 MinJobAge=300
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=ci Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
-  export SLURM_CONF="$W/etc/slurm.conf"
+  export SLURM_CONF="$_SC_DIR/etc/slurm.conf"
 
-  slurmctld -D -i -f "$SLURM_CONF" >"$W/log/slurmctld.out" 2>&1 &
-  echo $! >"$W/pid/slurmctld"
+  slurmctld -D -i -f "$SLURM_CONF" >"$_SC_DIR/log/slurmctld.out" 2>&1 &
+  echo $! >"$_SC_DIR/pid/slurmctld"
   end=$((SECONDS + 20))
   until timeout 3 scontrol ping 2>/dev/null | grep -q UP; do
-    [ $SECONDS -lt $end ] || { _log "slurmctld did not come up"; tail -5 "$W/log/slurmctld.log" "$W/log/munged.log" >&2 || true; return 1; }
+    [ $SECONDS -lt $end ] || { _sc_log "slurmctld did not come up"; tail -5 "$_SC_DIR/log/slurmctld.log" "$_SC_DIR/log/munged.log" >&2 || true; return 1; }
     sleep 0.1
   done
 
-  slurmd -D -N localhost -f "$SLURM_CONF" >"$W/log/slurmd.out" 2>&1 &
-  echo $! >"$W/pid/slurmd"
+  slurmd -D -N localhost -f "$SLURM_CONF" >"$_SC_DIR/log/slurmd.out" 2>&1 &
+  echo $! >"$_SC_DIR/pid/slurmd"
   end=$((SECONDS + 20))
   while [ $SECONDS -lt $end ]; do
     case "$(timeout 3 sinfo -h -N -n localhost -o %T 2>/dev/null)" in idle*|mixed*|allocated*) return 0 ;; esac
     sleep 0.1
   done
-  _log "the node did not become idle"
-  tail -5 "$W/log/slurmd.log" >&2 || true
+  _sc_log "the node did not become idle"
+  tail -5 "$_SC_DIR/log/slurmd.log" >&2 || true
   return 1
 }
 
@@ -135,6 +156,6 @@ slurm_wait() {
     [ -z "$(squeue -h -j "$job" -t PD,R,CF,CG,S 2>/dev/null)" ] && return 0
     sleep 0.2
   done
-  _log "job $job still queued after $limit s"
+  _sc_log "job $job still queued after $limit s"
   return 1
 }

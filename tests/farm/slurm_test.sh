@@ -2,7 +2,11 @@
 # Spindle on a real Slurm cluster (one node on localhost): a 24-frame sequence as an
 # array of 4 chunks must equal a single-process render byte for byte; a task cancelled
 # with scancel in the middle of a frame must leave no partial or temporary file; the
-# resubmission must complete the sequence without re-rendering finished frames.
+# resubmission must complete the sequence without re-rendering finished frames. Then
+# submit.sh: an output path with spaces, a quote, '$' and non-ASCII under LC_ALL=C; a
+# cancelled array whose check job fails naming the missing frames; mistakes refused at
+# submit with nothing queued or made; --threads honoured. Last, slurm_cluster.sh leaves
+# the caller's shell options and files alone.
 # Exits 77 (reported by ctest as skipped) only where Slurm can't be installed or run.
 set -euo pipefail
 SPINDLE="$(realpath "$1")"
@@ -22,7 +26,10 @@ fi
 
 WORK="$(mktemp -d /tmp/spindle-slurm.XXXXXX)"
 chmod 0755 "$WORK"  # munged refuses a socket below a folder others cannot enter
-export SLURM_CI_DIR="$WORK/cluster"
+# The cluster shares $WORK with the test's files: slurm_down must remove only its own.
+export SLURM_CI_DIR="$WORK"
+options_before=$(bash -c 'set -o; shopt')
+options_after=$(bash -c 'source "$1"; set -o; shopt' _ "$SRC/tests/farm/slurm_cluster.sh")
 source "$SRC/tests/farm/slurm_cluster.sh"
 cleanup() { slurm_down || true; rm -rf "$WORK"; }
 trap cleanup EXIT
@@ -79,6 +86,57 @@ for f in $(seq -w 1 24); do
   check "completed frame $f equals the single-process frame" cmp -s "$WORK/ref/f_00$f.exr" "$WORK/cancel/f_00$f.exr"
 done
 check "no temporary files at the end" [ -z "$(find "$WORK" -name '.*tmp-*')" ]
+
+# 3. Paths that must survive the batch script: spaces, a quote, a '$' and non-ASCII, in
+#    the C locale (cron jobs, bare containers), where printf %q writes $'...' quoting.
+odd="$WORK/odd dir/it's \$x café"
+ids=$(LC_ALL=C "$SUBMIT" "$SCENE" 1-4 2 "$odd/b.####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check)
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
+check "frames under the odd path" [ "$(ls "$odd" | grep -c '^b\.000[1-4]\.png$')" -eq 4 ]
+check "nothing strayed elsewhere" [ -z "$(find "$WORK" -name 'b.0001.png' -not -path "$odd/*")" ]
+check "the check job agrees" grep -q "all 4 frames on disk" "$odd/logs/${checkjob}-check.out"
+
+# 4. A failing array: its check job still runs (afterany) and fails within bounded time,
+#    listing what is missing, instead of pending forever.
+ids=$("$SUBMIT" "$SCENE" 1-6 3 "$WORK/fail/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check -- --hold)
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+scancel "$job"
+scontrol release "$checkjob"  # --hold went to both jobs, as every sbatch option does
+check "the check job of a cancelled array ends" slurm_wait "$checkjob" 60
+check "... and fails" bash -c "scontrol -o show job $checkjob | grep -q 'JobState=FAILED.*ExitCode=1:0'"
+check "... naming the missing frames" grep -q "^missing frames: 1,2,3,4,5,6$" "$WORK/fail/logs/${checkjob}-check.out"
+
+# 5. Mistakes are refused at submit, with nothing queued and nothing made.
+queued_before=$(squeue -h | wc -l)
+set +e
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" --resolution 320by180 >/dev/null 2>"$WORK/bad.err"; code=$?
+set -e
+check "a bad render argument: exit 2 ($code)" [ "$code" -eq 2 ]
+check "spindle's reason is shown" grep -q -- "--resolution: expected WIDTHxHEIGHT" "$WORK/bad.err"
+set +e
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" -- --partition=nonesuch >/dev/null 2>"$WORK/bad2.err"; code2=$?
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" --max-running 0 >/dev/null 2>"$WORK/bad3.err"; code3=$?
+"$SUBMIT" --spindle "$SPINDLE" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --samples >/dev/null 2>"$WORK/bad4.err"; code4=$?
+set -e
+check "a bad sbatch option: exit 2 ($code2)" [ "$code2" -eq 2 ]
+check "--max-running 0: exit 2 ($code3)" [ "$code3" -eq 2 ]
+check "a missing value: exit 2 ($code4)" [ "$code4" -eq 2 ]
+check "... named" grep -q -- "--samples needs a value" "$WORK/bad4.err"
+check "nothing was queued" [ "$(squeue -h | wc -l)" -eq "$queued_before" ]
+check "nothing was made" [ ! -e "$WORK/bad" ]
+
+# 6. --threads given to submit.sh wins over the task's CPUs (one task: its stats say).
+ids=$("$SUBMIT" "$SCENE" 1-2 2 "$WORK/thr/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --threads 1 \
+      --render-arg --stats --render-arg "$WORK/thr/stats.json" -- --cpus-per-task=2)
+slurm_wait "$(echo "$ids" | sed -n 1p)" 60
+check "the task rendered with --threads 1" grep -q '"threads": 1,' "$WORK/thr/stats.json"
+
+# 7. Sourcing the cluster script changed no shell option; slurm_down removed only its parts.
+check "sourcing slurm_cluster.sh leaves the shell's options alone" [ "$options_before" = "$options_after" ]
+slurm_down
+check "slurm_down removed its parts" [ ! -e "$WORK/etc" -a ! -e "$WORK/munge" -a ! -e "$WORK/.slurm-cluster-made-its-parts" ]
+check "... and nothing else" [ -d "$WORK/ref" -a -d "$WORK/thr" ]
 
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
