@@ -1,5 +1,6 @@
 #include "yaml_document.h"
 
+#include <optional>
 #include <sstream>
 
 #include <yaml-cpp/eventhandler.h>
@@ -16,6 +17,7 @@ class TreeBuilder : public YAML::EventHandler {
   TreeBuilder(const std::string& file, const YamlLimits& limits) : file_(file), limits_(limits) {}
 
   std::unique_ptr<YamlNode> root;
+  std::optional<SceneError> keyError;  // the first key that is not a plain name
 
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
@@ -98,7 +100,10 @@ class TreeBuilder : public YAML::EventHandler {
     // In a map, events alternate key, value.
     std::unique_ptr<YamlNode>& pending = stack_.back().pendingKey;
     if (!pending) {
-      if (node->kind != YamlNode::Kind::Scalar) fail(node->line, node->col, "map keys must be plain names");
+      // Told only once the document has parsed: yaml-cpp reads an unclosed '[' or '{'
+      // as a key first, and its syntax error then says what is really wrong.
+      if (node->kind != YamlNode::Kind::Scalar && !keyError)
+        keyError = SceneError({file_, node->line, node->col}, "map keys must be plain names");
       for (const auto& k : parent->keys)
         if (k->text == node->text)
           fail(node->line, node->col, "duplicate key '" + node->text + "' (first at line " +
@@ -138,6 +143,7 @@ std::unique_ptr<YamlNode> parseYaml(const std::string& text, const std::string& 
   } catch (const YAML::Exception& e) {
     throw SceneError({fileName, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
   }
+  if (builder.keyError) throw *builder.keyError;
   if (!builder.root) {
     auto empty = std::make_unique<YamlNode>();
     empty->line = 1;

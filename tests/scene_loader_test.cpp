@@ -146,6 +146,14 @@ TEST(SceneLoader, SyntaxErrorHasPosition) {
   EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
 }
 
+// yaml-cpp reads an unclosed '{' or '[' at the top as a complex key; the syntax error
+// is what the user needs to hear, and a real complex key is still named as such.
+TEST(SceneLoader, UnclosedFlowIsASyntaxError) {
+  EXPECT_NE(errorOf("{\"fps\": 24, ").find("s.yaml:1:1: YAML syntax error: end of map flow not found"), std::string::npos);
+  EXPECT_NE(errorOf("[1, 2").find("YAML syntax error: end of sequence flow not found"), std::string::npos);
+  EXPECT_NE(errorOf("frames:\n  [1, 2]: 3\n").find("s.yaml:2:3: map keys must be plain names"), std::string::npos);
+}
+
 TEST(SceneLoader, DuplicateKeys) {
   EXPECT_NE(errorOf("fps: 24\nfps: 25\n").find("s.yaml:2:1: duplicate key 'fps'"), std::string::npos);
 }
