@@ -128,12 +128,15 @@ int runRender(const RenderArgs& a) {
   try {
     return renderWithArgs(a);
   } catch (const std::exception& e) {
-    // Farm managers that read --progress json see why the run never started, on stdout
-    // too (stderr gets the ERROR: line from main).
+    // Farm managers that read --progress json or openjd see why the run never started, on
+    // stdout too (stderr gets the ERROR: line from main).
     if (a.progress == "json") {
       std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
                   "\"rendered\": 0, \"skipped\": 0, \"failed\": 0}\n",
                   json::string(e.what()).c_str(), exitCodeFor(e));
+      std::fflush(stdout);
+    } else if (a.progress == "openjd") {
+      std::printf("openjd_fail: %s\n", e.what());
       std::fflush(stdout);
     }
     throw;

@@ -90,6 +90,9 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
 else
   echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
 fi
+# A run that cannot start tells OpenJD why, too.
+expect_exit 2 "a bad argument, openjd" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/x/s_####.png" --resolution 3by3 --progress openjd
+check "openjd_fail for a run that cannot start" grep -q "^openjd_fail: --resolution: expected WIDTHxHEIGHT" "$WORK/out.txt"
 # Temporaries a killed Spindle left (SIGKILL, the OOM killer) are removed by the next run
 # into the folder once no process holds their lock; a locked one (a live writer, maybe on
 # another machine) stays, whatever host and pid its name carries.
