@@ -131,9 +131,10 @@ int runRender(const RenderArgs& a) {
     // Farm managers that read --progress json or openjd see why the run never started, on
     // stdout too (stderr gets the ERROR: line from main).
     if (a.progress == "json") {
+      const std::string why = json::string(e.what());
       std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
-                  "\"rendered\": 0, \"skipped\": 0, \"failed\": 0}\n",
-                  json::string(e.what()).c_str(), exitCodeFor(e));
+                  "\"rendered\": 0, \"skipped\": 0, \"failed\": 0, \"message\": %s}\n",
+                  why.c_str(), exitCodeFor(e), why.c_str());
       std::fflush(stdout);
     } else if (a.progress == "openjd") {
       std::printf("openjd_fail: %s\n", e.what());

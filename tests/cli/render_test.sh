@@ -188,7 +188,7 @@ check "every frame written, nothing left over" [ "$(ls -A "$WORK/flip" | wc -l)"
 # With --progress json, a run that never starts says why on stdout too.
 expect_exit 2 "json: a setup error" "$SPINDLE" render "$SCENE" --frames 1-5x --progress json -o "$WORK/fj/s_####.exr"
 check "json error event" grep -q '^{"event": "error", "frame": null, "message": "invalid frame spec' "$WORK/out.txt"
-check "json end event" grep -q '^{"event": "end", "exit_code": 2, ' "$WORK/out.txt"
+check "json end event, with the reason" grep -q '^{"event": "end", "exit_code": 2, .*"message": "invalid frame spec' "$WORK/out.txt"
 # Progress is told when a frame's file is in place, not after the next frame renders:
 # 'Saved:' for frame 1 comes a frame's render time before frame 2's file.
 "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/sv/s_####.png" --resolution 640x360 --samples 128 --progress plain \
