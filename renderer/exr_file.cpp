@@ -331,7 +331,9 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   for (int i = 0; i < fileChannels->num_channels; ++i)
     for (const ChannelSource& c : channels)
       if (std::strcmp(c.name, fileChannels->entries[i].name.str) == 0) job.sources.push_back(c);
-  check(exr_write_header(ctx), "cannot write the EXR header");
+  const exr_result_t header = exr_write_header(ctx);
+  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);  // a full disk is told as such
+  check(header, "cannot write the EXR header");
   int chunks = 0, linesPerChunk = 0;
   check(exr_get_chunk_count(ctx, part, &chunks), "cannot count the EXR chunks");
   check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");

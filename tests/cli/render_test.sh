@@ -86,6 +86,13 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
   expect_exit 75 "full output folder, openjd" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/full/s_####.exr" --resolution 320x180 \
     --samples 1 --progress openjd
   check "openjd_fail with the reason" grep -q "^openjd_fail: [12] of 2 frames failed (first: frame 1: cannot write .*No space left on device)" "$WORK/out.txt"
+  # A disk already full fails the EXR header itself: still told as no space (75), not 1.
+  dd if=/dev/zero of="$WORK/full/filler" bs=4k count=64 2>/dev/null || true
+  for fmt in exr png; do
+    expect_exit 75 "an already full disk, $fmt" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/full/t_####.$fmt" --resolution 8x8 --samples 1
+    check "... no space, $fmt" grep -q "^ERROR: frame 1: cannot write .*No space left on device$" "$WORK/err.txt"
+  done
+  rm -f "$WORK/full/filler"
   umount "$WORK/full"
 else
   echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
