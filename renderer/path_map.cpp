@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -108,8 +110,10 @@ std::string PathMap::map(const std::string& path) const {
 void PathMap::mapScenePaths(SceneDesc& scene) const { scene.output = map(scene.output); }
 
 PathMap PathMap::fromFile(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw InputError("cannot read path mapping rules '" + file + "': it is a directory");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError("cannot read path mapping rules '" + file + "'");
+  if (!in) throw InputError("cannot read path mapping rules '" + file + "': " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
   // JSON is YAML: the scene parser reads it, positions and limits included.

@@ -88,7 +88,7 @@ class TreeBuilder : public YAML::EventHandler {
   void close() { stack_.pop_back(); }
   void attach(std::unique_ptr<YamlNode> node) {
     if (stack_.empty()) {
-      if (root) fail(node->line, node->col, "more than one YAML document in a scene file");
+      if (root) fail(node->line, node->col, "more than one YAML document in the file (one scene or one set of rules a file)");
       root = std::move(node);
       return;
     }

@@ -65,4 +65,5 @@ TEST(PathMap, RulesFileAndItsMistakes) {
                 .find("unknown key 'extra'"),
             std::string::npos);
   EXPECT_THROW(PathMap::fromFile((dir.path / "missing.json").string()), InputError);
+  EXPECT_THROW(PathMap::fromFile(dir.path.string()), InputError);  // a folder: unreadable, exit 3
 }
