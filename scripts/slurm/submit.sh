@@ -6,8 +6,10 @@
 # --test-only; on any refusal nothing is queued or created, exit 2.
 set -euo pipefail
 
-usage() {
-  cat >&2 <<'USAGE'
+usage() {  # usage [EXIT]: --help prints it on stdout and exits 0
+  local code="${1:-2}"
+  if [ "$code" -eq 0 ]; then exec 3>&1; else exec 3>&2; fi
+  cat >&3 <<'USAGE'
 usage: scripts/slurm/submit.sh SCENE FIRST-LAST CHUNK OUTPUT_PATTERN [options] [-- sbatch options]
 
 Options, in any order:
@@ -24,9 +26,12 @@ Options, in any order:
                         its outcome, lists the frames that are not on disk and fails
                         unless every frame is there
   --no-output-check     this host does not see the output folder: check everything else
+Everything after -- goes to sbatch, for both jobs, except --dependency and --hold, which
+only the array gets (the check job waits for the array). --array, --output and --error
+are submit.sh's own: use CHUNK and --logs.
 Prints the array job id (and the check job id with --check) on stdout.
 USAGE
-  exit 2
+  exit "$code"
 }
 die() { echo "submit.sh: $*" >&2; exit 2; }
 
@@ -36,6 +41,9 @@ while [ $# -gt 0 ]; do
     --spindle | --samples | --resolution | --threads | --format | --path-map | --embree-config | --shading-isa | \
       --tile-size | --render-arg | --max-running | --logs)
       [ $# -ge 2 ] || die "$1 needs a value"
+      # "--logs --check" would take the next option as the value; only --render-arg passes
+      # options on.
+      [ "$1" = --render-arg ] || [[ "$2" != --* ]] || die "$1 needs a value, got the option '$2'"
       case "$1" in
         --spindle) SPINDLE="$2" ;;
         --render-arg) RENDER+=("$2") ;;
@@ -48,11 +56,24 @@ while [ $# -gt 0 ]; do
       shift 2 ;;
     --check) CHECK=1; shift ;;
     --no-output-check) OUTPUT_CHECK=0; shift ;;
-    -h | --help) usage ;;
+    -h | --help) usage 0 ;;
     --) shift; SBATCH=("$@"); break ;;
     -[0-9]*) POS+=("$1"); shift ;;  # a frame range that starts below zero
     -*) die "unknown option '$1' (see --help)" ;;
     *) POS+=("$1"); shift ;;
+  esac
+done
+# The check job waits for the array and nothing else: a --dependency or --hold given after
+# -- is the array's alone (a held check job would wait forever after a cancelled array).
+CHECK_SBATCH=()
+for ((i = 0; i < ${#SBATCH[@]}; i++)); do
+  o="${SBATCH[i]}"
+  case "$o" in
+    --array | --array=* | -a | -a?* | --output | --output=* | -o | -o?* | --error | --error=* | -e | -e?*)
+      die "sbatch option '$o' is submit.sh's own: CHUNK makes the array, --logs places the logs" ;;
+    --dependency=* | -d?* | --hold | -H) ;;
+    --dependency | -d) i=$((i + 1)) ;;
+    *) CHECK_SBATCH+=("$o") ;;
   esac
 done
 [ ${#POS[@]} -eq 4 ] || { echo "submit.sh: expected SCENE FIRST-LAST CHUNK OUTPUT_PATTERN (got ${#POS[@]} arguments)" >&2; usage; }
@@ -86,8 +107,29 @@ fi
 FRAMES=$(grep -o '"event": "planned", "frame": -\?[0-9]*' "$TMP/plan.json" | uniq | wc -l)
 [ "$FRAMES" -gt 0 ] || die "no frames in '$RANGE'"
 TASKS=$(( (FRAMES + CHUNK - 1) / CHUNK ))
-[ -n "$LOGS" ] || LOGS="$(dirname "$PATTERN")/logs"
+# Logs go beside the frames as the tasks see them: the first frame's folder in spindle's
+# own plan, after any --path-map (a plain-mode dry run: "frame N PATH STATE" lines).
+if [ -z "$LOGS" ]; then
+  if [ "$OUTPUT_CHECK" -eq 1 ]; then
+    first=$("$SPINDLE" render "$SCENE" --frames "$RANGE" -o "$PATTERN" "${RENDER[@]}" --dry-run --progress plain 2>/dev/null | head -1 || true)
+    first="${first#frame * }"
+    first=$(printf '%s' "$first" | sed -E 's/ (render|overwrite|skip \(exists\)|error \(exists\))$//')
+    [[ "$first" == /* ]] || die "cannot tell where the frames go from spindle's plan: give --logs DIR"
+    LOGS="$(dirname "$first")/logs"
+  else
+    # Not seen from here: beside the pattern as given, when that is a path of this platform.
+    case "$PATTERN" in /*) ;; *) die "--no-output-check with a pattern of another platform: give --logs DIR" ;; esac
+    for ((i = 0; i < ${#RENDER[@]}; i++)); do
+      [ "${RENDER[i]}" != --path-map ] || die "--no-output-check with --path-map: give --logs DIR (the pattern may be mapped)"
+    done
+    LOGS="$(dirname "$PATTERN")/logs"
+  fi
+fi
 case "$LOGS" in /*) ;; *) LOGS="$(pwd)/$LOGS" ;; esac
+# Slurm reads % in an output name as a pattern letter (%u: the user), and a backslash as
+# "no patterns at all": escape the one, refuse the other.
+case "$LOGS" in *\\*) die "the logs folder '$LOGS' has a backslash, which Slurm's file names cannot hold: give --logs DIR" ;; esac
+SLURM_LOGS="${LOGS//%/%%}"
 
 # 2. The batch scripts are bash scripts (not sbatch --wrap, which /bin/sh runs): printf
 #    %q quotes every argument so that any path survives (spaces, quotes, $, non-ASCII in
@@ -119,8 +161,8 @@ quoted() { printf ' %q' "$@"; }
 
 # 3. sbatch checks its options, then the jobs are queued. The logs folder is made only
 #    now, and removed again (with any folder made for it) if sbatch refuses after all.
-array_opts=(--parsable --job-name=spindle --array="0-$((TASKS - 1))$MAX" -o "$LOGS/%A_%a.out")
-check_opts=(--parsable --job-name=spindle-check -o "$LOGS/%j-check.out")
+array_opts=(--parsable --job-name=spindle --array="0-$((TASKS - 1))$MAX" -o "$SLURM_LOGS/%A_%a.out")
+check_opts=(--parsable --job-name=spindle-check -o "$SLURM_LOGS/%j-check.out")
 if ! sbatch --test-only "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" >/dev/null 2>"$TMP/sbatch.err"; then
   echo "submit.sh: sbatch refuses these options (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
@@ -139,7 +181,7 @@ if ! job=$(sbatch "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" 2>"$TMP/
 fi
 echo "$job"
 if [ "$CHECK" -eq 1 ]; then
-  if ! check=$(sbatch "${check_opts[@]}" --dependency="afterany:${job%%;*}" --kill-on-invalid-dep=yes "${SBATCH[@]}" \
+  if ! check=$(sbatch "${check_opts[@]}" --dependency="afterany:${job%%;*}" --kill-on-invalid-dep=yes "${CHECK_SBATCH[@]}" \
       "$TMP/check.sbatch" 2>"$TMP/sbatch.err"); then
     echo "submit.sh: the array $job is queued, but sbatch refused its check job:" >&2
     cat "$TMP/sbatch.err" >&2

@@ -6,12 +6,15 @@
 #
 #   source tests/farm/slurm_cluster.sh; slurm_up; ...; slurm_down
 #
-# After slurm_up, SLURM_CONF is exported for sbatch/squeue/scontrol. Sourcing it changes
+# After slurm_up, SLURM_CONF is exported for sbatch/squeue/scontrol (slurm_down puts back
+# what it was). A folder that was there keeps its mode after slurm_down. Sourcing it changes
 # none of the caller's shell options, and slurm_down removes only what slurm_up made:
 # its subfolders, and $SLURM_CI_DIR itself only when slurm_up created it and it is then
 # empty. Its own names start with _sc_ or _SC_, so none of the caller's variables change.
 
-_SC_DIR="${SLURM_CI_DIR:-/tmp/slurm-ci}"
+# The folder is read when slurm_up runs (SLURM_CI_DIR may be set after sourcing), and
+# slurm_down works on the one slurm_up used.
+_sc_dir() { echo "${_SC_UP_DIR:-${SLURM_CI_DIR:-/tmp/slurm-ci}}"; }
 _SC_PARTS=(etc munge state spool log pid)
 _SC_MADE_DIR=".slurm-cluster-made-this-folder"   # in $_SC_DIR: slurm_up created $_SC_DIR
 _SC_MADE_PARTS=".slurm-cluster-made-its-parts"   # in $_SC_DIR: slurm_up created the _SC_PARTS
@@ -41,7 +44,11 @@ _sc_stop_pid() {
 }
 
 slurm_down() {
+  local _SC_DIR
+  _SC_DIR=$(_sc_dir)
   [ -f "$_SC_DIR/$_SC_MADE_PARTS" ] || return 0  # nothing of ours here
+  local mode
+  mode=$(cat "$_SC_DIR/$_SC_MADE_PARTS" 2>/dev/null || true)
   if [ -f "$_SC_DIR/etc/slurm.conf" ] && [ -f "$_SC_DIR/pid/slurmctld" ]; then
     export SLURM_CONF="$_SC_DIR/etc/slurm.conf"
     scancel --quiet --user=root >/dev/null 2>&1 || true
@@ -59,14 +66,23 @@ slurm_down() {
   if [ -f "$_SC_DIR/$_SC_MADE_DIR" ]; then
     rm -f "$_SC_DIR/$_SC_MADE_DIR"
     rmdir "$_SC_DIR" 2>/dev/null || true  # only when nothing else is left in it
+  elif [ -n "$mode" ]; then
+    chmod "$mode" "$_SC_DIR" 2>/dev/null || true  # the folder's own mode, as it was
   fi
+  # SLURM_CONF as it was before slurm_up.
+  if [ "${_SC_OLD_CONF+set}" = set ]; then
+    if [ "$_SC_OLD_CONF" = "<unset>" ]; then unset SLURM_CONF; else export SLURM_CONF="$_SC_OLD_CONF"; fi
+    unset _SC_OLD_CONF
+  fi
+  unset _SC_UP_DIR
 }
 
 _sc_port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
 
 slurm_up() {
-  local p
+  local p _SC_DIR
   slurm_down
+  _SC_DIR=$(_sc_dir)
   for p in "$_SC_CTLD_PORT" "$_SC_SLURMD_PORT"; do
     _sc_port_free "$p" || { _sc_log "port $p is in use (set SLURM_CI_CTLD_PORT / SLURM_CI_SLURMD_PORT)"; return 1; }
   done
@@ -76,8 +92,12 @@ slurm_up() {
   if [ ! -e "$_SC_DIR" ]; then
     mkdir -p "$_SC_DIR"
     : >"$_SC_DIR/$_SC_MADE_DIR"
+    : >"$_SC_DIR/$_SC_MADE_PARTS"
+  else
+    stat -c %a "$_SC_DIR" >"$_SC_DIR/$_SC_MADE_PARTS"  # its mode, restored by slurm_down
   fi
-  : >"$_SC_DIR/$_SC_MADE_PARTS"
+  _SC_UP_DIR="$_SC_DIR"
+  _SC_OLD_CONF="${SLURM_CONF-<unset>}"
   for p in "${_SC_PARTS[@]}"; do mkdir "$_SC_DIR/$p"; done
   chmod 0755 "$_SC_DIR" "$_SC_DIR/munge"  # munged needs its socket folder world-executable
 

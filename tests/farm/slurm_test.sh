@@ -25,12 +25,14 @@ if [ $missing -eq 1 ]; then
 fi
 
 WORK="$(mktemp -d /tmp/spindle-slurm.XXXXXX)"
-chmod 0755 "$WORK"  # munged refuses a socket below a folder others cannot enter
-# The cluster shares $WORK with the test's files: slurm_down must remove only its own.
-export SLURM_CI_DIR="$WORK"
+chmod 0711 "$WORK"  # slurm_up opens it to 0755 for munged's socket; slurm_down puts this back
 options_before=$(bash -c 'set -o; shopt')
 options_after=$(bash -c 'source "$1"; set -o; shopt' _ "$SRC/tests/farm/slurm_cluster.sh")
+unset SLURM_CONF
 source "$SRC/tests/farm/slurm_cluster.sh"
+# Set after sourcing, read by slurm_up. The cluster shares $WORK with the test's files:
+# slurm_down must remove only its own.
+export SLURM_CI_DIR="$WORK"
 cleanup() { slurm_down || true; rm -rf "$WORK"; }
 trap cleanup EXIT
 failures=0; passes=0
@@ -89,7 +91,7 @@ check "no temporary files at the end" [ -z "$(find "$WORK" -name '.*tmp-*')" ]
 
 # 3. Paths that must survive the batch script: spaces, a quote, a '$' and non-ASCII, in
 #    the C locale (cron jobs, bare containers), where printf %q writes $'...' quoting.
-odd="$WORK/odd dir/it's \$x café"
+odd="$WORK/odd dir/it's \$x %u café"  # %u: a Slurm file-name pattern letter too
 ids=$(LC_ALL=C "$SUBMIT" "$SCENE" 1-4 2 "$odd/b.####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check)
 job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
 slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
@@ -101,8 +103,7 @@ check "the check job agrees" grep -q "all 4 frames on disk" "$odd/logs/${checkjo
 #    listing what is missing, instead of pending forever.
 ids=$("$SUBMIT" "$SCENE" 1-6 3 "$WORK/fail/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check -- --hold)
 job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
-scancel "$job"
-scontrol release "$checkjob"  # --hold went to both jobs, as every sbatch option does
+scancel "$job"  # the check job was not held: --hold is the array's alone
 check "the check job of a cancelled array ends" slurm_wait "$checkjob" 60
 check "... and fails" bash -c "scontrol -o show job $checkjob | grep -q 'JobState=FAILED.*ExitCode=1:0'"
 check "... naming the missing frames" grep -q "^missing frames: 1,2,3,4,5,6$" "$WORK/fail/logs/${checkjob}-check.out"
@@ -123,8 +124,25 @@ check "a bad sbatch option: exit 2 ($code2)" [ "$code2" -eq 2 ]
 check "--max-running 0: exit 2 ($code3)" [ "$code3" -eq 2 ]
 check "a missing value: exit 2 ($code4)" [ "$code4" -eq 2 ]
 check "... named" grep -q -- "--samples needs a value" "$WORK/bad4.err"
+set +e
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" --logs --check >/dev/null 2>"$WORK/bad5.err"; code5=$?
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" -- --array=0-3 >/dev/null 2>"$WORK/bad6.err"; code6=$?
+"$SUBMIT" --help >"$WORK/help.out" 2>&1; code7=$?
+set -e
+check "--logs followed by an option: exit 2 ($code5)" [ "$code5" -eq 2 ]
+check "an --array of one's own: exit 2 ($code6)" [ "$code6" -eq 2 ]
+check "--help: exit 0 ($code7)" [ "$code7" -eq 0 ]
+check "... nothing made by them" [ ! -e ./--check ]
 check "nothing was queued" [ "$(squeue -h | wc -l)" -eq "$queued_before" ]
 check "nothing was made" [ ! -e "$WORK/bad" ]
+
+# A Windows scene's output, mapped on the nodes: the logs go beside the mapped frames.
+printf '{"version": "pathmapping-1.0", "path_mapping_rules": [{"source_path_format": "WINDOWS", "source_path": "Z:\\\\shots", "destination_path": "%s"}]}\n' \
+  "$WORK/win" >"$WORK/rules.json"
+ids=$("$SUBMIT" "$SCENE" 1-2 2 'Z:\shots\b_####.png' --spindle "$SPINDLE" --resolution 64x36 --samples 1 --path-map "$WORK/rules.json")
+slurm_wait "$(echo "$ids" | sed -n 1p)" 60
+check "mapped frames" [ -f "$WORK/win/b_0001.png" -a -f "$WORK/win/b_0002.png" ]
+check "... with their logs beside them" [ -n "$(ls "$WORK/win/logs" 2>/dev/null)" ]
 
 # 6. --threads given to submit.sh wins over the task's CPUs (one task: its stats say).
 ids=$("$SUBMIT" "$SCENE" 1-2 2 "$WORK/thr/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --threads 1 \
@@ -137,6 +155,8 @@ check "sourcing slurm_cluster.sh leaves the shell's options alone" [ "$options_b
 slurm_down
 check "slurm_down removed its parts" [ ! -e "$WORK/etc" -a ! -e "$WORK/munge" -a ! -e "$WORK/.slurm-cluster-made-its-parts" ]
 check "... and nothing else" [ -d "$WORK/ref" -a -d "$WORK/thr" ]
+check "... put the folder's mode back" [ "$(stat -c %a "$WORK")" = 711 ]
+check "... and SLURM_CONF as it was (unset)" [ -z "${SLURM_CONF+set}" ]
 
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
