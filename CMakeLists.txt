@@ -31,15 +31,15 @@ target_compile_options(spindle_flags INTERFACE
   -fno-trapping-math)
 
 add_library(spindle_core STATIC
-  renderer/rotation.cpp
-  renderer/interpolation.cpp
-  renderer/frame_spec.cpp
-  renderer/yaml_document.cpp
-  renderer/scene_loader.cpp
-  renderer/scene_check.cpp
-  renderer/animation.cpp
-  renderer/profile.cpp
-  renderer/revolve.cpp
+  renderer/animation/rotation.cpp
+  renderer/animation/interpolation.cpp
+  renderer/scene/frame_spec.cpp
+  renderer/scene/yaml_document.cpp
+  renderer/scene/scene_loader.cpp
+  renderer/scene/scene_check.cpp
+  renderer/animation/animation.cpp
+  renderer/geometry/profile.cpp
+  renderer/geometry/revolve.cpp
   renderer/json.cpp
   renderer/sampling.cpp
   renderer/embree_accel.cpp
@@ -60,7 +60,7 @@ add_library(spindle_core STATIC
   renderer/image_diff.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
-  renderer/path_map.cpp
+  renderer/scene/path_map.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)

@@ -8,7 +8,7 @@
 #include <glm/glm.hpp>
 
 #include "ray_packet.h"
-#include "spindle/mesh.h"
+#include "spindle/geometry/mesh.h"
 
 namespace spindle {
 

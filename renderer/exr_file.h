@@ -7,7 +7,7 @@
 #include "spindle/framebuffer.h"
 #include "spindle/image_io.h"
 #include "spindle/row_progress.h"
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

@@ -11,7 +11,7 @@
 #include "ray_packet.h"
 #include "shading.h"
 #include "spindle/framebuffer.h"
-#include "spindle/mesh.h"
+#include "spindle/geometry/mesh.h"
 #include "spindle/renderer.h"
 
 namespace spindle {

@@ -21,9 +21,9 @@
 #include "packet_tracer.h"
 #include "shading.h"
 #include "shading_isa.h"
-#include "spindle/animation.h"
+#include "spindle/animation/animation.h"
 #include "spindle/error.h"
-#include "spindle/mesh.h"
+#include "spindle/geometry/mesh.h"
 #include "spindle/sampling.h"
 
 namespace spindle {

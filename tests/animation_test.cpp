@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/animation.h"
-#include "spindle/interpolation.h"
-#include "spindle/scene_loader.h"
+#include "spindle/animation/animation.h"
+#include "spindle/animation/interpolation.h"
+#include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "spindle/error.h"
-#include "spindle/frame_spec.h"
+#include "spindle/scene/frame_spec.h"
 
 using namespace spindle;
 

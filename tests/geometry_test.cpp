@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/mesh.h"
-#include "spindle/profile.h"
+#include "spindle/geometry/mesh.h"
+#include "spindle/geometry/profile.h"
 
 using namespace spindle;
 

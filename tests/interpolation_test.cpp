@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/interpolation.h"
-#include "spindle/rotation.h"
+#include "spindle/animation/interpolation.h"
+#include "spindle/animation/rotation.h"
 
 using namespace spindle;
 

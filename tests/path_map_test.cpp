@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "spindle/error.h"
-#include "spindle/path_map.h"
+#include "spindle/scene/path_map.h"
 #include "test_files.h"
 
 using namespace spindle;

@@ -8,7 +8,7 @@
 #include "cpu_features.h"
 #include "spindle/image_io.h"
 #include "spindle/renderer.h"
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/rotation.h"
+#include "spindle/animation/rotation.h"
 
 using namespace spindle;
 

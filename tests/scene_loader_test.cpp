@@ -1,7 +1,7 @@
 // The loader from strings: a valid scene, and each kind of error at its line:col.
 #include <gtest/gtest.h>
 
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
 

@@ -15,7 +15,7 @@
 #include "spindle/image_io.h"
 #include "spindle/renderer.h"
 #include "spindle/row_progress.h"
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 #include "test_files.h"
 
 using namespace spindle;

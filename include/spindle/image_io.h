@@ -10,7 +10,7 @@
 
 #include "spindle/framebuffer.h"
 #include "spindle/row_progress.h"
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

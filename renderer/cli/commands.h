@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle::cli {
 

@@ -7,7 +7,7 @@
 #include "cli/commands.h"
 #include "json.h"
 #include "spindle/error.h"
-#include "spindle/frame_spec.h"
+#include "spindle/scene/frame_spec.h"
 #include "spindle/image_diff.h"
 #include "spindle/output_path.h"
 

@@ -21,11 +21,11 @@
 #include "cli/signals.h"
 #include "json.h"
 #include "spindle/atomic_file.h"
-#include "spindle/frame_spec.h"
+#include "spindle/scene/frame_spec.h"
 #include "spindle/image_io.h"
 #include "spindle/output_path.h"
 #include "spindle/renderer.h"
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 namespace fs = std::filesystem;
 

@@ -4,11 +4,11 @@
 
 #include "cli/commands.h"
 #include "json.h"
-#include "spindle/animation.h"
-#include "spindle/frame_spec.h"
-#include "spindle/path_map.h"
-#include "spindle/scene_check.h"
-#include "spindle/scene_loader.h"
+#include "spindle/animation/animation.h"
+#include "spindle/scene/frame_spec.h"
+#include "spindle/scene/path_map.h"
+#include "spindle/scene/scene_check.h"
+#include "spindle/scene/scene_loader.h"
 
 namespace spindle::cli {
 

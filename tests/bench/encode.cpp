@@ -21,7 +21,7 @@
 #include "spindle/atomic_file.h"
 #include "spindle/image_io.h"
 #include "spindle/renderer.h"
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 namespace {
 double median(std::vector<double> v) {

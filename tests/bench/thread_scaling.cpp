@@ -11,7 +11,7 @@
 #include <exception>
 
 #include "spindle/renderer.h"
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 int main(int argc, char** argv) {
   if (argc != 4) {

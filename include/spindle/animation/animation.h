@@ -8,7 +8,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

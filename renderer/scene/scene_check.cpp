@@ -1,9 +1,9 @@
-#include "spindle/scene_check.h"
+#include "spindle/scene/scene_check.h"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "spindle/animation.h"
+#include "spindle/animation/animation.h"
 #include "spindle/error.h"
 #include "spindle/image_io.h"
 #include "spindle/output_path.h"

@@ -1,4 +1,4 @@
-#include "spindle/profile.h"
+#include "spindle/geometry/profile.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "spindle/interpolation.h"
+#include "spindle/animation/interpolation.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // Scene file → SceneDesc. Every value is checked where it is read, and every error
 // names the file, line and column of the offending node.
-#include "spindle/scene_loader.h"
+#include "spindle/scene/scene_loader.h"
 
 #include <cerrno>
 #include <charconv>
@@ -13,10 +13,10 @@
 #include <set>
 #include <sstream>
 
-#include "spindle/animation.h"
-#include "spindle/frame_spec.h"
-#include "spindle/profile.h"
-#include "yaml_document.h"
+#include "spindle/animation/animation.h"
+#include "spindle/scene/frame_spec.h"
+#include "spindle/geometry/profile.h"
+#include "scene/yaml_document.h"
 
 namespace spindle {
 

@@ -1,4 +1,4 @@
-#include "spindle/frame_spec.h"
+#include "spindle/scene/frame_spec.h"
 
 #include <algorithm>
 #include <charconv>

@@ -6,7 +6,7 @@
 
 #include <glm/glm.hpp>
 
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

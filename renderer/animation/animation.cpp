@@ -1,4 +1,4 @@
-#include "spindle/animation.h"
+#include "spindle/animation/animation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "spindle/interpolation.h"
+#include "spindle/animation/interpolation.h"
 
 namespace spindle {
 

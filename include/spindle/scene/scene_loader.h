@@ -3,7 +3,7 @@
 /// key order. Errors are SceneError ("file:line:col: ..."); a missing file is InputError.
 #include <string>
 
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

@@ -4,7 +4,7 @@
 /// (a format Spindle writes, a '#' when there are several frames), the modules its
 /// settings need, and its tracks over its frame range (a camera or a transform that is
 /// not finite in some frame).
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

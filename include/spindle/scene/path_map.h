@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "spindle/scene.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 

@@ -1,4 +1,4 @@
-#include "spindle/path_map.h"
+#include "spindle/scene/path_map.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "spindle/error.h"
-#include "yaml_document.h"
+#include "scene/yaml_document.h"
 
 namespace spindle {
 

@@ -1,4 +1,4 @@
-#include "yaml_document.h"
+#include "scene/yaml_document.h"
 
 #include <optional>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "spindle/rotation.h"
+#include "spindle/animation/rotation.h"
 
 #include <cmath>
 

@@ -1,8 +1,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "spindle/mesh.h"
-#include "spindle/profile.h"
+#include "spindle/geometry/mesh.h"
+#include "spindle/geometry/profile.h"
 
 namespace spindle {
 
