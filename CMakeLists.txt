@@ -41,23 +41,23 @@ add_library(spindle_core STATIC
   renderer/geometry/profile.cpp
   renderer/geometry/revolve.cpp
   renderer/json.cpp
-  renderer/sampling.cpp
-  renderer/embree_accel.cpp
-  renderer/shading.cpp
-  renderer/packet_tracer.cpp
-  renderer/cpu_features.cpp
-  renderer/shading_isa.cpp
-  renderer/row_progress.cpp
-  renderer/renderer.cpp
-  renderer/frame_attributes.cpp
-  renderer/deflate.cpp
-  renderer/half_float.cpp
-  renderer/exr_file.cpp
-  renderer/srgb8.cpp
-  renderer/png_file.cpp
-  renderer/image_io.cpp
-  renderer/module_loader.cpp
-  renderer/image_diff.cpp
+  renderer/trace/sampling.cpp
+  renderer/trace/embree_accel.cpp
+  renderer/trace/shading.cpp
+  renderer/trace/packet_tracer.cpp
+  renderer/trace/cpu_features.cpp
+  renderer/trace/shading_isa.cpp
+  renderer/image/row_progress.cpp
+  renderer/trace/renderer.cpp
+  renderer/image/frame_attributes.cpp
+  renderer/image/deflate.cpp
+  renderer/image/half_float.cpp
+  renderer/image/exr_file.cpp
+  renderer/image/srgb8.cpp
+  renderer/image/png_file.cpp
+  renderer/image/image_io.cpp
+  renderer/image/module_loader.cpp
+  renderer/image/image_diff.cpp
   renderer/atomic_file.cpp
   renderer/output_path.cpp
   renderer/scene/path_map.cpp
@@ -67,7 +67,7 @@ target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
 target_compile_definitions(spindle_core PUBLIC ${SPINDLE_CORE_DEFINITIONS})
 
 # The shading kernels once more for wider x86-64 levels, chosen at run time by
-# renderer/shading_isa.cpp (the baseline build above runs everywhere). Same source, same
+# renderer/trace/shading_isa.cpp (the baseline build above runs everywhere). Same source, same
 # floating-point rules, so the same bits; tests/kernel_symbols.sh checks that these
 # objects define nothing the linker could share with the baseline code.
 set(SPINDLE_KERNEL_OBJECTS "")
@@ -79,7 +79,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     string(MAKE_C_IDENTIFIER "SPINDLE_CAN_${_march}" _can)
     check_cxx_compiler_flag(-march=${_march} ${_can})
     if(${_can})
-      add_library(spindle_kernel_${_isa} OBJECT renderer/packet_tracer.cpp)
+      add_library(spindle_kernel_${_isa} OBJECT renderer/trace/packet_tracer.cpp)
       target_include_directories(spindle_kernel_${_isa} PRIVATE include renderer)
       target_compile_definitions(spindle_kernel_${_isa} PRIVATE ${SPINDLE_CORE_DEFINITIONS} SPINDLE_KERNEL_NS=kernel_${_isa})
       # Optimised in Debug too: unoptimised code would emit inline functions and templates
@@ -101,7 +101,7 @@ target_link_libraries(spindle_core
   PRIVATE spindle_flags embree TBB::tbb OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE yaml-cpp Threads::Threads
           ${CMAKE_DL_LIBS})
 
-# Modules (renderer/module_loader.h): libraries that are costly to load, in shared objects
+# Modules (renderer/image/module_loader.h): libraries that are costly to load, in shared objects
 # beside the executable that it loads only when a command needs them.
 #   spindle-oiio.so     OpenImageIO (~260 shared libraries, 0.3 s): reading and comparing images
 #   spindle-exr-dwa.so  OpenEXR's C++ library (2.3 ms): DWAA/DWAB frames
@@ -114,9 +114,9 @@ function(spindle_module target file)
   target_compile_definitions(${target} PRIVATE ${SPINDLE_CORE_DEFINITIONS})
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
-spindle_module(spindle_oiio spindle-oiio renderer/oiio_images.cpp renderer/atomic_file.cpp)
+spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
-spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/exr_dwa.cpp renderer/frame_attributes.cpp)
+spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)
 target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)
 
 add_executable(spindle

@@ -12,12 +12,12 @@
 #include <gtest/gtest.h>
 #include <Imath/half.h>
 
-#include "half_float.h"
+#include "image/half_float.h"
 #include "spindle/atomic_file.h"
 #include "spindle/error.h"
-#include "spindle/image_io.h"
+#include "spindle/image/image_io.h"
 #include "spindle/output_path.h"
-#include "srgb8.h"
+#include "image/srgb8.h"
 #include "test_files.h"
 #include "writer_reference.h"
 

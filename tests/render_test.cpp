@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "cpu_features.h"
-#include "spindle/image_io.h"
-#include "spindle/renderer.h"
+#include "trace/cpu_features.h"
+#include "spindle/image/image_io.h"
+#include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
 
 using namespace spindle;

@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 
 #include "spindle/atomic_file.h"
-#include "spindle/image_io.h"
-#include "spindle/renderer.h"
-#include "spindle/row_progress.h"
+#include "spindle/image/image_io.h"
+#include "spindle/trace/renderer.h"
+#include "spindle/image/row_progress.h"
 #include "spindle/scene/scene_loader.h"
 #include "test_files.h"
 

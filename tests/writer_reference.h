@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "spindle/framebuffer.h"
-#include "spindle/image_io.h"
+#include "spindle/image/framebuffer.h"
+#include "spindle/image/image_io.h"
 #include "spindle/scene/scene.h"
 
 namespace spindle::test {

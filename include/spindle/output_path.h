@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "spindle/image_io.h"
+#include "spindle/image/image_io.h"
 
 namespace spindle {
 

@@ -8,7 +8,7 @@
 #include "json.h"
 #include "spindle/error.h"
 #include "spindle/scene/frame_spec.h"
-#include "spindle/image_diff.h"
+#include "spindle/image/image_diff.h"
 #include "spindle/output_path.h"
 
 namespace spindle::cli {

@@ -10,7 +10,7 @@
 
 #include "cli/progress.h"
 #include "spindle/error.h"
-#include "spindle/renderer.h"
+#include "spindle/trace/renderer.h"
 
 namespace spindle::cli {
 

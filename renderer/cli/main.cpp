@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "spindle/error.h"
-#include "spindle/image_diff.h"
+#include "spindle/image/image_diff.h"
 
 using namespace spindle;
 

@@ -22,9 +22,9 @@
 #include "json.h"
 #include "spindle/atomic_file.h"
 #include "spindle/scene/frame_spec.h"
-#include "spindle/image_io.h"
+#include "spindle/image/image_io.h"
 #include "spindle/output_path.h"
-#include "spindle/renderer.h"
+#include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
 
 namespace fs = std::filesystem;

@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "spindle/atomic_file.h"
-#include "spindle/image_io.h"
-#include "spindle/renderer.h"
+#include "spindle/image/image_io.h"
+#include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
 
 namespace {

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <exception>
 
-#include "spindle/renderer.h"
+#include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
 
 int main(int argc, char** argv) {

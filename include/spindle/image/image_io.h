@@ -1,0 +1,67 @@
+#pragma once
+/// Frames to files and back: EXR (linear, named channels, metadata) and PNG (sRGB by
+/// Spindle's own curve), written by OpenEXR and libpng; any image read back through
+/// OpenImageIO, which the first readImage loads (image_module.h).
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spindle/image/framebuffer.h"
+#include "spindle/image/row_progress.h"
+#include "spindle/scene/scene.h"
+
+namespace spindle {
+
+enum class ImageFormat { Exr, Png };
+
+/// The format an output path's extension names (.exr, .png; any case), if any.
+std::optional<ImageFormat> formatForPath(const std::string& path);
+
+/// What goes into a frame's header so that a file tells where it came from.
+struct FrameMetadata {
+  int frame = 0;
+  double time = 0;
+  int samples = 0;
+  std::uint64_t seed = 0;
+  std::uint64_t sceneHash = 0;
+};
+
+/// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on
+/// up to `threads` threads where the format allows (EXR ZIP chunks; the bytes are the
+/// same for any number). With `rows`, `fb` is still being rendered: rows are encoded as
+/// they become final, on this thread, and what is left when the last one is, on
+/// `threads`; an abandoned frame throws FrameAbandoned. Throws RenderError when the file
+/// cannot be written, and ResourceError when its buffers cannot be allocated.
+void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
+                const FrameMetadata& meta, int threads = 1, RowProgress* rows = nullptr);
+
+/// Loads what writing `format` with `settings` needs beyond the executable (the DWA
+/// module for dwaa/dwab), so that a missing piece stops a run before anything renders.
+/// Throws ModuleError.
+void prepareWriter(ImageFormat format, const RenderSettings& settings);
+
+/// The sRGB transfer curve (IEC 61966-2-1) from linear [0, 1].
+float linearToSrgb(float linear);
+
+/// An image read back: every channel as float, interleaved, with its header attributes.
+struct ImageData {
+  int width = 0, height = 0;
+  std::vector<std::string> channels;
+  std::vector<float> pixels;
+  std::map<std::string, std::string> attributes;
+  float at(int x, int y, int c) const {
+    return pixels[(static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * channels.size() + static_cast<size_t>(c)];
+  }
+  int channel(const std::string& name) const {
+    for (size_t i = 0; i < channels.size(); ++i)
+      if (channels[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+/// Reads any image OpenImageIO can; throws InputError when it cannot.
+ImageData readImage(const std::string& path);
+
+}  // namespace spindle

@@ -1,0 +1,101 @@
+#pragma once
+/// Renders frames of a scene: geometry and Embree scenes are built once when the
+/// Renderer is made; each render() evaluates the frame, sets the instance transforms,
+/// and traces 4x4 pixel blocks of 16-wide ray packets in parallel tiles.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "spindle/image/framebuffer.h"
+#include "spindle/image/row_progress.h"
+#include "spindle/scene/scene.h"
+
+namespace spindle {
+
+struct RenderOptions {
+  int threads = 0;         ///< 0 = every CPU this process may use
+  int tileSize = 16;       ///< pixels; a multiple of 4
+  /// Embree's device configuration. The ISA is pinned so that every machine that has
+  /// it traces the same bits (README.md, "Reproducible frames").
+  std::string embreeConfig = "isa=avx2";
+  /// The build of Spindle's own kernels (ray generation, hit decoding, shading):
+  /// "auto" for the widest this CPU runs, or one of supportedShadingIsas(). Every build
+  /// gives the same bits; the choice is one of speed (and of tests that prove it).
+  std::string shadingIsa = "auto";
+};
+
+struct FrameStats {
+  double seconds = 0;
+  std::uint64_t cameraRays = 0, shadowRays = 0, secondaryRays = 0;
+  std::uint64_t rays() const { return cameraRays + shadowRays + secondaryRays; }
+};
+
+/// Thrown by render() when `cancel` was set while it ran.
+struct RenderCancelled {};
+
+/// Every ray packet one frame cast, kept for benchmarks (see Renderer::captureRays).
+struct RayLog;
+struct RayLogDeleter {
+  void operator()(RayLog* log) const;
+};
+using RayLogPtr = std::unique_ptr<RayLog, RayLogDeleter>;
+
+class Renderer {
+ public:
+  Renderer(const SceneDesc& scene, const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders `frame`: a pure function of the scene and the frame number. Throws
+  /// ResourceError (outOfMemoryMessage) when the frame's buffers cannot be allocated.
+  Framebuffer render(int frame, FrameStats* stats = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  /// The zeroed buffers of one frame: RGBA and the passes the scene asks for. Throws
+  /// ResourceError (outOfMemoryMessage) when they cannot be allocated.
+  Framebuffer newFramebuffer() const;
+  /// render(), into `fb` (from newFramebuffer()), telling `rows` (if given) as rows
+  /// become final, top to bottom, so that a writer can encode them meanwhile. When it
+  /// throws (RenderCancelled, RenderError), `rows` is abandoned.
+  void renderInto(int frame, Framebuffer& fb, FrameStats* stats, const std::atomic<bool>* cancel, RowProgress* rows);
+
+  /// Benchmarks: renders `frame` and keeps every camera, shadow and mirror packet it cast.
+  RayLogPtr captureRays(int frame);
+  /// Benchmarks: casts the logged packets again through Embree alone, with the same
+  /// threads and query paths and nothing else; returns the seconds taken.
+  double replayRays(int frame, const RayLog& log, std::uint64_t* rays = nullptr);
+
+  double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
+  int threads() const;            ///< the concurrency actually used
+  const std::string& shadingIsa() const;  ///< the kernel build in use ("avx512", ...)
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Throws UsageError, naming the flag, for options the Renderer would refuse or that
+/// would be silently ignored: a tile size that is not a multiple of 4 in [4, 1024], an
+/// Embree configuration key Embree does not know (it ignores those without a word), a
+/// shading ISA this CPU or build lacks.
+void checkRenderOptions(const RenderOptions& options);
+
+/// The bytes of one frame's buffers (RGBA and the passes the settings ask for, as float).
+std::uint64_t framebufferBytes(const RenderSettings& settings);
+/// Why a frame could not be allocated, with its resolution and the memory it needs.
+std::string outOfMemoryMessage(const RenderSettings& settings);
+/// The limits a farm task may have hit rather than the machine's memory, as
+/// "; this process may map at most 3.00 GiB (ulimit -v)" and "; its cgroup allows ..."
+/// (memory.max: Slurm --mem, systemd, containers); empty when neither is set.
+std::string memoryLimitsNote();
+
+/// The CPUs this process may run on (sched_getaffinity), at least 1.
+int availableCpus();
+
+/// The kernel builds (RenderOptions::shadingIsa) that this binary has and this CPU
+/// runs, narrowest first: "baseline", then "avx2" (x86-64-v3), "avx512" (x86-64-v4).
+std::vector<std::string> supportedShadingIsas();
+
+}  // namespace spindle

@@ -1,0 +1,355 @@
+// OpenEXR behind writeExr (exr_file.h), through its Core (C) API. Chunks of scanlines
+// are packed straight from the framebuffer (half by Imath's rounding, F16C where the CPU
+// has it: half_float.h). For ZIP/ZIPS the compression is ours: OpenEXR's byte interleave
+// and delta predictor, then libdeflate instead of zlib (1.8x faster at the same level),
+// chunks in parallel; every other compression is OpenEXR's own, through its pipeline.
+// DWAA/DWAB, which the Core of OpenEXR 3.1 cannot write yet, go through its C++ library
+// in the DWA module (exr_dwa.cpp), loaded on demand.
+#include "image/exr_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <OpenEXR/openexr.h>
+
+#include "image/deflate.h"
+#include "image/exr_dwa_module.h"
+#include "image/frame_attributes.h"
+#include "image/half_float.h"
+#include "spindle/error.h"
+
+namespace spindle {
+
+static_assert(std::endian::native == std::endian::little, "EXR chunks are packed little-endian, as the host holds them");
+
+namespace {
+
+constexpr const char* kRgba[] = {"R", "G", "B", "A"};
+constexpr const char* kNormal[] = {"N.x", "N.y", "N.z"};
+constexpr const char* kAlbedo[] = {"albedo.R", "albedo.G", "albedo.B"};
+
+/// OpenEXR's default zlib level, which OpenImageIO used too.
+constexpr int kDefaultZipLevel = 4;
+
+/// The last message OpenEXR reported on this thread (its error callback has no user data
+/// before the context exists).
+thread_local std::string lastExrError;
+
+void recordError(exr_const_context_t, exr_result_t, const char* message) { lastExrError = message ? message : ""; }
+
+/// Where a file channel's values come from: float `offset` of each pixel's `components`
+/// in `buffer`.
+struct ChannelSource {
+  const char* name;
+  exr_pixel_type_t type;
+  const float* buffer;
+  int components, offset;
+};
+
+struct Job {
+  std::vector<ChannelSource> sources;  // in the file's channel order
+  int width = 0;
+  int fd = -1;
+  std::string ioError;  // the system's words for a failed write, and its number
+  int ioErrno = 0;
+  std::vector<std::uint16_t> halves;  // packChunk's scratch
+};
+
+void check(exr_result_t rv, const char* what) {
+  if (rv == EXR_ERR_SUCCESS) return;
+  const std::string detail = lastExrError.empty() ? exr_get_default_error_message(rv) : lastExrError;
+  throw RenderError(std::string(what) + ": " + detail);
+}
+
+int64_t writeToFd(exr_const_context_t, void* userData, const void* buffer, uint64_t size, uint64_t offset,
+                  exr_stream_error_func_ptr_t) {
+  Job& job = *static_cast<Job*>(userData);
+  const auto* p = static_cast<const char*>(buffer);
+  uint64_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::pwrite(job.fd, p + done, size - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      job.ioErrno = n < 0 ? errno : ENOSPC;
+      job.ioError = std::strerror(job.ioErrno);
+      return -1;
+    }
+    done += static_cast<uint64_t>(n);
+  }
+  return static_cast<int64_t>(size);
+}
+
+/// Scanlines [y0, y0 + lines), channel after channel in the file's order, as EXR stores
+/// them; returns the bytes written to `out`. Half channels come from one conversion of
+/// each buffer's row (`halves`: scratch).
+size_t packRows(const Job& job, int y0, int lines, std::uint8_t* out, std::vector<std::uint16_t>& halves) {
+  std::uint8_t* const start = out;
+  const auto w = static_cast<size_t>(job.width);
+  halves.resize(4 * w);
+  for (int y = y0; y < y0 + lines; ++y) {
+    const float* converted = nullptr;  // the buffer whose row `halves` holds
+    for (const ChannelSource& src : job.sources) {
+      const auto n = static_cast<size_t>(src.components);
+      const float* row = src.buffer + static_cast<size_t>(y) * w * n;
+      if (src.type == EXR_PIXEL_HALF) {
+        if (converted != src.buffer) {
+          floatsToHalves(row, w * n, halves.data());
+          converted = src.buffer;
+        }
+        const std::uint16_t* h = halves.data() + src.offset;
+        for (size_t x = 0; x < w; ++x, out += 2) std::memcpy(out, &h[x * n], 2);
+      } else {
+        const float* in = row + src.offset;
+        for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &in[x * n], 4);
+      }
+    }
+  }
+  return static_cast<size_t>(out - start);
+}
+
+size_t bytesPerRow(const Job& job) {
+  size_t n = 0;
+  for (const ChannelSource& src : job.sources) n += static_cast<size_t>(job.width) * (src.type == EXR_PIXEL_HALF ? 2 : 4);
+  return n;
+}
+
+/// The pipeline's packing step, for the compressions OpenEXR performs.
+exr_result_t packChunk(exr_encode_pipeline_t* e) {
+  Job& job = *static_cast<Job*>(e->encoding_user_data);
+  e->packed_bytes =
+      packRows(job, e->chunk.start_y, e->chunk.height, static_cast<std::uint8_t*>(e->packed_buffer), job.halves);
+  return EXR_ERR_SUCCESS;
+}
+
+/// One ZIP/ZIPS chunk as OpenEXR encodes it: the bytes split into even and odd halves,
+/// each byte replaced by its difference to the one before (+128), then a zlib stream;
+/// a chunk that would not shrink is stored as it is (a reader takes a chunk of the
+/// unpacked size as uncompressed).
+struct ZipChunkEncoder {
+  int level;
+  ZlibCompressor zlib;
+  std::vector<std::uint8_t> packed, predicted;
+  std::vector<std::uint16_t> halves;
+  explicit ZipChunkEncoder(int zlibLevel) : level(zlibLevel), zlib(zlibLevel) {}
+
+  void encode(const Job& job, int y0, int lines, std::vector<std::uint8_t>& out) {
+    packed.resize(bytesPerRow(job) * static_cast<size_t>(lines));
+    const size_t n = packRows(job, y0, lines, packed.data(), halves);
+    predicted.resize(n);
+    const std::uint8_t* raw = packed.data();
+    std::uint8_t* t = predicted.data();
+    // t = even bytes then odd bytes; t[i] - t[i - 1] + 128, with t[0] as it is.
+    const size_t half = (n + 1) / 2;
+    t[0] = raw[0];
+    for (size_t i = 1; i < half; ++i) t[i] = static_cast<std::uint8_t>(raw[2 * i] - raw[2 * i - 2] + 128);
+    if (half < n) t[half] = static_cast<std::uint8_t>(raw[1] - raw[2 * half - 2] + 128);
+    for (size_t j = 1; half + j < n; ++j) t[half + j] = static_cast<std::uint8_t>(raw[2 * j + 1] - raw[2 * j - 1] + 128);
+    out.resize(zlib.bound(n));
+    size_t size = zlib.compress(t, n, out.data(), out.size());
+    if (size == 0 || size >= n) {
+      std::memcpy(out.data(), raw, n);
+      size = n;
+    }
+    out.resize(size);
+  }
+};
+
+/// ZIP/ZIPS: while the frame renders, each chunk is encoded on this thread as soon as its
+/// rows are final; once every row is, the chunks left are deflated in parallel on up to
+/// `threads` threads, a batch at a time (bounded memory for large frames). Chunks are
+/// written in order.
+void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int linesPerChunk, int chunks, int level,
+                    int threads, RowProgress* rows) {
+  constexpr int kBatch = 64;
+  // One encoder per thread, kept for the next frame: a compressor's tables are 0.5 MB of
+  // fresh pages each time otherwise.
+  auto encoder = [level]() -> ZipChunkEncoder& {
+    thread_local std::unique_ptr<ZipChunkEncoder> mine;
+    if (!mine || mine->level != level) mine = std::make_unique<ZipChunkEncoder>(level);
+    return *mine;
+  };
+  auto write = [&](int c, const std::vector<std::uint8_t>& data) {
+    const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
+    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+    check(rv, "cannot write an EXR chunk");
+  };
+  auto linesOf = [&](int c) { return std::min(linesPerChunk, height - c * linesPerChunk); };
+  int c = 0;
+  std::vector<std::uint8_t> one;
+  while (c < chunks && rows && rows->ready() < height) {
+    waitForRows(rows, c * linesPerChunk + linesOf(c));
+    encoder().encode(job, c * linesPerChunk, linesOf(c), one);
+    write(c++, one);
+  }
+  tbb::task_arena arena(std::max(1, threads));
+  std::vector<std::vector<std::uint8_t>> encoded(static_cast<size_t>(std::min(chunks, kBatch)));
+  for (int first = c; first < chunks; first += kBatch) {
+    const int last = std::min(chunks, first + kBatch);
+    arena.execute([&] {
+      tbb::parallel_for(first, last, [&](int k) {
+        encoder().encode(job, k * linesPerChunk, linesOf(k), encoded[static_cast<size_t>(k - first)]);
+      });
+    });
+    for (int k = first; k < last; ++k) write(k, encoded[static_cast<size_t>(k - first)]);
+  }
+}
+
+/// Every other compression: OpenEXR's own, chunk after chunk through its pipeline, which
+/// packs with packChunk.
+void writePipelineChunks(exr_context_t ctx, int part, Job& job, int height, int chunks, int linesPerChunk, RowProgress* rows) {
+  exr_encode_pipeline_t encode = {};
+  struct PipelineGuard {
+    exr_context_t ctx;
+    exr_encode_pipeline_t& e;
+    bool live = false;
+    ~PipelineGuard() {
+      if (live) exr_encoding_destroy(ctx, &e);
+    }
+  } guard{ctx, encode};
+  for (int c = 0; c < chunks; ++c) {
+    waitForRows(rows, std::min(height, (c + 1) * linesPerChunk));
+    exr_chunk_info_t chunk;
+    check(exr_write_scanline_chunk_info(ctx, part, c * linesPerChunk, &chunk), "cannot lay out an EXR chunk");
+    if (!guard.live) {
+      check(exr_encoding_initialize(ctx, part, &chunk, &encode), "cannot start the EXR encoder");
+      guard.live = true;
+    } else {
+      check(exr_encoding_update(ctx, part, &chunk, &encode), "cannot encode an EXR chunk");
+    }
+    // packChunk reads the framebuffer itself; the pipeline only checks that each
+    // channel names a source and an element size.
+    for (int k = 0; k < encode.channel_count; ++k) {
+      exr_coding_channel_info_t& ch = encode.channels[k];
+      ch.encode_from_ptr = reinterpret_cast<const std::uint8_t*>(job.sources[static_cast<size_t>(k)].buffer);
+      ch.user_bytes_per_element = ch.bytes_per_element;
+      ch.user_data_type = ch.data_type;
+      ch.user_pixel_stride = ch.bytes_per_element;
+      ch.user_line_stride = ch.bytes_per_element * ch.width;
+    }
+    if (c == 0) {
+      check(exr_encoding_choose_default_routines(ctx, part, &encode), "cannot set up the EXR encoder");
+      encode.convert_and_pack_fn = &packChunk;
+      encode.encoding_user_data = &job;
+    }
+    const exr_result_t rv = exr_encoding_run(ctx, part, &encode);
+    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+    check(rv, "cannot encode an EXR chunk");
+  }
+  guard.live = false;
+  check(exr_encoding_destroy(ctx, &encode), "cannot finish the EXR encoder");
+}
+
+exr_compression_t compressionOf(const std::string& name) {
+  static const std::pair<const char*, exr_compression_t> kinds[] = {
+      {"none", EXR_COMPRESSION_NONE}, {"rle", EXR_COMPRESSION_RLE},     {"zips", EXR_COMPRESSION_ZIPS},
+      {"zip", EXR_COMPRESSION_ZIP},   {"piz", EXR_COMPRESSION_PIZ},     {"pxr24", EXR_COMPRESSION_PXR24},
+      {"b44", EXR_COMPRESSION_B44},   {"b44a", EXR_COMPRESSION_B44A},   {"dwaa", EXR_COMPRESSION_DWAA},
+      {"dwab", EXR_COMPRESSION_DWAB}};
+  for (const auto& [n, c] : kinds)
+    if (name == n) return c;
+  throw RenderError("unknown EXR compression '" + name + "'");
+}
+
+/// Closes the context (and with it the file's chunk table) however the write ends.
+struct ContextGuard {
+  exr_context_t ctx = nullptr;
+  ~ContextGuard() {
+    if (ctx) exr_finish(&ctx);
+  }
+};
+
+}  // namespace
+
+void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
+              int threads, RowProgress* rows) {
+  const exr_pixel_type_t colour = settings.exrPixelType == ExrPixelType::Float ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
+  // Z and id always float: half cannot hold large depths or ids exactly.
+  std::vector<ChannelSource> channels;
+  for (int k = 0; k < 4; ++k) channels.push_back({kRgba[k], colour, fb.rgba.data(), 4, k});
+  if (!fb.depth.empty()) channels.push_back({"Z", EXR_PIXEL_FLOAT, fb.depth.data(), 1, 0});
+  if (!fb.normal.empty())
+    for (int k = 0; k < 3; ++k) channels.push_back({kNormal[k], colour, fb.normal.data(), 3, k});
+  if (!fb.albedo.empty())
+    for (int k = 0; k < 3; ++k) channels.push_back({kAlbedo[k], colour, fb.albedo.data(), 3, k});
+  if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1, 0});
+
+  const exr_compression_t compression = compressionOf(settings.exrCompression);
+  if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {
+    const exr_dwa_module::Api& dwa = exr_dwa_module::get();
+    waitForRows(rows, fb.height);
+    std::vector<exr_dwa_module::Channel> list;
+    for (const ChannelSource& c : channels) list.push_back({c.name, c.type == EXR_PIXEL_HALF, c.buffer, c.components, c.offset});
+    modules::rethrow(dwa.write(path, fb, list.data(), static_cast<int>(list.size()), compression == EXR_COMPRESSION_DWAB, meta));
+    return;
+  }
+  Job job;
+  job.width = fb.width;
+  job.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (job.fd < 0) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
+  struct FdGuard {
+    int& fd;
+    ~FdGuard() {
+      if (fd >= 0) ::close(fd);
+    }
+  } fdGuard{job.fd};
+
+  lastExrError.clear();
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = &recordError;
+  init.user_data = &job;
+  init.write_fn = &writeToFd;
+  ContextGuard guard;
+  check(exr_start_write(&guard.ctx, path.c_str(), EXR_WRITE_FILE_DIRECTLY, &init), "cannot start the EXR file");
+  exr_context_t ctx = guard.ctx;
+  int part = 0;
+  check(exr_add_part(ctx, nullptr, EXR_STORAGE_SCANLINE, &part), "cannot add the EXR part");
+  check(exr_initialize_required_attr_simple(ctx, part, fb.width, fb.height, compression), "cannot set the EXR header");
+  for (const ChannelSource& c : channels)
+    check(exr_add_channel(ctx, part, c.name, c.type, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1), "cannot add an EXR channel");
+  check(exr_attr_set_string(ctx, part, "capDate", kFixedDateTime), "cannot set capDate");
+  for (const FrameAttribute& a : frameAttributes(meta)) {
+    const char* n = a.name.c_str();
+    const exr_result_t rv = a.kind == FrameAttribute::Kind::Int     ? exr_attr_set_int(ctx, part, n, a.intValue)
+                            : a.kind == FrameAttribute::Kind::Float ? exr_attr_set_float(ctx, part, n, a.floatValue)
+                                                                    : exr_attr_set_string(ctx, part, n, a.text.c_str());
+    check(rv, "cannot set an EXR attribute");
+  }
+
+  // Chunks hold the channels in the file's (sorted) order: line the sources up.
+  const exr_attr_chlist_t* fileChannels = nullptr;
+  check(exr_get_channels(ctx, part, &fileChannels), "cannot list the EXR channels");
+  for (int i = 0; i < fileChannels->num_channels; ++i)
+    for (const ChannelSource& c : channels)
+      if (std::strcmp(c.name, fileChannels->entries[i].name.str) == 0) job.sources.push_back(c);
+  const exr_result_t header = exr_write_header(ctx);
+  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);  // a full disk is told as such
+  check(header, "cannot write the EXR header");
+  int chunks = 0, linesPerChunk = 0;
+  check(exr_get_chunk_count(ctx, part, &chunks), "cannot count the EXR chunks");
+  check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");
+  if (compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS) {
+    writeZipChunks(ctx, part, job, fb.height, linesPerChunk, chunks,
+                   settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel, threads, rows);
+  } else {
+    writePipelineChunks(ctx, part, job, fb.height, chunks, linesPerChunk, rows);
+  }
+  guard.ctx = nullptr;
+  const exr_result_t finished = exr_finish(&ctx);
+  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+  check(finished, "cannot finish the EXR file");
+  const int fd = job.fd;
+  job.fd = -1;
+  if (::close(fd) != 0) throw IoError(std::strerror(errno), errno);
+}
+
+}  // namespace spindle

@@ -1,0 +1,44 @@
+#include "image/frame_attributes.h"
+
+#include <charconv>
+#include <cstdio>
+
+namespace spindle {
+
+namespace {
+std::string hex64(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+FrameAttribute text(const char* name, std::string value) {
+  FrameAttribute a{FrameAttribute::Kind::String, name};
+  a.text = std::move(value);
+  return a;
+}
+}  // namespace
+
+std::vector<FrameAttribute> frameAttributes(const FrameMetadata& meta) {
+  std::vector<FrameAttribute> attrs;
+  attrs.push_back(text("Software", std::string("Spindle ") + SPINDLE_VERSION));
+  attrs.push_back(text("spindle:version", SPINDLE_VERSION));
+  FrameAttribute frame{FrameAttribute::Kind::Int, "spindle:frame", meta.frame};
+  frame.text = std::to_string(meta.frame);
+  attrs.push_back(frame);
+  // The EXR attribute is a float (as OpenImageIO wrote it); the text is its shortest form.
+  FrameAttribute time{FrameAttribute::Kind::Float, "spindle:time"};
+  time.floatValue = static_cast<float>(meta.time);
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, time.floatValue).ptr;
+  time.text.assign(buf, end);
+  attrs.push_back(time);
+  FrameAttribute samples{FrameAttribute::Kind::Int, "spindle:samples", meta.samples};
+  samples.text = std::to_string(meta.samples);
+  attrs.push_back(samples);
+  attrs.push_back(text("spindle:seed", std::to_string(meta.seed)));
+  attrs.push_back(text("spindle:scene_hash", hex64(meta.sceneHash)));
+  return attrs;
+}
+
+}  // namespace spindle

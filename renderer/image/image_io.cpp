@@ -1,0 +1,55 @@
+// Frames to files (exr_file.cpp, png_file.cpp: OpenEXR and libpng, no OpenImageIO) and
+// arbitrary images back (OpenImageIO, through the image module loaded on demand).
+#include "spindle/image/image_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+
+#include "image/exr_dwa_module.h"
+#include "image/exr_file.h"
+#include "image/image_module.h"
+#include "image/png_file.h"
+#include "spindle/error.h"
+#include "spindle/trace/renderer.h"
+
+namespace spindle {
+
+std::optional<ImageFormat> formatForPath(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return std::nullopt;
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == "exr") return ImageFormat::Exr;
+  if (ext == "png") return ImageFormat::Png;
+  return std::nullopt;
+}
+
+float linearToSrgb(float v) {
+  if (!(v > 0)) return 0;  // also maps NaN to 0
+  if (v >= 1) return 1;
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+}
+
+void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
+                const FrameMetadata& meta, int threads, RowProgress* rows) {
+  try {
+    if (format == ImageFormat::Png) writePng(path, fb, settings, meta, rows);
+    else writeExr(path, fb, settings, meta, threads, rows);
+  } catch (const std::bad_alloc&) {
+    throw ResourceError("out of memory while encoding a " + std::to_string(fb.width) + "x" + std::to_string(fb.height) +
+                        (format == ImageFormat::Png ? " PNG" : " EXR") + memoryLimitsNote());
+  }
+}
+
+void prepareWriter(ImageFormat format, const RenderSettings& settings) {
+  if (format == ImageFormat::Exr && (settings.exrCompression == "dwaa" || settings.exrCompression == "dwab")) exr_dwa_module::get();
+}
+
+ImageData readImage(const std::string& path) {
+  ImageData img;
+  modules::rethrow(image_module::get().readImage(path, img));
+  return img;
+}
+
+}  // namespace spindle

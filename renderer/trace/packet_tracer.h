@@ -1,0 +1,77 @@
+#pragma once
+// The integrator for one 4x4 block of pixels: for each sample, a 16-wide packet of
+// camera rays, then shadow packets per light sample and mirror packets per bounce.
+// Shading works on structure-of-arrays lanes so that the compiler can vectorise it.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "trace/embree_accel.h"
+#include "trace/ray_packet.h"
+#include "trace/shading.h"
+#include "spindle/image/framebuffer.h"
+#include "spindle/geometry/mesh.h"
+#include "spindle/trace/renderer.h"
+
+namespace spindle {
+
+constexpr int kBlock = 4;  // a packet covers kBlock x kBlock pixels
+
+/// Per object, per frame: what shading needs, computed once per frame.
+struct FrameInstance {
+  glm::mat3 normalFromObject;  // inverse transpose of the linear part
+  const TriangleMesh* mesh;
+  int material;
+  float id;
+};
+
+struct FrameData {
+  int frame = 0;
+  glm::vec3 camPos, camForward, camRight, camUp;
+  float tanHalfFov = 1, aspect = 1;
+  std::vector<FrameInstance> instances;
+};
+
+/// What the tracer reads; fixed for the life of a Renderer.
+struct TracerScene {
+  const EmbreeAccel* accel = nullptr;
+  std::vector<Material> materials;  // the scene's, then the default
+  std::vector<Light> lights;
+  Background background;
+  glm::vec3 ambient{0};
+  bool ground = false;
+  float groundHeight = 0, checkerSize = 1;
+  int groundMaterial = 0, checkerMaterial = -1;
+  int width = 1, height = 1, samples = 1, maxDepth = 0;
+  std::uint64_t seed = 0;
+  bool aovs = false;                    // any of depth, normal, albedo, id asked for
+  bool randomLights = false;            // an area light: shading draws random numbers
+  std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
+};
+
+/// Every packet cast, for benchmarks (Renderer::captureRays).
+struct PacketLog {
+  std::vector<RayPacket> camera, shadow, secondary;
+  enum Kind { kCamera, kShadow, kSecondary };
+  /// Out of line (renderer.cpp): the per-ISA kernel builds must not instantiate library
+  /// templates that the linker could share with code built for a narrower CPU.
+  void keep(Kind kind, const RayPacket& packet);
+};
+
+/// Traces the 4x4 block at (bx, by) into fb. packet_tracer.cpp is compiled once per
+/// instruction set, each build in its own namespace; shading_isa.cpp picks one per CPU.
+/// Every build computes the same IEEE operations in the same order, so the bits agree.
+using TraceBlockFn = void (*)(const TracerScene& scene, const FrameData& frame, int bx, int by, Framebuffer& fb,
+                              FrameStats& stats, PacketLog* log);
+#define SPINDLE_DECLARE_KERNEL(ns)                                                                                    \
+  namespace ns {                                                                                                     \
+  void traceBlock(const TracerScene& scene, const FrameData& frame, int bx, int by, Framebuffer& fb, FrameStats& stats, \
+                  PacketLog* log);                                                                                   \
+  }
+SPINDLE_DECLARE_KERNEL(kernel_baseline)
+SPINDLE_DECLARE_KERNEL(kernel_avx2)
+SPINDLE_DECLARE_KERNEL(kernel_avx512)
+#undef SPINDLE_DECLARE_KERNEL
+
+}  // namespace spindle

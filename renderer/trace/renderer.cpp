@@ -1,0 +1,371 @@
+// The frame loop: evaluate the animation, set the instance transforms, then trace 4x4
+// pixel blocks of 16-wide packets in parallel tiles (packet_tracer.cpp). Every pixel is a
+// pure function of (scene, frame, pixel): tiles share nothing but read-only frame data.
+#include "spindle/trace/renderer.h"
+
+#include <sched.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <new>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "trace/embree_accel.h"
+#include "trace/packet_tracer.h"
+#include "trace/shading.h"
+#include "trace/shading_isa.h"
+#include "spindle/animation/animation.h"
+#include "spindle/error.h"
+#include "spindle/geometry/mesh.h"
+#include "spindle/trace/sampling.h"
+
+namespace spindle {
+
+int availableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return 1;
+}
+
+struct RayLog {
+  std::mutex mutex;
+  PacketLog packets;
+};
+
+void RayLogDeleter::operator()(RayLog* log) const { delete log; }
+
+void PacketLog::keep(Kind kind, const RayPacket& packet) {
+  (kind == kCamera ? camera : kind == kShadow ? shadow : secondary).push_back(packet);
+}
+
+void checkRenderOptions(const RenderOptions& o) {
+  if (o.tileSize < 4 || o.tileSize > 1024 || o.tileSize % kBlock != 0)
+    throw UsageError("--tile-size must be a multiple of 4 in [4, 1024] (got " + std::to_string(o.tileSize) + ")");
+  if (const std::string problem = embreeConfigProblem(o.embreeConfig); !problem.empty())
+    throw UsageError("--embree-config '" + o.embreeConfig + "': " + problem);
+  std::string known = "auto";
+  bool found = o.shadingIsa == "auto";
+  for (const std::string& s : supportedShadingIsas()) {
+    found |= o.shadingIsa == s;
+    known += ", " + s;
+  }
+  if (!found) {
+    const bool aName = o.shadingIsa == "baseline" || o.shadingIsa == "avx2" || o.shadingIsa == "avx512";
+    throw UsageError("--shading-isa: '" + o.shadingIsa + "' " +
+                     (aName ? "is not available on this CPU or in this build" : "is not a kernel build (auto, baseline, avx2, avx512)") +
+                     " (available here: " + known + ")");
+  }
+}
+
+std::uint64_t framebufferBytes(const RenderSettings& rs) {
+  const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0);
+  return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
+         sizeof(float);
+}
+
+namespace {
+std::string gib(std::uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  return buf;
+}
+
+}  // namespace
+
+std::string memoryLimitsNote() {
+  std::string out;
+  struct rlimit as = {};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+    out += "; this process may map at most " + gib(as.rlim_cur) + " (ulimit -v)";
+  std::ifstream cgroups("/proc/self/cgroup");
+  for (std::string line; std::getline(cgroups, line);) {
+    const size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    const std::string file = controllers.empty() ? "/sys/fs/cgroup" + path + "/memory.max"  // cgroup v2
+                             : controllers.find("memory") != std::string::npos
+                                 ? "/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes"  // v1
+                                 : "";
+    std::ifstream limit(file);
+    unsigned long long bytes = 0;
+    if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
+      out += "; its cgroup allows " + gib(bytes) + " (" + file + ")";
+  }
+  return out;
+}
+
+std::string outOfMemoryMessage(const RenderSettings& rs) {
+  const std::uint64_t one = framebufferBytes(rs);
+  return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
+         gib(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
+         " bytes a pixel)" + memoryLimitsNote();
+}
+
+
+struct Renderer::Impl {
+  SceneDesc scene;
+  RenderOptions options;
+  std::unique_ptr<EmbreeAccel> accel;
+  std::vector<TriangleMesh> meshes;  // per shape (empty when unused)
+  std::vector<int> objectMesh;       // object → index into meshes
+  TracerScene tracer;
+  ShadingKernel kernel;
+  RayLog* capture = nullptr;         // benchmarks only
+  tbb::task_arena arena;
+  double buildSeconds = 0;
+
+  FrameData prepare(int frame);
+};
+
+Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.scene = scene;
+  m.options = options;
+  m.arena.initialize(options.threads > 0 ? options.threads : availableCpus());
+  m.kernel = selectShadingKernel(options.shadingIsa);
+  const auto start = std::chrono::steady_clock::now();
+  m.accel = std::make_unique<EmbreeAccel>(options.embreeConfig);
+
+  // Build each shape that an object uses, once.
+  m.meshes.resize(scene.shapes.size());
+  std::vector<int> accelMesh(scene.shapes.size(), -1);
+  for (const ObjectDesc& o : scene.objects) {
+    const size_t s = static_cast<size_t>(o.shape);
+    if (accelMesh[s] < 0) {
+      m.meshes[s] = buildRevolvedMesh(scene.shapes[s]);
+      accelMesh[s] = m.accel->addMesh(m.meshes[s]);
+    }
+    m.objectMesh.push_back(o.shape);
+    m.accel->addInstance(accelMesh[s]);
+  }
+
+  TracerScene& t = m.tracer;
+  t.accel = m.accel.get();
+  for (const MaterialDesc& d : scene.materials) t.materials.push_back(makeMaterial(d));
+  t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
+  for (const LightDesc& l : scene.lights) {
+    t.lights.push_back(makeLight(l));
+    t.randomLights |= l.type == LightType::Area;
+  }
+  t.background = {glm::vec3(scene.background.top), glm::vec3(scene.background.bottom)};
+  t.ambient = glm::vec3(scene.ambient);
+  t.ground = scene.ground.enabled;
+  t.groundHeight = static_cast<float>(scene.ground.height);
+  t.groundMaterial = scene.ground.material;
+  t.checkerMaterial = scene.ground.checkerMaterial;
+  t.checkerSize = static_cast<float>(scene.ground.checkerSize);
+  const RenderSettings& rs = scene.render;
+  t.width = rs.width;
+  t.height = rs.height;
+  t.samples = rs.samples;
+  t.maxDepth = rs.maxDepth;
+  t.seed = rs.seed;
+  t.aovs = rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId;
+  // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
+  // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.
+  const auto S = static_cast<std::uint32_t>(rs.samples);
+  const auto patternSeed = static_cast<std::uint32_t>(hashCoords(rs.seed, 0x5eed));
+  for (std::uint32_t s = 0; s < S; ++s) t.samplePattern.push_back(correlatedMultiJitter(s, S, patternSeed));
+  m.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Renderer::~Renderer() = default;
+
+double Renderer::buildSeconds() const { return impl_->buildSeconds; }
+int Renderer::threads() const { return impl_->arena.max_concurrency(); }
+const std::string& Renderer::shadingIsa() const { return impl_->kernel.isa; }
+
+FrameData Renderer::Impl::prepare(int frame) {
+  const FrameState state = evaluate(scene, frame);
+  FrameData fd;
+  fd.frame = frame;
+  fd.camPos = glm::vec3(state.camera.position);
+  fd.camForward = glm::vec3(state.camera.forward);
+  fd.camRight = glm::vec3(state.camera.right);
+  fd.camUp = glm::vec3(state.camera.up);
+  fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
+  fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
+  // Debian's Embree aborts the process on NaN/inf ray data: refuse such a frame here.
+  if (const auto problem = frameProblem(scene, state)) throw RenderError(problem->loc.str() + ": " + problem->message);
+  std::vector<glm::mat4> transforms;
+  std::vector<bool> visible;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const glm::dmat4& w = state.objects[i].worldFromObject;
+    // A zero scale makes the object vanish for this frame: its transform has no inverse,
+    // so Embree never sees it. A negative one mirrors it; the inverse transpose keeps
+    // its normals outward.
+    visible.push_back(isVisible(state.objects[i]));
+    transforms.emplace_back(visible.back() ? glm::mat4(w) : glm::mat4(1));
+    FrameInstance inst;
+    inst.normalFromObject = visible.back() ? glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w)))) : glm::mat3(1);
+    inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
+    inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
+    inst.id = static_cast<float>(i + 1);
+    fd.instances.push_back(inst);
+  }
+  accel->setTransforms(transforms, visible);
+  return fd;
+}
+
+Framebuffer Renderer::newFramebuffer() const {
+  const RenderSettings& rs = impl_->scene.render;
+  Framebuffer fb;
+  fb.width = rs.width;
+  fb.height = rs.height;
+  const size_t n = fb.pixelCount();
+  try {
+    fb.rgba.assign(4 * n, 0.0f);
+    if (rs.passDepth) fb.depth.assign(n, 0.0f);
+    if (rs.passNormal) fb.normal.assign(3 * n, 0.0f);
+    if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
+    if (rs.passId) fb.id.assign(n, 0.0f);
+  } catch (const std::bad_alloc&) {
+    throw ResourceError(outOfMemoryMessage(rs));
+  }
+  return fb;
+}
+
+Framebuffer Renderer::render(int frame, FrameStats* stats, const std::atomic<bool>* cancel) {
+  Framebuffer fb = newFramebuffer();
+  renderInto(frame, fb, stats, cancel, nullptr);
+  return fb;
+}
+
+void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const std::atomic<bool>* cancel, RowProgress* rows) {
+  Impl& m = *impl_;
+  // Whatever ends this call early (a bad camera, a cancel), a writer waiting on the rows
+  // learns that the frame will not come.
+  struct Abandon {
+    RowProgress* rows;
+    ~Abandon() {
+      if (rows) rows->abandon();
+    }
+  } abandon{rows};
+  const auto start = std::chrono::steady_clock::now();
+  const RenderSettings& rs = m.scene.render;
+  const size_t n = static_cast<size_t>(rs.width) * static_cast<size_t>(rs.height);
+  if (fb.width != rs.width || fb.height != rs.height || fb.rgba.size() != 4 * n || fb.depth.size() != (rs.passDepth ? n : 0) ||
+      fb.normal.size() != (rs.passNormal ? 3 * n : 0) || fb.albedo.size() != (rs.passAlbedo ? 3 * n : 0) ||
+      fb.id.size() != (rs.passId ? n : 0))
+    throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
+  const FrameData fd = m.prepare(frame);
+  const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
+  const int tilesX = (rs.width + tile - 1) / tile, tilesY = (rs.height + tile - 1) / tile;
+  std::atomic<std::uint64_t> cameraRays{0}, shadowRays{0}, secondaryRays{0};
+  std::atomic<bool> cancelled{false};
+  // Tiles are handed out in order, top row of tiles first, to whichever thread is free,
+  // so rows become final from the top down (RowProgress). A tile's pixels do not depend
+  // on which thread renders it or when.
+  std::atomic<int> nextTile{0};
+  std::vector<std::atomic<int>> tilesDoneInRow(static_cast<size_t>(tilesY));
+  std::mutex rowsMutex;
+  int firstOpenRow = 0;  // of tiles; guarded by rowsMutex
+  auto tileDone = [&](int t) {
+    const int row = t / tilesX;
+    if (tilesDoneInRow[static_cast<size_t>(row)].fetch_add(1) + 1 != tilesX || !rows) return;
+    std::lock_guard lock(rowsMutex);
+    while (firstOpenRow < tilesY && tilesDoneInRow[static_cast<size_t>(firstOpenRow)].load() == tilesX) ++firstOpenRow;
+    rows->advance(std::min(rs.height, firstOpenRow * tile));
+  };
+  auto renderTile = [&](int t) {
+    const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
+    const int x1 = std::min(x0 + tile, rs.width), y1 = std::min(y0 + tile, rs.height);
+    FrameStats local;
+    PacketLog tileLog;
+    const TraceBlockFn traceBlock = m.kernel.traceBlock;
+    for (int by = y0; by < y1; by += kBlock)
+      for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local, m.capture ? &tileLog : nullptr);
+    cameraRays += local.cameraRays;
+    shadowRays += local.shadowRays;
+    secondaryRays += local.secondaryRays;
+    if (m.capture) {
+      std::lock_guard lock(m.capture->mutex);
+      auto append = [](std::vector<RayPacket>& to, const std::vector<RayPacket>& from) { to.insert(to.end(), from.begin(), from.end()); };
+      append(m.capture->packets.camera, tileLog.camera);
+      append(m.capture->packets.shadow, tileLog.shadow);
+      append(m.capture->packets.secondary, tileLog.secondary);
+    }
+  };
+  const int tiles = tilesX * tilesY;
+  m.arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, m.arena.max_concurrency(), 1),
+        [&](const tbb::blocked_range<int>&) {
+          for (int t = nextTile++; t < tiles; t = nextTile++) {
+            if (cancel && cancel->load(std::memory_order_relaxed)) {
+              cancelled = true;
+              return;
+            }
+            renderTile(t);
+            tileDone(t);
+          }
+        },
+        tbb::simple_partitioner());
+  });
+  if (cancelled) throw RenderCancelled{};
+  abandon.rows = nullptr;  // every row advanced
+  if (stats) {
+    stats->cameraRays = cameraRays;
+    stats->shadowRays = shadowRays;
+    stats->secondaryRays = secondaryRays;
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+}
+
+RayLogPtr Renderer::captureRays(int frame) {
+  RayLogPtr log(new RayLog);
+  impl_->capture = log.get();
+  try {
+    render(frame);
+  } catch (...) {
+    impl_->capture = nullptr;
+    throw;
+  }
+  impl_->capture = nullptr;
+  return log;
+}
+
+double Renderer::replayRays(int frame, const RayLog& log, std::uint64_t* rays) {
+  Impl& m = *impl_;
+  m.prepare(frame);  // the frame's instance transforms
+  std::atomic<std::uint64_t> count{0};
+  const auto start = std::chrono::steady_clock::now();
+  m.arena.execute([&] {
+    auto cast = [&](const std::vector<RayPacket>& packets, bool shadow, bool coherent) {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, packets.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        std::uint64_t n = 0;
+        for (size_t i = r.begin(); i < r.end(); ++i) {
+          // Embree writes into the packet: cast a copy (a memcpy, as a renderer's own
+          // ray generation would write it).
+          if (shadow) {
+            RayPacket rays = packets[i];
+            bool blocked[kPacketSize];
+            m.accel->occluded(rays, blocked);
+          } else {
+            RayHitPacket packet;
+            packet.ray = packets[i];
+            m.accel->intersect(packet, coherent);
+          }
+          for (int k = 0; k < kPacketSize; ++k) n += packets[i].valid[k] != 0;
+        }
+        count += n;
+      });
+    };
+    cast(log.packets.camera, false, true);
+    cast(log.packets.shadow, true, false);
+    cast(log.packets.secondary, false, false);
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (rays) *rays = count;
+  return seconds;
+}
+
+}  // namespace spindle

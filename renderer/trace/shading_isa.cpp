@@ -1,0 +1,64 @@
+// Runtime choice of the shading kernels' instruction set. packet_tracer.cpp is built
+// once for baseline x86-64 and, where the compiler can, for x86-64-v3 (AVX2) and
+// x86-64-v4 (AVX-512); the 16-lane loops run 4, 8 or 16 lanes per instruction. No build
+// uses fused multiply-adds or reassociation, so all of them give the same bits.
+#include "trace/shading_isa.h"
+
+#include <vector>
+
+#include "trace/cpu_features.h"
+#include "spindle/error.h"
+#include "spindle/trace/renderer.h"
+
+namespace spindle {
+
+namespace {
+
+struct KernelBuild {
+  const char* isa;
+  TraceBlockFn traceBlock;
+  bool (*runsHere)();
+};
+
+bool always() { return true; }
+#if defined(SPINDLE_HAVE_KERNEL_AVX2)
+bool hasX86v3() { return cpuFeatures().x86_64_v3; }
+#endif
+#if defined(SPINDLE_HAVE_KERNEL_AVX512)
+bool hasX86v4() { return cpuFeatures().x86_64_v4; }
+#endif
+
+// Narrowest first.
+const KernelBuild kBuilds[] = {
+    {"baseline", kernel_baseline::traceBlock, always},
+#if defined(SPINDLE_HAVE_KERNEL_AVX2)
+    {"avx2", kernel_avx2::traceBlock, hasX86v3},
+#endif
+#if defined(SPINDLE_HAVE_KERNEL_AVX512)
+    {"avx512", kernel_avx512::traceBlock, hasX86v4},
+#endif
+};
+
+}  // namespace
+
+std::vector<std::string> supportedShadingIsas() {
+  std::vector<std::string> names;
+  for (const KernelBuild& b : kBuilds)
+    if (b.runsHere()) names.push_back(b.isa);
+  return names;
+}
+
+ShadingKernel selectShadingKernel(const std::string& isa) {
+  const KernelBuild* chosen = nullptr;
+  std::string known;
+  for (const KernelBuild& b : kBuilds) {
+    if (!b.runsHere()) continue;
+    known += std::string(known.empty() ? "" : ", ") + b.isa;
+    if (isa == "auto" || isa == b.isa) chosen = &b;
+  }
+  if (!chosen)
+    throw RenderError("shading ISA '" + isa + "' is not available on this CPU or in this build (available: auto, " + known + ")");
+  return {chosen->isa, chosen->traceBlock};
+}
+
+}  // namespace spindle
