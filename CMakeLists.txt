@@ -40,7 +40,7 @@ add_library(spindle_core STATIC
   renderer/animation/animation.cpp
   renderer/geometry/profile.cpp
   renderer/geometry/revolve.cpp
-  renderer/json.cpp
+  renderer/support/json.cpp
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
   renderer/trace/shading.cpp
@@ -58,8 +58,8 @@ add_library(spindle_core STATIC
   renderer/image/image_io.cpp
   renderer/image/module_loader.cpp
   renderer/image/image_diff.cpp
-  renderer/atomic_file.cpp
-  renderer/output_path.cpp
+  renderer/sequence/atomic_file.cpp
+  renderer/sequence/output_path.cpp
   renderer/scene/path_map.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
@@ -114,7 +114,7 @@ function(spindle_module target file)
   target_compile_definitions(${target} PRIVATE ${SPINDLE_CORE_DEFINITIONS})
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
-spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/atomic_file.cpp)
+spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/sequence/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)
 target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)

@@ -13,10 +13,10 @@
 #include <Imath/half.h>
 
 #include "image/half_float.h"
-#include "spindle/atomic_file.h"
+#include "spindle/sequence/atomic_file.h"
 #include "spindle/error.h"
 #include "spindle/image/image_io.h"
-#include "spindle/output_path.h"
+#include "spindle/sequence/output_path.h"
 #include "image/srgb8.h"
 #include "test_files.h"
 #include "writer_reference.h"

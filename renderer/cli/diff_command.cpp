@@ -5,11 +5,11 @@
 #include <limits>
 
 #include "cli/commands.h"
-#include "json.h"
+#include "support/json.h"
 #include "spindle/error.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
-#include "spindle/output_path.h"
+#include "spindle/sequence/output_path.h"
 
 namespace spindle::cli {
 

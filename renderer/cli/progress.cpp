@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "json.h"
+#include "support/json.h"
 
 namespace spindle::cli {
 

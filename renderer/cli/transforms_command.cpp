@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "json.h"
+#include "support/json.h"
 #include "spindle/animation/animation.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/scene/path_map.h"

@@ -11,7 +11,7 @@
 
 #include "image/image_module.h"
 #include "image/module_entry.h"
-#include "spindle/atomic_file.h"
+#include "spindle/sequence/atomic_file.h"
 #include "spindle/error.h"
 
 namespace spindle {

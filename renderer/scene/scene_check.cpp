@@ -6,7 +6,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/error.h"
 #include "spindle/image/image_io.h"
-#include "spindle/output_path.h"
+#include "spindle/sequence/output_path.h"
 
 namespace spindle {
 

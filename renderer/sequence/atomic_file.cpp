@@ -1,4 +1,4 @@
-#include "spindle/atomic_file.h"
+#include "spindle/sequence/atomic_file.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

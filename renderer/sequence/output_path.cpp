@@ -1,4 +1,4 @@
-#include "spindle/output_path.h"
+#include "spindle/sequence/output_path.h"
 
 #include <cstdio>
 
