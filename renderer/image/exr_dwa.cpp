@@ -1,5 +1,10 @@
 // The DWA module (spindle-exr-dwa.so; see exr_dwa_module.h): DWAA/DWAB frames through
 // OpenEXR's C++ library (Imf), with the channels and attributes exr_file.cpp writes.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <vector>
 
 #include <Imath/half.h>
@@ -8,6 +13,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 
@@ -18,6 +24,47 @@
 namespace spindle {
 
 namespace {
+
+/// The file under Imf's writer: its own std::ofstream would drop the error of a last
+/// flush on a full disk (in a destructor), and keep no errno. Every failure here throws
+/// IoError with the system's number, which Imf passes on as it is (not one of its own).
+class FdStream : public Imf::OStream {
+ public:
+  explicit FdStream(const std::string& path) : Imf::OStream(path.c_str()) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
+  }
+  ~FdStream() override {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void write(const char c[], int n) override {
+    size_t done = 0;
+    while (done < static_cast<size_t>(n)) {
+      const ssize_t k = ::pwrite(fd_, c + done, static_cast<size_t>(n) - done, static_cast<off_t>(pos_ + done));
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) {
+        error_ = k < 0 ? errno : ENOSPC;  // kept: Imf's destructor swallows what it throws
+        throw IoError(std::strerror(error_), error_);
+      }
+      done += static_cast<size_t>(k);
+    }
+    pos_ += done;
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = pos; }
+  /// Closes the file; throws the first write error, even one Imf swallowed.
+  void close() {
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0 && error_ == 0) error_ = errno;
+    if (error_ != 0) throw IoError(std::strerror(error_), error_);
+  }
+
+ private:
+  int fd_ = -1;
+  int error_ = 0;
+  uint64_t pos_ = 0;
+};
 
 /// Imf's writer takes each channel in the file's own type: half channels are converted
 /// first, with Imath's rounding (as the Core path's); float ones are read in place.
@@ -52,9 +99,13 @@ void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_modu
                                        xStride * w));
     }
   }
-  Imf::OutputFile out(path.c_str(), header, 1);
-  out.setFrameBuffer(slices);
-  out.writePixels(fb.height);
+  FdStream file(path);
+  {
+    Imf::OutputFile out(file, header, 1);
+    out.setFrameBuffer(slices);
+    out.writePixels(fb.height);
+  }  // the line offset table is written here
+  file.close();
 }
 
 modules::ModuleStatus writeEntry(const std::string& path, const Framebuffer& fb, const exr_dwa_module::Channel* channels, int count,

@@ -10,7 +10,7 @@ namespace spindle::image_module {
 
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;  // 2: ModuleStatus carries an error number
 
 struct Api {
   modules::ModuleHeader header;

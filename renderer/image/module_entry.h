@@ -25,6 +25,8 @@ ModuleStatus guarded(F&& f) {
     return {};
   } catch (const InputError& e) {
     return {ModuleStatus::Input, e.what()};
+  } catch (const IoError& e) {
+    return {ModuleStatus::Io, e.what(), e.errorNumber()};
   } catch (const ResourceError& e) {
     return {ModuleStatus::Resource, e.what()};
   } catch (const std::bad_alloc&) {

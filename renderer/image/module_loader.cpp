@@ -84,6 +84,7 @@ void rethrow(const ModuleStatus& s) {
     case ModuleStatus::Ok: return;
     case ModuleStatus::Input: throw InputError(s.message);
     case ModuleStatus::Resource: throw ResourceError(s.message);
+    case ModuleStatus::Io: throw IoError(s.message, s.errorNumber);
     case ModuleStatus::Render: break;
   }
   throw RenderError(s.message);

@@ -23,8 +23,9 @@ struct ModuleHeader {
 
 /// How a call ended: Ok, or the error the caller rethrows.
 struct ModuleStatus {
-  enum Kind { Ok, Input, Render, Resource } kind = Ok;
+  enum Kind { Ok, Input, Render, Resource, Io } kind = Ok;
   std::string message;
+  int errorNumber = 0;  ///< Io: the system's error number (a full disk, a lost mount)
 };
 
 /// Loads `fileName` once and returns its entry point's table, after checking its header

@@ -92,6 +92,10 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
     expect_exit 75 "an already full disk, $fmt" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/full/t_####.$fmt" --resolution 8x8 --samples 1
     check "... no space, $fmt" grep -q "^ERROR: frame 1: cannot write .*No space left on device$" "$WORK/err.txt"
   done
+  # DWA goes through OpenEXR's C++ library, in its module: the same errno must come back.
+  sed 's/^render: {\(.*\)}$/render: {\1, exr: {compression: dwaa}}/' "$SCENE" >"$WORK/dwa.yaml"
+  expect_exit 75 "an already full disk, dwaa" "$SPINDLE" render "$WORK/dwa.yaml" --frames 1-3 -o "$WORK/full/t_####.exr" --resolution 8x8 --samples 1
+  check "... no space, dwaa" grep -q "^ERROR: frame 1: cannot write .*No space left on device$" "$WORK/err.txt"
   rm -f "$WORK/full/filler"
   umount "$WORK/full"
 else
