@@ -235,6 +235,15 @@ TEST(OutputPath, Patterns) {
   EXPECT_FALSE(formatForPath("x.y/z"));
 }
 
+TEST(OutputPath, AnotherPlatformsPathIsRefused) {
+  EXPECT_THROW(checkNativePath("C:\\shots\\b_####.png"), UsageError);
+  EXPECT_THROW(checkNativePath("z:/shots/b_####.png"), UsageError);
+  EXPECT_THROW(checkNativePath("\\\\server\\share\\b_####.png"), UsageError);
+  EXPECT_NO_THROW(checkNativePath("/mnt/shots/b_####.png"));
+  EXPECT_NO_THROW(checkNativePath("out/C:x_####.png"));
+  EXPECT_NO_THROW(checkNativePath("b\\####.png"));  // odd, but a POSIX file name
+}
+
 // The writers (OpenEXR and libpng, no OpenImageIO) against the files Spindle 0.1 wrote
 // through OpenImageIO (tests/golden/writers/, from writer_reference.h): read back by
 // OpenImageIO, every variant has the same channels, the same values bit for bit (lossy

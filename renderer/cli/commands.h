@@ -35,6 +35,9 @@ struct RenderArgs {
 };
 
 int runRender(const RenderArgs& args);
+/// What a farm manager reading `--progress json` or `openjd` needs when a render cannot
+/// start (bad arguments, an invalid scene): an error and an end event, or openjd_fail.
+void reportFailedStart(const std::string& progress, const std::string& message, int exitCode);
 
 struct DiffArgs {
   std::string a, b;        // files, or patterns with # when frames is given

@@ -10,6 +10,22 @@
 
 using namespace spindle;
 
+namespace {
+
+/// The --progress mode on a command line the parser refused, so that a farm manager that
+/// asked for JSON or OpenJD hears why: the last one given, as the parser would take it.
+std::string progressAsked(int argc, char** argv) {
+  std::string mode;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--progress" && i + 1 < argc) mode = argv[++i];
+    else if (arg.rfind("--progress=", 0) == 0) mode = arg.substr(11);
+  }
+  return mode;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   // Frame buffers are megabytes: keep freed ones in the heap for the next frame instead
   // of returning them to the kernel (each fresh mmap costs a page fault per 4 KiB).
@@ -96,13 +112,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    cli::printError(e.what());
-    if (!diffCmd->parsed()) std::fprintf(stderr, "Run 'spindle --help' for usage.\n");
+    // One line, the last: it says why (the farm's contract), and where help is.
+    const char* sub = diffCmd->parsed() ? "diff" : renderCmd->parsed() ? "render" : validate->parsed() ? "validate"
+                      : transformsCmd->parsed() ? "transforms" : nullptr;
+    cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
-    if (diffCmd->parsed()) {
-      std::fprintf(stderr, "Run 'spindle diff --help' for its options.\n");
-      return static_cast<int>(DiffVerdict::Unreadable);
-    }
+    if (diffCmd->parsed()) return static_cast<int>(DiffVerdict::Unreadable);
+    if (renderCmd->parsed()) cli::reportFailedStart(progressAsked(argc, argv), e.what(), kExitUsage);
     return kExitUsage;
   }
 

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -113,10 +114,11 @@ void writeStats(const std::string& path, const std::string& scene, int threads, 
   }
   out += "\n  ]\n}\n";
   writeAtomically(path, [&](const std::string& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f << out;
-    f.close();
-    if (!f) throw RenderError("cannot write stats file '" + path + "'");
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw IoError(std::strerror(errno), errno);
+    int error = std::fwrite(out.data(), 1, out.size(), f) == out.size() ? 0 : errno;
+    if (std::fclose(f) != 0 && error == 0) error = errno;
+    if (error != 0) throw IoError(std::strerror(error), error);
   });
 }
 
@@ -124,22 +126,25 @@ int renderWithArgs(const RenderArgs& a);
 
 }  // namespace
 
+void reportFailedStart(const std::string& progress, const std::string& message, int exitCode) {
+  if (progress == "json") {
+    const std::string why = json::string(message);
+    std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
+                "\"rendered\": 0, \"skipped\": 0, \"failed\": 0, \"message\": %s}\n",
+                why.c_str(), exitCode, why.c_str());
+  } else if (progress == "openjd") {
+    std::printf("openjd_fail: %s\n", message.c_str());
+  }
+  std::fflush(stdout);
+}
+
 int runRender(const RenderArgs& a) {
   try {
     return renderWithArgs(a);
   } catch (const std::exception& e) {
     // Farm managers that read --progress json or openjd see why the run never started, on
     // stdout too (stderr gets the ERROR: line from main).
-    if (a.progress == "json") {
-      const std::string why = json::string(e.what());
-      std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
-                  "\"rendered\": 0, \"skipped\": 0, \"failed\": 0, \"message\": %s}\n",
-                  why.c_str(), exitCodeFor(e), why.c_str());
-      std::fflush(stdout);
-    } else if (a.progress == "openjd") {
-      std::printf("openjd_fail: %s\n", e.what());
-      std::fflush(stdout);
-    }
+    reportFailedStart(a.progress, e.what(), exitCodeFor(e));
     throw;
   }
 }
@@ -171,6 +176,7 @@ int renderWithArgs(const RenderArgs& args) {
   try {
     formats = outputFormats(pattern, a.formats);
     checkFramesFit(pattern, frames.size());
+    checkNativePath(pattern);
   } catch (const UsageError& e) {
     if (a.output.empty()) throw SceneError(scene.outputLoc, e.what());  // the scene's own output: where it is written
     throw;
@@ -381,9 +387,15 @@ int renderWithArgs(const RenderArgs& args) {
   if (!a.statsFile.empty()) {
     try {
       writeStats(a.statsFile, a.scene, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), totals.records, exitCode);
+    } catch (const IoError& e) {
+      // The frames are on disk; what a rerun (which skips them) can do for the stats.
+      printError(std::string("--stats: ") + e.what());
+      const FailureKind kind = failureKindOf(e.errorNumber());
+      if (exitCode == kExitOk || exitCode == kExitRetry)
+        exitCode = kind == FailureKind::Retry ? kExitRetry : kind == FailureKind::BadInput ? kExitUsage : kExitFrameFailed;
     } catch (const RenderError& e) {
-      printError(e.what());
-      if (exitCode == kExitOk) exitCode = kExitFrameFailed;
+      printError(std::string("--stats: ") + e.what());
+      if (exitCode == kExitOk || exitCode == kExitRetry) exitCode = kExitFrameFailed;
     }
   }
   return exitCode;

@@ -15,6 +15,7 @@ void checkRenderable(const SceneDesc& scene) {
   try {
     formats = outputFormats(scene.output, "");
     checkFramesFit(scene.output, scene.frames.frames.size());
+    checkNativePath(scene.output);
   } catch (const UsageError& e) {
     throw SceneError(scene.outputLoc, e.what());
   }

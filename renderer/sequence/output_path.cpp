@@ -1,5 +1,6 @@
 #include "spindle/sequence/output_path.h"
 
+#include <cctype>
 #include <cstdio>
 
 #include "spindle/error.h"
@@ -62,6 +63,15 @@ void checkFramesFit(const std::string& pattern, size_t frameCount) {
   if (!hasFramePlaceholder(pattern) && frameCount > 1)
     throw UsageError("output '" + pattern + "' has no '#' for the frame number, and " + std::to_string(frameCount) +
                      " frames would overwrite each other (e.g. use out/name_####.exr)");
+}
+
+void checkNativePath(const std::string& pattern) {
+  const bool drive = pattern.size() >= 3 && std::isalpha(static_cast<unsigned char>(pattern[0])) && pattern[1] == ':' &&
+                     (pattern[2] == '\\' || pattern[2] == '/');
+  const bool unc = pattern.rfind("\\\\", 0) == 0;
+  if (drive || unc)
+    throw UsageError("output '" + pattern + "' is a Windows path, which would name a file in the working folder here: give " +
+                     "--path-map rules that map it (README.md, \"Path mapping\")");
 }
 
 }  // namespace spindle

@@ -65,16 +65,32 @@ while [ $# -gt 0 ]; do
 done
 # The check job waits for the array and nothing else: a --dependency or --hold given after
 # -- is the array's alone (a held check job would wait forever after a cancelled array).
+# sbatch takes long options abbreviated (--dep, --hol): so does this filter.
+is_long() {  # is_long WORD NAME MIN: WORD is --NAME, cut to at least MIN letters, maybe =VALUE
+  local w="${1#--}"
+  w="${w%%=*}"
+  [ "${#w}" -ge "$3" ] && [[ "$2" == "$w"* ]]
+}
 CHECK_SBATCH=()
 for ((i = 0; i < ${#SBATCH[@]}; i++)); do
   o="${SBATCH[i]}"
-  case "$o" in
-    --array | --array=* | -a | -a?* | --output | --output=* | -o | -o?* | --error | --error=* | -e | -e?*)
-      die "sbatch option '$o' is submit.sh's own: CHUNK makes the array, --logs places the logs" ;;
-    --dependency=* | -d?* | --hold | -H) ;;
-    --dependency | -d) i=$((i + 1)) ;;
-    *) CHECK_SBATCH+=("$o") ;;
-  esac
+  if [[ "$o" == --?* ]]; then
+    if is_long "$o" array 2 || is_long "$o" output 2 || is_long "$o" error 2; then
+      die "sbatch option '$o' is submit.sh's own: CHUNK makes the array, --logs places the logs"
+    fi
+    if is_long "$o" dependency 3; then
+      [[ "$o" == *=* ]] || i=$((i + 1))
+      continue
+    fi
+    is_long "$o" hold 2 && continue
+  else
+    case "$o" in
+      -a | -a?* | -o | -o?* | -e | -e?*) die "sbatch option '$o' is submit.sh's own: CHUNK makes the array, --logs places the logs" ;;
+      -d) i=$((i + 1)); continue ;;
+      -d?* | -H) continue ;;
+    esac
+  fi
+  CHECK_SBATCH+=("$o")
 done
 [ ${#POS[@]} -eq 4 ] || { echo "submit.sh: expected SCENE FIRST-LAST CHUNK OUTPUT_PATTERN (got ${#POS[@]} arguments)" >&2; usage; }
 SCENE="${POS[0]}"; RANGE="${POS[1]}"; CHUNK="${POS[2]}"; PATTERN="${POS[3]}"
@@ -163,9 +179,18 @@ quoted() { printf ' %q' "$@"; }
 #    now, and removed again (with any folder made for it) if sbatch refuses after all.
 array_opts=(--parsable --job-name=spindle --array="0-$((TASKS - 1))$MAX" -o "$SLURM_LOGS/%A_%a.out")
 check_opts=(--parsable --job-name=spindle-check -o "$SLURM_LOGS/%j-check.out")
-if ! sbatch --test-only "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" >/dev/null 2>"$TMP/sbatch.err"; then
+if ! sbatch --test-only "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" </dev/null >/dev/null 2>"$TMP/sbatch.err"; then
   echo "submit.sh: sbatch refuses these options (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
+  exit 2
+fi
+# The check job's options too (without its dependency on a job not yet queued): a value
+# that the filter above took for an option shows here, before anything is queued.
+if [ "$CHECK" -eq 1 ] && ! sbatch --test-only "${check_opts[@]}" "${CHECK_SBATCH[@]}" "$TMP/check.sbatch" </dev/null >/dev/null \
+    2>"$TMP/sbatch.err"; then
+  echo "submit.sh: sbatch refuses these options for the check job (nothing was queued):" >&2
+  cat "$TMP/sbatch.err" >&2
+  echo "submit.sh: give option values with '=' (--comment=TEXT) where a value could be read as an option" >&2
   exit 2
 fi
 made=""
@@ -173,7 +198,7 @@ top="$LOGS"
 while [ ! -e "$top" ] && [ "$(dirname "$top")" != "$top" ]; do made="$top"; top=$(dirname "$top"); done
 mkdir -p "$LOGS"
 undo() { [ -z "$made" ] || rm -rf "$made"; }
-if ! job=$(sbatch "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" 2>"$TMP/sbatch.err"); then
+if ! job=$(sbatch </dev/null "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" 2>"$TMP/sbatch.err"); then
   undo
   echo "submit.sh: sbatch refused the array (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
@@ -181,7 +206,7 @@ if ! job=$(sbatch "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" 2>"$TMP/
 fi
 echo "$job"
 if [ "$CHECK" -eq 1 ]; then
-  if ! check=$(sbatch "${check_opts[@]}" --dependency="afterany:${job%%;*}" --kill-on-invalid-dep=yes "${CHECK_SBATCH[@]}" \
+  if ! check=$(sbatch </dev/null "${check_opts[@]}" --dependency="afterany:${job%%;*}" --kill-on-invalid-dep=yes "${CHECK_SBATCH[@]}" \
       "$TMP/check.sbatch" 2>"$TMP/sbatch.err"); then
     echo "submit.sh: the array $job is queued, but sbatch refused its check job:" >&2
     cat "$TMP/sbatch.err" >&2

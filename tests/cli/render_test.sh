@@ -96,11 +96,21 @@ if mount -t tmpfs -o size=1m,ro tmpfs "$WORK/ro" 2>/dev/null; then
   sed 's/^render: {\(.*\)}$/render: {\1, exr: {compression: dwaa}}/' "$SCENE" >"$WORK/dwa.yaml"
   expect_exit 75 "an already full disk, dwaa" "$SPINDLE" render "$WORK/dwa.yaml" --frames 1-3 -o "$WORK/full/t_####.exr" --resolution 8x8 --samples 1
   check "... no space, dwaa" grep -q "^ERROR: frame 1: cannot write .*No space left on device$" "$WORK/err.txt"
+  # A stats file that does not fit: the frames are written; 75 with the reason, as a rerun
+  # (which skips them) can write it.
+  expect_exit 75 "stats on a full disk" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/fs/s_####.png" --resolution 8x8 --samples 1 \
+    --stats "$WORK/full/stats.json"
+  check "... the frame is there" [ -f "$WORK/fs/s_0001.png" ]
+  check "... and the reason" grep -q "^ERROR: --stats: cannot write '$WORK/full/stats.json': No space left on device$" "$WORK/err.txt"
   rm -f "$WORK/full/filler"
   umount "$WORK/full"
 else
   echo "SKIP: read-only and full filesystem cases (cannot mount tmpfs here)"
 fi
+# So does a command line the parser refuses, in JSON too; the last stderr line says why.
+expect_exit 2 "an unknown flag, json" "$SPINDLE" render "$SCENE" --bogus --progress json
+check "json end event for an unknown flag" grep -q '^{"event": "end", "exit_code": 2, .*"message": "The following argument was not expected: --bogus"' "$WORK/out.txt"
+check "... and the last stderr line says why" bash -c "tail -1 '$WORK/err.txt' | grep -q '^ERROR: The following argument was not expected: --bogus'"
 # A run that cannot start tells OpenJD why, too.
 expect_exit 2 "a bad argument, openjd" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/x/s_####.png" --resolution 3by3 --progress openjd
 check "openjd_fail for a run that cannot start" grep -q "^openjd_fail: --resolution: expected WIDTHxHEIGHT" "$WORK/out.txt"

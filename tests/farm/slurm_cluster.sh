@@ -82,7 +82,7 @@ _sc_port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
 slurm_up() {
   local p _SC_DIR
   slurm_down
-  _SC_DIR=$(_sc_dir)
+  _SC_DIR=$(realpath -m "$(_sc_dir)")  # absolute: slurm_down may run from another folder
   for p in "$_SC_CTLD_PORT" "$_SC_SLURMD_PORT"; do
     _sc_port_free "$p" || { _sc_log "port $p is in use (set SLURM_CI_CTLD_PORT / SLURM_CI_SLURMD_PORT)"; return 1; }
   done

@@ -101,7 +101,7 @@ check "the check job agrees" grep -q "all 4 frames on disk" "$odd/logs/${checkjo
 
 # 4. A failing array: its check job still runs (afterany) and fails within bounded time,
 #    listing what is missing, instead of pending forever.
-ids=$("$SUBMIT" "$SCENE" 1-6 3 "$WORK/fail/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check -- --hold)
+ids=$("$SUBMIT" "$SCENE" 1-6 3 "$WORK/fail/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check -- --hol --dep=singleton)  # abbreviated, as sbatch allows
 job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
 scancel "$job"  # the check job was not held: --hold is the array's alone
 check "the check job of a cancelled array ends" slurm_wait "$checkjob" 60
@@ -126,11 +126,13 @@ check "a missing value: exit 2 ($code4)" [ "$code4" -eq 2 ]
 check "... named" grep -q -- "--samples needs a value" "$WORK/bad4.err"
 set +e
 "$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" --logs --check >/dev/null 2>"$WORK/bad5.err"; code5=$?
-"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" -- --array=0-3 >/dev/null 2>"$WORK/bad6.err"; code6=$?
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" -- --arr=0-3 >/dev/null 2>"$WORK/bad6.err"; code6=$?
+"$SUBMIT" "$SCENE" 1-6 3 "$WORK/bad/f_####.exr" --spindle "$SPINDLE" --check -- --comment --hold >/dev/null 2>"$WORK/bad8.err"; code8=$?
 "$SUBMIT" --help >"$WORK/help.out" 2>&1; code7=$?
 set -e
 check "--logs followed by an option: exit 2 ($code5)" [ "$code5" -eq 2 ]
-check "an --array of one's own: exit 2 ($code6)" [ "$code6" -eq 2 ]
+check "an --array of one's own (abbreviated): exit 2 ($code6)" [ "$code6" -eq 2 ]
+check "a value the filter reads as an option: exit 2 ($code8)" [ "$code8" -eq 2 ]
 check "--help: exit 0 ($code7)" [ "$code7" -eq 0 ]
 check "... nothing made by them" [ ! -e ./--check ]
 check "nothing was queued" [ "$(squeue -h | wc -l)" -eq "$queued_before" ]

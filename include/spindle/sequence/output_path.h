@@ -25,5 +25,9 @@ std::vector<ImageFormat> outputFormats(const std::string& pattern, const std::st
 /// Throws UsageError when `frameCount` frames written to `pattern` would overwrite each
 /// other (no run of '#').
 void checkFramesFit(const std::string& pattern, size_t frameCount);
+/// Throws UsageError when `pattern` is another platform's path (a drive letter, `C:\` or
+/// `C:/`, or a UNC share, `\\server`): here it would name a file in the working folder.
+/// A `--path-map` rule that maps it is what is missing.
+void checkNativePath(const std::string& pattern);
 
 }  // namespace spindle
