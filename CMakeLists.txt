@@ -18,6 +18,9 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Warnings and floating-point rules for our own targets only.
+option(SPINDLE_WERROR "Warnings are errors (CI)" OFF)
+option(SPINDLE_FUZZ "Build the libFuzzer targets (clang; the sanitizer preset)" OFF)
+
 add_library(spindle_flags INTERFACE)
 target_compile_features(spindle_flags INTERFACE cxx_std_20)
 target_compile_options(spindle_flags INTERFACE
@@ -28,7 +31,8 @@ target_compile_options(spindle_flags INTERFACE
   # sqrt() may then vectorise; results are the same IEEE values, only errno is not set.
   -fno-math-errno
   # Lets selects in lane loops vectorise; values are unchanged (FP exceptions are not used).
-  -fno-trapping-math)
+  -fno-trapping-math
+  $<$<BOOL:${SPINDLE_WERROR}>:-Werror>)
 
 add_library(spindle_core STATIC
   renderer/animation/rotation.cpp

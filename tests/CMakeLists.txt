@@ -52,3 +52,18 @@ add_executable(spindle_thread_scaling bench/thread_scaling.cpp)
 target_link_libraries(spindle_thread_scaling PRIVATE spindle_core spindle_flags)
 add_executable(spindle_encode bench/encode.cpp)
 target_link_libraries(spindle_encode PRIVATE spindle_core spindle_flags)
+
+# The scene loader, animation and mesher under libFuzzer (the clang-sanitize preset): a
+# minute over the committed seed corpus, new inputs kept in the build folder.
+if(SPINDLE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SPINDLE_FUZZ needs clang (libFuzzer): use the clang-sanitize preset")
+  endif()
+  add_executable(spindle_scene_fuzz fuzz/scene_fuzz.cpp)
+  target_link_libraries(spindle_scene_fuzz PRIVATE spindle_core spindle_flags)
+  target_link_options(spindle_scene_fuzz PRIVATE -fsanitize=fuzzer)
+  add_test(NAME fuzz_scene
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh $<TARGET_FILE:spindle_scene_fuzz>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz 60)
+  set_tests_properties(fuzz_scene PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+endif()

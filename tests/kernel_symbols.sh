@@ -13,6 +13,8 @@ for obj in "$@"; do
   for sym in "${defined[@]}"; do
     case "$sym" in
       "T spindle::kernel_"*"::traceBlock("*) ;;
+      # Data, not code: UBSan's function-type check (clang) emits the entry point's type.
+      "V typeinfo for void (spindle::"* | "V typeinfo name for void (spindle::"*) ;;
       *) echo "FAIL: $obj defines '$sym'"; bad=1 ;;
     esac
   done

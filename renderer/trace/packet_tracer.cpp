@@ -43,9 +43,11 @@ bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfini
 
 /// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
 /// roundss), in 32-bit lanes so that it vectorises. Beyond ±2^30 floats are even
-/// integers, so the clamp changes no result and keeps the conversion in range.
+/// integers, so the clamp changes no result and keeps the conversion in range; a NaN
+/// (an inactive lane's) is clamped too, as the conversion of a NaN is undefined in C++.
 inline int floorParity(float x) {
-  x = std::min(std::max(x, -1073741824.0f), 1073741824.0f);
+  x = x > -1073741824.0f ? x : -1073741824.0f;  // maxps: NaN gives the bound
+  x = x < 1073741824.0f ? x : 1073741824.0f;
   const int i = static_cast<int>(x);
   return (i - (static_cast<float>(i) > x ? 1 : 0)) & 1;
 }

@@ -152,7 +152,7 @@ fi
 
 # A frame whose buffers cannot be allocated: exit 75 (run again, elsewhere), a message
 # naming the resolution and the memory it needs, nothing written.
-if ldd "$SPINDLE" | grep -q libasan; then
+if ldd "$SPINDLE" | grep -q libasan || nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; then  # GCC links libasan, clang links it in
   echo "SKIP: out-of-memory case (AddressSanitizer needs more address space than the limit)"
 else
   expect_exit 75 "frame too large for the memory" bash -c 'ulimit -v 3000000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-3 \
