@@ -24,6 +24,16 @@ enum ExitCode : int {
   kExitTerminated = 143,  ///< SIGTERM
 };
 
+/// Exit codes of `spindle diff`, idiff's (README.md, "Image diff"): 0-3 are verdicts, so
+/// its usage errors and unreadable files are 4 rather than kExitUsage.
+enum DiffExitCode : int {
+  kDiffPass = 0,
+  kDiffWarn = 1,
+  kDiffFail = 2,
+  kDiffMismatch = 3,    ///< different sizes or channels
+  kDiffUnreadable = 4,  ///< no comparison was made, or an output asked for could not be written
+};
+
 /// A place in a scene file: 1-based line and column, as editors count them.
 struct SourceLoc {
   std::string file;

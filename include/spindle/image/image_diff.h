@@ -6,10 +6,19 @@
 #include <string>
 #include <vector>
 
+#include "spindle/error.h"
+
 namespace spindle {
 
 /// Exit codes of `spindle diff`, the same as idiff's.
-enum class DiffVerdict : int { Pass = 0, Warn = 1, Fail = 2, Mismatch = 3, Unreadable = 4 };
+/// A comparison's verdict; its value is diff's exit code (error.h).
+enum class DiffVerdict : int {
+  Pass = kDiffPass,
+  Warn = kDiffWarn,
+  Fail = kDiffFail,
+  Mismatch = kDiffMismatch,
+  Unreadable = kDiffUnreadable
+};
 
 const char* verdictName(DiffVerdict v);
 
