@@ -64,6 +64,10 @@ add_library(spindle_core STATIC
   renderer/image/image_diff.cpp
   renderer/sequence/atomic_file.cpp
   renderer/sequence/output_path.cpp
+  renderer/sequence/sequence_plan.cpp
+  renderer/sequence/frame_order.cpp
+  renderer/sequence/sequence_run.cpp
+  renderer/sequence/stats_file.cpp
   renderer/scene/path_map.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
@@ -128,7 +132,6 @@ add_executable(spindle
   renderer/cli/transforms_command.cpp
   renderer/cli/render_command.cpp
   renderer/cli/progress.cpp
-  renderer/cli/frame_report.cpp
   renderer/cli/signals.cpp
   renderer/cli/diff_command.cpp)
 target_include_directories(spindle PRIVATE renderer)

@@ -31,7 +31,22 @@ void Progress::bar() {
   std::string b(static_cast<size_t>(filled), '#');
   b += std::string(static_cast<size_t>(width - filled), '-');
   std::printf("\r[%s] %d/%d frames, ETA %.0f s ", b.c_str(), done_, total_, eta);
-  if (done_ == total_) std::printf("\n");
+  barOnLine_ = done_ != total_;
+  if (!barOnLine_) std::printf("\n");
+}
+
+void Progress::stderrLine(const std::string& line) {
+  const bool redraw = mode_ == ProgressMode::Bar && barOnLine_;
+  if (redraw) {
+    std::printf("\r\033[K");
+    std::fflush(stdout);
+  }
+  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+  if (redraw) {
+    bar();
+    std::fflush(stdout);
+  }
 }
 
 void Progress::frameDone(const FrameDone& r) {
@@ -95,6 +110,8 @@ void Progress::error(int frame, const std::string& message) {
 }
 
 void Progress::end(int exitCode, int rendered, int skipped, int failed, const std::string& why) {
+  if (mode_ == ProgressMode::Bar && barOnLine_) std::printf("\n");  // the shell's prompt on a line of its own
+  barOnLine_ = false;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   if (mode_ == ProgressMode::Json)
     std::printf("{\"event\": \"end\", \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"seconds\": %s%s}\n",

@@ -25,6 +25,9 @@ class Progress {
   void frameDone(const FrameDone& r);
   void frameSkipped(int frame, const std::vector<std::string>& paths);
   void error(int frame, const std::string& message);  // frame 0: not about one frame
+  /// A line for stderr (a frame's timing, an ERROR) that must not land on the bar's
+  /// line: on a terminal the bar is cleared first and drawn again below it.
+  void stderrLine(const std::string& line);
   /// The run's end; `why` (empty when all went well) is what the last stderr line says:
   /// JSON's `message`, and OpenJD's `openjd_fail: <why>` when frames failed.
   void end(int exitCode, int rendered, int skipped, int failed, const std::string& why = "");
@@ -41,6 +44,7 @@ class Progress {
   ProgressMode mode_;
   int total_;
   int done_ = 0;
+  bool barOnLine_ = false;  // a bar without its newline is on the terminal's last line
   std::chrono::steady_clock::time_point start_;
 };
 

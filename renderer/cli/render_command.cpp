@@ -1,34 +1,19 @@
-// `spindle render`: the frame loop of a workstation or a farm task. Each frame is
-// rendered, written under a temporary name and renamed; failures are reported and the
-// other frames still written; the exit code says whether every frame is on disk.
-#include <sys/resource.h>
-
+// `spindle render`: the command line's side of a sequence (sequence.h): its arguments
+// checked and turned into a plan, a dry run printed, or the run with progress on the
+// console and the exit code the sequence ends with.
 #include <csignal>
-
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <future>
-#include <memory>
-#include <optional>
-#include <set>
-#include <system_error>
+#include <string>
 
 #include "cli/commands.h"
-#include "cli/frame_report.h"
 #include "cli/progress.h"
 #include "cli/signals.h"
-#include "support/json.h"
-#include "spindle/sequence/atomic_file.h"
-#include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_io.h"
-#include "spindle/sequence/output_path.h"
+#include "spindle/scene/frame_spec.h"
+#include "spindle/sequence/sequence.h"
 #include "spindle/trace/renderer.h"
-#include "spindle/scene/scene_loader.h"
-
-namespace fs = std::filesystem;
+#include "support/json.h"
 
 namespace spindle::cli {
 
@@ -90,37 +75,50 @@ void applyResolution(const std::string& text, RenderSettings& rs) {
   rs.height = h;
 }
 
-bool regularFileExists(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
-}
+/// What `spindle render` prints as the run goes: progress lines on stdout, a line per
+/// frame and the errors on stderr.
+class ConsoleObserver : public SequenceObserver {
+ public:
+  ConsoleObserver(Progress& progress, ProgressMode mode, std::string scene)
+      : progress_(progress), mode_(mode), scene_(std::move(scene)) {}
 
-long peakRssKiB() {
-  struct rusage ru = {};
-  getrusage(RUSAGE_SELF, &ru);
-  return ru.ru_maxrss;
-}
-
-void writeStats(const std::string& path, const std::string& scene, int threads, const std::string& shadingIsa,
-                double buildSeconds, const std::vector<FrameRecord>& records, int exitCode) {
-  std::string out = "{\n  \"scene\": " + json::string(scene) + ",\n  \"threads\": " + std::to_string(threads) +
-                    ",\n  \"shading_isa\": " + json::string(shadingIsa) +
-                    ",\n  \"build_seconds\": " + json::number(buildSeconds) + ",\n  \"exit_code\": " + std::to_string(exitCode) +
-                    ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"frames\": [";
-  for (size_t i = 0; i < records.size(); ++i) {
-    const FrameRecord& r = records[i];
-    out += std::string(i ? "," : "") + "\n    {\"frame\": " + std::to_string(r.frame) + ", \"status\": " + json::string(r.status) +
-           ", \"seconds\": " + json::number(r.seconds) + ", \"rays_per_second\": " + json::number(r.raysPerSecond) + "}";
+  void staleTemporaryRemoved(const std::string& path) override {
+    progress_.stderrLine("removed stale temporary '" + path + "' (no process was writing it)");
   }
-  out += "\n  ]\n}\n";
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw IoError(std::strerror(errno), errno);
-    int error = std::fwrite(out.data(), 1, out.size(), f) == out.size() ? 0 : errno;
-    if (std::fclose(f) != 0 && error == 0) error = errno;
-    if (error != 0) throw IoError(std::strerror(error), error);
-  });
-}
+  void started(int, int threads, double buildSeconds) override { progress_.start(scene_, threads, buildSeconds); }
+  void frameEnded(const FrameRecord& r) override {
+    switch (r.status) {
+      case FrameRecord::Status::Rendered: {
+        const double seconds = r.stats.seconds, rps = r.raysPerSecond();
+        if (mode_ != ProgressMode::None) {  // none: errors only
+          std::string where;
+          for (const std::string& p : r.paths) where += (where.empty() ? "" : ", ") + p;
+          char line[96];
+          std::snprintf(line, sizeof line, "frame %d: %.3f s, %.2f Mrays/s, ", r.frame, seconds, rps / 1e6);
+          progress_.stderrLine(line + where);
+        }
+        progress_.frameDone({r.frame, r.paths, seconds, rps});
+        break;
+      }
+      case FrameRecord::Status::Skipped: progress_.frameSkipped(r.frame, r.paths); break;
+      case FrameRecord::Status::Failed:
+        progress_.stderrLine("ERROR: frame " + std::to_string(r.frame) + ": " + r.error);
+        progress_.error(r.frame, r.error);  // the event names the frame itself
+        break;
+    }
+  }
+  void statsFailed(const std::string& message) override { progress_.stderrLine("ERROR: --stats: " + message); }
+  void ended(const SequenceResult& r) override {
+    // The last line on stderr says why the run ends as it does.
+    if (!r.why.empty()) progress_.stderrLine("ERROR: " + r.why);
+    progress_.end(r.exitCode, r.rendered, r.skipped, r.failed, r.why);
+  }
+
+ private:
+  Progress& progress_;
+  ProgressMode mode_;
+  std::string scene_;
+};
 
 int renderWithArgs(const RenderArgs& a);
 
@@ -171,234 +169,39 @@ int renderWithArgs(const RenderArgs& args) {
   const std::vector<int> frames = resolveFrames(a, scene);
   const int threads = resolveThreads(a.threads);
 
-  const std::string pattern = a.output.empty() ? scene.output : a.output;
-  std::vector<ImageFormat> formats;
-  try {
-    formats = outputFormats(pattern, a.formats);
-    checkFramesFit(pattern, frames.size());
-    checkNativePath(pattern);
-  } catch (const UsageError& e) {
-    if (a.output.empty()) throw SceneError(scene.outputLoc, e.what());  // the scene's own output: where it is written
-    throw;
-  }
-  // Every path of every frame, decided before anything renders.
-  std::vector<std::vector<std::string>> paths;
-  for (int f : frames) {
-    std::vector<std::string> p;
-    for (ImageFormat fmt : formats) {
-      const std::string rel = expandOutputPattern(formats.size() > 1 || !a.formats.empty() ? patternForFormat(pattern, fmt) : pattern, f);
-      p.push_back(fs::absolute(rel).lexically_normal().string());
-    }
-    paths.push_back(p);
-  }
-
-  for (ImageFormat f : formats) prepareWriter(f, scene.render);
-
+  SequenceRequest request;
+  request.frames = frames;
+  request.pattern = a.output.empty() ? scene.output : a.output;
+  if (a.output.empty()) request.patternLoc = scene.outputLoc;
+  request.formatList = a.formats;
+  request.existing = a.skipExisting ? ExistingFiles::Skip : a.noOverwrite ? ExistingFiles::Refuse : ExistingFiles::Overwrite;
+  request.statsFile = a.statsFile;
+  request.sceneName = a.scene;
+  const SequencePlan plan = planSequence(request);
+  for (ImageFormat f : plan.formats) prepareWriter(f, scene.render);
   // Every folder the run writes to must be writable before any frame renders: one error,
   // exit 2, instead of one per frame after each has rendered. A dry run creates nothing.
-  std::set<std::string> folders;
-  for (const auto& ps : paths)
-    for (const auto& p : ps) folders.insert(fs::path(p).parent_path().string());
-  std::string statsPath;
-  if (!a.statsFile.empty()) {
-    statsPath = fs::absolute(a.statsFile).lexically_normal().string();
-    std::error_code ec;
-    if (fs::is_directory(statsPath, ec)) throw UsageError("--stats '" + a.statsFile + "' is a folder; give a file name");
-    folders.insert(fs::path(statsPath).parent_path().string());
-  }
-  for (const std::string& folder : folders) {
-    const std::string problem = writableFolderProblem(folder, !a.dryRun);
-    if (!problem.empty())
-      throw UsageError((!statsPath.empty() && folder == fs::path(statsPath).parent_path().string() ? "--stats folder '" : "output folder '") +
-                       folder + "' " + problem);
-  }
+  checkFolders(plan, !a.dryRun);
 
   if (a.dryRun) {
     // What the run would do, and the exit code it would end with.
-    Progress plan(progressMode, static_cast<int>(frames.size()));
-    int render = 0, skip = 0, failed = 0;
-    for (size_t i = 0; i < frames.size(); ++i) {
-      bool allExist = true, anyExists = false;
-      for (const auto& p : paths[i]) {
-        const bool e = regularFileExists(p);
-        allExist &= e;
-        anyExists |= e;
-      }
-      const bool skipped = a.skipExisting && allExist, refused = a.noOverwrite && anyExists;
-      (skipped ? skip : refused ? failed : render)++;
-      for (const auto& p : paths[i])
-        plan.planned(frames[i], p, !regularFileExists(p) ? "render" : skipped ? "skip (exists)" : refused ? "error (exists)" : "overwrite");
-    }
-    const int code = failed > 0 ? kExitFrameFailed : kExitOk;
-    plan.plannedEnd(code, render, skip, failed);
-    return code;
+    Progress progress(progressMode, static_cast<int>(frames.size()));
+    const DryRun run = dryRun(plan);
+    for (const DryRunFile& f : run.files) progress.planned(f.frame, f.path, fileActionName(f.action));
+    progress.plannedEnd(run.exitCode, run.render, run.skip, run.refuse);
+    return run.exitCode;
   }
-
-  // Temporaries that an earlier Spindle left behind (killed with SIGKILL, say) in the
-  // folders this run writes to: removed when no process holds their lock.
-  for (const std::string& folder : folders)
-    for (const std::string& stale : removeStaleTemporaries(folder))
-      std::fprintf(stderr, "removed stale temporary '%s' (no process was writing it)\n", stale.c_str());
-  std::fflush(stderr);
 
   options.threads = threads;
   Progress progress(progressMode, static_cast<int>(frames.size()));
   Renderer renderer(scene, options);
-  progress.start(a.scene, renderer.threads(), renderer.buildSeconds());
-
-  FrameReport report(progress, progressMode, frames.size());
-  // A frame's writer starts with its render, encodes rows as they become final and, once
-  // its files are in place, tells the report (which keeps the frame list's order). What
-  // is left of it (the last rows, fsync, rename) overlaps the next frame's render; at most
-  // one earlier write is still going when a frame starts, so two frames at most are in
-  // memory, and a stop leaves at most one frame to finish.
-  std::optional<std::future<void>> previousWrite;
-  auto waitForPreviousWrite = [&] {
-    if (previousWrite) previousWrite->get(), previousWrite.reset();
-  };
-  auto failed = [&](size_t slot, int frame, const std::vector<std::string>& ps, const std::string& error, FailureKind kind) {
-    FrameOutcome o{FrameOutcome::Kind::Failed, frame, ps};
-    o.error = error;
-    o.failure = kind;
-    report.post(slot, std::move(o));
-  };
-  bool requeue = false;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const int frame = frames[i];
-    // A failure that a run elsewhere may not have (memory, space, a lost mount) would
-    // meet the frames after it too: stop, and let the task run again.
-    if (stopRequested() || report.retryRequested()) break;
-    if (finishRequested()) {
-      requeue = true;
-      break;
-    }
-    bool allExist = true, anyExists = false;
-    for (const auto& p : paths[i]) {
-      const bool e = regularFileExists(p);
-      allExist &= e;
-      anyExists |= e;
-    }
-    if (a.skipExisting && allExist) {
-      report.post(i, FrameOutcome{FrameOutcome::Kind::Skipped, frame, paths[i]});
-      continue;
-    }
-    if (a.noOverwrite && anyExists) {
-      failed(i, frame, paths[i], "'" + paths[i][0] + "' exists and --no-overwrite is set; left untouched", FailureKind::Permanent);
-      continue;
-    }
-    try {
-      std::shared_ptr<Framebuffer> fb;
-      try {
-        fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
-      } catch (const ResourceError&) {
-        if (!previousWrite) throw;
-        // The frame before it still holds its buffers while it is written: wait for that,
-        // and try again with them freed (one frame in memory at a time).
-        waitForPreviousWrite();
-        fb = std::make_shared<Framebuffer>(renderer.newFramebuffer());
-      }
-      auto rows = std::make_shared<RowProgress>(fb->height);
-      auto stats = std::make_shared<std::promise<FrameStats>>();
-      const FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
-      const std::vector<std::string> framePaths = paths[i];
-      const RenderSettings settings = scene.render;
-      const int encodeThreads = renderer.threads();
-      std::shared_future<FrameStats> statsKnown = stats->get_future().share();
-      auto write = [fb, rows, statsKnown, meta, framePaths, formats, settings, encodeThreads, &report, i, frame] {
-        FrameOutcome o{FrameOutcome::Kind::Failed, frame, framePaths};
-        try {
-          for (size_t k = 0; k < formats.size(); ++k)
-            writeAtomically(framePaths[k], [&](const std::string& tmp) {
-              writeImage(tmp, formats[k], *fb, settings, meta, encodeThreads, rows.get());
-            });
-          o.kind = FrameOutcome::Kind::Rendered;
-          o.stats = statsKnown.get();
-        } catch (const FrameAbandoned&) {
-          return;  // nothing to tell: the render's own error (or the stop) is
-        } catch (const ResourceError& e) {
-          o.error = e.what(), o.failure = FailureKind::Retry;
-        } catch (const std::bad_alloc&) {
-          o.error = "out of memory while writing the frame", o.failure = FailureKind::Retry;
-        } catch (const IoError& e) {
-          o.error = e.what(), o.failure = failureKindOf(e.errorNumber());
-        } catch (const std::exception& e) {
-          o.error = e.what(), o.failure = FailureKind::Permanent;
-        }
-        report.post(i, std::move(o));
-      };
-      std::future<void> written;
-      try {
-        written = std::async(std::launch::async, write);
-      } catch (const std::system_error&) {
-        // No thread to be had (a memory or process limit): write after the render instead.
-        written = std::async(std::launch::deferred, write);
-      }
-      FrameStats frameStats;
-      try {
-        renderer.renderInto(frame, *fb, &frameStats, &stopRequested(), rows.get());
-      } catch (...) {
-        stats->set_value({});
-        written.wait();  // it sees the frame abandoned and removes its temporary
-        throw;
-      }
-      stats->set_value(frameStats);
-      waitForPreviousWrite();
-      previousWrite = std::move(written);
-    } catch (const RenderCancelled&) {
-      break;
-    } catch (const ResourceError& e) {
-      waitForPreviousWrite();
-      failed(i, frame, paths[i], e.what(), FailureKind::Retry);
-    } catch (const RenderError& e) {
-      failed(i, frame, paths[i], e.what(), FailureKind::Permanent);
-    }
-  }
-  waitForPreviousWrite();  // a frame being written when a stop came is finished and kept
-
-  // The exit code: a signal's; else the worst failure, bad input and permanent failures
-  // before those a retry may fix; 0 only when every requested frame is on disk now.
-  const FrameReport::Totals totals = report.totals();
-  int exitCode = kExitOk;
-  if (stopRequested()) exitCode = stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
-  else if (totals.badInput) exitCode = kExitUsage;
-  else if (totals.permanent) exitCode = kExitFrameFailed;
-  else if (totals.retry || requeue) exitCode = kExitRetry;
-  if (exitCode == kExitOk)
-    for (const auto& ps : paths)
-      for (const auto& p : ps)
-        if (!regularFileExists(p)) exitCode = kExitFrameFailed;
-  // The last line on stderr says why the run ends as it does.
-  std::string why;
-  if (stopRequested()) {
-    why = std::string("stopped by ") + (stopSignal() == SIGINT ? "SIGINT" : "SIGTERM") +
-          "; finished frames are kept, the frame in progress was discarded";
-  } else if (totals.failed > 0) {
-    const int told = totals.rendered + totals.skipped + totals.failed;
-    why = std::to_string(totals.failed) + " of " + std::to_string(frames.size()) + " frames failed (first: " + totals.firstFailure +
-          ")" + (told < static_cast<int>(frames.size()) ? "; the run stopped there" : "") + "; exit " + std::to_string(exitCode) +
-          (exitCode == kExitRetry  ? ": run the rest again, where there is the memory, space or mount they need"
-           : exitCode == kExitUsage ? ": the output cannot be written there (fix it first)"
-                                    : ": running again will not help without a change");
-  } else if (requeue) {
-    why = "SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue";
-  }
-  if (!why.empty()) printError(why);
-  progress.end(exitCode, totals.rendered, totals.skipped, totals.failed, why);
-  if (!a.statsFile.empty()) {
-    try {
-      writeStats(a.statsFile, a.scene, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), totals.records, exitCode);
-    } catch (const IoError& e) {
-      // The frames are on disk; what a rerun (which skips them) can do for the stats.
-      printError(std::string("--stats: ") + e.what());
-      const FailureKind kind = failureKindOf(e.errorNumber());
-      if (exitCode == kExitOk || exitCode == kExitRetry)
-        exitCode = kind == FailureKind::Retry ? kExitRetry : kind == FailureKind::BadInput ? kExitUsage : kExitFrameFailed;
-    } catch (const RenderError& e) {
-      printError(std::string("--stats: ") + e.what());
-      if (exitCode == kExitOk || exitCode == kExitRetry) exitCode = kExitFrameFailed;
-    }
-  }
-  return exitCode;
+  ConsoleObserver console(progress, progressMode, a.scene);
+  StopRequests requests;
+  requests.stop = &stopRequested();
+  requests.finish = &finishRequested();
+  requests.stopExitCode = [] { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; };
+  requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
+  return runSequence(plan, scene, renderer, console, requests).exitCode;
 }
 
 }  // namespace

@@ -33,6 +33,6 @@ void installSignalHandlers() {
 
 const std::atomic<bool>& stopRequested() { return gStop; }
 int stopSignal() { return gStopSignal; }
-bool finishRequested() { return gFinish; }
+const std::atomic<bool>& finishRequested() { return gFinish; }
 
 }  // namespace spindle::cli

@@ -13,6 +13,6 @@ const std::atomic<bool>& stopRequested();
 /// The signal that asked to stop (SIGINT or SIGTERM), 0 if none.
 int stopSignal();
 /// Set when SIGUSR1 arrived.
-bool finishRequested();
+const std::atomic<bool>& finishRequested();
 
 }  // namespace spindle::cli

@@ -111,6 +111,19 @@ fi
 expect_exit 2 "an unknown flag, json" "$SPINDLE" render "$SCENE" --bogus --progress json
 check "json end event for an unknown flag" grep -q '^{"event": "end", "exit_code": 2, .*"message": "The following argument was not expected: --bogus"' "$WORK/out.txt"
 check "... and the last stderr line says why" bash -c "tail -1 '$WORK/err.txt' | grep -q '^ERROR: The following argument was not expected: --bogus'"
+# On a terminal the progress bar owns its line: each stderr line (a frame's timing, an
+# error) clears it first and the bar is drawn again below. What the terminal shows of a
+# line is what follows its last carriage return.
+if command -v script >/dev/null; then
+  script -qec "'$SPINDLE' render '$SCENE' --frames 1-4 -o '$WORK/bar/s_####.png' --resolution 64x36 --samples 1 --progress bar" \
+    /dev/null >"$WORK/bar.txt" 2>&1 || true
+  sed 's/\r$//' "$WORK/bar.txt" | awk -F'\r' '{print $NF}' | sed 's/\x1b\[K//g' >"$WORK/bar.shown"
+  check "the bar was drawn" grep -q "4/4 frames, ETA" "$WORK/bar.shown"
+  check "every frame's line is a line of its own" [ "$(grep -c '^frame [1-4]: ' "$WORK/bar.shown")" -eq 4 ]
+  check "no line holds both the bar and a frame's line" [ -z "$(grep 'frames, ETA.*frame [0-9]*:' "$WORK/bar.shown")" ]
+else
+  echo "SKIP: progress bar on a terminal (no script(1))"
+fi
 # A run that cannot start tells OpenJD why, too.
 expect_exit 2 "a bad argument, openjd" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/x/s_####.png" --resolution 3by3 --progress openjd
 check "openjd_fail for a run that cannot start" grep -q "^openjd_fail: --resolution: expected WIDTHxHEIGHT" "$WORK/out.txt"

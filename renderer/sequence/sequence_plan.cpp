@@ -1,0 +1,99 @@
+// Planning a sequence: every frame's paths before anything renders, the folders they
+// need, and what a dry run would do (sequence.h).
+#include <filesystem>
+#include <set>
+#include <system_error>
+
+#include "spindle/sequence/atomic_file.h"
+#include "spindle/sequence/output_path.h"
+#include "spindle/sequence/sequence.h"
+
+namespace fs = std::filesystem;
+
+namespace spindle {
+
+namespace {
+
+bool regularFileExists(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+std::string absolute(const std::string& path) { return fs::absolute(path).lexically_normal().string(); }
+
+}  // namespace
+
+const char* fileActionName(FileAction action) {
+  switch (action) {
+    case FileAction::Render: return "render";
+    case FileAction::Overwrite: return "overwrite";
+    case FileAction::Skip: return "skip (exists)";
+    case FileAction::Refuse: return "error (exists)";
+  }
+  return "render";
+}
+
+SequencePlan planSequence(const SequenceRequest& request) {
+  SequencePlan plan;
+  plan.existing = request.existing;
+  plan.sceneName = request.sceneName;
+  try {
+    plan.formats = outputFormats(request.pattern, request.formatList);
+    checkFramesFit(request.pattern, request.frames.size());
+    checkNativePath(request.pattern);
+  } catch (const UsageError& e) {
+    if (request.patternLoc.line > 0) throw SceneError(request.patternLoc, e.what());  // where it is written
+    throw;
+  }
+  const bool perFormat = plan.formats.size() > 1 || !request.formatList.empty();
+  std::set<std::string> folders;
+  for (int f : request.frames) {
+    PlannedFrame planned{f, {}};
+    for (ImageFormat fmt : plan.formats) {
+      const std::string path = absolute(expandOutputPattern(perFormat ? patternForFormat(request.pattern, fmt) : request.pattern, f));
+      folders.insert(fs::path(path).parent_path().string());
+      planned.paths.push_back(path);
+    }
+    plan.frames.push_back(std::move(planned));
+  }
+  if (!request.statsFile.empty()) {
+    plan.statsPath = absolute(request.statsFile);
+    std::error_code ec;
+    if (fs::is_directory(plan.statsPath, ec)) throw UsageError("--stats '" + request.statsFile + "' is a folder; give a file name");
+    folders.insert(fs::path(plan.statsPath).parent_path().string());
+  }
+  plan.folders.assign(folders.begin(), folders.end());
+  return plan;
+}
+
+void checkFolders(const SequencePlan& plan, bool create) {
+  const std::string statsFolder = plan.statsPath.empty() ? "" : fs::path(plan.statsPath).parent_path().string();
+  for (const std::string& folder : plan.folders) {
+    const std::string problem = writableFolderProblem(folder, create);
+    if (!problem.empty())
+      throw UsageError((folder == statsFolder ? "--stats folder '" : "output folder '") + folder + "' " + problem);
+  }
+}
+
+DryRun dryRun(const SequencePlan& plan) {
+  DryRun run;
+  for (const PlannedFrame& f : plan.frames) {
+    bool all = true, any = false;
+    std::vector<bool> exists;
+    for (const std::string& p : f.paths) {
+      exists.push_back(regularFileExists(p));
+      all = all && exists.back();
+      any = any || exists.back();
+    }
+    const bool skip = plan.existing == ExistingFiles::Skip && all;
+    const bool refuse = plan.existing == ExistingFiles::Refuse && any;
+    (skip ? run.skip : refuse ? run.refuse : run.render)++;
+    for (size_t k = 0; k < f.paths.size(); ++k)
+      run.files.push_back({f.frame, f.paths[k],
+                           !exists[k] ? FileAction::Render : skip ? FileAction::Skip : refuse ? FileAction::Refuse : FileAction::Overwrite});
+  }
+  run.exitCode = run.refuse > 0 ? kExitFrameFailed : kExitOk;
+  return run;
+}
+
+}  // namespace spindle
