@@ -1,4 +1,4 @@
-# Orientations built from pairs of reflection planes (MATH.md): reflecting in the plane
+# Orientations built from pairs of reflection planes (docs/conventions.md, "Reflections"): reflecting in the plane
 # with normal n1, then in the plane with normal n2, is the rotation q = n2 n1 by twice
 # the angle between the planes, about the line where they meet. The vase turns from the
 # identity (two equal planes) through 2·30° about z to 2·30° about x. A

@@ -156,7 +156,7 @@ TEST(Animation, CameraOrientationTrack) {
   EXPECT_NEAR(c.up.z, 1, 1e-12);
 }
 
-// With a pivot, rotation and scale keep the pivot fixed: the note's torus (centre line at
+// With a pivot, rotation and scale keep the pivot fixed: the seed scene's torus (centre line at
 // z = 2) turns about its own centre.
 TEST(Animation, PivotIsFixedByRotationAndScale) {
   const SceneDesc s = scene(R"(    pivot: [0, 0, 2]

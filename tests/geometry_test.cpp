@@ -14,7 +14,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 ShapeDesc diamond(int segments, double sweep = 360) {
   ShapeDesc s;
-  s.profile = {{1, 2}, {2, 1}, {3, 2}, {2, 3}};  // the note's P1..P4 (P4 = (2,0,3))
+  s.profile = {{1, 2}, {2, 1}, {3, 2}, {2, 3}};  // the diamond P1..P4 (docs/conventions.md)
   s.closed = true;
   s.segments = segments;
   s.sweepDegrees = sweep;
@@ -43,7 +43,7 @@ TEST(Revolve, CountsAndSeamSharing) {
   expectWatertight(m);
 }
 
-// Instance j is the profile rotated by sweep·j/n (the note's matrix): the vertex of
+// Instance j is the profile rotated by sweep·j/n (docs/conventions.md): the vertex of
 // P2 = (2, 0, 1) at j = 4 of 16 lies at 90°.
 TEST(Revolve, InstancesAreRotatedProfiles) {
   const TriangleMesh m = buildRevolvedMesh(diamond(16));

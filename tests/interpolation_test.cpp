@@ -1,4 +1,4 @@
-// SLERP, NLERP and SQUAD as MATH.md defines them.
+// SLERP, NLERP and SQUAD as docs/conventions.md defines them.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -43,7 +43,7 @@ TEST(Slerp, ConstantAngularSpeed) {
   }
 }
 
-// The sine form equals qs (qs^-1 qf)^t (the note calls it an approximation: it is not).
+// The sine form equals qs (qs^-1 qf)^t (exactly, not as an approximation).
 TEST(Slerp, SineFormEqualsPowerForm) {
   for (double t : {0.0, 0.1, 0.37, 0.5, 0.81, 1.0}) {
     const glm::dquat a = slerpLongArc(qa, qb, t), b = slerpPowerForm(qa, qb, t);

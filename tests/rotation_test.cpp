@@ -1,4 +1,4 @@
-// The worked values of MATH.md: exact results of quaternion algebra the renderer relies on.
+// The worked values of docs/conventions.md: exact results of quaternion algebra the renderer relies on.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@ using namespace spindle;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kTol = 1e-6;  // MATH.md prints six decimals
+constexpr double kTol = 1e-6;  // the worked values have six decimals
 
 void expectVec(const glm::dvec3& v, double x, double y, double z, double tol = 1e-12) {
   EXPECT_NEAR(v.x, x, tol);
@@ -24,14 +24,13 @@ void expectQuat(const glm::dquat& q, double w, double x, double y, double z, dou
 }
 }  // namespace
 
-// Example i: axis (4,2,4), angle π/3 gives q = (√3/2, 1/3, 1/6, 1/3) (the expanded form
-// of the note; its "1/6(-2,1,2)" is a transcription error).
+// Example i: axis (4,2,4), angle π/3 gives q = (√3/2, 1/3, 1/6, 1/3).
 TEST(Rotation, ExampleIQuaternion) {
   const glm::dquat q = quatFromAxisAngle({4, 2, 4}, kPi / 3);
   expectQuat(q, std::sqrt(3.0) / 2, 1.0 / 3, 1.0 / 6, 1.0 / 3);
 }
 
-// The columns of R_q are the images of e1, e2, e3 (MATH.md, six decimals), and the axis
+// The columns of R_q are the images of e1, e2, e3 (six decimals), and the axis
 // (2,1,2) is fixed.
 TEST(Rotation, ExampleIMatrixColumns) {
   const glm::dquat q = quatFromAxisAngle({4, 2, 4}, kPi / 3);
@@ -89,7 +88,7 @@ TEST(Rotation, TwoReflectionsAreARotation) {
   expectVec(twice, rotated.x, rotated.y, rotated.z);
 }
 
-// R_j is the rotation of 180° about x2 (MATH.md's correction of the note's "90°").
+// R_j is the rotation of 180° about x2 (not 90°).
 TEST(Rotation, JIsAHalfTurn) {
   const glm::dquat j(0, 0, 1, 0);
   expectVec(rotatePoint(j, {1, 0, 0}), -1, 0, 0);
@@ -108,7 +107,7 @@ glm::dmat3 axisMatrix(char axis, double a) {
 }  // namespace
 
 // Each order: the first letter's rotation is applied first, so for `xyz`
-// R = Rz(c) Ry(b) Rx(a), as in the note.
+// R = Rz(c) Ry(b) Rx(a) for order xyz (docs/conventions.md).
 TEST(Rotation, EulerOrdersMatchMatrixProducts) {
   const glm::dvec3 angles(0.3, -0.7, 1.1);
   for (const char* name : {"xyz", "xzy", "yxz", "yzx", "zxy", "zyx"}) {

@@ -1,6 +1,6 @@
 #pragma once
 /// Interpolation of unit quaternions (SLERP, NLERP, SQUAD) and of vectors
-/// (linear, Catmull-Rom), as MATH.md defines them.
+/// (linear, Catmull-Rom), as docs/conventions.md defines them.
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 

@@ -1,6 +1,6 @@
 #pragma once
 /// The ways a user can write an orientation, each turned into one unit quaternion
-/// (MATH.md). glm::dquat is stored x,y,z,w but constructed glm::dquat(w, x, y, z).
+/// (docs/conventions.md). glm::dquat is stored x,y,z,w but constructed glm::dquat(w, x, y, z).
 #include <array>
 #include <string_view>
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-/// Triangle meshes of surfaces of revolution, built as in the note: n+1 instances of the
+/// Triangle meshes of surfaces of revolution, built as docs/conventions.md says: n+1 instances of the
 /// profile rotated about z, consecutive instances joined into quads split into triangles.
 #include <cstdint>
 #include <vector>
@@ -18,7 +18,7 @@ struct TriangleMesh {
   bool twoSided = false;                  ///< open profiles are shaded on both sides
 };
 
-/// The `n` of the note: `segments` when given, else the count that keeps the chordal
+/// The number of steps of the sweep, n: `segments` when given, else the count that keeps the chordal
 /// error of the widest ring within the shape's tolerance.
 int sweepSegments(const ShapeDesc& shape);
 
