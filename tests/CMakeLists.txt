@@ -48,6 +48,7 @@ add_test(NAME golden_images
 
 # Benchmarks (not tests): tests/bench/bench.sh runs them.
 add_executable(spindle_embree_floor bench/embree_floor.cpp)
+target_include_directories(spindle_embree_floor PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_embree_floor PRIVATE spindle_core spindle_flags)
 add_executable(spindle_thread_scaling bench/thread_scaling.cpp)
 target_link_libraries(spindle_thread_scaling PRIVATE spindle_core spindle_flags)

@@ -10,6 +10,7 @@
 #include <tbb/task_arena.h>
 
 #include "spindle/error.h"
+#include "trace/ray_capture.h"
 
 namespace spindle {
 
@@ -168,6 +169,7 @@ SPINDLE_SAME_FIELD(hit.instance, hit.instID);
 static_assert(sizeof(RayHitPacket) == sizeof(RTCRayHit16) && sizeof(RayPacket) == sizeof(RTCRay16));
 
 void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
+  if (PacketLog* log = packetLogOfThisThread()) log->keep(coherent ? PacketLog::kCamera : PacketLog::kSecondary, packet.ray);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -180,6 +182,7 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
 }
 
 void EmbreeAccel::occluded(RayPacket& rays, bool occluded[kPacketSize]) const {
+  if (PacketLog* log = packetLogOfThisThread()) log->keep(PacketLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
   rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));

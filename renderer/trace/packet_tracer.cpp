@@ -54,8 +54,7 @@ inline int floorParity(float x) {
 
 class BlockTracer {
  public:
-  BlockTracer(const TracerScene& s, const FrameData& f, FrameStats& st, PacketLog* log)
-      : s_(s), f_(f), stats_(st), log_(log) {}
+  BlockTracer(const TracerScene& s, const FrameData& f, FrameStats& st) : s_(s), f_(f), stats_(st) {}
 
   void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
              PixelSums* first);
@@ -73,7 +72,6 @@ class BlockTracer {
   const TracerScene& s_;
   const FrameData& f_;
   FrameStats& stats_;
-  PacketLog* log_;
 };
 
 int activeLanes(const RayPacket& p) {
@@ -304,7 +302,6 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
                         float radiance[3][N], PixelSums* first) {
   const RayPacket& rays = packet.ray;
   const HitPacket& hits = packet.hit;
-  if (log_) log_->keep(depth == 0 ? PacketLog::kCamera : PacketLog::kSecondary, rays);
   s_.accel->intersect(packet, depth == 0);
   (depth == 0 ? stats_.cameraRays : stats_.secondaryRays) += static_cast<std::uint64_t>(activeLanes(rays));
 
@@ -349,7 +346,6 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
       else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
       const int active = activeLanes(shadow);
       if (active == 0) continue;
-      if (log_) log_->keep(PacketLog::kShadow, shadow);
       bool blocked[N];
       s_.accel->occluded(shadow, blocked);
       stats_.shadowRays += static_cast<std::uint64_t>(active);
@@ -398,9 +394,9 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
 
 }  // namespace
 
-void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Framebuffer& fb, FrameStats& stats, PacketLog* log) {
+void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Framebuffer& fb, FrameStats& stats) {
   const int W = s.width, H = s.height, S = s.samples;
-  BlockTracer tracer(s, f, stats, log);
+  BlockTracer tracer(s, f, stats);
   PixelSums sums;
   int pixel[N];
   float shiftX[N], shiftY[N], baseX[N], baseY[N];

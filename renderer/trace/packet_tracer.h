@@ -50,24 +50,14 @@ struct TracerScene {
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
 };
 
-/// Every packet cast, for benchmarks (Renderer::captureRays).
-struct PacketLog {
-  std::vector<RayPacket> camera, shadow, secondary;
-  enum Kind { kCamera, kShadow, kSecondary };
-  /// Out of line (renderer.cpp): the per-ISA kernel builds must not instantiate library
-  /// templates that the linker could share with code built for a narrower CPU.
-  void keep(Kind kind, const RayPacket& packet);
-};
-
 /// Traces the 4x4 block at (bx, by) into fb. packet_tracer.cpp is compiled once per
 /// instruction set, each build in its own namespace; shading_isa.cpp picks one per CPU.
 /// Every build computes the same IEEE operations in the same order, so the bits agree.
 using TraceBlockFn = void (*)(const TracerScene& scene, const FrameData& frame, int bx, int by, Framebuffer& fb,
-                              FrameStats& stats, PacketLog* log);
+                              FrameStats& stats);
 #define SPINDLE_DECLARE_KERNEL(ns)                                                                                    \
   namespace ns {                                                                                                     \
-  void traceBlock(const TracerScene& scene, const FrameData& frame, int bx, int by, Framebuffer& fb, FrameStats& stats, \
-                  PacketLog* log);                                                                                   \
+  void traceBlock(const TracerScene& scene, const FrameData& frame, int bx, int by, Framebuffer& fb, FrameStats& stats); \
   }
 SPINDLE_DECLARE_KERNEL(kernel_baseline)
 SPINDLE_DECLARE_KERNEL(kernel_avx2)

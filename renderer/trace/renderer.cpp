@@ -19,6 +19,7 @@
 
 #include "trace/embree_accel.h"
 #include "trace/packet_tracer.h"
+#include "trace/ray_capture.h"
 #include "trace/shading.h"
 #include "trace/shading_isa.h"
 #include "spindle/animation/animation.h"
@@ -33,17 +34,6 @@ int availableCpus() {
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
   return 1;
-}
-
-struct RayLog {
-  std::mutex mutex;
-  PacketLog packets;
-};
-
-void RayLogDeleter::operator()(RayLog* log) const { delete log; }
-
-void PacketLog::keep(Kind kind, const RayPacket& packet) {
-  (kind == kCamera ? camera : kind == kShadow ? shadow : secondary).push_back(packet);
 }
 
 void checkRenderOptions(const RenderOptions& o) {
@@ -281,8 +271,11 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
     FrameStats local;
     PacketLog tileLog;
     const TraceBlockFn traceBlock = m.kernel.traceBlock;
-    for (int by = y0; by < y1; by += kBlock)
-      for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local, m.capture ? &tileLog : nullptr);
+    {
+      const ScopedPacketLog keep(m.capture ? &tileLog : nullptr);
+      for (int by = y0; by < y1; by += kBlock)
+        for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local);
+    }
     cameraRays += local.cameraRays;
     shadowRays += local.shadowRays;
     secondaryRays += local.secondaryRays;
@@ -320,21 +313,26 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   }
 }
 
-RayLogPtr Renderer::captureRays(int frame) {
-  RayLogPtr log(new RayLog);
-  impl_->capture = log.get();
+struct RendererInternals {
+  static Renderer::Impl& of(Renderer& r) { return *r.impl_; }
+};
+
+std::unique_ptr<RayLog> captureRays(Renderer& renderer, int frame) {
+  auto log = std::make_unique<RayLog>();
+  auto& m = RendererInternals::of(renderer);
+  m.capture = log.get();
   try {
-    render(frame);
+    renderer.render(frame);
   } catch (...) {
-    impl_->capture = nullptr;
+    m.capture = nullptr;
     throw;
   }
-  impl_->capture = nullptr;
+  m.capture = nullptr;
   return log;
 }
 
-double Renderer::replayRays(int frame, const RayLog& log, std::uint64_t* rays) {
-  Impl& m = *impl_;
+double replayRays(Renderer& renderer, int frame, const RayLog& log, std::uint64_t* rays) {
+  auto& m = RendererInternals::of(renderer);
   m.prepare(frame);  // the frame's instance transforms
   std::atomic<std::uint64_t> count{0};
   const auto start = std::chrono::steady_clock::now();

@@ -12,6 +12,7 @@
 
 #include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
+#include "trace/ray_capture.h"  // internal: the bench-only capture of a frame's packets
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -34,11 +35,11 @@ int main(int argc, char** argv) {
     for (int f = first; f <= last; ++f) {
       // Each timed pass follows a full pass over the same frame (the capture, then the
       // timed render), so that neither starts with caches the other warmed.
-      const auto log = renderer.captureRays(f);
+      const auto log = captureRays(renderer, f);
       spindle::FrameStats stats;
       renderer.render(f, &stats);
       std::uint64_t rays = 0;
-      const double floor = renderer.replayRays(f, *log, &rays);
+      const double floor = replayRays(renderer, f, *log, &rays);
       std::printf("%d %.6f %.6f %llu\n", f, stats.seconds, floor, static_cast<unsigned long long>(rays));
       std::fflush(stdout);
     }

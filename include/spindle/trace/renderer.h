@@ -35,13 +35,6 @@ struct FrameStats {
 /// Thrown by render() when `cancel` was set while it ran.
 struct RenderCancelled {};
 
-/// Every ray packet one frame cast, kept for benchmarks (see Renderer::captureRays).
-struct RayLog;
-struct RayLogDeleter {
-  void operator()(RayLog* log) const;
-};
-using RayLogPtr = std::unique_ptr<RayLog, RayLogDeleter>;
-
 class Renderer {
  public:
   Renderer(const SceneDesc& scene, const RenderOptions& options);
@@ -61,12 +54,6 @@ class Renderer {
   /// throws (RenderCancelled, RenderError), `rows` is abandoned.
   void renderInto(int frame, Framebuffer& fb, FrameStats* stats, const std::atomic<bool>* cancel, RowProgress* rows);
 
-  /// Benchmarks: renders `frame` and keeps every camera, shadow and mirror packet it cast.
-  RayLogPtr captureRays(int frame);
-  /// Benchmarks: casts the logged packets again through Embree alone, with the same
-  /// threads and query paths and nothing else; returns the seconds taken.
-  double replayRays(int frame, const RayLog& log, std::uint64_t* rays = nullptr);
-
   double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
   int threads() const;            ///< the concurrency actually used
   const std::string& shadingIsa() const;  ///< the kernel build in use ("avx512", ...)
@@ -74,6 +61,7 @@ class Renderer {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  friend struct RendererInternals;  // the library's own tools (renderer/trace/ray_capture.h)
 };
 
 /// Throws UsageError, naming the flag, for options the Renderer would refuse or that
