@@ -14,6 +14,7 @@ add_executable(spindle_tests
   streaming_test.cpp
   path_map_test.cpp
   sequence_test.cpp
+  light_agreement_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)

@@ -237,15 +237,13 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
 template <bool kSpecular>
 void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
   // Straight-line lane arithmetic with selects, so that the compiler vectorises it.
-  const float Lx = light.position.x, Ly = light.position.y, Lz = light.position.z;
+  const glm::vec3 L = light.position;
   const float Pr = light.power.x, Pg = light.power.y, Pb = light.power.z;
   const float gh = s_.groundHeight;
   const bool ground = s_.ground;
   for (int i = 0; i < N; ++i) {
-    const float lx = Lx - sp.px[i], ly = Ly - sp.py[i], lz = Lz - sp.pz[i];
-    const float d2 = lx * lx + ly * ly + lz * lz;
-    const float invD = 1.0f / std::sqrt(d2);
-    const float wix = lx * invD, wiy = ly * invD, wiz = lz * invD;
+    const PointLightGeometry g = pointLightGeometry(L, sp.px[i], sp.py[i], sp.pz[i]);
+    const float d2 = g.d2, invD = g.invD, wix = g.wix, wiy = g.wiy, wiz = g.wiz;
     const float cosS = sp.nx[i] * wix + sp.ny[i] * wiy + sp.nz[i] * wiz;
     const float cosG = sp.gx[i] * wix + sp.gy[i] * wiy + sp.gz[i] * wiz;
     const float tfar = d2 * invD * (1 - 1e-4f);
@@ -309,13 +307,12 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   decodeHits(rays, hits, sp);
 
   // Sky for the rays that hit nothing.
-  const glm::vec3 top = s_.background.top, bottom = s_.background.bottom, span = top - bottom;
   for (int i = 0; i < N; ++i) {
     const bool sky = (rays.valid[i] != 0) & (sp.hit[i] == 0);
-    const float h = std::min(std::max(rays.dz[i], 0.0f), 1.0f);  // Background::radiance
-    radiance[0][i] += sky ? weight[0][i] * (bottom.x + span.x * h) : 0.0f;
-    radiance[1][i] += sky ? weight[1][i] * (bottom.y + span.y * h) : 0.0f;
-    radiance[2][i] += sky ? weight[2][i] * (bottom.z + span.z * h) : 0.0f;
+    const glm::vec3 L = s_.background.at(rays.dz[i]);
+    radiance[0][i] += sky ? weight[0][i] * L.x : 0.0f;
+    radiance[1][i] += sky ? weight[1][i] * L.y : 0.0f;
+    radiance[2][i] += sky ? weight[2][i] * L.z : 0.0f;
   }
   if (first) {
     for (int i = 0; i < N; ++i) {

@@ -49,11 +49,10 @@ LightSample sampleLight(const Light& light, const glm::vec3& p, float u1, float 
       s.irradiance = light.power;
       return s;
     case LightType::Point: {
-      const glm::vec3 d = light.position - p;
-      const float d2 = glm::dot(d, d);
-      s.distance = std::sqrt(d2);
-      s.wi = d / s.distance;
-      s.irradiance = light.power / d2;  // intensity / r²
+      const PointLightGeometry g = pointLightGeometry(light.position, p.x, p.y, p.z);
+      s.wi = glm::vec3(g.wix, g.wiy, g.wiz);
+      s.distance = g.d2 * g.invD;
+      s.irradiance = light.power * (g.invD * g.invD);  // intensity / r²
       return s;
     }
     case LightType::Area:

@@ -2,6 +2,7 @@
 // Materials, lights and the background in render-ready form (float, precomputed),
 // and the local shading model: Lambert diffuse plus a normalised Blinn-Phong lobe.
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -25,12 +26,16 @@ struct Light {
   int samples = 1;  // shadow rays per shading point
 };
 
+/// The sky: `bottom` at and below the horizon, blending to `top` at the zenith. The one
+/// definition of its radiance, for the lane loops and the scalar code alike.
 struct Background {
   glm::vec3 top, bottom;
-  glm::vec3 radiance(const glm::vec3& dir) const {
-    const float t = glm::clamp(dir.z, 0.0f, 1.0f);
+  /// The radiance seen along a unit direction whose z is `dz`.
+  __attribute__((always_inline)) glm::vec3 at(float dz) const {  // always: see ray_packet.h
+    const float t = std::min(std::max(dz, 0.0f), 1.0f);
     return bottom + (top - bottom) * t;
   }
+  glm::vec3 radiance(const glm::vec3& dir) const { return at(dir.z); }
 };
 
 Material makeMaterial(const MaterialDesc& desc);
@@ -45,6 +50,21 @@ struct LightSample {
   glm::vec3 irradiance{0};
 };
 LightSample sampleLight(const Light& light, const glm::vec3& p, float u1, float u2);
+
+/// A point light seen from (px, py, pz): the unit direction to it, 1/d and d². The one
+/// definition of a point light, for sampleLight and for the lane loop the packet kernels
+/// run for point lights (packet_tracer.cpp): irradiance E = power / d² = power · invD²,
+/// and a shadow ray stops at d = d² · invD. Inline, in lane-friendly float arithmetic,
+/// so that the lane loop vectorises.
+struct PointLightGeometry {
+  float wix, wiy, wiz, invD, d2;
+};
+__attribute__((always_inline)) inline PointLightGeometry pointLightGeometry(const glm::vec3& position, float px, float py, float pz) {
+  const float lx = position.x - px, ly = position.y - py, lz = position.z - pz;
+  const float d2 = lx * lx + ly * ly + lz * lz;
+  const float invD = 1.0f / std::sqrt(d2);
+  return {lx * invD, ly * invD, lz * invD, invD, d2};
+}
 
 /// The glossy part of the BRDF: a normalised Blinn-Phong lobe of exponent e and the
 /// given weight at n·h = nh, with Schlick's rational form nh / (e - e·nh + nh) in place

@@ -1,0 +1,115 @@
+// The packet kernels (every build this CPU runs) against a scalar reference that uses
+// shading.h's definitions directly: for each light type and the sky, a glossy ground
+// plane seen from above is rendered, and each pixel where the picture is smooth must
+// match the reference evaluated at the pixel's centre (analytic camera ray, analytic
+// ground hit, sampleLight + the BRDF, unshadowed; area lights integrated on a fine
+// stratified grid). A lane loop that drifted from the scalar definition of its light
+// would show here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "spindle/animation/animation.h"
+#include "spindle/scene/scene_loader.h"
+#include "spindle/trace/renderer.h"
+#include "trace/shading.h"
+
+using namespace spindle;
+
+namespace {
+
+constexpr float kInvPi = 0.318309886183790671f;
+
+std::string sceneWith(const std::string& light) {
+  return "render: {resolution: [48, 32], samples: 64, seed: 5}\n"
+         "camera: {position: [0, -6, 5], look_at: [0, 4, 1], fov: 60}\n"
+         "background: {top: [0.2, 0.3, 0.9], bottom: [0.9, 0.8, 0.6]}\n"
+         "ambient: [0.02, 0.03, 0.04]\n"
+         "lights: [" + light + "]\n"
+         "materials: {m: {color: [0.7, 0.5, 0.3], specular: 0.4, roughness: 0.35}}\n"
+         "ground: {height: 0, material: m}\n"
+         "shapes: {s: {profile: [[0, 0], [0.1, 0], [0, 0.1]], closed: true, segments: 8}}\n"
+         // The one object is behind the camera: the picture is the ground and the sky.
+         "objects: [{name: away, shape: s, material: m, translation: [0, -40, 1]}]\n";
+}
+
+/// What the scalar path says a camera ray through image point (x, y) (pixels, from
+/// the top left) brings back.
+glm::vec3 reference(const SceneDesc& scene, const CameraState& cam, double x, double y) {
+  const RenderSettings& rs = scene.render;
+  const double tanHalf = std::tan(cam.fovDegrees * 3.14159265358979323846 / 360), aspect = double(rs.width) / rs.height;
+  const double sx = (2 * x / rs.width - 1) * tanHalf * aspect, sy = (1 - 2 * y / rs.height) * tanHalf;
+  const glm::vec3 dir = glm::normalize(glm::vec3(cam.forward + sx * cam.right + sy * cam.up));
+  const glm::vec3 origin(cam.position);
+  Background sky{glm::vec3(scene.background.top), glm::vec3(scene.background.bottom)};
+  if (!(dir.z < 0)) return sky.radiance(dir);
+  const float t = (static_cast<float>(scene.ground.height) - origin.z) / dir.z;
+  const glm::vec3 p = origin + t * dir, n(0, 0, 1), wo = -dir;
+  const Material m = makeMaterial(scene.materials[static_cast<size_t>(scene.ground.material)]);
+  glm::vec3 sum = glm::vec3(scene.ambient) * m.albedo;
+  for (const LightDesc& desc : scene.lights) {
+    const Light light = makeLight(desc);
+    const int k = desc.type == LightType::Area ? 48 : 1;  // k x k stratified samples
+    glm::vec3 e(0);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b) {
+        const LightSample ls = sampleLight(light, p, (a + 0.5f) / k, (b + 0.5f) / k);
+        const float cosS = glm::dot(n, ls.wi);
+        if (!(cosS > 0)) continue;
+        const float nh = std::max(0.0f, glm::dot(n, glm::normalize(wo + ls.wi)));
+        e += (m.albedo * kInvPi + specularLobe(m.specular, m.exponent, nh)) * ls.irradiance * cosS;
+      }
+    sum += e / static_cast<float>(k * k);
+  }
+  return sum * (1 - m.reflectivity);
+}
+
+void expectAgreement(const std::string& light) {
+  const SceneDesc scene = loadSceneFromString(sceneWith(light), "lights.yaml");
+  const CameraState cam = evaluate(scene, 1).camera;
+  const int w = scene.render.width, h = scene.render.height;
+  for (const std::string& isa : supportedShadingIsas()) {
+    RenderOptions options;
+    options.shadingIsa = isa;
+    Renderer renderer(scene, options);
+    const Framebuffer fb = renderer.render(1);
+    int compared = 0, sky = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 c = reference(scene, cam, x + 0.5, y + 0.5);
+        // Only where the picture is smooth across the pixel (not the horizon, not a
+        // highlight's edge): there a pixel's mean is its centre's value.
+        float spread = 0;
+        for (double dx : {0.05, 0.95})
+          for (double dy : {0.05, 0.95}) {
+            const glm::vec3 corner = reference(scene, cam, x + dx, y + dy);
+            spread = std::max(spread, glm::length(corner - c) / std::max(glm::length(c), 1e-6f));
+          }
+        if (spread > 0.04f) continue;
+        ++compared;
+        sky += y < h / 4;
+        const size_t i = 4 * (static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x));
+        for (int ch = 0; ch < 3; ++ch)
+          EXPECT_NEAR(fb.rgba[i + static_cast<size_t>(ch)], c[ch], 0.015f * c[ch] + 2e-4f)
+              << light << ", " << isa << ", pixel (" << x << ", " << y << "), channel " << ch;
+      }
+    EXPECT_GT(compared, w * h / 3) << light << ": too few smooth pixels to compare";
+    EXPECT_GT(sky, 0) << "the sky is in the picture";
+  }
+}
+
+}  // namespace
+
+TEST(LightAgreement, PointLight) { expectAgreement("{type: point, position: [1, 3, 4], intensity: 30}"); }
+
+TEST(LightAgreement, DirectionalLight) { expectAgreement("{type: directional, direction: [0.3, 0.5, -1], intensity: 2}"); }
+
+TEST(LightAgreement, RectangleAreaLight) {
+  expectAgreement("{type: area, shape: rectangle, position: [0, 2, 3], normal: [0, 0, -1], size: [2, 1], intensity: 15, samples: 64}");
+}
+
+TEST(LightAgreement, SphereAreaLight) {
+  expectAgreement("{type: area, shape: sphere, position: [-1, 3, 2.5], radius: 0.6, intensity: 15, samples: 64}");
+}
