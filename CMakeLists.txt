@@ -39,6 +39,16 @@ add_library(spindle_core STATIC
   renderer/animation/interpolation.cpp
   renderer/scene/frame_spec.cpp
   renderer/scene/yaml_document.cpp
+  renderer/scene/typed_yaml.cpp
+  renderer/scene/schema/tracks.cpp
+  renderer/scene/schema/render_settings.cpp
+  renderer/scene/schema/camera.cpp
+  renderer/scene/schema/lights.cpp
+  renderer/scene/schema/materials.cpp
+  renderer/scene/schema/shapes.cpp
+  renderer/scene/schema/objects.cpp
+  renderer/scene/schema/world.cpp
+  renderer/scene/schema/scene_reader.cpp
   renderer/scene/scene_loader.cpp
   renderer/scene/scene_check.cpp
   renderer/animation/animation.cpp

@@ -1,0 +1,28 @@
+// camera: position and look_at (or orientation) tracks, up, fov.
+#include "scene/schema/scene_reader.h"
+
+namespace spindle {
+
+CameraDesc SceneReader::camera(const YamlNode& n) const {
+  map(n, "camera", {"position", "look_at", "orientation", "up", "fov"});
+  CameraDesc c;
+  c.loc = loc(n);
+  c.position = vectorTrack(required(n, "position", "camera"), "camera position", {0, 0, 0});
+  const YamlNode* lookAt = find(n, "look_at");
+  const YamlNode* orientation = find(n, "orientation");
+  if (lookAt && orientation) fail(*orientation, "camera: give either 'look_at' or 'orientation', not both");
+  if (!lookAt && !orientation) fail(n, "camera: missing 'look_at' (or an 'orientation' track)");
+  if (lookAt) c.lookAt = vectorTrack(*lookAt, "camera look_at", {0, 0, 0});
+  if (orientation) {
+    c.orientation = rotationTrack(*orientation, "camera orientation");
+    c.useOrientation = true;
+  }
+  if (const YamlNode* up = find(n, "up")) c.up = nonZero(*up, "camera up");
+  if (const YamlNode* fov = find(n, "fov")) c.fovDegrees = number(*fov, "camera fov", 0, 179, true);
+  if (lookAt && c.position.keys.empty() && c.lookAt.keys.empty() &&
+      glm::length(c.lookAt.fallback - c.position.fallback) < 1e-9)
+    fail(*lookAt, "camera: look_at must differ from position");
+  return c;
+}
+
+}  // namespace spindle

@@ -1,0 +1,47 @@
+// render: resolution, samples, seed, depth, passes and the file formats' options.
+#include "scene/schema/scene_reader.h"
+
+#include <cstdint>
+
+namespace spindle {
+
+void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
+  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "exr", "png"});
+  if (const YamlNode* res = find(n, "resolution")) {
+    if (!res->isSequence() || res->items.size() != 2) fail(*res, "render resolution: expected [width, height]");
+    r.width = static_cast<int>(integer(*res->items[0], "render resolution width", 1, 16384));
+    r.height = static_cast<int>(integer(*res->items[1], "render resolution height", 1, 16384));
+  }
+  if (const YamlNode* s = find(n, "samples")) r.samples = static_cast<int>(integer(*s, "render samples", 1, 65536));
+  if (const YamlNode* s = find(n, "seed")) r.seed = static_cast<std::uint64_t>(integer(*s, "render seed", 0, INT64_MAX));
+  if (const YamlNode* d = find(n, "max_depth")) r.maxDepth = static_cast<int>(integer(*d, "render max_depth", 0, 16));
+  if (const YamlNode* p = find(n, "passes")) {
+    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id");
+    for (const auto& item : p->items) {
+      const int which = choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}});
+      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : r.passId) = true;
+    }
+  }
+  if (const YamlNode* e = find(n, "exr")) {
+    map(*e, "render exr", {"pixel_type", "compression", "zip_level"});
+    if (const YamlNode* t = find(*e, "pixel_type"))
+      r.exrPixelType = choice<ExrPixelType>(*t, "render exr pixel_type", {{"half", ExrPixelType::Half}, {"float", ExrPixelType::Float}});
+    if (const YamlNode* c = find(*e, "compression"))
+      r.exrCompression = choice<std::string>(
+          *c, "render exr compression",
+          {{"none", "none"}, {"zip", "zip"}, {"zips", "zips"}, {"piz", "piz"}, {"rle", "rle"},
+           {"pxr24", "pxr24"}, {"b44", "b44"}, {"b44a", "b44a"}, {"dwaa", "dwaa"}, {"dwab", "dwab"}});
+    if (const YamlNode* z = find(*e, "zip_level")) {
+      r.exrZipLevel = static_cast<int>(integer(*z, "render exr zip_level", 1, 9));
+      if (r.exrCompression != "zip" && r.exrCompression != "zips")
+        fail(*z, "render exr zip_level: only for compression zip or zips (here " + r.exrCompression + ")");
+    }
+  }
+  if (const YamlNode* p = find(n, "png")) {
+    map(*p, "render png", {"bit_depth", "alpha"});
+    if (const YamlNode* b = find(*p, "bit_depth")) r.pngBitDepth = choice<int>(*b, "render png bit_depth", {{"8", 8}, {"16", 16}});
+    if (const YamlNode* a = find(*p, "alpha")) r.pngAlpha = boolean(*a, "render png alpha");
+  }
+}
+
+}  // namespace spindle

@@ -1,0 +1,41 @@
+#pragma once
+// The scene schema: each entity of a scene file read in one place, on the typed-YAML
+// layer (typed_yaml.h). One class, its parts in one file each:
+//   tracks.cpp (rotation and vector tracks, keys), render_settings.cpp, camera.cpp,
+//   lights.cpp, materials.cpp, shapes.cpp, objects.cpp, world.cpp (ground, background,
+//   ambient), scene_reader.cpp (the top level).
+#include <set>
+#include <string>
+#include <vector>
+
+#include "scene/typed_yaml.h"
+#include "spindle/scene/scene.h"
+
+namespace spindle {
+
+class SceneReader : public YamlReader {
+ public:
+  using YamlReader::YamlReader;
+
+  /// The whole scene from its document's root.
+  SceneDesc load(const YamlNode& root);
+
+ private:
+  double keyTime(const YamlNode& key, const std::string& what) const;
+  RotationKey rotationKey(const YamlNode& n, const std::string& what, bool isKey) const;
+  RotationTrack rotationTrack(const YamlNode& n, const std::string& what) const;
+  VectorTrack vectorTrack(const YamlNode& n, const std::string& what, glm::dvec3 fallback) const;
+  void renderSettings(const YamlNode& n, RenderSettings& r) const;
+  CameraDesc camera(const YamlNode& n) const;
+  LightDesc light(const YamlNode& n, const std::string& what) const;
+  MaterialDesc material(const std::string& name, const YamlNode& n) const;
+  ShapeDesc shape(const std::string& name, const YamlNode& n) const;
+  ObjectDesc object(const YamlNode& n, const std::string& what, std::set<std::string>& names,
+                    const std::vector<std::string>& shapeNames, const std::vector<std::string>& materialNames) const;
+  GroundDesc ground(const YamlNode& n, const std::vector<std::string>& materialNames) const;
+  BackgroundDesc background(const YamlNode& n) const;
+
+  double fps_ = 24;  // set from the scene's fps before any key is read
+};
+
+}  // namespace spindle
