@@ -17,7 +17,7 @@ materials:
   floor_dark: {color: [0.45, 0.45, 0.43]}
 ground: {height: 0, material: floor_light, checker: {size: 1, material: floor_dark}}
 shapes:
-  # The note's P1 (1,0,2), P2 (2,0,1), P3 (3,0,2), P4 (2,0,3) as (r, z).
+  # The diamond P1 (1,0,2), P2 (2,0,1), P3 (3,0,2), P4 (2,0,3) as (r, z) (docs/conventions.md).
   diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, sweep: 360, segments: 64}
   vase:
     profile: [[0, 0], [0.9, 0.05], [1.1, 0.8], [0.7, 1.8], [0.45, 2.4], [0.6, 3.0]]

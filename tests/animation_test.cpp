@@ -22,7 +22,7 @@ double angleBetween(const glm::dquat& a, const glm::dquat& b) {
 }
 }  // namespace
 
-// Time is (frame - 1) / fps, so frame 24 at 24 fps is 23/24 s (the issue's example).
+// Time is (frame - 1) / fps, so frame 24 at 24 fps is 23/24 s (a worked example).
 TEST(Animation, TimeOfFrame) {
   const SceneDesc s = scene("");
   EXPECT_DOUBLE_EQ(evaluate(s, 24).time, 23.0 / 24);
@@ -171,7 +171,7 @@ TEST(Animation, PivotIsFixedByRotationAndScale) {
   EXPECT_NEAR(c.z, 2, 1e-12);
 }
 
-// The crane shot of issue 11: over the top of its look_at point, 0.05 to the side of the
+// A crane shot: over the top of its look_at point, 0.05 to the side of the
 // pole. The right vector turns once there and never alternates, the camera ends upright,
 // and every frame's camera is the same whether the frames are evaluated in order, alone,
 // or from a scene loaded afresh (one farm task per frame).

@@ -54,7 +54,7 @@ TEST(Slerp, SineFormEqualsPowerForm) {
   }
 }
 
-// The note's exercise: qs·qf = -2/5 < 0, so the arc through qf is 113.58° and the short
+// A worked case: qs·qf = -2/5 < 0, so the arc through qf is 113.58° and the short
 // path to -qf is 66.42°; slerp must take the short one.
 TEST(Slerp, ShortArcWhenDotIsNegative) {
   const glm::dquat qs(1.0 / 5, 2.0 / 5, -4.0 / 5, 2.0 / 5), qf(2.0 / 3, 0, 1.0 / 3, -2.0 / 3);

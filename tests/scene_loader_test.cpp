@@ -48,7 +48,7 @@ objects:
 }
 }  // namespace
 
-TEST(SceneLoader, LoadsTheIssueExample) {
+TEST(SceneLoader, LoadsAFullScene) {
   const SceneDesc s = loadSceneFromString(kValid, "s.yaml");
   EXPECT_EQ(s.fps, 24);
   EXPECT_EQ(s.frames.frames.size(), 48u);

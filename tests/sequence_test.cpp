@@ -148,6 +148,29 @@ TEST(Sequence, NoOverwriteRefusesAFrameThereAndWritesTheOthers) {
   EXPECT_NE(r.why.find("1 of 4 frames failed"), std::string::npos) << r.why;
 }
 
+// A frame with one of its two files there is refused whole: the dry run says so for
+// both files, and the message names the one that is there.
+TEST(Sequence, NoOverwriteRefusesTheWholeFrameAndNamesTheFileThere) {
+  Fixture fx;
+  SequenceRequest r;
+  r.frames = {1};
+  r.pattern = (fx.dir.path / "f_####.exr").string();
+  r.formatList = "exr,png";
+  r.existing = ExistingFiles::Refuse;
+  const SequencePlan plan = planSequence(r);
+  checkFolders(plan, true);
+  { std::ofstream(plan.frames[0].paths[1]) << "mine"; }  // the PNG
+  const DryRun dry = dryRun(plan);
+  ASSERT_EQ(dry.files.size(), 2u);
+  EXPECT_EQ(dry.files[0].action, FileAction::Refuse);
+  EXPECT_EQ(dry.files[1].action, FileAction::Refuse);
+  Recorder rec;
+  const SequenceResult result = runSequence(plan, fx.scene, fx.renderer, rec);
+  ASSERT_EQ(result.records.size(), 1u);
+  EXPECT_NE(result.records[0].error.find("f_0001.png' exists"), std::string::npos) << result.records[0].error;
+  EXPECT_FALSE(fs::exists(plan.frames[0].paths[0]));
+}
+
 // What a retry can do decides the code: a full disk stops the run (75), a permission
 // problem is bad input (2), another error is permanent (1) and the other frames go on.
 TEST(Sequence, FailedWritesAreToldApart) {
@@ -199,7 +222,7 @@ TEST(Sequence, StopDuringARenderDiscardsThatFrame) {
   // starts, is seen in the middle of it.
   std::string slow = kScene;
   const std::string fast = "resolution: [32, 16], samples: 1";
-  slow.replace(slow.find(fast), fast.size(), "resolution: [512, 256], samples: 8");
+  slow.replace(slow.find(fast), fast.size(), "resolution: [512, 256], samples: 32");
   Fixture fx(slow);
   std::atomic<bool> stop{false};
   StopRequests requests;

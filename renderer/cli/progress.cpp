@@ -49,7 +49,7 @@ void Progress::stderrLine(const std::string& line) {
   }
 }
 
-void Progress::frameDone(const FrameDone& r) {
+void Progress::frameDone(const FrameRecord& r) {
   advance();
   const double percent = total_ > 0 ? 100.0 * done_ / total_ : 100;
   switch (mode_) {
@@ -58,7 +58,7 @@ void Progress::frameDone(const FrameDone& r) {
       for (size_t i = 0; i < r.paths.size(); ++i) paths += (i ? ", " : "") + json::string(r.paths[i]);
       std::printf("{\"event\": \"frame_done\", \"frame\": %d, \"paths\": %s, \"path\": %s, \"seconds\": %s, \"rays_per_second\": %s, \"done\": %d, \"total\": %d}\n",
                   r.frame, (paths + "]").c_str(), json::string(r.paths.empty() ? "" : r.paths[0]).c_str(),
-                  json::number(r.seconds).c_str(), json::number(r.raysPerSecond).c_str(), done_, total_);
+                  json::number(r.stats.seconds).c_str(), json::number(r.raysPerSecond()).c_str(), done_, total_);
       break;
     }
     case ProgressMode::OpenJd:

@@ -7,22 +7,18 @@
 #include <string>
 #include <vector>
 
+#include "spindle/sequence/sequence.h"
+
 namespace spindle::cli {
 
-enum class ProgressMode { Auto, Bar, Plain, Json, OpenJd, None };
 
-struct FrameDone {
-  int frame = 0;
-  std::vector<std::string> paths;  // absolute
-  double seconds = 0;
-  double raysPerSecond = 0;
-};
+enum class ProgressMode { Auto, Bar, Plain, Json, OpenJd, None };
 
 class Progress {
  public:
   Progress(ProgressMode mode, int totalFrames);
   void start(const std::string& scene, int threads, double buildSeconds);
-  void frameDone(const FrameDone& r);
+  void frameDone(const FrameRecord& r);  ///< a rendered frame, its files in place
   void frameSkipped(int frame, const std::vector<std::string>& paths);
   void error(int frame, const std::string& message);  // frame 0: not about one frame
   /// A line for stderr (a frame's timing, an ERROR) that must not land on the bar's

@@ -97,7 +97,7 @@ class ConsoleObserver : public SequenceObserver {
           std::snprintf(line, sizeof line, "frame %d: %.3f s, %.2f Mrays/s, ", r.frame, seconds, rps / 1e6);
           progress_.stderrLine(line + where);
         }
-        progress_.frameDone({r.frame, r.paths, seconds, rps});
+        progress_.frameDone(r);
         break;
       }
       case FrameRecord::Status::Skipped: progress_.frameSkipped(r.frame, r.paths); break;

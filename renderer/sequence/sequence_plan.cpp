@@ -88,9 +88,10 @@ DryRun dryRun(const SequencePlan& plan) {
     const bool skip = plan.existing == ExistingFiles::Skip && all;
     const bool refuse = plan.existing == ExistingFiles::Refuse && any;
     (skip ? run.skip : refuse ? run.refuse : run.render)++;
+    // A refused frame renders nothing: every one of its files is refused with it.
     for (size_t k = 0; k < f.paths.size(); ++k)
       run.files.push_back({f.frame, f.paths[k],
-                           !exists[k] ? FileAction::Render : skip ? FileAction::Skip : refuse ? FileAction::Refuse : FileAction::Overwrite});
+                           refuse ? FileAction::Refuse : !exists[k] ? FileAction::Render : skip ? FileAction::Skip : FileAction::Overwrite});
   }
   run.exitCode = run.refuse > 0 ? kExitFrameFailed : kExitOk;
   return run;

@@ -59,11 +59,11 @@ int exitCodeOf(const SequencePlan& plan, const FrameOrder::Totals& t, bool stopp
 }
 
 /// What the last line of the run says; empty when all went well.
-std::string whyOf(const SequencePlan& plan, const FrameOrder::Totals& t, int exitCode, bool stopped, bool requeued,
+std::string whyOf(const SequencePlan& plan, const FrameOrder::Totals& t, int exitCode, bool stopped, bool discarded, bool requeued,
                   const StopRequests& requests) {
   if (stopped)
-    return "stopped by " + (requests.stopName ? requests.stopName() : std::string("a stop request")) +
-           "; finished frames are kept, the frame in progress was discarded";
+    return "stopped by " + (requests.stopName ? requests.stopName() : std::string("a stop request")) + "; finished frames are kept" +
+           (discarded ? ", the frame in progress was discarded" : "");
   if (t.failed > 0) {
     const size_t told = static_cast<size_t>(t.rendered + t.skipped + t.failed);
     return std::to_string(t.failed) + " of " + std::to_string(plan.frames.size()) + " frames failed (first: " + t.firstFailure + ")" +
@@ -96,7 +96,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
   auto waitForPreviousWrite = [&] {
     if (previousWrite) previousWrite->get(), previousWrite.reset();
   };
-  bool requeued = false;
+  bool requeued = false, discarded = false;
   const std::atomic<bool>* cancel = requests.stop;
   for (size_t i = 0; i < plan.frames.size(); ++i) {
     const PlannedFrame& planned = plan.frames[i];
@@ -107,18 +107,19 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       requeued = true;
       break;
     }
-    bool allExist = true, anyExists = false;
+    bool allExist = true;
+    std::string existing;  // the first file already there
     for (const std::string& p : planned.paths) {
       const bool e = regularFileExists(p);
       allExist = allExist && e;
-      anyExists = anyExists || e;
+      if (e && existing.empty()) existing = p;
     }
     if (plan.existing == ExistingFiles::Skip && allExist) {
       order.post(i, FrameRecord{FrameRecord::Status::Skipped, planned.frame, planned.paths});
       continue;
     }
-    if (plan.existing == ExistingFiles::Refuse && anyExists) {
-      order.post(i, failedFrame(planned, "'" + planned.paths[0] + "' exists and --no-overwrite is set; left untouched",
+    if (plan.existing == ExistingFiles::Refuse && !existing.empty()) {
+      order.post(i, failedFrame(planned, "'" + existing + "' exists and --no-overwrite is set; left untouched",
                                 FailureKind::Permanent));
       continue;
     }
@@ -182,11 +183,18 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       waitForPreviousWrite();
       previousWrite = std::move(written);
     } catch (const RenderCancelled&) {
+      discarded = true;
       break;
     } catch (const ResourceError& e) {
       waitForPreviousWrite();
       order.post(i, failedFrame(planned, e.what(), FailureKind::Retry));
-    } catch (const RenderError& e) {
+    } catch (const std::bad_alloc&) {
+      // Memory for the frame's bookkeeping, or a thread: as for its buffers.
+      waitForPreviousWrite();
+      order.post(i, failedFrame(planned, "out of memory", FailureKind::Retry));
+    } catch (const std::exception& e) {
+      // Whatever else a frame throws fails that frame: the run, its events, the stats
+      // and the exit code go on as for any failed frame.
       order.post(i, failedFrame(planned, e.what(), FailureKind::Permanent));
     }
   }
@@ -199,7 +207,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
   result.rendered = totals.rendered, result.skipped = totals.skipped, result.failed = totals.failed;
   result.stopped = stopped;
   result.requeued = requeued;
-  result.why = whyOf(plan, totals, result.exitCode, stopped, requeued, requests);
+  result.why = whyOf(plan, totals, result.exitCode, stopped, discarded, requeued, requests);
   result.records = totals.records;
   if (!plan.statsPath.empty()) {
     // The frames are on disk; the exit code says what a rerun (which skips them) can do

@@ -29,7 +29,7 @@ plane {
   finish { diffuse 1 ambient 0.08 }
 }
 
-// The note's diamond torus: P1..P4 = (1,2) (2,1) (3,2) (2,3) revolved about the axis.
+// The diamond torus (docs/conventions.md): P1..P4 = (1,2) (2,1) (3,2) (2,3) revolved about the axis.
 lathe {
   linear_spline 5, <1, 2>, <2, 1>, <3, 2>, <2, 3>, <1, 2>
   pigment { color rgb <0.8, 0.75, 0.7> }

@@ -1,4 +1,4 @@
-# The benchmark scene of the performance issue: the diamond torus slerping 150°
+# The benchmark scene: the diamond torus slerping 150°
 # about (1,1,0) and a smooth vase spinning about z, both instanced meshes of 128
 # segments, on a ground plane, one point light with hard shadows; 640x360, 16 samples,
 # 48 frames. tests/bench/bench_scene.pov is the same scene for POV-Ray 3.7.

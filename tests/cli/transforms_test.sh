@@ -56,7 +56,7 @@ check "the frame and object are named" grep -q "far.yaml:4:11: frame 2: object '
 expect_exit 1 "render fails that frame only" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
 check "the others are written" [ -s "$WORK/far/f_0001.exr" ]
 
-# A crane over the pole (issue 11): the camera's right vector never reverses between
+# A crane over the pole: the camera's right vector never reverses between
 # frames, it ends upright, and a frame alone (one farm task per frame) agrees with it in
 # a run of all frames.
 cat >"$WORK/crane.yaml" <<'YAML'

@@ -4,7 +4,7 @@
 // a correct answer; a crash, a sanitizer report, a leak or an exception of another kind
 // is a bug. Built only with clang (-DSPINDLE_FUZZ=ON); run by ctest for about a minute
 // over tests/fuzz/corpus/, or by hand:
-//   build/clang/tests/spindle_scene_fuzz -max_total_time=600 /tmp/corpus tests/fuzz/corpus
+//   build/clang-sanitize/tests/spindle_scene_fuzz -max_total_time=600 /tmp/corpus tests/fuzz/corpus
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -138,8 +138,9 @@ using FrameFileWriter = std::function<void(const std::string& path, ImageFormat 
 
 /// Runs `plan` with `renderer` (built from `scene`). Removes stale temporaries from its
 /// folders first (checkFolders must have passed). Each frame renders while the one before
-/// is written; a failure a run elsewhere may not have (memory, space, a lost mount) stops
-/// the run before the next frame starts. Exit code: a stop's; else the worst failure, 2
+/// is written; after a failure a run elsewhere may not have (memory, space, a lost mount)
+/// no further frame starts (the one rendering meanwhile is still finished and written).
+/// Anything a frame throws fails that frame, not the run. Exit code: a stop's; else the worst failure, 2
 /// (bad input) over 1 (permanent) over 75 (retry), 75 after a finish request; 0 only when
 /// every file of the plan is on disk at the end. Writes the stats file last.
 SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Renderer& renderer, SequenceObserver& observer,

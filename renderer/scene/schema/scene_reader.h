@@ -2,8 +2,8 @@
 // The scene schema: each entity of a scene file read in one place, on the typed-YAML
 // layer (typed_yaml.h). One class, its parts in one file each:
 //   tracks.cpp (rotation and vector tracks, keys), render_settings.cpp, camera.cpp,
-//   lights.cpp, materials.cpp, shapes.cpp, objects.cpp, world.cpp (ground, background,
-//   ambient), scene_reader.cpp (the top level).
+//   lights.cpp, materials.cpp, shapes.cpp, objects.cpp, world.cpp (ground, background),
+//   scene_reader.cpp (the top level, and the one-line keys: fps, frames, output, ambient).
 #include <set>
 #include <string>
 #include <vector>
