@@ -203,16 +203,28 @@ void BlockTracer::surfaceLanes(const RayPacket& rays, const float gw[3][N], cons
   }
 }
 
+/// n·h for the glossy lobe, with h = wo + wi unnormalised: one definition for the point
+/// lights' lane loop and for every other light (shadeLane).
+inline float halfVectorCosine(float nx, float ny, float nz, float hx, float hy, float hz) {
+  return std::max(0.0f, (nx * hx + ny * hy + nz * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
+}
+
+/// Whether the ground plane z = height lies between a shading point at height oz and a
+/// light reached along a direction with z component wiz within tfar (a horizontal wiz
+/// gives an infinite or NaN distance: not between). One definition for every light.
+inline bool groundBetween(bool ground, float height, float oz, float wiz, float tfar) {
+  const float tg = (height - oz) / wiz;
+  return ground & (tg > 0) & (tg < tfar);
+}
+
 /// BRDF (Lambert + normalised Blinn-Phong with Schlick's rational power) times the
-/// irradiance E·cosθ, for lane i; shared by every light type.
+/// irradiance E·cosθ, for lane i; for every light but points (pointLight, in lanes).
 inline void shadeLane(const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float cosS, const glm::vec3& irradiance,
                       float contrib[3][N]) {
   float spec = 0;
   if (sp.spec[i] > 0) {
     const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
-    const float hl = std::sqrt(hx * hx + hy * hy + hz * hz);
-    const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / hl);
-    spec = specularLobe(sp.spec[i], sp.expo[i], nh);
+    spec = specularLobe(sp.spec[i], sp.expo[i], halfVectorCosine(sp.nx[i], sp.ny[i], sp.nz[i], hx, hy, hz));
   }
   contrib[0][i] = (sp.ar[i] * kInvPi + spec) * irradiance.x * cosS;
   contrib[1][i] = (sp.ag[i] * kInvPi + spec) * irradiance.y * cosS;
@@ -222,10 +234,7 @@ inline void shadeLane(const SurfacePacket& sp, int i, float wix, float wiy, floa
 /// Fills lane i of a shadow packet; false when the ground plane already blocks it.
 inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float tfar,
                        RayPacket& shadow) {
-  if (s.ground && wiz != 0) {
-    const float tg = (s.groundHeight - sp.oz[i]) / wiz;
-    if (tg > 0 && tg < tfar) return false;
-  }
+  if (groundBetween(s.ground, s.groundHeight, sp.oz[i], wiz, tfar)) return false;
   shadow.valid[i] = -1;
   shadow.ox[i] = sp.ox[i], shadow.oy[i] = sp.oy[i], shadow.oz[i] = sp.oz[i];
   shadow.dx[i] = wix, shadow.dy[i] = wiy, shadow.dz[i] = wiz;
@@ -247,16 +256,14 @@ void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPac
     const float cosS = sp.nx[i] * wix + sp.ny[i] * wiy + sp.nz[i] * wiz;
     const float cosG = sp.gx[i] * wix + sp.gy[i] * wiy + sp.gz[i] * wiz;
     const float tfar = d2 * invD * (1 - 1e-4f);
-    const float tg = (gh - sp.oz[i]) / wiz;  // the ground plane between surface and light
-    const bool groundBlocks = ground & (tg > 0) & (tg < tfar);
+    const bool groundBlocks = groundBetween(ground, gh, sp.oz[i], wiz, tfar);
     const bool ok = (sp.hit[i] != 0) & (cosS > 0) & (cosG > 0) & (d2 > 0) & !groundBlocks;
     // Lambert + the glossy lobe.
     // (Without a glossy lane in the packet the lobe is 0 everywhere, and x + 0 is x.)
     float spec = 0;
     if constexpr (kSpecular) {
       const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
-      const float nh = std::max(0.0f, (sp.nx[i] * hx + sp.ny[i] * hy + sp.nz[i] * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
-      spec = specularLobe(sp.spec[i], sp.expo[i], nh);
+      spec = specularLobe(sp.spec[i], sp.expo[i], halfVectorCosine(sp.nx[i], sp.ny[i], sp.nz[i], hx, hy, hz));
     }
     const float scale = cosS * invD * invD;  // E = I cosθ / d²
     contrib[0][i] = ok ? (sp.ar[i] * kInvPi + spec) * Pr * scale : 0;
