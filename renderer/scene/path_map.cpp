@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "spindle/error.h"
+#include "scene/typed_yaml.h"
 #include "scene/yaml_document.h"
 
 namespace spindle {
@@ -116,43 +117,34 @@ PathMap PathMap::fromFile(const std::string& file) {
   if (!in) throw InputError("cannot read path mapping rules '" + file + "': " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
-  // JSON is YAML: the scene parser reads it, positions and limits included.
+  // JSON is YAML: the scene parser reads it, positions and limits included, and the
+  // scene's typed reader checks it (known keys with "did you mean", names, choices).
   const auto root = parseYaml(text.str(), file);
-  auto fail = [&](const YamlNode& n, const std::string& message) { throw SceneError({file, n.line, n.col}, message); };
-  auto find = [](const YamlNode& map, const std::string& key) -> const YamlNode* {
-    for (size_t i = 0; i < map.keys.size(); ++i)
-      if (map.keys[i]->text == key) return map.items[i].get();
-    return nullptr;
-  };
-  if (!root->isMap()) fail(*root, "path mapping: expected an object with version and path_mapping_rules");
-  const YamlNode* version = find(*root, "version");
+  const YamlReader yaml(file);
+  if (!root->isMap()) yaml.fail(*root, "path mapping: expected an object with version and path_mapping_rules");
+  yaml.map(*root, "path mapping", {"version", "path_mapping_rules"});
+  const YamlNode* version = YamlReader::find(*root, "version");
   if (!version || version->text != "pathmapping-1.0")
-    fail(version ? *version : *root, "path mapping: version must be \"pathmapping-1.0\"");
-  const YamlNode* list = find(*root, "path_mapping_rules");
-  if (!list || !list->isSequence()) fail(list ? *list : *root, "path mapping: path_mapping_rules must be a list");
-  for (size_t i = 0; i < root->keys.size(); ++i)
-    if (root->keys[i]->text != "version" && root->keys[i]->text != "path_mapping_rules")
-      fail(*root->keys[i], "path mapping: unknown key '" + root->keys[i]->text + "'");
+    yaml.fail(version ? *version : *root, "path mapping: version must be \"pathmapping-1.0\"");
+  const YamlNode* list = YamlReader::find(*root, "path_mapping_rules");
+  if (!list || !list->isSequence()) yaml.fail(list ? *list : *root, "path mapping: path_mapping_rules must be a list");
   std::vector<Rule> rules;
   for (const auto& item : list->items) {
-    if (!item->isMap()) fail(*item, "path mapping rule: expected an object");
-    for (size_t i = 0; i < item->keys.size(); ++i) {
-      const std::string& k = item->keys[i]->text;
-      if (k != "source_path_format" && k != "source_path" && k != "destination_path")
-        fail(*item->keys[i], "path mapping rule: unknown key '" + k + "' (source_path_format, source_path, destination_path)");
-    }
-    Rule rule;
-    const YamlNode* format = find(*item, "source_path_format");
-    const YamlNode* source = find(*item, "source_path");
-    const YamlNode* dest = find(*item, "destination_path");
-    if (!format || !source || !dest) fail(*item, "path mapping rule: needs source_path_format, source_path and destination_path");
+    if (!item->isMap()) yaml.fail(*item, "path mapping rule: expected an object");
+    yaml.map(*item, "path mapping rule", {"source_path_format", "source_path", "destination_path"});
+    const YamlNode* format = YamlReader::find(*item, "source_path_format");
+    const YamlNode* source = YamlReader::find(*item, "source_path");
+    const YamlNode* dest = YamlReader::find(*item, "destination_path");
+    if (!format || !source || !dest) yaml.fail(*item, "path mapping rule: needs source_path_format, source_path and destination_path");
     std::string f = format->text;
     std::transform(f.begin(), f.end(), f.begin(), [](unsigned char c) { return std::toupper(c); });
-    if (f != "WINDOWS" && f != "POSIX") fail(*format, "path mapping rule: source_path_format must be WINDOWS or POSIX");
+    if (!format->isScalar() || (f != "WINDOWS" && f != "POSIX"))
+      yaml.fail(*format, "path mapping rule: source_path_format must be WINDOWS or POSIX");
+    Rule rule;
     rule.windows = f == "WINDOWS";
-    if (!source->isScalar() || source->text.empty()) fail(*source, "path mapping rule: source_path must be a non-empty string");
+    if (!source->isScalar() || source->text.empty()) yaml.fail(*source, "path mapping rule: source_path must be a non-empty string");
     if (!dest->isScalar() || dest->text.empty() || dest->text[0] != '/')
-      fail(*dest, "path mapping rule: destination_path must be an absolute POSIX path (this is Linux)");
+      yaml.fail(*dest, "path mapping rule: destination_path must be an absolute POSIX path (this is Linux)");
     rule.source = source->text;
     rule.destination = dest->text;
     rules.push_back(std::move(rule));
