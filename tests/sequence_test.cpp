@@ -105,6 +105,20 @@ TEST(Sequence, PlanHasEveryPathAndFolderBeforeAnythingRenders) {
   EXPECT_THROW(planSequence(r), SceneError);  // the scene's own output: told where it is
 }
 
+TEST(Sequence, AChunkPlansOnlyItsFrames) {
+  Fixture fx;
+  SequenceRequest r;
+  r.frames = {1, 2, 3, 4, 5};
+  r.pattern = (fx.dir.path / "f_####.png").string();
+  r.chunk = FrameChunk{2, 1, 0};  // the second task of a 0-based array: frames 3 and 4
+  const SequencePlan p = planSequence(r);
+  ASSERT_EQ(p.frames.size(), 2u);
+  EXPECT_EQ(p.frames[0].frame, 3);
+  EXPECT_EQ(p.frames[1].frame, 4);
+  r.chunk = FrameChunk{2, 3, 0};  // past the end
+  EXPECT_THROW(planSequence(r), UsageError);
+}
+
 TEST(Sequence, RendersEveryFrameInOrder) {
   Fixture fx;
   Recorder rec;

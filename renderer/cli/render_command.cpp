@@ -45,12 +45,6 @@ std::vector<int> resolveFrames(const RenderArgs& a, const SceneDesc& scene) {
   } else {
     frames = scene.frames.frames;
   }
-  if (a.chunkSize || a.taskIndex) {
-    if (!a.chunkSize || !a.taskIndex)
-      throw UsageError(std::string("--chunk-size and --task-index go together: ") + (a.chunkSize ? "--task-index" : "--chunk-size") +
-                       " is missing");
-    frames = chunkOfFrames(frames, *a.chunkSize, *a.taskIndex, a.indexBase);
-  }
   return frames;
 }
 
@@ -171,6 +165,12 @@ int renderWithArgs(const RenderArgs& args) {
 
   SequenceRequest request;
   request.frames = frames;
+  if (a.chunkSize || a.taskIndex) {
+    if (!a.chunkSize || !a.taskIndex)
+      throw UsageError(std::string("--chunk-size and --task-index go together: ") + (a.chunkSize ? "--task-index" : "--chunk-size") +
+                       " is missing");
+    request.chunk = FrameChunk{*a.chunkSize, *a.taskIndex, a.indexBase};
+  }
   request.pattern = a.output.empty() ? scene.output : a.output;
   if (a.output.empty()) request.patternLoc = scene.outputLoc;
   request.formatList = a.formats;
@@ -185,7 +185,7 @@ int renderWithArgs(const RenderArgs& args) {
 
   if (a.dryRun) {
     // What the run would do, and the exit code it would end with.
-    Progress progress(progressMode, static_cast<int>(frames.size()));
+    Progress progress(progressMode, static_cast<int>(plan.frames.size()));
     const DryRun run = dryRun(plan);
     for (const DryRunFile& f : run.files) progress.planned(f.frame, f.path, fileActionName(f.action));
     progress.plannedEnd(run.exitCode, run.render, run.skip, run.refuse);
@@ -193,7 +193,7 @@ int renderWithArgs(const RenderArgs& args) {
   }
 
   options.threads = threads;
-  Progress progress(progressMode, static_cast<int>(frames.size()));
+  Progress progress(progressMode, static_cast<int>(plan.frames.size()));
   Renderer renderer(scene, options);
   ConsoleObserver console(progress, progressMode, a.scene);
   StopRequests requests;

@@ -4,6 +4,7 @@
 #include <set>
 #include <system_error>
 
+#include "spindle/scene/frame_spec.h"
 #include "spindle/sequence/atomic_file.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
@@ -34,12 +35,14 @@ const char* fileActionName(FileAction action) {
 }
 
 SequencePlan planSequence(const SequenceRequest& request) {
+  const std::vector<int> frames =
+      request.chunk ? chunkOfFrames(request.frames, request.chunk->size, request.chunk->index, request.chunk->indexBase) : request.frames;
   SequencePlan plan;
   plan.existing = request.existing;
   plan.sceneName = request.sceneName;
   try {
     plan.formats = outputFormats(request.pattern, request.formatList);
-    checkFramesFit(request.pattern, request.frames.size());
+    checkFramesFit(request.pattern, frames.size());
     checkNativePath(request.pattern);
   } catch (const UsageError& e) {
     if (request.patternLoc.line > 0) throw SceneError(request.patternLoc, e.what());  // where it is written
@@ -47,7 +50,7 @@ SequencePlan planSequence(const SequenceRequest& request) {
   }
   const bool perFormat = plan.formats.size() > 1 || !request.formatList.empty();
   std::set<std::string> folders;
-  for (int f : request.frames) {
+  for (int f : frames) {
     PlannedFrame planned{f, {}};
     for (ImageFormat fmt : plan.formats) {
       const std::string path = absolute(expandOutputPattern(perFormat ? patternForFormat(request.pattern, fmt) : request.pattern, f));

@@ -7,6 +7,7 @@
 /// are in place. `spindle render` is a thin adapter over it.
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,15 @@ enum class ExistingFiles {
   Refuse,     ///< --no-overwrite: a frame with any file there fails, the files untouched
 };
 
+/// A farm task's share of the frames: chunk `index` (the first task's is `indexBase`) when
+/// they are cut into chunks of `size` (frame_spec.h, chunkOfFrames).
+struct FrameChunk {
+  int size = 1, index = 1, indexBase = 1;
+};
+
 struct SequenceRequest {
   std::vector<int> frames;   ///< in the order they render
+  std::optional<FrameChunk> chunk;  ///< only this chunk of `frames` (--chunk-size, --task-index)
   std::string pattern;       ///< output pattern ('#' runs: the frame number)
   /// Where the pattern was written (the scene's `output`), for its errors; none when it
   /// came from the command line.
