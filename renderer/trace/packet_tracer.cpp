@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "spindle/trace/sampling.h"
+#include "trace/sampling.h"
 
 // Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
 #ifndef SPINDLE_KERNEL_NS

@@ -25,7 +25,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
-#include "spindle/trace/sampling.h"
+#include "trace/sampling.h"
 
 namespace spindle {
 

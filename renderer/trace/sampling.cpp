@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "spindle/trace/sampling.h"
+#include "trace/sampling.h"
 
 namespace spindle {
 
