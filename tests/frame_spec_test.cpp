@@ -29,3 +29,18 @@ TEST(FrameSpec, Chunks) {
   EXPECT_THROW(chunkOfFrames(frames, 4, 4, 1), UsageError);
   EXPECT_THROW(chunkOfFrames(frames, 0, 1, 1), UsageError);
 }
+
+// Fractional frames (spindle transforms): ranges by a fractional step, descending,
+// lists; whole specs give exactly the whole frames; duplicates and bad steps refused.
+TEST(FrameSpec, FractionalFrames) {
+  EXPECT_EQ(parseFractionalFrameSpec("1-2:0.25"), (std::vector<double>{1, 1.25, 1.5, 1.75, 2}));
+  EXPECT_EQ(parseFractionalFrameSpec("12.25"), (std::vector<double>{12.25}));
+  EXPECT_EQ(parseFractionalFrameSpec("3-1x0.5"), (std::vector<double>{3, 2.5, 2, 1.5, 1}));
+  EXPECT_EQ(parseFractionalFrameSpec("0-1:0.1").size(), 11u);  // 0.1 steps reach 1 despite rounding
+  EXPECT_EQ(parseFractionalFrameSpec("1-1.9:0.5"), (std::vector<double>{1, 1.5}));
+  EXPECT_EQ(parseFractionalFrameSpec("-3--1,5"), (std::vector<double>{-3, -2, -1, 5}));
+  EXPECT_THROW(parseFractionalFrameSpec("1-2:0.5,1.5"), UsageError);
+  EXPECT_THROW(parseFractionalFrameSpec("1-2:0"), UsageError);
+  EXPECT_THROW(parseFractionalFrameSpec("1.5.2"), UsageError);
+  EXPECT_THROW(parseFrameSpec("1.5"), UsageError);  // render takes whole frames
+}

@@ -37,11 +37,13 @@ int runValidate(const std::string& scenePath, const std::string& pathMap) {
 
 int runTransforms(const TransformsArgs& args) {
   const SceneDesc scene = loadMappedScene(args.scene, args.pathMap);
-  const std::vector<int> frames = args.frames ? parseFrameSpec(*args.frames) : scene.frames.frames;
+  // Fractional frames too: a track between frames (what a shutter sees).
+  const std::vector<double> frames =
+      args.frames ? parseFractionalFrameSpec(*args.frames) : std::vector<double>(scene.frames.frames.begin(), scene.frames.frames.end());
   std::string out;
-  for (int frame : frames) {
+  for (double frame : frames) {
     const FrameState state = evaluate(scene, frame);
-    const std::string head = "{\"frame\": " + std::to_string(frame) + ", \"time\": " + json::number(state.time);
+    const std::string head = "{\"frame\": " + json::number(frame) + ", \"time\": " + json::number(state.time);
     for (size_t i = 0; i < scene.objects.size(); ++i) {
       const ObjectState& o = state.objects[i];
       const double q[4] = {o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z};

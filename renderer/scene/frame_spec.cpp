@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "spindle/error.h"
@@ -19,7 +21,8 @@ int parseInt(const std::string& spec, const std::string& part) {
   auto [ptr, ec] = std::from_chars(begin, end, value);
   if (part.empty() || ec != std::errc() || ptr != end)
     throw UsageError("invalid frame spec '" + spec + "': '" + part +
-                     "' is not a frame number (expected N, A-B, A-B:STEP or a comma list of them)");
+                     "' is not a frame number (expected N, A-B, A-B:STEP or a comma list of them" +
+                     (part.find('.') != std::string::npos ? "; whole frames only: fractional frames are for spindle transforms)" : ")"));
   return value;
 }
 }  // namespace
@@ -89,6 +92,66 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
     std::sort(sorted.begin(), sorted.end());
     const auto d = std::adjacent_find(sorted.begin(), sorted.end());
     if (d != sorted.end()) twice(*d);
+  }
+  return frames;
+}
+
+std::vector<double> parseFractionalFrameSpec(const std::string& spec) {
+  if (spec.find('.') == std::string::npos) {
+    const std::vector<int> whole = parseFrameSpec(spec);
+    return {whole.begin(), whole.end()};
+  }
+  auto number = [&](const std::string& part) {
+    double value = 0;
+    const char* begin = part.data();
+    const char* end = begin + part.size();
+    if (!part.empty() && *begin == '+') ++begin;
+    auto [ptr, ec] = std::from_chars(begin, end, value);
+    if (part.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) || std::abs(value) > 1e9)
+      throw UsageError("invalid frame spec '" + spec + "': '" + part +
+                       "' is not a frame number (expected N, A-B, A-B:STEP or a comma list of them; fractions such as 12.25 too)");
+    return value;
+  };
+  std::vector<double> frames;
+  size_t start = 0;
+  while (start <= spec.size()) {
+    size_t comma = spec.find(',', start);
+    if (comma == std::string::npos) comma = spec.size();
+    std::string item = spec.substr(start, comma - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (item.empty()) throw UsageError("invalid frame spec '" + spec + "': empty item");
+    std::string range = item;
+    double step = 1;
+    const size_t stepPos = item.find_first_of(":x");
+    if (stepPos != std::string::npos) {
+      range = item.substr(0, stepPos);
+      step = number(item.substr(stepPos + 1));
+      if (!(step > 0)) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
+    }
+    const size_t dash = range.find('-', 1);
+    double first = 0, last = 0;
+    if (dash == std::string::npos) {
+      if (stepPos != std::string::npos) throw UsageError("invalid frame spec '" + spec + "': a step needs a range (a-b:s)");
+      first = last = number(range);
+    } else {
+      first = number(range.substr(0, dash));
+      last = number(range.substr(dash + 1));
+    }
+    const double steps = std::floor(std::abs(last - first) / step + 1e-9);
+    if (static_cast<double>(frames.size()) + steps + 1 > static_cast<double>(kMaxFrames))
+      throw UsageError("invalid frame spec '" + spec + "': more than 10000000 frames");
+    const double dir = last >= first ? 1 : -1;
+    for (long long k = 0; k <= static_cast<long long>(steps); ++k) frames.push_back(first + dir * static_cast<double>(k) * step);
+    start = comma + 1;
+    if (comma == spec.size()) break;
+  }
+  std::vector<double> sorted = frames;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto d = std::adjacent_find(sorted.begin(), sorted.end()); d != sorted.end()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", *d);
+    throw UsageError("invalid frame spec '" + spec + "': frame " + text + " is listed twice");
   }
   return frames;
 }

@@ -108,4 +108,11 @@ printf 'frames: 1-3\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes:
 "$SPINDLE" transforms "$WORK/hide.yaml" --frames "1, 2" >"$WORK/hide.txt"
 check "visible at frame 1" grep -q '"frame": 1, .*"visible": true}' "$WORK/hide.txt"
 check "hidden at frame 2 (scale x 0)" grep -q '"frame": 2, .*"scale": \[0, 1, 1\].*"visible": false}' "$WORK/hide.txt"
+# Fractional frames: the track between frames, as a shutter sees it. The hide scene's
+# scale goes linearly from x 1 (frame 1) to -1 (frame 3): 0.5 at frame 1.5.
+"$SPINDLE" transforms "$WORK/hide.yaml" --frames 1-2:0.25 >"$WORK/frac.txt"
+check "five instants from 1-2:0.25" [ "$(grep -c '"camera"' "$WORK/frac.txt")" -eq 5 ]
+check "frame 1.5 between frames 1 and 2" grep -q '"frame": 1.5, "time": 0.020833333333333332, "object": "o", .*"scale": \[0.5, 1, 1\]' "$WORK/frac.txt"
+expect_exit 2 "render takes whole frames" "$SPINDLE" render "$WORK/hide.yaml" --frames 1.5 --dry-run
+check "... and says where fractions go" grep -q "fractional frames are for spindle transforms" "$WORK/err.txt"
 finish

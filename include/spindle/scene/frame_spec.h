@@ -9,6 +9,12 @@ namespace spindle {
 
 std::vector<int> parseFrameSpec(const std::string& spec);
 
+/// The same lists with fractional frames too (`12.25`, `1-2:0.25`, `3-1x0.5`), for
+/// looking at a track between frames (`spindle transforms`); `render` takes whole frames
+/// only. A spec without a '.' gives exactly parseFrameSpec's frames. A range holds
+/// first + k·step for every k that does not pass its end (within 1e-9 of a step).
+std::vector<double> parseFractionalFrameSpec(const std::string& spec);
+
 /// Frames of chunk `taskIndex` when `frames` are cut into chunks of `chunkSize`;
 /// `indexBase` is the first task's index (Slurm arrays usually start at 0 or 1).
 std::vector<int> chunkOfFrames(const std::vector<int>& frames, int chunkSize, int taskIndex,
