@@ -168,8 +168,12 @@ TEST(RenderDeterminism, ThreadsTilesAndOrder) {
 // point, directional and both area lights, a mirror, a checker ground, flat, smooth and
 // open two-sided shapes, several instances in one packet, and pixels past the edge.
 TEST(RenderDeterminism, EveryShadingIsaGivesTheSameBits) {
-  const std::string yaml = R"(render: {resolution: [90, 61], samples: 3, seed: 11, max_depth: 2, passes: [depth, normal, albedo, id]}
-camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 40}
+  // A pinhole, and a thin lens (depth of field), as every ISA's kernels trace them.
+  for (const std::string camera : {"camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 40}",
+                                   "camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 40, aperture_radius: 0.3}"}) {
+  SCOPED_TRACE(camera);
+  std::string yaml = R"(render: {resolution: [90, 61], samples: 3, seed: 11, max_depth: 2, passes: [depth, normal, albedo, id]}
+CAMERA
 lights:
   - {type: point, position: [6, -4, 12], intensity: 300}
   - {type: directional, direction: [-1, 0.5, -2], intensity: 0.6}
@@ -189,6 +193,7 @@ objects:
   - {name: vase, shape: vase, material: clay, translation: [-3, 2, 0]}
   - {name: bowl, shape: bowl, material: dark, translation: [2.5, -3, 0.2]}
 )";
+  yaml.replace(yaml.find("CAMERA"), 6, camera);
   const SceneDesc scene = loadSceneFromString(yaml, "isa.yaml");
   const std::vector<std::string> isas = supportedShadingIsas();
   ASSERT_FALSE(isas.empty());
@@ -211,10 +216,12 @@ objects:
     EXPECT_TRUE(sameBits(base.id, fb.id));
   }
   renderWith("auto");
+  if (camera.find("aperture") != std::string::npos) continue;
   RenderOptions bad;
   bad.shadingIsa = "avx9000";
   EXPECT_THROW(Renderer(scene, bad), RenderError);
   if (isas.size() < 2) std::printf("note: this CPU runs only the baseline kernels; nothing to compare\n");
+  }
 }
 
 // The passes the scene asks for are filled: depth, normal, albedo, id.
@@ -286,4 +293,34 @@ TEST(RenderAnimation, ScaleThroughZeroAndMirrored) {
   // The facets are the same; only pixels whose samples straddle a facet edge differ
   // (the sample pattern is not mirrored with the object).
   EXPECT_LT(sum / (3.0 * static_cast<double>(covered)), 0.005) << "the mirrored sphere's normals are the sphere's";
+}
+
+// Depth of field, a thin lens: a small sphere at the focus distance stays sharp; off
+// focus its image is its own disc convolved with the circle of confusion, whose diameter
+// on the plane in focus is 2R|d - s| / d. Measured by the coverage's second moment: for
+// two discs of radii a and b convolved, mean r² = (a² + b²) / 2.
+TEST(RenderDepthOfField, ThinLensCircleOfConfusion) {
+  auto spotRadius = [](double distance, double aperture, double focus) {
+    const std::string yaml = "render: {resolution: [128, 128], samples: 256, seed: 2}\n"
+                             "camera: {position: [0, 0, 0], look_at: [0, 1, 0], fov: 10, aperture_radius: " + std::to_string(aperture) +
+                             ", focus_distance: " + std::to_string(focus) + "}\n"
+                             "materials: {m: {color: [0.5, 0.5, 0.5]}}\n"
+                             "shapes: {ball: {profile: [[0, -0.01], [0.007, -0.007], [0.01, 0], [0.007, 0.007], [0, 0.01]]}}\n"
+                             "objects: [{name: b, shape: ball, material: m, translation: [0, " + std::to_string(distance) + ", 0]}]\n";
+    const Framebuffer fb = renderOne(yaml, 1);
+    double sum = 0, moment = 0;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        const double a = fb.rgba[4 * static_cast<size_t>(y * 128 + x) + 3];
+        const double dx = x + 0.5 - 64, dy = y + 0.5 - 64;
+        sum += a, moment += a * (dx * dx + dy * dy);
+      }
+    return std::sqrt(2 * moment / sum);
+  };
+  const double tanHalf = std::tan(5 * kPi / 180), pixelsPerUnitAt1 = 64 / tanHalf;
+  const double ball = 0.01 * pixelsPerUnitAt1 / 5;                     // its own radius at d = 5, pixels
+  const double blur = 0.5 * (2 * 0.2 * 5 / 5) * pixelsPerUnitAt1 / 10;  // half the circle on the focus plane
+  EXPECT_NEAR(spotRadius(5, 0.2, 10), std::sqrt(ball * ball + blur * blur), 0.05 * blur);
+  EXPECT_NEAR(spotRadius(5, 0, 10), ball, 0.5);        // a pinhole
+  EXPECT_NEAR(spotRadius(10, 0.2, 10), ball / 2, 0.5);  // in focus: sharp, whatever the lens
 }

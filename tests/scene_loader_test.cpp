@@ -154,6 +154,17 @@ TEST(SceneLoader, UnclosedFlowIsASyntaxError) {
   EXPECT_NE(errorOf("frames:\n  [1, 2]: 3\n").find("s.yaml:2:3: map keys must be plain names"), std::string::npos);
 }
 
+TEST(SceneLoader, LensSettings) {
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0], aperture_radius: -1}\n").find("camera aperture_radius: -1 is out of range"),
+            std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], look_at: [0, 0, 0], focus_distance: 0}\n").find("camera focus_distance: 0 is out of range"),
+            std::string::npos);
+  EXPECT_NE(errorOf("camera: {position: [0, -5, 0], orientation: {axis: [0, 0, 1], angle: 0}, aperture_radius: 0.1}\n")
+                .find("s.yaml:1:91: camera: an 'orientation' camera with an aperture needs 'focus_distance'"),
+            std::string::npos)
+      << errorOf("camera: {position: [0, -5, 0], orientation: {axis: [0, 0, 1], angle: 0}, aperture_radius: 0.1}\n");
+}
+
 TEST(SceneLoader, DuplicateKeys) {
   EXPECT_NE(errorOf("fps: 24\nfps: 25\n").find("s.yaml:2:1: duplicate key 'fps'"), std::string::npos);
 }

@@ -192,6 +192,12 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   CameraState state;
   state.fovDegrees = camera.fovDegrees;
   state.position = evaluateVector(camera.position, time);
+  state.apertureRadius = camera.apertureRadius;
+  // In focus: the distance given, else look_at's at this time (never 0: a camera at its
+  // look_at keeps a focus a hair in front of it).
+  state.focusDistance = camera.focusDistance ? *camera.focusDistance
+                        : camera.useOrientation ? 1.0
+                                                : std::max(glm::length(evaluateVector(camera.lookAt, time) - state.position), 1e-6);
   if (camera.useOrientation) {
     const glm::dquat q = evaluateRotation(camera.orientation, time);
     state.forward = rotatePoint(q, {0, 1, 0});

@@ -455,6 +455,35 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
       cam.tnear[i] = 0;
       cam.tfar[i] = kInf;
     }
+    if (f.aperture > 0) {
+      // A thin lens: each sample leaves a point of the lens (stratified by the same
+      // pattern, under its own per-pixel shift and rotation of the sample index) towards
+      // the point where its pinhole ray meets the plane in focus. A pinhole camera never
+      // runs this, so its frames keep their bytes.
+      const float R = f.aperture, focus = f.focusDistance;
+      for (int i = 0; i < N; ++i) {
+        const std::uint64_t lensKey = mix64(pixelKey[i] ^ 0x6c656e73ull);  // "lens"
+        const glm::vec2 lb = s.samplePattern[static_cast<size_t>((static_cast<std::uint64_t>(sIdx) + (lensKey >> 32)) % static_cast<std::uint64_t>(S))];
+        float lu = lb.x + hashToFloat(lensKey), lv = lb.y + hashToFloat(mix64(lensKey));
+        lu -= static_cast<float>(static_cast<int>(lu));
+        lv -= static_cast<float>(static_cast<int>(lv));
+        // Shirley and Chiu's concentric map of the square onto the unit disc.
+        const float a = 2 * lu - 1, b = 2 * lv - 1;
+        float lx = 0, ly = 0;
+        if (a != 0 || b != 0) {
+          const bool wide = std::abs(a) > std::abs(b);
+          const float r = wide ? a : b, phi = wide ? 0.785398163f * (b / a) : 1.570796327f - 0.785398163f * (a / b);
+          lx = r * std::cos(phi), ly = r * std::sin(phi);
+        }
+        const float ox0 = px + R * (lx * rx + ly * ux), oy0 = py + R * (lx * ry + ly * uy), oz0 = pz + R * (lx * rz + ly * uz);
+        // The pinhole ray meets the focus plane at distance `focus` along forward.
+        const float along = focus / (cam.dx[i] * fx + cam.dy[i] * fy + cam.dz[i] * fz);
+        const float tx = px + cam.dx[i] * along - ox0, ty = py + cam.dy[i] * along - oy0, tz = pz + cam.dz[i] * along - oz0;
+        const float inv = 1.0f / std::sqrt(tx * tx + ty * ty + tz * tz);
+        cam.ox[i] = ox0, cam.oy[i] = oy0, cam.oz[i] = oz0;
+        cam.dx[i] = tx * inv, cam.dy[i] = ty * inv, cam.dz[i] = tz * inv;
+      }
+    }
     for (int i = 0; i < N; ++i)
       if (pixel[i] < 0) cam.setInactive(i);  // past the right or bottom edge
     tracer.trace(camPacket, one, 0, key, radiance, &sums);

@@ -30,6 +30,7 @@ struct FrameData {
   int frame = 0;
   glm::vec3 camPos, camForward, camRight, camUp;
   float tanHalfFov = 1, aspect = 1;
+  float aperture = 0, focusDistance = 1;  // a thin lens; aperture 0: a pinhole
   std::vector<FrameInstance> instances;
 };
 

@@ -183,6 +183,8 @@ FrameData Renderer::Impl::prepare(int frame) {
   fd.camUp = glm::vec3(state.camera.up);
   fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
   fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
+  fd.aperture = static_cast<float>(state.camera.apertureRadius);
+  fd.focusDistance = static_cast<float>(state.camera.focusDistance);
   // Debian's Embree aborts the process on NaN/inf ray data: refuse such a frame here.
   if (const auto problem = frameProblem(scene, state)) throw RenderError(problem->loc.str() + ": " + problem->message);
   std::vector<glm::mat4> transforms;

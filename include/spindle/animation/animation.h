@@ -18,6 +18,8 @@ struct CameraState {
   glm::dvec3 up{0, 0, 1};
   glm::dvec3 right{1, 0, 0};
   double fovDegrees = 40;
+  double apertureRadius = 0;  ///< 0: a pinhole
+  double focusDistance = 1;   ///< along forward: the plane that is sharp
 };
 
 struct ObjectState {

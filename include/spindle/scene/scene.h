@@ -66,6 +66,10 @@ struct CameraDesc {
   bool useOrientation = false;
   glm::dvec3 up{0, 0, 1};
   double fovDegrees = 40;              ///< vertical field of view
+  /// Depth of field: the radius of a thin lens (0: a pinhole) and the distance, along the
+  /// view, of the plane in focus (none: the distance to look_at at each frame).
+  double apertureRadius = 0;
+  std::optional<double> focusDistance;
   SourceLoc loc;
   CameraRoll roll;                     ///< derived: buildCameraRoll(*this, fps)
 };

@@ -1,10 +1,10 @@
-// camera: position and look_at (or orientation) tracks, up, fov.
+// camera: position and look_at (or orientation) tracks, up, fov, the lens (depth of field).
 #include "scene/schema/scene_reader.h"
 
 namespace spindle {
 
 CameraDesc SceneReader::camera(const YamlNode& n) const {
-  map(n, "camera", {"position", "look_at", "orientation", "up", "fov"});
+  map(n, "camera", {"position", "look_at", "orientation", "up", "fov", "aperture_radius", "focus_distance"});
   CameraDesc c;
   c.loc = loc(n);
   c.position = vectorTrack(required(n, "position", "camera"), "camera position", {0, 0, 0});
@@ -19,6 +19,10 @@ CameraDesc SceneReader::camera(const YamlNode& n) const {
   }
   if (const YamlNode* up = find(n, "up")) c.up = nonZero(*up, "camera up");
   if (const YamlNode* fov = find(n, "fov")) c.fovDegrees = number(*fov, "camera fov", 0, 179, true);
+  if (const YamlNode* a = find(n, "aperture_radius")) c.apertureRadius = number(*a, "camera aperture_radius", 0, 1e6);
+  if (const YamlNode* f = find(n, "focus_distance")) c.focusDistance = number(*f, "camera focus_distance", 0, 1e15, true);
+  if (orientation && c.apertureRadius > 0 && !c.focusDistance)
+    fail(*find(n, "aperture_radius"), "camera: an 'orientation' camera with an aperture needs 'focus_distance' (it has no look_at to focus on)");
   if (lookAt && c.position.keys.empty() && c.lookAt.keys.empty() &&
       glm::length(c.lookAt.fallback - c.position.fallback) < 1e-9)
     fail(*lookAt, "camera: look_at must differ from position");
