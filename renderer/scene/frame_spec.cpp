@@ -25,12 +25,14 @@ int parseInt(const std::string& spec, const std::string& part) {
                      (part.find('.') != std::string::npos ? "; whole frames only: fractional frames are for spindle transforms)" : ")"));
   return value;
 }
-}  // namespace
+/// One item of a comma list, as text: `first` alone, or `first-last`, with an optional
+/// step (`:s` or OpenCue's `xs`). Both parsers read the same grammar through it.
+struct SpecItem {
+  std::string first, last, step;  // last = first for a single frame; step empty: none
+};
 
-std::vector<int> parseFrameSpec(const std::string& spec) {
-  std::vector<int> frames;
-  if (spec.empty())
-    throw UsageError("invalid frame spec '': it is empty (an unset variable in a job script?); expected e.g. 12, 1-48, 1-48:2, 1-10,20");
+std::vector<SpecItem> splitFrameSpec(const std::string& spec) {
+  std::vector<SpecItem> items;
   size_t start = 0;
   while (start <= spec.size()) {
     size_t comma = spec.find(',', start);
@@ -40,29 +42,44 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
     item.erase(0, item.find_first_not_of(" \t"));
     item.erase(item.find_last_not_of(" \t") + 1);
     if (item.empty()) throw UsageError("invalid frame spec '" + spec + "': empty item");
-    // Step: `a-b:s` or `a-b x s` (OpenCue writes 1-100x2).
+    SpecItem out;
     std::string range = item;
-    int step = 1;
-    size_t stepPos = item.find_first_of(":x");
+    const size_t stepPos = item.find_first_of(":x");
     if (stepPos != std::string::npos) {
       range = item.substr(0, stepPos);
       if (stepPos + 1 == item.size())
         throw UsageError("invalid frame spec '" + spec + "': '" + item + "' has no step after its '" + item[stepPos] + "' (e.g. " +
                          range + item[stepPos] + "2)");
-      step = parseInt(spec, item.substr(stepPos + 1));
-      if (step <= 0) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
+      out.step = item.substr(stepPos + 1);
     }
     // A '-' after the first character separates the range (a leading '-' is a sign).
-    size_t dash = range.find('-', 1);
-    int first = 0, last = 0;
+    const size_t dash = range.find('-', 1);
     if (dash == std::string::npos) {
-      if (stepPos != std::string::npos)
-        throw UsageError("invalid frame spec '" + spec + "': a step needs a range (a-b:s)");
-      first = last = parseInt(spec, range);
+      if (!out.step.empty()) throw UsageError("invalid frame spec '" + spec + "': a step needs a range (a-b:s)");
+      out.first = out.last = range;
     } else {
-      first = parseInt(spec, range.substr(0, dash));
-      last = parseInt(spec, range.substr(dash + 1));
+      out.first = range.substr(0, dash);
+      out.last = range.substr(dash + 1);
     }
+    items.push_back(std::move(out));
+    start = comma + 1;
+    if (comma == spec.size()) break;
+  }
+  return items;
+}
+}  // namespace
+
+std::vector<int> parseFrameSpec(const std::string& spec) {
+  std::vector<int> frames;
+  if (spec.empty())
+    throw UsageError("invalid frame spec '': it is empty (an unset variable in a job script?); expected e.g. 12, 1-48, 1-48:2, 1-10,20");
+  for (const SpecItem& item : splitFrameSpec(spec)) {
+    int step = 1;
+    if (!item.step.empty()) {
+      step = parseInt(spec, item.step);
+      if (step <= 0) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
+    }
+    const int first = parseInt(spec, item.first), last = parseInt(spec, item.last);
     const long long count = (std::llabs(static_cast<long long>(last) - first)) / step + 1;
     if (static_cast<long long>(frames.size()) + count > kMaxFrames)
       throw UsageError("invalid frame spec '" + spec + "': more than 10000000 frames");
@@ -70,8 +87,6 @@ std::vector<int> parseFrameSpec(const std::string& spec) {
       for (long long f = first; f <= last; f += step) frames.push_back(static_cast<int>(f));
     else
       for (long long f = first; f >= last; f -= step) frames.push_back(static_cast<int>(f));
-    start = comma + 1;
-    if (comma == spec.size()) break;
   }
   // A frame listed twice would be rendered twice (and fail on its own output with
   // --no-overwrite): name it.
@@ -113,38 +128,18 @@ std::vector<double> parseFractionalFrameSpec(const std::string& spec) {
     return value;
   };
   std::vector<double> frames;
-  size_t start = 0;
-  while (start <= spec.size()) {
-    size_t comma = spec.find(',', start);
-    if (comma == std::string::npos) comma = spec.size();
-    std::string item = spec.substr(start, comma - start);
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    if (item.empty()) throw UsageError("invalid frame spec '" + spec + "': empty item");
-    std::string range = item;
+  for (const SpecItem& item : splitFrameSpec(spec)) {
     double step = 1;
-    const size_t stepPos = item.find_first_of(":x");
-    if (stepPos != std::string::npos) {
-      range = item.substr(0, stepPos);
-      step = number(item.substr(stepPos + 1));
+    if (!item.step.empty()) {
+      step = number(item.step);
       if (!(step > 0)) throw UsageError("invalid frame spec '" + spec + "': step must be positive");
     }
-    const size_t dash = range.find('-', 1);
-    double first = 0, last = 0;
-    if (dash == std::string::npos) {
-      if (stepPos != std::string::npos) throw UsageError("invalid frame spec '" + spec + "': a step needs a range (a-b:s)");
-      first = last = number(range);
-    } else {
-      first = number(range.substr(0, dash));
-      last = number(range.substr(dash + 1));
-    }
+    const double first = number(item.first), last = number(item.last);
     const double steps = std::floor(std::abs(last - first) / step + 1e-9);
     if (static_cast<double>(frames.size()) + steps + 1 > static_cast<double>(kMaxFrames))
       throw UsageError("invalid frame spec '" + spec + "': more than 10000000 frames");
     const double dir = last >= first ? 1 : -1;
     for (long long k = 0; k <= static_cast<long long>(steps); ++k) frames.push_back(first + dir * static_cast<double>(k) * step);
-    start = comma + 1;
-    if (comma == spec.size()) break;
   }
   std::vector<double> sorted = frames;
   std::sort(sorted.begin(), sorted.end());
