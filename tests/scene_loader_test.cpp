@@ -1,6 +1,7 @@
 // The loader from strings: a valid scene, and each kind of error at its line:col.
 #include <gtest/gtest.h>
 
+#include "spindle/animation/animation.h"
 #include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
@@ -55,7 +56,7 @@ TEST(SceneLoader, LoadsAFullScene) {
   EXPECT_EQ(s.output, "out/seed_torus_####.exr");
   EXPECT_EQ(s.render.width, 640);
   EXPECT_EQ(s.render.height, 360);
-  EXPECT_EQ(s.camera.fovDegrees, 35);
+  EXPECT_EQ(evaluateScalar(s.camera.fov, 0), 35);
   ASSERT_EQ(s.lights.size(), 1u);
   EXPECT_EQ(s.lights[0].intensity, 400);
   ASSERT_EQ(s.shapes.size(), 1u);

@@ -101,6 +101,14 @@ glm::dvec3 anyPerpendicular(const glm::dvec3& f) {
   return glm::normalize(glm::cross(f, helper));
 }
 
+/// The camera's up at `time`, normalised (the loader refuses zero keys; an interpolated
+/// up that passes through zero keeps +z).
+glm::dvec3 upAt(const CameraDesc& camera, double time) {
+  const glm::dvec3 up = evaluateVector(camera.up, time);
+  const double len = glm::length(up);
+  return len > 1e-12 ? up / len : glm::dvec3(0, 0, 1);
+}
+
 /// The view direction at `time`, or nothing where position and look_at meet.
 bool viewDirection(const CameraDesc& camera, double time, const glm::dvec3& position, glm::dvec3& forward) {
   const glm::dvec3 d = evaluateVector(camera.lookAt, time) - position;
@@ -132,7 +140,7 @@ double gridTime(const CameraRoll& roll, size_t k, double t1) { return std::min(t
 /// The camera's keys' span (t0, t1), and whether anything in it moves.
 bool keySpan(const CameraDesc& camera, double& t0, double& t1) {
   bool animated = false;
-  for (const auto* keys : {&camera.position.keys, &camera.lookAt.keys})
+  for (const auto* keys : {&camera.position.keys, &camera.lookAt.keys, &camera.up.keys})
     if (keys->size() > 1) {
       t0 = animated ? std::min(t0, keys->front().time) : keys->front().time;
       t1 = animated ? std::max(t1, keys->back().time) : keys->back().time;
@@ -155,7 +163,6 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
     roll.points = kMaxRollPoints;
     roll.step = (t1 - t0) / static_cast<double>(kMaxRollPoints - 1);
   }
-  const glm::dvec3 up = glm::normalize(camera.up);
   // The view before the first grid point that has one: the first that has one.
   glm::dvec3 forward(0, 1, 0);
   for (size_t k = 0; k < roll.points; ++k) {
@@ -168,6 +175,7 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
   for (size_t k = 0; k < roll.points; ++k) {
     const double t = gridTime(roll, k, t1);
     if (!viewDirection(camera, t, evaluateVector(camera.position, t), forward)) roll.heldForward[k] = forward;
+    const glm::dvec3 up = upAt(camera, t);
     const glm::dvec3 r = glm::cross(forward, up);
     const double len = glm::length(r);
     // The sign is carried from the point before, unless the view turned by more than 90°
@@ -188,14 +196,17 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
   camera.roll = std::move(roll);
 }
 
+double evaluateScalar(const ScalarTrack& track, double time) { return evaluateVector(track.track, time).x; }
+
 CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   CameraState state;
-  state.fovDegrees = camera.fovDegrees;
+  // A Catmull-Rom track may overshoot its keys: the lens stays a lens.
+  state.fovDegrees = std::clamp(evaluateScalar(camera.fov, time), 1e-3, 179.0);
   state.position = evaluateVector(camera.position, time);
-  state.apertureRadius = camera.apertureRadius;
+  state.apertureRadius = std::max(0.0, evaluateScalar(camera.apertureRadius, time));
   // In focus: the distance given, else look_at's at this time (never 0: a camera at its
   // look_at keeps a focus a hair in front of it).
-  state.focusDistance = camera.focusDistance ? *camera.focusDistance
+  state.focusDistance = camera.focusDistance ? std::max(evaluateScalar(*camera.focusDistance, time), 1e-6)
                         : camera.useOrientation ? 1.0
                                                 : std::max(glm::length(evaluateVector(camera.lookAt, time) - state.position), 1e-6);
   if (camera.useOrientation) {
@@ -218,7 +229,6 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   keySpan(camera, t0, t1);
   const double k = std::floor((time - roll->t0) / roll->step);
   const size_t i = k <= 0 ? 0 : std::min(roll->points - 1, static_cast<size_t>(k));
-  const glm::dvec3 up = glm::normalize(camera.up);
   glm::dvec3 gridRight;
   if (const auto pole = roll->poleRight.find(i); pole != roll->poleRight.end()) {
     gridRight = pole->second;
@@ -227,7 +237,7 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
     const double ti = gridTime(*roll, i, t1);
     if (const auto held = roll->heldForward.find(i); held != roll->heldForward.end()) f = held->second;
     else viewDirection(camera, ti, evaluateVector(camera.position, ti), f);
-    const glm::dvec3 r = glm::cross(f, up);
+    const glm::dvec3 r = glm::cross(f, upAt(camera, ti));
     const size_t changes = static_cast<size_t>(std::upper_bound(roll->signChanges.begin(), roll->signChanges.end(), i) -
                                                roll->signChanges.begin());
     gridRight = (changes % 2 ? -1.0 : 1.0) * (r / glm::length(r));
@@ -242,7 +252,7 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
       if (!viewDirection(camera, ti, evaluateVector(camera.position, ti), state.forward)) state.forward = glm::dvec3(0, 1, 0);
     }
   }
-  state.right = continuousRight(state.forward, up, gridRight);
+  state.right = continuousRight(state.forward, upAt(camera, time), gridRight);
   state.up = glm::normalize(glm::cross(state.right, state.forward));
   return state;
 }

@@ -40,6 +40,8 @@ struct FrameState {
 glm::dquat evaluateRotation(const RotationTrack& track, double time);
 /// Value of a vector track at `time` seconds (clamped outside the keys).
 glm::dvec3 evaluateVector(const VectorTrack& track, double time);
+/// Value of a scalar track at `time` seconds (clamped outside the keys).
+double evaluateScalar(const ScalarTrack& track, double time);
 /// The camera at `time`. A look-at camera's right vector is ±normalize(forward × up),
 /// its sign carried over continuously along camera.roll's grid (built here when it is
 /// missing or for another fps); where position meets look_at, the last defined view

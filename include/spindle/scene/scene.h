@@ -45,6 +45,14 @@ struct VectorTrack {
   glm::dvec3 fallback{0};
 };
 
+/// A keyed number (the camera's fov and lens): a vector track whose keys and fallback
+/// carry the value in x, so that numbers interpolate exactly as vectors do.
+struct ScalarTrack {
+  VectorTrack track;
+  explicit ScalarTrack(double value = 0) { track.fallback = glm::dvec3(value, 0, 0); }
+  bool animated() const { return track.keys.size() > 1; }
+};
+
 /// A look-at camera's roll resolved on a fixed time grid t0 + k·step: the sign of
 /// right = ±(forward × up) is carried along the grid once, so that the roll at any time
 /// is the same whichever frames a process renders (animation.h, buildCameraRoll). Only
@@ -64,12 +72,13 @@ struct CameraDesc {
   VectorTrack lookAt;                  ///< used unless `orientation` has keys
   RotationTrack orientation;           ///< identity looks along +y with +z up
   bool useOrientation = false;
-  glm::dvec3 up{0, 0, 1};
-  double fovDegrees = 40;              ///< vertical field of view
+  VectorTrack up;                      ///< a look-at camera's up; fallback (0, 0, 1)
+  ScalarTrack fov{40};                 ///< vertical field of view, degrees
   /// Depth of field: the radius of a thin lens (0: a pinhole) and the distance, along the
-  /// view, of the plane in focus (none: the distance to look_at at each frame).
-  double apertureRadius = 0;
-  std::optional<double> focusDistance;
+  /// view, of the plane in focus (none: the distance to look_at at each time).
+  ScalarTrack apertureRadius{0};
+  std::optional<ScalarTrack> focusDistance;
+  CameraDesc() { up.fallback = glm::dvec3(0, 0, 1); }
   SourceLoc loc;
   CameraRoll roll;                     ///< derived: buildCameraRoll(*this, fps)
 };
@@ -136,13 +145,29 @@ struct BackgroundDesc {
 
 enum class ExrPixelType { Half, Float };
 
+/// Where the shutter of frame f opens: centred on f, from f, or ending at f.
+enum class ShutterPosition { Center, Start, End };
+
+/// render.motion_blur: the shutter is open for `shutter` frames (0 < S <= 2).
+struct MotionBlurSettings {
+  double shutter = 0.5;
+  ShutterPosition position = ShutterPosition::Center;
+  SourceLoc loc;
+  /// The frame times [open, close] the shutter of `frame` spans.
+  double openAt(double frame) const {
+    return position == ShutterPosition::Center ? frame - shutter / 2 : position == ShutterPosition::Start ? frame : frame - shutter;
+  }
+  double closeAt(double frame) const { return openAt(frame) + shutter; }
+};
+
 struct RenderSettings {
   int width = 640;
   int height = 360;
   int samples = 16;
   std::uint64_t seed = 0;
   int maxDepth = 2;  ///< mirror bounces
-  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false;
+  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false, passMotion = false;
+  std::optional<MotionBlurSettings> motionBlur;  ///< none: every frame an instant
   ExrPixelType exrPixelType = ExrPixelType::Half;
   std::string exrCompression = "zip";
   int exrZipLevel = 0;  ///< zlib level 1-9 for zip/zips; 0 = the library's default (4)

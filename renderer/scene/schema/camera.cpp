@@ -17,11 +17,18 @@ CameraDesc SceneReader::camera(const YamlNode& n) const {
     c.orientation = rotationTrack(*orientation, "camera orientation");
     c.useOrientation = true;
   }
-  if (const YamlNode* up = find(n, "up")) c.up = nonZero(*up, "camera up");
-  if (const YamlNode* fov = find(n, "fov")) c.fovDegrees = number(*fov, "camera fov", 0, 179, true);
-  if (const YamlNode* a = find(n, "aperture_radius")) c.apertureRadius = number(*a, "camera aperture_radius", 0, 1e6);
-  if (const YamlNode* f = find(n, "focus_distance")) c.focusDistance = number(*f, "camera focus_distance", 0, 1e15, true);
-  if (orientation && c.apertureRadius > 0 && !c.focusDistance)
+  if (const YamlNode* up = find(n, "up")) {
+    c.up = vectorTrack(*up, "camera up", {0, 0, 1});
+    if (c.up.keys.empty()) nonZero(*up, "camera up");
+    for (const VectorKey& k : c.up.keys)
+      if (glm::length(k.value) < 1e-12) throw SceneError(k.loc, "camera up key: must not be zero");
+  }
+  if (const YamlNode* fov = find(n, "fov")) c.fov = scalarTrack(*fov, "camera fov", 0, 179, true);
+  if (const YamlNode* a = find(n, "aperture_radius")) c.apertureRadius = scalarTrack(*a, "camera aperture_radius", 0, 1e6);
+  if (const YamlNode* f = find(n, "focus_distance")) c.focusDistance = scalarTrack(*f, "camera focus_distance", 0, 1e15, true);
+  bool aperture = c.apertureRadius.track.fallback.x > 0;
+  for (const VectorKey& k : c.apertureRadius.track.keys) aperture |= k.value.x > 0;
+  if (orientation && aperture && !c.focusDistance)
     fail(*find(n, "aperture_radius"), "camera: an 'orientation' camera with an aperture needs 'focus_distance' (it has no look_at to focus on)");
   if (lookAt && c.position.keys.empty() && c.lookAt.keys.empty() &&
       glm::length(c.lookAt.fallback - c.position.fallback) < 1e-9)

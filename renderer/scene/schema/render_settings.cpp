@@ -6,7 +6,7 @@
 namespace spindle {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
-  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "exr", "png"});
+  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "motion_blur", "exr", "png"});
   if (const YamlNode* res = find(n, "resolution")) {
     if (!res->isSequence() || res->items.size() != 2) fail(*res, "render resolution: expected [width, height]");
     r.width = static_cast<int>(integer(*res->items[0], "render resolution width", 1, 16384));
@@ -16,11 +16,22 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   if (const YamlNode* s = find(n, "seed")) r.seed = static_cast<std::uint64_t>(integer(*s, "render seed", 0, INT64_MAX));
   if (const YamlNode* d = find(n, "max_depth")) r.maxDepth = static_cast<int>(integer(*d, "render max_depth", 0, 16));
   if (const YamlNode* p = find(n, "passes")) {
-    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id");
+    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id, motion");
     for (const auto& item : p->items) {
-      const int which = choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}});
-      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : r.passId) = true;
+      const int which =
+          choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}, {"motion", 4}});
+      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : which == 3 ? r.passId : r.passMotion) = true;
     }
+  }
+  if (const YamlNode* m = find(n, "motion_blur")) {
+    map(*m, "render motion_blur", {"shutter", "position"});
+    MotionBlurSettings blur;
+    blur.loc = loc(*m);
+    if (const YamlNode* s = find(*m, "shutter")) blur.shutter = number(*s, "render motion_blur shutter (frames)", 0, 2, true);
+    if (const YamlNode* p = find(*m, "position"))
+      blur.position = choice<ShutterPosition>(*p, "render motion_blur position",
+                                              {{"center", ShutterPosition::Center}, {"start", ShutterPosition::Start}, {"end", ShutterPosition::End}});
+    r.motionBlur = blur;
   }
   if (const YamlNode* e = find(n, "exr")) {
     map(*e, "render exr", {"pixel_type", "compression", "zip_level"});

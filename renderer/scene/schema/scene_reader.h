@@ -25,6 +25,9 @@ class SceneReader : public YamlReader {
   RotationKey rotationKey(const YamlNode& n, const std::string& what, bool isKey) const;
   RotationTrack rotationTrack(const YamlNode& n, const std::string& what) const;
   VectorTrack vectorTrack(const YamlNode& n, const std::string& what, glm::dvec3 fallback) const;
+  /// A number or `{interpolation: linear|step|catmull-rom, keys: [{frame: F, value: V}]}`,
+  /// every value in [lo, hi] (lo excluded when loOpen).
+  ScalarTrack scalarTrack(const YamlNode& n, const std::string& what, double lo, double hi, bool loOpen = false) const;
   void renderSettings(const YamlNode& n, RenderSettings& r) const;
   CameraDesc camera(const YamlNode& n) const;
   LightDesc light(const YamlNode& n, const std::string& what) const;

@@ -129,4 +129,33 @@ VectorTrack SceneReader::vectorTrack(const YamlNode& n, const std::string& what,
   return track;
 }
 
+ScalarTrack SceneReader::scalarTrack(const YamlNode& n, const std::string& what, double lo, double hi, bool loOpen) const {
+  ScalarTrack out;
+  if (!n.isMap()) {
+    out.track.fallback.x = number(n, what, lo, hi, loOpen);  // a fixed value
+    return out;
+  }
+  map(n, what, {"interpolation", "keys"});
+  VectorTrack& track = out.track;
+  if (const YamlNode* i = find(n, "interpolation"))
+    track.interpolation = choice<VectorInterpolation>(
+        *i, what + " interpolation",
+        {{"linear", VectorInterpolation::Linear}, {"step", VectorInterpolation::Step},
+         {"catmull-rom", VectorInterpolation::CatmullRom}});
+  const YamlNode& keys = required(n, "keys", what);
+  if (!keys.isSequence() || keys.items.empty()) fail(keys, what + " keys: expected a non-empty list of keys");
+  for (size_t i = 0; i < keys.items.size(); ++i) {
+    const std::string kwhat = what + " key " + std::to_string(i + 1);
+    const YamlNode& k = map(*keys.items[i], kwhat, {"frame", "time", "value"});
+    VectorKey key;
+    key.loc = loc(k);
+    key.time = keyTime(k, kwhat);
+    key.value = glm::dvec3(number(required(k, "value", kwhat), kwhat + " value", lo, hi, loOpen), 0, 0);
+    if (!track.keys.empty() && key.time <= track.keys.back().time)
+      fail(k, kwhat + ": keys must be in strictly increasing frame/time order");
+    track.keys.push_back(key);
+  }
+  return out;
+}
+
 }  // namespace spindle
