@@ -52,6 +52,7 @@ add_library(spindle_core STATIC
   renderer/scene/scene_loader.cpp
   renderer/scene/scene_check.cpp
   renderer/animation/animation.cpp
+  renderer/animation/motion.cpp
   renderer/geometry/profile.cpp
   renderer/geometry/revolve.cpp
   renderer/support/json.cpp

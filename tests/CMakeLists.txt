@@ -9,6 +9,7 @@ add_executable(spindle_tests
   animation_test.cpp
   geometry_test.cpp
   render_test.cpp
+  motion_test.cpp
   image_io_test.cpp
   atomic_file_test.cpp
   streaming_test.cpp

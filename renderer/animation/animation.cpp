@@ -276,34 +276,43 @@ std::string shortNumber(double v) {
 }
 }  // namespace
 
-std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state) {
+std::optional<FrameProblem> cameraProblem(const SceneDesc& scene, const CameraState& c) {
   auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
   auto farthest = [](const glm::dvec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); };
-  const CameraState& c = state.camera;
   if (!finite(c.position) || !finite(c.forward) || !finite(c.right) || !finite(c.up))
     return FrameProblem{"the camera is not finite (check its keys)", -1, scene.camera.loc};
   if (farthest(c.position) > kMaxCoordinate)
     return FrameProblem{"the camera is " + shortNumber(farthest(c.position)) + " from the origin, beyond the ±1e15 Spindle traces",
                         -1, scene.camera.loc};
-  for (size_t i = 0; i < state.objects.size(); ++i) {
-    const ObjectState& o = state.objects[i];
-    if (!isVisible(o)) continue;
-    const glm::dmat4& m = o.worldFromObject;
-    bool ok = std::isfinite(m[3].w);
-    for (int col = 0; col < 4; ++col) ok &= finite(glm::dvec3(m[col]));
-    const ObjectDesc& desc = scene.objects[i];
-    if (!ok)
-      return FrameProblem{"object '" + desc.name + "' has a transform that is not finite (check its keys)", static_cast<int>(i), desc.loc};
-    // The farthest its surface can reach: the translation plus the linear part's largest
-    // stretch (at most its Frobenius norm) times the shape's radius.
-    const glm::dmat3 linear(m);
-    const double stretch = std::sqrt(glm::dot(linear[0], linear[0]) + glm::dot(linear[1], linear[1]) + glm::dot(linear[2], linear[2]));
-    const double reach = farthest(glm::dvec3(m[3])) + stretch * shapeRadius(scene.shapes[static_cast<size_t>(desc.shape)]);
-    if (!(reach <= kMaxCoordinate))
-      return FrameProblem{"object '" + desc.name + "' reaches " + shortNumber(reach) +
-                              " from the origin, beyond the ±1e15 Spindle traces (check its translation and scale keys)",
-                          static_cast<int>(i), desc.loc};
-  }
+  return std::nullopt;
+}
+
+std::optional<FrameProblem> objectProblem(const SceneDesc& scene, size_t i, const ObjectState& o) {
+  auto finite = [](const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  auto farthest = [](const glm::dvec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); };
+  const glm::dmat4& m = o.worldFromObject;
+  bool ok = std::isfinite(m[3].w);
+  for (int col = 0; col < 4; ++col) ok &= finite(glm::dvec3(m[col]));
+  const ObjectDesc& desc = scene.objects[i];
+  if (!ok)
+    return FrameProblem{"object '" + desc.name + "' has a transform that is not finite (check its keys)", static_cast<int>(i), desc.loc};
+  // The farthest its surface can reach: the translation plus the linear part's largest
+  // stretch (at most its Frobenius norm) times the shape's radius.
+  const glm::dmat3 linear(m);
+  const double stretch = std::sqrt(glm::dot(linear[0], linear[0]) + glm::dot(linear[1], linear[1]) + glm::dot(linear[2], linear[2]));
+  const double reach = farthest(glm::dvec3(m[3])) + stretch * shapeRadius(scene.shapes[static_cast<size_t>(desc.shape)]);
+  if (!(reach <= kMaxCoordinate))
+    return FrameProblem{"object '" + desc.name + "' reaches " + shortNumber(reach) +
+                            " from the origin, beyond the ±1e15 Spindle traces (check its translation and scale keys)",
+                        static_cast<int>(i), desc.loc};
+  return std::nullopt;
+}
+
+std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state) {
+  if (auto p = cameraProblem(scene, state.camera)) return p;
+  for (size_t i = 0; i < state.objects.size(); ++i)
+    if (isVisible(state.objects[i]))
+      if (auto p = objectProblem(scene, i, state.objects[i])) return p;
   return std::nullopt;
 }
 
@@ -313,17 +322,26 @@ FrameState evaluate(const SceneDesc& scene, double frame) {
   state.time = scene.timeOfFrame(frame);
   state.camera = evaluateCamera(scene.camera, state.time, scene.fps);
   state.objects.reserve(scene.objects.size());
-  for (const ObjectDesc& object : scene.objects) {
-    ObjectState o;
-    o.rotation = evaluateRotation(object.rotation, state.time);
-    o.translation = evaluateVector(object.translation, state.time);
-    o.scale = evaluateVector(object.scale, state.time);
-    // T · R · S about the pivot: move the pivot to the origin, scale, rotate, move it back.
-    o.worldFromObject = glm::translate(glm::dmat4(1), o.translation + object.pivot) * glm::mat4_cast(o.rotation) *
-                        glm::scale(glm::dmat4(1), o.scale) * glm::translate(glm::dmat4(1), -object.pivot);
-    state.objects.push_back(o);
-  }
+  for (const ObjectDesc& object : scene.objects) state.objects.push_back(evaluateObject(object, state.time));
   return state;
 }
+
+glm::dmat4 composeWorldFromObject(const glm::dquat& rotation, const glm::dvec3& translation, const glm::dvec3& scale,
+                                  const glm::dvec3& pivot) {
+  // T · R · S about the pivot: move the pivot to the origin, scale, rotate, move it back.
+  return glm::translate(glm::dmat4(1), translation + pivot) * glm::mat4_cast(rotation) * glm::scale(glm::dmat4(1), scale) *
+         glm::translate(glm::dmat4(1), -pivot);
+}
+
+ObjectState evaluateObject(const ObjectDesc& object, double time) {
+  ObjectState o;
+  o.rotation = evaluateRotation(object.rotation, time);
+  o.translation = evaluateVector(object.translation, time);
+  o.scale = evaluateVector(object.scale, time);
+  o.worldFromObject = composeWorldFromObject(o.rotation, o.translation, o.scale, object.pivot);
+  return o;
+}
+
+double shapeReach(const ShapeDesc& shape) { return shapeRadius(shape); }
 
 }  // namespace spindle

@@ -1,5 +1,6 @@
 #include "trace/embree_accel.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <limits>
@@ -33,6 +34,12 @@ struct EmbreeAccel::Impl {
   RTCScene top = nullptr;
   std::vector<RTCScene> meshes;
   std::vector<RTCGeometry> instances;
+  std::vector<int> instanceMesh;
+  std::vector<RTCGeometry> moving;  // ids instances.size() + k; reused from frame to frame
+  // Embree 3.13.5's rtcOccluded16 does not leave out an instance whose time range
+  // excludes a lane's time (rtcIntersect16 does): with such instances in the frame,
+  // shadow rays are traced as closest-hit rays (tests/motion_test.cpp).
+  bool occlusionByIntersection = false;
   ErrorSink errors;
 
   void check(const char* what) {
@@ -98,6 +105,7 @@ EmbreeAccel::EmbreeAccel(const std::string& deviceConfig) : impl_(std::make_uniq
 
 EmbreeAccel::~EmbreeAccel() {
   for (RTCGeometry g : impl_->instances) rtcReleaseGeometry(g);
+  for (RTCGeometry g : impl_->moving) rtcReleaseGeometry(g);
   if (impl_->top) rtcReleaseScene(impl_->top);
   for (RTCScene s : impl_->meshes) rtcReleaseScene(s);
   if (impl_->device) rtcReleaseDevice(impl_->device);
@@ -130,11 +138,54 @@ int EmbreeAccel::addInstance(int meshIndex) {
   rtcSetGeometryInstancedScene(inst, impl_->meshes.at(static_cast<size_t>(meshIndex)));
   const unsigned id = rtcAttachGeometry(impl_->top, inst);
   impl_->instances.push_back(inst);
+  impl_->instanceMesh.push_back(meshIndex);
   impl_->check("add instance");
   return static_cast<int>(id);
 }
 
-void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible) {
+int EmbreeAccel::instanceCount() const { return static_cast<int>(impl_->instances.size()); }
+
+glm::mat4 EmbreeAccel::transformAt(int id, float time) const {
+  const size_t base = impl_->instances.size(), i = static_cast<size_t>(id);
+  RTCGeometry g = i < base ? impl_->instances.at(i) : impl_->moving.at(i - base);
+  glm::mat4 m(1);
+  rtcGetGeometryTransform(g, time, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &m[0][0]);
+  return m;
+}
+
+void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible,
+                                const std::vector<MovingInstance>& moving) {
+  const unsigned base = static_cast<unsigned>(impl_->instances.size());
+  impl_->occlusionByIntersection = false;
+  for (size_t k = 0; k < std::max(moving.size(), impl_->moving.size()); ++k) {
+    if (k == impl_->moving.size()) {
+      impl_->moving.push_back(rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE));
+      rtcAttachGeometryByID(impl_->top, impl_->moving.back(), base + static_cast<unsigned>(k));
+      impl_->check("add a moving instance");
+    }
+    RTCGeometry inst = impl_->moving[k];
+    if (k >= moving.size()) {
+      rtcDisableGeometry(inst);
+      continue;
+    }
+    const MovingInstance& m = moving[k];
+    rtcSetGeometryInstancedScene(inst, impl_->meshes.at(static_cast<size_t>(impl_->instanceMesh.at(static_cast<size_t>(m.object)))));
+    rtcSetGeometryTimeStepCount(inst, static_cast<unsigned>(m.steps.size()));
+    rtcSetGeometryTimeRange(inst, m.start, m.end);
+    impl_->occlusionByIntersection |= m.start > 0 || m.end < 1;
+    for (size_t t = 0; t < m.steps.size(); ++t) {
+      const MotionStep& s = m.steps[t];
+      RTCQuaternionDecomposition qd;
+      rtcInitQuaternionDecomposition(&qd);
+      rtcQuaternionDecompositionSetQuaternion(&qd, s.rotation.w, s.rotation.x, s.rotation.y, s.rotation.z);
+      rtcQuaternionDecompositionSetScale(&qd, s.scale.x, s.scale.y, s.scale.z);
+      rtcQuaternionDecompositionSetShift(&qd, s.shift.x, s.shift.y, s.shift.z);
+      rtcQuaternionDecompositionSetTranslation(&qd, s.translation.x, s.translation.y, s.translation.z);
+      rtcSetGeometryTransformQuaternion(inst, static_cast<unsigned>(t), &qd);
+    }
+    rtcEnableGeometry(inst);
+    rtcCommitGeometry(inst);
+  }
   for (size_t i = 0; i < impl_->instances.size(); ++i) {
     RTCGeometry inst = impl_->instances[i];
     if (!visible[i]) {
@@ -185,6 +236,14 @@ void EmbreeAccel::occluded(RayPacket& rays, bool occluded[kPacketSize]) const {
   if (PacketLog* log = packetLogOfThisThread()) log->keep(PacketLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
+  if (impl_->occlusionByIntersection) {
+    RayHitPacket packet;
+    packet.ray = rays;
+    for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID;
+    return;
+  }
   rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
   // Embree marks an occluded ray by setting its tfar to -inf.
   for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && rays.tfar[i] == -std::numeric_limits<float>::infinity();

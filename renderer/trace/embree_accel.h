@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "trace/ray_packet.h"
 #include "spindle/geometry/mesh.h"
@@ -15,6 +16,21 @@ namespace spindle {
 /// Why Embree would not take `config` as meant (a key it does not know, a key without
 /// '=value'), or "" when it would. Embree itself skips what it does not know.
 std::string embreeConfigProblem(const std::string& config);
+
+/// One time step of a moving instance, as Embree's quaternion decomposition holds it:
+/// x ↦ translation + R(rotation) · (scale ∘ x + shift).
+struct MotionStep {
+  glm::quat rotation{1, 0, 0, 0};
+  glm::vec3 scale{1}, shift{0}, translation{0};
+};
+
+/// An instance that moves during the shutter: `steps` evenly spaced over shutter times
+/// [start, end] (Embree interpolates between them: SLERP and linear); outside it, absent.
+struct MovingInstance {
+  int object = 0;  ///< the instance (object) whose mesh it shows
+  float start = 0, end = 1;
+  std::vector<MotionStep> steps;
+};
 
 class EmbreeAccel {
  public:
@@ -29,8 +45,14 @@ class EmbreeAccel {
   /// Adds an instance of mesh `meshIndex` to the top level; returns the instance index.
   int addInstance(int meshIndex);
   /// Sets every instance's world-from-object transform and whether it is there at all
-  /// this frame, then commits the top level only.
-  void setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible);
+  /// this frame, adds the instances that move in the shutter (with the ids
+  /// instanceCount() + k, in order), then commits the top level only.
+  void setTransforms(const std::vector<glm::mat4>& worldFromObject, const std::vector<bool>& visible,
+                     const std::vector<MovingInstance>& moving = {});
+  int instanceCount() const;  ///< the static instances, one per object
+  /// The world-from-object transform Embree traces instance `id` with at shutter time
+  /// `time` (tests: that the moving instances follow their tracks).
+  glm::mat4 transformAt(int id, float time) const;
 
   /// Closest hits for the active lanes, in place: ray.tfar becomes the hit distance.
   /// `coherent` is for camera rays only.

@@ -28,6 +28,7 @@ struct alignas(64) SurfacePacket {
   float ar[N], ag[N], ab[N];  // albedo
   float spec[N], expo[N], refl[N];
   float t[N], id[N];
+  float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
   std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
   bool anyHit, anySpecular;  // over the packet: lets whole loops be skipped
 };
@@ -40,6 +41,31 @@ struct alignas(64) PixelSums {
 };
 
 bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+
+/// A moving instance's normal matrix R(q(t)) · S(t)⁻¹ at shutter time t, interpolated as
+/// Embree interpolates the transform (SLERP on the short arc, linear scale).
+glm::mat3 movingNormalMatrix(const MovingInstance& m, float time) {
+  const int n = static_cast<int>(m.steps.size()) - 1;
+  float x = (time - m.start) / (m.end - m.start) * static_cast<float>(n);
+  x = x > 0 ? (x < static_cast<float>(n) ? x : static_cast<float>(n)) : 0.0f;
+  const int k = std::min(static_cast<int>(x), n - 1);
+  const float f = x - static_cast<float>(k);
+  const MotionStep& a = m.steps[static_cast<size_t>(k)];
+  const MotionStep& b = m.steps[static_cast<size_t>(k + 1)];
+  glm::quat q1 = b.rotation;
+  float d = glm::dot(a.rotation, q1);
+  if (d < 0) q1 = -q1, d = -d;
+  glm::quat q;
+  if (d > 0.9995f) {
+    q = glm::normalize(a.rotation * (1 - f) + q1 * f);
+  } else {
+    const float theta = std::acos(d), sinTheta = std::sin(theta);
+    q = a.rotation * (std::sin((1 - f) * theta) / sinTheta) + q1 * (std::sin(f * theta) / sinTheta);
+  }
+  const glm::vec3 scale = a.scale + (b.scale - a.scale) * f;
+  const glm::mat3 r = glm::mat3_cast(q);
+  return glm::mat3(r[0] / scale.x, r[1] / scale.y, r[2] / scale.z);
+}
 
 /// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
 /// roundss), in 32-bit lanes so that it vectorises. Beyond ±2^30 floats are even
@@ -118,6 +144,20 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     const float m20 = M[2][0], m21 = M[2][1], m22 = M[2][2];
     const std::int32_t id = distinct[k], material = fi.material;
     const float objectId = fi.id;
+    if (fi.motion >= 0) {
+      // Moving in the shutter: each lane's normals at its ray's time.
+      const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
+      for (int i = 0; i < N; ++i) {
+        if (instOf[i] != id) continue;
+        const glm::mat3 L = movingNormalMatrix(motion, rays.time[i]);
+        const glm::vec3 g = L * glm::vec3(hits.ngx[i], hits.ngy[i], hits.ngz[i]), n = L * glm::vec3(nox[i], noy[i], noz[i]);
+        gw[0][i] = g.x, gw[1][i] = g.y, gw[2][i] = g.z;
+        nw[0][i] = n.x, nw[1][i] = n.y, nw[2][i] = n.z;
+        objId[i] = objectId;
+        objMat[i] = material;
+      }
+      continue;
+    }
     for (int i = 0; i < N; ++i) {
       const bool sel = instOf[i] == id;
       const std::int32_t selMask = -static_cast<std::int32_t>(sel);
@@ -198,6 +238,7 @@ void BlockTracer::surfaceLanes(const RayPacket& rays, const float gw[3][N], cons
     sp.ox[i] = hit ? px + gx * scale : 0, sp.oy[i] = hit ? py + gy * scale : 0, sp.oz[i] = hit ? pz + gz * scale : 0;
     sp.wx[i] = -dx, sp.wy[i] = -dy, sp.wz[i] = -dz;
     sp.t[i] = t;
+    sp.time[i] = rays.time[i];
     sp.id[i] = ground ? 0.0f : objId[i];
     mat[i] = hit ? material : 0;
   }
@@ -240,6 +281,7 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
   shadow.dx[i] = wix, shadow.dy[i] = wiy, shadow.dz[i] = wiz;
   shadow.tnear[i] = 0;
   shadow.tfar[i] = tfar;
+  shadow.time[i] = sp.time[i];
   return true;
 }
 
@@ -278,6 +320,7 @@ void BlockTracer::pointLight(const Light& light, const SurfacePacket& sp, RayPac
     shadow.dz[i] = ok ? wiz : 1;
     shadow.tnear[i] = 0;
     shadow.tfar[i] = ok ? tfar : -kInf;
+    shadow.time[i] = sp.time[i];
   }
 }
 
@@ -390,6 +433,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
     next.dx[i] = r.x, next.dy[i] = r.y, next.dz[i] = r.z;
     next.tnear[i] = 0;
     next.tfar[i] = kInf;
+    next.time[i] = sp.time[i];
     for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;
     any = true;
   }
@@ -416,12 +460,32 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     shiftX[i] = hashToFloat(pixelKey[i]);
     shiftY[i] = hashToFloat(mix64(pixelKey[i]));
   }
-  const float sx = 2 * f.tanHalfFov * f.aspect / static_cast<float>(W), sy = 2 * f.tanHalfFov / static_cast<float>(H);
-  const float ox = f.tanHalfFov * f.aspect, oy = f.tanHalfFov;
-  const float fx = f.camForward.x, fy = f.camForward.y, fz = f.camForward.z;
-  const float rx = f.camRight.x, ry = f.camRight.y, rz = f.camRight.z;
-  const float ux = f.camUp.x, uy = f.camUp.y, uz = f.camUp.z;
-  const float px = f.camPos.x, py = f.camPos.y, pz = f.camPos.z;
+  // The camera per lane: the frame's, or (motion blur with a moving camera) interpolated
+  // at each sample's shutter time. The same arithmetic either way, so a camera that
+  // holds still gives the bits of a frame without blur.
+  alignas(64) float cpx[N], cpy[N], cpz[N], cfx[N], cfy[N], cfz[N], crx[N], cry[N], crz[N], cux[N], cuy[N], cuz[N];
+  alignas(64) float ctan[N], caperture[N], cfocus[N], ctime[N];
+  auto setLaneCamera = [&](int i, const CameraStep& c) {
+    cpx[i] = c.position.x, cpy[i] = c.position.y, cpz[i] = c.position.z;
+    cfx[i] = c.forward.x, cfy[i] = c.forward.y, cfz[i] = c.forward.z;
+    crx[i] = c.right.x, cry[i] = c.right.y, crz[i] = c.right.z;
+    cux[i] = c.up.x, cuy[i] = c.up.y, cuz[i] = c.up.z;
+    ctan[i] = c.tanHalfFov, caperture[i] = c.aperture, cfocus[i] = c.focusDistance;
+  };
+  CameraStep frameCamera{f.camPos, f.camForward, f.camRight, f.camUp, f.tanHalfFov, f.aperture, f.focusDistance};
+  bool lens = f.aperture > 0;
+  for (const CameraStep& c : f.cameraSteps) lens |= c.aperture > 0;
+  const bool cameraMoves = f.cameraSteps.size() > 1;
+  for (int i = 0; i < N; ++i) setLaneCamera(i, frameCamera), ctime[i] = 0;
+  // Shutter times: one stratified pattern, under a per-pixel shift and rotation of the
+  // sample index (so that time is not tied to the pixel pattern's order).
+  float timeShift[N];
+  std::uint64_t timeRotation[N];
+  for (int i = 0; i < N; ++i) {
+    const std::uint64_t timeKey = mix64(pixelKey[i] ^ 0x74696d65ull);  // "time"
+    timeShift[i] = hashToFloat(timeKey);
+    timeRotation[i] = timeKey >> 32;
+  }
   alignas(64) float one[3][N];
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < N; ++i) one[c][i] = 1;
@@ -434,34 +498,60 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     // Keys for the sample's random numbers; only sampled (area) lights draw any.
     if (s.randomLights)
       for (int i = 0; i < N; ++i) key[i] = hashCoords(pixelKey[i], static_cast<std::uint64_t>(sIdx));
+    if (f.shutterOpen) {
+      for (int i = 0; i < N; ++i) {
+        float t = s.timePattern[static_cast<size_t>((static_cast<std::uint64_t>(sIdx) + timeRotation[i]) % static_cast<std::uint64_t>(S))] + timeShift[i];
+        t -= static_cast<float>(static_cast<int>(t));
+        ctime[i] = t;
+      }
+      if (cameraMoves) {
+        const int n = static_cast<int>(f.cameraSteps.size()) - 1;
+        for (int i = 0; i < N; ++i) {
+          const float x = ctime[i] * static_cast<float>(n);
+          const int k = std::min(static_cast<int>(x), n - 1);
+          const float u = x - static_cast<float>(k);
+          const CameraStep &a = f.cameraSteps[static_cast<size_t>(k)], &b = f.cameraSteps[static_cast<size_t>(k + 1)];
+          setLaneCamera(i, CameraStep{a.position + (b.position - a.position) * u, a.forward + (b.forward - a.forward) * u,
+                                      a.right + (b.right - a.right) * u, a.up + (b.up - a.up) * u,
+                                      a.tanHalfFov + (b.tanHalfFov - a.tanHalfFov) * u, a.aperture + (b.aperture - a.aperture) * u,
+                                      a.focusDistance + (b.focusDistance - a.focusDistance) * u});
+        }
+      }
+    }
     // Straight-line lane arithmetic, so that the compiler vectorises it.
     for (int i = 0; i < N; ++i) {
       float jx = base.x + shiftX[i], jy = base.y + shiftY[i];
       jx -= static_cast<float>(static_cast<int>(jx));  // jx in [0, 2): wrap to [0, 1)
       jy -= static_cast<float>(static_cast<int>(jy));
+      const float sx = 2 * ctan[i] * f.aspect / static_cast<float>(W), sy = 2 * ctan[i] / static_cast<float>(H);
+      const float ox = ctan[i] * f.aspect, oy = ctan[i];
       const float x = (baseX[i] + jx) * sx - ox;
       const float y = oy - (baseY[i] + jy) * sy;
-      const float dx = fx + x * rx + y * ux;
-      const float dy = fy + x * ry + y * uy;
-      const float dz = fz + x * rz + y * uz;
+      const float dx = cfx[i] + x * crx[i] + y * cux[i];
+      const float dy = cfy[i] + x * cry[i] + y * cuy[i];
+      const float dz = cfz[i] + x * crz[i] + y * cuz[i];
       const float inv = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
       cam.valid[i] = -1;
-      cam.ox[i] = px;
-      cam.oy[i] = py;
-      cam.oz[i] = pz;
+      cam.ox[i] = cpx[i];
+      cam.oy[i] = cpy[i];
+      cam.oz[i] = cpz[i];
       cam.dx[i] = dx * inv;
       cam.dy[i] = dy * inv;
       cam.dz[i] = dz * inv;
       cam.tnear[i] = 0;
       cam.tfar[i] = kInf;
+      cam.time[i] = ctime[i];
     }
-    if (f.aperture > 0) {
+    if (lens) {
       // A thin lens: each sample leaves a point of the lens (stratified by the same
       // pattern, under its own per-pixel shift and rotation of the sample index) towards
       // the point where its pinhole ray meets the plane in focus. A pinhole camera never
       // runs this, so its frames keep their bytes.
-      const float R = f.aperture, focus = f.focusDistance;
       for (int i = 0; i < N; ++i) {
+        const float R = caperture[i], focus = cfocus[i];
+        const float px = cpx[i], py = cpy[i], pz = cpz[i];
+        const float fx = cfx[i], fy = cfy[i], fz = cfz[i];
+        const float rx = crx[i], ry = cry[i], rz = crz[i], ux = cux[i], uy = cuy[i], uz = cuz[i];
         const std::uint64_t lensKey = mix64(pixelKey[i] ^ 0x6c656e73ull);  // "lens"
         const glm::vec2 lb = s.samplePattern[static_cast<size_t>((static_cast<std::uint64_t>(sIdx) + (lensKey >> 32)) % static_cast<std::uint64_t>(S))];
         float lu = lb.x + hashToFloat(lensKey), lv = lb.y + hashToFloat(mix64(lensKey));

@@ -19,11 +19,20 @@ namespace spindle {
 constexpr int kBlock = 4;  // a packet covers kBlock x kBlock pixels
 
 /// Per object, per frame: what shading needs, computed once per frame.
+/// Per Embree instance id: the objects' static instances, then the moving ones.
 struct FrameInstance {
   glm::mat3 normalFromObject;  // inverse transpose of the linear part
   const TriangleMesh* mesh;
   int material;
   float id;
+  int motion = -1;  // moving: index into FrameData::motions (normals at the ray's time)
+};
+
+/// The camera at one time, in the tracer's floats.
+struct CameraStep {
+  glm::vec3 position, forward, right, up;
+  float tanHalfFov = 1;
+  float aperture = 0, focusDistance = 1;  // a thin lens; aperture 0: a pinhole
 };
 
 struct FrameData {
@@ -32,6 +41,10 @@ struct FrameData {
   float tanHalfFov = 1, aspect = 1;
   float aperture = 0, focusDistance = 1;  // a thin lens; aperture 0: a pinhole
   std::vector<FrameInstance> instances;
+  /// Motion blur: every camera sample has a time in the shutter (Embree's ray time).
+  bool shutterOpen = false;
+  std::vector<CameraStep> cameraSteps;  // two or more: the camera moves, interpolated per sample
+  std::vector<MovingInstance> motions;
 };
 
 /// What the tracer reads; fixed for the life of a Renderer.
@@ -49,6 +62,7 @@ struct TracerScene {
   bool aovs = false;                    // any of depth, normal, albedo, id asked for
   bool randomLights = false;            // an area light: shading draws random numbers
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
+  std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel
 };
 
 /// Traces the 4x4 block at (bx, by) into fb. packet_tracer.cpp is compiled once per

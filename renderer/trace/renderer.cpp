@@ -23,6 +23,7 @@
 #include "trace/shading.h"
 #include "trace/shading_isa.h"
 #include "spindle/animation/animation.h"
+#include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
 #include "trace/sampling.h"
@@ -113,6 +114,9 @@ struct Renderer::Impl {
   double buildSeconds = 0;
 
   FrameData prepare(int frame);
+  /// Motion blur: the camera's steps over the shutter, and an Embree instance per
+  /// stretch of each object that moves (its static instance then left out).
+  void addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const;
 };
 
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -164,6 +168,12 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   const auto S = static_cast<std::uint32_t>(rs.samples);
   const auto patternSeed = static_cast<std::uint32_t>(hashCoords(rs.seed, 0x5eed));
   for (std::uint32_t s = 0; s < S; ++s) t.samplePattern.push_back(correlatedMultiJitter(s, S, patternSeed));
+  // Shutter times: one per stratum of [0, 1), jittered (the pixel pattern already
+  // scrambles which sample index falls where in the pixel).
+  if (rs.motionBlur)
+    for (std::uint32_t s = 0; s < S; ++s)
+      t.timePattern.push_back(std::min(0x1.fffffep-1f, (static_cast<float>(s) + hashToFloat(hashCoords(rs.seed, 0x74696d65, s))) /
+                                                           static_cast<float>(S)));
   m.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -203,8 +213,53 @@ FrameData Renderer::Impl::prepare(int frame) {
     inst.id = static_cast<float>(i + 1);
     fd.instances.push_back(inst);
   }
-  accel->setTransforms(transforms, visible);
+  if (scene.render.motionBlur) addShutterMotion(frame, fd, visible);
+  accel->setTransforms(transforms, visible, fd.motions);
   return fd;
+}
+
+void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const {
+  const MotionBlurSettings& blur = *scene.render.motionBlur;
+  const double open = blur.openAt(frame), close = blur.closeAt(frame);
+  fd.shutterOpen = true;
+  auto fail = [](const FrameProblem& p, double frameTime) {
+    char when[64];
+    std::snprintf(when, sizeof when, " (at frame time %.6g, in the shutter)", frameTime);
+    throw RenderError(p.loc.str() + ": " + p.message + when);
+  };
+  const CameraMotion camera = cameraMotion(scene, open, close);
+  if (camera.moves())
+    for (size_t k = 0; k < camera.steps.size(); ++k) {
+      const CameraState& c = camera.steps[k];
+      if (const auto problem = cameraProblem(scene, c)) fail(*problem, open + (close - open) * static_cast<double>(k) / static_cast<double>(camera.steps.size() - 1));
+      fd.cameraSteps.push_back(CameraStep{glm::vec3(c.position), glm::vec3(c.forward), glm::vec3(c.right), glm::vec3(c.up),
+                                          static_cast<float>(std::tan(c.fovDegrees * 3.14159265358979323846 / 360)),
+                                          static_cast<float>(c.apertureRadius), static_cast<float>(c.focusDistance)});
+    }
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const ObjectMotion motion = objectMotion(scene, i, open, close);
+    if (!motion.moves) continue;  // the frame's static instance
+    visible[i] = false;
+    const glm::dvec3 pivot = scene.objects[i].pivot;
+    for (const MotionSegment& seg : motion.segments) {
+      MovingInstance m;
+      m.object = static_cast<int>(i);
+      m.start = static_cast<float>(seg.start);
+      m.end = static_cast<float>(seg.end);
+      if (!(m.end > m.start)) continue;  // a stretch too short for a float's shutter time
+      for (size_t k = 0; k < seg.steps.size(); ++k) {
+        const ObjectState& o = seg.steps[k];
+        if (const auto problem = objectProblem(scene, i, o))
+          fail(*problem, open + (close - open) * (seg.start + (seg.end - seg.start) * static_cast<double>(k) / static_cast<double>(seg.steps.size() - 1)));
+        // x ↦ (t + p) + R · (s ∘ x − s ∘ p): the pivot as Embree's shift and translation.
+        m.steps.push_back(MotionStep{glm::quat(o.rotation), glm::vec3(o.scale), glm::vec3(-o.scale * pivot), glm::vec3(o.translation + pivot)});
+      }
+      FrameInstance inst = fd.instances[i];
+      inst.motion = static_cast<int>(fd.motions.size());
+      fd.instances.push_back(inst);
+      fd.motions.push_back(std::move(m));
+    }
+  }
 }
 
 Framebuffer Renderer::newFramebuffer() const {

@@ -54,6 +54,14 @@ void buildCameraRoll(CameraDesc& camera, double fps);
 
 FrameState evaluate(const SceneDesc& scene, double frame);
 
+/// One object at `time` seconds.
+ObjectState evaluateObject(const ObjectDesc& object, double time);
+/// T(translation + pivot) · R · S · T(-pivot): the world-from-object matrix.
+glm::dmat4 composeWorldFromObject(const glm::dquat& rotation, const glm::dvec3& translation, const glm::dvec3& scale,
+                                  const glm::dvec3& pivot);
+/// A radius about the object-space origin that holds the whole shape.
+double shapeReach(const ShapeDesc& shape);
+
 /// A scale component smaller than this in magnitude counts as zero: the object vanishes
 /// for that frame (scaling to zero is how an object is made to disappear).
 inline constexpr double kZeroScale = 1e-12;
@@ -76,5 +84,8 @@ struct FrameProblem {
 /// The frame's problem, if any. validate samples the scene's frames with it; the
 /// renderer checks each frame.
 std::optional<FrameProblem> frameProblem(const SceneDesc& scene, const FrameState& state);
+/// The camera's part of frameProblem, and one visible object's (object `index` in `state`).
+std::optional<FrameProblem> cameraProblem(const SceneDesc& scene, const CameraState& camera);
+std::optional<FrameProblem> objectProblem(const SceneDesc& scene, size_t index, const ObjectState& state);
 
 }  // namespace spindle
