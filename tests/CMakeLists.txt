@@ -10,6 +10,7 @@ add_executable(spindle_tests
   geometry_test.cpp
   render_test.cpp
   motion_test.cpp
+  render_motion_blur_test.cpp
   image_io_test.cpp
   atomic_file_test.cpp
   streaming_test.cpp
