@@ -53,6 +53,7 @@ add_library(spindle_core STATIC
   renderer/scene/scene_check.cpp
   renderer/animation/animation.cpp
   renderer/animation/motion.cpp
+  renderer/animation/camera_projection.cpp
   renderer/geometry/profile.cpp
   renderer/geometry/revolve.cpp
   renderer/support/json.cpp
@@ -80,6 +81,7 @@ add_library(spindle_core STATIC
   renderer/sequence/frame_order.cpp
   renderer/sequence/sequence_run.cpp
   renderer/sequence/stats_file.cpp
+  renderer/sequence/frame_metadata.cpp
   renderer/scene/path_map.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)

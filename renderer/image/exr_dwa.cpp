@@ -12,6 +12,8 @@
 #include <OpenEXR/ImfFloatAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfMatrixAttribute.h>
+#include <OpenEXR/ImfVecAttribute.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
@@ -79,6 +81,14 @@ void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_modu
     if (a.kind == FrameAttribute::Kind::Int) header.insert(a.name, Imf::IntAttribute(a.intValue));
     else if (a.kind == FrameAttribute::Kind::Float) header.insert(a.name, Imf::FloatAttribute(a.floatValue));
     else header.insert(a.name, Imf::StringAttribute(a.text));
+  }
+  if (meta.hasCamera) {
+    auto m44 = [](const std::array<float, 16>& v) {
+      return Imath::M44f(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15]);
+    };
+    header.insert("worldToCamera", Imf::M44fAttribute(m44(meta.worldToCamera)));
+    header.insert("worldToNDC", Imf::M44fAttribute(m44(meta.worldToNDC)));
+    header.insert("spindle:shutter", Imf::V2fAttribute(Imath::V2f(meta.shutterOpen, meta.shutterClose)));
   }
   Imf::FrameBuffer slices;
   std::vector<std::vector<half>> halves;

@@ -10,7 +10,7 @@ namespace spindle::exr_dwa_module {
 
 inline constexpr const char* kFileName = "spindle-exr-dwa.so";
 inline constexpr const char* kEntryPoint = "spindle_exr_dwa_module";
-inline constexpr int kAbiVersion = 2;  // 2: ModuleStatus carries an error number
+inline constexpr int kAbiVersion = 3;  // 2: ModuleStatus carries an error number; 3: FrameMetadata the camera
 
 /// One channel of the file: float `offset` of each pixel's `components` in `buffer`.
 struct Channel {

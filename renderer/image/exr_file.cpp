@@ -324,6 +324,16 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
                                                                     : exr_attr_set_string(ctx, part, n, a.text.c_str());
     check(rv, "cannot set an EXR attribute");
   }
+  if (meta.hasCamera) {
+    exr_attr_m44f_t m;
+    std::copy(meta.worldToCamera.begin(), meta.worldToCamera.end(), m.m);
+    check(exr_attr_set_m44f(ctx, part, "worldToCamera", &m), "cannot set worldToCamera");
+    std::copy(meta.worldToNDC.begin(), meta.worldToNDC.end(), m.m);
+    check(exr_attr_set_m44f(ctx, part, "worldToNDC", &m), "cannot set worldToNDC");
+    exr_attr_v2f_t shutter;
+    shutter.arr[0] = meta.shutterOpen, shutter.arr[1] = meta.shutterClose;
+    check(exr_attr_set_v2f(ctx, part, "spindle:shutter", &shutter), "cannot set spindle:shutter");
+  }
 
   // Chunks hold the channels in the file's (sorted) order: line the sources up.
   const exr_attr_chlist_t* fileChannels = nullptr;

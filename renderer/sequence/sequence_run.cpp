@@ -7,6 +7,7 @@
 #include <optional>
 #include <system_error>
 
+#include "sequence/frame_metadata.h"
 #include "sequence/frame_order.h"
 #include "sequence/stats_file.h"
 #include "spindle/sequence/atomic_file.h"
@@ -136,8 +137,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       }
       auto rows = std::make_shared<RowProgress>(fb->height);
       auto stats = std::make_shared<std::promise<FrameStats>>();
-      const FrameMetadata meta{planned.frame, scene.timeOfFrame(planned.frame), scene.render.samples, scene.render.seed,
-                               scene.contentHash};
+      const FrameMetadata meta = frameMetadata(scene, planned.frame);
       const RenderSettings settings = scene.render;
       const int encodeThreads = renderer.threads();
       std::shared_future<FrameStats> statsKnown = stats->get_future().share();

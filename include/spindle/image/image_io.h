@@ -2,6 +2,7 @@
 /// Frames to files and back: EXR (linear, named channels, metadata) and PNG (sRGB by
 /// Spindle's own curve), written by OpenEXR and libpng; any image read back through
 /// OpenImageIO, which the first readImage loads (image_module.h).
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -26,6 +27,12 @@ struct FrameMetadata {
   int samples = 0;
   std::uint64_t seed = 0;
   std::uint64_t sceneHash = 0;
+  /// EXR only: the camera at the frame's time as OpenEXR's standard `worldToCamera` and
+  /// `worldToNDC` (Imath M44f, row-major: m[row * 4 + column]), and `spindle:shutter`,
+  /// the frame times (open, close) it integrates ((f, f): an instant).
+  bool hasCamera = false;
+  std::array<float, 16> worldToCamera{}, worldToNDC{};
+  float shutterOpen = 0, shutterClose = 0;
 };
 
 /// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on
