@@ -174,7 +174,7 @@ TEST(RenderMotionBlur, ABlurredFrameIsTheMeanOfTheInstantsInItsShutter) {
 
 // The same bytes whatever the thread count, tile size or kernel build.
 TEST(RenderMotionBlur, Deterministic) {
-  std::string yaml = moving(3, ", motion_blur: {shutter: 0.8, position: end}, passes: [depth, normal, albedo, id], max_depth: 2");
+  std::string yaml = moving(3, ", motion_blur: {shutter: 0.8, position: end}, passes: [depth, normal, albedo, id, motion], max_depth: 2");
   yaml.replace(yaml.find("  fov: {keys"), 0, "  aperture_radius: {keys: [{frame: 1, value: 0.1}, {frame: 10, value: 0.4}]}\n");
   yaml.replace(yaml.find("lights:\n"), 8,
                "lights:\n  - {type: area, position: [0, 0, 9], size: [2, 1], intensity: 100, samples: 2}\n");
@@ -193,6 +193,7 @@ TEST(RenderMotionBlur, Deterministic) {
     EXPECT_TRUE(sameBits(base.depth, fb.depth));
     EXPECT_TRUE(sameBits(base.normal, fb.normal));
     EXPECT_TRUE(sameBits(base.id, fb.id));
+    EXPECT_TRUE(sameBits(base.motion, fb.motion));
   }
 }
 
@@ -233,4 +234,39 @@ objects: [{name: b, shape: ball, translation: [%.17g, %.17g, %.17g]}]
   EXPECT_EQ(cam.w, 1);
   EXPECT_EQ(meta.shutterOpen, 1);
   EXPECT_EQ(meta.shutterClose, 1);
+}
+
+// The motion pass: a ball sliding right and up moves on screen by the difference of its
+// centre's projections at this frame and the next (pixels, +v up); the sky and a ball
+// that holds still have none.
+TEST(RenderPasses, MotionIsTheScreenSpaceMotionToTheNextFrame) {
+  const std::string yaml = R"(render: {resolution: [200, 100], samples: 4, passes: [motion, id]}
+camera: {position: [0, -10, 0], look_at: [0, 0, 0], fov: 40}
+shapes: {ball: {profile: [[0, -0.5], [0.35, -0.35], [0.5, 0], [0.35, 0.35], [0, 0.5]], segments: 24}}
+objects:
+  - {name: slides, shape: ball, translation: {keys: [{frame: 1, value: [-1, 0, 0]}, {frame: 2, value: [-0.8, 0, 0.1]}]}}
+  - {name: still, shape: ball, translation: [2, 0, 0]}
+)";
+  const SceneDesc scene = loadSceneFromString(yaml, "motion.yaml");
+  const Framebuffer fb = Renderer(scene, RenderOptions{}).render(1);
+  ASSERT_EQ(fb.motion.size(), 2 * fb.pixelCount());
+  const FrameMetadata now = frameMetadata(scene, 1), next = frameMetadata(scene, 2);
+  auto pixel = [](const FrameMetadata& m, const glm::dvec3& p) {
+    double r[4];
+    for (int j = 0; j < 4; ++j) r[j] = p.x * m.worldToNDC[j] + p.y * m.worldToNDC[4 + j] + p.z * m.worldToNDC[8 + j] + m.worldToNDC[12 + j];
+    return glm::dvec2(r[0] / r[3] * 200, r[1] / r[3] * 100);
+  };
+  // The ball's nearest point to the camera, at its centre's pixel.
+  const glm::dvec2 a = pixel(now, {-1, -0.5, 0}), b = pixel(next, {-0.8, -0.5, 0.1});
+  const size_t centre = static_cast<size_t>(std::floor(a.y)) * 200 + static_cast<size_t>(std::floor(a.x));
+  ASSERT_EQ(fb.id[centre], 1);
+  EXPECT_NEAR(fb.motion[2 * centre], b.x - a.x, 0.02 * std::abs(b.x - a.x));
+  EXPECT_NEAR(fb.motion[2 * centre + 1], a.y - b.y, 0.02 * std::abs(a.y - b.y));
+  EXPECT_GT(fb.motion[2 * centre], 1) << "+u is to the right";
+  EXPECT_GT(fb.motion[2 * centre + 1], 0.5) << "+v is up";
+  for (size_t p = 0; p < fb.pixelCount(); ++p)
+    if (fb.id[p] != 1) {
+      EXPECT_EQ(fb.motion[2 * p], 0) << "pixel " << p;
+      EXPECT_EQ(fb.motion[2 * p + 1], 0) << "pixel " << p;
+    }
 }

@@ -282,6 +282,10 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   if (!fb.albedo.empty())
     for (int k = 0; k < 3; ++k) channels.push_back({kAlbedo[k], colour, fb.albedo.data(), 3, k});
   if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1, 0});
+  if (!fb.motion.empty()) {
+    channels.push_back({"motion.u", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 0});
+    channels.push_back({"motion.v", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 1});
+  }
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
   if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {

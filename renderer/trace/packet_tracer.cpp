@@ -38,6 +38,7 @@ struct alignas(64) PixelSums {
   float r[N] = {}, g[N] = {}, b[N] = {}, coverage[N] = {};
   float nx[N] = {}, ny[N] = {}, nz[N] = {}, ar[N] = {}, ag[N] = {}, ab[N] = {};
   float depth[N], id[N] = {};
+  float mu[N] = {}, mv[N] = {};  // the motion pass, of the nearest hit
 };
 
 bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
@@ -87,6 +88,7 @@ class BlockTracer {
 
  private:
   void decodeHits(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const;
+  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
   template <bool kObjects>
   void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
                     const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
@@ -187,6 +189,25 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     anySpecular |= m.specular > 0;
   }
   sp.anyHit = anyHit, sp.anySpecular = anySpecular;
+}
+
+/// Where lane i's surface point is on screen at this frame's time and at the next
+/// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
+void BlockTracer::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
+  glm::vec4 now(sp.px[i], sp.py[i], sp.pz[i], 1), next = now;  // the ground stays put
+  if (sp.id[i] != 0) {
+    // The hit on the object's own mesh, carried by its transforms at both frames.
+    const FrameInstance& fi = f_.instances[hits.instance[i]];
+    const glm::uvec3 t = fi.mesh->triangles[hits.prim[i]];
+    const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
+    const glm::vec4 p(bw * fi.mesh->positions[t.x] + bu * fi.mesh->positions[t.y] + bv * fi.mesh->positions[t.z], 1.0f);
+    now = f_.objectNow[static_cast<size_t>(fi.object)] * p;
+    next = f_.objectNext[static_cast<size_t>(fi.object)] * p;
+  }
+  const glm::vec4 a = f_.ndcNow * now, b = f_.ndcNext * next;
+  const bool ok = a.w > 0 && b.w > 0;
+  u = ok ? (b.x / b.w - a.x / a.w) * static_cast<float>(s_.width) : 0.0f;
+  v = ok ? (a.y / a.w - b.y / b.w) * static_cast<float>(s_.height) : 0.0f;
 }
 
 template <bool kObjects>
@@ -372,7 +393,9 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
       first->nx[i] += sp.nx[i], first->ny[i] += sp.ny[i], first->nz[i] += sp.nz[i];
       first->ar[i] += sp.ar[i], first->ag[i] += sp.ag[i], first->ab[i] += sp.ab[i];
       const float z = sp.t[i] * -(sp.wx[i] * f_.camForward.x + sp.wy[i] * f_.camForward.y + sp.wz[i] * f_.camForward.z);
-      if (z < first->depth[i]) first->depth[i] = z, first->id[i] = sp.id[i];
+      if (!(z < first->depth[i])) continue;
+      first->depth[i] = z, first->id[i] = sp.id[i];
+      if (s_.motionPass) screenMotion(hits, sp, i, first->mu[i], first->mv[i]);
     }
   }
 
@@ -595,6 +618,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     if (!fb.normal.empty()) fb.normal[3 * p] = sums.nx[i] * inv, fb.normal[3 * p + 1] = sums.ny[i] * inv, fb.normal[3 * p + 2] = sums.nz[i] * inv;
     if (!fb.albedo.empty()) fb.albedo[3 * p] = sums.ar[i] * inv, fb.albedo[3 * p + 1] = sums.ag[i] * inv, fb.albedo[3 * p + 2] = sums.ab[i] * inv;
     if (!fb.id.empty()) fb.id[p] = sums.id[i];
+    if (!fb.motion.empty()) fb.motion[2 * p] = sums.mu[i], fb.motion[2 * p + 1] = sums.mv[i];
   }
 }
 

@@ -26,6 +26,7 @@ struct FrameInstance {
   int material;
   float id;
   int motion = -1;  // moving: index into FrameData::motions (normals at the ray's time)
+  int object = 0;   // index into SceneDesc::objects
 };
 
 /// The camera at one time, in the tracer's floats.
@@ -45,6 +46,10 @@ struct FrameData {
   bool shutterOpen = false;
   std::vector<CameraStep> cameraSteps;  // two or more: the camera moves, interpolated per sample
   std::vector<MovingInstance> motions;
+  /// The motion pass: world-from-object per object and the camera's world-to-NDC (glm's
+  /// column vectors: ndc = M · p, then / w) at this frame's time and the next's.
+  std::vector<glm::mat4> objectNow, objectNext;
+  glm::mat4 ndcNow{1}, ndcNext{1};
 };
 
 /// What the tracer reads; fixed for the life of a Renderer.
@@ -59,7 +64,8 @@ struct TracerScene {
   int groundMaterial = 0, checkerMaterial = -1;
   int width = 1, height = 1, samples = 1, maxDepth = 0;
   std::uint64_t seed = 0;
-  bool aovs = false;                    // any of depth, normal, albedo, id asked for
+  bool aovs = false;                    // any of depth, normal, albedo, id, motion asked for
+  bool motionPass = false;
   bool randomLights = false;            // an area light: shading draws random numbers
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
   std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel

@@ -23,6 +23,7 @@
 #include "trace/shading.h"
 #include "trace/shading_isa.h"
 #include "spindle/animation/animation.h"
+#include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
@@ -57,7 +58,8 @@ void checkRenderOptions(const RenderOptions& o) {
 }
 
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
-  const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0);
+  const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0) +
+                              (rs.passMotion ? 2 : 0);
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
          sizeof(float);
 }
@@ -117,6 +119,8 @@ struct Renderer::Impl {
   /// Motion blur: the camera's steps over the shutter, and an Embree instance per
   /// stretch of each object that moves (its static instance then left out).
   void addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const;
+  /// The motion pass: every object and the camera at this frame and the next.
+  void addMotionPass(int frame, const FrameState& state, FrameData& fd) const;
 };
 
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -162,7 +166,8 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.samples = rs.samples;
   t.maxDepth = rs.maxDepth;
   t.seed = rs.seed;
-  t.aovs = rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId;
+  t.aovs = rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId || rs.passMotion;
+  t.motionPass = rs.passMotion;
   // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
   // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.
   const auto S = static_cast<std::uint32_t>(rs.samples);
@@ -211,11 +216,32 @@ FrameData Renderer::Impl::prepare(int frame) {
     inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
     inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
     inst.id = static_cast<float>(i + 1);
+    inst.object = static_cast<int>(i);
     fd.instances.push_back(inst);
   }
+  if (scene.render.passMotion) addMotionPass(frame, state, fd);
   if (scene.render.motionBlur) addShutterMotion(frame, fd, visible);
   accel->setTransforms(transforms, visible, fd.motions);
   return fd;
+}
+
+void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData& fd) const {
+  const FrameState next = evaluate(scene, frame + 1);
+  const double aspect = static_cast<double>(scene.render.width) / scene.render.height;
+  // Imath's row-vector matrices, transposed into glm's column-vector ones.
+  auto ndc = [&](const CameraState& c) {
+    const RowMatrix m = cameraProjection(c, aspect).worldToNDC;
+    glm::mat4 out;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) out[i][j] = static_cast<float>(m[static_cast<size_t>(i)][static_cast<size_t>(j)]);
+    return out;
+  };
+  fd.ndcNow = ndc(state.camera);
+  fd.ndcNext = ndc(next.camera);
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    fd.objectNow.emplace_back(state.objects[i].worldFromObject);
+    fd.objectNext.emplace_back(next.objects[i].worldFromObject);
+  }
 }
 
 void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const {
@@ -274,6 +300,7 @@ Framebuffer Renderer::newFramebuffer() const {
     if (rs.passNormal) fb.normal.assign(3 * n, 0.0f);
     if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
     if (rs.passId) fb.id.assign(n, 0.0f);
+    if (rs.passMotion) fb.motion.assign(2 * n, 0.0f);
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
@@ -301,7 +328,7 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   const size_t n = static_cast<size_t>(rs.width) * static_cast<size_t>(rs.height);
   if (fb.width != rs.width || fb.height != rs.height || fb.rgba.size() != 4 * n || fb.depth.size() != (rs.passDepth ? n : 0) ||
       fb.normal.size() != (rs.passNormal ? 3 * n : 0) || fb.albedo.size() != (rs.passAlbedo ? 3 * n : 0) ||
-      fb.id.size() != (rs.passId ? n : 0))
+      fb.id.size() != (rs.passId ? n : 0) || fb.motion.size() != (rs.passMotion ? 2 * n : 0))
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);

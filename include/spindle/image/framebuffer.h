@@ -11,6 +11,10 @@ struct Framebuffer {
   std::vector<float> normal;  ///< 3 per pixel, mean world-space shading normal of the hits; empty unless asked
   std::vector<float> albedo;  ///< 3 per pixel, mean surface albedo (0 for sky); empty unless asked
   std::vector<float> id;      ///< 1 per pixel: object index + 1 of the nearest hit, 0 for ground and sky; empty unless asked
+  /// 2 per pixel (u, v): the screen-space motion, in pixels (+u right, +v up), of the
+  /// nearest hit's surface point from this frame's time to the next frame's; 0 for the
+  /// sky; empty unless asked.
+  std::vector<float> motion;
 
   size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
 };
