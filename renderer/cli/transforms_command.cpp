@@ -57,7 +57,8 @@ int runTransforms(const TransformsArgs& args) {
     const CameraState& c = state.camera;
     out += head + ", \"camera\": {\"position\": " + json::vec3(c.position) + ", \"forward\": " + json::vec3(c.forward) +
            ", \"up\": " + json::vec3(c.up) + ", \"right\": " + json::vec3(c.right) +
-           ", \"fov\": " + json::number(c.fovDegrees) + "}}\n";
+           ", \"fov\": " + json::number(c.fovDegrees) + ", \"aperture_radius\": " + json::number(c.apertureRadius) +
+           ", \"focus_distance\": " + json::number(c.focusDistance) + "}}\n";
     if (out.size() > (1u << 16)) {
       std::fwrite(out.data(), 1, out.size(), stdout);
       out.clear();

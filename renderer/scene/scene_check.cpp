@@ -30,7 +30,11 @@ void checkRenderable(const SceneDesc& scene) {
   const size_t n = frames.size(), sampled = std::min(n, kMaxCheckedFrames);
   for (size_t k = 0; k < sampled; ++k) check.push_back(frames[sampled < 2 ? 0 : k * (n - 1) / (sampled - 1)]);
   const auto range = std::minmax_element(frames.begin(), frames.end());
-  const int lo = *range.first, hi = *range.second;
+  // With motion blur, a frame sees the scene over its whole shutter: its ends too.
+  const auto& blur = scene.render.motionBlur;
+  const double lo = blur ? blur->openAt(*range.first) : *range.first, hi = blur ? blur->closeAt(*range.second) : *range.second;
+  if (blur)
+    for (size_t k = 0, m = check.size(); k < m; ++k) check.push_back(blur->openAt(check[k])), check.push_back(blur->closeAt(check[k]));
   auto keyFrames = [&](const auto& keys) {
     for (const auto& key : keys) {
       const double f = key.time * scene.fps + 1;
@@ -40,6 +44,10 @@ void checkRenderable(const SceneDesc& scene) {
   keyFrames(scene.camera.position.keys);
   keyFrames(scene.camera.lookAt.keys);
   keyFrames(scene.camera.orientation.keys);
+  keyFrames(scene.camera.up.keys);
+  keyFrames(scene.camera.fov.track.keys);
+  keyFrames(scene.camera.apertureRadius.track.keys);
+  if (scene.camera.focusDistance) keyFrames(scene.camera.focusDistance->track.keys);
   for (const ObjectDesc& o : scene.objects) {
     keyFrames(o.rotation.keys);
     keyFrames(o.translation.keys);

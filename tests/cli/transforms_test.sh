@@ -115,4 +115,17 @@ check "five instants from 1-2:0.25" [ "$(grep -c '"camera"' "$WORK/frac.txt")" -
 check "frame 1.5 between frames 1 and 2" grep -q '"frame": 1.5, "time": 0.020833333333333332, "object": "o", .*"scale": \[0.5, 1, 1\]' "$WORK/frac.txt"
 expect_exit 2 "render takes whole frames" "$SPINDLE" render "$WORK/hide.yaml" --frames 1.5 --dry-run
 check "... and says where fractions go" grep -q "fractional frames are for spindle transforms" "$WORK/err.txt"
+# With motion blur a frame sees its whole shutter: frame 3's [2.5, 3.5] reaches a key at
+# 3.5 that only it sees. validate names it; render fails that frame, no abort.
+printf 'frames: 1-3\nrender: {motion_blur: {shutter: 1}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {interpolation: step, keys: [{frame: 1, value: [0, 0, 0]}, {frame: 3.5, value: [1e39, 0, 0]}]}}]\n' >"$WORK/shutter.yaml"
+expect_exit 2 "validate: a transform beyond range inside a shutter" "$SPINDLE" validate "$WORK/shutter.yaml"
+check "its frame time is named" grep -q "shutter.yaml:5:11: frame 3.5: object 'o' reaches" "$WORK/err.txt"
+expect_exit 1 "render it: frame 3 fails" "$SPINDLE" render "$WORK/shutter.yaml" -o "$WORK/sh/f_####.png" --resolution 32x18 --samples 1
+check "frames 1 and 2 are written" [ -s "$WORK/sh/f_0001.png" ] && [ -s "$WORK/sh/f_0002.png" ]
+check "frame 3 is not" [ ! -e "$WORK/sh/f_0003.png" ]
+check "frame 3 says where in its shutter" grep -q "^ERROR: frame 3: .*shutter.yaml:5:11: object 'o' reaches .* (at frame time 3.5, in the shutter)" "$WORK/err.txt"
+# The lens animates: transforms reports it.
+printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0], aperture_radius: 0.2, focus_distance: {keys: [{frame: 1, value: 4}, {frame: 3, value: 6}]}}\n' >"$WORK/rack.yaml"
+"$SPINDLE" transforms "$WORK/rack.yaml" --frames 2 >"$WORK/rack.txt"
+check "rack focus halfway at frame 2" grep -q '"aperture_radius": 0.2, "focus_distance": 5}' "$WORK/rack.txt"
 finish
