@@ -166,6 +166,35 @@ TEST(SceneLoader, LensSettings) {
       << errorOf("camera: {position: [0, -5, 0], orientation: {axis: [0, 0, 1], angle: 0}, aperture_radius: 0.1}\n");
 }
 
+TEST(SceneLoader, CameraTracksAndMotionBlur) {
+  const std::string cam = "camera: {position: [0, -5, 0], look_at: [0, 0, 0], ";
+  const SceneDesc s = loadSceneFromString(
+      "render: {motion_blur: {shutter: 0.5, position: end}, passes: [motion]}\n" + cam +
+          "fov: {interpolation: catmull-rom, keys: [{frame: 1, value: 40}, {frame: 25, value: 20}]}, "
+          "aperture_radius: {keys: [{frame: 1, value: 0}, {frame: 2, value: 0.5}]}, focus_distance: {interpolation: step, keys: [{frame: 1, value: 3}, {frame: 3, value: 6}]}, "
+          "up: {keys: [{frame: 1, value: [0, 0, 1]}, {frame: 9, value: [1, 0, 1]}]}}\n",
+      "s.yaml");
+  ASSERT_TRUE(s.render.motionBlur);
+  EXPECT_EQ(s.render.motionBlur->shutter, 0.5);
+  EXPECT_EQ(s.render.motionBlur->openAt(10), 9.5);
+  EXPECT_TRUE(s.render.passMotion);
+  EXPECT_EQ(evaluateScalar(s.camera.fov, s.timeOfFrame(25)), 20);
+  EXPECT_EQ(evaluateScalar(s.camera.apertureRadius, s.timeOfFrame(1.5)), 0.25);
+  EXPECT_EQ(evaluateScalar(*s.camera.focusDistance, s.timeOfFrame(2.9)), 3);
+  EXPECT_EQ(s.camera.up.keys.size(), 2u);
+  EXPECT_NE(errorOf("render: {motion_blur: {shutter: 0}}\n" + cam + "}\n").find("s.yaml:1:33: render motion_blur shutter (frames): 0 is out of range (0, 2]"),
+            std::string::npos)
+      << errorOf("render: {motion_blur: {shutter: 0}}\n" + cam + "}\n");
+  EXPECT_NE(errorOf("render: {motion_blur: {shutter: 2.5}}\n" + cam + "}\n").find("out of range"), std::string::npos);
+  EXPECT_NE(errorOf("render: {motion_blur: {position: middle}}\n" + cam + "}\n").find("s.yaml:1:34: render motion_blur position: expected one of center start end"), std::string::npos);
+  EXPECT_NE(errorOf("render: {motion_blur: {shutter: 1, open: 2}}\n" + cam + "}\n").find("open"), std::string::npos);
+  EXPECT_NE(errorOf(cam + "fov: {keys: [{frame: 1, value: 40}, {frame: 2, value: 190}]}}\n").find("camera fov key 2 value: 190 is out of range"),
+            std::string::npos);
+  EXPECT_NE(errorOf(cam + "up: {keys: [{frame: 1, value: [0, 0, 0]}]}}\n").find("camera up key: must not be zero"), std::string::npos);
+  EXPECT_NE(errorOf(cam + "focus_distance: {keys: [{frame: 2, value: 1}, {frame: 1, value: 2}]}}\n").find("strictly increasing"),
+            std::string::npos);
+}
+
 TEST(SceneLoader, DuplicateKeys) {
   EXPECT_NE(errorOf("fps: 24\nfps: 25\n").find("s.yaml:2:1: duplicate key 'fps'"), std::string::npos);
 }

@@ -23,6 +23,9 @@ if ! command -v povray >/dev/null; then
 fi
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
+# The same scene with its shutter open for half of each frame (both objects move).
+sed 's/^render: {\(.*\)}$/render: {\1, motion_blur: {shutter: 0.5}}/' "$SCENE" >"$TMP/blur.yaml"
+grep -q 'motion_blur' "$TMP/blur.yaml" || { echo "bench.sh: cannot add motion_blur to $SCENE's render line" >&2; exit 2; }
 
 calc() { awk "BEGIN {print $*}"; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
@@ -55,7 +58,7 @@ echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
 w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
-oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=()
+oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=(); blur=(); blurRatio=()
 for r in $(seq 1 "$RUNS"); do
   # Start-up, and short farm tasks as whole processes: frame 24 alone (EXR, PNG) and the
   # 6-frame chunk 19-24, each beside the same frames inside a long run (the median of
@@ -63,6 +66,10 @@ for r in $(seq 1 "$RUNS"); do
   for _ in $(seq 11); do version+=("$(wall "$SPINDLE" --version)"); validate+=("$(wall "$SPINDLE" validate "$SCENE")"); done
   "$SPINDLE" render "$SCENE" --frames 20-27 -o "$TMP/run/b_####.exr" --stats "$TMP/run.json" --progress none 2>/dev/null
   inrun=$(grep -o '"seconds": [0-9.e-]*' "$TMP/run.json" | awk '{print $2}' | median)
+  # Motion blur: the same frames with the shutter open, right after (render seconds).
+  "$SPINDLE" render "$TMP/blur.yaml" --frames 20-27 -o "$TMP/run/m_####.exr" --stats "$TMP/blur.json" --progress none 2>/dev/null
+  blur+=("$(grep -o '"seconds": [0-9.e-]*' "$TMP/blur.json" | awk '{print $2}' | median)")
+  blurRatio+=("$(calc "${blur[-1]} / $inrun")")
   oneExr+=("$(task 24 exr)"); peakOne=$(grep -o '"peak_rss_kib": [0-9]*' "$TMP/task.json" | awk '{print $2}')
   onePng+=("$(task 24 png)")
   oneRatio+=("$(calc "${oneExr[-1]} / $inrun")"); onePngRatio+=("$(calc "${onePng[-1]} / $inrun")")
@@ -120,6 +127,7 @@ done
 VER=$(printf '%s\n' "${version[@]}" | median); VAL=$(printf '%s\n' "${validate[@]}" | median)
 ONE=$(printf '%s\n' "${oneExr[@]}" | median); ONEPNG=$(printf '%s\n' "${onePng[@]}" | median); SIX=$(printf '%s\n' "${six[@]}" | median)
 ONER=$(printf '%s\n' "${oneRatio[@]}" | median); ONEPNGR=$(printf '%s\n' "${onePngRatio[@]}" | median)
+BLUR=$(printf '%s\n' "${blur[@]}" | median); BLURR=$(printf '%s\n' "${blurRatio[@]}" | median)
 POV1R=""; POV6R=""
 if [ ${#pov1Ratio[@]} -gt 0 ]; then
   POV1R=$(printf '%s\n' "${pov1Ratio[@]}" | median); POV6R=$(printf '%s\n' "${pov6Ratio[@]}" | median)
@@ -137,6 +145,7 @@ printf '%-44s %10.4f\n' "Embree-only s/frame (Spindle's rays)" "$F"
 printf '%-44s %10.4f\n' "Spindle s/frame, frames 1-12, 2 threads" "$R12"
 printf '%-44s %10.4f\n' "... 1 thread, taking turns with the above" "$R1"
 printf '%s\n' "${isa_lines[@]}"
+printf '%-44s %10.4f\n' "motion-blurred s/frame (shutter 0.5, render)" "$BLUR"
 printf '%-44s %10.4f\n' "meshes + Embree build, once per process (s)" "$B"
 printf '%-44s %10.4f\n' "spindle --version (s, whole process)" "$VER"
 printf '%-44s %10.4f\n' "spindle validate SCENE (s, whole process)" "$VAL"
@@ -153,6 +162,7 @@ printf '%-44s %10s %8s\n' "ratio" "value" "target"
 [ -n "$POV6R" ] && printf '%-44s %10.2f %8s\n' "POV-Ray / Spindle, 6-frame task" "$POV6R" ">= 12"
 printf '%-44s %10.2f %8s\n' "one-frame task EXR / frame in a long run" "$ONER" "<= 1.5"
 printf '%-44s %10.2f %8s\n' "one-frame task PNG / frame in a long run" "$ONEPNGR" "<= 1.5"
+printf '%-44s %10.2f %8s\n' "motion-blurred / unblurred frame (render)" "$BLURR" "<= 1.3"
 printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$FR" ">= 0.7"
 # The same floor against the wall time with EXR files written (zlib runs beside rendering).
 printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (files written)" "$(calc "$F / $SPF")" ">= 0.7"

@@ -1,8 +1,8 @@
 // libFuzzer target: a scene file's bytes through everything that reads it before Embree
 // does: the YAML reader and scene loader, validate's checks, the animation of every
-// object and the camera at a few frames, and the mesher of every shape. A scene error is
-// a correct answer; a crash, a sanitizer report, a leak or an exception of another kind
-// is a bug. Built only with clang (-DSPINDLE_FUZZ=ON); run by ctest for about a minute
+// object and the camera at a few frames and over a shutter, and the mesher of every
+// shape. A scene error is a correct answer; a crash, a sanitizer report, a leak or an
+// exception of another kind is a bug. Built only with clang (-DSPINDLE_FUZZ=ON); run by ctest for about a minute
 // over tests/fuzz/corpus/, or by hand:
 //   build/clang-sanitize/tests/spindle_scene_fuzz -max_total_time=600 /tmp/corpus tests/fuzz/corpus
 #include <cstddef>
@@ -10,6 +10,7 @@
 #include <string>
 
 #include "spindle/animation/animation.h"
+#include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
 #include "spindle/scene/scene_check.h"
@@ -39,6 +40,13 @@ void exercise(const std::string& text) {
     for (double f : {double(frames.front()), double(frames[frames.size() / 2]), double(frames.back()), frames.front() + 0.5}) {
       const FrameState state = evaluate(scene, f);
       (void)frameProblem(scene, state);
+    }
+    // Motion blur: the time steps of every object (up to 16) and the camera over the
+    // first frame's shutter.
+    if (const auto& blur = scene.render.motionBlur) {
+      const double open = blur->openAt(frames.front()), close = blur->closeAt(frames.front());
+      (void)cameraMotion(scene, open, close);
+      for (size_t i = 0; i < scene.objects.size() && i < 16; ++i) (void)objectMotion(scene, i, open, close);
     }
   }
   for (const ShapeDesc& shape : scene.shapes) {
