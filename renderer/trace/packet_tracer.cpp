@@ -43,9 +43,23 @@ struct alignas(64) PixelSums {
 
 bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
 
+// The kernels call no glm function that is not a plain accessor: one emitted out of line
+// here could be picked by the linker for the baseline build (tests/kernel_symbols.sh).
+// Hence the hand-written arithmetic below.
+
+/// A 3x3 matrix, column-major as glm's: m[column][row].
+struct Mat3 {
+  float m[3][3];
+  void apply(float x, float y, float z, float& ox, float& oy, float& oz) const {
+    ox = m[0][0] * x + m[1][0] * y + m[2][0] * z;
+    oy = m[0][1] * x + m[1][1] * y + m[2][1] * z;
+    oz = m[0][2] * x + m[1][2] * y + m[2][2] * z;
+  }
+};
+
 /// A moving instance's normal matrix R(q(t)) · S(t)⁻¹ at shutter time t, interpolated as
 /// Embree interpolates the transform (SLERP on the short arc, linear scale).
-glm::mat3 movingNormalMatrix(const MovingInstance& m, float time) {
+Mat3 movingNormalMatrix(const MovingInstance& m, float time) {
   const int n = static_cast<int>(m.steps.size()) - 1;
   float x = (time - m.start) / (m.end - m.start) * static_cast<float>(n);
   x = x > 0 ? (x < static_cast<float>(n) ? x : static_cast<float>(n)) : 0.0f;
@@ -53,19 +67,33 @@ glm::mat3 movingNormalMatrix(const MovingInstance& m, float time) {
   const float f = x - static_cast<float>(k);
   const MotionStep& a = m.steps[static_cast<size_t>(k)];
   const MotionStep& b = m.steps[static_cast<size_t>(k + 1)];
-  glm::quat q1 = b.rotation;
-  float d = glm::dot(a.rotation, q1);
-  if (d < 0) q1 = -q1, d = -d;
-  glm::quat q;
-  if (d > 0.9995f) {
-    q = glm::normalize(a.rotation * (1 - f) + q1 * f);
-  } else {
+  const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
+  float b0 = b.rotation.w, b1 = b.rotation.x, b2 = b.rotation.y, b3 = b.rotation.z;
+  float d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;
+  if (d < 0) b0 = -b0, b1 = -b1, b2 = -b2, b3 = -b3, d = -d;
+  float wa = 1 - f, wb = f;
+  if (!(d > 0.9995f)) {
     const float theta = std::acos(d), sinTheta = std::sin(theta);
-    q = a.rotation * (std::sin((1 - f) * theta) / sinTheta) + q1 * (std::sin(f * theta) / sinTheta);
+    wa = std::sin((1 - f) * theta) / sinTheta, wb = std::sin(f * theta) / sinTheta;
   }
-  const glm::vec3 scale = a.scale + (b.scale - a.scale) * f;
-  const glm::mat3 r = glm::mat3_cast(q);
-  return glm::mat3(r[0] / scale.x, r[1] / scale.y, r[2] / scale.z);
+  float qw = a0 * wa + b0 * wb, qx = a1 * wa + b1 * wb, qy = a2 * wa + b2 * wb, qz = a3 * wa + b3 * wb;
+  const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+  qw *= len, qx *= len, qy *= len, qz *= len;
+  const float sx = a.scale.x + (b.scale.x - a.scale.x) * f, sy = a.scale.y + (b.scale.y - a.scale.y) * f,
+              sz = a.scale.z + (b.scale.z - a.scale.z) * f;
+  // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
+  const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
+  const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
+  Mat3 r;
+  r.m[0][0] = (1 - 2 * (yy + zz)) / sx, r.m[0][1] = 2 * (xy + wz) / sx, r.m[0][2] = 2 * (xz - wy) / sx;
+  r.m[1][0] = 2 * (xy - wz) / sy, r.m[1][1] = (1 - 2 * (xx + zz)) / sy, r.m[1][2] = 2 * (yz + wx) / sy;
+  r.m[2][0] = 2 * (xz + wy) / sz, r.m[2][1] = 2 * (yz - wx) / sz, r.m[2][2] = (1 - 2 * (xx + yy)) / sz;
+  return r;
+}
+
+/// M · (x, y, z, 1).
+inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
+  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
 }
 
 /// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
@@ -151,10 +179,9 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
       const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
       for (int i = 0; i < N; ++i) {
         if (instOf[i] != id) continue;
-        const glm::mat3 L = movingNormalMatrix(motion, rays.time[i]);
-        const glm::vec3 g = L * glm::vec3(hits.ngx[i], hits.ngy[i], hits.ngz[i]), n = L * glm::vec3(nox[i], noy[i], noz[i]);
-        gw[0][i] = g.x, gw[1][i] = g.y, gw[2][i] = g.z;
-        nw[0][i] = n.x, nw[1][i] = n.y, nw[2][i] = n.z;
+        const Mat3 L = movingNormalMatrix(motion, rays.time[i]);
+        L.apply(hits.ngx[i], hits.ngy[i], hits.ngz[i], gw[0][i], gw[1][i], gw[2][i]);
+        L.apply(nox[i], noy[i], noz[i], nw[0][i], nw[1][i], nw[2][i]);
         objId[i] = objectId;
         objMat[i] = material;
       }
@@ -194,20 +221,23 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
 /// Where lane i's surface point is on screen at this frame's time and at the next
 /// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
 void BlockTracer::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
-  glm::vec4 now(sp.px[i], sp.py[i], sp.pz[i], 1), next = now;  // the ground stays put
+  float now[4] = {sp.px[i], sp.py[i], sp.pz[i], 1}, next[4] = {now[0], now[1], now[2], 1};  // the ground stays put
   if (sp.id[i] != 0) {
     // The hit on the object's own mesh, carried by its transforms at both frames.
     const FrameInstance& fi = f_.instances[hits.instance[i]];
     const glm::uvec3 t = fi.mesh->triangles[hits.prim[i]];
     const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
-    const glm::vec4 p(bw * fi.mesh->positions[t.x] + bu * fi.mesh->positions[t.y] + bv * fi.mesh->positions[t.z], 1.0f);
-    now = f_.objectNow[static_cast<size_t>(fi.object)] * p;
-    next = f_.objectNext[static_cast<size_t>(fi.object)] * p;
+    const glm::vec3 &p0 = fi.mesh->positions[t.x], &p1 = fi.mesh->positions[t.y], &p2 = fi.mesh->positions[t.z];
+    const float px = bw * p0.x + bu * p1.x + bv * p2.x, py = bw * p0.y + bu * p1.y + bv * p2.y, pz = bw * p0.z + bu * p1.z + bv * p2.z;
+    transformPoint(f_.objectNow[static_cast<size_t>(fi.object)], px, py, pz, now);
+    transformPoint(f_.objectNext[static_cast<size_t>(fi.object)], px, py, pz, next);
   }
-  const glm::vec4 a = f_.ndcNow * now, b = f_.ndcNext * next;
-  const bool ok = a.w > 0 && b.w > 0;
-  u = ok ? (b.x / b.w - a.x / a.w) * static_cast<float>(s_.width) : 0.0f;
-  v = ok ? (a.y / a.w - b.y / b.w) * static_cast<float>(s_.height) : 0.0f;
+  float a[4], b[4];
+  transformPoint(f_.ndcNow, now[0], now[1], now[2], a);
+  transformPoint(f_.ndcNext, next[0], next[1], next[2], b);
+  const bool ok = a[3] > 0 && b[3] > 0;
+  u = ok ? (b[0] / b[3] - a[0] / a[3]) * static_cast<float>(s_.width) : 0.0f;
+  v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
 }
 
 template <bool kObjects>
@@ -534,10 +564,12 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
           const int k = std::min(static_cast<int>(x), n - 1);
           const float u = x - static_cast<float>(k);
           const CameraStep &a = f.cameraSteps[static_cast<size_t>(k)], &b = f.cameraSteps[static_cast<size_t>(k + 1)];
-          setLaneCamera(i, CameraStep{a.position + (b.position - a.position) * u, a.forward + (b.forward - a.forward) * u,
-                                      a.right + (b.right - a.right) * u, a.up + (b.up - a.up) * u,
-                                      a.tanHalfFov + (b.tanHalfFov - a.tanHalfFov) * u, a.aperture + (b.aperture - a.aperture) * u,
-                                      a.focusDistance + (b.focusDistance - a.focusDistance) * u});
+          auto lerp = [u](float p, float q) { return p + (q - p) * u; };
+          cpx[i] = lerp(a.position.x, b.position.x), cpy[i] = lerp(a.position.y, b.position.y), cpz[i] = lerp(a.position.z, b.position.z);
+          cfx[i] = lerp(a.forward.x, b.forward.x), cfy[i] = lerp(a.forward.y, b.forward.y), cfz[i] = lerp(a.forward.z, b.forward.z);
+          crx[i] = lerp(a.right.x, b.right.x), cry[i] = lerp(a.right.y, b.right.y), crz[i] = lerp(a.right.z, b.right.z);
+          cux[i] = lerp(a.up.x, b.up.x), cuy[i] = lerp(a.up.y, b.up.y), cuz[i] = lerp(a.up.z, b.up.z);
+          ctan[i] = lerp(a.tanHalfFov, b.tanHalfFov), caperture[i] = lerp(a.aperture, b.aperture), cfocus[i] = lerp(a.focusDistance, b.focusDistance);
         }
       }
     }

@@ -29,6 +29,12 @@ struct FrameInstance {
   int object = 0;   // index into SceneDesc::objects
 };
 
+/// A 4x4 matrix for the kernels, column-major as glm's (m[column][row]): the kernels
+/// use no glm operator (tests/kernel_symbols.sh).
+struct Mat4f {
+  float m[4][4];
+};
+
 /// The camera at one time, in the tracer's floats.
 struct CameraStep {
   glm::vec3 position, forward, right, up;
@@ -48,8 +54,8 @@ struct FrameData {
   std::vector<MovingInstance> motions;
   /// The motion pass: world-from-object per object and the camera's world-to-NDC (glm's
   /// column vectors: ndc = M · p, then / w) at this frame's time and the next's.
-  std::vector<glm::mat4> objectNow, objectNext;
-  glm::mat4 ndcNow{1}, ndcNext{1};
+  std::vector<Mat4f> objectNow, objectNext;
+  Mat4f ndcNow{}, ndcNext{};
 };
 
 /// What the tracer reads; fixed for the life of a Renderer.

@@ -231,16 +231,22 @@ void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData
   // Imath's row-vector matrices, transposed into glm's column-vector ones.
   auto ndc = [&](const CameraState& c) {
     const RowMatrix m = cameraProjection(c, aspect).worldToNDC;
-    glm::mat4 out;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) out[i][j] = static_cast<float>(m[static_cast<size_t>(i)][static_cast<size_t>(j)]);
+    Mat4f out;
+    for (size_t i = 0; i < 4; ++i)
+      for (size_t j = 0; j < 4; ++j) out.m[i][j] = static_cast<float>(m[i][j]);
+    return out;
+  };
+  auto mat = [](const glm::dmat4& w) {
+    Mat4f out;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) out.m[c][r] = static_cast<float>(w[c][r]);
     return out;
   };
   fd.ndcNow = ndc(state.camera);
   fd.ndcNext = ndc(next.camera);
   for (size_t i = 0; i < scene.objects.size(); ++i) {
-    fd.objectNow.emplace_back(state.objects[i].worldFromObject);
-    fd.objectNext.emplace_back(next.objects[i].worldFromObject);
+    fd.objectNow.push_back(mat(state.objects[i].worldFromObject));
+    fd.objectNext.push_back(mat(next.objects[i].worldFromObject));
   }
 }
 
