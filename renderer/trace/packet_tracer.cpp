@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "trace/sampling.h"
 
@@ -514,8 +515,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     shiftY[i] = hashToFloat(mix64(pixelKey[i]));
   }
   // The camera per lane: the frame's, or (motion blur with a moving camera) interpolated
-  // at each sample's shutter time. The same arithmetic either way, so a camera that
-  // holds still gives the bits of a frame without blur.
+  // at each sample's shutter time. The same arithmetic either way.
   alignas(64) float cpx[N], cpy[N], cpz[N], cfx[N], cfy[N], cfz[N], crx[N], cry[N], crz[N], cux[N], cuy[N], cuz[N];
   alignas(64) float ctan[N], caperture[N], cfocus[N], ctime[N];
   auto setLaneCamera = [&](int i, const CameraStep& c) {
@@ -525,7 +525,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     cux[i] = c.up.x, cuy[i] = c.up.y, cuz[i] = c.up.z;
     ctan[i] = c.tanHalfFov, caperture[i] = c.aperture, cfocus[i] = c.focusDistance;
   };
-  CameraStep frameCamera{f.camPos, f.camForward, f.camRight, f.camUp, f.tanHalfFov, f.aperture, f.focusDistance};
+  const CameraStep frameCamera{f.camPos, f.camForward, f.camRight, f.camUp, f.tanHalfFov, f.aperture, f.focusDistance};
   bool lens = f.aperture > 0;
   for (const CameraStep& c : f.cameraSteps) lens |= c.aperture > 0;
   const bool cameraMoves = f.cameraSteps.size() > 1;
@@ -573,30 +573,42 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
         }
       }
     }
-    // Straight-line lane arithmetic, so that the compiler vectorises it.
-    for (int i = 0; i < N; ++i) {
-      float jx = base.x + shiftX[i], jy = base.y + shiftY[i];
-      jx -= static_cast<float>(static_cast<int>(jx));  // jx in [0, 2): wrap to [0, 1)
-      jy -= static_cast<float>(static_cast<int>(jy));
-      const float sx = 2 * ctan[i] * f.aspect / static_cast<float>(W), sy = 2 * ctan[i] / static_cast<float>(H);
-      const float ox = ctan[i] * f.aspect, oy = ctan[i];
-      const float x = (baseX[i] + jx) * sx - ox;
-      const float y = oy - (baseY[i] + jy) * sy;
-      const float dx = cfx[i] + x * crx[i] + y * cux[i];
-      const float dy = cfy[i] + x * cry[i] + y * cuy[i];
-      const float dz = cfz[i] + x * crz[i] + y * cuz[i];
-      const float inv = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
-      cam.valid[i] = -1;
-      cam.ox[i] = cpx[i];
-      cam.oy[i] = cpy[i];
-      cam.oz[i] = cpz[i];
-      cam.dx[i] = dx * inv;
-      cam.dy[i] = dy * inv;
-      cam.dz[i] = dz * inv;
-      cam.tnear[i] = 0;
-      cam.tfar[i] = kInf;
-      cam.time[i] = ctime[i];
-    }
+    // Straight-line lane arithmetic, so that the compiler vectorises it; a camera that
+    // holds still is read as loop constants (the same values: the same bits).
+    auto pinholeRays = [&](auto laneCamera) {
+      constexpr bool kLanes = decltype(laneCamera)::value;
+      for (int i = 0; i < N; ++i) {
+        const float tanHalf = kLanes ? ctan[i] : frameCamera.tanHalfFov;
+        const float fx = kLanes ? cfx[i] : frameCamera.forward.x, fy = kLanes ? cfy[i] : frameCamera.forward.y,
+                    fz = kLanes ? cfz[i] : frameCamera.forward.z;
+        const float rx = kLanes ? crx[i] : frameCamera.right.x, ry = kLanes ? cry[i] : frameCamera.right.y,
+                    rz = kLanes ? crz[i] : frameCamera.right.z;
+        const float ux = kLanes ? cux[i] : frameCamera.up.x, uy = kLanes ? cuy[i] : frameCamera.up.y, uz = kLanes ? cuz[i] : frameCamera.up.z;
+        float jx = base.x + shiftX[i], jy = base.y + shiftY[i];
+        jx -= static_cast<float>(static_cast<int>(jx));  // jx in [0, 2): wrap to [0, 1)
+        jy -= static_cast<float>(static_cast<int>(jy));
+        const float sx = 2 * tanHalf * f.aspect / static_cast<float>(W), sy = 2 * tanHalf / static_cast<float>(H);
+        const float ox = tanHalf * f.aspect, oy = tanHalf;
+        const float x = (baseX[i] + jx) * sx - ox;
+        const float y = oy - (baseY[i] + jy) * sy;
+        const float dx = fx + x * rx + y * ux;
+        const float dy = fy + x * ry + y * uy;
+        const float dz = fz + x * rz + y * uz;
+        const float inv = 1.0f / std::sqrt(dx * dx + dy * dy + dz * dz);
+        cam.valid[i] = -1;
+        cam.ox[i] = kLanes ? cpx[i] : frameCamera.position.x;
+        cam.oy[i] = kLanes ? cpy[i] : frameCamera.position.y;
+        cam.oz[i] = kLanes ? cpz[i] : frameCamera.position.z;
+        cam.dx[i] = dx * inv;
+        cam.dy[i] = dy * inv;
+        cam.dz[i] = dz * inv;
+        cam.tnear[i] = 0;
+        cam.tfar[i] = kInf;
+        cam.time[i] = ctime[i];
+      }
+    };
+    if (cameraMoves) pinholeRays(std::true_type{});
+    else pinholeRays(std::false_type{});
     if (lens) {
       // A thin lens: each sample leaves a point of the lens (stratified by the same
       // pattern, under its own per-pixel shift and rotation of the sample index) towards
