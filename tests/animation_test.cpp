@@ -175,6 +175,16 @@ TEST(Animation, PivotIsFixedByRotationAndScale) {
 // pole. The right vector turns once there and never alternates, the camera ends upright,
 // and every frame's camera is the same whether the frames are evaluated in order, alone,
 // or from a scene loaded afresh (one farm task per frame).
+// A camera that flies through its look_at point looks back upright at once, not after
+// the next point of the roll's quarter-frame grid: a shutter sees the times between.
+TEST(Animation, ThroughTheLookAtPointUprightAtOnce) {
+  const SceneDesc s = scene("", R"({position: {keys: [{frame: 1.1, value: [0, -5, 1]}, {frame: 2.7, value: [0, 5, 1]}]}, look_at: [0, 0, 1]})");
+  for (double f = 1.1; f <= 2.7; f += 1.0 / 64) {
+    const CameraState c = evaluate(s, f).camera;
+    EXPECT_GT(c.up.z, 0.99) << "frame " << f;
+  }
+}
+
 TEST(Animation, CraneOverThePoleTurnsOnceAndNeverAlternates) {
   const std::string crane = R"({position: {interpolation: linear, keys: [{frame: 1, value: [0, -8, 6]}, {frame: 5, value: [0.05, 0, 10]}, {frame: 9, value: [0, 8, 6]}]}, look_at: [0, 0, 0]})";
   const SceneDesc s = scene("", crane);

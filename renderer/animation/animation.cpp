@@ -66,6 +66,16 @@ glm::dquat evaluateRotation(const RotationTrack& track, double time) {
   return a.q;
 }
 
+namespace {
+/// A Catmull-Rom track's tangent at key k, per second: central differences in time
+/// (one-sided at the ends), so that the track is C1 in time even for uneven keys.
+glm::dvec3 catmullRomTangent(const std::vector<VectorKey>& keys, size_t k) {
+  const size_t lo = k > 0 ? k - 1 : k;
+  const size_t hi = k + 1 < keys.size() ? k + 1 : k;
+  return (keys[hi].value - keys[lo].value) / (keys[hi].time - keys[lo].time);
+}
+}  // namespace
+
 glm::dvec3 evaluateVector(const VectorTrack& track, double time) {
   const auto& keys = track.keys;
   if (keys.empty()) return track.fallback;
@@ -78,18 +88,39 @@ glm::dvec3 evaluateVector(const VectorTrack& track, double time) {
     case VectorInterpolation::Step: return a.value;
     case VectorInterpolation::Linear: return a.value + (b.value - a.value) * u;
     case VectorInterpolation::CatmullRom: {
-      // Tangents by central differences in time (one-sided at the ends): C1 in time
-      // even for unevenly spaced keys.
-      auto tangent = [&](size_t k) {
-        const size_t lo = k > 0 ? k - 1 : k;
-        const size_t hi = k + 1 < keys.size() ? k + 1 : k;
-        return (keys[hi].value - keys[lo].value) / (keys[hi].time - keys[lo].time);
-      };
       const double dt = b.time - a.time;
-      return hermite(a.value, b.value, tangent(i) * dt, tangent(i + 1) * dt, u);
+      return hermite(a.value, b.value, catmullRomTangent(keys, i) * dt, catmullRomTangent(keys, i + 1) * dt, u);
     }
   }
   return a.value;
+}
+
+std::vector<double> vectorTrackExtremes(const VectorTrack& track) {
+  std::vector<double> out;
+  const auto& keys = track.keys;
+  if (track.interpolation != VectorInterpolation::CatmullRom) return out;
+  for (size_t i = 0; i + 1 < keys.size(); ++i) {
+    const double dt = keys[i + 1].time - keys[i].time;
+    const glm::dvec3 p1 = keys[i].value, p2 = keys[i + 1].value;
+    const glm::dvec3 m1 = catmullRomTangent(keys, i) * dt, m2 = catmullRomTangent(keys, i + 1) * dt;
+    // The Hermite cubic's derivative a u² + b u + c, per component: its roots in (0, 1).
+    const glm::dvec3 qa = 6.0 * p1 + 3.0 * m1 - 6.0 * p2 + 3.0 * m2, qb = -6.0 * p1 - 4.0 * m1 + 6.0 * p2 - 2.0 * m2, qc = m1;
+    for (int c = 0; c < 3; ++c) {
+      std::vector<double> roots;
+      if (std::abs(qa[c]) < 1e-300) {
+        if (qb[c] != 0) roots.push_back(-qc[c] / qb[c]);
+      } else {
+        const double disc = qb[c] * qb[c] - 4 * qa[c] * qc[c];
+        if (disc >= 0) {
+          roots.push_back((-qb[c] + std::sqrt(disc)) / (2 * qa[c]));
+          roots.push_back((-qb[c] - std::sqrt(disc)) / (2 * qa[c]));
+        }
+      }
+      for (double u : roots)
+        if (u > 0 && u < 1) out.push_back(keys[i].time + u * dt);
+    }
+  }
+  return out;
 }
 
 namespace {
@@ -230,13 +261,13 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   const double k = std::floor((time - roll->t0) / roll->step);
   const size_t i = k <= 0 ? 0 : std::min(roll->points - 1, static_cast<size_t>(k));
   glm::dvec3 gridRight;
+  glm::dvec3 f(0, 1, 0);  // the grid point's view; every grid point without one is in heldForward
+  const double ti = gridTime(*roll, i, t1);
+  if (const auto held = roll->heldForward.find(i); held != roll->heldForward.end()) f = held->second;
+  else viewDirection(camera, ti, evaluateVector(camera.position, ti), f);
   if (const auto pole = roll->poleRight.find(i); pole != roll->poleRight.end()) {
     gridRight = pole->second;
   } else {
-    glm::dvec3 f(0, 1, 0);  // every grid point without a view is in heldForward
-    const double ti = gridTime(*roll, i, t1);
-    if (const auto held = roll->heldForward.find(i); held != roll->heldForward.end()) f = held->second;
-    else viewDirection(camera, ti, evaluateVector(camera.position, ti), f);
     const glm::dvec3 r = glm::cross(f, upAt(camera, ti));
     const size_t changes = static_cast<size_t>(std::upper_bound(roll->signChanges.begin(), roll->signChanges.end(), i) -
                                                roll->signChanges.begin());
@@ -251,6 +282,13 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
       const double ti = gridTime(*roll, i, t1);
       if (!viewDirection(camera, ti, evaluateVector(camera.position, ti), state.forward)) state.forward = glm::dvec3(0, 1, 0);
     }
+  }
+  // The view turned by more than 90° since the grid point (the camera went through its
+  // look_at point and looks back): the roll starts afresh, upright, as the grid's next
+  // point does (buildCameraRoll).
+  if (glm::dot(state.forward, f) < 0) {
+    const glm::dvec3 r = glm::cross(state.forward, upAt(camera, time));
+    if (glm::length(r) >= kDegenerate) gridRight = r / glm::length(r);
   }
   state.right = continuousRight(state.forward, upAt(camera, time), gridRight);
   state.up = glm::normalize(glm::cross(state.right, state.forward));
@@ -271,7 +309,7 @@ double shapeRadius(const ShapeDesc& shape) {
 
 std::string shortNumber(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
+  std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
 }  // namespace

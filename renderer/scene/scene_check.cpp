@@ -1,7 +1,9 @@
 #include "spindle/scene/scene_check.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "spindle/animation/animation.h"
 #include "spindle/error.h"
@@ -41,6 +43,22 @@ void checkRenderable(const SceneDesc& scene) {
       if (f >= lo && f <= hi) check.push_back(f);
     }
   };
+  // Where a Catmull-Rom track overshoots its keys the most (between keys), when a
+  // frame's shutter is open then.
+  const std::set<int> rendered(frames.begin(), frames.end());
+  auto extremes = [&](const VectorTrack& track) {
+    if (!blur) return;
+    const double before = blur->openAt(0);  // the shutter of frame f opens at f + before
+    for (double t : vectorTrackExtremes(track)) {
+      const double f = t * scene.fps + 1;
+      bool seen = false;
+      for (double g = std::ceil(f - before - blur->shutter); g <= f - before && !seen; ++g) seen = rendered.count(static_cast<int>(g)) > 0;
+      if (seen) check.push_back(f);
+    }
+  };
+  extremes(scene.camera.position);
+  extremes(scene.camera.lookAt);
+  for (const ObjectDesc& o : scene.objects) extremes(o.translation), extremes(o.scale);
   keyFrames(scene.camera.position.keys);
   keyFrames(scene.camera.lookAt.keys);
   keyFrames(scene.camera.orientation.keys);

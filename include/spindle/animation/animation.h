@@ -40,6 +40,9 @@ struct FrameState {
 glm::dquat evaluateRotation(const RotationTrack& track, double time);
 /// Value of a vector track at `time` seconds (clamped outside the keys).
 glm::dvec3 evaluateVector(const VectorTrack& track, double time);
+/// The times (seconds) between keys where a component of a Catmull-Rom track turns (it
+/// may overshoot its keys there); none for other interpolations. validate checks them.
+std::vector<double> vectorTrackExtremes(const VectorTrack& track);
 /// Value of a scalar track at `time` seconds (clamped outside the keys).
 double evaluateScalar(const ScalarTrack& track, double time);
 /// The camera at `time`. A look-at camera's right vector is ±normalize(forward × up),
