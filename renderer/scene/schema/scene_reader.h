@@ -4,6 +4,7 @@
 //   tracks.cpp (rotation and vector tracks, keys), render_settings.cpp, camera.cpp,
 //   lights.cpp, materials.cpp, shapes.cpp, objects.cpp, world.cpp (ground, background),
 //   scene_reader.cpp (the top level, and the one-line keys: fps, frames, output, ambient).
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -24,6 +25,10 @@ class SceneReader : public YamlReader {
   double keyTime(const YamlNode& key, const std::string& what) const;
   RotationKey rotationKey(const YamlNode& n, const std::string& what, bool isKey) const;
   RotationTrack rotationTrack(const YamlNode& n, const std::string& what) const;
+  /// A key's value, read from its node (the vector of a vector track, a scalar track's number).
+  using KeyValueReader = std::function<glm::dvec3(const YamlNode& value, const std::string& what)>;
+  /// `{interpolation: linear|step|catmull-rom, keys: [{frame: F, value: ...}]}`.
+  VectorTrack keyedTrack(const YamlNode& n, const std::string& what, const KeyValueReader& value) const;
   VectorTrack vectorTrack(const YamlNode& n, const std::string& what, glm::dvec3 fallback) const;
   /// A number or `{interpolation: linear|step|catmull-rom, keys: [{frame: F, value: V}]}`,
   /// every value in [lo, hi] (lo excluded when loOpen).

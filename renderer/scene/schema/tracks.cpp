@@ -100,13 +100,8 @@ RotationTrack SceneReader::rotationTrack(const YamlNode& n, const std::string& w
   return track;
 }
 
-VectorTrack SceneReader::vectorTrack(const YamlNode& n, const std::string& what, glm::dvec3 fallback) const {
+VectorTrack SceneReader::keyedTrack(const YamlNode& n, const std::string& what, const KeyValueReader& value) const {
   VectorTrack track;
-  track.fallback = fallback;
-  if (n.isSequence()) {
-    track.fallback = vec<3>(n, what);  // a fixed value
-    return track;
-  }
   map(n, what, {"interpolation", "keys"});
   if (const YamlNode* i = find(n, "interpolation"))
     track.interpolation = choice<VectorInterpolation>(
@@ -121,11 +116,22 @@ VectorTrack SceneReader::vectorTrack(const YamlNode& n, const std::string& what,
     VectorKey key;
     key.loc = loc(k);
     key.time = keyTime(k, kwhat);
-    key.value = vec<3>(required(k, "value", kwhat), kwhat + " value");
+    key.value = value(required(k, "value", kwhat), kwhat + " value");
     if (!track.keys.empty() && key.time <= track.keys.back().time)
       fail(k, kwhat + ": keys must be in strictly increasing frame/time order");
     track.keys.push_back(key);
   }
+  return track;
+}
+
+VectorTrack SceneReader::vectorTrack(const YamlNode& n, const std::string& what, glm::dvec3 fallback) const {
+  if (n.isSequence()) {
+    VectorTrack track;
+    track.fallback = vec<3>(n, what);  // a fixed value
+    return track;
+  }
+  VectorTrack track = keyedTrack(n, what, [&](const YamlNode& v, const std::string& vwhat) { return vec<3>(v, vwhat); });
+  track.fallback = fallback;
   return track;
 }
 
@@ -135,26 +141,9 @@ ScalarTrack SceneReader::scalarTrack(const YamlNode& n, const std::string& what,
     out.track.fallback.x = number(n, what, lo, hi, loOpen);  // a fixed value
     return out;
   }
-  map(n, what, {"interpolation", "keys"});
-  VectorTrack& track = out.track;
-  if (const YamlNode* i = find(n, "interpolation"))
-    track.interpolation = choice<VectorInterpolation>(
-        *i, what + " interpolation",
-        {{"linear", VectorInterpolation::Linear}, {"step", VectorInterpolation::Step},
-         {"catmull-rom", VectorInterpolation::CatmullRom}});
-  const YamlNode& keys = required(n, "keys", what);
-  if (!keys.isSequence() || keys.items.empty()) fail(keys, what + " keys: expected a non-empty list of keys");
-  for (size_t i = 0; i < keys.items.size(); ++i) {
-    const std::string kwhat = what + " key " + std::to_string(i + 1);
-    const YamlNode& k = map(*keys.items[i], kwhat, {"frame", "time", "value"});
-    VectorKey key;
-    key.loc = loc(k);
-    key.time = keyTime(k, kwhat);
-    key.value = glm::dvec3(number(required(k, "value", kwhat), kwhat + " value", lo, hi, loOpen), 0, 0);
-    if (!track.keys.empty() && key.time <= track.keys.back().time)
-      fail(k, kwhat + ": keys must be in strictly increasing frame/time order");
-    track.keys.push_back(key);
-  }
+  out.track = keyedTrack(n, what, [&](const YamlNode& v, const std::string& vwhat) {
+    return glm::dvec3(number(v, vwhat, lo, hi, loOpen), 0, 0);
+  });
   return out;
 }
 
