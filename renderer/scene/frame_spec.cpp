@@ -139,7 +139,10 @@ std::vector<double> parseFractionalFrameSpec(const std::string& spec) {
     if (static_cast<double>(frames.size()) + steps + 1 > static_cast<double>(kMaxFrames))
       throw UsageError("invalid frame spec '" + spec + "': more than 10000000 frames");
     const double dir = last >= first ? 1 : -1;
-    for (long long k = 0; k <= static_cast<long long>(steps); ++k) frames.push_back(first + dir * static_cast<double>(k) * step);
+    // Snapped to a billionth of a frame: 4.6-5:0.1 gives 4.7, not 4.699999999999999 (and
+    // so meets a 4.7 listed again as a duplicate).
+    for (long long k = 0; k <= static_cast<long long>(steps); ++k)
+      frames.push_back(std::round((first + dir * static_cast<double>(k) * step) * 1e9) / 1e9);
   }
   std::vector<double> sorted = frames;
   std::sort(sorted.begin(), sorted.end());

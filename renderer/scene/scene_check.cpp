@@ -46,14 +46,21 @@ void checkRenderable(const SceneDesc& scene) {
   // Where a Catmull-Rom track overshoots its keys the most (between keys), when a
   // frame's shutter is open then.
   const std::set<int> rendered(frames.begin(), frames.end());
+  // Between two turning points the track is monotone, so the most a shutter sees of it
+  // is at the turning point, if a shutter holds it, else at the shutter end nearest it:
+  // the last to close before it and the first to open after it.
   auto extremes = [&](const VectorTrack& track) {
     if (!blur) return;
-    const double before = blur->openAt(0);  // the shutter of frame f opens at f + before
+    const double before = blur->openAt(0), S = blur->shutter;  // frame g's shutter: [g + before, g + before + S]
     for (double t : vectorTrackExtremes(track)) {
       const double f = t * scene.fps + 1;
       bool seen = false;
-      for (double g = std::ceil(f - before - blur->shutter); g <= f - before && !seen; ++g) seen = rendered.count(static_cast<int>(g)) > 0;
+      for (double g = std::ceil(f - before - S); g <= f - before && !seen; ++g) seen = rendered.count(static_cast<int>(g)) > 0;
       if (seen) check.push_back(f);
+      if (auto it = rendered.upper_bound(static_cast<int>(std::floor(f - before - S))); it != rendered.begin())
+        check.push_back(blur->closeAt(*std::prev(it)));
+      if (auto it = rendered.lower_bound(static_cast<int>(std::ceil(f - before))); it != rendered.end())
+        check.push_back(blur->openAt(*it));
     }
   };
   extremes(scene.camera.position);

@@ -256,7 +256,7 @@ void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool
   fd.shutterOpen = true;
   auto fail = [](const FrameProblem& p, double frameTime) {
     char when[64];
-    std::snprintf(when, sizeof when, " (at frame time %.6g, in the shutter)", frameTime);
+    std::snprintf(when, sizeof when, " (at frame %.10g, in the shutter)", frameTime);
     throw RenderError(p.loc.str() + ": " + p.message + when);
   };
   const CameraMotion camera = cameraMotion(scene, open, close);

@@ -123,7 +123,7 @@ check "its frame time is named" grep -q "shutter.yaml:5:11: frame 3.5: object 'o
 expect_exit 1 "render it: frame 3 fails" "$SPINDLE" render "$WORK/shutter.yaml" -o "$WORK/sh/f_####.png" --resolution 32x18 --samples 1
 check "frames 1 and 2 are written" [ -s "$WORK/sh/f_0001.png" ] && [ -s "$WORK/sh/f_0002.png" ]
 check "frame 3 is not" [ ! -e "$WORK/sh/f_0003.png" ]
-check "frame 3 says where in its shutter" grep -q "^ERROR: frame 3: .*shutter.yaml:5:11: object 'o' reaches .* (at frame time 3.5, in the shutter)" "$WORK/err.txt"
+check "frame 3 says where in its shutter" grep -q "^ERROR: frame 3: .*shutter.yaml:5:11: object 'o' reaches .* (at frame 3.5, in the shutter)" "$WORK/err.txt"
 # A Catmull-Rom overshoot between keys that only frame 2's shutter sees: validate finds it
 # (where the track turns); without motion blur no frame sees it, and it validates.
 printf 'frames: 1-4\nrender: {motion_blur: {shutter: 0.5}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {interpolation: catmull-rom, keys: [{frame: 1, value: [0, 0, 0]}, {frame: 2, value: [9.9e14, 0, 0]}, {frame: 3, value: [-9.9e14, 0, 0]}, {frame: 4, value: [0, 0, 0]}]}}]\n' >"$WORK/over.yaml"
@@ -131,6 +131,15 @@ expect_exit 2 "validate: a spline overshoot inside a shutter" "$SPINDLE" validat
 check "named at its frame time" grep -q "over.yaml:5:11: frame 1.910683603: object 'o' reaches 1.01158e+15 from the origin" "$WORK/err.txt"
 sed 's/^render: .*$//' "$WORK/over.yaml" >"$WORK/over_still.yaml"
 expect_exit 0 "the same without motion blur: no frame sees the overshoot" "$SPINDLE" validate "$WORK/over_still.yaml"
+# A long range validate samples: the overshoot peaks at 100001.65, between frame 100001's
+# shutter and frame 100002's, which still sees 1.2e15 where it opens.
+printf 'frames: 1-200000\nrender: {motion_blur: {shutter: 0.5}}\ncamera: {position: [0, -10, 2], look_at: [0, 0, 1]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {interpolation: catmull-rom, keys: [{frame: 1, value: [0, 0, 0]}, {frame: 100001.3, value: [0, 0, 0]}, {frame: 100001.31, value: [9.9e14, 0, 0]}, {frame: 100001.99, value: [9.9e14, 0, 0]}, {frame: 100002, value: [0, 0, 0]}]}}]\n' >"$WORK/long.yaml"
+expect_exit 2 "validate: an overshoot between two frames' shutters, in a sampled range" "$SPINDLE" validate "$WORK/long.yaml"
+check "named where frame 100002's shutter opens" grep -q "long.yaml:5:11: frame 100001.75: object 'o' reaches 1.21281e+15" "$WORK/err.txt"
+# Fractional steps land on their decimals, and a frame listed again is seen as such.
+"$SPINDLE" transforms "$WORK/hide.yaml" --frames 4.6-5:0.1 >"$WORK/dec.txt"
+check "4.6-5:0.1 gives 4.7" grep -q '"frame": 4.7, ' "$WORK/dec.txt"
+expect_exit 2 "1-2:0.1,1.7 lists 1.7 twice" "$SPINDLE" transforms "$WORK/hide.yaml" --frames 1-2:0.1,1.7
 # The lens animates: transforms reports it.
 printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0], aperture_radius: 0.2, focus_distance: {keys: [{frame: 1, value: 4}, {frame: 3, value: 6}]}}\n' >"$WORK/rack.yaml"
 "$SPINDLE" transforms "$WORK/rack.yaml" --frames 2 >"$WORK/rack.txt"
