@@ -84,6 +84,19 @@ FrameFileWriter failingAt(int failing, int error) {
   };
 }
 
+/// A frame writer that raises `flag` when it starts writing frame `frame` (after that
+/// frame's render, with `afterRender`), then writes as the real one does.
+FrameFileWriter raisingAt(std::atomic<bool>& flag, int frame, bool afterRender = false) {
+  return [&flag, frame, afterRender](const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& s,
+                                     const FrameMetadata& meta, int threads, RowProgress* rows) {
+    if (meta.frame == frame) {
+      if (afterRender && rows) rows->waitFor(fb.height);  // its render is over
+      flag = true;
+    }
+    writeImage(path, format, fb, s, meta, threads, rows);
+  };
+}
+
 }  // namespace
 
 TEST(Sequence, PlanHasEveryPathAndFolderBeforeAnythingRenders) {
@@ -243,11 +256,7 @@ TEST(Sequence, StopDuringARenderDiscardsThatFrame) {
   requests.stop = &stop;
   requests.stopExitCode = [] { return kExitInterrupted; };
   // The writer starts with the render: frame 3's asks to stop before any row is final.
-  FrameFileWriter writer = [&stop](const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& s,
-                                   const FrameMetadata& meta, int threads, RowProgress* rows) {
-    if (meta.frame == 3) stop = true;
-    writeImage(path, format, fb, s, meta, threads, rows);
-  };
+  const FrameFileWriter writer = raisingAt(stop, 3);
   Recorder rec;
   const SequenceResult r = runSequence(fx.plan(), fx.scene, fx.renderer, rec, requests, writer);
   EXPECT_EQ(r.exitCode, kExitInterrupted);
@@ -268,14 +277,7 @@ TEST(Sequence, StopDuringAWriteKeepsThatFrame) {
   std::atomic<bool> stop{false};
   StopRequests requests;
   requests.stop = &stop;
-  FrameFileWriter writer = [&stop](const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& s,
-                                   const FrameMetadata& meta, int threads, RowProgress* rows) {
-    if (meta.frame == 2) {
-      if (rows) rows->waitFor(fb.height);  // its render is over
-      stop = true;
-    }
-    writeImage(path, format, fb, s, meta, threads, rows);
-  };
+  const FrameFileWriter writer = raisingAt(stop, 2, true);
   Recorder rec;
   const SequenceResult r = runSequence(fx.plan(), fx.scene, fx.renderer, rec, requests, writer);
   EXPECT_EQ(r.exitCode, kExitTerminated);  // no stopExitCode given: SIGTERM's
@@ -290,11 +292,7 @@ TEST(Sequence, FinishRequestStopsAfterTheFrameWithRetry) {
   std::atomic<bool> finish{false};
   StopRequests requests;
   requests.finish = &finish;
-  FrameFileWriter writer = [&finish](const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& s,
-                                     const FrameMetadata& meta, int threads, RowProgress* rows) {
-    if (meta.frame == 1) finish = true;
-    writeImage(path, format, fb, s, meta, threads, rows);
-  };
+  const FrameFileWriter writer = raisingAt(finish, 1);
   Recorder rec;
   const SequenceResult r = runSequence(fx.plan(), fx.scene, fx.renderer, rec, requests, writer);
   EXPECT_EQ(r.exitCode, kExitRetry);

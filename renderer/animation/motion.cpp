@@ -50,10 +50,6 @@ class ObjectSampler {
       if (t > t0 && t < t1) keys_.push_back((t - t0) / (t1 - t0));
     std::sort(keys_.begin(), keys_.end());
     keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
-    double largest = 0;
-    for (int k = 0; k <= kProbes; ++k) largest = std::max(largest, largestScale(at(static_cast<double>(k) / kProbes)));
-    for (double u : keys_) largest = std::max(largest, largestScale(at(u)));
-    threshold_ = std::max(kZeroScale, 1e-6 * largest);
   }
 
   ObjectState at(double u) const { return evaluateObject(desc_, shutterSeconds(scene_, open_, close_, u)); }
@@ -78,7 +74,12 @@ class ObjectSampler {
     return true;
   }
 
-  std::vector<MotionSegment> segments() const {
+  std::vector<MotionSegment> segments() {
+    // A scale below a millionth of the largest in the shutter counts as vanished.
+    double largest = 0;
+    for (int k = 0; k <= kProbes; ++k) largest = std::max(largest, largestScale(at(static_cast<double>(k) / kProbes)));
+    for (double u : keys_) largest = std::max(largest, largestScale(at(u)));
+    threshold_ = std::max(kZeroScale, 1e-6 * largest);
     // One segment over the whole shutter where it can: keys inside it are check points
     // of the steps, not boundaries (an instance over part of the shutter costs more).
     std::vector<MotionSegment> out;
@@ -191,8 +192,10 @@ double shutterSeconds(const SceneDesc& scene, double openFrame, double closeFram
 
 ObjectMotion objectMotion(const SceneDesc& scene, size_t index, double openFrame, double closeFrame,
                           const MotionTolerance& tolerance) {
-  const ObjectSampler sampler(scene, scene.objects[index], openFrame, closeFrame, tolerance);
   ObjectMotion motion;
+  const ObjectDesc& desc = scene.objects[index];
+  if (desc.rotation.keys.size() <= 1 && desc.translation.keys.size() <= 1 && desc.scale.keys.size() <= 1) return motion;  // never moves
+  ObjectSampler sampler(scene, desc, openFrame, closeFrame, tolerance);
   if (sampler.isStatic()) return motion;
   motion.moves = true;
   motion.segments = sampler.segments();

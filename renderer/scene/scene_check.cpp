@@ -44,8 +44,8 @@ void checkRenderable(const SceneDesc& scene) {
     }
   };
   // Where a Catmull-Rom track overshoots its keys the most (between keys), when a
-  // frame's shutter is open then.
-  const std::set<int> rendered(frames.begin(), frames.end());
+  // frame's shutter is open then; the frames are looked up only with motion blur.
+  const std::set<int> rendered = blur ? std::set<int>(frames.begin(), frames.end()) : std::set<int>();
   // Between two turning points the track is monotone, so the most a shutter sees of it
   // is at the turning point, if a shutter holds it, else at the shutter end nearest it:
   // the last to close before it and the first to open after it.

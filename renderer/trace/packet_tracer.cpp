@@ -529,16 +529,20 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   bool lens = f.aperture > 0;
   for (const CameraStep& c : f.cameraSteps) lens |= c.aperture > 0;
   const bool cameraMoves = f.cameraSteps.size() > 1;
-  for (int i = 0; i < N; ++i) setLaneCamera(i, frameCamera), ctime[i] = 0;
+  // The lanes are read by the lens and by a moving camera only (then set per sample).
+  if (lens && !cameraMoves)
+    for (int i = 0; i < N; ++i) setLaneCamera(i, frameCamera);
+  for (int i = 0; i < N; ++i) ctime[i] = 0;
   // Shutter times: one stratified pattern, under a per-pixel shift and rotation of the
   // sample index (so that time is not tied to the pixel pattern's order).
-  float timeShift[N];
-  std::uint64_t timeRotation[N];
-  for (int i = 0; i < N; ++i) {
-    const std::uint64_t timeKey = mix64(pixelKey[i] ^ 0x74696d65ull);  // "time"
-    timeShift[i] = hashToFloat(timeKey);
-    timeRotation[i] = timeKey >> 32;
-  }
+  float timeShift[N] = {};
+  std::uint64_t timeRotation[N] = {};
+  if (f.shutterOpen)
+    for (int i = 0; i < N; ++i) {
+      const std::uint64_t timeKey = mix64(pixelKey[i] ^ 0x74696d65ull);  // "time"
+      timeShift[i] = hashToFloat(timeKey);
+      timeRotation[i] = timeKey >> 32;
+    }
   alignas(64) float one[3][N];
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < N; ++i) one[c][i] = 1;
