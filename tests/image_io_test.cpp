@@ -175,7 +175,8 @@ TEST(ImageIo, PngSrgbValues) {
   const ImageData img = readImage(path);
   ASSERT_EQ(img.channels.size(), 4u);
   EXPECT_EQ(std::lround(img.at(0, 0, 0) * 255), 0);
-  EXPECT_EQ(std::lround(img.at(1, 0, 0) * 255), std::lround(12.92 * 0.0031308 * 255));  // 10
+  // Straight alpha: a half-covered pixel's (premultiplied) colour is divided by 0.5.
+  EXPECT_EQ(std::lround(img.at(1, 0, 0) * 255), 18);  // 1.055 · 0.0062616^(1/2.4) − 0.055 = 0.0700
   EXPECT_EQ(std::lround(img.at(2, 0, 0) * 255), 188);  // 1.055 · 0.5^(1/2.4) − 0.055 = 0.7354
   EXPECT_EQ(std::lround(img.at(3, 0, 0) * 255), 255);
   EXPECT_EQ(std::lround(img.at(1, 0, 3) * 255), 128);  // alpha is linear coverage
@@ -184,12 +185,13 @@ TEST(ImageIo, PngSrgbValues) {
   wide.pngBitDepth = 16;
   writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, wide, {}); });
   EXPECT_EQ(std::lround(readImage(path).at(2, 0, 0) * 65535), std::lround(65535 * (1.055 * std::pow(0.5, 1 / 2.4) - 0.055)));
-  // render.png.alpha: false writes RGB only, the same colour values.
+  // render.png.alpha: false writes RGB only: the colour as it is (over black).
   RenderSettings opaque;
   opaque.pngAlpha = false;
   writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, ImageFormat::Png, fb, opaque, {}); });
   const ImageData rgb = readImage(path);
   ASSERT_EQ(rgb.channels.size(), 3u);
+  EXPECT_EQ(std::lround(rgb.at(1, 0, 0) * 255), std::lround(12.92 * 0.0031308 * 255));  // 10
   EXPECT_EQ(std::lround(rgb.at(2, 0, 0) * 255), 188);
   EXPECT_EQ(std::lround(rgb.at(3, 0, 0) * 255), 255);
 }
@@ -268,9 +270,15 @@ TEST_P(WriterReference, SameChannelsValuesAndAttributesAsOpenImageIOWrote) {
   ASSERT_EQ(ours.height, theirs.height);
   ASSERT_EQ(ours.channels, theirs.channels);
   ASSERT_EQ(ours.pixels.size(), theirs.pixels.size());
+  // Premultiplied and divided again (writerReferenceFrameFor), a PNG's colour may land a
+  // code value off where it sat on a rounding boundary; everything else is exact.
+  const bool straightColour = v.format == ImageFormat::Png && v.settings.pngAlpha;
+  const double code = 1.0 / (v.settings.pngBitDepth == 16 ? 65535 : 255);
   size_t differing = 0;
-  for (size_t i = 0; i < ours.pixels.size(); ++i)
-    differing += std::memcmp(&ours.pixels[i], &theirs.pixels[i], sizeof(float)) != 0;
+  for (size_t i = 0; i < ours.pixels.size(); ++i) {
+    if (straightColour && i % 4 != 3) differing += std::abs(ours.pixels[i] - theirs.pixels[i]) > 1.01 * code;
+    else differing += std::memcmp(&ours.pixels[i], &theirs.pixels[i], sizeof(float)) != 0;
+  }
   EXPECT_EQ(differing, 0u) << "values that differ from OpenImageIO's file";
   for (const auto& [name, value] : theirs.attributes) {
     const auto it = ours.attributes.find(name);

@@ -31,7 +31,7 @@ std::string turningBar(double w, double degrees, const std::string& interpolatio
     return std::string(k);
   };
   char buf[1024];
-  std::snprintf(buf, sizeof buf, R"(render: {resolution: [256, 256], samples: 256, seed: 3, motion_blur: {shutter: 1, position: start}}
+  std::snprintf(buf, sizeof buf, R"(render: {resolution: [256, 256], samples: 256, seed: 3, motion_blur: {shutter: 1, position: start}, film: {transparent: true}}
 camera: {position: [0, 0, 100], look_at: [0, 0, 0], up: [0, 1, 0], fov: %.17g}
 shapes: {rod: {profile: [[0, -1.25], [%.17g, -1.25], [%.17g, 1.25], [0, 1.25]], segments: 32}}
 objects:
@@ -203,7 +203,7 @@ TEST(RenderMotionBlur, Deterministic) {
 TEST(CameraAttributes, WorldToNdcProjectsAKnownPointWhereItIsDrawn) {
   const glm::dvec3 point(1.5, 0.8, 2.2);
   char yaml[1024];
-  std::snprintf(yaml, sizeof yaml, R"(render: {resolution: [200, 120], samples: 64}
+  std::snprintf(yaml, sizeof yaml, R"(render: {resolution: [200, 120], samples: 64, film: {transparent: true}}
 camera: {position: [7, -9, 5], look_at: [0, 0, 1], up: [0, 0, 1], fov: 38}
 shapes: {ball: {profile: [[0, -0.05], [0.035, -0.035], [0.05, 0], [0.035, 0.035], [0, 0.05]], segments: 24}}
 objects: [{name: b, shape: ball, translation: [%.17g, %.17g, %.17g]}]

@@ -48,7 +48,7 @@ TEST(RenderAnalytic, SphereCoverageMatchesAngularRadius) {
   const double D = 6, R = 1, fov = 30;
   const int W = 320, H = 240;
   const std::string yaml = "render: {resolution: [" + std::to_string(W) + ", " + std::to_string(H) +
-                           "], samples: 16}\ncamera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
+                           "], samples: 16, film: {transparent: true}}\ncamera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
                            "shapes: {sphere: {profile: " + sphereShape(96) + ", segments: 384}}\n"
                            "objects: [{name: ball, shape: sphere}]\n";
   const Framebuffer fb = renderOne(yaml, 1);
@@ -57,6 +57,36 @@ TEST(RenderAnalytic, SphereCoverageMatchesAngularRadius) {
   const double t = std::tan(std::asin(R / D)), th = std::tan(fov * kPi / 360);
   const double expected = W * H * (kPi * t * t) / (4 * th * th * W / H);
   EXPECT_NEAR(alpha, expected, 0.01 * expected);
+}
+
+// render.film: opaque by default (A = 1, the sky in RGB); transparent, the sky adds
+// nothing and A is the coverage, RGB premultiplied by it. The same samples fall in both:
+// an opaque pixel is the transparent one over the sky, RGB_t + (1 − A_t) · sky, and
+// pixels that see only sky are RGBA 0.
+TEST(RenderFilm, OpaqueByDefaultTransparentIsPremultipliedCoverage) {
+  const std::string base = "render: {resolution: [80, 60], samples: 8";
+  const std::string rest = "}\nbackground: [0.2, 0.4, 0.8]\ncamera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
+                           "lights: [{type: directional, direction: [1, 1, -1], intensity: 2}]\n"
+                           "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n"
+                           "objects: [{name: ball, shape: sphere}]\n";
+  const Framebuffer opaque = renderOne(base + rest, 1), transparent = renderOne(base + ", film: {transparent: true}" + rest, 1);
+  const float sky[3] = {0.2f, 0.4f, 0.8f};
+  size_t skyOnly = 0, edge = 0, covered = 0;
+  for (size_t i = 0; i < opaque.pixelCount(); ++i) {
+    ASSERT_EQ(opaque.rgba[4 * i + 3], 1.0f) << "pixel " << i;
+    const float a = transparent.rgba[4 * i + 3];
+    for (int c = 0; c < 3; ++c)
+      ASSERT_NEAR(opaque.rgba[4 * i + c], transparent.rgba[4 * i + c] + (1 - a) * sky[c], 1e-6) << "pixel " << i;
+    if (a == 0) {
+      ++skyOnly;
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(transparent.rgba[4 * i + c], 0.0f);
+    }
+    edge += a > 0 && a < 1;
+    covered += a == 1;
+  }
+  EXPECT_GT(skyOnly, 2000u);
+  EXPECT_GT(covered, 300u);
+  EXPECT_GT(edge, 20u) << "partly covered pixels on the silhouette";
 }
 
 // A diffuse plane of albedo ρ under a directional light of irradiance E at incidence θ
@@ -241,7 +271,7 @@ TEST(RenderPasses, AovsAreFilled) {
   EXPECT_LT(fb.depth[centre], 20.0f);
   EXPECT_TRUE(std::isinf(fb.depth[0]));
   EXPECT_EQ(fb.id[0], 0.0f);
-  EXPECT_EQ(fb.rgba[3], 0.0f);
+  EXPECT_EQ(fb.rgba[3], 1.0f);  // the film is opaque by default, the sky too
   EXPECT_NEAR(fb.albedo[3 * centre], 0.8f, 1e-6);
 }
 
@@ -263,7 +293,7 @@ TEST(CpuFeatures, AgreeWithTheCompilersReading) {
 // and comes back mirrored, its normals outward. A mirrored sphere is the same sphere:
 // its coverage and normal pass match the unmirrored one's.
 TEST(RenderAnimation, ScaleThroughZeroAndMirrored) {
-  const std::string base = "frames: 1-5\nrender: {resolution: [96, 72], samples: 4, passes: [normal]}\n"
+  const std::string base = "frames: 1-5\nrender: {resolution: [96, 72], samples: 4, passes: [normal], film: {transparent: true}}\n"
                            "camera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
                            "shapes: {sphere: {profile: " + sphereShape(48) + ", segments: 96}}\n"
                            "objects:\n  - name: ball\n    shape: sphere\n";
@@ -301,7 +331,7 @@ TEST(RenderAnimation, ScaleThroughZeroAndMirrored) {
 // two discs of radii a and b convolved, mean r² = (a² + b²) / 2.
 TEST(RenderDepthOfField, ThinLensCircleOfConfusion) {
   auto spotRadius = [](double distance, double aperture, double focus) {
-    const std::string yaml = "render: {resolution: [128, 128], samples: 256, seed: 2}\n"
+    const std::string yaml = "render: {resolution: [128, 128], samples: 256, seed: 2, film: {transparent: true}}\n"
                              "camera: {position: [0, 0, 0], look_at: [0, 1, 0], fov: 10, aperture_radius: " + std::to_string(aperture) +
                              ", focus_distance: " + std::to_string(focus) + "}\n"
                              "materials: {m: {color: [0.5, 0.5, 0.5]}}\n"

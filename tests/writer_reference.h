@@ -87,10 +87,17 @@ inline std::vector<WriterVariant> writerVariants() {
   return v;
 }
 
-/// The frame as a variant writes it: EXR variants carry every pass.
+/// The frame as a variant writes it: EXR variants carry every pass. The PNG references
+/// hold straight colour beside alpha, as OpenImageIO wrote the frame's RGB; Spindle's PNG
+/// writer divides premultiplied colour by alpha, so RGBA variants get the colour
+/// premultiplied here (v·a/a is within an ulp of v: the same code value or, at a rounding boundary, the next;
+/// where a = 0 the writer keeps the colour as it is).
 inline Framebuffer writerReferenceFrameFor(const WriterVariant& v) {
   Framebuffer fb = writerReferenceFrame();
   if (v.format == ImageFormat::Png) fb.depth.clear(), fb.normal.clear(), fb.albedo.clear(), fb.id.clear();
+  if (v.format == ImageFormat::Png && v.settings.pngAlpha)
+    for (size_t p = 0; p < fb.pixelCount(); ++p)
+      for (int c = 0; c < 3 && fb.rgba[4 * p + 3] > 0; ++c) fb.rgba[4 * p + static_cast<size_t>(c)] *= fb.rgba[4 * p + 3];
   return fb;
 }
 

@@ -42,26 +42,29 @@ void onError(png_structp png, png_const_charp message) {
 
 void onWarning(png_structp, png_const_charp) {}
 
-/// One row of sRGB code values (alpha stays linear coverage), big-endian when 16 bit.
+/// One row of sRGB code values, big-endian when 16 bit. PNG's alpha is straight
+/// (unassociated) and linear: colour is divided by coverage where it is partial (a
+/// transparent film's premultiplied RGB); on an opaque film A = 1 changes nothing.
 void encodeRow(const PngJob& job, int y) {
   const Framebuffer& fb = *job.fb;
   const int nc = job.alpha ? 4 : 3;
   const float* in = fb.rgba.data() + static_cast<size_t>(y) * static_cast<size_t>(fb.width) * 4;
   std::uint8_t* out = job.row;
-  if (!job.wide) {
-    for (int x = 0; x < fb.width; ++x, in += 4) {
-      for (int c = 0; c < 3; ++c) *out++ = srgb8(in[c]);
-      if (job.alpha) *out++ = static_cast<std::uint8_t>(std::floor(std::clamp(in[3], 0.0f, 1.0f) * 255.0f + 0.5f));
+  for (int x = 0; x < fb.width; ++x, in += 4) {
+    const float a = std::clamp(in[3], 0.0f, 1.0f);
+    const float unassociate = job.alpha && a > 0 && a < 1 ? 1 / a : 1;
+    if (!job.wide) {
+      for (int c = 0; c < 3; ++c) *out++ = srgb8(in[c] * unassociate);
+      if (job.alpha) *out++ = static_cast<std::uint8_t>(std::floor(a * 255.0f + 0.5f));
+      continue;
     }
-    return;
-  }
-  for (int x = 0; x < fb.width; ++x, in += 4)
     for (int c = 0; c < nc; ++c) {
-      const float v = c == 3 ? std::clamp(in[3], 0.0f, 1.0f) : linearToSrgb(in[c]);
+      const float v = c == 3 ? a : linearToSrgb(in[c] * unassociate);
       const auto q = static_cast<unsigned>(std::floor(v * 65535.0f + 0.5f));
       *out++ = static_cast<std::uint8_t>(q >> 8);
       *out++ = static_cast<std::uint8_t>(q & 0xff);
     }
+  }
 }
 
 /// The libpng calls; false with job.error set when libpng gave up.

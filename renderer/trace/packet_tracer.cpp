@@ -408,9 +408,11 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   SurfacePacket sp;
   decodeHits(rays, hits, sp);
 
-  // Sky for the rays that hit nothing.
+  // Sky for the rays that hit nothing (not for camera rays on a transparent film: there
+  // the sky is what a compositor puts behind the frame).
+  const bool skyVisible = depth > 0 || !s_.transparentFilm;
   for (int i = 0; i < N; ++i) {
-    const bool sky = (rays.valid[i] != 0) & (sp.hit[i] == 0);
+    const bool sky = skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0);
     const glm::vec3 L = s_.background.at(rays.dz[i]);
     radiance[0][i] += sky ? weight[0][i] * L.x : 0.0f;
     radiance[1][i] += sky ? weight[1][i] * L.y : 0.0f;
@@ -661,7 +663,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     fb.rgba[4 * p + 0] = sums.r[i] * inv;
     fb.rgba[4 * p + 1] = sums.g[i] * inv;
     fb.rgba[4 * p + 2] = sums.b[i] * inv;
-    fb.rgba[4 * p + 3] = sums.coverage[i] * inv;
+    fb.rgba[4 * p + 3] = s.transparentFilm ? sums.coverage[i] * inv : 1.0f;
     if (!fb.depth.empty()) fb.depth[p] = sums.depth[i];
     if (!fb.normal.empty()) fb.normal[3 * p] = sums.nx[i] * inv, fb.normal[3 * p + 1] = sums.ny[i] * inv, fb.normal[3 * p + 2] = sums.nz[i] * inv;
     if (!fb.albedo.empty()) fb.albedo[3 * p] = sums.ar[i] * inv, fb.albedo[3 * p + 1] = sums.ag[i] * inv, fb.albedo[3 * p + 2] = sums.ab[i] * inv;

@@ -172,7 +172,11 @@ struct RenderSettings {
   std::string exrCompression = "zip";
   int exrZipLevel = 0;  ///< zlib level 1-9 for zip/zips; 0 = the library's default (4)
   int pngBitDepth = 8;
-  bool pngAlpha = true;  ///< false: RGB only, the sky opaque as the camera saw it
+  bool pngAlpha = true;  ///< false: RGB only (a transparent film's RGB is then over black)
+  /// render.film.transparent: false (default), every pixel opaque (A = 1) with the sky in
+  /// RGB; true, camera rays that reach the sky add nothing (RGB 0) and A is the coverage by
+  /// geometry, RGB premultiplied by it (mirrors still reflect the sky).
+  bool filmTransparent = false;
 };
 
 struct FrameRange {

@@ -6,7 +6,7 @@
 namespace spindle {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
-  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "motion_blur", "exr", "png"});
+  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "motion_blur", "film", "exr", "png"});
   if (const YamlNode* res = find(n, "resolution")) {
     if (!res->isSequence() || res->items.size() != 2) fail(*res, "render resolution: expected [width, height]");
     r.width = static_cast<int>(integer(*res->items[0], "render resolution width", 1, 16384));
@@ -32,6 +32,10 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
       blur.position = choice<ShutterPosition>(*p, "render motion_blur position",
                                               {{"center", ShutterPosition::Center}, {"start", ShutterPosition::Start}, {"end", ShutterPosition::End}});
     r.motionBlur = blur;
+  }
+  if (const YamlNode* f = find(n, "film")) {
+    map(*f, "render film", {"transparent"});
+    if (const YamlNode* t = find(*f, "transparent")) r.filmTransparent = boolean(*t, "render film transparent");
   }
   if (const YamlNode* e = find(n, "exr")) {
     map(*e, "render exr", {"pixel_type", "compression", "zip_level"});
