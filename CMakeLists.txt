@@ -136,7 +136,7 @@ function(spindle_module target file)
   target_compile_definitions(${target} PRIVATE ${SPINDLE_CORE_DEFINITIONS})
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
-spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/sequence/atomic_file.cpp)
+spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/sequence/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)
 target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)
@@ -147,7 +147,9 @@ add_executable(spindle
   renderer/cli/render_command.cpp
   renderer/cli/progress.cpp
   renderer/cli/signals.cpp
-  renderer/cli/diff_command.cpp)
+  renderer/cli/diff_command.cpp
+  renderer/cli/diff_json.cpp
+  renderer/cli/diff_report.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
 add_dependencies(spindle spindle_oiio spindle_exr_dwa)

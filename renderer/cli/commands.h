@@ -46,8 +46,11 @@ struct DiffArgs {
   bool json = false;
   double fail = 1e-6, failRelative = 0, failPercent = 0, hardFail = -1;
   double warn = 1e-6, warnRelative = 0, warnPercent = 0, hardWarn = -1;
+  std::uint64_t allowFailures = 0;
+  bool nanMatch = false, perceptual = false;
   std::string diffImage;   // with # for sequences
   double scale = 1;
+  std::string report;      // folder for the HTML report; empty = none
 };
 
 int runDiff(const DiffArgs& args);

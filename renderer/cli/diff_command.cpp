@@ -1,11 +1,14 @@
 // `spindle diff A B`: idiff's comparison and exit codes, for single images or, with
-// --frames, for two sequences frame by frame.
+// --frames, for two sequences frame by frame; a text report, one JSON document, and an
+// HTML report for people (diff_report.h).
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "cli/commands.h"
-#include "support/json.h"
+#include "cli/diff_report.h"
+#include "cli/diff_results.h"
 #include "spindle/error.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
@@ -15,13 +18,17 @@ namespace spindle::cli {
 
 namespace {
 
+/// A comma list, each name trimmed of spaces ("R, G" is R and G).
 std::vector<std::string> splitList(const std::string& s) {
   std::vector<std::string> out;
   size_t start = 0;
   while (start <= s.size()) {
     size_t comma = s.find(',', start);
     if (comma == std::string::npos) comma = s.size();
-    if (comma > start) out.push_back(s.substr(start, comma - start));
+    std::string item = s.substr(start, comma - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) out.push_back(item);
     start = comma + 1;
   }
   return out;
@@ -33,55 +40,53 @@ std::string fmt(double v) {
   return buf;
 }
 
-void printText(const std::string& a, const std::string& b, const DiffReport& r, const DiffOptions& o) {
-  std::printf("Comparing \"%s\" and \"%s\"\n", a.c_str(), b.c_str());
+std::string at(int x, int y, const std::string& c) { return "(" + std::to_string(x) + ", " + std::to_string(y) + ", " + c + ")"; }
+
+void printText(const DiffEntry& e, const DiffOptions& o) {
+  const DiffReport& r = e.report;
+  if (e.frame != kNoFrame) std::printf("frame %d: ", e.frame);
+  std::printf("Comparing \"%s\" and \"%s\"\n", e.a.c_str(), e.b.c_str());
   if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) {
     std::printf("  %s\n%s\n", r.message.c_str(), verdictName(r.verdict));
     return;
   }
-  if (r.maxError > 0 || r.nonFiniteMismatches > 0) {
-    std::printf("  Mean error = %s\n  RMS error = %s\n  Peak SNR = %s\n", fmt(r.meanError).c_str(), fmt(r.rmsError).c_str(),
-                fmt(r.psnr).c_str());
-    std::string va, vb;
-    for (size_t i = 0; i < r.maxValuesA.size(); ++i) {
-      va += (i ? ", " : "") + fmt(r.maxValuesA[i]);
-      vb += (i ? ", " : "") + fmt(r.maxValuesB[i]);
-    }
+  if (!r.conversion.empty()) std::printf("  note: %s\n", r.conversion.c_str());
+  std::printf("  Mean error = %s\n  RMS error = %s\n  Peak SNR = %s\n", fmt(r.meanError).c_str(), fmt(r.rmsError).c_str(), fmt(r.psnr).c_str());
+  std::string va, vb;
+  for (size_t i = 0; i < r.maxValuesA.size(); ++i) {
+    va += (i ? ", " : "") + fmt(r.maxValuesA[i]);
+    vb += (i ? ", " : "") + fmt(r.maxValuesB[i]);
+  }
+  if (r.maxError > 0)
     std::printf("  Max error  = %s @ (%d, %d, %s)  values are %s vs %s\n", fmt(r.maxError).c_str(), r.maxX, r.maxY,
                 r.maxChannel.c_str(), va.c_str(), vb.c_str());
-    const double n = static_cast<double>(r.pixels);
-    std::printf("  %llu pixels (%s%%) over %s (warn)\n", static_cast<unsigned long long>(r.warnPixels),
-                fmt(100.0 * static_cast<double>(r.warnPixels) / n).c_str(), fmt(o.warn).c_str());
-    std::printf("  %llu pixels (%s%%) over %s (fail)\n", static_cast<unsigned long long>(r.failPixels),
-                fmt(100.0 * static_cast<double>(r.failPixels) / n).c_str(), fmt(o.fail).c_str());
-    if (r.nonFiniteMismatches)
-      std::printf("  %llu values are NaN or infinite in one image only\n", static_cast<unsigned long long>(r.nonFiniteMismatches));
-  }
+  else
+    std::printf("  Max error  = 0 (the compared values are identical)\n");
+  std::printf("  95th percentile error = %s\n", fmt(r.p95Error).c_str());
+  const double n = static_cast<double>(r.pixels);
+  std::printf("  %llu pixels (%s%%) over %s (warn)\n", static_cast<unsigned long long>(r.warnPixels),
+              fmt(100.0 * static_cast<double>(r.warnPixels) / n).c_str(), fmt(o.warn).c_str());
+  std::printf("  %llu pixels (%s%%) over %s (fail)\n", static_cast<unsigned long long>(r.failPixels),
+              fmt(100.0 * static_cast<double>(r.failPixels) / n).c_str(), fmt(o.fail).c_str());
+  if (r.failPixels > 0 && r.failPixels <= o.allowFailures)
+    std::printf("  %llu failing pixels allowed (--allowfailures %llu)\n", static_cast<unsigned long long>(r.failPixels),
+                static_cast<unsigned long long>(o.allowFailures));
+  if (o.perceptual)
+    std::printf("  %llu pixels (%s%%) failed the perceptual test\n", static_cast<unsigned long long>(r.perceptualFailures),
+                fmt(100.0 * static_cast<double>(r.perceptualFailures) / n).c_str());
+  const std::string first = at(r.firstNonFiniteX, r.firstNonFiniteY, r.firstNonFiniteChannel);
+  if (r.nonFiniteMismatches)
+    std::printf("  %llu values are NaN or infinite in one image only (first non-finite value at %s)\n",
+                static_cast<unsigned long long>(r.nonFiniteMismatches), first.c_str());
+  if (r.nonFiniteMatches)
+    std::printf("  %llu values are NaN or infinite at the same place in both images (first at %s)%s\n",
+                static_cast<unsigned long long>(r.nonFiniteMatches), first.c_str(),
+                o.nanMatch ? ": matched (--nan-match)" : ": a failure unless --nan-match");
   std::printf("%s\n", verdictName(r.verdict));
 }
 
-std::string reportJson(const std::string& a, const std::string& b, const DiffReport& r, int frame) {
-  std::string s = "{";
-  if (frame != std::numeric_limits<int>::min()) s += "\"frame\": " + std::to_string(frame) + ", ";
-  s += "\"a\": " + json::string(a) + ", \"b\": " + json::string(b) + ", \"verdict\": " + json::string(verdictName(r.verdict)) +
-       ", \"exit_code\": " + std::to_string(static_cast<int>(r.verdict));
-  if (!r.message.empty()) s += ", \"message\": " + json::string(r.message);
-  if (r.verdict != DiffVerdict::Mismatch && r.verdict != DiffVerdict::Unreadable) {
-    const double xy[2] = {static_cast<double>(r.maxX), static_cast<double>(r.maxY)};
-    s += ", \"width\": " + std::to_string(r.width) + ", \"height\": " + std::to_string(r.height) +
-         ", \"mean_error\": " + json::number(r.meanError) + ", \"rms_error\": " + json::number(r.rmsError) +
-         ", \"psnr\": " + json::number(r.psnr) + ", \"max_error\": " + json::number(r.maxError) +
-         ", \"max_pixel\": " + json::array(xy, 2) + ", \"max_channel\": " + json::string(r.maxChannel) +
-         ", \"pixels\": " + std::to_string(r.pixels) + ", \"warn_pixels\": " + std::to_string(r.warnPixels) +
-         ", \"fail_pixels\": " + std::to_string(r.failPixels) + ", \"nonfinite_mismatches\": " + std::to_string(r.nonFiniteMismatches);
-  }
-  return s + "}";
-}
-
-}  // namespace
-
-namespace {
 int diff(const DiffArgs& a);
+
 }  // namespace
 
 int runDiff(const DiffArgs& a) {
@@ -101,7 +106,10 @@ int runDiff(const DiffArgs& a) {
 namespace {
 
 int diff(const DiffArgs& a) {
-  DiffOptions o;
+  DiffRun run;
+  run.a = a.a;
+  run.b = a.b;
+  DiffOptions& o = run.options;
   o.fail = a.fail;
   o.failRelative = a.failRelative;
   o.failPercent = a.failPercent;
@@ -110,8 +118,12 @@ int diff(const DiffArgs& a) {
   o.warnRelative = a.warnRelative;
   o.warnPercent = a.warnPercent;
   o.hardWarn = a.hardWarn >= 0 ? a.hardWarn : std::numeric_limits<double>::infinity();
-  o.channels = splitList(a.channels);
+  o.allowFailures = a.allowFailures;
+  o.nanMatch = a.nanMatch;
+  o.perceptual = a.perceptual;
+  o.channels = run.channels = splitList(a.channels);
   o.diffScale = a.scale;
+  if (!a.channels.empty() && o.channels.empty()) throw UsageError("--channels: no channel named in '" + a.channels + "'");
   for (double v : {a.fail, a.failRelative, a.failPercent, a.warn, a.warnRelative, a.warnPercent})
     if (!(v >= 0) || !std::isfinite(v)) throw UsageError("diff thresholds must be finite and >= 0");
   if (a.scale != 1 && a.diffImage.empty()) throw UsageError("--scale is the diff image's: give --diff-image OUT with it");
@@ -121,49 +133,51 @@ int diff(const DiffArgs& a) {
     throw UsageError("'#' in a diff path names a sequence: give --frames");
   if (sequence && (!hasFramePlaceholder(a.a) || !hasFramePlaceholder(a.b)))
     throw UsageError("--frames compares sequences: both paths need a run of '#' (e.g. 'out/f_####.exr')");
-  if (!sequence) {
-    o.diffImage = a.diffImage;
-    const DiffReport r = diffImages(a.a, a.b, o);
-    if (a.json) std::printf("%s\n", reportJson(a.a, a.b, r, std::numeric_limits<int>::min()).c_str());
-    else printText(a.a, a.b, r, o);
-    std::fflush(stdout);
-    if (!r.diffImageError.empty()) {
-      printError("--diff-image: " + r.diffImageError);  // the verdict above stands; the output asked for is missing
-      return static_cast<int>(DiffVerdict::Unreadable);
-    }
-    return static_cast<int>(r.verdict);
-  }
+  if (sequence && !a.diffImage.empty() && !hasFramePlaceholder(a.diffImage))
+    throw UsageError("--diff-image: with --frames the path needs a run of '#' for the frame number (e.g. 'diff/d_####.png'): "
+                     "one file would be overwritten by every frame");
+  if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: '#' names a sequence: give --frames");
+  if (!a.report.empty()) std::filesystem::create_directories(std::filesystem::path(a.report) / "images");
 
-  const std::vector<int> frames = parseFrameSpec(*a.frames);
+  std::vector<int> frames = {kNoFrame};
+  if (sequence) run.frames = *a.frames, frames = parseFrameSpec(*a.frames);
   bool outputFailed = false;
-  int worst = 0;
-  int counts[5] = {};
-  double maxError = 0;
   for (int f : frames) {
-    const std::string pa = expandOutputPattern(a.a, f), pb = expandOutputPattern(a.b, f);
-    o.diffImage = a.diffImage.empty() ? "" : expandOutputPattern(a.diffImage, f);
-    const DiffReport r = diffImages(pa, pb, o);
-    const int code = static_cast<int>(r.verdict);
-    worst = std::max(worst, code);
-    counts[code]++;
-    maxError = std::max(maxError, r.maxError);
-    if (a.json) std::printf("%s\n", reportJson(pa, pb, r, f).c_str());
-    else if (r.verdict == DiffVerdict::Pass) std::printf("frame %d: PASS\n", f);
-    else {
-      std::printf("frame %d: ", f);
-      printText(pa, pb, r, o);
+    DiffEntry e;
+    e.frame = f;
+    e.a = sequence ? expandOutputPattern(a.a, f) : a.a;
+    e.b = sequence ? expandOutputPattern(a.b, f) : a.b;
+    o.diffImage = a.diffImage.empty() ? "" : sequence ? expandOutputPattern(a.diffImage, f) : a.diffImage;
+    if (!a.report.empty()) {
+      e.images = sequence ? "images/f" + std::to_string(f) + "_" : "images/";
+      o.reportImages = (std::filesystem::path(a.report) / e.images).string();
     }
+    e.report = diffImages(e.a, e.b, o);
+    if (!a.json) printText(e, o);
     std::fflush(stdout);
-    if (!r.diffImageError.empty()) printError("frame " + std::to_string(f) + ": --diff-image: " + r.diffImageError), outputFailed = true;
+    const std::string where = sequence ? "frame " + std::to_string(f) + ": " : "";
+    if (!e.report.diffImageError.empty()) printError(where + "--diff-image: " + e.report.diffImageError), outputFailed = true;
+    if (!e.report.reportImagesError.empty()) printError(where + "--report: " + e.report.reportImagesError), outputFailed = true;
+    run.entries.push_back(std::move(e));
   }
-  if (a.json)
-    std::printf("{\"summary\": true, \"frames\": %zu, \"pass\": %d, \"warn\": %d, \"fail\": %d, \"mismatch\": %d, \"unreadable\": %d, \"max_error\": %s, \"verdict\": %s, \"exit_code\": %d}\n",
-                frames.size(), counts[0], counts[1], counts[2], counts[3], counts[4], json::number(maxError).c_str(),
-                json::string(verdictName(static_cast<DiffVerdict>(worst))).c_str(), worst);
-  else
-    std::printf("%zu frames: %d pass, %d warn, %d fail, %d mismatch, %d unreadable; max error %s\n%s\n", frames.size(), counts[0],
-                counts[1], counts[2], counts[3], counts[4], fmt(maxError).c_str(), verdictName(static_cast<DiffVerdict>(worst)));
-  return outputFailed ? static_cast<int>(DiffVerdict::Unreadable) : worst;
+  o.diffImage.clear();
+  o.reportImages.clear();
+  if (a.json) std::printf("%s\n", runJson(run).c_str());
+  else if (sequence)
+    std::printf("%zu frames: %d pass, %d warn, %d fail, %d mismatch, %d unreadable; max error %s\n%s\n", run.entries.size(),
+                run.count(DiffVerdict::Pass), run.count(DiffVerdict::Warn), run.count(DiffVerdict::Fail), run.count(DiffVerdict::Mismatch),
+                run.count(DiffVerdict::Unreadable), fmt(run.maxError()).c_str(), verdictName(static_cast<DiffVerdict>(run.worst())));
+  std::fflush(stdout);
+  if (!a.report.empty()) {
+    try {
+      writeDiffReport(a.report, run);
+      if (!a.json) std::printf("report: %s\n", (std::filesystem::path(a.report) / "index.html").c_str());
+    } catch (const std::exception& e) {
+      printError(std::string("--report: ") + e.what()), outputFailed = true;
+    }
+  }
+  // The verdict above stands; an output asked for is missing: 4, as for an unreadable file.
+  return outputFailed ? static_cast<int>(DiffVerdict::Unreadable) : run.worst();
 }
 
 }  // namespace

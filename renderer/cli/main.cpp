@@ -97,7 +97,11 @@ int main(int argc, char** argv) {
   diffCmd->add_option("--channels", diff.channels, "Compare only these channels, e.g. R,G,B or Z");
   diffCmd->add_option("--diff-image", diff.diffImage, "Write |A-B| (times --scale) here");
   diffCmd->add_option("--scale", diff.scale, "Scale of the diff image (default 1)");
-  diffCmd->add_flag("--json", diff.json, "Machine-readable report, one JSON object per line");
+  diffCmd->add_option("--allowfailures", diff.allowFailures, "Up to this many pixels may fail by any amount (default 0)");
+  diffCmd->add_flag("--nan-match", diff.nanMatch, "NaN or infinity at the same pixel and channel of both images matches (default: fails)");
+  diffCmd->add_flag("--perceptual,-p", diff.perceptual, "Also Yee's perceptual test (idiff -p); fails past --failpercent");
+  diffCmd->add_option("--report", diff.report, "Write an HTML report (index.html, report.json, images) into this folder");
+  diffCmd->add_flag("--json", diff.json, "Machine-readable report: one JSON document");
 
   try {
     app.parse(argc, argv);

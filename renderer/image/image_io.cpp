@@ -10,6 +10,7 @@
 #include "image/exr_file.h"
 #include "image/image_module.h"
 #include "image/png_file.h"
+#include "image/srgb_curve.h"
 #include "spindle/error.h"
 #include "spindle/trace/renderer.h"
 
@@ -25,11 +26,7 @@ std::optional<ImageFormat> formatForPath(const std::string& path) {
   return std::nullopt;
 }
 
-float linearToSrgb(float v) {
-  if (!(v > 0)) return 0;  // also maps NaN to 0
-  if (v >= 1) return 1;
-  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
-}
+float linearToSrgb(float v) { return srgb::encode(v); }
 
 void writeImage(const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& settings,
                 const FrameMetadata& meta, int threads, RowProgress* rows) {

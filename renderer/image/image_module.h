@@ -10,7 +10,7 @@ namespace spindle::image_module {
 
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-inline constexpr int kAbiVersion = 2;  // 2: ModuleStatus carries an error number
+inline constexpr int kAbiVersion = 3;  // 2: ModuleStatus carries an error number; 3: reports, previews
 
 struct Api {
   modules::ModuleHeader header;

@@ -2,6 +2,7 @@
 // compares images for `spindle diff`. The comparison is OpenImageIO's
 // ImageBufAlgo::compare; the verdict follows idiff's documented rules, and where idiff
 // 2.4 departs from them (README.md, "Image diff") the rules win.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -10,6 +11,8 @@
 #include <OpenImageIO/imageio.h>
 
 #include "image/image_module.h"
+#include "image/oiio_display.h"
+#include "image/srgb_curve.h"
 #include "image/module_entry.h"
 #include "spindle/sequence/atomic_file.h"
 #include "spindle/error.h"
@@ -65,29 +68,158 @@ bool selectChannels(OIIO::ImageBuf& buf, const std::vector<std::string>& names, 
   return true;
 }
 
-/// Values that are NaN or infinite in one image where the other holds something else
-/// (compare() skips them: |NaN - x| > t is false). Equal infinities match.
-std::uint64_t nonFiniteMismatches(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b) {
+/// Where NaN or infinity meets something else, and where it meets itself (compare()
+/// skips them: |NaN - x| > t is false). Equal infinities match like NaN with NaN.
+void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& r) {
   const auto sa = OIIO::ImageBufAlgo::computePixelStats(a);
   const auto sb = OIIO::ImageBufAlgo::computePixelStats(b);
   bool any = false;
   for (size_t c = 0; c < sa.nancount.size(); ++c)
     any |= sa.nancount[c] || sa.infcount[c] || sb.nancount[c] || sb.infcount[c];
-  if (!any) return 0;
+  if (!any) return;
   // No ImageBufAlgo compares positions of non-finite values: walk the pixels.
-  std::uint64_t count = 0;
   const int nc = a.nchannels();
   OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
   for (; !ia.done() && !ib.done(); ++ia, ++ib)
     for (int c = 0; c < nc; ++c) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) continue;
-      if (std::isinf(x) && std::isinf(y) && x == y) continue;
-      ++count;
+      if (r.firstNonFiniteX < 0) {
+        r.firstNonFiniteX = ia.x(), r.firstNonFiniteY = ia.y();
+        r.firstNonFiniteChannel = r.channels[static_cast<size_t>(c)];
+      }
+      const bool same = (std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y);
+      ++(same ? r.nonFiniteMatches : r.nonFiniteMismatches);
     }
-  return count;
 }
 
+/// sRGB code values to linear light, premultiplied by alpha: what an EXR frame holds.
+void linearise(OIIO::ImageBuf& buf) {
+  const int nc = buf.nchannels();
+  const int alpha = buf.spec().channelindex("A") >= 0 ? buf.spec().channelindex("A") : buf.spec().alpha_channel;
+  for (OIIO::ImageBuf::Iterator<float> it(buf); !it.done(); ++it) {
+    const float a = alpha >= 0 ? static_cast<float>(it[alpha]) : 1.0f;
+    for (int c = 0; c < nc; ++c)
+      if (c != alpha) it[c] = srgb::decode(it[c]) * a;
+  }
+  buf.specmod().attribute("oiio:ColorSpace", "Linear");
+}
+
+/// The channel errors the text report does not get from compare(): the 95th percentile
+/// of each pixel's largest error, and colour and alpha apart.
+void extraMetrics(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& r) {
+  const int nc = a.nchannels();
+  int rgb[3] = {-1, -1, -1}, alpha = -1;
+  for (int c = 0; c < nc; ++c) {
+    const std::string& n = r.channels[static_cast<size_t>(c)];
+    if (n == "R") rgb[0] = c;
+    if (n == "G") rgb[1] = c;
+    if (n == "B") rgb[2] = c;
+    if (n == "A") alpha = c;
+  }
+  r.hasColour = rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0;
+  r.hasAlpha = alpha >= 0;
+  std::vector<float> largest;
+  largest.reserve(r.pixels);
+  double colourSum = 0, alphaSum = 0;
+  OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
+  for (; !ia.done() && !ib.done(); ++ia, ++ib) {
+    float m = 0;
+    for (int c = 0; c < nc; ++c) {
+      const float e = std::abs(ia[c] - ib[c]);
+      if (std::isfinite(e)) m = std::max(m, e);
+    }
+    largest.push_back(m);
+    if (r.hasColour)
+      for (int c : rgb) {
+        const double e = std::abs(ia[c] - ib[c]);
+        if (!std::isfinite(e)) continue;
+        colourSum += e, r.colourMaxError = std::max(r.colourMaxError, e);
+      }
+    if (r.hasAlpha) {
+      const double e = std::abs(ia[alpha] - ib[alpha]);
+      if (std::isfinite(e)) alphaSum += e, r.alphaMaxError = std::max(r.alphaMaxError, e);
+    }
+  }
+  const double n = static_cast<double>(r.pixels);
+  r.colourMeanError = r.hasColour ? colourSum / (3 * n) : 0;
+  r.alphaMeanError = r.hasAlpha ? alphaSum / n : 0;
+  if (!largest.empty()) {
+    const size_t k = std::min(largest.size() - 1, static_cast<size_t>(std::ceil(0.95 * static_cast<double>(largest.size()))) - 1);
+    std::nth_element(largest.begin(), largest.begin() + static_cast<std::ptrdiff_t>(k), largest.end());
+    r.p95Error = largest[k];
+  }
+}
+
+/// |A − B| of the colour channels (opaque RGB) when they are compared; else of every
+/// compared channel.
+OIIO::ImageBuf differenceImage(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r) {
+  OIIO::ImageBuf d = OIIO::ImageBufAlgo::absdiff(a, b);
+  if (r.hasColour) {
+    const int order[3] = {a.spec().channelindex("R"), a.spec().channelindex("G"), a.spec().channelindex("B")};
+    d = OIIO::ImageBufAlgo::channels(d, 3, order, {}, {"R", "G", "B"});
+  }
+  d.specmod().extra_attribs.clear();
+  d.specmod().attribute("DateTime", "2000:01:01 00:00:00");
+  return d;
+}
+
+void writeBuffer(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeDesc type = OIIO::TypeUnknown) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    if (!buf.write(tmp, type, std::filesystem::path(path).extension().string().substr(1)))
+      throw RenderError(buf.geterror());
+  });
+}
+
+/// The heat map of the report (image_diff.h, heatLevel): black, purple, red, orange,
+/// yellow, white.
+OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r) {
+  static const float ramp[6][3] = {{0, 0, 0}, {0.23f, 0.05f, 0.45f}, {0.75f, 0.1f, 0.35f}, {0.98f, 0.45f, 0.05f}, {0.99f, 0.9f, 0.2f}, {1, 1, 1}};
+  std::vector<int> use;
+  for (const char* n : {"R", "G", "B"})
+    if (a.spec().channelindex(n) >= 0) use.push_back(a.spec().channelindex(n));
+  if (use.empty())
+    for (int c = 0; c < a.nchannels(); ++c)
+      if (r.channels[static_cast<size_t>(c)] != "A") use.push_back(c);
+  OIIO::ImageBuf out(OIIO::ImageSpec(r.width, r.height, 3, OIIO::TypeDesc::FLOAT));  // iterated as float; written as 8 bit
+  OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
+  OIIO::ImageBuf::Iterator<float> io(out);
+  for (; !ia.done(); ++ia, ++ib, ++io) {
+    double e = 0;
+    bool bad = false;
+    for (int c : use) {
+      const double d = std::abs(ia[c] - ib[c]);
+      if (!std::isfinite(d)) bad = !(std::isnan(ia[c]) && std::isnan(ib[c]));
+      else e = std::max(e, d);
+    }
+    float rgb[3];
+    if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite against another value: cyan
+    else if (e == 0) rgb[0] = rgb[1] = rgb[2] = 0;
+    else {
+      const double t = 0.2 + 0.8 * heatLevel(e);  // above black from the smallest error on
+      const double u = t * 5;
+      const int k = std::min(4, static_cast<int>(u));
+      const float f = static_cast<float>(u - k);
+      for (int c = 0; c < 3; ++c) rgb[c] = ramp[k][c] + f * (ramp[k + 1][c] - ramp[k][c]);
+    }
+    for (int c = 0; c < 3; ++c) io[c] = rgb[c];
+  }
+  return out;
+}
+
+/// |ΔA| as grey, linear (1 = fully covered against empty).
+OIIO::ImageBuf alphaDifference(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b) {
+  const int ca = a.spec().channelindex("A"), cb = b.spec().channelindex("A");
+  OIIO::ImageBuf out(OIIO::ImageSpec(a.spec().width, a.spec().height, 3, OIIO::TypeDesc::FLOAT));
+  OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
+  OIIO::ImageBuf::Iterator<float> io(out);
+  for (; !ia.done(); ++ia, ++ib, ++io) {
+    float d = std::abs(ia[ca] - ib[cb]);
+    if (!std::isfinite(d)) d = 1;
+    for (int c = 0; c < 3; ++c) io[c] = std::min(d, 1.0f);
+  }
+  return out;
+}
 
 DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, const DiffOptions& o) {
   DiffReport r;
@@ -99,6 +231,18 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
     r.message = "sizes differ: " + std::to_string(sa.width) + "x" + std::to_string(sa.height) + " vs " +
                 std::to_string(sb.width) + "x" + std::to_string(sb.height);
     return r;
+  }
+  // The report shows each image as it is, before any conversion.
+  OIIO::ImageBuf shownA, shownB;
+  if (!o.reportImages.empty()) shownA = displayImage(a, true), shownB = displayImage(b, true);
+  // sRGB code values (a PNG) against linear light (an EXR): compare in linear light.
+  if (holdsSrgb(a) != holdsSrgb(b)) {
+    OIIO::ImageBuf& png = holdsSrgb(a) ? a : b;
+    const bool alpha = png.spec().channelindex("A") >= 0 || png.spec().alpha_channel >= 0;
+    linearise(png);
+    r.conversion = "'" + (&png == &a ? pathA : pathB) + "' holds sRGB code values: converted to linear light" +
+                   (alpha ? " and premultiplied by its alpha" : "") + " to compare with '" + (&png == &a ? pathB : pathA) +
+                   "' (a PNG holds nothing above 1: brighter values differ)";
   }
   if (!o.channels.empty()) {
     if (!selectChannels(a, o.channels, pathA, r) || !selectChannels(b, o.channels, pathB, r)) return r;
@@ -132,26 +276,42 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   b.getpixel(cr.maxx, cr.maxy, r.maxValuesB.data(), static_cast<int>(r.channels.size()));
   r.warnPixels = cr.nwarn;
   r.failPixels = cr.nfail;
-  r.nonFiniteMismatches = nonFiniteMismatches(a, b);
+  nonFinite(a, b, r);
+  extraMetrics(a, b, r);
+  if (o.perceptual) {
+    OIIO::ImageBufAlgo::CompareResults yee;
+    r.perceptualFailures = static_cast<std::uint64_t>(std::max(0, OIIO::ImageBufAlgo::compare_Yee(a, b, yee)));
+  }
 
+  // idiff's rules. Failing pixels up to allowFailures are let through: they neither fail
+  // nor warn, and the largest error (theirs) is not held against the hard limits.
   const double n = static_cast<double>(r.pixels);
-  if (r.nonFiniteMismatches > 0 || static_cast<double>(r.failPixels) > o.failPercent / 100 * n || r.maxError > o.hardFail)
+  const bool excused = r.failPixels > 0 && r.failPixels <= o.allowFailures;
+  const double warnPixels = static_cast<double>(excused ? r.warnPixels - r.failPixels : r.warnPixels);
+  const bool failedValues = !excused && (static_cast<double>(r.failPixels) > o.failPercent / 100 * n || r.maxError > o.hardFail);
+  if (failedValues || r.nonFiniteMismatches > 0 || (r.nonFiniteMatches > 0 && !o.nanMatch) ||
+      static_cast<double>(r.perceptualFailures) > o.failPercent / 100 * n)
     r.verdict = DiffVerdict::Fail;
-  else if (static_cast<double>(r.warnPixels) > o.warnPercent / 100 * n || r.maxError > o.hardWarn)
+  else if (warnPixels > o.warnPercent / 100 * n || (!excused && r.maxError > o.hardWarn))
     r.verdict = DiffVerdict::Warn;
 
   if (!o.diffImage.empty()) {
-    OIIO::ImageBuf d = OIIO::ImageBufAlgo::absdiff(a, b);
+    OIIO::ImageBuf d = differenceImage(a, b, r);
     if (o.diffScale != 1) d = OIIO::ImageBufAlgo::mul(d, static_cast<float>(o.diffScale));
-    d.specmod().extra_attribs.clear();
-    d.specmod().attribute("DateTime", "2000:01:01 00:00:00");
     try {
-      writeAtomically(o.diffImage, [&](const std::string& tmp) {
-        if (!d.write(tmp, OIIO::TypeUnknown, std::filesystem::path(o.diffImage).extension().string().substr(1)))
-          throw RenderError(d.geterror());
-      });
+      writeBuffer(d, o.diffImage);
     } catch (const std::exception& e) {
       r.diffImageError = e.what();  // the verdict stands; the caller reports this beside it
+    }
+  }
+  if (!o.reportImages.empty()) {
+    try {
+      writeBuffer(shownA, o.reportImages + "a.png");
+      writeBuffer(shownB, o.reportImages + "b.png");
+      writeBuffer(heatMap(a, b, r), o.reportImages + "heat.png", OIIO::TypeDesc::UINT8);
+      if (r.alphaMaxError > 0) writeBuffer(alphaDifference(a, b), o.reportImages + "alpha.png", OIIO::TypeDesc::UINT8);
+    } catch (const std::exception& e) {
+      r.reportImagesError = e.what();
     }
   }
   return r;

@@ -14,6 +14,14 @@ std::string number(double v) {
   return std::string(buf, ptr);
 }
 
+std::string number(float v) {
+  if (!std::isfinite(v)) return "null";
+  if (v == 0) v = 0;
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, ptr);
+}
+
 std::string string(std::string_view s) {
   std::string out = "\"";
   for (unsigned char c : s) {

@@ -59,16 +59,39 @@ check "idiff passes a NaN (the trap)" [ "$idiff_nan" -eq 0 ]
 expect_exit 2 "NaN against finite fails" "$SPINDLE" diff a.exr nan.exr
 check "NaN reported" grep -q "1 values are NaN or infinite in one image only" "$WORK/out.txt"
 expect_exit 2 "inf against finite fails" "$SPINDLE" diff a.exr inf.exr
-expect_exit 0 "inf against the same inf passes" "$SPINDLE" diff inf.exr inf.exr
-expect_exit 2 "NaN against NaN is still not a finite match" "$SPINDLE" diff nan.exr nan.exr
+check "the first non-finite value located" grep -q "first non-finite value at (3, 3, G)" "$WORK/out.txt"
+# The same NaN or infinity in both images: reported as such, a failure unless --nan-match.
+expect_exit 2 "NaN against the same NaN fails by default" "$SPINDLE" diff nan.exr nan.exr
+check "reported as matching, located" grep -q "1 values are NaN or infinite at the same place in both images (first at (3, 3, G)): a failure unless --nan-match" "$WORK/out.txt"
+check "not as a one-image NaN" bash -c "! grep -q 'in one image only' '$WORK/out.txt'"
+expect_exit 0 "--nan-match accepts the same NaN" "$SPINDLE" diff --nan-match nan.exr nan.exr
+expect_exit 0 "--nan-match accepts the same inf" "$SPINDLE" diff --nan-match inf.exr inf.exr
+expect_exit 2 "--nan-match: NaN against inf still fails" "$SPINDLE" diff --nan-match nan.exr inf.exr
+expect_exit 2 "NaN json" "$SPINDLE" diff --json a.exr nan.exr
+check "json: first_nonfinite" grep -q '"nonfinite_mismatches": 1, "nonfinite_matches": 0, "first_nonfinite": {"x": 3, "y": 3, "channel": "G"}' "$WORK/out.txt"
+
+# --allowfailures N: up to N pixels may fail by any amount (idiff's).
+same_as_idiff 0 --allowfailures 2 a.exr b.exr
+same_as_idiff 2 --allowfailures 1 a.exr b.exr
+same_as_idiff 0 --allowfailures 2 --hardfail 0.05 a.exr b.exr
+# --perceptual (idiff -p): Yee's test through OpenImageIO, the same verdicts.
+"$SPINDLE" render "$SCENE" --frames 1,12 -o "$WORK/p/s_####.exr" --resolution 160x90 --samples 4 --progress none 2>/dev/null
+same_as_idiff 0 -p --fail 1 --warn 1 "$WORK/p/s_0001.exr" "$WORK/p/s_0001.exr"
+same_as_idiff 2 -p "$WORK/p/s_0001.exr" "$WORK/p/s_0012.exr"
+# Where no value fails, idiff 2.4 passes whatever the perceptual test found; Spindle
+# fails past --failpercent, as idiff documents.
+expect_exit 2 "perceptual failures alone fail" "$SPINDLE" diff -p --fail 1 --warn 1 "$WORK/p/s_0001.exr" "$WORK/p/s_0012.exr"
+check "perceptual line" grep -q "pixels (.*%) failed the perceptual test" "$WORK/out.txt"
 
 # Channels, reports, the diff image.
 expect_exit 0 "only R,G compared" "$SPINDLE" diff --channels R,G a.exr blue.exr
+expect_exit 0 "channel lists are trimmed" "$SPINDLE" diff --channels "R, G" a.exr blue.exr
 expect_exit 2 "B compared" "$SPINDLE" diff --channels B a.exr blue.exr
 expect_exit 3 "missing channel" "$SPINDLE" diff --channels Z a.exr blue.exr
 check "missing channel message" grep -q "has no channel 'Z'" "$WORK/out.txt"
 expect_exit 2 "json report" "$SPINDLE" diff --json a.exr b.exr --diff-image "$WORK/d/diff.exr" --scale 10
-check "json fields" grep -q '"verdict": "FAILURE", "exit_code": 2, "width": 10, "height": 10, "mean_error": .*"max_pixel": \[0, 0\], "max_channel": "R", "pixels": 100, "warn_pixels": 2, "fail_pixels": 2' "$WORK/out.txt"
+check "json fields" grep -q '"verdict": "FAILURE", "exit_code": 2, "width": 10, "height": 10, "channels": \["R", "G", "B"\], "mean_error": .*"max_pixel": \[0, 0\], "max_channel": "R", "max_values_a": \[0.5, 0.5, 0.5\], "max_values_b": \[0.6, 0.5, 0.5\], "pixels": 100, "warn_pixels": 2, "fail_pixels": 2' "$WORK/out.txt"
+check "json: the thresholds" grep -q '"thresholds": {"fail": 1e-06, .*"hardfail": null' "$WORK/out.txt"
 expect_exit 0 "diff image is |A-B| x scale" bash -c "oiiotool '$WORK/d/diff.exr' --printstats | grep -q 'Max: 1.0000'"
 check "text report like idiff" bash -c "'$SPINDLE' diff a.exr b.exr | grep -q '^  Max error  = 0.1 @ (0, 0, R)  values are 0.5, 0.5, 0.5 vs 0.6, 0.5, 0.5$'"
 # 0-3 are verdicts; 4 is "no comparison was made" (a missing file, bad arguments) or an
@@ -90,7 +113,31 @@ expect_exit 2 "sequence diff" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_
 check "sequence summary" grep -q "^3 frames: 2 pass, 0 warn, 1 fail, 0 mismatch, 0 unreadable" "$WORK/out.txt"
 expect_exit 0 "sequence pass" "$SPINDLE" diff "$WORK/r1/f_####.png" "$WORK/r2/f_####.png" --frames 1-3
 expect_exit 4 "sequence with a missing frame" "$SPINDLE" diff "$WORK/r1/f_####.png" "$WORK/r2/f_####.png" --frames 1-4 --json
-check "sequence json summary" grep -q '^{"summary": true, "frames": 4, "pass": 3, .*"unreadable": 1' "$WORK/out.txt"
+check "sequence json: one document" python3 -c "
+import json, sys
+d = json.load(open('$WORK/out.txt'))
+s = d['summary']
+assert (s['frames'], s['pass'], s['unreadable'], s['exit_code'], s['failing_frames']) == (4, 3, 1, 4, [4]), s
+assert [f['frame'] for f in d['frames']] == [1, 2, 3, 4] and d['thresholds']['fail'] == 1e-6
+assert d['frames'][0]['max_values_a'] is not None and 'p95_error' in d['frames'][0]"
+expect_exit 2 "sequence json with a failing frame" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3 --json
+check "failing frames listed" python3 -c "
+import json; d = json.load(open('$WORK/out.txt')); assert d['summary']['failing_frames'] == [2], d['summary']"
+# Passing frames get their metrics too.
+expect_exit 2 "sequence text" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3
+check "metrics for every frame" [ "$(grep -c "Mean error" "$WORK/out.txt")" -eq 3 ]
+check "a passing frame's metrics" grep -q "^frame 1: Comparing" "$WORK/out.txt"
+# A --diff-image without '#' would be overwritten by every frame: refused.
+expect_exit 4 "sequence --diff-image without #" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3 --diff-image "$WORK/one.png"
+check "names the flag" grep -q "^ERROR: --diff-image: with --frames the path needs a run of '#'" "$WORK/err.txt"
+check "nothing written" [ ! -e "$WORK/one.png" ]
+# The diff image of RGBA frames shows the colour difference, opaque.
+expect_exit 2 "RGBA diff image" "$SPINDLE" diff "$WORK/r1/f_0002.exr" "$WORK/r3/f_0002.exr" --diff-image "$WORK/rgba_diff.png" --scale 20
+check "RGB only" bash -c "oiiotool --info '$WORK/rgba_diff.png' | grep -q '3 channel'"
+check "visible" bash -c "[ \"\$(oiiotool '$WORK/rgba_diff.png' --printstats | sed -n 's/^ *Stats Max: \([0-9]*\) .*/\1/p')\" -gt 50 ]"
+# An sRGB PNG against a linear EXR: the PNG is converted to linear first, and it says so.
+expect_exit 0 "PNG against EXR" "$SPINDLE" diff --fail 0.01 --failpercent 5 --warn 0.01 --warnpercent 5 "$WORK/r1/f_0001.png" "$WORK/r1/f_0001.exr"
+check "conversion said" grep -q "note: '$WORK/r1/f_0001.png' holds sRGB code values: converted to linear light and premultiplied by its alpha" "$WORK/out.txt"
 expect_exit 4 "--scale without --diff-image" "$SPINDLE" diff a.exr a.exr --scale 10
 check "scale message" grep -q "give --diff-image OUT with it" "$WORK/err.txt"
 finish

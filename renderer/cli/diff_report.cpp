@@ -1,0 +1,287 @@
+// The HTML report (diff_report.h): failed frames first, each with A, B (a button flips A
+// to B in place), the heat map of the colour difference and the alpha difference, the
+// metrics of the text report, and for sequences an SVG plot of the error over the frames.
+// Opened with #selftest the page checks itself and writes what it found into the DOM
+// (tests/cli/report_test.sh reads it with a headless browser).
+#include "cli/diff_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "spindle/error.h"
+#include "spindle/sequence/atomic_file.h"
+
+namespace spindle::cli {
+
+namespace {
+
+std::string html(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string num(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return "nan";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string verdictClass(DiffVerdict v) {
+  switch (v) {
+    case DiffVerdict::Pass: return "pass";
+    case DiffVerdict::Warn: return "warn";
+    default: return "fail";
+  }
+}
+
+std::string entryTitle(const DiffEntry& e) { return e.frame == kNoFrame ? std::string("Images") : "Frame " + std::to_string(e.frame); }
+std::string entryId(const DiffEntry& e) { return e.frame == kNoFrame ? std::string("image") : "frame-" + std::to_string(e.frame); }
+
+const char* kStyle = R"(
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #1e1f22; color: #ddd; }
+h1 { font-size: 20px; margin: 0 0 .3em; } h2 { font-size: 16px; margin: 0 0 .5em; }
+a { color: #8cf; } code { color: #eee; }
+.badge { display: inline-block; padding: 1px 8px; border-radius: 3px; font-weight: 600; color: #111; }
+.badge.pass { background: #6c6; } .badge.warn { background: #eb5; } .badge.fail { background: #e66; }
+.card { background: #2b2d31; border-left: 6px solid #6c6; margin: 1em 0; padding: .8em 1em; border-radius: 4px; }
+.card.warn { border-color: #eb5; } .card.fail { border-color: #e66; }
+.panels { display: flex; flex-wrap: wrap; gap: 10px; }
+figure { margin: 0; } figcaption { font-size: 12px; color: #aaa; }
+figure img { display: block; max-width: 420px; width: 100%; image-rendering: pixelated; background:
+  repeating-conic-gradient(#555 0 25%, #444 0 50%) 0 0 / 16px 16px; }
+table.metrics { border-collapse: collapse; margin: .5em 0; font-size: 13px; }
+table.metrics td { padding: 1px 10px 1px 0; } table.metrics td:first-child { color: #aaa; }
+.controls { margin: .8em 0; } .hidden { display: none; }
+button { background: #444; color: #eee; border: 1px solid #666; border-radius: 3px; padding: 2px 10px; cursor: pointer; }
+#plot svg { background: #26272b; }
+.note { color: #eb5; }
+)";
+
+// The page's own code: flipping A and B, the failed-only view, and the self-test.
+const char* kScript = R"(
+function flip(id) {
+  const img = document.getElementById(id + '-ab'), label = document.getElementById(id + '-ablabel');
+  const toB = img.dataset.shown !== 'b';
+  img.src = toB ? img.dataset.b : img.dataset.a;
+  img.dataset.shown = toB ? 'b' : 'a';
+  label.textContent = toB ? 'B' : 'A';
+}
+function failedOnly(on) {
+  for (const card of document.querySelectorAll('.card'))
+    card.classList.toggle('hidden', on && card.classList.contains('pass'));
+}
+function selfTest() {
+  const out = [];
+  let ok = true;
+  const imgs = [...document.querySelectorAll('img')];
+  const broken = imgs.filter(i => !(i.complete && i.naturalWidth > 0));
+  out.push('images: ' + (imgs.length - broken.length) + ' loaded, ' + broken.length + ' broken');
+  ok = ok && broken.length === 0;
+  const first = document.querySelector('img.ab');
+  if (first) {
+    const id = first.id.replace(/-ab$/, ''), a = first.getAttribute('src');
+    flip(id);
+    const flipped = first.getAttribute('src') === first.dataset.b && document.getElementById(id + '-ablabel').textContent === 'B';
+    flip(id);
+    const back = first.getAttribute('src') === a;
+    out.push('toggle: ' + (flipped && back && first.dataset.a !== first.dataset.b ? 'ok' : 'broken'));
+    ok = ok && flipped && back;
+  } else out.push('toggle: none');
+  const cards = [...document.querySelectorAll('.card')];
+  const failed = cards.filter(c => c.classList.contains('fail'));
+  out.push('cards: ' + cards.length + ', marked failed: ' + failed.map(c => c.id).join(' '));
+  failedOnly(true);
+  const shown = cards.filter(c => !c.classList.contains('hidden')).length;
+  failedOnly(false);
+  const passing = cards.filter(c => c.classList.contains('pass')).length;
+  out.push('failed-only view: ' + shown + ' of ' + cards.length + ' shown');
+  ok = ok && shown === cards.length - passing;
+  out.push('SELFTEST ' + (ok ? 'PASS' : 'FAIL'));
+  document.getElementById('selftest').textContent = out.join('\n');
+}
+window.addEventListener('load', () => { if (location.hash === '#selftest') selfTest(); });
+)";
+
+/// The error over the frames: mean, 95th percentile and max per frame, log scale.
+std::string plot(const DiffRun& run) {
+  const double W = 760, H = 220, left = 56, right = 12, top = 12, bottom = 34;
+  double hi = 1e-6;
+  for (const auto& e : run.entries) hi = std::max(hi, e.report.maxError);
+  const double lo = 1e-7, top10 = std::pow(10, std::ceil(std::log10(hi)));
+  auto yOf = [&](double v) {
+    const double l = std::log10(std::max(v, lo));
+    return top + (H - top - bottom) * (1 - (l - std::log10(lo)) / (std::log10(top10) - std::log10(lo)));
+  };
+  const size_t n = run.entries.size();
+  auto xOf = [&](size_t i) { return left + (W - left - right) * (n > 1 ? static_cast<double>(i) / static_cast<double>(n - 1) : 0.5); };
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(W) + "\" height=\"" + num(H) + "\" role=\"img\" aria-label=\"error over the frames\">";
+  for (double d = std::log10(lo); d <= std::log10(top10) + 1e-9; d += 1) {
+    const double y = yOf(std::pow(10, d));
+    s += "<line x1=\"" + num(left) + "\" x2=\"" + num(W - right) + "\" y1=\"" + num(y) + "\" y2=\"" + num(y) + "\" stroke=\"#3a3b40\"/>";
+    s += "<text x=\"" + num(left - 6) + "\" y=\"" + num(y + 4) + "\" fill=\"#999\" font-size=\"11\" text-anchor=\"end\">1e" + std::to_string(static_cast<int>(std::lround(d))) + "</text>";
+  }
+  const double fy = yOf(run.options.fail);
+  s += "<line x1=\"" + num(left) + "\" x2=\"" + num(W - right) + "\" y1=\"" + num(fy) + "\" y2=\"" + num(fy) + "\" stroke=\"#e66\" stroke-dasharray=\"4 3\"/>";
+  s += "<text x=\"" + num(W - right) + "\" y=\"" + num(fy - 3) + "\" fill=\"#e66\" font-size=\"11\" text-anchor=\"end\">--fail " + num(run.options.fail) + "</text>";
+  const char* colours[3] = {"#8cf", "#c9f", "#fc6"};
+  for (int k = 0; k < 3; ++k) {
+    std::string pts;
+    for (size_t i = 0; i < n; ++i) {
+      const DiffReport& r = run.entries[i].report;
+      const double v = k == 0 ? r.meanError : k == 1 ? r.p95Error : r.maxError;
+      pts += num(xOf(i)) + "," + num(yOf(v)) + " ";
+    }
+    s += "<polyline fill=\"none\" stroke=\"" + std::string(colours[k]) + "\" stroke-width=\"1.5\" points=\"" + pts + "\"/>";
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const DiffEntry& e = run.entries[i];
+    const std::string c = verdictClass(e.report.verdict);
+    s += "<a href=\"#" + entryId(e) + "\"><circle cx=\"" + num(xOf(i)) + "\" cy=\"" + num(yOf(e.report.maxError)) + "\" r=\"4\" fill=\"" +
+         (c == "pass" ? "#6c6" : c == "warn" ? "#eb5" : "#e66") + "\"><title>frame " + std::to_string(e.frame) + ": " +
+         verdictName(e.report.verdict) + ", max " + num(e.report.maxError) + "</title></circle></a>";
+    if (n <= 24 || i % ((n + 23) / 24) == 0)
+      s += "<text x=\"" + num(xOf(i)) + "\" y=\"" + num(H - bottom + 16) + "\" fill=\"#999\" font-size=\"11\" text-anchor=\"middle\">" +
+           std::to_string(e.frame) + "</text>";
+  }
+  s += "<text x=\"" + num(left) + "\" y=\"" + num(H - 4) + "\" fill=\"#8cf\" font-size=\"11\">mean</text>"
+       "<text x=\"" + num(left + 50) + "\" y=\"" + num(H - 4) + "\" fill=\"#c9f\" font-size=\"11\">95th percentile</text>"
+       "<text x=\"" + num(left + 160) + "\" y=\"" + num(H - 4) + "\" fill=\"#fc6\" font-size=\"11\">max (dots: verdict)</text>";
+  return s + "</svg>";
+}
+
+/// The heat map's scale (image_diff.h, heatLevel), as the module draws it.
+std::string legend() {
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"340\" height=\"34\"><defs><linearGradient id=\"heat\">"
+                  "<stop offset=\"0\" stop-color=\"#3b0d73\"/><stop offset=\"0.375\" stop-color=\"#bf1a59\"/>"
+                  "<stop offset=\"0.625\" stop-color=\"#fa730d\"/><stop offset=\"0.875\" stop-color=\"#fce633\"/>"
+                  "<stop offset=\"1\" stop-color=\"#ffffff\"/></linearGradient></defs>"
+                  "<rect x=\"10\" y=\"2\" width=\"16\" height=\"14\" fill=\"#000\" stroke=\"#666\"/>"
+                  "<text x=\"18\" y=\"30\" fill=\"#999\" font-size=\"10\" text-anchor=\"middle\">0</text>"
+                  "<rect x=\"40\" y=\"2\" width=\"280\" height=\"14\" fill=\"url(#heat)\"/>";
+  for (int k = 0; k <= 4; ++k)
+    s += "<text x=\"" + std::to_string(40 + 70 * k) + "\" y=\"30\" fill=\"#999\" font-size=\"10\" text-anchor=\"middle\">" +
+         (k == 4 ? std::string("\xe2\x89\xa5 1") : "1e-" + std::to_string(4 - k)) + "</text>";
+  return s + "</svg>";
+}
+
+std::string metricsTable(const DiffEntry& e, const DiffOptions& o) {
+  const DiffReport& r = e.report;
+  auto row = [](const std::string& k, const std::string& v) { return "<tr><td>" + k + "</td><td>" + v + "</td></tr>"; };
+  std::string s = "<table class=\"metrics\">";
+  s += row("A", "<code>" + html(e.a) + "</code>") + row("B", "<code>" + html(e.b) + "</code>");
+  if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) return s + row("why", html(r.message)) + "</table>";
+  std::string channels;
+  for (const auto& c : r.channels) channels += (channels.empty() ? "" : ", ") + c;
+  const double n = static_cast<double>(r.pixels);
+  s += row("channels", html(channels) + " (" + std::to_string(r.width) + "x" + std::to_string(r.height) + ")");
+  s += row("mean / RMS error", num(r.meanError) + " / " + num(r.rmsError));
+  s += row("peak SNR", num(r.psnr) + " dB");
+  s += row("95th percentile", num(r.p95Error));
+  std::string va, vb;
+  for (size_t i = 0; i < r.maxValuesA.size(); ++i) va += (i ? ", " : "") + num(r.maxValuesA[i]), vb += (i ? ", " : "") + num(r.maxValuesB[i]);
+  s += row("max error", r.maxError > 0 ? num(r.maxError) + " at (" + std::to_string(r.maxX) + ", " + std::to_string(r.maxY) + ", " +
+                                             html(r.maxChannel) + "): " + va + " vs " + vb
+                                       : std::string("0: identical"));
+  if (r.hasColour) s += row("colour (RGB) mean / max", num(r.colourMeanError) + " / " + num(r.colourMaxError));
+  if (r.hasAlpha) s += row("alpha (A) mean / max", num(r.alphaMeanError) + " / " + num(r.alphaMaxError));
+  s += row("over --warn " + num(o.warn), std::to_string(r.warnPixels) + " pixels (" + num(100 * static_cast<double>(r.warnPixels) / n) + "%)");
+  s += row("over --fail " + num(o.fail), std::to_string(r.failPixels) + " pixels (" + num(100 * static_cast<double>(r.failPixels) / n) + "%)");
+  if (o.perceptual) s += row("perceptual test", std::to_string(r.perceptualFailures) + " pixels failed");
+  if (r.nonFiniteMismatches || r.nonFiniteMatches)
+    s += row("NaN / infinity", std::to_string(r.nonFiniteMismatches) + " in one image only, " + std::to_string(r.nonFiniteMatches) +
+                                   " in both; first at (" + std::to_string(r.firstNonFiniteX) + ", " + std::to_string(r.firstNonFiniteY) + ", " +
+                                   html(r.firstNonFiniteChannel) + ")");
+  if (!r.conversion.empty()) s += row("note", "<span class=\"note\">" + html(r.conversion) + "</span>");
+  return s + "</table>";
+}
+
+std::string card(const DiffEntry& e, const DiffOptions& o) {
+  const std::string id = entryId(e), c = verdictClass(e.report.verdict);
+  std::string s = "<section class=\"card " + c + "\" id=\"" + id + "\"><h2>" + entryTitle(e) + " <span class=\"badge " + c + "\">" +
+                  verdictName(e.report.verdict) + "</span></h2>" + metricsTable(e, o);
+  const DiffReport& r = e.report;
+  if (r.verdict != DiffVerdict::Mismatch && r.verdict != DiffVerdict::Unreadable && r.reportImagesError.empty()) {
+    const std::string p = html(e.images);
+    s += "<div class=\"panels\">";
+    s += "<figure><img class=\"ab\" id=\"" + id + "-ab\" src=\"" + p + "a.png\" data-a=\"" + p + "a.png\" data-b=\"" + p +
+         "b.png\" data-shown=\"a\" alt=\"A or B\" onclick=\"flip('" + id + "')\"><figcaption><button onclick=\"flip('" + id +
+         "')\">flip A/B</button> showing <b id=\"" + id + "-ablabel\">A</b> (click the image to flip)</figcaption></figure>";
+    s += "<figure><img src=\"" + p + "b.png\" alt=\"B\"><figcaption>B</figcaption></figure>";
+    s += "<figure><img src=\"" + p + "heat.png\" alt=\"colour difference\"><figcaption>colour difference, max |&Delta;| of R, G, B "
+         "(scale above)</figcaption></figure>";
+    if (r.hasAlpha && r.alphaMaxError > 0)
+      s += "<figure><img src=\"" + p + "alpha.png\" alt=\"alpha difference\"><figcaption>alpha difference |&Delta;A| (white = 1)</figcaption></figure>";
+    else if (r.hasAlpha) s += "<figure><figcaption>alpha (A): identical</figcaption></figure>";
+    s += "</div>";
+  }
+  return s + "</section>\n";
+}
+
+}  // namespace
+
+void writeDiffReport(const std::string& dir, const DiffRun& run) {
+  const DiffVerdict worst = static_cast<DiffVerdict>(run.worst());
+  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Spindle diff: " +
+                     std::string(verdictName(worst)) + "</title><style>" + kStyle + "</style></head><body>\n";
+  page += "<h1>Spindle diff <span class=\"badge " + verdictClass(worst) + "\" id=\"verdict\">" + verdictName(worst) + "</span></h1>\n";
+  page += "<p><code>" + html(run.a) + "</code> against <code>" + html(run.b) + "</code>";
+  if (run.sequence()) page += ", frames " + html(run.frames);
+  page += "</p>\n<p id=\"summary\">";
+  const int pass = run.count(DiffVerdict::Pass), n = static_cast<int>(run.entries.size());
+  if (pass == n) {
+    bool identical = true;
+    for (const auto& e : run.entries) identical &= e.report.maxError == 0 && e.report.nonFiniteMismatches == 0;
+    page += identical ? (run.sequence() ? "All " + std::to_string(n) + " frames are identical." : std::string("The images are identical."))
+                      : (run.sequence() ? "All " + std::to_string(n) + " frames pass." : std::string("The images pass."));
+  } else {
+    page += std::to_string(n - pass) + " of " + std::to_string(n) + (run.sequence() ? " frames" : " comparison") + " did not pass: " +
+            std::to_string(run.count(DiffVerdict::Fail)) + " fail, " + std::to_string(run.count(DiffVerdict::Warn)) + " warn, " +
+            std::to_string(run.count(DiffVerdict::Mismatch)) + " mismatch, " + std::to_string(run.count(DiffVerdict::Unreadable)) +
+            " unreadable. Failed frames come first.";
+  }
+  const DiffOptions& o = run.options;
+  page += "</p>\n<p>Thresholds (in the images' own values: linear light for EXR, code value / 255 for PNG): a value fails past " +
+          num(o.fail) + (o.failRelative > 0 ? " and " + num(o.failRelative) + " relative" : std::string()) + ", an image when more than " +
+          num(o.failPercent) + "% of its pixels fail" + (std::isfinite(o.hardFail) ? " or any error passes " + num(o.hardFail) : std::string()) +
+          (o.allowFailures ? " (" + std::to_string(o.allowFailures) + " failing pixels allowed)" : std::string()) + "; warnings past " +
+          num(o.warn) + " on more than " + num(o.warnPercent) + "%" + (std::isfinite(o.hardWarn) ? " or any error past " + num(o.hardWarn) : std::string()) +
+          ". Metrics in <a href=\"report.json\">report.json</a>.</p>\n";
+  page += "<p>Heat map of the colour difference: " + legend() + "</p>\n";
+  if (run.sequence()) page += "<div id=\"plot\">" + plot(run) + "</div>\n";
+  page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
+          "failed only (hide passing frames)</label></div>\n";
+  std::vector<const DiffEntry*> order;
+  for (const auto& e : run.entries) order.push_back(&e);
+  std::stable_sort(order.begin(), order.end(), [](const DiffEntry* x, const DiffEntry* y) {
+    return static_cast<int>(x->report.verdict) > static_cast<int>(y->report.verdict);
+  });
+  for (const DiffEntry* e : order) page += card(*e, o);
+  page += "<pre id=\"selftest\"></pre>\n<script>" + std::string(kScript) + "</script>\n</body></html>\n";
+
+  const std::filesystem::path d(dir);
+  for (const auto& file : {std::pair<std::string, std::string>{"report.json", runJson(run) + "\n"}, {"index.html", page}}) {
+    const std::string path = (d / file.first).string();
+    const std::string& text = file.second;
+    writeAtomically(path, [&](const std::string& tmp) {
+      std::FILE* f = std::fopen(tmp.c_str(), "wb");
+      if (!f) throw RenderError("cannot write '" + path + "'");
+      const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+      if (std::fclose(f) != 0 || !ok) throw RenderError("cannot write '" + path + "'");
+    });
+  }
+}
+
+}  // namespace spindle::cli
