@@ -12,8 +12,8 @@ cd "$(dirname "$0")/.."
 # (idiff for side-by-side checks, Slurm and munge for the farm test, clang and its
 # sanitizer and libFuzzer runtimes for the second build).
 BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev libpng-dev libdeflate-dev
-                libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev)
-TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps clang-14 libclang-rt-14-dev)
+                libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev fonts-dejavu-core)
+TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps clang-14 libclang-rt-14-dev chromium ffmpeg)
 
 install_missing() {
   local missing=()
