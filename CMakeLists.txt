@@ -83,6 +83,8 @@ add_library(spindle_core STATIC
   renderer/sequence/stats_file.cpp
   renderer/sequence/frame_metadata.cpp
   renderer/scene/path_map.cpp
+  renderer/preview/preview.cpp
+  renderer/preview/ffmpeg_movie.cpp
 )
 set(SPINDLE_CORE_DEFINITIONS SPINDLE_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_include_directories(spindle_core PUBLIC include PRIVATE renderer)
@@ -136,7 +138,8 @@ function(spindle_module target file)
   target_compile_definitions(${target} PRIVATE ${SPINDLE_CORE_DEFINITIONS})
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
-spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/sequence/atomic_file.cpp)
+spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/image/oiio_preview.cpp
+               renderer/sequence/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)
 target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)
@@ -149,7 +152,8 @@ add_executable(spindle
   renderer/cli/signals.cpp
   renderer/cli/diff_command.cpp
   renderer/cli/diff_json.cpp
-  renderer/cli/diff_report.cpp)
+  renderer/cli/diff_report.cpp
+  renderer/cli/preview_command.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
 add_dependencies(spindle spindle_oiio spindle_exr_dwa)

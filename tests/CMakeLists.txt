@@ -32,12 +32,12 @@ add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_sym
 set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render farm diff startup film report)
+foreach(cli_test transforms render farm diff startup film report preview)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()
 set_tests_properties(cli_farm PROPERTIES TIMEOUT 300)
-set_tests_properties(cli_diff cli_film cli_report PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(cli_diff cli_film cli_report cli_preview PROPERTIES SKIP_RETURN_CODE 77)
 
 # A real one-node Slurm cluster (root only; skipped where Slurm can't be installed).
 add_test(NAME farm_slurm

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "spindle/preview/preview.h"
 #include "spindle/scene/scene.h"
 
 namespace spindle::cli {
@@ -32,6 +33,7 @@ struct RenderArgs {
   std::string embreeConfig;    // empty = RenderOptions' pinned default
   std::string shadingIsa = "auto";
   int tileSize = 16;
+  std::string preview;         // --preview OUT: a contact sheet, GIF or movie of the run's frames; empty = none
 };
 
 int runRender(const RenderArgs& args);
@@ -54,6 +56,17 @@ struct DiffArgs {
 };
 
 int runDiff(const DiffArgs& args);
+
+struct PreviewArgs {
+  std::string pattern;                // frames with a run of '#'
+  std::optional<std::string> frames;  // none: every frame on disk
+  std::string output;                 // .png, .gif, .mp4
+  double fps = 24;
+  int columns = 0, width = 0;
+};
+int runPreview(const PreviewArgs& args);
+/// The line on stderr that says what a preview holds and where it went.
+void printPreview(const PreviewSummary& summary, const std::string& output);
 int runValidate(const std::string& scene, const std::string& pathMap);
 
 /// Loads `scene` through the path mapping rules in `pathMap` (none when empty): the scene

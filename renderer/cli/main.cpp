@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--shading-isa", render.shadingIsa,
                          "Build of Spindle's kernels: auto (default), baseline, avx2 or avx512; all give the same bits");
   renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)");
+  renderCmd->add_option("--preview", render.preview,
+                        "After the frames: a contact sheet (.png), GIF (.gif) or movie (.mp4) of them at the scene's fps");
   framesOpt->excludes(singleOpt);
 
   cli::DiffArgs diff;
@@ -103,6 +105,16 @@ int main(int argc, char** argv) {
   diffCmd->add_option("--report", diff.report, "Write an HTML report (index.html, report.json, images) into this folder");
   diffCmd->add_flag("--json", diff.json, "Machine-readable report: one JSON document");
 
+  cli::PreviewArgs preview;
+  auto* previewCmd = app.add_subcommand("preview", "A contact sheet (.png), animated GIF (.gif) or movie (.mp4) of rendered frames");
+  previewCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  previewCmd->add_option("pattern", preview.pattern, "Frames: a path with a run of # (EXR or PNG)")->required();
+  previewCmd->add_option("--frames", preview.frames, "Frames: 12, 1-48, 1-48:2 (default: every frame on disk)");
+  previewCmd->add_option("-o,--output", preview.output, "sheet.png, anim.gif or movie.mp4")->required();
+  previewCmd->add_option("--fps", preview.fps, "GIF and movie frame rate (default 24; a GIF stores round(100/fps) hundredths)");
+  previewCmd->add_option("--columns", preview.columns, "Contact sheet columns (default up to 8)");
+  previewCmd->add_option("--width", preview.width, "Thumbnail width of a sheet (default up to 200); frame width of a GIF or movie");
+
   try {
     app.parse(argc, argv);
     if (singleOpt->count()) render.frames = single;
@@ -118,7 +130,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // One line, the last: it says why (the farm's contract), and where help is.
     const char* sub = diffCmd->parsed() ? "diff" : renderCmd->parsed() ? "render" : validate->parsed() ? "validate"
-                      : transformsCmd->parsed() ? "transforms" : nullptr;
+                      : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview" : nullptr;
     cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
     if (diffCmd->parsed()) return static_cast<int>(DiffVerdict::Unreadable);
@@ -131,6 +143,7 @@ int main(int argc, char** argv) {
     if (*renderCmd) return cli::runRender(render);
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);
+    if (*previewCmd) return cli::runPreview(preview);
   } catch (const std::bad_alloc& e) {
     cli::printError("out of memory (another machine, or this one later, may have enough: exit 75 asks to run again)");
     return exitCodeFor(e);

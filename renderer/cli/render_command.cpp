@@ -1,6 +1,7 @@
 // `spindle render`: the command line's side of a sequence (sequence.h): its arguments
 // checked and turned into a plan, a dry run printed, or the run with progress on the
 // console and the exit code the sequence ends with.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,8 @@
 #include "cli/signals.h"
 #include "spindle/image/image_io.h"
 #include "spindle/scene/frame_spec.h"
+#include "spindle/preview/preview.h"
+#include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
 #include "spindle/trace/renderer.h"
 #include "support/json.h"
@@ -178,6 +181,19 @@ int renderWithArgs(const RenderArgs& args) {
   request.statsFile = a.statsFile;
   request.sceneName = a.scene;
   const SequencePlan plan = planSequence(request);
+  // --preview: what can be checked now is checked now (the output's type, ffmpeg), not
+  // after an hour of frames.
+  PreviewOptions preview;
+  if (!a.preview.empty()) {
+    const bool png = std::find(plan.formats.begin(), plan.formats.end(), ImageFormat::Png) != plan.formats.end();
+    preview.pattern = patternForFormat(request.pattern, png ? ImageFormat::Png : plan.formats[0]);
+    std::vector<int> planned;
+    for (const PlannedFrame& f : plan.frames) planned.push_back(f.frame);
+    preview.frames = planned;
+    preview.output = a.preview;
+    preview.fps = scene.fps;
+    checkPreview(preview);
+  }
   for (ImageFormat f : plan.formats) prepareWriter(f, scene.render);
   // Every folder the run writes to must be writable before any frame renders: one error,
   // exit 2, instead of one per frame after each has rendered. A dry run creates nothing.
@@ -201,7 +217,15 @@ int renderWithArgs(const RenderArgs& args) {
   requests.finish = &finishRequested();
   requests.stopExitCode = [] { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; };
   requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
-  return runSequence(plan, scene, renderer, console, requests).exitCode;
+  const SequenceResult result = runSequence(plan, scene, renderer, console, requests);
+  if (a.preview.empty()) return result.exitCode;
+  if (result.exitCode != kExitOk) {
+    std::fprintf(stderr, "preview: not written, the run did not end with every frame on disk\n");
+    return result.exitCode;
+  }
+  // OpenImageIO is loaded only now, after the frames.
+  printPreview(writePreview(preview), preview.output);
+  return kExitOk;
 }
 
 }  // namespace

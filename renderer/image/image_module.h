@@ -1,8 +1,9 @@
 #pragma once
 // The image module, spindle-oiio.so (module_loader.h): OpenImageIO reads any image and
-// compares images. Debian's OpenImageIO pulls in some 260 shared libraries, 0.3 s and
-// 130 MiB at start-up: only `spindle diff` (and tests reading frames back) load it.
+// compares images, and makes previews. Debian's OpenImageIO pulls in some 260 shared libraries, 0.3 s and
+// 130 MiB at start-up: only `spindle diff`, `spindle preview`, `render --preview` (and tests reading frames back) load it.
 #include "image/module_loader.h"
+#include "image/preview_job.h"
 #include "spindle/image/image_diff.h"
 #include "spindle/image/image_io.h"
 
@@ -14,10 +15,11 @@ inline constexpr int kAbiVersion = 3;  // 2: ModuleStatus carries an error numbe
 
 struct Api {
   modules::ModuleHeader header;
-  size_t imageDataSize, diffOptionsSize, diffReportSize;  ///< as the module was built
+  size_t imageDataSize, diffOptionsSize, diffReportSize, previewJobSize, previewMadeSize;  ///< as the module was built
   modules::ModuleStatus (*readImage)(const std::string& path, ImageData& out);
   modules::ModuleStatus (*diffImages)(const std::string& pathA, const std::string& pathB, const DiffOptions& options,
                                       DiffReport& out);
+  modules::ModuleStatus (*makePreview)(const PreviewJob& job, PreviewMade& out);
 };
 
 /// The module's functions, loading it on first use; throws ModuleError when it cannot.
@@ -25,7 +27,7 @@ inline const Api& get() {
   const auto& api = *static_cast<const Api*>(
       modules::load(kFileName, kEntryPoint, kAbiVersion, sizeof(Api), "OpenImageIO, which reading images needs"));
   if (api.imageDataSize != sizeof(ImageData) || api.diffOptionsSize != sizeof(DiffOptions) ||
-      api.diffReportSize != sizeof(DiffReport))
+      api.diffReportSize != sizeof(DiffReport) || api.previewJobSize != sizeof(PreviewJob) || api.previewMadeSize != sizeof(PreviewMade))
     throw ModuleError(std::string(kFileName) + " was built from other Spindle sources (rebuild both)");
   return api;
 }

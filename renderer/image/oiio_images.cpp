@@ -19,6 +19,8 @@
 
 namespace spindle {
 
+PreviewMade makePreview(const PreviewJob& job);  // oiio_preview.cpp
+
 namespace {
 
 ImageData readImageWithOiio(const std::string& path) {
@@ -325,8 +327,13 @@ modules::ModuleStatus diffImagesEntry(const std::string& a, const std::string& b
   return modules::guarded([&] { out = diffWithOiio(a, b, o); });
 }
 
-const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion), sizeof(ImageData),
-                                sizeof(DiffOptions), sizeof(DiffReport), &readImageEntry, &diffImagesEntry};
+modules::ModuleStatus previewEntry(const PreviewJob& job, PreviewMade& out) {
+  return modules::guarded([&] { out = makePreview(job); });
+}
+
+const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion),
+                                sizeof(ImageData), sizeof(DiffOptions), sizeof(DiffReport), sizeof(PreviewJob), sizeof(PreviewMade),
+                                &readImageEntry, &diffImagesEntry, &previewEntry};
 
 }  // namespace
 

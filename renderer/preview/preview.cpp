@@ -1,0 +1,127 @@
+// writePreview (preview.h): which frames, which kind, then the image module does the
+// pictures and, for a movie, ffmpeg the encoding.
+#include "spindle/preview/preview.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "image/image_module.h"
+#include "preview/ffmpeg_movie.h"
+#include "spindle/error.h"
+#include "spindle/sequence/output_path.h"
+
+namespace spindle {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+enum class Kind { Sheet, Gif, Movie };
+
+Kind kindOf(const std::string& output) {
+  std::string ext = fs::path(output).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".png") return Kind::Sheet;
+  if (ext == ".gif") return Kind::Gif;
+  if (ext == ".mp4") return Kind::Movie;
+  throw UsageError("preview output '" + output + "': name a .png (contact sheet), .gif or .mp4");
+}
+
+/// Where the labels' font is: Debian's fonts-dejavu-core.
+std::string labelFont() {
+  for (const char* f : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/dejavu/DejaVuSans.ttf"})
+    if (access(f, R_OK) == 0) return f;
+  throw ModuleError("a contact sheet's labels need the DejaVu Sans font (Debian package 'fonts-dejavu-core'), not found in /usr/share/fonts");
+}
+
+}  // namespace
+
+int gifDelayFor(double fps) { return std::max(1, static_cast<int>(std::lround(100.0 / fps))); }
+
+std::vector<int> framesOnDisk(const std::string& pattern) {
+  const fs::path p(pattern);
+  const std::string name = p.filename().string();
+  if (!hasFramePlaceholder(name)) throw UsageError("'" + pattern + "': the frame number's run of '#' must be in the file name");
+  const size_t first = name.find('#');
+  const std::string prefix = name.substr(0, first);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::set<int> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.compare(0, prefix.size(), prefix) != 0) continue;
+    size_t i = prefix.size(), j = i + (i < n.size() && n[i] == '-');
+    while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
+    if (j == i || j - i > 9) continue;
+    const int frame = std::stoi(n.substr(i, j - i));
+    if (expandOutputPattern(name, frame) == n && it->is_regular_file(ec)) found.insert(frame);
+  }
+  if (ec) throw InputError("cannot list '" + dir.string() + "': " + ec.message());
+  return {found.begin(), found.end()};
+}
+
+void checkPreview(const PreviewOptions& o) {
+  const Kind kind = kindOf(o.output);
+  if (!hasFramePlaceholder(o.pattern)) throw UsageError("preview: '" + o.pattern + "' needs a run of '#' for the frame number");
+  if (hasFramePlaceholder(o.output)) throw UsageError("preview output '" + o.output + "': one file, no '#'");
+  if (!(o.fps > 0) || !std::isfinite(o.fps) || o.fps > 100) throw UsageError("--fps must be in (0, 100]");
+  if (o.columns < 0 || o.width < 0 || o.width > 16384) throw UsageError("--columns and --width must be positive");
+  if (kind == Kind::Movie && findFfmpeg().empty())
+    throw ModuleError("an .mp4 preview needs the ffmpeg executable (Debian package 'ffmpeg'), not found on PATH");
+  if (kind == Kind::Sheet) labelFont();
+}
+
+PreviewSummary writePreview(const PreviewOptions& o) {
+  checkPreview(o);
+  const Kind kind = kindOf(o.output);
+  PreviewJob job;
+  job.frames = o.frames ? *o.frames : framesOnDisk(o.pattern);
+  if (job.frames.empty()) throw InputError("preview: no frames on disk match '" + o.pattern + "'");
+  for (int f : job.frames) {
+    job.files.push_back(expandOutputPattern(o.pattern, f));
+    std::error_code ec;
+    if (!fs::is_regular_file(job.files.back(), ec))
+      throw InputError("preview: frame " + std::to_string(f) + " ('" + job.files.back() + "') does not exist");
+  }
+  job.width = o.width;
+  job.columns = o.columns;
+  job.gifDelay = gifDelayFor(o.fps);
+  PreviewSummary summary;
+  summary.frames = static_cast<int>(job.frames.size());
+  const fs::path parent = fs::path(o.output).parent_path();
+  if (!parent.empty()) fs::create_directories(parent);
+  const auto& api = image_module::get();
+  PreviewMade made;
+  if (kind == Kind::Movie) {
+    // The frames as PNGs in a temporary folder beside the output, removed whatever happens.
+    std::string dir = ((parent.empty() ? fs::path(".") : parent) / ".spindle-preview-XXXXXX").string();
+    if (!mkdtemp(dir.data())) throw RenderError("cannot make a temporary folder beside '" + o.output + "'");
+    struct Remove {
+      std::string d;
+      ~Remove() {
+        std::error_code ec;
+        fs::remove_all(d, ec);
+      }
+    } remove{dir};
+    job.kind = PreviewJob::PngFrames;
+    job.output = dir;
+    modules::rethrow(api.makePreview(job, made));
+    encodeMovie(dir, o.fps, o.output);
+    summary.kind = "MP4";
+  } else {
+    job.kind = kind == Kind::Gif ? PreviewJob::Gif : PreviewJob::ContactSheet;
+    if (kind == Kind::Sheet) job.font = labelFont();
+    job.output = o.output;
+    modules::rethrow(api.makePreview(job, made));
+    summary.kind = kind == Kind::Gif ? "GIF" : "contact sheet";
+    if (kind == Kind::Gif) summary.gifDelay = job.gifDelay;
+  }
+  summary.width = made.width, summary.height = made.height, summary.columns = made.columns, summary.rows = made.rows;
+  return summary;
+}
+
+}  // namespace spindle
