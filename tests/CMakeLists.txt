@@ -49,6 +49,10 @@ add_test(NAME golden_images
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/golden-failures)
 
+# The golden test's own behaviour on a tree with a broken scene, a change and an orphan.
+add_test(NAME golden_selftest
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_selftest.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
+
 # Benchmarks (not tests): tests/bench/bench.sh runs them.
 add_executable(spindle_embree_floor bench/embree_floor.cpp)
 target_include_directories(spindle_embree_floor PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
