@@ -8,9 +8,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# Debian 12 packages: build tools and libraries, then what the test suite drives
-# (idiff for side-by-side checks, Slurm and munge for the farm test, clang and its
-# sanitizer and libFuzzer runtimes for the second build).
+# Debian 12 packages: build tools and libraries (and the font of contact sheets' labels),
+# then what the test suite drives (idiff for side-by-side checks, Slurm and munge for the
+# farm test, clang and its sanitizer and libFuzzer runtimes for the second build,
+# chromium to open the diff report headless, ffmpeg for .mp4 previews).
 BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev libpng-dev libdeflate-dev
                 libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev fonts-dejavu-core)
 TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps clang-14 libclang-rt-14-dev chromium ffmpeg)
