@@ -46,8 +46,11 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
   const DiffReport& r = e.report;
   if (e.frame != kNoFrame) std::printf("frame %d: ", e.frame);
   std::printf("Comparing \"%s\" and \"%s\"\n", e.a.c_str(), e.b.c_str());
+  // A sequence's frame ends with "frame N: VERDICT", as it did when passing frames printed
+  // only that line.
+  const std::string verdict = (e.frame != kNoFrame ? "frame " + std::to_string(e.frame) + ": " : std::string()) + verdictName(r.verdict);
   if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) {
-    std::printf("  %s\n%s\n", r.message.c_str(), verdictName(r.verdict));
+    std::printf("  %s\n%s\n", r.message.c_str(), verdict.c_str());
     return;
   }
   if (!r.conversion.empty()) std::printf("  note: %s\n", r.conversion.c_str());
@@ -82,7 +85,7 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
     std::printf("  %llu values are NaN or infinite at the same place in both images (first at %s)%s\n",
                 static_cast<unsigned long long>(r.nonFiniteMatches), first.c_str(),
                 o.nanMatch ? ": matched (--nan-match)" : ": a failure unless --nan-match");
-  std::printf("%s\n", verdictName(r.verdict));
+  std::printf("%s\n", verdict.c_str());
 }
 
 int diff(const DiffArgs& a);

@@ -127,6 +127,7 @@ import json; d = json.load(open('$WORK/out.txt')); assert d['summary']['failing_
 expect_exit 2 "sequence text" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3
 check "metrics for every frame" [ "$(grep -c "Mean error" "$WORK/out.txt")" -eq 3 ]
 check "a passing frame's metrics" grep -q "^frame 1: Comparing" "$WORK/out.txt"
+check "each frame ends with its verdict" bash -c "grep -qx 'frame 1: PASS' '$WORK/out.txt' && grep -qx 'frame 2: FAILURE' '$WORK/out.txt'"
 # A --diff-image without '#' would be overwritten by every frame: refused.
 expect_exit 4 "sequence --diff-image without #" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3 --diff-image "$WORK/one.png"
 check "names the flag" grep -q "^ERROR: --diff-image: with --frames the path needs a run of '#'" "$WORK/err.txt"
