@@ -140,7 +140,11 @@ int diff(const DiffArgs& a) {
     throw UsageError("--diff-image: with --frames the path needs a run of '#' for the frame number (e.g. 'diff/d_####.png'): "
                      "one file would be overwritten by every frame");
   if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: '#' names a sequence: give --frames");
-  if (!a.report.empty()) std::filesystem::create_directories(std::filesystem::path(a.report) / "images");
+  if (!a.report.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(a.report) / "images", ec);
+    if (ec) throw UsageError("--report: cannot make the folder '" + a.report + "/images': " + ec.message());
+  }
 
   std::vector<int> frames = {kNoFrame};
   if (sequence) run.frames = *a.frames, frames = parseFrameSpec(*a.frames);

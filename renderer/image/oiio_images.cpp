@@ -190,9 +190,9 @@ OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const D
     double e = 0;
     bool bad = false;
     for (int c : use) {
-      const double d = std::abs(ia[c] - ib[c]);
-      if (!std::isfinite(d)) bad = !(std::isnan(ia[c]) && std::isnan(ib[c]));
-      else e = std::max(e, d);
+      const float x = ia[c], y = ib[c];
+      if (std::isfinite(x) && std::isfinite(y)) e = std::max(e, static_cast<double>(std::abs(x - y)));
+      else bad |= !((std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y));
     }
     float rgb[3];
     if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite against another value: cyan
