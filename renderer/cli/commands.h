@@ -44,11 +44,11 @@ void reportFailedStart(const std::string& progress, const std::string& message, 
 struct DiffArgs {
   std::string a, b;        // files, or patterns with # when frames is given
   std::optional<std::string> frames;  // compare a sequence frame by frame
-  std::string channels;    // comma list; empty = all
+  std::optional<std::string> channels;  // comma list; none = all
   bool json = false;
   double fail = 1e-6, failRelative = 0, failPercent = 0, hardFail = -1;
   double warn = 1e-6, warnRelative = 0, warnPercent = 0, hardWarn = -1;
-  std::uint64_t allowFailures = 0;
+  long long allowFailures = 0;
   bool nanMatch = false, perceptual = false;
   std::string diffImage;   // with # for sequences
   double scale = 1;
@@ -56,6 +56,8 @@ struct DiffArgs {
 };
 
 int runDiff(const DiffArgs& args);
+/// diff --json's document for a command line it refused (exit 4).
+void printDiffUsageJson(const std::string& message);
 
 struct PreviewArgs {
   std::string pattern;                // frames with a run of '#'

@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/diff_report.h"
 #include "cli/diff_results.h"
+#include "support/json.h"
 #include "spindle/error.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
@@ -77,14 +78,18 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
   if (o.perceptual)
     std::printf("  %llu pixels (%s%%) failed the perceptual test\n", static_cast<unsigned long long>(r.perceptualFailures),
                 fmt(100.0 * static_cast<double>(r.perceptualFailures) / n).c_str());
-  const std::string first = at(r.firstNonFiniteX, r.firstNonFiniteY, r.firstNonFiniteChannel);
+  const auto& mis = r.firstNonFiniteMismatch;
+  const auto& same = r.firstNonFiniteMatch;
   if (r.nonFiniteMismatches)
-    std::printf("  %llu values are NaN or infinite in one image only (first non-finite value at %s)\n",
-                static_cast<unsigned long long>(r.nonFiniteMismatches), first.c_str());
+    std::printf("  %llu values are NaN or infinite in one image only, or another infinity (first at %s)\n",
+                static_cast<unsigned long long>(r.nonFiniteMismatches), at(mis.x, mis.y, mis.channel).c_str());
   if (r.nonFiniteMatches)
     std::printf("  %llu values are NaN or infinite at the same place in both images (first at %s)%s\n",
-                static_cast<unsigned long long>(r.nonFiniteMatches), first.c_str(),
-                o.nanMatch ? ": matched (--nan-match)" : ": a failure unless --nan-match");
+                static_cast<unsigned long long>(r.nonFiniteMatches), at(same.x, same.y, same.channel).c_str(),
+                o.nanMatch ? ": matched (--nan-match)"
+                : same.channel == "Z" ? ": a failure unless --nan-match (a depth pass holds +inf where no surface is)"
+                                      : ": a failure unless --nan-match");
+  if (r.nonFiniteMismatches || r.nonFiniteMatches) std::printf("  (mean, RMS and PSNR are of the finite values)\n");
   std::printf("%s\n", verdict.c_str());
 }
 
@@ -102,8 +107,15 @@ int runDiff(const DiffArgs& a) {
   } catch (const UsageError& e) {
     // 0-3 are verdicts: no comparison was made.
     printError(e.what());
+    if (a.json) printDiffUsageJson(e.what());
     return static_cast<int>(DiffVerdict::Unreadable);
   }
+}
+
+void printDiffUsageJson(const std::string& message) {
+  std::printf("{\"verdict\": \"UNREADABLE\", \"exit_code\": %d, \"message\": %s}\n", static_cast<int>(DiffVerdict::Unreadable),
+              json::string(message).c_str());
+  std::fflush(stdout);
 }
 
 namespace {
@@ -121,12 +133,19 @@ int diff(const DiffArgs& a) {
   o.warnRelative = a.warnRelative;
   o.warnPercent = a.warnPercent;
   o.hardWarn = a.hardWarn >= 0 ? a.hardWarn : std::numeric_limits<double>::infinity();
-  o.allowFailures = a.allowFailures;
+  if (a.allowFailures < 0) throw UsageError("--allowfailures must be >= 0 (got " + std::to_string(a.allowFailures) + ")");
+  o.allowFailures = static_cast<std::uint64_t>(a.allowFailures);
   o.nanMatch = a.nanMatch;
   o.perceptual = a.perceptual;
-  o.channels = run.channels = splitList(a.channels);
+  if (a.channels) {
+    o.channels = run.channels = splitList(*a.channels);
+    if (o.channels.empty()) throw UsageError("--channels: no channel named in '" + *a.channels + "'");
+    for (size_t i = 0; i < o.channels.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (o.channels[i] == o.channels[j]) throw UsageError("--channels: '" + o.channels[i] + "' is named twice");
+  }
   o.diffScale = a.scale;
-  if (!a.channels.empty() && o.channels.empty()) throw UsageError("--channels: no channel named in '" + a.channels + "'");
+  if (!(a.scale > 0) || !std::isfinite(a.scale)) throw UsageError("--scale must be > 0 (the diff image is |A - B| times it)");
   for (double v : {a.fail, a.failRelative, a.failPercent, a.warn, a.warnRelative, a.warnPercent})
     if (!(v >= 0) || !std::isfinite(v)) throw UsageError("diff thresholds must be finite and >= 0");
   if (a.scale != 1 && a.diffImage.empty()) throw UsageError("--scale is the diff image's: give --diff-image OUT with it");
@@ -162,6 +181,7 @@ int diff(const DiffArgs& a) {
     e.report = diffImages(e.a, e.b, o);
     if (!a.json) printText(e, o);
     std::fflush(stdout);
+    if (e.report.verdict == DiffVerdict::Unreadable) printError((sequence ? "frame " + std::to_string(f) + ": " : std::string()) + e.report.message);
     const std::string where = sequence ? "frame " + std::to_string(f) + ": " : "";
     if (!e.report.diffImageError.empty()) printError(where + "--diff-image: " + e.report.diffImageError), outputFailed = true;
     if (!e.report.reportImagesError.empty()) printError(where + "--report: " + e.report.reportImagesError), outputFailed = true;

@@ -73,13 +73,17 @@ std::string entryJson(const DiffEntry& e) {
     s += ", \"colour\": {\"mean_error\": " + json::number(r.colourMeanError) + ", \"max_error\": " + json::number(r.colourMaxError) + "}";
   if (r.hasAlpha)
     s += ", \"alpha\": {\"mean_error\": " + json::number(r.alphaMeanError) + ", \"max_error\": " + json::number(r.alphaMaxError) + "}";
+  auto place = [](const DiffReport::Place& p) {
+    return p.found() ? "{\"x\": " + std::to_string(p.x) + ", \"y\": " + std::to_string(p.y) + ", \"channel\": " + json::string(p.channel) + "}"
+                     : std::string("null");
+  };
   s += ", \"nonfinite_mismatches\": " + std::to_string(r.nonFiniteMismatches) +
-       ", \"nonfinite_matches\": " + std::to_string(r.nonFiniteMatches) + ", \"first_nonfinite\": ";
-  if (r.firstNonFiniteX < 0) s += "null";
-  else s += "{\"x\": " + std::to_string(r.firstNonFiniteX) + ", \"y\": " + std::to_string(r.firstNonFiniteY) +
-            ", \"channel\": " + json::string(r.firstNonFiniteChannel) + "}";
+       ", \"nonfinite_matches\": " + std::to_string(r.nonFiniteMatches) + ", \"first_nonfinite\": " + place(r.firstNonFinite) +
+       ", \"first_nonfinite_mismatch\": " + place(r.firstNonFiniteMismatch) + ", \"first_nonfinite_match\": " + place(r.firstNonFiniteMatch);
   s += ", \"perceptual_failures\": " + std::to_string(r.perceptualFailures);
-  if (!r.conversion.empty()) s += ", \"conversion\": " + json::string(r.conversion);
+  s += ", \"conversion\": " + (r.conversion.empty() ? std::string("null") : json::string(r.conversion));
+  if (!r.diffImageError.empty()) s += ", \"diff_image_error\": " + json::string(r.diffImageError);
+  if (!r.reportImagesError.empty()) s += ", \"report_error\": " + json::string(r.reportImagesError);
   return s + "}";
 }
 

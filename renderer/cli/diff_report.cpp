@@ -118,11 +118,12 @@ window.addEventListener('load', () => { if (location.hash === '#selftest') selfT
 /// The error over the frames: mean, 95th percentile and max per frame, log scale.
 std::string plot(const DiffRun& run) {
   const double W = 760, H = 220, left = 56, right = 12, top = 12, bottom = 34;
-  double hi = 1e-6;
-  for (const auto& e : run.entries) hi = std::max(hi, e.report.maxError);
+  double hi = 1e-6;  // the largest finite error sets the scale; infinite ones are drawn at the top
+  for (const auto& e : run.entries)
+    if (std::isfinite(e.report.maxError)) hi = std::max(hi, e.report.maxError);
   const double lo = 1e-7, top10 = std::pow(10, std::ceil(std::log10(hi)));
   auto yOf = [&](double v) {
-    const double l = std::log10(std::max(v, lo));
+    const double l = std::log10(std::clamp(std::isnan(v) ? lo : v, lo, top10));
     return top + (H - top - bottom) * (1 - (l - std::log10(lo)) / (std::log10(top10) - std::log10(lo)));
   };
   const size_t n = run.entries.size();
@@ -141,6 +142,7 @@ std::string plot(const DiffRun& run) {
     std::string pts;
     for (size_t i = 0; i < n; ++i) {
       const DiffReport& r = run.entries[i].report;
+      if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) continue;
       const double v = k == 0 ? r.meanError : k == 1 ? r.p95Error : r.maxError;
       pts += num(xOf(i)) + "," + num(yOf(v)) + " ";
     }
@@ -149,9 +151,16 @@ std::string plot(const DiffRun& run) {
   for (size_t i = 0; i < n; ++i) {
     const DiffEntry& e = run.entries[i];
     const std::string c = verdictClass(e.report.verdict);
-    s += "<a href=\"#" + entryId(e) + "\"><circle cx=\"" + num(xOf(i)) + "\" cy=\"" + num(yOf(e.report.maxError)) + "\" r=\"4\" fill=\"" +
-         (c == "pass" ? "#6c6" : c == "warn" ? "#eb5" : "#e66") + "\"><title>frame " + std::to_string(e.frame) + ": " +
-         verdictName(e.report.verdict) + ", max " + num(e.report.maxError) + "</title></circle></a>";
+    // Frames that were not compared (unreadable, mismatched) sit at the top, as squares.
+    const bool compared = e.report.verdict != DiffVerdict::Mismatch && e.report.verdict != DiffVerdict::Unreadable;
+    const double y = compared ? yOf(e.report.maxError) : top;
+    const std::string fill = c == "pass" ? "#6c6" : c == "warn" ? "#eb5" : "#e66";
+    const std::string title = "<title>frame " + std::to_string(e.frame) + ": " + verdictName(e.report.verdict) +
+                              (compared ? ", max " + num(e.report.maxError) : ": " + html(e.report.message)) + "</title>";
+    s += "<a href=\"#" + entryId(e) + "\">" +
+         (compared ? "<circle cx=\"" + num(xOf(i)) + "\" cy=\"" + num(y) + "\" r=\"4\" fill=\"" + fill + "\">" + title + "</circle>"
+                   : "<rect x=\"" + num(xOf(i) - 4) + "\" y=\"" + num(y - 4) + "\" width=\"8\" height=\"8\" fill=\"" + fill + "\">" + title + "</rect>") +
+         "</a>";
     if (n <= 24 || i % ((n + 23) / 24) == 0)
       s += "<text x=\"" + num(xOf(i)) + "\" y=\"" + num(H - bottom + 16) + "\" fill=\"#999\" font-size=\"11\" text-anchor=\"middle\">" +
            std::to_string(e.frame) + "</text>";
@@ -200,10 +209,14 @@ std::string metricsTable(const DiffEntry& e, const DiffOptions& o) {
   s += row("over --warn " + num(o.warn), std::to_string(r.warnPixels) + " pixels (" + num(100 * static_cast<double>(r.warnPixels) / n) + "%)");
   s += row("over --fail " + num(o.fail), std::to_string(r.failPixels) + " pixels (" + num(100 * static_cast<double>(r.failPixels) / n) + "%)");
   if (o.perceptual) s += row("perceptual test", std::to_string(r.perceptualFailures) + " pixels failed");
-  if (r.nonFiniteMismatches || r.nonFiniteMatches)
-    s += row("NaN / infinity", std::to_string(r.nonFiniteMismatches) + " in one image only, " + std::to_string(r.nonFiniteMatches) +
-                                   " in both; first at (" + std::to_string(r.firstNonFiniteX) + ", " + std::to_string(r.firstNonFiniteY) + ", " +
-                                   html(r.firstNonFiniteChannel) + ")");
+  auto place = [](const DiffReport::Place& p) {
+    return " (first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + html(p.channel) + "))";
+  };
+  if (r.nonFiniteMismatches)
+    s += row("NaN / infinity", std::to_string(r.nonFiniteMismatches) + " values in one image only" + place(r.firstNonFiniteMismatch));
+  if (r.nonFiniteMatches)
+    s += row("NaN / infinity", std::to_string(r.nonFiniteMatches) + " values the same in both" + place(r.firstNonFiniteMatch) +
+                                   (o.nanMatch ? ": matched (--nan-match)" : ": a failure unless --nan-match"));
   if (!r.conversion.empty()) s += row("note", "<span class=\"note\">" + html(r.conversion) + "</span>");
   return s + "</table>";
 }
@@ -218,10 +231,15 @@ std::string card(const DiffEntry& e, const DiffOptions& o) {
     s += "<div class=\"panels\">";
     s += "<figure><img class=\"ab\" id=\"" + id + "-ab\" src=\"" + p + "a.png\" data-a=\"" + p + "a.png\" data-b=\"" + p +
          "b.png\" data-shown=\"a\" alt=\"A or B\" onclick=\"flip('" + id + "')\"><figcaption><button onclick=\"flip('" + id +
-         "')\">flip A/B</button> showing <b id=\"" + id + "-ablabel\">A</b> (click the image to flip)</figcaption></figure>";
+         "')\">flip A/B</button> showing <b id=\"" + id + "-ablabel\">A</b> (click the image to flip)" +
+         (r.hasColour ? std::string() : std::string("; the images' colour, for orientation")) + "</figcaption></figure>";
     s += "<figure><img src=\"" + p + "b.png\" alt=\"B\"><figcaption>B</figcaption></figure>";
-    s += "<figure><img src=\"" + p + "heat.png\" alt=\"colour difference\"><figcaption>colour difference, max |&Delta;| of R, G, B "
-         "(scale above)</figcaption></figure>";
+    std::string compared;  // what the heat map shows (oiio_images.cpp, heatMap): colour, else all but alpha
+    for (const auto& c : r.channels)
+      if (c != "A" || r.channels.size() == 1) compared += (compared.empty() ? "" : ", ") + html(c);
+    s += "<figure><img src=\"" + p + "heat.png\" alt=\"difference\"><figcaption>" +
+         (r.hasColour ? std::string("colour difference, max |&Delta;| of R, G, B") : "difference, max |&Delta;| of " + compared) +
+         " (scale above)</figcaption></figure>";
     if (r.hasAlpha && r.alphaMaxError > 0)
       s += "<figure><img src=\"" + p + "alpha.png\" alt=\"alpha difference\"><figcaption>alpha difference |&Delta;A| (white = 1)</figcaption></figure>";
     else if (r.hasAlpha) s += "<figure><figcaption>alpha (A): identical</figcaption></figure>";

@@ -133,7 +133,12 @@ int main(int argc, char** argv) {
                       : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview" : nullptr;
     cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
-    if (diffCmd->parsed()) return static_cast<int>(DiffVerdict::Unreadable);
+    if (diffCmd->parsed()) {
+      bool json = false;
+      for (int i = 1; i < argc; ++i) json |= std::string(argv[i]) == "--json";
+      if (json) cli::printDiffUsageJson(e.what());
+      return static_cast<int>(DiffVerdict::Unreadable);
+    }
     if (renderCmd->parsed()) cli::reportFailedStart(progressAsked(argc, argv), e.what(), kExitUsage);
     return kExitUsage;
   }

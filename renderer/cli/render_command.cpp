@@ -192,7 +192,7 @@ int renderWithArgs(const RenderArgs& args) {
     preview.frames = planned;
     preview.output = a.preview;
     preview.fps = scene.fps;
-    checkPreview(preview);
+    checkPreview(preview, !a.dryRun);
   }
   for (ImageFormat f : plan.formats) prepareWriter(f, scene.render);
   // Every folder the run writes to must be writable before any frame renders: one error,
@@ -223,8 +223,14 @@ int renderWithArgs(const RenderArgs& args) {
     std::fprintf(stderr, "preview: not written, the run did not end with every frame on disk\n");
     return result.exitCode;
   }
-  // OpenImageIO is loaded only now, after the frames.
-  printPreview(writePreview(preview), preview.output);
+  // OpenImageIO is loaded only now, after the frames. The frames stand whatever happens
+  // to the preview: its error is the run's last line and exit code.
+  try {
+    printPreview(writePreview(preview), preview.output);
+  } catch (const std::exception& e) {
+    printError("--preview: " + std::string(e.what()) + " (the frames are on disk)");
+    return exitCodeFor(e);
+  }
   return kExitOk;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -86,11 +87,11 @@ void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& r) 
     for (int c = 0; c < nc; ++c) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) continue;
-      if (r.firstNonFiniteX < 0) {
-        r.firstNonFiniteX = ia.x(), r.firstNonFiniteY = ia.y();
-        r.firstNonFiniteChannel = r.channels[static_cast<size_t>(c)];
-      }
       const bool same = (std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y);
+      const DiffReport::Place here{ia.x(), ia.y(), r.channels[static_cast<size_t>(c)]};
+      if (!r.firstNonFinite.found()) r.firstNonFinite = here;
+      DiffReport::Place& first = same ? r.firstNonFiniteMatch : r.firstNonFiniteMismatch;
+      if (!first.found()) first = here;
       ++(same ? r.nonFiniteMatches : r.nonFiniteMismatches);
     }
 }
@@ -123,13 +124,16 @@ void extraMetrics(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& 
   r.hasAlpha = alpha >= 0;
   std::vector<float> largest;
   largest.reserve(r.pixels);
-  double colourSum = 0, alphaSum = 0;
+  double colourSum = 0, alphaSum = 0, finiteSum = 0, finiteSquares = 0;
+  std::uint64_t finiteValues = 0;
   OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
   for (; !ia.done() && !ib.done(); ++ia, ++ib) {
     float m = 0;
     for (int c = 0; c < nc; ++c) {
       const float e = std::abs(ia[c] - ib[c]);
-      if (std::isfinite(e)) m = std::max(m, e);
+      if (!std::isfinite(e)) continue;
+      m = std::max(m, e);
+      finiteSum += e, finiteSquares += static_cast<double>(e) * e, ++finiteValues;
     }
     largest.push_back(m);
     if (r.hasColour)
@@ -144,6 +148,13 @@ void extraMetrics(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& 
     }
   }
   const double n = static_cast<double>(r.pixels);
+  if (r.firstNonFinite.found()) {
+    // compare()'s mean, RMS and PSNR took the NaN in: give those of the finite values.
+    const double k = static_cast<double>(std::max<std::uint64_t>(finiteValues, 1));
+    r.meanError = finiteSum / k;
+    r.rmsError = std::sqrt(finiteSquares / k);
+    r.psnr = r.rmsError > 0 ? 20 * std::log10(1 / r.rmsError) : std::numeric_limits<double>::infinity();
+  }
   r.colourMeanError = r.hasColour ? colourSum / (3 * n) : 0;
   r.alphaMeanError = r.hasAlpha ? alphaSum / n : 0;
   if (!largest.empty()) {
@@ -175,14 +186,14 @@ void writeBuffer(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeD
 
 /// The heat map of the report (image_diff.h, heatLevel): black, purple, red, orange,
 /// yellow, white.
-OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r) {
+OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r, bool nanMatch) {
   static const float ramp[6][3] = {{0, 0, 0}, {0.23f, 0.05f, 0.45f}, {0.75f, 0.1f, 0.35f}, {0.98f, 0.45f, 0.05f}, {0.99f, 0.9f, 0.2f}, {1, 1, 1}};
   std::vector<int> use;
   for (const char* n : {"R", "G", "B"})
     if (a.spec().channelindex(n) >= 0) use.push_back(a.spec().channelindex(n));
   if (use.empty())
     for (int c = 0; c < a.nchannels(); ++c)
-      if (r.channels[static_cast<size_t>(c)] != "A") use.push_back(c);
+      if (r.channels[static_cast<size_t>(c)] != "A" || a.nchannels() == 1) use.push_back(c);
   OIIO::ImageBuf out(OIIO::ImageSpec(r.width, r.height, 3, OIIO::TypeDesc::FLOAT));  // iterated as float; written as 8 bit
   OIIO::ImageBuf::ConstIterator<float> ia(a), ib(b);
   OIIO::ImageBuf::Iterator<float> io(out);
@@ -192,10 +203,10 @@ OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const D
     for (int c : use) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) e = std::max(e, static_cast<double>(std::abs(x - y)));
-      else bad |= !((std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y));
+      else bad |= !nanMatch || !((std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y));
     }
     float rgb[3];
-    if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite against another value: cyan
+    if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite values that fail: cyan
     else if (e == 0) rgb[0] = rgb[1] = rgb[2] = 0;
     else {
       const double t = 0.2 + 0.8 * heatLevel(e);  // above black from the smallest error on
@@ -310,7 +321,7 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
     try {
       writeBuffer(shownA, o.reportImages + "a.png");
       writeBuffer(shownB, o.reportImages + "b.png");
-      writeBuffer(heatMap(a, b, r), o.reportImages + "heat.png", OIIO::TypeDesc::UINT8);
+      writeBuffer(heatMap(a, b, r, o.nanMatch), o.reportImages + "heat.png", OIIO::TypeDesc::UINT8);
       if (r.alphaMaxError > 0) writeBuffer(alphaDifference(a, b), o.reportImages + "alpha.png", OIIO::TypeDesc::UINT8);
     } catch (const std::exception& e) {
       r.reportImagesError = e.what();

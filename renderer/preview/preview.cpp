@@ -64,11 +64,26 @@ std::vector<int> framesOnDisk(const std::string& pattern) {
   return {found.begin(), found.end()};
 }
 
-void checkPreview(const PreviewOptions& o) {
+void checkPreview(const PreviewOptions& o, bool create) {
   const Kind kind = kindOf(o.output);
-  if (!hasFramePlaceholder(o.pattern)) throw UsageError("preview: '" + o.pattern + "' needs a run of '#' for the frame number");
+  const bool oneFile = o.frames && o.frames->size() == 1;  // a one-frame run's output needs no '#'
+  if (!hasFramePlaceholder(o.pattern) && !oneFile)
+    throw UsageError("preview: '" + o.pattern + "' needs a run of '#' for the frame number");
   if (hasFramePlaceholder(o.output)) throw UsageError("preview output '" + o.output + "': one file, no '#'");
-  if (!(o.fps > 0) || !std::isfinite(o.fps) || o.fps > 100) throw UsageError("--fps must be in (0, 100]");
+  if (!(o.fps > 0) || !std::isfinite(o.fps)) throw UsageError("preview fps must be > 0 (got " + std::to_string(o.fps) + ")");
+  // The output's folder: made now (or, for a dry run, only checked), so that a render
+  // learns before its first frame that the preview could not be written.
+  const fs::path parent = fs::absolute(fs::path(o.output)).parent_path();
+  std::error_code ec;
+  fs::path existing = parent;
+  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing != existing.parent_path()) existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec)) throw UsageError("preview output '" + o.output + "': '" + existing.string() + "' is not a folder");
+  if (create) {
+    fs::create_directories(parent, ec);
+    if (ec) throw UsageError("preview output '" + o.output + "': cannot make its folder: " + ec.message());
+  }
+  if (fs::exists(parent, ec) && access(parent.c_str(), W_OK) != 0)
+    throw UsageError("preview output '" + o.output + "': its folder is not writable");
   if (o.columns < 0 || o.width < 0 || o.width > 16384) throw UsageError("--columns and --width must be positive");
   if (kind == Kind::Movie && findFfmpeg().empty())
     throw ModuleError("an .mp4 preview needs the ffmpeg executable (Debian package 'ffmpeg'), not found on PATH");
@@ -76,7 +91,7 @@ void checkPreview(const PreviewOptions& o) {
 }
 
 PreviewSummary writePreview(const PreviewOptions& o) {
-  checkPreview(o);
+  checkPreview(o, true);
   const Kind kind = kindOf(o.output);
   PreviewJob job;
   job.frames = o.frames ? *o.frames : framesOnDisk(o.pattern);
@@ -93,7 +108,6 @@ PreviewSummary writePreview(const PreviewOptions& o) {
   PreviewSummary summary;
   summary.frames = static_cast<int>(job.frames.size());
   const fs::path parent = fs::path(o.output).parent_path();
-  if (!parent.empty()) fs::create_directories(parent);
   const auto& api = image_module::get();
   PreviewMade made;
   if (kind == Kind::Movie) {

@@ -59,7 +59,7 @@ check "idiff passes a NaN (the trap)" [ "$idiff_nan" -eq 0 ]
 expect_exit 2 "NaN against finite fails" "$SPINDLE" diff a.exr nan.exr
 check "NaN reported" grep -q "1 values are NaN or infinite in one image only" "$WORK/out.txt"
 expect_exit 2 "inf against finite fails" "$SPINDLE" diff a.exr inf.exr
-check "the first non-finite value located" grep -q "first non-finite value at (3, 3, G)" "$WORK/out.txt"
+check "the first non-finite value located" grep -q "1 values are NaN or infinite in one image only, or another infinity (first at (3, 3, G))" "$WORK/out.txt"
 # The same NaN or infinity in both images: reported as such, a failure unless --nan-match.
 expect_exit 2 "NaN against the same NaN fails by default" "$SPINDLE" diff nan.exr nan.exr
 check "reported as matching, located" grep -q "1 values are NaN or infinite at the same place in both images (first at (3, 3, G)): a failure unless --nan-match" "$WORK/out.txt"
@@ -68,7 +68,32 @@ expect_exit 0 "--nan-match accepts the same NaN" "$SPINDLE" diff --nan-match nan
 expect_exit 0 "--nan-match accepts the same inf" "$SPINDLE" diff --nan-match inf.exr inf.exr
 expect_exit 2 "--nan-match: NaN against inf still fails" "$SPINDLE" diff --nan-match nan.exr inf.exr
 expect_exit 2 "NaN json" "$SPINDLE" diff --json a.exr nan.exr
-check "json: first_nonfinite" grep -q '"nonfinite_mismatches": 1, "nonfinite_matches": 0, "first_nonfinite": {"x": 3, "y": 3, "channel": "G"}' "$WORK/out.txt"
+check "json: first_nonfinite" grep -q '"nonfinite_mismatches": 1, "nonfinite_matches": 0, "first_nonfinite": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_mismatch": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_match": null' "$WORK/out.txt"
+# A depth pass: +inf where no surface is, in both; a moved camera makes some inf meet a
+# finite depth. The mismatch is located where it is, not at the first shared +inf, and
+# the metrics are of the finite values; a sequence report with an infinite error works.
+"$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/z1/f_####.exr" --resolution 80x45 --samples 1 --progress none 2>/dev/null
+cat >"$WORK/depth.yaml" <<YAML
+frames: 1-2
+render: {resolution: [80, 45], samples: 1, passes: [depth]}
+camera: {position: {keys: [{frame: 1, value: [0, -8, 2]}, {frame: 2, value: [1, -8, 2.5]}]}, look_at: [0, 0, 1]}
+shapes: {ball: {profile: [[0, -1], [0.7, -0.7], [1, 0], [0.7, 0.7], [0, 1]]}}
+objects: [{name: b, shape: ball, translation: [0, 0, 1]}]
+YAML
+"$SPINDLE" render "$WORK/depth.yaml" -o "$WORK/z/f_####.exr" --progress none
+cp "$WORK/z/f_0002.exr" "$WORK/z/g_0001.exr"; cp "$WORK/z/f_0002.exr" "$WORK/z/g_0002.exr"
+expect_exit 2 "a depth pass against a moved camera's" "$SPINDLE" diff --channels Z "$WORK/z/f_0001.exr" "$WORK/z/f_0002.exr"
+check "metrics finite" bash -c "grep -q '^  Mean error = [0-9.e+-]*$' '$WORK/out.txt' && ! grep -qi 'nan' <(grep 'Peak SNR' '$WORK/out.txt')"
+check "the mismatch located at a one-image infinity" python3 -c "
+import re, subprocess
+t = open('$WORK/out.txt').read()
+m = re.search(r'in one image only, or another infinity \(first at \((\d+), (\d+), Z\)\)', t)
+s = re.search(r'same place in both images \(first at \((\d+), (\d+), Z\)\): a failure unless --nan-match \(a depth pass', t)
+assert m and s and m.groups() != s.groups(), t"
+expect_exit 2 "a sequence report with an infinite error" "$SPINDLE" diff --channels Z "$WORK/z/f_####.exr" "$WORK/z/g_####.exr" --frames 1-2 --report "$WORK/zrep"
+check "its page and JSON written" [ -s "$WORK/zrep/index.html" ] && [ -s "$WORK/zrep/report.json" ]
+check "the heat map says what it shows" grep -q "difference, max |&Delta;| of Z" "$WORK/zrep/index.html"
+expect_exit 0 "a depth pass matches itself with --nan-match" "$SPINDLE" diff --nan-match "$WORK/z/f_0001.exr" "$WORK/z/f_0001.exr"
 
 # --allowfailures N: up to N pixels may fail by any amount (idiff's).
 same_as_idiff 0 --allowfailures 2 a.exr b.exr
@@ -99,6 +124,16 @@ check "text report like idiff" bash -c "'$SPINDLE' diff a.exr b.exr | grep -q '^
 expect_exit 4 "'#' without --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr"
 check "usage error message" grep -q "^ERROR: '#' in a diff path names a sequence" "$WORK/err.txt"
 expect_exit 4 "a negative threshold" "$SPINDLE" diff a.exr a.exr --fail -1
+expect_exit 4 "a negative --allowfailures" "$SPINDLE" diff a.exr a.exr --allowfailures -1
+expect_exit 4 "an empty --channels" "$SPINDLE" diff a.exr a.exr --channels ""
+expect_exit 4 "a channel named twice" "$SPINDLE" diff a.exr a.exr --channels R,R
+expect_exit 4 "a scale of 0 or less" "$SPINDLE" diff a.exr b.exr --diff-image "$WORK/neg.png" --scale -3
+expect_exit 4 "a missing file" "$SPINDLE" diff a.exr "$WORK/nope.exr"
+check "says why on stderr" grep -q "^ERROR: cannot read '$WORK/nope.exr'" "$WORK/err.txt"
+expect_exit 4 "--json with bad arguments" "$SPINDLE" diff a.exr a.exr --json --bogus
+check "still one JSON document" python3 -c "import json; d = json.load(open('$WORK/out.txt')); assert d['exit_code'] == 4 and 'bogus' in d['message']"
+expect_exit 4 "--json with a bad frame spec" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames "" --json
+check "a JSON document for it" python3 -c "import json; d = json.load(open('$WORK/out.txt')); assert d['verdict'] == 'UNREADABLE'"
 expect_exit 4 "an unknown flag" "$SPINDLE" diff a.exr a.exr --bogus
 expect_exit 4 "an empty --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames ""
 expect_exit 4 "a frame listed twice" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1,1-2

@@ -70,4 +70,15 @@ expect_exit 2 "render --preview of a bad type stops before any frame" "$SPINDLE"
 check "no frame rendered" [ ! -e "$WORK/r2/f_0001.png" ]
 expect_exit 69 "render --preview .mp4 without ffmpeg stops before any frame" env PATH=/nonexistent "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/r3/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r3/m.mp4"
 check "no frame rendered without ffmpeg" [ ! -e "$WORK/r3/f_0001.png" ]
+echo "a file" >"$WORK/blocker"
+expect_exit 2 "render --preview into a file's place stops before any frame" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r4/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/blocker/x.gif"
+check "says so" grep -q "is not a folder" "$WORK/err.txt"
+check "no frame rendered into a blocked preview" [ ! -e "$WORK/r4/f_0001.png" ]
+expect_exit 2 "a dry run sees it too" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r4/f_####.png" --dry-run --preview "$WORK/blocker/x.gif"
+# A scene at 120 fps: a GIF plays at most 100 (delay 1); a one-frame run's output needs no '#'.
+sed 's/^fps: .*//' "$SCENE" >"$WORK/fast.yaml"; echo "fps: 120" >>"$WORK/fast.yaml"
+expect_exit 0 "render --preview at 120 fps" "$SPINDLE" render "$WORK/fast.yaml" --frames 1-2 -o "$WORK/r5/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r5/fast.gif"
+check "delay 1" [ "$(gif_delays "$WORK/r5/fast.gif")" = "1 1" ]
+expect_exit 0 "render --preview of one file" "$SPINDLE" render "$SCENE" --frames 5 -o "$WORK/r6/one.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r6/sheet.png"
+check "a one-frame sheet" [ "$(size "$WORK/r6/sheet.png")" = "96x81" ]
 finish

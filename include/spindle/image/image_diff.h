@@ -62,6 +62,8 @@ struct DiffReport {
   std::string message;  ///< why, for mismatches and unreadable files
   int width = 0, height = 0;
   std::vector<std::string> channels;
+  /// With NaN or infinity in an image, mean, RMS and PSNR are of the values finite in
+  /// both (else they would be NaN); maxError is inf where an infinity meets a finite value.
   double meanError = 0, rmsError = 0, psnr = 0, maxError = 0;
   double p95Error = 0;  ///< 95th percentile over pixels of the largest channel error
   int maxX = 0, maxY = 0;
@@ -73,9 +75,14 @@ struct DiffReport {
   std::uint64_t pixels = 0, warnPixels = 0, failPixels = 0;
   std::uint64_t nonFiniteMismatches = 0;  ///< values NaN/inf in one image only (or another infinity)
   std::uint64_t nonFiniteMatches = 0;     ///< the same NaN/inf at the same pixel and channel of both
-  /// The first non-finite value in either image (scan order): -1 when there is none.
-  int firstNonFiniteX = -1, firstNonFiniteY = -1;
-  std::string firstNonFiniteChannel;
+  /// Where, in scan order, the first non-finite value is in either image, the first that
+  /// meets another value, and the first that meets itself (x = -1: none).
+  struct Place {
+    int x = -1, y = -1;
+    std::string channel;
+    bool found() const { return x >= 0; }
+  };
+  Place firstNonFinite, firstNonFiniteMismatch, firstNonFiniteMatch;
   std::uint64_t perceptualFailures = 0;  ///< pixels failing Yee's test (with DiffOptions::perceptual)
   std::string conversion;  ///< how an image was converted before comparing ("" when neither was)
   std::string diffImageError;  ///< why the diff image could not be written ("" when it was, or none was asked)

@@ -13,7 +13,7 @@ struct PreviewOptions {
   std::string pattern;                    ///< the frames' path with a run of '#'
   std::optional<std::vector<int>> frames; ///< none: every frame on disk that the pattern names
   std::string output;                     ///< .png (contact sheet), .gif, .mp4
-  double fps = 24;                        ///< GIF and movie
+  double fps = 24;                        ///< GIF and movie; a GIF plays at most 100 (one hundredth a frame)
   int columns = 0;                        ///< contact sheet: 0 = up to 8
   int width = 0;                          ///< thumbnail width for sheets (0 = up to 200); frame width for GIF/MP4 (0 = as rendered)
 };
@@ -33,9 +33,10 @@ int gifDelayFor(double fps);
 /// The frames on disk that `pattern` names, in order (its folder listed once).
 std::vector<int> framesOnDisk(const std::string& pattern);
 
-/// Checks what can be checked before anything renders (the output's type, the fps, the
-/// ffmpeg executable for .mp4): UsageError, or ModuleError when a piece is missing.
-void checkPreview(const PreviewOptions& options);
+/// Checks what can be checked before anything renders (the output's type and folder,
+/// made when `create`; the fps; the ffmpeg executable for .mp4; the labels' font):
+/// UsageError, or ModuleError when a piece is missing.
+void checkPreview(const PreviewOptions& options, bool create);
 
 /// Writes the preview; throws UsageError (bad options), InputError (a frame missing or
 /// unreadable), ModuleError (no image module, no ffmpeg) or RenderError (cannot write).
