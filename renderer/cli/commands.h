@@ -68,7 +68,7 @@ struct PreviewArgs {
 };
 int runPreview(const PreviewArgs& args);
 /// The line on stderr that says what a preview holds and where it went.
-void printPreview(const PreviewSummary& summary, const std::string& output);
+std::string previewLine(const PreviewSummary& summary, const std::string& output);
 int runValidate(const std::string& scene, const std::string& pathMap);
 
 /// Loads `scene` through the path mapping rules in `pathMap` (none when empty): the scene

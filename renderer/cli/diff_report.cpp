@@ -268,7 +268,7 @@ void writeDiffReport(const std::string& dir, const DiffRun& run) {
     page += std::to_string(n - pass) + " of " + std::to_string(n) + (run.sequence() ? " frames" : " comparison") + " did not pass: " +
             std::to_string(run.count(DiffVerdict::Fail)) + " fail, " + std::to_string(run.count(DiffVerdict::Warn)) + " warn, " +
             std::to_string(run.count(DiffVerdict::Mismatch)) + " mismatch, " + std::to_string(run.count(DiffVerdict::Unreadable)) +
-            " unreadable. Failed frames come first.";
+            " unreadable." + (run.sequence() ? " Failed frames come first." : "");
   }
   const DiffOptions& o = run.options;
   page += "</p>\n<p>Thresholds (in the images' own values: linear light for EXR, code value / 255 for PNG): a value fails past " +
@@ -279,8 +279,9 @@ void writeDiffReport(const std::string& dir, const DiffRun& run) {
           ". Metrics in <a href=\"report.json\">report.json</a>.</p>\n";
   page += "<p>Heat map of the colour difference: " + legend() + "</p>\n";
   if (run.sequence()) page += "<div id=\"plot\">" + plot(run) + "</div>\n";
-  page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
-          "failed only (hide passing frames)</label></div>\n";
+  if (run.sequence())
+    page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
+            "failed only (hide passing frames)</label></div>\n";
   std::vector<const DiffEntry*> order;
   for (const auto& e : run.entries) order.push_back(&e);
   std::stable_sort(order.begin(), order.end(), [](const DiffEntry* x, const DiffEntry* y) {

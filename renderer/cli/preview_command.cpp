@@ -8,15 +8,17 @@
 
 namespace spindle::cli {
 
-void printPreview(const PreviewSummary& s, const std::string& output) {
+std::string previewLine(const PreviewSummary& s, const std::string& output) {
+  char buf[512];
+  const char* frames = s.frames == 1 ? "frame" : "frames";
   if (s.kind == "contact sheet")
-    std::fprintf(stderr, "preview: %s, %d frames in %d x %d, %dx%d -> %s\n", s.kind.c_str(), s.frames, s.columns, s.rows, s.width,
-                 s.height, output.c_str());
+    std::snprintf(buf, sizeof buf, "preview: contact sheet, %d %s in %d x %d, %dx%d -> ", s.frames, frames, s.columns, s.rows, s.width, s.height);
   else if (s.kind == "GIF")
-    std::fprintf(stderr, "preview: GIF, %d frames of %dx%d, %d/100 s each (%.4g fps) -> %s\n", s.frames, s.width, s.height, s.gifDelay,
-                 100.0 / s.gifDelay, output.c_str());
+    std::snprintf(buf, sizeof buf, "preview: GIF, %d %s of %dx%d, %d/100 s each (%.4g fps) -> ", s.frames, frames, s.width, s.height,
+                  s.gifDelay, 100.0 / s.gifDelay);
   else
-    std::fprintf(stderr, "preview: %s, %d frames of %dx%d -> %s\n", s.kind.c_str(), s.frames, s.width, s.height, output.c_str());
+    std::snprintf(buf, sizeof buf, "preview: %s, %d %s of %dx%d -> ", s.kind.c_str(), s.frames, frames, s.width, s.height);
+  return buf + output;
 }
 
 int runPreview(const PreviewArgs& a) {
@@ -27,7 +29,7 @@ int runPreview(const PreviewArgs& a) {
   o.fps = a.fps;
   o.columns = a.columns;
   o.width = a.width;
-  printPreview(writePreview(o), o.output);
+  std::fprintf(stderr, "%s\n", previewLine(writePreview(o), o.output).c_str());
   return 0;
 }
 

@@ -109,7 +109,7 @@ void Progress::error(int frame, const std::string& message) {
   std::fflush(stdout);
 }
 
-void Progress::end(int exitCode, int rendered, int skipped, int failed, const std::string& why) {
+void Progress::end(int exitCode, int rendered, int skipped, int failed, const std::string& why, bool failedAfterFrames) {
   if (mode_ == ProgressMode::Bar && barOnLine_) std::printf("\n");  // the shell's prompt on a line of its own
   barOnLine_ = false;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -117,7 +117,7 @@ void Progress::end(int exitCode, int rendered, int skipped, int failed, const st
     std::printf("{\"event\": \"end\", \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"seconds\": %s%s}\n",
                 exitCode, rendered, skipped, failed, json::number(elapsed).c_str(),
                 why.empty() ? "" : (", \"message\": " + json::string(why)).c_str());
-  else if (mode_ == ProgressMode::OpenJd && failed)
+  else if (mode_ == ProgressMode::OpenJd && (failed || failedAfterFrames))
     std::printf("openjd_fail: %s\n", why.c_str());
   std::fflush(stdout);
 }

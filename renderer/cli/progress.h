@@ -26,7 +26,8 @@ class Progress {
   void stderrLine(const std::string& line);
   /// The run's end; `why` (empty when all went well) is what the last stderr line says:
   /// JSON's `message`, and OpenJD's `openjd_fail: <why>` when frames failed.
-  void end(int exitCode, int rendered, int skipped, int failed, const std::string& why = "");
+  /// `failedAfterFrames`: the run failed after its frames (--preview): OpenJD hears it too.
+  void end(int exitCode, int rendered, int skipped, int failed, const std::string& why = "", bool failedAfterFrames = false);
   /// --dry-run: what would happen to one output file (state: render, overwrite,
   /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events.
   void planned(int frame, const std::string& path, const std::string& state);

@@ -3,6 +3,7 @@
 // console and the exit code the sequence ends with.
 #include <algorithm>
 #include <csignal>
+#include <functional>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -108,13 +109,33 @@ class ConsoleObserver : public SequenceObserver {
   void ended(const SequenceResult& r) override {
     // The last line on stderr says why the run ends as it does.
     if (!r.why.empty()) progress_.stderrLine("ERROR: " + r.why);
-    progress_.end(r.exitCode, r.rendered, r.skipped, r.failed, r.why);
+    exitCode_ = r.exitCode;
+    std::string why = r.why;
+    // What comes after a run whose frames are all on disk (--preview), before its end
+    // event: a failure there is the run's last line, error event and exit code.
+    if (r.exitCode == kExitOk && afterFrames_) {
+      try {
+        const std::string said = afterFrames_();
+        if (mode_ != ProgressMode::None && !said.empty()) progress_.stderrLine(said);
+      } catch (const std::exception& e) {
+        why = std::string("--preview: ") + e.what() + " (the frames are on disk)";
+        exitCode_ = exitCodeFor(e);
+        progress_.stderrLine("ERROR: " + why);
+        progress_.error(0, why);
+      }
+    }
+    progress_.end(exitCode_, r.rendered, r.skipped, r.failed, why, exitCode_ != r.exitCode);
   }
+  /// Runs after the last frame when every frame is on disk; returns a line to tell.
+  void afterFrames(std::function<std::string()> f) { afterFrames_ = std::move(f); }
+  int exitCode() const { return exitCode_; }
 
  private:
   Progress& progress_;
   ProgressMode mode_;
   std::string scene_;
+  std::function<std::string()> afterFrames_;
+  int exitCode_ = kExitOk;
 };
 
 int renderWithArgs(const RenderArgs& a);
@@ -217,21 +238,11 @@ int renderWithArgs(const RenderArgs& args) {
   requests.finish = &finishRequested();
   requests.stopExitCode = [] { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; };
   requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
-  const SequenceResult result = runSequence(plan, scene, renderer, console, requests);
-  if (a.preview.empty()) return result.exitCode;
-  if (result.exitCode != kExitOk) {
-    std::fprintf(stderr, "preview: not written, the run did not end with every frame on disk\n");
-    return result.exitCode;
-  }
-  // OpenImageIO is loaded only now, after the frames. The frames stand whatever happens
-  // to the preview: its error is the run's last line and exit code.
-  try {
-    printPreview(writePreview(preview), preview.output);
-  } catch (const std::exception& e) {
-    printError("--preview: " + std::string(e.what()) + " (the frames are on disk)");
-    return exitCodeFor(e);
-  }
-  return kExitOk;
+  // OpenImageIO is loaded only after the frames, for the preview; a run that did not end
+  // with every frame on disk writes none (its last line says why it ended).
+  if (!a.preview.empty()) console.afterFrames([&] { return previewLine(writePreview(preview), preview.output); });
+  runSequence(plan, scene, renderer, console, requests);
+  return console.exitCode();
 }
 
 }  // namespace

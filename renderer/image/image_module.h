@@ -22,10 +22,15 @@ struct Api {
   modules::ModuleStatus (*makePreview)(const PreviewJob& job, PreviewMade& out);
 };
 
+inline constexpr const char* kPurpose = "OpenImageIO, which reading images needs";
+
+/// Throws ModuleError when the module is nowhere to be found; loads nothing.
+inline void requirePresent() { modules::requirePresent(kFileName, kPurpose); }
+
 /// The module's functions, loading it on first use; throws ModuleError when it cannot.
 inline const Api& get() {
   const auto& api = *static_cast<const Api*>(
-      modules::load(kFileName, kEntryPoint, kAbiVersion, sizeof(Api), "OpenImageIO, which reading images needs"));
+      modules::load(kFileName, kEntryPoint, kAbiVersion, sizeof(Api), kPurpose));
   if (api.imageDataSize != sizeof(ImageData) || api.diffOptionsSize != sizeof(DiffOptions) ||
       api.diffReportSize != sizeof(DiffReport) || api.previewJobSize != sizeof(PreviewJob) || api.previewMadeSize != sizeof(PreviewMade))
     throw ModuleError(std::string(kFileName) + " was built from other Spindle sources (rebuild both)");

@@ -66,17 +66,31 @@ Loaded tryLoad(const char* fileName, const char* entryPoint, int abiVersion, siz
   return result;
 }
 
+[[noreturn]] void missing(const char* fileName, const char* purpose, const std::string& why) {
+  throw ModuleError(std::string("cannot load Spindle's module ") + fileName + " (" + purpose + "): " + why +
+                    ". It is built beside the spindle executable and installed in ../lib/spindle/ beside it; " +
+                    kDirVariable + " names another folder to look in first");
+}
+
 }  // namespace
 
 const void* load(const char* fileName, const char* entryPoint, int abiVersion, size_t tableSize, const char* purpose) {
   std::lock_guard lock(mutex);
   auto it = modules.find(fileName);
   if (it == modules.end()) it = modules.emplace(fileName, tryLoad(fileName, entryPoint, abiVersion, tableSize)).first;
-  if (!it->second.table)
-    throw ModuleError(std::string("cannot load Spindle's module ") + fileName + " (" + purpose + "): " + it->second.why +
-                      ". It is built beside the spindle executable and installed in ../lib/spindle/ beside it; " +
-                      kDirVariable + " names another folder to look in first");
+  if (!it->second.table) missing(fileName, purpose, it->second.why);
   return it->second.table;
+}
+
+void requirePresent(const char* fileName, const char* purpose) {
+  std::string why;
+  for (const fs::path& dir : folders()) {
+    const std::string path = (dir / fileName).string();
+    std::error_code ec;
+    if (fs::exists(path, ec)) return;
+    why += (why.empty() ? "" : "; ") + path + ": no such file";
+  }
+  missing(fileName, purpose, why);
 }
 
 void rethrow(const ModuleStatus& s) {

@@ -34,6 +34,10 @@ struct ModuleStatus {
 /// every place it looked) when none does.
 const void* load(const char* fileName, const char* entryPoint, int abiVersion, size_t tableSize, const char* purpose);
 
+/// Throws ModuleError (as load would) when no folder holds a file `fileName`: a check that
+/// loads nothing, for a command that needs the module only later (render --preview).
+void requirePresent(const char* fileName, const char* purpose);
+
 /// Rethrows a failed status as the exception it stands for.
 void rethrow(const ModuleStatus& status);
 

@@ -84,7 +84,9 @@ void checkPreview(const PreviewOptions& o, bool create) {
   }
   if (fs::exists(parent, ec) && access(parent.c_str(), W_OK) != 0)
     throw UsageError("preview output '" + o.output + "': its folder is not writable");
-  if (o.columns < 0 || o.width < 0 || o.width > 16384) throw UsageError("--columns and --width must be positive");
+  if (o.columns < 0) throw UsageError("--columns must be >= 0 (0: up to 8)");
+  if (o.width < 0 || o.width > 16384) throw UsageError("--width must be in [0, 16384] (0: the default)");
+  image_module::requirePresent();  // found now, loaded only when the preview is made
   if (kind == Kind::Movie && findFfmpeg().empty())
     throw ModuleError("an .mp4 preview needs the ffmpeg executable (Debian package 'ffmpeg'), not found on PATH");
   if (kind == Kind::Sheet) labelFont();

@@ -63,7 +63,7 @@ expect_exit 2 "a bad fps" "$SPINDLE" preview "$WORK/seq/f_####.exr" -o "$WORK/x.
 check "nothing written by mistakes" [ ! -e "$WORK/x.gif" ] && [ ! -e "$WORK/x.jpg" ]
 
 # render --preview: after the frames, at the scene's fps (24 → delay 4).
-expect_exit 0 "render --preview" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/r/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r/anim.gif"
+expect_exit 0 "render --preview" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/r/f_####.png" --resolution 80x45 --samples 1 --progress plain --preview "$WORK/r/anim.gif"
 check "render --preview: 3 frames, delay 4" [ "$(gif_delays "$WORK/r/anim.gif")" = "4 4 4" ]
 check "render --preview says so" grep -q "preview: GIF, 3 frames of 80x45" "$WORK/err.txt"
 expect_exit 2 "render --preview of a bad type stops before any frame" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/r2/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r2/anim.tif"
@@ -80,5 +80,30 @@ sed 's/^fps: .*//' "$SCENE" >"$WORK/fast.yaml"; echo "fps: 120" >>"$WORK/fast.ya
 expect_exit 0 "render --preview at 120 fps" "$SPINDLE" render "$WORK/fast.yaml" --frames 1-2 -o "$WORK/r5/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r5/fast.gif"
 check "delay 1" [ "$(gif_delays "$WORK/r5/fast.gif")" = "1 1" ]
 expect_exit 0 "render --preview of one file" "$SPINDLE" render "$SCENE" --frames 5 -o "$WORK/r6/one.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r6/sheet.png"
+# A missing image module is found before any frame renders (and by a dry run).
+mkdir -p "$WORK/lone"; cp "$SPINDLE" "$WORK/lone/spindle"
+expect_exit 69 "render --preview without the image module" env -u SPINDLE_MODULE_DIR "$WORK/lone/spindle" render "$SCENE" --frames 1-2 -o "$WORK/r7/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r7/p.png"
+check "names the module" grep -q "spindle-oiio.so" "$WORK/err.txt"
+check "no frame rendered without the module" [ ! -e "$WORK/r7/f_0001.png" ]
+expect_exit 69 "a dry run sees the missing module" env -u SPINDLE_MODULE_DIR "$WORK/lone/spindle" render "$SCENE" --frames 1-2 -o "$WORK/r7/f_####.png" --dry-run --preview "$WORK/r7/p.png"
+# A preview that fails after the frames: the frames stay; the error is the last line, an
+# error event before the end event (which carries the exit code), openjd_fail for OpenJD.
+mkdir -p "$WORK/fakebin"; printf '#!/bin/sh\necho "fake encoder failure" >&2\nexit 1\n' >"$WORK/fakebin/ffmpeg"; chmod +x "$WORK/fakebin/ffmpeg"
+expect_exit 1 "a preview failing after the frames" env PATH="$WORK/fakebin:$PATH" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r8/f_####.png" --resolution 80x45 --samples 1 --progress json --preview "$WORK/r8/m.mp4"
+check "the frames are on disk" [ -s "$WORK/r8/f_0001.png" ] && [ -s "$WORK/r8/f_0002.png" ]
+check "the last stderr line says why" bash -c "tail -1 '$WORK/err.txt' | grep -q '^ERROR: --preview: .*ffmpeg failed (exit 1): fake encoder failure (the frames are on disk)'"
+check "an error event, then the end with exit 1" python3 -c "
+import json; ev = [json.loads(l) for l in open('$WORK/out.txt')]
+assert ev[-2]['event'] == 'error' and 'fake encoder failure' in ev[-2]['message'], ev[-2]
+assert ev[-1]['event'] == 'end' and ev[-1]['exit_code'] == 1 and 'fake encoder' in ev[-1]['message'], ev[-1]"
+check "no movie left" [ ! -e "$WORK/r8/m.mp4" ]
+expect_exit 1 "the same under OpenJD" env PATH="$WORK/fakebin:$PATH" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r9/f_####.png" --resolution 80x45 --samples 1 --progress openjd --preview "$WORK/r9/m.mp4"
+check "openjd_fail" grep -q "^openjd_fail: --preview: .*ffmpeg failed" "$WORK/out.txt"
+# --no-overwrite meeting a frame: the run's own reason stays the last line.
+expect_exit 1 "--no-overwrite with --preview" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/r8/f_####.png" --resolution 80x45 --samples 1 --progress none --no-overwrite --preview "$WORK/r8/x.png"
+check "the last line is the run's reason" bash -c "tail -1 '$WORK/err.txt' | grep -q '^ERROR: ' && ! grep -q preview '$WORK/err.txt'"
+# --progress none: errors only, no preview line.
+expect_exit 0 "--progress none stays quiet" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/r10/f_####.png" --resolution 80x45 --samples 1 --progress none --preview "$WORK/r10/x.png"
+check "nothing on stderr" [ ! -s "$WORK/err.txt" ]
 check "a one-frame sheet" [ "$(size "$WORK/r6/sheet.png")" = "96x81" ]
 finish
