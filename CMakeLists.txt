@@ -56,6 +56,7 @@ add_library(spindle_core STATIC
   renderer/animation/camera_projection.cpp
   renderer/geometry/profile.cpp
   renderer/geometry/revolve.cpp
+  renderer/geometry/obj_export.cpp
   renderer/support/json.cpp
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
@@ -153,7 +154,8 @@ add_executable(spindle
   renderer/cli/diff_command.cpp
   renderer/cli/diff_json.cpp
   renderer/cli/diff_report.cpp
-  renderer/cli/preview_command.cpp)
+  renderer/cli/preview_command.cpp
+  renderer/cli/export_mesh_command.cpp)
 target_include_directories(spindle PRIVATE renderer)
 target_link_libraries(spindle PRIVATE spindle_core spindle_flags CLI11::CLI11 TBB::tbb)
 add_dependencies(spindle spindle_oiio spindle_exr_dwa)

@@ -15,6 +15,13 @@ struct TransformsArgs {
   std::optional<std::string> frames;  // not given: the scene's range
 };
 
+struct ExportMeshArgs {
+  std::string scene, pathMap, output;
+  std::optional<double> frame;  // not given: the scene's first frame
+  double groundSize = 200;      // the ground's square, edge length
+};
+int runExportMesh(const ExportMeshArgs& args);
+
 struct RenderArgs {
   std::string scene;
   std::string pathMap;         // --path-map: OpenJD pathmapping-1.0 rules for the scene, output and the scene's paths

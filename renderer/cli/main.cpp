@@ -105,6 +105,15 @@ int main(int argc, char** argv) {
   diffCmd->add_option("--report", diff.report, "Write an HTML report (index.html, report.json, images) into this folder");
   diffCmd->add_flag("--json", diff.json, "Machine-readable report: one JSON document");
 
+  cli::ExportMeshArgs exportMesh;
+  auto* exportCmd = app.add_subcommand("export-mesh", "Write a frame's meshes, placed, as Wavefront OBJ (+ MTL of the diffuse colours)");
+  exportCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  exportCmd->add_option("scene", exportMesh.scene, "Scene file (YAML)")->required();
+  exportCmd->add_option("--frame,-f", exportMesh.frame, "The frame (may be fractional; default the scene's first)");
+  exportCmd->add_option("-o,--output", exportMesh.output, "OUT.obj; OUT.mtl is written beside it")->required();
+  exportCmd->add_option("--ground-size", exportMesh.groundSize, "Edge of the ground's square (default 200)");
+  exportCmd->add_option("--path-map", exportMesh.pathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
+
   cli::PreviewArgs preview;
   auto* previewCmd = app.add_subcommand("preview", "A contact sheet (.png), animated GIF (.gif) or movie (.mp4) of rendered frames");
   previewCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
@@ -130,7 +139,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // One line, the last: it says why (the farm's contract), and where help is.
     const char* sub = diffCmd->parsed() ? "diff" : renderCmd->parsed() ? "render" : validate->parsed() ? "validate"
-                      : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview" : nullptr;
+                      : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview"
+                      : exportCmd->parsed() ? "export-mesh" : nullptr;
     cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
     if (diffCmd->parsed()) {
@@ -149,6 +159,7 @@ int main(int argc, char** argv) {
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);
     if (*previewCmd) return cli::runPreview(preview);
+    if (*exportCmd) return cli::runExportMesh(exportMesh);
   } catch (const std::bad_alloc& e) {
     cli::printError("out of memory (another machine, or this one later, may have enough: exit 75 asks to run again)");
     return exitCodeFor(e);

@@ -144,4 +144,12 @@ expect_exit 2 "1-2:0.1,1.7 lists 1.7 twice" "$SPINDLE" transforms "$WORK/hide.ya
 printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0], aperture_radius: 0.2, focus_distance: {keys: [{frame: 1, value: 4}, {frame: 3, value: 6}]}}\n' >"$WORK/rack.yaml"
 "$SPINDLE" transforms "$WORK/rack.yaml" --frames 2 >"$WORK/rack.txt"
 check "rack focus halfway at frame 2" grep -q '"aperture_radius": 0.2, "focus_distance": 5}' "$WORK/rack.txt"
+# export-mesh: the frame's meshes as OBJ + MTL.
+expect_exit 0 "export-mesh" "$SPINDLE" export-mesh "$SRC/scenes/seed_torus.yaml" --frame 24 -o "$WORK/mesh/scene.obj"
+check "obj and mtl written" [ -s "$WORK/mesh/scene.obj" ] && [ -s "$WORK/mesh/scene.mtl" ]
+check "objects, ground and the mtllib" bash -c "grep -qx 'o torus' '$WORK/mesh/scene.obj' && grep -qx 'o ground' '$WORK/mesh/scene.obj' && grep -qx 'mtllib scene.mtl' '$WORK/mesh/scene.obj'"
+check "says what it wrote" grep -q "^export-mesh: frame 24, 3 objects, [0-9]* vertices, [0-9]* triangles" "$WORK/err.txt"
+expect_exit 2 "export-mesh to another type" "$SPINDLE" export-mesh "$SRC/scenes/seed_torus.yaml" -o "$WORK/mesh/scene.ply"
+expect_exit 3 "export-mesh of a missing scene" "$SPINDLE" export-mesh "$WORK/none.yaml" -o "$WORK/mesh/x.obj"
+check "nothing written for mistakes" [ ! -e "$WORK/mesh/scene.ply" ] && [ ! -e "$WORK/mesh/x.obj" ]
 finish

@@ -1,0 +1,51 @@
+// `spindle export-mesh SCENE --frame F -o scene.obj`: the frame's meshes as OBJ + MTL.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "spindle/error.h"
+#include "spindle/geometry/obj_export.h"
+#include "spindle/scene/scene_check.h"
+#include "spindle/sequence/atomic_file.h"
+
+namespace spindle::cli {
+
+namespace {
+
+void writeText(const std::string& path, const std::string& text) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw RenderError("cannot write '" + path + "'");
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    if (std::fclose(f) != 0 || !ok) throw RenderError("cannot write '" + path + "'");
+  });
+}
+
+}  // namespace
+
+int runExportMesh(const ExportMeshArgs& a) {
+  namespace fs = std::filesystem;
+  std::string ext = fs::path(a.output).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".obj") throw UsageError("export-mesh: -o names an .obj file (got '" + a.output + "')");
+  if (!(a.groundSize > 0) || !std::isfinite(a.groundSize)) throw UsageError("--ground-size must be > 0");
+  const SceneDesc scene = loadMappedScene(a.scene, a.pathMap);
+  checkRenderable(scene);
+  const double frame = a.frame ? *a.frame : static_cast<double>(scene.frames.frames.front());
+  if (!std::isfinite(frame)) throw UsageError("--frame must be a number");
+  const fs::path mtl = fs::path(a.output).replace_extension(".mtl");
+  const ObjExport e = exportFrameAsObj(scene, frame, mtl.filename().string(), a.groundSize / 2);
+  if (fs::path(a.output).has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(fs::path(a.output).parent_path(), ec);
+    if (ec) throw UsageError("export-mesh: cannot make the folder of '" + a.output + "': " + ec.message());
+  }
+  writeText(mtl.string(), e.mtl);
+  writeText(a.output, e.obj);
+  std::fprintf(stderr, "export-mesh: frame %g, %d objects, %d vertices, %d triangles -> %s (+ %s)\n", frame, e.objects, e.vertices,
+               e.triangles, a.output.c_str(), mtl.filename().c_str());
+  return kExitOk;
+}
+
+}  // namespace spindle::cli
