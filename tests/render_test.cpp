@@ -89,6 +89,46 @@ TEST(RenderFilm, OpaqueByDefaultTransparentIsPremultipliedCoverage) {
   EXPECT_GT(edge, 20u) << "partly covered pixels on the silhouette";
 }
 
+// material.emission under `direct`: an emitting surface is seen at its radiance (no
+// light, no ambient: nothing else adds to it), mirrors show it, and it lights nothing:
+// a white plane beside it stays black.
+TEST(RenderEmission, SeenAtItsRadianceAndLightingNothing) {
+  const std::string yaml =
+      "render: {resolution: [64, 48], samples: 4, film: {transparent: true}}\nbackground: [0, 0, 0]\n"
+      "camera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 40}\n"
+      "materials: {lamp: {color: [0.5, 0.5, 0.5], emission: [2, 1, 0.5]}, white: {color: [1, 1, 1]}}\n"
+      "ground: {height: -1.2, material: white}\n"
+      "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n"
+      "objects: [{name: lamp, shape: sphere, material: lamp}]\n";
+  const Framebuffer fb = renderOne(yaml, 1);
+  size_t lamp = 0, ground = 0;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) {
+    const float a = fb.rgba[4 * i + 3];
+    const size_t x = i % 64, y = i / 64;
+    if (a == 1 && x > 25 && x < 39 && y > 17 && y < 31) {  // well inside the sphere's disc (radius ~11 px)
+      ++lamp;
+      ASSERT_EQ(fb.rgba[4 * i + 0], 2.0f) << i;
+      ASSERT_EQ(fb.rgba[4 * i + 1], 1.0f) << i;
+      ASSERT_EQ(fb.rgba[4 * i + 2], 0.5f) << i;
+    }
+    if (y > 44) {  // the ground's near edge: lit by nothing
+      ++ground;
+      ASSERT_EQ(fb.rgba[4 * i + 0], 0.0f) << i;
+    }
+  }
+  EXPECT_GT(lamp, 100u);
+  EXPECT_GT(ground, 100u);
+  // A mirror shows it: a mirrored ground reflects the lamp at its radiance, times the
+  // mirror's reflectivity.
+  std::string mirror = yaml;
+  mirror.replace(mirror.find("white: {color: [1, 1, 1]}"), 25, "white: {color: [1, 1, 1], reflectivity: 0.5}");
+  const Framebuffer m = renderOne(mirror, 1);
+  float brightest = 0;
+  for (size_t i = 0; i < m.pixelCount(); ++i)
+    if (i / 64 > 40) brightest = std::max(brightest, m.rgba[4 * i + 0]);
+  EXPECT_FLOAT_EQ(brightest, 1.0f) << "half of the lamp's red, seen in the mirror";
+}
+
 // A diffuse plane of albedo ρ under a directional light of irradiance E at incidence θ
 // has radiance ρ E cos θ / π everywhere (no ambient, nothing else in view).
 TEST(RenderAnalytic, DiffusePlaneFollowsCosineLaw) {

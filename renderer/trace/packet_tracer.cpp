@@ -27,6 +27,7 @@ struct alignas(64) SurfacePacket {
   float ox[N], oy[N], oz[N];  // shadow/mirror ray origin: p nudged off the surface
   float wx[N], wy[N], wz[N];  // towards the viewer (-ray direction)
   float ar[N], ag[N], ab[N];  // albedo
+  float er[N], eg[N], eb[N];  // emission (filled only when the scene has some)
   float spec[N], expo[N], refl[N];
   float t[N], id[N];
   float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
@@ -216,6 +217,11 @@ void BlockTracer::decodeHits(const RayPacket& rays, const HitPacket& hits, Surfa
     anyHit |= sp.hit[i] != 0;
     anySpecular |= m.specular > 0;
   }
+  if (s_.emissive)
+    for (int i = 0; i < N; ++i) {
+      const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+      sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+    }
   sp.anyHit = anyHit, sp.anySpecular = anySpecular;
 }
 
@@ -418,6 +424,14 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
     radiance[1][i] += sky ? weight[1][i] * L.y : 0.0f;
     radiance[2][i] += sky ? weight[2][i] * L.z : 0.0f;
   }
+  // Emitting surfaces are seen, and by mirrors; they light nothing under `direct`.
+  if (s_.emissive)
+    for (int i = 0; i < N; ++i) {
+      const bool hit = sp.hit[i] != 0;
+      radiance[0][i] += hit ? weight[0][i] * sp.er[i] : 0.0f;
+      radiance[1][i] += hit ? weight[1][i] * sp.eg[i] : 0.0f;
+      radiance[2][i] += hit ? weight[2][i] * sp.eb[i] : 0.0f;
+    }
   if (first) {
     for (int i = 0; i < N; ++i) {
       if (!sp.hit[i]) continue;

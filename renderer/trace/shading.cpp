@@ -17,6 +17,7 @@ Material makeMaterial(const MaterialDesc& desc) {
   const float alpha = std::max(0.02f, static_cast<float>(desc.roughness * desc.roughness));
   m.exponent = std::min(2.0f / (alpha * alpha) - 2.0f, 10000.0f);
   m.reflectivity = static_cast<float>(desc.reflectivity);
+  m.emission = toFloat(desc.emission);
   return m;
 }
 

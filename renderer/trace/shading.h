@@ -14,6 +14,7 @@ namespace spindle {
 struct Material {
   glm::vec3 albedo{0.8f};
   float specular = 0, exponent = 1, reflectivity = 0;
+  glm::vec3 emission{0};
 };
 
 struct Light {

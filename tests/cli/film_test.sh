@@ -46,6 +46,16 @@ oiiotool o/f_0001.exr plate.exr --over -o comp_opaque.exr
 check "over an opaque frame: the frame" \
   [ "$(oiiotool comp_opaque.exr o/f_0001.exr --absdiff --printstats | sed -n 's/^ *Stats Max: \(.*\) (.*/\1/p')" = "0.000000 0.000000 0.000000 0.000000" ]
 
+# material.emission: checked like a colour.
+cat >emit.yaml <<YAML
+camera: {position: [0, -6, 0], look_at: [0, 0, 0]}
+materials: {lamp: {emission: [1, -1, 0]}}
+shapes: {ball: {profile: [[0, -1], [1, 0], [0, 1]]}}
+objects: [{name: b, shape: ball, material: lamp}]
+YAML
+expect_exit 2 "a negative emission" "$SPINDLE" validate emit.yaml
+check "named, located" grep -q "emit.yaml:2:30: material 'lamp' emission: colour components must be >= 0" "$WORK/err.txt"
+
 # Bad values name the key.
 scene bad.yaml ", film: {transparent: maybe}"
 expect_exit 2 "film transparent must be a boolean" "$SPINDLE" validate bad.yaml

@@ -105,6 +105,7 @@ struct MaterialDesc {
   double specular = 0;      ///< weight of the glossy lobe, 0..1
   double roughness = 0.5;   ///< 0 (sharp highlight) .. 1 (broad)
   double reflectivity = 0;  ///< mirror reflection weight, 0..1
+  glm::dvec3 emission{0};   ///< radiance the surface emits (linear); `direct` shows it and lights nothing with it
   SourceLoc loc;
 };
 
