@@ -293,13 +293,7 @@ void writeDiffReport(const std::string& dir, const DiffRun& run) {
   const std::filesystem::path d(dir);
   for (const auto& file : {std::pair<std::string, std::string>{"report.json", runJson(run) + "\n"}, {"index.html", page}}) {
     const std::string path = (d / file.first).string();
-    const std::string& text = file.second;
-    writeAtomically(path, [&](const std::string& tmp) {
-      std::FILE* f = std::fopen(tmp.c_str(), "wb");
-      if (!f) throw RenderError("cannot write '" + path + "'");
-      const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-      if (std::fclose(f) != 0 || !ok) throw RenderError("cannot write '" + path + "'");
-    });
+    writeTextAtomically(path, file.second);
   }
 }
 

@@ -11,19 +11,6 @@
 
 namespace spindle::cli {
 
-namespace {
-
-void writeText(const std::string& path, const std::string& text) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw RenderError("cannot write '" + path + "'");
-    const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    if (std::fclose(f) != 0 || !ok) throw RenderError("cannot write '" + path + "'");
-  });
-}
-
-}  // namespace
-
 int runExportMesh(const ExportMeshArgs& a) {
   namespace fs = std::filesystem;
   std::string ext = fs::path(a.output).extension().string();
@@ -41,8 +28,8 @@ int runExportMesh(const ExportMeshArgs& a) {
     fs::create_directories(fs::path(a.output).parent_path(), ec);
     if (ec) throw UsageError("export-mesh: cannot make the folder of '" + a.output + "': " + ec.message());
   }
-  writeText(mtl.string(), e.mtl);
-  writeText(a.output, e.obj);
+  writeTextAtomically(mtl.string(), e.mtl);
+  writeTextAtomically(a.output, e.obj);
   std::fprintf(stderr, "export-mesh: frame %g, %d objects, %d vertices, %d triangles -> %s (+ %s)\n", frame, e.objects, e.vertices,
                e.triangles, a.output.c_str(), mtl.filename().c_str());
   return kExitOk;

@@ -64,37 +64,58 @@ PreviewMade contactSheet(const PreviewJob& job) {
   return made;
 }
 
-PreviewMade gif(const PreviewJob& job) {
-  std::vector<OIIO::ImageBuf> frames;
-  PreviewMade made;
-  for (size_t i = 0; i < job.files.size(); ++i) {
-    frames.push_back(frameImage(job, i, made.width, made.height));
-    if (i == 0) {
-      made.width = frames[0].spec().width;
-      made.height = frames[0].spec().height;
-      if (job.width > 0 && job.width != made.width) {
-        made.height = std::max(1, static_cast<int>(std::lround(static_cast<double>(job.width) * made.height / made.width)));
-        made.width = job.width;
-        frames[0] = frameImage(job, 0, made.width, made.height);
-      }
+void checkSize(const PreviewJob& job, size_t i, const OIIO::ImageSpec& spec, const PreviewMade& made) {
+  if (spec.width != made.width || spec.height != made.height)
+    throw InputError("'" + job.files[i] + "' is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ", the first frame " +
+                     std::to_string(made.width) + "x" + std::to_string(made.height) + ": a preview's frames share one size");
+}
+
+/// Frame `i` at the size of the movie or GIF: the first frame sets it (`job.width` wide,
+/// or as rendered); every later one must match, a GIF's frames share one size.
+OIIO::ImageBuf movieFrame(const PreviewJob& job, size_t i, PreviewMade& made) {
+  if (i == 0) {
+    OIIO::ImageBuf probe(job.files[0]);
+    if (!probe.init_spec(job.files[0], 0, 0)) throw InputError("cannot read '" + job.files[0] + "': " + probe.geterror());
+    made.width = probe.spec().width, made.height = probe.spec().height;
+    if (job.width > 0 && job.width != made.width) {
+      made.height = std::max(1, static_cast<int>(std::lround(static_cast<double>(job.width) * made.height / made.width)));
+      made.width = job.width;
     }
-    if (frames[i].spec().width != made.width || frames[i].spec().height != made.height)
-      throw InputError("'" + job.files[i] + "' is " + std::to_string(frames[i].spec().width) + "x" + std::to_string(frames[i].spec().height) +
-                       ", the first frame " + std::to_string(made.width) + "x" + std::to_string(made.height) + ": a GIF's frames share one size");
   }
-  OIIO::ImageSpec spec(made.width, made.height, 3, OIIO::TypeDesc::UINT8);
-  // OpenImageIO stores the delay as (int)(100 / FramesPerSecond): ask for the rate whose
-  // truncation is the delay wanted.
-  spec.attribute("FramesPerSecond", static_cast<float>(100.0 / (job.gifDelay + 0.25)));
-  std::vector<OIIO::ImageSpec> specs(frames.size(), spec);
+  OIIO::ImageBuf f = frameImage(job, i, job.width > 0 ? made.width : 0, made.height);  // as rendered unless --width
+  checkSize(job, i, f.spec(), made);
+  return f;
+}
+
+/// Frames are read, mapped and appended one at a time: memory holds one frame, not the sequence.
+PreviewMade gif(const PreviewJob& job) {
+  PreviewMade made;
+  // Sizes from the headers first, so that a mismatch is a bad input (exit 3), found before
+  // anything is written.
+  for (size_t i = 0; i < job.files.size() && job.width <= 0; ++i) {
+    OIIO::ImageBuf probe(job.files[i]);
+    if (!probe.init_spec(job.files[i], 0, 0)) throw InputError("cannot read '" + job.files[i] + "': " + probe.geterror());
+    if (i == 0) made.width = probe.spec().width, made.height = probe.spec().height;
+    else checkSize(job, i, probe.spec(), made);
+  }
   writeAtomically(job.output, [&](const std::string& tmp) {
     auto out = OIIO::ImageOutput::create("gif");
     if (!out) throw RenderError("OpenImageIO has no GIF writer: " + OIIO::geterror());
-    if (!out->open(tmp, static_cast<int>(specs.size()), specs.data())) throw RenderError(out->geterror());
-    for (size_t i = 0; i < frames.size(); ++i) {
-      if (i > 0 && !out->open(tmp, spec, OIIO::ImageOutput::AppendSubimage)) throw RenderError(out->geterror());
-      std::vector<std::uint8_t> px(static_cast<size_t>(made.width) * static_cast<size_t>(made.height) * 3);
-      frames[i].get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, px.data());
+    std::vector<std::uint8_t> px;
+    for (size_t i = 0; i < job.files.size(); ++i) {
+      const OIIO::ImageBuf frame = movieFrame(job, i, made);
+      OIIO::ImageSpec spec(made.width, made.height, 3, OIIO::TypeDesc::UINT8);
+      // OpenImageIO stores the delay as (int)(100 / FramesPerSecond): ask for the rate
+      // whose truncation is the delay wanted.
+      spec.attribute("FramesPerSecond", static_cast<float>(100.0 / (job.gifDelay + 0.25)));
+      if (i == 0) {
+        const std::vector<OIIO::ImageSpec> specs(job.files.size(), spec);
+        if (!out->open(tmp, static_cast<int>(specs.size()), specs.data())) throw RenderError(out->geterror());
+      } else if (!out->open(tmp, spec, OIIO::ImageOutput::AppendSubimage)) {
+        throw RenderError(out->geterror());
+      }
+      px.resize(static_cast<size_t>(made.width) * static_cast<size_t>(made.height) * 3);
+      frame.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, px.data());
       if (!out->write_image(OIIO::TypeDesc::UINT8, px.data())) throw RenderError(out->geterror());
     }
     if (!out->close()) throw RenderError(out->geterror());
@@ -105,15 +126,7 @@ PreviewMade gif(const PreviewJob& job) {
 PreviewMade pngFrames(const PreviewJob& job) {
   PreviewMade made;
   for (size_t i = 0; i < job.files.size(); ++i) {
-    OIIO::ImageBuf f = frameImage(job, i, made.width, made.height);
-    if (i == 0) {
-      made.width = f.spec().width, made.height = f.spec().height;
-      if (job.width > 0 && job.width != made.width) {
-        made.height = std::max(1, static_cast<int>(std::lround(static_cast<double>(job.width) * made.height / made.width)));
-        made.width = job.width;
-        f = frameImage(job, 0, made.width, made.height);
-      }
-    }
+    const OIIO::ImageBuf f = movieFrame(job, i, made);
     char name[32];
     std::snprintf(name, sizeof name, "%06zu.png", i + 1);
     const std::string path = (std::filesystem::path(job.output) / name).string();

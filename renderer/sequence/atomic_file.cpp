@@ -173,4 +173,14 @@ std::vector<std::string> removeStaleTemporaries(const std::string& folder) {
   return removed;
 }
 
+void writeTextAtomically(const std::string& finalPath, const std::string& text) {
+  writeAtomically(finalPath, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw IoError(std::strerror(errno), errno);
+    int error = std::fwrite(text.data(), 1, text.size(), f) == text.size() ? 0 : errno;
+    if (std::fclose(f) != 0 && error == 0) error = errno;
+    if (error != 0) throw IoError(std::strerror(error), error);
+  });
+}
+
 }  // namespace spindle

@@ -34,13 +34,7 @@ void writeStatsFile(const std::string& path, const RunSummary& run, const std::v
            ", \"rays_per_second\": " + json::number(rendered ? r.raysPerSecond() : 0) + "}";
   }
   out += "\n  ]\n}\n";
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw IoError(std::strerror(errno), errno);
-    int error = std::fwrite(out.data(), 1, out.size(), f) == out.size() ? 0 : errno;
-    if (std::fclose(f) != 0 && error == 0) error = errno;
-    if (error != 0) throw IoError(std::strerror(error), error);
-  });
+  writeTextAtomically(path, out);
 }
 
 }  // namespace spindle

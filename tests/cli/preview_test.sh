@@ -52,6 +52,12 @@ expect_exit 69 "MP4 without ffmpeg" env PATH=/nonexistent "$SPINDLE" preview "$W
 check "names the package" grep -q "Debian package 'ffmpeg'" "$WORK/err.txt"
 check "nothing written" [ ! -e "$WORK/n.mp4" ]
 
+# Frames of two sizes: a GIF or movie refuses them (a sheet scales each thumbnail).
+cp -r "$WORK/seq" "$WORK/mixed"
+"$SPINDLE" render "$SCENE" --frames 7 -o "$WORK/mixed/f_####.png" --resolution 80x45 --samples 1 --progress none
+expect_exit 3 "a GIF of frames of two sizes" "$SPINDLE" preview "$WORK/mixed/f_####.png" -o "$WORK/mixed.gif"
+check "names the odd frame" grep -q "f_0007.png' is 80x45, the first frame 160x90" "$WORK/err.txt"
+
 # Mistakes.
 expect_exit 2 "an output of another type" "$SPINDLE" preview "$WORK/seq/f_####.exr" -o "$WORK/x.jpg"
 check "says which types" grep -q "name a .png (contact sheet), .gif or .mp4" "$WORK/err.txt"

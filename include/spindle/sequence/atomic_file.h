@@ -27,6 +27,10 @@ bool isTemporaryName(const std::string& fileName);
 /// replaced whole.
 void writeAtomically(const std::string& finalPath, const std::function<void(const std::string&)>& write);
 
+/// writeAtomically of `text` as it is (stats, reports, meshes); a failed write is an
+/// IoError carrying the system's error number.
+void writeTextAtomically(const std::string& finalPath, const std::string& text);
+
 /// Why files cannot be written into `folder` ("" when they can): with `create`, makes it
 /// (as a write would) and creates and removes a probe file there, so that a read-only
 /// file system or a missing permission shows before any work; without, touches nothing
