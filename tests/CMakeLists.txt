@@ -29,7 +29,7 @@ gtest_discover_tests(spindle_tests DISCOVERY_TIMEOUT 60
 add_dependencies(spindle_tests spindle_oiio spindle_exr_dwa)
 
 # The wide kernel builds share no symbol with the baseline code (see the script).
-add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_symbols.sh ${SPINDLE_KERNEL_OBJECTS})
+add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_symbols.sh ${SPINDLE_KERNEL_OBJECTS} COMMAND_EXPAND_LISTS)
 set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
 
 # Command-line tests: bash scripts that drive the built binary.

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The kernel builds for wider CPUs (spindle_kernel_avx2, spindle_kernel_avx512) must
-# define nothing but their own entry point: an inline function or template instance
-# emitted there (a weak symbol) could be picked by the linker for the baseline code too,
-# and then run AVX-512 instructions on a CPU without them.
+# define nothing outside their own namespace (spindle::kernel_avx2::...): an inline
+# function or template instance of shared code emitted there (a weak symbol, say a glm
+# or std function) could be picked by the linker for the baseline code too, and then run
+# AVX-512 instructions on a CPU without them. Symbols that name the build's own
+# namespace are unique to it.
 #   kernel_symbols.sh OBJECT...
 set -euo pipefail
 [ $# -gt 0 ] || { echo "SKIP: no wide kernel builds (not x86-64)"; exit 77; }
@@ -12,13 +14,13 @@ for obj in "$@"; do
   mapfile -t defined < <(nm -C --defined-only "$obj" | awk '$2 !~ /^[trdbn]$/' | cut -d' ' -f2-)
   for sym in "${defined[@]}"; do
     case "$sym" in
-      "T spindle::kernel_"*"::traceBlock("*) ;;
+      *"spindle::kernel_avx"*) ;;
       # Data, not code: UBSan's function-type check (clang) emits the entry point's type.
       "V typeinfo for void (spindle::"* | "V typeinfo name for void (spindle::"*) ;;
       *) echo "FAIL: $obj defines '$sym'"; bad=1 ;;
     esac
   done
-  [ ${#defined[@]} -gt 0 ] || { echo "FAIL: $obj defines no traceBlock"; bad=1; }
+  [ ${#defined[@]} -gt 0 ] || { echo "FAIL: $obj defines nothing"; bad=1; }
 done
-[ $bad -eq 0 ] && echo "ok: $# kernel objects define only their entry points"
+[ $bad -eq 0 ] && echo "ok: $# kernel objects define only their own namespace's symbols"
 exit $bad

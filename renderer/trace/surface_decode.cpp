@@ -1,0 +1,255 @@
+// Decoding Embree's hits into surfaces for shading (surface_packet.h). Compiled once per
+// instruction set, as the integrators are.
+#include <algorithm>
+
+#include "trace/surface_packet.h"
+
+namespace spindle::SPINDLE_KERNEL_NS {
+
+namespace {
+
+// The kernels call no glm function that is not a plain accessor: one emitted out of line
+// here could be picked by the linker for the baseline build (tests/kernel_symbols.sh).
+// Hence the hand-written arithmetic below.
+
+/// A 3x3 matrix, column-major as glm's: m[column][row].
+struct Mat3 {
+  float m[3][3];
+  void apply(float x, float y, float z, float& ox, float& oy, float& oz) const {
+    ox = m[0][0] * x + m[1][0] * y + m[2][0] * z;
+    oy = m[0][1] * x + m[1][1] * y + m[2][1] * z;
+    oz = m[0][2] * x + m[1][2] * y + m[2][2] * z;
+  }
+};
+
+/// A moving instance's normal matrix R(q(t)) · S(t)⁻¹ at shutter time t, interpolated as
+/// Embree interpolates the transform (SLERP on the short arc, linear scale).
+Mat3 movingNormalMatrix(const MovingInstance& m, float time) {
+  const int n = static_cast<int>(m.steps.size()) - 1;
+  float x = (time - m.start) / (m.end - m.start) * static_cast<float>(n);
+  x = x > 0 ? (x < static_cast<float>(n) ? x : static_cast<float>(n)) : 0.0f;
+  const int k = std::min(static_cast<int>(x), n - 1);
+  const float f = x - static_cast<float>(k);
+  const MotionStep& a = m.steps[static_cast<size_t>(k)];
+  const MotionStep& b = m.steps[static_cast<size_t>(k + 1)];
+  const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
+  float b0 = b.rotation.w, b1 = b.rotation.x, b2 = b.rotation.y, b3 = b.rotation.z;
+  float d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;
+  if (d < 0) b0 = -b0, b1 = -b1, b2 = -b2, b3 = -b3, d = -d;
+  float wa = 1 - f, wb = f;
+  if (!(d > 0.9995f)) {
+    const float theta = std::acos(d), sinTheta = std::sin(theta);
+    wa = std::sin((1 - f) * theta) / sinTheta, wb = std::sin(f * theta) / sinTheta;
+  }
+  float qw = a0 * wa + b0 * wb, qx = a1 * wa + b1 * wb, qy = a2 * wa + b2 * wb, qz = a3 * wa + b3 * wb;
+  const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+  qw *= len, qx *= len, qy *= len, qz *= len;
+  const float sx = a.scale.x + (b.scale.x - a.scale.x) * f, sy = a.scale.y + (b.scale.y - a.scale.y) * f,
+              sz = a.scale.z + (b.scale.z - a.scale.z) * f;
+  // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
+  const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
+  const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
+  Mat3 r;
+  r.m[0][0] = (1 - 2 * (yy + zz)) / sx, r.m[0][1] = 2 * (xy + wz) / sx, r.m[0][2] = 2 * (xz - wy) / sx;
+  r.m[1][0] = 2 * (xy - wz) / sy, r.m[1][1] = (1 - 2 * (xx + zz)) / sy, r.m[1][2] = 2 * (yz + wx) / sy;
+  r.m[2][0] = 2 * (xz + wy) / sz, r.m[2][1] = 2 * (yz - wx) / sz, r.m[2][2] = (1 - 2 * (xx + yy)) / sz;
+  return r;
+}
+
+/// M · (x, y, z, 1).
+inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
+  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
+}
+
+/// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
+/// roundss), in 32-bit lanes so that it vectorises. Beyond ±2^30 floats are even
+/// integers, so the clamp changes no result and keeps the conversion in range; a NaN
+/// (an inactive lane's) is clamped too, as the conversion of a NaN is undefined in C++.
+inline int floorParity(float x) {
+  x = x > -1073741824.0f ? x : -1073741824.0f;  // maxps: NaN gives the bound
+  x = x < 1073741824.0f ? x : 1073741824.0f;
+  const int i = static_cast<int>(x);
+  return (i - (static_cast<float>(i) > x ? 1 : 0)) & 1;
+}
+
+}  // namespace
+
+void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
+  // 1. Gather, lane by lane, the interpolated shading normal in object space; note the
+  //    distinct instances hit (a packet covers 4x4 pixels: usually one or two).
+  alignas(64) float nox[N], noy[N], noz[N];
+  alignas(64) std::int32_t instOf[N];  // the instance hit, or -1
+  int distinct[N], distinctCount = 0;
+  for (int i = 0; i < N; ++i) {
+    const unsigned inst = hits.instance[i];
+    const bool obj = rays.valid[i] != 0 && inst != kNoHit;
+    instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
+    nox[i] = noy[i] = 0, noz[i] = 1;
+    if (!obj) continue;
+    const TriangleMesh& mesh = *f_.instances[inst].mesh;
+    const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
+    const glm::vec3 &a = mesh.normals[ni.x], &b = mesh.normals[ni.y], &c = mesh.normals[ni.z];
+    const float u = hits.u[i], v = hits.v[i], w = 1 - u - v;
+    nox[i] = w * a.x + u * b.x + v * c.x;
+    noy[i] = w * a.y + u * b.y + v * c.y;
+    noz[i] = w * a.z + u * b.z + v * c.z;
+    if (distinctCount == 0 || distinct[distinctCount - 1] != instOf[i]) {
+      bool seen = false;
+      for (int k = 0; k < distinctCount; ++k) seen |= distinct[k] == instOf[i];
+      if (!seen) distinct[distinctCount++] = instOf[i];
+    }
+  }
+
+  // 2. Per distinct instance, over all lanes with selects: object-space normals to world
+  //    space (glm's mat3 * vec3, operation for operation), the material and the id.
+  alignas(64) float gw[3][N], nw[3][N], objId[N];
+  alignas(64) std::int32_t objMat[N];
+  for (int i = 0; i < N; ++i) gw[0][i] = gw[1][i] = nw[0][i] = nw[1][i] = 0, gw[2][i] = nw[2][i] = 1, objId[i] = 0, objMat[i] = 0;
+  for (int k = 0; k < distinctCount; ++k) {
+    const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
+    const glm::mat3& M = fi.normalFromObject;
+    const float m00 = M[0][0], m01 = M[0][1], m02 = M[0][2], m10 = M[1][0], m11 = M[1][1], m12 = M[1][2];
+    const float m20 = M[2][0], m21 = M[2][1], m22 = M[2][2];
+    const std::int32_t id = distinct[k], material = fi.material;
+    const float objectId = fi.id;
+    if (fi.motion >= 0) {
+      // Moving in the shutter: each lane's normals at its ray's time.
+      const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
+      for (int i = 0; i < N; ++i) {
+        if (instOf[i] != id) continue;
+        const Mat3 L = movingNormalMatrix(motion, rays.time[i]);
+        L.apply(hits.ngx[i], hits.ngy[i], hits.ngz[i], gw[0][i], gw[1][i], gw[2][i]);
+        L.apply(nox[i], noy[i], noz[i], nw[0][i], nw[1][i], nw[2][i]);
+        objId[i] = objectId;
+        objMat[i] = material;
+      }
+      continue;
+    }
+    for (int i = 0; i < N; ++i) {
+      const bool sel = instOf[i] == id;
+      const std::int32_t selMask = -static_cast<std::int32_t>(sel);
+      const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
+      const float g0 = m00 * ngx + m10 * ngy + m20 * ngz, g1 = m01 * ngx + m11 * ngy + m21 * ngz, g2 = m02 * ngx + m12 * ngy + m22 * ngz;
+      const float n0 = m00 * nox[i] + m10 * noy[i] + m20 * noz[i], n1 = m01 * nox[i] + m11 * noy[i] + m21 * noz[i],
+                  n2 = m02 * nox[i] + m12 * noy[i] + m22 * noz[i];
+      gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
+      nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
+      objId[i] = sel ? objectId : objId[i];
+      objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+    }
+  }
+
+  // 2. The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
+  alignas(64) std::int32_t mat[N];
+  if (distinctCount > 0) surfaceLanes<true>(rays, gw, nw, instOf, objMat, objId, sp, mat);
+  else surfaceLanes<false>(rays, gw, nw, instOf, objMat, objId, sp, mat);
+
+  // 3. The materials' parameters, gathered per lane.
+  bool anyHit = false, anySpecular = false;
+  for (int i = 0; i < N; ++i) {
+    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+    sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
+    sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
+    anyHit |= sp.hit[i] != 0;
+    anySpecular |= m.specular > 0;
+  }
+  if (s_.emissive)
+    for (int i = 0; i < N; ++i) {
+      const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+      sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+    }
+  sp.anyHit = anyHit, sp.anySpecular = anySpecular;
+}
+
+/// Where lane i's surface point is on screen at this frame's time and at the next
+/// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
+void SurfaceDecoder::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
+  float now[4] = {sp.px[i], sp.py[i], sp.pz[i], 1}, next[4] = {now[0], now[1], now[2], 1};  // the ground stays put
+  if (sp.id[i] != 0) {
+    // The hit on the object's own mesh, carried by its transforms at both frames.
+    const FrameInstance& fi = f_.instances[hits.instance[i]];
+    const glm::uvec3 t = fi.mesh->triangles[hits.prim[i]];
+    const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
+    const glm::vec3 &p0 = fi.mesh->positions[t.x], &p1 = fi.mesh->positions[t.y], &p2 = fi.mesh->positions[t.z];
+    const float px = bw * p0.x + bu * p1.x + bv * p2.x, py = bw * p0.y + bu * p1.y + bv * p2.y, pz = bw * p0.z + bu * p1.z + bv * p2.z;
+    transformPoint(f_.objectNow[static_cast<size_t>(fi.object)], px, py, pz, now);
+    transformPoint(f_.objectNext[static_cast<size_t>(fi.object)], px, py, pz, next);
+  }
+  float a[4], b[4];
+  transformPoint(f_.ndcNow, now[0], now[1], now[2], a);
+  transformPoint(f_.ndcNext, next[0], next[1], next[2], b);
+  const bool ok = a[3] > 0 && b[3] > 0;
+  u = ok ? (b[0] / b[3] - a[0] / a[3]) * static_cast<float>(s_.width) : 0.0f;
+  v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
+}
+
+template <bool kObjects>
+void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N],
+                               const std::int32_t instOf[N], const std::int32_t objMat[N], const float objId[N],
+                               SurfacePacket& sp, std::int32_t mat[N]) const {
+  // Straight-line lane arithmetic with selects, so that the compiler vectorises it: the
+  // ground plane, the hit point, world normals facing the viewer, the material.
+  const float gh = s_.groundHeight, invChecker = 1.0f / s_.checkerSize;
+  const bool groundOn = s_.ground;
+  const int groundMat = s_.groundMaterial;
+  const int checkerStep = s_.checkerMaterial >= 0 ? s_.checkerMaterial - s_.groundMaterial : 0;
+  for (int i = 0; i < N; ++i) {
+    const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
+    const float tg = (gh - rays.oz[i]) / dz;
+    const bool ground = groundOn & (rays.valid[i] != 0) & (dz != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
+    const float t = ground ? tg : rays.tfar[i];  // the hit's distance, or the ray's end on a miss
+    const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
+    float gx = 0, gy = 0, gz = 1, nx = 0, ny = 0, nz = 1;
+    if constexpr (kObjects) {
+      // glm's normalize, operation for operation.
+      const float gl = 1.0f / std::sqrt(gw[0][i] * gw[0][i] + gw[1][i] * gw[1][i] + gw[2][i] * gw[2][i]);
+      gx = gw[0][i] * gl, gy = gw[1][i] * gl, gz = gw[2][i] * gl;
+      const float nl = 1.0f / std::sqrt(nw[0][i] * nw[0][i] + nw[1][i] * nw[1][i] + nw[2][i] * nw[2][i]);
+      nx = nw[0][i] * nl, ny = nw[1][i] * nl, nz = nw[2][i] * nl;
+      // Face the viewer: the geometric normal first, then the shading normal on its side.
+      const float gFlip = gx * dx + gy * dy + gz * dz > 0 ? -1.0f : 1.0f;
+      gx *= gFlip, gy *= gFlip, gz *= gFlip;
+      const float nFlip = nx * gx + ny * gy + nz * gz < 0 ? -1.0f : 1.0f;
+      nx *= nFlip, ny *= nFlip, nz *= nFlip;
+    }
+    // The ground's normal faces the side the ray came from; its checker parity is a
+    // coin flip per lane.
+    const float groundNz = dz < 0 ? 1.0f : -1.0f;
+    nx = ground ? 0.0f : nx, ny = ground ? 0.0f : ny, nz = ground ? groundNz : nz;
+    gx = ground ? 0.0f : gx, gy = ground ? 0.0f : gy, gz = ground ? groundNz : gz;
+    const int parity = floorParity(px * invChecker) ^ floorParity(py * invChecker);
+    // Integer selects as masks: GCC's if-conversion leaves int ?: on a float condition as a branch.
+    const int groundMask = -static_cast<int>(ground);
+    const int material = ((groundMat + (-parity & checkerStep)) & groundMask) | (objMat[i] & ~groundMask);
+    const float all = px + py + pz + nx + ny + nz;
+    // Sky, or NaN or infinity somewhere (a degenerate hit, left dark): no surface.
+    const bool hit = (ground | (instOf[i] >= 0)) & (all - all == 0);
+    const float scale = 1e-4f * std::max(std::max(1.0f, std::abs(px)), std::max(std::abs(py), std::abs(pz)));
+    sp.hit[i] = hit ? 1 : 0;
+    sp.px[i] = hit ? px : 0, sp.py[i] = hit ? py : 0, sp.pz[i] = hit ? pz : 0;
+    sp.nx[i] = hit ? nx : 0, sp.ny[i] = hit ? ny : 0, sp.nz[i] = hit ? nz : 1;
+    sp.gx[i] = hit ? gx : 0, sp.gy[i] = hit ? gy : 0, sp.gz[i] = hit ? gz : 1;
+    sp.ox[i] = hit ? px + gx * scale : 0, sp.oy[i] = hit ? py + gy * scale : 0, sp.oz[i] = hit ? pz + gz * scale : 0;
+    sp.wx[i] = -dx, sp.wy[i] = -dy, sp.wz[i] = -dz;
+    sp.t[i] = t;
+    sp.time[i] = rays.time[i];
+    sp.id[i] = ground ? 0.0f : objId[i];
+    mat[i] = hit ? material : 0;
+  }
+}
+
+void SurfaceDecoder::accumulateFirst(const HitPacket& hits, const SurfacePacket& sp, PixelSums& first) const {
+  for (int i = 0; i < N; ++i) {
+    if (!sp.hit[i]) continue;
+    first.coverage[i] += 1;
+    if (!s_.aovs) continue;
+    first.nx[i] += sp.nx[i], first.ny[i] += sp.ny[i], first.nz[i] += sp.nz[i];
+    first.ar[i] += sp.ar[i], first.ag[i] += sp.ag[i], first.ab[i] += sp.ab[i];
+    const float z = sp.t[i] * -(sp.wx[i] * f_.camForward.x + sp.wy[i] * f_.camForward.y + sp.wz[i] * f_.camForward.z);
+    if (!(z < first.depth[i])) continue;
+    first.depth[i] = z, first.id[i] = sp.id[i];
+    if (s_.motionPass) screenMotion(hits, sp, i, first.mu[i], first.mv[i]);
+  }
+}
+
+}  // namespace spindle::SPINDLE_KERNEL_NS

@@ -1,0 +1,100 @@
+#pragma once
+// What a packet of rays hit, decoded for shading: positions, normals facing the ray,
+// materials, one lane per ray. Shared by the integrators (packet_tracer.cpp for `direct`,
+// path_tracer.cpp for `path`), which are compiled once per instruction set, each build in
+// its own namespace (CMakeLists.txt); so is this code (surface_decode.cpp).
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "trace/packet_tracer.h"
+
+#ifndef SPINDLE_KERNEL_NS
+#define SPINDLE_KERNEL_NS kernel_baseline
+#endif
+
+namespace spindle::SPINDLE_KERNEL_NS {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kInvPi = 0.318309886183790671f;
+constexpr int N = kPacketSize;
+
+/// The surfaces a packet hit, one lane per ray, normals facing the incoming ray.
+struct alignas(64) SurfacePacket {
+  float px[N], py[N], pz[N];
+  float nx[N], ny[N], nz[N];  // shading normal
+  float gx[N], gy[N], gz[N];  // geometric normal
+  float ox[N], oy[N], oz[N];  // shadow/mirror ray origin: p nudged off the surface
+  float wx[N], wy[N], wz[N];  // towards the viewer (-ray direction)
+  float ar[N], ag[N], ab[N];  // albedo
+  float er[N], eg[N], eb[N];  // emission (filled only when the scene has some)
+  float spec[N], expo[N], refl[N];
+  float t[N], id[N];
+  float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
+  std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
+  bool anyHit, anySpecular;  // over the packet: lets whole loops be skipped
+};
+
+/// Per-lane sums over the samples of a pixel.
+struct alignas(64) PixelSums {
+  float r[N] = {}, g[N] = {}, b[N] = {}, coverage[N] = {};
+  float nx[N] = {}, ny[N] = {}, nz[N] = {}, ar[N] = {}, ag[N] = {}, ab[N] = {};
+  float depth[N], id[N] = {};
+  float mu[N] = {}, mv[N] = {};  // the motion pass, of the nearest hit
+};
+
+inline bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+
+inline int activeLanes(const RayPacket& p) {
+  int n = 0;
+  for (int i = 0; i < N; ++i) n += p.valid[i] != 0;
+  return n;
+}
+
+/// n·h for the glossy lobe, with h = wo + wi unnormalised: one definition for the point
+/// lights' lane loop and for every other light (shadeLane).
+inline float halfVectorCosine(float nx, float ny, float nz, float hx, float hy, float hz) {
+  return std::max(0.0f, (nx * hx + ny * hy + nz * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
+}
+
+/// Whether the ground plane z = height lies between a shading point at height oz and a
+/// light reached along a direction with z component wiz within tfar (a horizontal wiz
+/// gives an infinite or NaN distance: not between). One definition for every light.
+inline bool groundBetween(bool ground, float height, float oz, float wiz, float tfar) {
+  const float tg = (height - oz) / wiz;
+  return ground & (tg > 0) & (tg < tfar);
+}
+
+/// Fills lane i of a shadow packet; false when the ground plane already blocks it.
+inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float tfar,
+                       RayPacket& shadow) {
+  if (groundBetween(s.ground, s.groundHeight, sp.oz[i], wiz, tfar)) return false;
+  shadow.valid[i] = -1;
+  shadow.ox[i] = sp.ox[i], shadow.oy[i] = sp.oy[i], shadow.oz[i] = sp.oz[i];
+  shadow.dx[i] = wix, shadow.dy[i] = wiy, shadow.dz[i] = wiz;
+  shadow.tnear[i] = 0;
+  shadow.tfar[i] = tfar;
+  shadow.time[i] = sp.time[i];
+  return true;
+}
+
+/// Turns Embree's hits into surfaces (the objects' instances, moving or not, and the
+/// ground plane, which is not in Embree: a plane is cheaper to intersect here).
+class SurfaceDecoder {
+ public:
+  SurfaceDecoder(const TracerScene& s, const FrameData& f) : s_(s), f_(f) {}
+  void decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const;
+  /// The camera hit's coverage and, when asked for, its AOVs.
+  void accumulateFirst(const HitPacket& hits, const SurfacePacket& sp, PixelSums& first) const;
+
+ private:
+  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
+  template <bool kObjects>
+  void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
+                    const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
+
+  const TracerScene& s_;
+  const FrameData& f_;
+};
+
+}  // namespace spindle::SPINDLE_KERNEL_NS
