@@ -63,6 +63,7 @@ add_library(spindle_core STATIC
   renderer/trace/shading.cpp
   renderer/trace/packet_tracer.cpp
   renderer/trace/surface_decode.cpp
+  renderer/trace/path_tracer.cpp
   renderer/trace/cpu_features.cpp
   renderer/trace/shading_isa.cpp
   renderer/image/row_progress.cpp
@@ -105,7 +106,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     string(MAKE_C_IDENTIFIER "SPINDLE_CAN_${_march}" _can)
     check_cxx_compiler_flag(-march=${_march} ${_can})
     if(${_can})
-      add_library(spindle_kernel_${_isa} OBJECT renderer/trace/packet_tracer.cpp renderer/trace/surface_decode.cpp)
+      add_library(spindle_kernel_${_isa} OBJECT renderer/trace/packet_tracer.cpp renderer/trace/surface_decode.cpp
+                  renderer/trace/path_tracer.cpp)
       target_include_directories(spindle_kernel_${_isa} PRIVATE include renderer)
       target_compile_definitions(spindle_kernel_${_isa} PRIVATE ${SPINDLE_CORE_DEFINITIONS} SPINDLE_KERNEL_NS=kernel_${_isa})
       # Optimised in Debug too: unoptimised code would emit inline functions and templates

@@ -9,6 +9,7 @@ add_executable(spindle_tests
   animation_test.cpp
   geometry_test.cpp
   render_test.cpp
+  render_path_test.cpp
   motion_test.cpp
   render_motion_blur_test.cpp
   image_io_test.cpp

@@ -15,6 +15,9 @@ for obj in "$@"; do
   for sym in "${defined[@]}"; do
     case "$sym" in
       *"spindle::kernel_avx"*) ;;
+      # Unique global objects are data (inline variables such as the Sobol tables): no
+      # instructions to share.
+      "u "*) ;;
       # Data, not code: UBSan's function-type check (clang) emits the entry point's type.
       "V typeinfo for void (spindle::"* | "V typeinfo name for void (spindle::"*) ;;
       *) echo "FAIL: $obj defines '$sym'"; bad=1 ;;

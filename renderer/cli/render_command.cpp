@@ -171,6 +171,7 @@ int renderWithArgs(const RenderArgs& args) {
   installSignalHandlers();
   RenderArgs a = args;  // the output pattern goes through the path mapping too
   SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output);
+  for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // Command-line overrides; each checked like the scene's own values.
   if (a.samples) {
     if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");

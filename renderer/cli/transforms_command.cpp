@@ -30,6 +30,7 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
 int runValidate(const std::string& scenePath, const std::string& pathMap) {
   const SceneDesc scene = loadMappedScene(scenePath, pathMap);
   checkRenderable(scene);
+  for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
               scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
   return kExitOk;

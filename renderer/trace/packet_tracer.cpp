@@ -4,6 +4,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "trace/path_tracer.h"
 #include "trace/sampling.h"
 #include "trace/surface_packet.h"
 
@@ -206,6 +207,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
 void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Framebuffer& fb, FrameStats& stats) {
   const int W = s.width, H = s.height, S = s.samples;
   BlockTracer tracer(s, f, stats);
+  PathTracer pathTracer(s, f, stats);  // render.integrator: path
   PixelSums sums;
   int pixel[N];
   float shiftX[N], shiftY[N], baseX[N], baseY[N];
@@ -354,7 +356,8 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     }
     for (int i = 0; i < N; ++i)
       if (pixel[i] < 0) cam.setInactive(i);  // past the right or bottom edge
-    tracer.trace(camPacket, one, 0, key, radiance, &sums);
+    if (s.path) pathTracer.trace(camPacket, static_cast<std::uint32_t>(sIdx), pixelKey, radiance, sums);
+    else tracer.trace(camPacket, one, 0, key, radiance, &sums);
     for (int i = 0; i < N; ++i) {
       sums.r[i] += radiance[0][i];
       sums.g[i] += radiance[1][i];

@@ -72,8 +72,11 @@ struct TracerScene {
   std::uint64_t seed = 0;
   bool aovs = false;                    // any of depth, normal, albedo, id, motion asked for
   bool motionPass = false;
-  bool transparentFilm = false;
-  bool emissive = false;                // a material emits: hits add its emission         // camera rays add no sky; A = coverage (else 1)
+  bool transparentFilm = false;         // camera rays add no sky; A = coverage (else 1)
+  bool path = false;                    // render.integrator: path (path_tracer.cpp)
+  LightSampling lightSampling = LightSampling::Mis;
+  float clamp = 0;                      // path: the largest channel of an indirect contribution; 0: off
+  bool emissive = false;                // a material emits: hits add its emission
   bool randomLights = false;            // an area light: shading draws random numbers
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
   std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel

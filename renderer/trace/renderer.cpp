@@ -169,6 +169,9 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.aovs = rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId || rs.passMotion;
   t.motionPass = rs.passMotion;
   t.transparentFilm = rs.filmTransparent;
+  t.path = rs.integrator == Integrator::Path;
+  t.lightSampling = rs.lightSampling;
+  t.clamp = static_cast<float>(rs.clamp);
   for (const Material& m : t.materials) t.emissive |= m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
   // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
   // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.

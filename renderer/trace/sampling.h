@@ -27,6 +27,99 @@ constexpr std::uint64_t hashCoords(std::uint64_t a, std::uint64_t b, std::uint64
 /// A uniform float in [0, 1) from 24 bits of a hash.
 inline float hashToFloat(std::uint64_t h) { return static_cast<float>(h >> 40) * (1.0f / 16777216.0f); }
 
+/// The path integrator's numbers: a Sobol sequence, Owen-scrambled and shuffled per
+/// "pad" of four dimensions (Burley, "Practical Hash-based Owen Scrambling", JCGT 2020).
+/// Each pad (a bounce's BSDF sample, a light's sample at a bounce...) gets its own seed,
+/// so pads are independent while the four dimensions of one pad stay stratified
+/// together; point `index` of a pad is sample `index` of the pixel. Integer-only: the
+/// same bits everywhere. Always inlined: the per-ISA kernels call it (ray_packet.h).
+namespace sobol {
+
+/// Direction numbers of the first four Sobol dimensions (Joe and Kuo's table: dimension
+/// 1 is van der Corput's; then s = 1, 2, 3 with a = 0, 1, 1 and m = {1}, {1, 3}, {1, 3, 1}),
+/// as tables of the XOR of the numbers that each byte of an index selects: a point is
+/// four lookups per dimension (the shuffled indices have all 32 bits in use).
+struct Tables {
+  std::uint32_t byte[4][4][256];  // [dimension][byte of the index][its value]
+};
+constexpr Tables makeTables() {
+  std::uint32_t v[4][32] = {};
+  const int s[4] = {0, 1, 2, 3}, a[4] = {0, 0, 1, 1};
+  const std::uint32_t m[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 3, 0}, {1, 3, 1}};
+  for (int i = 0; i < 32; ++i) v[0][i] = 1u << (31 - i);
+  for (int d = 1; d < 4; ++d) {
+    for (int i = 0; i < s[d]; ++i) v[d][i] = m[d][i] << (31 - i);
+    for (int i = s[d]; i < 32; ++i) {
+      std::uint32_t x = v[d][i - s[d]] ^ (v[d][i - s[d]] >> s[d]);
+      for (int k = 1; k < s[d]; ++k) x ^= ((a[d] >> (s[d] - 1 - k)) & 1u) ? v[d][i - k] : 0u;
+      v[d][i] = x;
+    }
+  }
+  Tables t{};
+  for (int d = 0; d < 4; ++d)
+    for (int b = 0; b < 4; ++b)
+      for (int value = 0; value < 256; ++value) {
+        std::uint32_t x = 0;
+        for (int bit = 0; bit < 8; ++bit)
+          if (value & (1 << bit)) x ^= v[d][8 * b + bit];
+        t.byte[d][b][value] = x;
+      }
+  return t;
+}
+inline constexpr Tables kTables = makeTables();
+
+/// The Sobol point `index` in dimension dim (0-3), as 32 bits of a fraction.
+__attribute__((always_inline)) inline std::uint32_t point(std::uint32_t index, int dim) {
+  const auto& t = kTables.byte[dim];
+  return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
+}
+
+__attribute__((always_inline)) inline std::uint32_t reverseBits(std::uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+/// A nested uniform (Owen) scramble of the bits of x, from the high bit down: the
+/// Laine-Karras hash on the reversed bits (with Vegdahl's better constants).
+__attribute__((always_inline)) inline std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
+  x = reverseBits(x);
+  x ^= x * 0x3d20adeau;
+  x += seed;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
+  return reverseBits(x);
+}
+
+/// A 32-bit integer hash (Wellons' lowbias32): one pad's seed per dimension.
+__attribute__((always_inline)) inline std::uint32_t hash32(std::uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+
+/// Point `index` of the pad with this seed, its four dimensions in [0, 1).
+struct Pad {
+  float u[4];
+};
+__attribute__((always_inline)) inline Pad pad(std::uint32_t index, std::uint64_t seed) {
+  const std::uint32_t s = static_cast<std::uint32_t>(seed ^ (seed >> 32));
+  const std::uint32_t shuffled = owenScramble(index, s);
+  Pad p;
+  for (int d = 0; d < 4; ++d)
+    p.u[d] = static_cast<float>(owenScramble(point(shuffled, d), hash32(s + 0x9e3779b9u * static_cast<std::uint32_t>(d + 1))) >> 8) *
+             (1.0f / 16777216.0f);
+  return p;
+}
+
+}  // namespace sobol
+
 /// Sample `s` of `n` of Kensler's correlated multi-jittered pattern `pattern`
 /// ("Correlated Multi-Jittered Sampling", Pixar 2013): stratified in 2D and in each axis.
 glm::vec2 correlatedMultiJitter(std::uint32_t s, std::uint32_t n, std::uint32_t pattern);

@@ -37,6 +37,12 @@ Light makeLight(const LightDesc& desc) {
     const glm::vec3 v = glm::cross(n, u);
     l.edgeU = u * static_cast<float>(desc.size.x);
     l.edgeV = v * static_cast<float>(desc.size.y);
+    l.area = static_cast<float>(desc.size.x * desc.size.y);
+    l.radiance = l.power / l.area;
+  }
+  if (desc.type == LightType::Area && desc.shape == AreaShape::Sphere) {
+    l.area = 4 * kPi * l.radius * l.radius;
+    l.radiance = l.power / (kPi * l.radius * l.radius);
   }
   return l;
 }

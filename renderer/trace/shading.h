@@ -25,6 +25,11 @@ struct Light {
   glm::vec3 power{1};                           // colour × intensity
   float radius = 0.5f;
   int samples = 1;  // shadow rays per shading point
+  // Area lights as the path integrator sees them: the emitting area and its radiance
+  // (one-sided rectangle: power / area; sphere: power / (π R²), so that both give the
+  // direct integrator's irradiance).
+  float area = 0;
+  glm::vec3 radiance{0};
 };
 
 /// The sky: `bottom` at and below the horizon, blending to `top` at the zenith. The one

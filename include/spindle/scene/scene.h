@@ -161,12 +161,28 @@ struct MotionBlurSettings {
   double closeAt(double frame) const { return openAt(frame) + shutter; }
 };
 
+/// render.integrator: `direct` (lights, shadows and mirrors; `ambient` stands in for
+/// bounced light) or `path` (unidirectional path tracing: light bounces between surfaces).
+enum class Integrator { Direct, Path };
+/// render.light_sampling, under `path`: how light sources are found. `mis` (default)
+/// combines light sampling and BSDF sampling by multiple importance sampling; `light`
+/// and `bsdf` use one of them alone (the same image in expectation, noisier: a check on
+/// the estimators, and a way to see which one a scene's noise comes from).
+enum class LightSampling { Mis, Light, Bsdf };
+
 struct RenderSettings {
   int width = 640;
   int height = 360;
   int samples = 16;
   std::uint64_t seed = 0;
-  int maxDepth = 2;  ///< mirror bounces
+  /// direct: mirror bounces (0-16, default 2); path: scattering events after the camera
+  /// hit, as Cycles' max bounces (0-64, default 8; 0 is direct light only).
+  int maxDepth = 2;
+  Integrator integrator = Integrator::Direct;
+  LightSampling lightSampling = LightSampling::Mis;
+  /// render.clamp, under `path`: a sample's light from the second bounce on is scaled
+  /// down so that its largest channel is at most this (Cycles' "clamp indirect"); 0: off.
+  double clamp = 0;
   bool passDepth = false, passNormal = false, passAlbedo = false, passId = false, passMotion = false;
   std::optional<MotionBlurSettings> motionBlur;  ///< none: every frame an instant
   ExrPixelType exrPixelType = ExrPixelType::Half;
@@ -201,6 +217,9 @@ struct SceneDesc {
   GroundDesc ground;
   BackgroundDesc background;
   glm::dvec3 ambient{0};  ///< constant light from everywhere, unshadowed (0: physically plain direct light)
+  /// What the scene asks for that it will not get, "file:line:col: message" each (the
+  /// commands print them as warnings; the scene is still valid).
+  std::vector<std::string> warnings;
 
   /// Seconds at `frame`: (frame - 1) / fps, fresh for every frame so chunks agree.
   double timeOfFrame(double frame) const { return (frame - 1.0) / fps; }

@@ -6,7 +6,25 @@
 namespace spindle {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
-  map(n, "render", {"resolution", "samples", "seed", "max_depth", "passes", "motion_blur", "film", "exr", "png"});
+  map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "passes", "motion_blur",
+                    "film", "exr", "png"});
+  if (const YamlNode* i = find(n, "integrator"))
+    r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
+  const bool path = r.integrator == Integrator::Path;
+  // Keys that only the path integrator reads: refused under `direct`, where they would do nothing.
+  auto pathOnly = [&](const YamlNode& key, const char* what) {
+    if (!path) fail(key, std::string("render ") + what + ": only with integrator: path (the direct integrator has no bounced light)");
+  };
+  if (const YamlNode* l = find(n, "light_sampling")) {
+    pathOnly(*l, "light_sampling");
+    r.lightSampling = choice<LightSampling>(*l, "render light_sampling",
+                                            {{"mis", LightSampling::Mis}, {"light", LightSampling::Light}, {"bsdf", LightSampling::Bsdf}});
+  }
+  if (const YamlNode* c = find(n, "clamp")) {
+    pathOnly(*c, "clamp");
+    r.clamp = number(*c, "render clamp (0: off)", 0, 1e9);
+  }
+  r.maxDepth = path ? 8 : 2;
   if (const YamlNode* res = find(n, "resolution")) {
     if (!res->isSequence() || res->items.size() != 2) fail(*res, "render resolution: expected [width, height]");
     r.width = static_cast<int>(integer(*res->items[0], "render resolution width", 1, 16384));
@@ -14,7 +32,9 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   }
   if (const YamlNode* s = find(n, "samples")) r.samples = static_cast<int>(integer(*s, "render samples", 1, 65536));
   if (const YamlNode* s = find(n, "seed")) r.seed = static_cast<std::uint64_t>(integer(*s, "render seed", 0, INT64_MAX));
-  if (const YamlNode* d = find(n, "max_depth")) r.maxDepth = static_cast<int>(integer(*d, "render max_depth", 0, 16));
+  if (const YamlNode* d = find(n, "max_depth"))
+    r.maxDepth = static_cast<int>(integer(*d, path ? "render max_depth (integrator path)" : "render max_depth (integrator direct; path allows 64)", 0,
+                                          path ? 64 : 16));
   if (const YamlNode* p = find(n, "passes")) {
     if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id, motion");
     for (const auto& item : p->items) {

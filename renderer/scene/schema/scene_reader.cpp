@@ -51,7 +51,11 @@ SceneDesc SceneReader::load(const YamlNode& root) {
   }
   if (const YamlNode* g = find(root, "ground")) scene.ground = ground(*g, materialNames);
   if (const YamlNode* b = find(root, "background")) scene.background = background(*b);
-  if (const YamlNode* a = find(root, "ambient")) scene.ambient = color(*a, "ambient");
+  if (const YamlNode* a = find(root, "ambient")) {
+    scene.ambient = color(*a, "ambient");
+    if (scene.render.integrator == Integrator::Path && scene.ambient != glm::dvec3(0))
+      scene.warnings.push_back(loc(*a).str() + ": ambient is ignored under render integrator: path (light bounces between surfaces instead)");
+  }
   if (const YamlNode* objects = find(root, "objects")) {
     if (!objects->isSequence()) fail(*objects, "objects: expected a list of objects");
     std::set<std::string> names;

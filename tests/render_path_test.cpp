@@ -1,0 +1,255 @@
+// render.integrator: path. Pictures whose right answer is known in closed form (a white
+// furnace, convex objects under a uniform sky), three estimators of one integral, and
+// the same bits for any thread count, tile size and instruction set.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "spindle/error.h"
+#include "spindle/scene/scene_loader.h"
+#include "spindle/trace/renderer.h"
+
+using namespace spindle;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+Framebuffer renderOne(const std::string& yaml, int threads = 0, int tile = 16, const std::string& isa = "auto") {
+  const SceneDesc scene = loadSceneFromString(yaml, "test.yaml");
+  RenderOptions options;
+  options.threads = threads;
+  options.tileSize = tile;
+  options.shadingIsa = isa;
+  Renderer r(scene, options);
+  return r.render(1);
+}
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+std::string sphereShape(int points) {
+  std::string p = "[";
+  for (int i = 0; i <= points; ++i) {
+    const double a = -kPi / 2 + kPi * i / points;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s[%.17g, %.17g]", i ? ", " : "", (i == 0 || i == points) ? 0.0 : std::cos(a), std::sin(a));
+    p += buf;
+  }
+  return p + "]";
+}
+
+double meanRed(const Framebuffer& fb) {
+  double sum = 0;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) sum += fb.rgba[4 * i];
+  return sum / static_cast<double>(fb.pixelCount());
+}
+
+/// The glossy lobe's albedo at view angle acos(cosO) for Blinn-Phong exponent e: the share
+/// of half vectors h ~ (e + 1)/(2π) (n·h)^e whose mirror direction stays above the
+/// surface. Midpoint quadrature in the variables x = (n·h)^(e+1) and φ / 2π, where the
+/// density is uniform: an independent check of the integrator's sampling and weights.
+double glossyAlbedo(double e, double cosO, int n = 800) {
+  const double sinO = std::sqrt(1 - cosO * cosO);
+  long above = 0;
+  for (int i = 0; i < n; ++i) {
+    const double mu = std::pow((i + 0.5) / n, 1 / (e + 1)), s = std::sqrt(std::max(0.0, 1 - mu * mu));
+    for (int j = 0; j < n; ++j) {
+      const double oh = sinO * s * std::cos(2 * kPi * (j + 0.5) / n) + cosO * mu;
+      above += oh > 0 && 2 * oh * mu - cosO > 0;
+    }
+  }
+  return static_cast<double>(above) / (static_cast<double>(n) * n);
+}
+
+/// The Blinn-Phong exponent of a roughness, as materials map it (shading.cpp).
+double exponentOf(double roughness) {
+  const double alpha = std::max(0.02, roughness * roughness);
+  return std::min(2 / (alpha * alpha) - 2, 10000.0);
+}
+
+const std::string kDiamond = "shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 64}}\n";
+}  // namespace
+
+// White furnace: a closed, concave surface of revolution of albedo 1 under a uniform sky
+// of radiance 1 reflects exactly what falls on it, however many times light bounces
+// between its parts: the image is 1 (within the noise of 64 samples), with and without a
+// mirror share in the material (r + (1 − r)·1 = 1).
+TEST(RenderPath, WhiteFurnaceIsOne) {
+  for (const char* material : {"{color: [1, 1, 1]}", "{color: [1, 1, 1], reflectivity: 0.5}"}) {
+    const std::string yaml = std::string("render: {resolution: [96, 72], samples: 64, integrator: path, max_depth: 32}\n") +
+                             "background: [1, 1, 1]\ncamera: {position: [0, -9, 5], look_at: [0, 0, 2], fov: 45}\n"
+                             "materials: {white: " + material + "}\n" + kDiamond +
+                             "objects: [{name: torus, shape: diamond, material: white}]\n";
+    const Framebuffer fb = renderOne(yaml);
+    double mean = 0, worst = 0;
+    for (size_t i = 0; i < fb.pixelCount(); ++i) {
+      mean += fb.rgba[4 * i];
+      worst = std::max(worst, std::abs(fb.rgba[4 * i] - 1.0));
+    }
+    mean /= static_cast<double>(fb.pixelCount());
+    EXPECT_NEAR(mean, 1.0, 0.01) << material;
+    EXPECT_LT(worst, 0.2) << material << ": no pixel strays far";
+  }
+}
+
+// A convex diffuse object of albedo ρ under a uniform sky of radiance L (nothing else in
+// the scene) sees only sky: every pixel on it is ρ·L.
+TEST(RenderPath, ConvexDiffuseUnderUniformSkyIsAlbedoTimesSky) {
+  const std::string yaml = "render: {resolution: [64, 64], samples: 64, integrator: path, film: {transparent: true}}\n"
+                           "background: [2, 2, 2]\ncamera: {position: [0, -8, 0], look_at: [0, 0, 0], fov: 20}\n"
+                           "materials: {grey: {color: [0.6, 0.3, 0.15]}}\n"
+                           "shapes: {sphere: {profile: " + sphereShape(48) + ", segments: 96}}\n"
+                           "objects: [{name: ball, shape: sphere, material: grey}]\n";
+  const Framebuffer fb = renderOne(yaml);
+  const double expected[3] = {1.2, 0.6, 0.3};
+  double sum[3] = {};
+  size_t n = 0;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) {
+    if (fb.rgba[4 * i + 3] != 1) continue;  // wholly on the sphere
+    ++n;
+    for (int c = 0; c < 3; ++c) {
+      sum[c] += fb.rgba[4 * i + c];
+      ASSERT_NEAR(fb.rgba[4 * i + c], expected[c], 0.1 * expected[c]) << "pixel " << i << " channel " << c;
+    }
+  }
+  ASSERT_GT(n, 500u);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / static_cast<double>(n), expected[c], 0.01 * expected[c]) << c;
+}
+
+// The glossy lobe's albedo against the view angle, as scenes/README.md tabulates it
+// (roughness 0.3, 0.5, 0.7, 1 at 0°, 30°, 60°, 75°, 85°).
+TEST(RenderPath, GlossyAlbedoTableIsTheLobes) {
+  const double roughness[4] = {0.3, 0.5, 0.7, 1.0}, degrees[5] = {0, 30, 60, 75, 85};
+  const double table[4][5] = {{1.000, 1.000, 1.000, 0.980, 0.752},
+                              {1.000, 0.998, 0.920, 0.758, 0.592},
+                              {0.922, 0.869, 0.717, 0.613, 0.538},
+                              {0.293, 0.306, 0.351, 0.398, 0.451}};
+  for (int r = 0; r < 4; ++r)
+    for (int a = 0; a < 5; ++a)
+      EXPECT_NEAR(glossyAlbedo(exponentOf(roughness[r]), std::cos(degrees[a] * kPi / 180), 600), table[r][a], 0.003)
+          << "roughness " << roughness[r] << " at " << degrees[a] << "°";
+}
+
+// A convex, purely glossy sphere under a uniform sky: each pixel is ρ(view angle)·L,
+// where ρ is the lobe's albedo. Pixels are binned by the cosine of their view angle
+// (from the normal pass) and each bin's mean compared with the quadrature's.
+TEST(RenderPath, ConvexGlossyUnderUniformSkyIsLobeAlbedo) {
+  const double roughness = 0.7;
+  const std::string yaml = "render: {resolution: [96, 96], samples: 128, integrator: path, passes: [normal], film: {transparent: true}}\n"
+                           "background: [1, 1, 1]\ncamera: {position: [0, -60, 0], look_at: [0, 0, 0], fov: 2.2}\n"
+                           "materials: {gloss: {color: [0, 0, 0], specular: 1, roughness: 0.7}}\n"
+                           "shapes: {sphere: {profile: " + sphereShape(96) + ", segments: 192, smooth: true}}\n"
+                           "objects: [{name: ball, shape: sphere, material: gloss}]\n";
+  const Framebuffer fb = renderOne(yaml);
+  constexpr int kBins = 8;
+  double value[kBins] = {}, expected[kBins] = {};
+  int count[kBins] = {};
+  const double e = exponentOf(roughness);
+  for (size_t i = 0; i < fb.pixelCount(); ++i) {
+    if (fb.rgba[4 * i + 3] != 1) continue;
+    const float* nrm = &fb.normal[3 * i];
+    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    const double cosO = -nrm[1] / len;  // the camera looks along +y from far away
+    if (len < 0.99 || cosO < 0.2) continue;
+    const int b = std::min(kBins - 1, static_cast<int>((cosO - 0.2) / 0.8 * kBins));
+    value[b] += fb.rgba[4 * i], expected[b] += glossyAlbedo(e, cosO, 200), ++count[b];
+  }
+  for (int b = 0; b < kBins; ++b) {
+    ASSERT_GT(count[b], 30) << "bin " << b;
+    EXPECT_NEAR(value[b] / count[b], expected[b] / count[b], 0.02 * expected[b] / count[b]) << "bin " << b;
+  }
+}
+
+// Multiple importance sampling: light sampling only, BSDF sampling only and their
+// combination estimate one integral. A glossy floor under a rectangle and a sphere light
+// and a gradient sky (so the sky's sampling by its form is checked too), direct light
+// only and then two bounces: the three images have one mean, within their noise.
+TEST(RenderPath, LightBsdfAndMisSamplingAgree) {
+  for (const char* depth : {"0", "2"}) {
+    double means[3];
+    const char* modes[3] = {"mis", "light", "bsdf"};
+    for (int m = 0; m < 3; ++m) {
+      const std::string yaml =
+          std::string("render: {resolution: [64, 48], samples: 256, integrator: path, max_depth: ") + depth +
+          ", light_sampling: " + modes[m] + "}\n"
+          "background: {top: [0.3, 0.4, 0.9], bottom: [0.05, 0.05, 0.05]}\n"
+          "camera: {position: [0, -7, 4], look_at: [0, 0, 0.5], fov: 50}\n"
+          "lights:\n"
+          "  - {type: area, shape: rectangle, position: [0, 0, 3], normal: [0, 0, -1], size: [2, 1.5], intensity: 20}\n"
+          "  - {type: area, shape: sphere, position: [2, 1, 2], radius: 0.6, intensity: 15, color: [1, 0.8, 0.6]}\n"
+          "materials: {floor: {color: [0.5, 0.6, 0.5], specular: 0.5, roughness: 0.5}, "
+          "ball: {color: [0.8, 0.8, 0.8], specular: 0.3, roughness: 0.4}}\n"
+          "ground: {height: 0, material: floor}\n"
+          "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n"
+          "objects: [{name: ball, shape: sphere, material: ball, translation: [-0.8, 0, 1]}]\n";
+      means[m] = meanRed(renderOne(yaml));
+    }
+    EXPECT_NEAR(means[1], means[0], 0.015 * means[0]) << "light sampling against MIS, max_depth " << depth;
+    EXPECT_NEAR(means[2], means[0], 0.015 * means[0]) << "BSDF sampling against MIS, max_depth " << depth;
+  }
+}
+
+// render.clamp caps light from the second bounce on, never direct light: with a cap near
+// 0 a frame keeps only its direct light, the frame of max_depth 0 (the same samples).
+TEST(RenderPath, ClampKeepsDirectLight) {
+  const std::string head = "render: {resolution: [48, 36], samples: 16, integrator: path, ";
+  const std::string rest = "}\nbackground: {top: [0.5, 0.6, 0.9], bottom: [0.1, 0.1, 0.1]}\n"
+                           "camera: {position: [0, -9, 5], look_at: [0, 0, 2], fov: 45}\n"
+                           "lights: [{type: point, position: [3, -4, 8], intensity: 200}]\n"
+                           "materials: {clay: {color: [0.8, 0.7, 0.6], specular: 0.3, roughness: 0.4}}\n"
+                           "ground: {height: 0, material: clay}\n" + kDiamond +
+                           "objects: [{name: torus, shape: diamond, material: clay}]\n";
+  const Framebuffer clamped = renderOne(head + "max_depth: 6, clamp: 1e-7" + rest);
+  const Framebuffer direct = renderOne(head + "max_depth: 0" + rest);
+  const Framebuffer full = renderOne(head + "max_depth: 6" + rest);
+  for (size_t i = 0; i < direct.rgba.size(); ++i) ASSERT_NEAR(clamped.rgba[i], direct.rgba[i], 1e-5) << i;
+  EXPECT_GT(meanRed(full), meanRed(direct) * 1.05) << "bounced light adds to the picture";
+}
+
+// Path-traced frames are pure functions of the scene and frame: the same bits for 1 and
+// 2 threads, any tile size, and every shading instruction set this CPU runs.
+TEST(RenderPath, SameBitsForThreadsTilesAndIsas) {
+  const std::string yaml = "render: {resolution: [61, 43], samples: 8, integrator: path, max_depth: 4, motion_blur: {shutter: 0.5}}\n"
+                           "background: {top: [0.4, 0.5, 0.9], bottom: [0.2, 0.2, 0.2]}\n"
+                           "camera: {position: [0, -9, 5], look_at: [0, 0, 2], fov: 45, aperture_radius: 0.05}\n"
+                           "lights: [{type: area, shape: sphere, position: [3, -2, 7], radius: 1, intensity: 300, samples: 2}]\n"
+                           "materials: {clay: {color: [0.8, 0.7, 0.6], specular: 0.3, roughness: 0.4, reflectivity: 0.2}, "
+                           "lamp: {emission: [3, 2, 1]}}\n"
+                           "ground: {height: 0, material: clay}\n" + kDiamond +
+                           "objects:\n"
+                           "  - {name: torus, shape: diamond, material: clay, rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0},"
+                           " {frame: 2, axis: [0, 0, 1], angle: 20}]}}\n"
+                           "  - {name: lamp, shape: diamond, material: lamp, translation: [4, 3, 0], scale: [0.3, 0.3, 0.3]}\n";
+  const Framebuffer one = renderOne(yaml, 1, 16);
+  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16).rgba)) << "1 and 2 threads";
+  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 8).rgba)) << "tiles of 16 and 8";
+  for (const std::string& isa : supportedShadingIsas()) EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16, isa).rgba)) << isa;
+}
+
+// What the scene format allows under each integrator.
+TEST(RenderPath, SceneKeys) {
+  const std::string base = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n";
+  auto error = [&](const std::string& render) {
+    try {
+      loadSceneFromString("render: " + render + "\n" + base, "keys.yaml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("{integrator: path, max_depth: 64, clamp: 10, light_sampling: bsdf}"), "");
+  EXPECT_NE(error("{integrator: path, max_depth: 65}").find("keys.yaml:1:39: render max_depth (integrator path): 65 is out of range [0, 64]"), std::string::npos);
+  EXPECT_NE(error("{max_depth: 17}").find("path allows 64"), std::string::npos);
+  EXPECT_NE(error("{clamp: 5}").find("only with integrator: path"), std::string::npos);
+  EXPECT_NE(error("{light_sampling: mis}").find("only with integrator: path"), std::string::npos);
+  EXPECT_NE(error("{integrator: bidirectional}").find("direct"), std::string::npos);
+  EXPECT_EQ(loadSceneFromString("render: {integrator: path}\n" + base, "k.yaml").render.maxDepth, 8);
+  EXPECT_EQ(loadSceneFromString(base, "k.yaml").render.maxDepth, 2);
+  const SceneDesc warned = loadSceneFromString("render: {integrator: path}\nambient: [0.1, 0.1, 0.1]\n" + base, "k.yaml");
+  ASSERT_EQ(warned.warnings.size(), 1u);
+  EXPECT_NE(warned.warnings[0].find("k.yaml:2:10: ambient is ignored"), std::string::npos) << warned.warnings[0];
+  EXPECT_TRUE(loadSceneFromString("ambient: [0.1, 0.1, 0.1]\n" + base, "k.yaml").warnings.empty());
+}
