@@ -164,32 +164,40 @@ TEST(RenderPath, ConvexGlossyUnderUniformSkyIsLobeAlbedo) {
 }
 
 // Multiple importance sampling: light sampling only, BSDF sampling only and their
-// combination estimate one integral. A glossy floor under a rectangle and a sphere light
-// and a gradient sky (so the sky's sampling by its form is checked too), direct light
-// only and then two bounces: the three images have one mean, within their noise.
+// combination estimate one integral. A glossy floor and ball under a rectangle and a
+// sphere light and a gradient sky (so the sky's sampling by its form is checked too), or
+// lit by an emitting revolved lamp alone; direct light only, then two bounces: the three
+// images have one mean, within their noise.
 TEST(RenderPath, LightBsdfAndMisSamplingAgree) {
-  for (const char* depth : {"0", "2"}) {
-    double means[3];
-    const char* modes[3] = {"mis", "light", "bsdf"};
-    for (int m = 0; m < 3; ++m) {
-      const std::string yaml =
-          std::string("render: {resolution: [64, 48], samples: 256, integrator: path, max_depth: ") + depth +
-          ", light_sampling: " + modes[m] + "}\n"
-          "background: {top: [0.3, 0.4, 0.9], bottom: [0.05, 0.05, 0.05]}\n"
-          "camera: {position: [0, -7, 4], look_at: [0, 0, 0.5], fov: 50}\n"
-          "lights:\n"
-          "  - {type: area, shape: rectangle, position: [0, 0, 3], normal: [0, 0, -1], size: [2, 1.5], intensity: 20}\n"
-          "  - {type: area, shape: sphere, position: [2, 1, 2], radius: 0.6, intensity: 15, color: [1, 0.8, 0.6]}\n"
-          "materials: {floor: {color: [0.5, 0.6, 0.5], specular: 0.5, roughness: 0.5}, "
-          "ball: {color: [0.8, 0.8, 0.8], specular: 0.3, roughness: 0.4}}\n"
-          "ground: {height: 0, material: floor}\n"
-          "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n"
-          "objects: [{name: ball, shape: sphere, material: ball, translation: [-0.8, 0, 1]}]\n";
-      means[m] = meanRed(renderOne(yaml));
+  const std::string lights =
+      "background: {top: [0.3, 0.4, 0.9], bottom: [0.05, 0.05, 0.05]}\n"
+      "lights:\n"
+      "  - {type: area, shape: rectangle, position: [0, 0, 3], normal: [0, 0, -1], size: [2, 1.5], intensity: 20}\n"
+      "  - {type: area, shape: sphere, position: [2, 1, 2], radius: 0.6, intensity: 15, color: [1, 0.8, 0.6]}\n"
+      "objects: [{name: ball, shape: sphere, material: ball, translation: [-0.8, 0, 1]}]\n";
+  const std::string lamp =
+      "background: [0, 0, 0]\n"
+      "objects: [{name: ball, shape: sphere, material: ball, translation: [-0.8, 0, 1]},\n"
+      "          {name: lamp, shape: sphere, material: lamp, translation: [1.2, 0.5, 2.2], scale: [0.5, 0.5, 0.3]}]\n";
+  for (const std::string* lighting : {&lights, &lamp})
+    for (const char* depth : {"0", "2"}) {
+      double means[3];
+      const char* modes[3] = {"mis", "light", "bsdf"};
+      for (int m = 0; m < 3; ++m) {
+        const std::string yaml =
+            std::string("render: {resolution: [64, 48], samples: 256, integrator: path, max_depth: ") + depth +
+            ", light_sampling: " + modes[m] + "}\n" + *lighting +
+            "camera: {position: [0, -7, 4], look_at: [0, 0, 0.5], fov: 50}\n"
+            "materials: {floor: {color: [0.5, 0.6, 0.5], specular: 0.5, roughness: 0.5}, "
+            "ball: {color: [0.8, 0.8, 0.8], specular: 0.3, roughness: 0.4}, lamp: {color: [0.5, 0.5, 0.5], emission: [6, 5, 4]}}\n"
+            "ground: {height: 0, material: floor}\n"
+            "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n";
+        means[m] = meanRed(renderOne(yaml));
+      }
+      const char* what = lighting == &lights ? "lights and sky" : "an emitting lamp";
+      EXPECT_NEAR(means[1], means[0], 0.015 * means[0]) << "light sampling against MIS, " << what << ", max_depth " << depth;
+      EXPECT_NEAR(means[2], means[0], 0.015 * means[0]) << "BSDF sampling against MIS, " << what << ", max_depth " << depth;
     }
-    EXPECT_NEAR(means[1], means[0], 0.015 * means[0]) << "light sampling against MIS, max_depth " << depth;
-    EXPECT_NEAR(means[2], means[0], 0.015 * means[0]) << "BSDF sampling against MIS, max_depth " << depth;
-  }
 }
 
 // render.clamp caps light from the second bounce on, never direct light: with a cap near

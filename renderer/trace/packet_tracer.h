@@ -42,6 +42,17 @@ struct CameraStep {
   float aperture = 0, focusDistance = 1;  // a thin lens; aperture 0: a pinhole
 };
 
+/// An emitting object that the path integrator samples by area: its triangles in world
+/// space at the frame's time. (Objects that move in the shutter are found by BSDF
+/// sampling alone: their triangles are elsewhere at each ray's time.)
+struct Emitter {
+  glm::vec3 emission{0};
+  std::vector<glm::vec3> corner, edge1, edge2;  // per triangle: a vertex and the edges from it
+  std::vector<float> cdf;                      // running sum of the triangles' areas
+  float area = 0;
+  float pick = 0;  // the chance that a light sample picks this emitter (∝ area × mean emission)
+};
+
 struct FrameData {
   int frame = 0;
   glm::vec3 camPos, camForward, camRight, camUp;
@@ -56,6 +67,9 @@ struct FrameData {
   /// column vectors: ndc = M · p, then / w) at this frame's time and the next's.
   std::vector<Mat4f> objectNow, objectNext;
   Mat4f ndcNow{}, ndcNext{};
+  /// render.integrator: path: the emitting objects, and per object its emitter or -1.
+  std::vector<Emitter> emitters;
+  std::vector<int> emitterOfObject;
 };
 
 /// What the tracer reads; fixed for the life of a Renderer.

@@ -174,7 +174,7 @@ bool hitArea(const Light& l, V3 o, V3 d, float tMax, float& t, float& pdf) {
 }
 
 // Tags of the sample pads (sampling.h), one pad per use and vertex.
-constexpr std::uint64_t kPadBsdf = 0x62736466, kPadLight = 0x6c696768, kPadSky = 0x736b79;
+constexpr std::uint64_t kPadBsdf = 0x62736466, kPadLight = 0x6c696768, kPadSky = 0x736b79, kPadEmitter = 0x656d6974;
 
 /// The seed of a pad: the pixel's key (already a hash) with the pad's use, vertex and
 /// light, mixed once.
@@ -196,7 +196,7 @@ struct PathTracer::Paths {
   Bsdf bsdf[N];
 };
 
-PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), stats_(stats), decoder_(s, f) {
+PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), f_(f), stats_(stats), decoder_(s, f) {
   const glm::vec3 &top = s.background.top, &bottom = s.background.bottom;
   envA_ = (bottom.x + bottom.y + bottom.z) * (1.0f / 3);
   envC_ = (top.x + top.y + top.z) * (1.0f / 3) - envA_;
@@ -286,7 +286,14 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
       const float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
       add(i, c);
     } else if (s_.emissive) {
-      const float c[3] = {p.T[0][i] * sp.er[i], p.T[1][i] * sp.eg[i], p.T[2][i] * sp.eb[i]};
+      float w = 1;
+      const int object = static_cast<int>(sp.id[i]) - 1;  // the ground (id 0) is not light-sampled
+      if (depth > 0 && object >= 0 && !f_.emitterOfObject.empty() && f_.emitterOfObject[static_cast<size_t>(object)] >= 0) {
+        const Emitter& em = f_.emitters[static_cast<size_t>(f_.emitterOfObject[static_cast<size_t>(object)])];
+        const float cosE = std::abs(sp.gx[i] * d.x + sp.gy[i] * d.y + sp.gz[i] * d.z);
+        w = weight(i, em.pick / em.area * sp.t[i] * sp.t[i] / cosE);
+      }
+      const float c[3] = {p.T[0][i] * sp.er[i] * w, p.T[1][i] * sp.eg[i] * w, p.T[2][i] * sp.eb[i] * w};
       add(i, c);
     }
   }
@@ -358,8 +365,43 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     }
   }
 
+  if (mode == LightSampling::Bsdf) return;  // emitting objects and the sky: found by BSDF rays alone
+
+  // Emitting objects: one of them by its power, a triangle by its area, a point on it.
+  if (!f_.emitters.empty()) {
+    for (int i = 0; i < N; ++i) {
+      shadow.setInactive(i);
+      if (!p.alive[i]) continue;
+      const sobol::Pad u = sobol::pad(sample, padSeed(p.key[i], kPadEmitter, depth));
+      size_t e = 0;
+      for (float acc = f_.emitters[0].pick; e + 1 < f_.emitters.size() && !(u.u[0] < acc); acc += f_.emitters[++e].pick) {
+      }
+      const Emitter& em = f_.emitters[e];
+      const float target = u.u[1] * em.area;
+      size_t lo = 0, hi = em.cdf.size() - 1;
+      while (lo < hi) {
+        const size_t mid = (lo + hi) / 2;
+        if (em.cdf[mid] > target) hi = mid;
+        else lo = mid + 1;
+      }
+      const float su = std::sqrt(u.u[2]), b1 = su * (1 - u.u[3]), b2 = su * u.u[3];
+      const V3 e1 = v3(em.edge1[lo]), e2 = v3(em.edge2[lo]);
+      const V3 x = (v3(em.corner[lo]) + b1 * e1) + b2 * e2;
+      const V3 nrm{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
+      const V3 d = x - V3{sp.ox[i], sp.oy[i], sp.oz[i]};
+      const float d2 = dot(d, d), dist = std::sqrt(d2);
+      if (!(dist > 0)) continue;
+      const V3 wi = (1 / dist) * d;
+      const float cosE = std::abs(dot(nrm, wi)) / std::sqrt(dot(nrm, nrm));
+      if (!(cosE > 0)) continue;
+      const float pl = em.pick / em.area * d2 / cosE;
+      const float Li[3] = {em.emission.x / pl, em.emission.y / pl, em.emission.z / pl};
+      lane(i, wi, dist * (1 - 1e-4f), Li, pl, 1);
+    }
+    flush();
+  }
+
   // The sky, sampled by its luminance over the half a point can see.
-  if (mode == LightSampling::Bsdf) return;
   for (int i = 0; i < N; ++i) {
     shadow.setInactive(i);
     if (!p.alive[i]) continue;

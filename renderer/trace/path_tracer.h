@@ -26,6 +26,7 @@ class PathTracer {
   float envPdf(float dz, int side) const;
 
   const TracerScene& s_;
+  const FrameData& f_;
   FrameStats& stats_;
   SurfaceDecoder decoder_;
   // The sky as a light: its luminance is a + c·z above the horizon and a below.

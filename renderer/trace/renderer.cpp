@@ -119,6 +119,8 @@ struct Renderer::Impl {
   /// Motion blur: the camera's steps over the shutter, and an Embree instance per
   /// stretch of each object that moves (its static instance then left out).
   void addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const;
+  /// Under `path`: the emitting objects that hold still in this frame, as lights.
+  void addEmitters(const FrameState& state, const std::vector<bool>& still, FrameData& fd) const;
   /// The motion pass: every object and the camera at this frame and the next.
   void addMotionPass(int frame, const FrameState& state, FrameData& fd) const;
 };
@@ -226,8 +228,38 @@ FrameData Renderer::Impl::prepare(int frame) {
   }
   if (scene.render.passMotion) addMotionPass(frame, state, fd);
   if (scene.render.motionBlur) addShutterMotion(frame, fd, visible);
+  if (tracer.path && tracer.emissive) addEmitters(state, visible, fd);
   accel->setTransforms(transforms, visible, fd.motions);
   return fd;
+}
+
+void Renderer::Impl::addEmitters(const FrameState& state, const std::vector<bool>& still, FrameData& fd) const {
+  fd.emitterOfObject.assign(scene.objects.size(), -1);
+  double total = 0;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const Material& material = tracer.materials[static_cast<size_t>(fd.instances[i].material)];
+    const glm::vec3 e = material.emission;
+    if (!still[i] || !(e.x > 0 || e.y > 0 || e.z > 0)) continue;
+    const glm::dmat4& w = state.objects[i].worldFromObject;
+    const TriangleMesh& mesh = *fd.instances[i].mesh;
+    Emitter em;
+    em.emission = e;
+    double area = 0;
+    for (const glm::uvec3& t : mesh.triangles) {
+      const glm::dvec3 a(w * glm::dvec4(mesh.positions[t.x], 1)), b(w * glm::dvec4(mesh.positions[t.y], 1)),
+          c(w * glm::dvec4(mesh.positions[t.z], 1));
+      area += 0.5 * glm::length(glm::cross(b - a, c - a));
+      em.corner.emplace_back(a), em.edge1.emplace_back(b - a), em.edge2.emplace_back(c - a);
+      em.cdf.push_back(static_cast<float>(area));
+    }
+    if (!(area > 0)) continue;
+    em.area = static_cast<float>(area);
+    em.pick = static_cast<float>(area * (e.x + e.y + e.z));
+    total += em.pick;
+    fd.emitterOfObject[i] = static_cast<int>(fd.emitters.size());
+    fd.emitters.push_back(std::move(em));
+  }
+  for (Emitter& em : fd.emitters) em.pick = static_cast<float>(em.pick / total);
 }
 
 void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData& fd) const {
