@@ -220,7 +220,8 @@ TEST(RenderPath, ClampKeepsDirectLight) {
 // Path-traced frames are pure functions of the scene and frame: the same bits for 1 and
 // 2 threads, any tile size, and every shading instruction set this CPU runs.
 TEST(RenderPath, SameBitsForThreadsTilesAndIsas) {
-  const std::string yaml = "render: {resolution: [61, 43], samples: 8, integrator: path, max_depth: 4, motion_blur: {shutter: 0.5}}\n"
+  const std::string yaml = "render: {resolution: [61, 43], samples: 16, integrator: path, max_depth: 4, motion_blur: {shutter: 0.5}, "
+                           "noise_threshold: 0.05, min_samples: 4}\n"
                            "background: {top: [0.4, 0.5, 0.9], bottom: [0.2, 0.2, 0.2]}\n"
                            "camera: {position: [0, -9, 5], look_at: [0, 0, 2], fov: 45, aperture_radius: 0.05}\n"
                            "lights: [{type: area, shape: sphere, position: [3, -2, 7], radius: 1, intensity: 300, samples: 2}]\n"
@@ -235,6 +236,44 @@ TEST(RenderPath, SameBitsForThreadsTilesAndIsas) {
   EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16).rgba)) << "1 and 2 threads";
   EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 8).rgba)) << "tiles of 16 and 8";
   for (const std::string& isa : supportedShadingIsas()) EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16, isa).rgba)) << isa;
+}
+
+// render.noise_threshold: pixels of plain sky (no noise: an error estimate of 0) stop
+// at min_samples, pixels in soft light take more, and the picture is the one that every
+// pixel at `samples` gives, within its noise. The samples pass says what each took.
+TEST(RenderPath, AdaptiveSamplingStopsConvergedPixels) {
+  const std::string head = "render: {resolution: [64, 48], samples: 128, integrator: path, max_depth: 1, passes: [samples]";
+  const std::string rest = "}\nbackground: [0.3, 0.4, 0.6]\ncamera: {position: [0, -6, 1.5], look_at: [0, 0, 1], fov: 50}\n"
+                           "lights: [{type: area, shape: sphere, position: [0, 0, 2.5], radius: 0.8, intensity: 40, samples: 1}]\n"
+                           "materials: {floor: {color: [0.6, 0.6, 0.6]}}\nground: {height: 0, material: floor}\n";
+  const Framebuffer full = renderOne(head + rest);
+  const Framebuffer adaptive = renderOne(head + ", noise_threshold: 0.02, min_samples: 16" + rest);
+  size_t sky = 0, more = 0;
+  for (size_t i = 0; i < full.pixelCount(); ++i) {
+    ASSERT_EQ(full.samples[i], 128.0f);
+    const float n = adaptive.samples[i];
+    ASSERT_GE(n, 16.0f);
+    ASSERT_LE(n, 128.0f);
+    if (i < 64 * 10) {  // the top rows see only sky
+      ++sky;
+      EXPECT_EQ(n, 16.0f) << "pixel " << i;
+      EXPECT_NEAR(adaptive.rgba[4 * i], full.rgba[4 * i], 1e-5) << "the sky is the sky";
+    }
+    more += n > 16;
+  }
+  EXPECT_EQ(sky, 640u);
+  EXPECT_GT(more, 500u) << "pixels on the softly lit floor keep sampling";
+  EXPECT_NEAR(meanRed(adaptive), meanRed(full), 0.01 * meanRed(full));
+  auto error = [&](const std::string& extra) {
+    try {
+      loadSceneFromString(head + extra + rest, "a.yaml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(", min_samples: 8").find("only with noise_threshold"), std::string::npos);
+  EXPECT_NE(error(", noise_threshold: 0.1, min_samples: 200").find("more than samples"), std::string::npos);
 }
 
 // What the scene format allows under each integrator.

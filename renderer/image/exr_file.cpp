@@ -286,6 +286,7 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
     channels.push_back({"motion.u", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 0});
     channels.push_back({"motion.v", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 1});
   }
+  if (!fb.samples.empty()) channels.push_back({"samples", EXR_PIXEL_FLOAT, fb.samples.data(), 1, 0});
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
   if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {

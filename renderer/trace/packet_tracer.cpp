@@ -255,7 +255,20 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   alignas(64) float one[3][N];
   for (int c = 0; c < 3; ++c)
     for (int i = 0; i < N; ++i) one[c][i] = 1;
+  // render.noise_threshold: a pixel stops taking samples once its error estimate is
+  // under the threshold (Cycles' estimate: the mean of all samples against twice the
+  // mean of the odd ones), checked every 4 samples from min_samples on.
+  const bool adaptive = s.noiseThreshold > 0;
+  int taken[N];
+  bool converged[N];
+  alignas(64) float oddR[N] = {}, oddG[N] = {}, oddB[N] = {};
+  for (int i = 0; i < N; ++i) taken[i] = 0, converged[i] = pixel[i] < 0;
   for (int sIdx = 0; sIdx < S; ++sIdx) {
+    if (adaptive) {
+      bool all = true;
+      for (int i = 0; i < N; ++i) all &= converged[i];
+      if (all) break;
+    }
     RayHitPacket camPacket;
     RayPacket& cam = camPacket.ray;
     alignas(64) float radiance[3][N] = {};
@@ -355,19 +368,33 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
       }
     }
     for (int i = 0; i < N; ++i)
-      if (pixel[i] < 0) cam.setInactive(i);  // past the right or bottom edge
+      if (pixel[i] < 0 || converged[i]) cam.setInactive(i);  // past the right or bottom edge, or done
     if (s.path) pathTracer.trace(camPacket, static_cast<std::uint32_t>(sIdx), pixelKey, radiance, sums);
     else tracer.trace(camPacket, one, 0, key, radiance, &sums);
+    // (A lane that takes no sample has radiance 0: adding it changes no bit.)
     for (int i = 0; i < N; ++i) {
       sums.r[i] += radiance[0][i];
       sums.g[i] += radiance[1][i];
       sums.b[i] += radiance[2][i];
     }
+    if (!adaptive) continue;
+    const int n = sIdx + 1;
+    for (int i = 0; i < N; ++i) {
+      if (converged[i]) continue;
+      taken[i] = n;
+      if (sIdx & 1) oddR[i] += radiance[0][i], oddG[i] += radiance[1][i], oddB[i] += radiance[2][i];
+      if (n < s.minSamples || n % 4 != 0) continue;
+      const float invN = 1.0f / static_cast<float>(n);
+      const float difference = (std::abs(sums.r[i] - 2 * oddR[i]) + std::abs(sums.g[i] - 2 * oddG[i]) + std::abs(sums.b[i] - 2 * oddB[i])) * invN;
+      const float scale = std::sqrt(std::max(0.0f, sums.r[i] + sums.g[i] + sums.b[i]) * invN);
+      converged[i] = difference / (0.0001f + scale) < s.noiseThreshold;
+    }
   }
-  const float inv = 1.0f / static_cast<float>(S);
   for (int i = 0; i < N; ++i) {
     if (pixel[i] < 0) continue;
+    const float inv = 1.0f / static_cast<float>(adaptive ? taken[i] : S);
     const size_t p = static_cast<size_t>(pixel[i]);
+    if (!fb.samples.empty()) fb.samples[p] = static_cast<float>(adaptive ? taken[i] : S);
     fb.rgba[4 * p + 0] = sums.r[i] * inv;
     fb.rgba[4 * p + 1] = sums.g[i] * inv;
     fb.rgba[4 * p + 2] = sums.b[i] * inv;

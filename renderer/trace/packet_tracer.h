@@ -90,6 +90,8 @@ struct TracerScene {
   bool path = false;                    // render.integrator: path (path_tracer.cpp)
   LightSampling lightSampling = LightSampling::Mis;
   float clamp = 0;                      // path: the largest channel of an indirect contribution; 0: off
+  float noiseThreshold = 0;             // adaptive sampling (render.noise_threshold); 0: off
+  int minSamples = 0;                   // ... the samples a pixel takes before it may stop
   bool emissive = false;                // a material emits: hits add its emission
   bool randomLights = false;            // an area light: shading draws random numbers
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel

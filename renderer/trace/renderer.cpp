@@ -59,7 +59,7 @@ void checkRenderOptions(const RenderOptions& o) {
 
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
   const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0) +
-                              (rs.passMotion ? 2 : 0);
+                              (rs.passMotion ? 2 : 0) + (rs.passSamples ? 1 : 0);
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
          sizeof(float);
 }
@@ -174,6 +174,8 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.path = rs.integrator == Integrator::Path;
   t.lightSampling = rs.lightSampling;
   t.clamp = static_cast<float>(rs.clamp);
+  t.noiseThreshold = static_cast<float>(rs.noiseThreshold);
+  t.minSamples = rs.minSamples > 0 ? rs.minSamples : std::min(rs.samples, std::max(4, rs.samples / 8));
   for (const Material& m : t.materials) t.emissive |= m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
   // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
   // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.
@@ -344,6 +346,7 @@ Framebuffer Renderer::newFramebuffer() const {
     if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
     if (rs.passId) fb.id.assign(n, 0.0f);
     if (rs.passMotion) fb.motion.assign(2 * n, 0.0f);
+    if (rs.passSamples) fb.samples.assign(n, 0.0f);
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
@@ -371,7 +374,8 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   const size_t n = static_cast<size_t>(rs.width) * static_cast<size_t>(rs.height);
   if (fb.width != rs.width || fb.height != rs.height || fb.rgba.size() != 4 * n || fb.depth.size() != (rs.passDepth ? n : 0) ||
       fb.normal.size() != (rs.passNormal ? 3 * n : 0) || fb.albedo.size() != (rs.passAlbedo ? 3 * n : 0) ||
-      fb.id.size() != (rs.passId ? n : 0) || fb.motion.size() != (rs.passMotion ? 2 * n : 0))
+      fb.id.size() != (rs.passId ? n : 0) || fb.motion.size() != (rs.passMotion ? 2 * n : 0) ||
+      fb.samples.size() != (rs.passSamples ? n : 0))
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);

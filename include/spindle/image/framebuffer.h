@@ -15,6 +15,8 @@ struct Framebuffer {
   /// nearest hit's surface point from this frame's time to the next frame's; 0 for the
   /// sky; empty unless asked.
   std::vector<float> motion;
+  /// 1 per pixel: the samples it took (render.noise_threshold stops pixels early); empty unless asked.
+  std::vector<float> samples;
 
   size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
 };

@@ -183,7 +183,11 @@ struct RenderSettings {
   /// render.clamp, under `path`: a sample's light from the second bounce on is scaled
   /// down so that its largest channel is at most this (Cycles' "clamp indirect"); 0: off.
   double clamp = 0;
-  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false, passMotion = false;
+  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false, passMotion = false, passSamples = false;
+  /// render.noise_threshold: adaptive sampling, a pixel stops once its error estimate is
+  /// under this (Cycles' convention); 0: every pixel takes `samples`.
+  double noiseThreshold = 0;
+  int minSamples = 0;  ///< render.min_samples: before a pixel may stop; 0: samples / 8, at least 4
   std::optional<MotionBlurSettings> motionBlur;  ///< none: every frame an instant
   ExrPixelType exrPixelType = ExrPixelType::Half;
   std::string exrCompression = "zip";

@@ -6,7 +6,8 @@
 namespace spindle {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
-  map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "passes", "motion_blur",
+  map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "noise_threshold",
+                    "min_samples", "passes", "motion_blur",
                     "film", "exr", "png"});
   if (const YamlNode* i = find(n, "integrator"))
     r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
@@ -35,12 +36,19 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   if (const YamlNode* d = find(n, "max_depth"))
     r.maxDepth = static_cast<int>(integer(*d, path ? "render max_depth (integrator path)" : "render max_depth (integrator direct; path allows 64)", 0,
                                           path ? 64 : 16));
+  if (const YamlNode* t = find(n, "noise_threshold")) r.noiseThreshold = number(*t, "render noise_threshold (0: off)", 0, 1);
+  if (const YamlNode* m = find(n, "min_samples")) {
+    if (!(r.noiseThreshold > 0)) fail(*m, "render min_samples: only with noise_threshold (adaptive sampling)");
+    r.minSamples = static_cast<int>(integer(*m, "render min_samples", 1, 65536));
+    if (r.minSamples > r.samples) fail(*m, "render min_samples: " + std::to_string(r.minSamples) + " is more than samples (" + std::to_string(r.samples) + ")");
+  }
   if (const YamlNode* p = find(n, "passes")) {
-    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id, motion");
+    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id, motion, samples");
     for (const auto& item : p->items) {
       const int which =
-          choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}, {"motion", 4}});
-      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : which == 3 ? r.passId : r.passMotion) = true;
+          choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}, {"motion", 4}, {"samples", 5}});
+      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : which == 3 ? r.passId : which == 4 ? r.passMotion
+                                                                                                              : r.passSamples) = true;
     }
   }
   if (const YamlNode* m = find(n, "motion_blur")) {
