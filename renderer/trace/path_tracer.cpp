@@ -43,6 +43,26 @@ inline float powerHeuristic(float a, float b) {
 
 inline float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
 
+/// cos and sin of 2π·u for u in [0, 1): a quadrant, then Taylor series to the 11th power
+/// on [0, π/2) (error under 1e-7), in plain float arithmetic: cheaper than libm's, and the
+/// same bits on every CPU (libm picks its code by the CPU, FMA or not).
+struct CosSin {
+  float c, s;
+};
+inline CosSin cosSin2Pi(float u) {
+  const float x4 = 4 * u;
+  const int q = static_cast<int>(x4) & 3;
+  const float t = (x4 - static_cast<float>(static_cast<int>(x4))) * 1.57079632679489662f, t2 = t * t;
+  const float s = t * (1 + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880 + t2 * (-1.0f / 39916800))))));
+  const float c = 1 + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800 + t2 * (1.0f / 479001600))))));
+  switch (q) {
+    case 0: return {c, s};
+    case 1: return {-s, c};
+    case 2: return {-c, -s};
+    default: return {s, -c};
+  }
+}
+
 /// Lane i of the ground's side: 0 no ground, 1 above it, 2 below. A ground plane hides
 /// the half of the sky on its other side, so the sky's sampling keeps to the half a
 /// point can see.
@@ -92,16 +112,16 @@ struct Bsdf {
       return dot(wi, g) > 0 && std::isfinite(wi.x + wi.y + wi.z);
     }
     delta = false;
-    const float phi = kTwoPi * u2;
+    const CosSin phi = cosSin2Pi(u2);
     if ((uLobe - refl) < spec * (1 - refl)) {  // glossy: a half vector from D, mirrored
       const float cosH = std::pow(u1, 1 / (expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
-      const V3 h = local(sinH * std::cos(phi), sinH * std::sin(phi), cosH);
+      const V3 h = local(sinH * phi.c, sinH * phi.s, cosH);
       const float oh = dot(wo, h);
       if (!(oh > 0)) return false;
       wi = (2 * oh) * h - wo;
     } else {  // diffuse: cosine-weighted
       const float r = std::sqrt(u1);
-      wi = local(r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1 - u1)));
+      wi = local(r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u1)));
     }
     float fcos[3];
     eval(wi, fcos, pdf);
@@ -134,11 +154,12 @@ bool sampleArea(const Light& l, V3 o, float u1, float u2, AreaSample& out) {
   if (!(dc2 > r2 * 1.0002f)) return false;  // inside, or on it
   const float dc = std::sqrt(dc2), sinMax2 = r2 / dc2, cosMax = std::sqrt(1 - sinMax2);
   const float oneMinusCosMax = sinMax2 / (1 + cosMax);
-  const float cosT = 1 - u1 * oneMinusCosMax, sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT)), phi = kTwoPi * u2;
+  const float cosT = 1 - u1 * oneMinusCosMax, sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
+  const CosSin phi = cosSin2Pi(u2);
   const V3 w = (1 / dc) * toC;
   const float sign = std::copysign(1.0f, w.z), a = -1.0f / (sign + w.z), bb = w.x * w.y * a;
   const V3 t{1 + sign * w.x * w.x * a, sign * bb, -sign * w.x}, b{bb, sign + w.y * w.y * a, -w.y};
-  out.wi = normalized((sinT * std::cos(phi)) * t + (sinT * std::sin(phi)) * b + cosT * w);
+  out.wi = normalized((sinT * phi.c) * t + (sinT * phi.s) * b + cosT * w);
   const float proj = dot(toC, out.wi);
   out.distance = proj - std::sqrt(std::max(0.0f, proj * proj - (dc2 - r2)));
   out.pdf = 1 / (kTwoPi * oneMinusCosMax);
@@ -352,7 +373,7 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
           const float Li[3] = {l.power.x, l.power.y, l.power.z};
           lane(i, -1.0f * v3(l.direction), 1e30f, Li, 0, 1);
         } else {
-          const sobol::Pad u = sobol::pad(sample * static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(k),
+          const sobol::Pad u = sobol::pad<2>(sample * static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(k),
                                           padSeed(p.key[i], kPadLight, depth, li));
           AreaSample a;
           if (!sampleArea(l, o, u.u[0], u.u[1], a)) continue;
@@ -408,7 +429,7 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     const int side = !s_.ground ? kBoth : sp.oz[i] > s_.groundHeight ? kAbove : kBelow;
     const float up = side == kBelow ? 0.0f : envA_ + 0.5f * envC_, low = side == kAbove ? 0.0f : envA_;
     if (!(up + low > 0)) continue;
-    const sobol::Pad u = sobol::pad(sample, padSeed(p.key[i], kPadSky, depth));
+    const sobol::Pad u = sobol::pad<2>(sample, padSeed(p.key[i], kPadSky, depth));
     const float pUp = up / (up + low);
     float z;
     if (u.u[0] < pUp) {
@@ -420,8 +441,9 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     } else {
       z = -(u.u[0] - pUp) / (1 - pUp);
     }
-    const float r = std::sqrt(std::max(0.0f, 1 - z * z)), phi = kTwoPi * u.u[1];
-    const V3 wi{r * std::cos(phi), r * std::sin(phi), z};
+    const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+    const CosSin phi = cosSin2Pi(u.u[1]);
+    const V3 wi{r * phi.c, r * phi.s, z};
     const float pl = envPdf(z, side);
     if (!(pl > 0)) continue;
     const glm::vec3 L = s_.background.at(z);

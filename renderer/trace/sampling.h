@@ -104,15 +104,17 @@ __attribute__((always_inline)) inline std::uint32_t hash32(std::uint32_t x) {
   return x;
 }
 
-/// Point `index` of the pad with this seed, its four dimensions in [0, 1).
+/// Point `index` of the pad with this seed: its first D (at most 4) dimensions in [0, 1).
 struct Pad {
   float u[4];
 };
+template <int D = 4>
 __attribute__((always_inline)) inline Pad pad(std::uint32_t index, std::uint64_t seed) {
+  static_assert(D >= 1 && D <= 4);
   const std::uint32_t s = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   const std::uint32_t shuffled = owenScramble(index, s);
-  Pad p;
-  for (int d = 0; d < 4; ++d)
+  Pad p{};
+  for (int d = 0; d < D; ++d)
     p.u[d] = static_cast<float>(owenScramble(point(shuffled, d), hash32(s + 0x9e3779b9u * static_cast<std::uint32_t>(d + 1))) >> 8) *
              (1.0f / 16777216.0f);
   return p;
