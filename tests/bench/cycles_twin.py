@@ -4,7 +4,7 @@
 # camera, light, sky and materials are set up here as the scene file has them.
 #   blender --background --factory-startup --python cycles_twin.py -- \
 #     --obj-pattern DIR/frame_%d.obj --frames 1,2,3 --samples 16 --bounces 2 \
-#     --size 640 360 --threads 2 --out DIR/cycles_%04d.exr --json times.json
+#     --size 640 360 --threads 2 --out DIR/cycles_%04d.exr --json times.json [--seed N]
 import json
 import math
 import sys
@@ -32,6 +32,7 @@ width, height = (int(v) for v in arg("--size", 2, ["640", "360"]))
 threads = int(arg("--threads", default="2"))
 out_pattern = arg("--out")
 json_path = arg("--json")
+seed = int(arg("--seed", default="0"))
 
 # bench_scene.yaml, as Cycles sees it.
 CAMERA = {"position": (11, -15, 9), "look_at": (-1.2, 0, 2.6), "fov": 35}
@@ -46,6 +47,7 @@ scene.render.engine = "CYCLES"
 cycles = scene.cycles
 cycles.device = "CPU"
 cycles.samples = samples
+cycles.seed = seed
 cycles.use_adaptive_sampling = False
 cycles.use_denoising = False
 cycles.max_bounces = bounces
@@ -56,6 +58,7 @@ cycles.volume_bounces = 0
 cycles.transparent_max_bounces = 0
 cycles.sample_clamp_direct = 0
 cycles.sample_clamp_indirect = 0  # Spindle's render.clamp is off too
+cycles.blur_glossy = 0  # "Filter Glossy" (1 by default) blurs caustics: Spindle has no such filter
 scene.render.threads_mode = "FIXED"
 scene.render.threads = threads
 scene.render.resolution_x, scene.render.resolution_y = width, height
@@ -104,6 +107,33 @@ world.cycles.sampling_method = "MANUAL"
 world.cycles.sample_map_resolution = 256
 scene.world = world
 
+
+
+def twin_material(material):
+    """Spindle's BSDF under `path` in Cycles' nodes: (1 - s) diffuse of the colour plus s
+    of a white glossy lobe of the same roughness (Spindle's Blinn-Phong exponent comes
+    from alpha = roughness², as GGX's does). The importer's Principled BSDF gives way."""
+    tree = material.node_tree
+    colour = tree.nodes["Principled BSDF"].inputs["Base Color"].default_value[:]
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = colour
+    spec, rough = GLOSS.get(material.name.split(".")[0], (0.0, 1.0))
+    if spec == 0:
+        tree.links.new(diffuse.outputs["BSDF"], out.inputs["Surface"])
+        return
+    glossy = tree.nodes.new("ShaderNodeBsdfGlossy")
+    glossy.distribution = "GGX"
+    glossy.inputs["Color"].default_value = (1, 1, 1, 1)
+    glossy.inputs["Roughness"].default_value = rough
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = spec
+    tree.links.new(diffuse.outputs["BSDF"], mix.inputs[1])
+    tree.links.new(glossy.outputs["BSDF"], mix.inputs[2])
+    tree.links.new(mix.outputs["Shader"], out.inputs["Surface"])
+
+
 times = []
 for frame in frames:
     before = set(bpy.data.objects)
@@ -112,12 +142,7 @@ for frame in frames:
     imported = [o for o in bpy.data.objects if o not in before]
     for o in imported:
         for slot in o.material_slots:
-            base = slot.material.name.split(".")[0]
-            bsdf = slot.material.node_tree.nodes.get("Principled BSDF")
-            spec, rough = GLOSS.get(base, (0.0, 1.0))
-            bsdf.inputs["Specular"].default_value = spec
-            bsdf.inputs["Roughness"].default_value = rough
-            bsdf.inputs["Metallic"].default_value = 0
+            twin_material(slot.material)
     scene.frame_set(frame)
     scene.render.filepath = out_pattern % frame
     start = time.perf_counter()
