@@ -6,18 +6,19 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scenes.h"
+
 #include "sequence/frame_metadata.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
 
 using namespace spindle;
+using spindle::test::sameBits;
+using spindle::test::sphereShape;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
 
 /// A rod of half-width w (a thin capped cylinder laid along x) turning `degrees` about z
 /// while the shutter is open, seen from high above through a narrow lens: the image is

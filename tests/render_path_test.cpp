@@ -7,11 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scenes.h"
+
 #include "spindle/error.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
 
 using namespace spindle;
+using spindle::test::sameBits;
+using spindle::test::sphereShape;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -26,20 +30,7 @@ Framebuffer renderOne(const std::string& yaml, int threads = 0, int tile = 16, c
   return r.render(1);
 }
 
-bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
 
-std::string sphereShape(int points) {
-  std::string p = "[";
-  for (int i = 0; i <= points; ++i) {
-    const double a = -kPi / 2 + kPi * i / points;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s[%.17g, %.17g]", i ? ", " : "", (i == 0 || i == points) ? 0.0 : std::cos(a), std::sin(a));
-    p += buf;
-  }
-  return p + "]";
-}
 
 double meanRed(const Framebuffer& fb) {
   double sum = 0;

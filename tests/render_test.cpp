@@ -5,12 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include "test_scenes.h"
+
 #include "trace/cpu_features.h"
 #include "spindle/image/image_io.h"
 #include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
+using spindle::test::sameBits;
+using spindle::test::sphereShape;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -24,21 +28,7 @@ Framebuffer renderOne(const std::string& yaml, int frame, int threads = 0, int t
   return r.render(frame);
 }
 
-bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-}
 
-/// A unit sphere: a semicircle from pole to pole, finely tessellated.
-std::string sphereShape(int points) {
-  std::string p = "[";
-  for (int i = 0; i <= points; ++i) {
-    const double a = -kPi / 2 + kPi * i / points;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%s[%.17g, %.17g]", i ? ", " : "", (i == 0 || i == points) ? 0.0 : std::cos(a), std::sin(a));
-    p += buf;
-  }
-  return p + "]";
-}
 }  // namespace
 
 // A sphere of radius R at distance D subtends a disc of radius tan(asin(R/D)) on the image
