@@ -171,11 +171,14 @@ int renderWithArgs(const RenderArgs& args) {
   installSignalHandlers();
   RenderArgs a = args;  // the output pattern goes through the path mapping too
   SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output);
-  for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::vector<std::string> warnings = scene.warnings;
   // Command-line overrides; each checked like the scene's own values.
   if (a.samples) {
     if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");
     scene.render.samples = *a.samples;
+    if (scene.render.minSamples > *a.samples)
+      warnings.push_back("--samples " + std::to_string(*a.samples) + " is below the scene's render min_samples (" +
+                         std::to_string(scene.render.minSamples) + "): every pixel takes " + std::to_string(*a.samples));
   }
   if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
   if (a.skipExisting && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
@@ -203,6 +206,13 @@ int renderWithArgs(const RenderArgs& args) {
   request.statsFile = a.statsFile;
   request.sceneName = a.scene;
   const SequencePlan plan = planSequence(request);
+  const RenderSettings& rs = scene.render;
+  if ((rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId || rs.passMotion || rs.passSamples) &&
+      std::find(plan.formats.begin(), plan.formats.end(), ImageFormat::Exr) == plan.formats.end())
+    warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
+  // Warnings go with the progress: `--progress none` is errors only.
+  if (parseProgress(a.progress) != ProgressMode::None)
+    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // --preview: what can be checked now is checked now (the output's type, ffmpeg), not
   // after an hour of frames.
   PreviewOptions preview;

@@ -48,7 +48,10 @@ struct CameraStep {
 struct Emitter {
   glm::vec3 emission{0};
   std::vector<glm::vec3> corner, edge1, edge2;  // per triangle: a vertex and the edges from it
-  std::vector<float> cdf;                      // running sum of the triangles' areas
+  // Walker's alias table over the triangles by area: slot k of n is picked with chance
+  // 1/n, and keeps triangle k with chance `keep[k]`, else gives `alias[k]`.
+  std::vector<float> keep;
+  std::vector<std::uint32_t> alias;
   float area = 0;
   float pick = 0;  // the chance that a light sample picks this emitter (∝ area × mean emission)
 };

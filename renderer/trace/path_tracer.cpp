@@ -398,13 +398,11 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
       for (float acc = f_.emitters[0].pick; e + 1 < f_.emitters.size() && !(u.u[0] < acc); acc += f_.emitters[++e].pick) {
       }
       const Emitter& em = f_.emitters[e];
-      const float target = u.u[1] * em.area;
-      size_t lo = 0, hi = em.cdf.size() - 1;
-      while (lo < hi) {
-        const size_t mid = (lo + hi) / 2;
-        if (em.cdf[mid] > target) hi = mid;
-        else lo = mid + 1;
-      }
+      // A triangle by area: a slot of the alias table, then its coin (u1's fraction).
+      const size_t n = em.keep.size();
+      const float slot = u.u[1] * static_cast<float>(n);
+      const size_t k = std::min(n - 1, static_cast<size_t>(slot));
+      const size_t lo = slot - static_cast<float>(k) < em.keep[k] ? k : em.alias[k];
       const float su = std::sqrt(u.u[2]), b1 = su * (1 - u.u[3]), b2 = su * u.u[3];
       const V3 e1 = v3(em.edge1[lo]), e2 = v3(em.edge2[lo]);
       const V3 x = (v3(em.corner[lo]) + b1 * e1) + b2 * e2;

@@ -235,6 +235,35 @@ FrameData Renderer::Impl::prepare(int frame) {
   return fd;
 }
 
+namespace {
+/// Vose's alias table for the distribution weights / total: the same integer and float
+/// operations in the same order on every machine.
+void buildAliasTable(const std::vector<double>& weights, double total, std::vector<float>& keep, std::vector<std::uint32_t>& alias) {
+  const size_t n = weights.size();
+  std::vector<double> scaled(n);
+  std::vector<std::uint32_t> small, large;
+  for (size_t k = 0; k < n; ++k) {
+    scaled[k] = weights[k] * static_cast<double>(n) / total;
+    (scaled[k] < 1 ? small : large).push_back(static_cast<std::uint32_t>(k));
+  }
+  keep.assign(n, 1.0f);
+  alias.resize(n);
+  for (size_t k = 0; k < n; ++k) alias[k] = static_cast<std::uint32_t>(k);
+  while (!small.empty() && !large.empty()) {
+    const std::uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    keep[s] = static_cast<float>(scaled[s]);
+    alias[s] = l;
+    scaled[l] -= 1 - scaled[s];
+    if (scaled[l] < 1) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // What is left holds (within rounding) exactly one slot's worth: kept whole.
+}
+}  // namespace
+
 void Renderer::Impl::addEmitters(const FrameState& state, const std::vector<bool>& still, FrameData& fd) const {
   fd.emitterOfObject.assign(scene.objects.size(), -1);
   double total = 0;
@@ -247,14 +276,16 @@ void Renderer::Impl::addEmitters(const FrameState& state, const std::vector<bool
     Emitter em;
     em.emission = e;
     double area = 0;
+    std::vector<double> areas;
     for (const glm::uvec3& t : mesh.triangles) {
       const glm::dvec3 a(w * glm::dvec4(mesh.positions[t.x], 1)), b(w * glm::dvec4(mesh.positions[t.y], 1)),
           c(w * glm::dvec4(mesh.positions[t.z], 1));
-      area += 0.5 * glm::length(glm::cross(b - a, c - a));
+      areas.push_back(0.5 * glm::length(glm::cross(b - a, c - a)));
+      area += areas.back();
       em.corner.emplace_back(a), em.edge1.emplace_back(b - a), em.edge2.emplace_back(c - a);
-      em.cdf.push_back(static_cast<float>(area));
     }
     if (!(area > 0)) continue;
+    buildAliasTable(areas, area, em.keep, em.alias);
     em.area = static_cast<float>(area);
     em.pick = static_cast<float>(area * (e.x + e.y + e.z));
     total += em.pick;

@@ -13,16 +13,16 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
   const bool path = r.integrator == Integrator::Path;
   // Keys that only the path integrator reads: refused under `direct`, where they would do nothing.
-  auto pathOnly = [&](const YamlNode& key, const char* what) {
-    if (!path) fail(key, std::string("render ") + what + ": only with integrator: path (the direct integrator has no bounced light)");
+  auto pathOnly = [&](const YamlNode& key, const char* what, const char* why) {
+    if (!path) fail(key, std::string("render ") + what + ": only with integrator: path (" + why + ")");
   };
   if (const YamlNode* l = find(n, "light_sampling")) {
-    pathOnly(*l, "light_sampling");
+    pathOnly(*l, "light_sampling", "the direct integrator samples every light, and mirrors only");
     r.lightSampling = choice<LightSampling>(*l, "render light_sampling",
                                             {{"mis", LightSampling::Mis}, {"light", LightSampling::Light}, {"bsdf", LightSampling::Bsdf}});
   }
   if (const YamlNode* c = find(n, "clamp")) {
-    pathOnly(*c, "clamp");
+    pathOnly(*c, "clamp", "the direct integrator has no bounced light to clamp");
     r.clamp = number(*c, "render clamp (0: off)", 0, 1e9);
   }
   r.maxDepth = path ? 8 : 2;
