@@ -15,11 +15,11 @@ for obj in "$@"; do
   for sym in "${defined[@]}"; do
     case "$sym" in
       *"spindle::kernel_avx"*) ;;
-      # Unique global objects are data (inline variables such as the Sobol tables): no
-      # instructions to share.
-      "u "*) ;;
-      # Data, not code: UBSan's function-type check (clang) emits the entry point's type.
-      "V typeinfo for void (spindle::"* | "V typeinfo name for void (spindle::"*) ;;
+      # Weak and unique global objects are data, not code (inline variables such as the
+      # Sobol tables, GCC's "u" and clang's "V"; the typeinfo of function types that
+      # UBSan's function-type check emits): no instructions to share. Code that data
+      # points to is a symbol of its own, checked here.
+      "u "* | "V "*) ;;
       *) echo "FAIL: $obj defines '$sym'"; bad=1 ;;
     esac
   done

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "trace/sampling.h"
 
@@ -42,6 +43,34 @@ inline float powerHeuristic(float a, float b) {
 }
 
 inline float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
+
+/// x^y for x in [0, 1] and y >= 0, as 2^(y·log2 x), in plain float arithmetic and bit
+/// operations (relative error about 1e-6 for the lobe's exponents): libm's powf picks
+/// FMA or non-FMA code by the CPU, and frames must be the same bits on every machine.
+inline float powPlain(float x, float y) {
+  if (!(x > 1.17549435e-38f)) return y > 0 ? 0.0f : 1.0f;  // 0 (or a denormal) to a power
+  std::uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  int exponent = static_cast<int>((bits >> 23) & 255u) - 127;
+  bits = (bits & 0x007fffffu) | 0x3f800000u;
+  float m;
+  std::memcpy(&m, &bits, sizeof m);  // x = m · 2^exponent, m in [1, 2)
+  if (m > 1.41421356f) m *= 0.5f, exponent += 1;
+  // ln m = 2 atanh(t), t = (m - 1)/(m + 1), |t| < 0.172: the series to t⁹.
+  const float t = (m - 1) / (m + 1), t2 = t * t;
+  const float ln = 2 * t * (1 + t2 * (1.0f / 3 + t2 * (1.0f / 5 + t2 * (1.0f / 7 + t2 * (1.0f / 9)))));
+  float e = y * (static_cast<float>(exponent) + ln * 1.44269504088896341f);  // y·log2 x <= 0
+  if (!(e > -126)) return 0.0f;
+  if (e > 0) e = 0;  // x = 1 within rounding
+  // 2^e = 2^i · √2 · e^(g), g = (f - 1/2)·ln 2, |g| <= 0.347: the series to g⁷.
+  const int i = static_cast<int>(e) - (static_cast<float>(static_cast<int>(e)) > e ? 1 : 0);  // floor
+  const float g = (e - static_cast<float>(i) - 0.5f) * 0.693147180559945309f;
+  const float eg = 1 + g * (1 + g * (0.5f + g * (1.0f / 6 + g * (1.0f / 24 + g * (1.0f / 120 + g * (1.0f / 720 + g * (1.0f / 5040)))))));
+  const std::uint32_t scaleBits = static_cast<std::uint32_t>(i + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &scaleBits, sizeof scale);
+  return scale * (1.41421356237309505f * eg);
+}
 
 /// cos and sin of 2π·u for u in [0, 1): a quadrant, then Taylor series to the 11th power
 /// on [0, π/2) (error under 1e-7), in plain float arithmetic: cheaper than libm's, and the
@@ -96,7 +125,7 @@ struct Bsdf {
     if (spec > 0) {
       const V3 h = normalized(wo + wi);
       const float nh = std::max(0.0f, dot(n, h)), oh = dot(wo, h);
-      if (oh > 0) glossy = spec * (expo + 1) * (0.5f / kPi) * std::pow(nh, expo) / (4 * oh);
+      if (oh > 0) glossy = spec * (expo + 1) * (0.5f / kPi) * powPlain(nh, expo) / (4 * oh);
     }
     const float keep = 1 - refl;
     for (int c = 0; c < 3; ++c) fcos[c] = keep * (albedo[c] * diffuse + glossy);
@@ -114,7 +143,7 @@ struct Bsdf {
     delta = false;
     const CosSin phi = cosSin2Pi(u2);
     if ((uLobe - refl) < spec * (1 - refl)) {  // glossy: a half vector from D, mirrored
-      const float cosH = std::pow(u1, 1 / (expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
+      const float cosH = powPlain(u1, 1 / (expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
       const V3 h = local(sinH * phi.c, sinH * phi.s, cosH);
       const float oh = dot(wo, h);
       if (!(oh > 0)) return false;
