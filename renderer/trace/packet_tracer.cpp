@@ -153,14 +153,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
       if (light.type == LightType::Point && sp.anySpecular) pointLight<true>(light, sp, shadow, contrib);
       else if (light.type == LightType::Point) pointLight<false>(light, sp, shadow, contrib);
       else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
-      const int active = activeLanes(shadow);
-      if (active == 0) continue;
-      bool blocked[N];
-      s_.accel->occluded(shadow, blocked);
-      stats_.shadowRays += static_cast<std::uint64_t>(active);
-      for (int i = 0; i < N; ++i)
-        if (shadow.valid[i] && !blocked[i])
-          for (int c = 0; c < 3; ++c) local[c][i] += contrib[c][i];
+      addUnblocked(*s_.accel, shadow, contrib, local, stats_);
     }
   }
 

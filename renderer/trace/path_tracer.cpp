@@ -44,6 +44,14 @@ inline float powerHeuristic(float a, float b) {
 
 inline float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
 
+/// render.clamp: light from the second bounce on (`indirect`) scaled down so that its
+/// largest channel is at most `clamp` (0: off).
+inline void clampIndirect(float c[3], bool indirect, float clamp) {
+  if (!indirect || !(clamp > 0) || !(maxOf(c) > clamp)) return;
+  const float k = clamp / maxOf(c);
+  for (int ch = 0; ch < 3; ++ch) c[ch] *= k;
+}
+
 /// x^y for x in [0, 1] and y >= 0, as 2^(y·log2 x), in plain float arithmetic and bit
 /// operations (relative error about 1e-6 for the lobe's exponents): libm's powf picks
 /// FMA or non-FMA code by the CPU, and frames must be the same bits on every machine.
@@ -92,10 +100,33 @@ inline CosSin cosSin2Pi(float u) {
   }
 }
 
-/// Lane i of the ground's side: 0 no ground, 1 above it, 2 below. A ground plane hides
-/// the half of the sky on its other side, so the sky's sampling keeps to the half a
-/// point can see.
+/// The ground's side a point is on: 0 no ground, 1 above it, 2 below. A ground plane
+/// hides the half of the sky on its other side, so the sky's sampling keeps to the half
+/// a point can see.
 enum Side { kBoth = 0, kAbove = 1, kBelow = 2 };
+inline int sideOf(const TracerScene& s, const SurfacePacket& sp, int i) {
+  return !s.ground ? kBoth : sp.oz[i] > s.groundHeight ? kAbove : kBelow;
+}
+
+/// Duff et al.'s branch-free orthonormal basis (t, b) around the unit vector n.
+struct Basis {
+  V3 t, b;
+};
+inline Basis basisAround(V3 n) {
+  const float sign = std::copysign(1.0f, n.z), a = -1.0f / (sign + n.z), bb = n.x * n.y * a;
+  return {{1 + sign * n.x * n.x * a, sign * bb, -sign * n.x}, {bb, sign + n.y * n.y * a, -n.y}};
+}
+
+/// 1 - cos of the half-angle of the cone that a sphere of radius² r2 at distance² dc2
+/// subtends, in the form that stays exact for small spheres: the cone's solid angle / 2π.
+inline float coneOneMinusCos(float r2, float dc2) {
+  const float sinMax2 = r2 / dc2, cosMax = std::sqrt(1 - sinMax2);
+  return sinMax2 / (1 + cosMax);
+}
+
+/// The density (solid angle) with which light sampling picks a point of an emitter seen
+/// at distance² d2 and cosine cosE: the emitter's pick over its area, to solid angle.
+inline float emitterPdf(const Emitter& em, float d2, float cosE) { return em.pick / em.area * d2 / cosE; }
 
 /// The BSDF at one surface point (see the top of this file).
 struct Bsdf {
@@ -107,10 +138,8 @@ struct Bsdf {
     n = {sp.nx[i], sp.ny[i], sp.nz[i]}, g = {sp.gx[i], sp.gy[i], sp.gz[i]}, wo = {sp.wx[i], sp.wy[i], sp.wz[i]};
     albedo[0] = sp.ar[i], albedo[1] = sp.ag[i], albedo[2] = sp.ab[i];
     spec = sp.spec[i], expo = sp.expo[i], refl = sp.refl[i];
-    // Duff et al.'s branch-free orthonormal basis around n.
-    const float sign = std::copysign(1.0f, n.z), a = -1.0f / (sign + n.z), bb = n.x * n.y * a;
-    t = {1 + sign * n.x * n.x * a, sign * bb, -sign * n.x};
-    b = {bb, sign + n.y * n.y * a, -n.y};
+    const Basis frame = basisAround(n);
+    t = frame.t, b = frame.b;
   }
   V3 local(float x, float y, float z) const { return x * t + y * b + z * n; }
 
@@ -181,14 +210,12 @@ bool sampleArea(const Light& l, V3 o, float u1, float u2, AreaSample& out) {
   const V3 toC = v3(l.position) - o;
   const float dc2 = dot(toC, toC), r2 = l.radius * l.radius;
   if (!(dc2 > r2 * 1.0002f)) return false;  // inside, or on it
-  const float dc = std::sqrt(dc2), sinMax2 = r2 / dc2, cosMax = std::sqrt(1 - sinMax2);
-  const float oneMinusCosMax = sinMax2 / (1 + cosMax);
+  const float dc = std::sqrt(dc2), oneMinusCosMax = coneOneMinusCos(r2, dc2);
   const float cosT = 1 - u1 * oneMinusCosMax, sinT = std::sqrt(std::max(0.0f, 1 - cosT * cosT));
   const CosSin phi = cosSin2Pi(u2);
   const V3 w = (1 / dc) * toC;
-  const float sign = std::copysign(1.0f, w.z), a = -1.0f / (sign + w.z), bb = w.x * w.y * a;
-  const V3 t{1 + sign * w.x * w.x * a, sign * bb, -sign * w.x}, b{bb, sign + w.y * w.y * a, -w.y};
-  out.wi = normalized((sinT * phi.c) * t + (sinT * phi.s) * b + cosT * w);
+  const Basis frame = basisAround(w);
+  out.wi = normalized((sinT * phi.c) * frame.t + (sinT * phi.s) * frame.b + cosT * w);
   const float proj = dot(toC, out.wi);
   out.distance = proj - std::sqrt(std::max(0.0f, proj * proj - (dc2 - r2)));
   out.pdf = 1 / (kTwoPi * oneMinusCosMax);
@@ -218,8 +245,7 @@ bool hitArea(const Light& l, V3 o, V3 d, float tMax, float& t, float& pdf) {
   if (!(disc >= 0)) return false;
   t = -bq - std::sqrt(disc);
   if (!(t > 0 && t < tMax)) return false;
-  const float sinMax2 = r2 / dc2, cosMax = std::sqrt(1 - sinMax2);
-  pdf = 1 / (kTwoPi * (sinMax2 / (1 + cosMax)));
+  pdf = 1 / (kTwoPi * coneOneMinusCos(r2, dc2));
   return true;
 }
 
@@ -252,11 +278,19 @@ PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& sta
   envC_ = (top.x + top.y + top.z) * (1.0f / 3) - envA_;
 }
 
+/// The sky's luminance integrated over its upper and lower halves (over 2π), as far as
+/// a point on `side` of the ground sees them.
+void PathTracer::envHalves(int side, float& up, float& low) const {
+  up = side == kBelow ? 0.0f : envA_ + 0.5f * envC_;
+  low = side == kAbove ? 0.0f : envA_;
+}
+
 /// The density with which light sampling picks a sky direction of height dz from a
 /// point on `side` of the ground: proportional to the sky's luminance over the half
 /// (or the whole) it can see. 0: the sky is not light-sampled there (black).
 float PathTracer::envPdf(float dz, int side) const {
-  const float up = side == kBelow ? 0.0f : envA_ + 0.5f * envC_, low = side == kAbove ? 0.0f : envA_;
+  float up, low;
+  envHalves(side, up, low);
   const float total = up + low;
   if (!(total > 0)) return 0;
   if ((side == kAbove && dz < 0) || (side == kBelow && dz > 0)) return 0;
@@ -309,10 +343,9 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
     if (mode == LightSampling::Bsdf) return 1.0f;
     return powerHeuristic(p.pdf[i], pl);
   };
-  auto add = [&](int i, const float c[3]) {
-    float k = 1;
-    if (indirect && s_.clamp > 0 && maxOf(c) > s_.clamp) k = s_.clamp / maxOf(c);
-    for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += c[ch] * k;
+  auto add = [&](int i, float c[3]) {
+    clampIndirect(c, indirect, s_.clamp);
+    for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += c[ch];
   };
   for (int i = 0; i < N; ++i) {
     if (!p.alive[i]) continue;
@@ -325,7 +358,7 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
         if (l.type != LightType::Area || !hitArea(l, o, d, tSurface, t, pl)) continue;
         const float n = depth == 1 ? static_cast<float>(l.samples) : 1.0f;  // the shadow rays it had
         const float w = weight(i, n * pl);
-        const float c[3] = {p.T[0][i] * l.radiance.x * w, p.T[1][i] * l.radiance.y * w, p.T[2][i] * l.radiance.z * w};
+        float c[3] = {p.T[0][i] * l.radiance.x * w, p.T[1][i] * l.radiance.y * w, p.T[2][i] * l.radiance.z * w};
         add(i, c);
       }
     }
@@ -333,7 +366,7 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
       if (depth == 0 && s_.transparentFilm) continue;  // the compositor's background
       const glm::vec3 L = s_.background.at(d.z);
       const float w = depth == 0 ? 1.0f : weight(i, envPdf(d.z, p.side[i]));
-      const float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
+      float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
       add(i, c);
     } else if (s_.emissive) {
       float w = 1;
@@ -341,9 +374,9 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
       if (depth > 0 && object >= 0 && !f_.emitterOfObject.empty() && f_.emitterOfObject[static_cast<size_t>(object)] >= 0) {
         const Emitter& em = f_.emitters[static_cast<size_t>(f_.emitterOfObject[static_cast<size_t>(object)])];
         const float cosE = std::abs(sp.gx[i] * d.x + sp.gy[i] * d.y + sp.gz[i] * d.z);
-        w = weight(i, em.pick / em.area * sp.t[i] * sp.t[i] / cosE);
+        w = weight(i, emitterPdf(em, sp.t[i] * sp.t[i], cosE));
       }
-      const float c[3] = {p.T[0][i] * sp.er[i] * w, p.T[1][i] * sp.eg[i] * w, p.T[2][i] * sp.eb[i] * w};
+      float c[3] = {p.T[0][i] * sp.er[i] * w, p.T[1][i] * sp.eg[i] * w, p.T[2][i] * sp.eb[i] * w};
       add(i, c);
     }
   }
@@ -365,23 +398,11 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     const float w = (!(pl > 0) || !(pb > 0) || mode == LightSampling::Light) ? 1.0f : powerHeuristic(n * pl, pb);
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = p.T[ch][i] * fcos[ch] * Li[ch] * w;
-    if (indirect && s_.clamp > 0 && maxOf(c) > s_.clamp) {
-      const float k = s_.clamp / maxOf(c);
-      for (float& x : c) x *= k;
-    }
+    clampIndirect(c, indirect, s_.clamp);
     if (!std::isfinite(c[0] + c[1] + c[2]) || !shadowLane(s_, sp, i, wi.x, wi.y, wi.z, tfar, shadow)) return;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   };
-  auto flush = [&]() {
-    const int active = activeLanes(shadow);
-    if (active == 0) return;
-    bool blocked[N];
-    s_.accel->occluded(shadow, blocked);
-    stats_.shadowRays += static_cast<std::uint64_t>(active);
-    for (int i = 0; i < N; ++i)
-      if (shadow.valid[i] && !blocked[i])
-        for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += contrib[ch][i];
-  };
+  auto flush = [&]() { addUnblocked(*s_.accel, shadow, contrib, radiance, stats_); };
 
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& l = s_.lights[li];
@@ -442,7 +463,7 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
       const V3 wi = (1 / dist) * d;
       const float cosE = std::abs(dot(nrm, wi)) / std::sqrt(dot(nrm, nrm));
       if (!(cosE > 0)) continue;
-      const float pl = em.pick / em.area * d2 / cosE;
+      const float pl = emitterPdf(em, d2, cosE);
       const float Li[3] = {em.emission.x / pl, em.emission.y / pl, em.emission.z / pl};
       lane(i, wi, dist * (1 - 1e-4f), Li, pl, 1);
     }
@@ -453,8 +474,9 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
   for (int i = 0; i < N; ++i) {
     shadow.setInactive(i);
     if (!p.alive[i]) continue;
-    const int side = !s_.ground ? kBoth : sp.oz[i] > s_.groundHeight ? kAbove : kBelow;
-    const float up = side == kBelow ? 0.0f : envA_ + 0.5f * envC_, low = side == kAbove ? 0.0f : envA_;
+    const int side = sideOf(s_, sp, i);
+    float up, low;
+    envHalves(side, up, low);
     if (!(up + low > 0)) continue;
     const sobol::Pad u = sobol::pad<2>(sample, padSeed(p.key[i], kPadSky, depth));
     const float pUp = up / (up + low);
@@ -505,7 +527,7 @@ bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sampl
       for (int c = 0; c < 3; ++c) p.T[c][i] /= m;
     }
     p.pdf[i] = pdf, p.delta[i] = delta;
-    p.side[i] = !s_.ground ? kBoth : sp.oz[i] > s_.groundHeight ? kAbove : kBelow;
+    p.side[i] = sideOf(s_, sp, i);
     next.valid[i] = -1;
     next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
     next.dx[i] = wi.x, next.dy[i] = wi.y, next.dz[i] = wi.z;

@@ -24,6 +24,7 @@ class PathTracer {
   void lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]);
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, RayPacket& next) const;
   float envPdf(float dz, int side) const;
+  void envHalves(int side, float& up, float& low) const;
 
   const TracerScene& s_;
   const FrameData& f_;

@@ -78,6 +78,20 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
   return true;
 }
 
+/// Casts a packet of shadow rays and adds the contribution of each lane that reaches its
+/// light to `sum`. One definition for both integrators.
+inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const float contrib[3][N], float sum[3][N],
+                         FrameStats& stats) {
+  const int active = activeLanes(shadow);
+  if (active == 0) return;
+  bool blocked[N];
+  accel.occluded(shadow, blocked);
+  stats.shadowRays += static_cast<std::uint64_t>(active);
+  for (int i = 0; i < N; ++i)
+    if (shadow.valid[i] && !blocked[i])
+      for (int c = 0; c < 3; ++c) sum[c][i] += contrib[c][i];
+}
+
 /// Turns Embree's hits into surfaces (the objects' instances, moving or not, and the
 /// ground plane, which is not in Embree: a plane is cheaper to intersect here).
 class SurfaceDecoder {
