@@ -183,12 +183,7 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
     glm::vec3 r(dx - dn * sp.nx[i], dy - dn * sp.ny[i], dz - dn * sp.nz[i]);
     r = glm::normalize(r);
     if (r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] <= 0 || !finite3(r.x, r.y, r.z)) continue;
-    next.valid[i] = -1;
-    next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
-    next.dx[i] = r.x, next.dy[i] = r.y, next.dz[i] = r.z;
-    next.tnear[i] = 0;
-    next.tfar[i] = kInf;
-    next.time[i] = sp.time[i];
+    bounceLane(sp, i, r.x, r.y, r.z, next);
     for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;
     any = true;
   }

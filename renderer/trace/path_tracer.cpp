@@ -528,12 +528,7 @@ bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sampl
     }
     p.pdf[i] = pdf, p.delta[i] = delta;
     p.side[i] = sideOf(s_, sp, i);
-    next.valid[i] = -1;
-    next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
-    next.dx[i] = wi.x, next.dy[i] = wi.y, next.dz[i] = wi.z;
-    next.tnear[i] = 0;
-    next.tfar[i] = kInf;
-    next.time[i] = sp.time[i];
+    bounceLane(sp, i, wi.x, wi.y, wi.z, next);
     any = true;
   }
   return any;

@@ -78,6 +78,16 @@ inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, flo
   return true;
 }
 
+/// Fills lane i of the next bounce's packet: from lane i's surface along (dx, dy, dz).
+inline void bounceLane(const SurfacePacket& sp, int i, float dx, float dy, float dz, RayPacket& next) {
+  next.valid[i] = -1;
+  next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
+  next.dx[i] = dx, next.dy[i] = dy, next.dz[i] = dz;
+  next.tnear[i] = 0;
+  next.tfar[i] = kInf;
+  next.time[i] = sp.time[i];
+}
+
 /// Casts a packet of shadow rays and adds the contribution of each lane that reaches its
 /// light to `sum`. One definition for both integrators.
 inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const float contrib[3][N], float sum[3][N],
