@@ -12,6 +12,7 @@
 #include "trace/path_tracer.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -24,60 +25,74 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 constexpr float kTwoPi = 6.28318530717959f;
 
+// Lane loops (one iteration per lane of a packet) are straight-line arithmetic with
+// selects, so that the compiler vectorises them: what they call is always inlined.
+#define SPINDLE_LANE __attribute__((always_inline)) inline
+#define SPINDLE_LANE_LAMBDA __attribute__((always_inline))
+
 // Small vector arithmetic of our own: the kernels call no glm function (kernel_symbols.sh).
 struct V3 {
   float x, y, z;
 };
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 operator*(float k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
-inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline V3 normalized(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
-inline V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+SPINDLE_LANE V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+SPINDLE_LANE V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+SPINDLE_LANE V3 operator*(float k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
+SPINDLE_LANE float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+SPINDLE_LANE V3 normalized(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
+SPINDLE_LANE V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 
-/// The power heuristic's weight (β = 2) of a strategy of density a against one of b.
-inline float powerHeuristic(float a, float b) {
-  if (!(a > 0)) return 0;
-  const float r = b / a;
-  return 1 / (1 + r * r);
+/// c ? a : b by bit masks: GCC turns some float selects (two on one condition) into
+/// branches, which keep a lane loop from vectorising; this form stays a select.
+SPINDLE_LANE float selectF(bool c, float a, float b) {
+  const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
+  return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
 }
 
-inline float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
+/// The power heuristic's weight (β = 2) of a strategy of density a against one of b.
+SPINDLE_LANE float powerHeuristic(float a, float b) {
+  const float r = b / a;
+  return selectF(a > 0, 1 / (1 + r * r), 0.0f);
+}
+
+/// Neither infinite nor NaN (std::isfinite does not vectorise).
+SPINDLE_LANE bool finiteF(float x) { return std::abs(x) <= 3.40282347e38f; }
+
+SPINDLE_LANE float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
 
 /// render.clamp: light from the second bounce on (`indirect`) scaled down so that its
 /// largest channel is at most `clamp` (0: off).
-inline void clampIndirect(float c[3], bool indirect, float clamp) {
-  if (!indirect || !(clamp > 0) || !(maxOf(c) > clamp)) return;
-  const float k = clamp / maxOf(c);
-  for (int ch = 0; ch < 3; ++ch) c[ch] *= k;
+SPINDLE_LANE void clampIndirect(float c[3], bool indirect, float clamp) {
+  const float m = maxOf(c), k = clamp / m;
+  const bool cap = indirect & (clamp > 0) & (m > clamp);
+  for (int ch = 0; ch < 3; ++ch) c[ch] = selectF(cap, c[ch] * k, c[ch]);
 }
 
 /// x^y for x in [0, 1] and y >= 0, as 2^(y·log2 x), in plain float arithmetic and bit
 /// operations (relative error about 1e-6 for the lobe's exponents): libm's powf picks
 /// FMA or non-FMA code by the CPU, and frames must be the same bits on every machine.
-inline float powPlain(float x, float y) {
-  if (!(x > 1.17549435e-38f)) return y > 0 ? 0.0f : 1.0f;  // 0 (or a denormal) to a power
-  std::uint32_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
+SPINDLE_LANE float powPlain(float x, float y) {
+  const bool tiny = !(x > 1.17549435e-38f);  // 0 (or a denormal) to a power
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
   int exponent = static_cast<int>((bits >> 23) & 255u) - 127;
   bits = (bits & 0x007fffffu) | 0x3f800000u;
-  float m;
-  std::memcpy(&m, &bits, sizeof m);  // x = m · 2^exponent, m in [1, 2)
-  if (m > 1.41421356f) m *= 0.5f, exponent += 1;
+  float m = std::bit_cast<float>(bits);  // x = m · 2^exponent, m in [1, 2)
+  const bool high = m > 1.41421356f;
+  m = high ? m * 0.5f : m;
+  exponent += high ? 1 : 0;
   // ln m = 2 atanh(t), t = (m - 1)/(m + 1), |t| < 0.172: the series to t⁹.
   const float t = (m - 1) / (m + 1), t2 = t * t;
   const float ln = 2 * t * (1 + t2 * (1.0f / 3 + t2 * (1.0f / 5 + t2 * (1.0f / 7 + t2 * (1.0f / 9)))));
   float e = y * (static_cast<float>(exponent) + ln * 1.44269504088896341f);  // y·log2 x <= 0
-  if (!(e > -126)) return 0.0f;
-  if (e > 0) e = 0;  // x = 1 within rounding
+  const bool under = !(e > -126);  // NaN too
+  e = e > 0 ? 0.0f : e;            // x = 1 within rounding
+  e = selectF(under, -126.5f, e);  // keeps the conversions below in range; the result is 0
   // 2^e = 2^i · √2 · e^(g), g = (f - 1/2)·ln 2, |g| <= 0.347: the series to g⁷.
   const int i = static_cast<int>(e) - (static_cast<float>(static_cast<int>(e)) > e ? 1 : 0);  // floor
   const float g = (e - static_cast<float>(i) - 0.5f) * 0.693147180559945309f;
   const float eg = 1 + g * (1 + g * (0.5f + g * (1.0f / 6 + g * (1.0f / 24 + g * (1.0f / 120 + g * (1.0f / 720 + g * (1.0f / 5040)))))));
-  const std::uint32_t scaleBits = static_cast<std::uint32_t>(i + 127) << 23;
-  float scale;
-  std::memcpy(&scale, &scaleBits, sizeof scale);
-  return scale * (1.41421356237309505f * eg);
+  const float scale = std::bit_cast<float>(static_cast<std::uint32_t>(i + 127) << 23);
+  const float r = scale * (1.41421356237309505f * eg);
+  return selectF(tiny, y > 0 ? 0.0f : 1.0f, selectF(under, 0.0f, r));
 }
 
 /// cos and sin of 2π·u for u in [0, 1): a quadrant, then Taylor series to the 11th power
@@ -86,33 +101,32 @@ inline float powPlain(float x, float y) {
 struct CosSin {
   float c, s;
 };
-inline CosSin cosSin2Pi(float u) {
+SPINDLE_LANE CosSin cosSin2Pi(float u) {
   const float x4 = 4 * u;
-  const int q = static_cast<int>(x4) & 3;
-  const float t = (x4 - static_cast<float>(static_cast<int>(x4))) * 1.57079632679489662f, t2 = t * t;
+  const int whole = static_cast<int>(x4), q = whole & 3;
+  const float t = (x4 - static_cast<float>(whole)) * 1.57079632679489662f, t2 = t * t;
   const float s = t * (1 + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880 + t2 * (-1.0f / 39916800))))));
   const float c = 1 + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800 + t2 * (1.0f / 479001600))))));
-  switch (q) {
-    case 0: return {c, s};
-    case 1: return {-s, c};
-    case 2: return {-c, -s};
-    default: return {s, -c};
-  }
+  // Quadrants 0-3: (c, s), (-s, c), (-c, -s), (s, -c).
+  const bool odd = (q & 1) != 0;
+  const float cq = odd ? s : c, sq = odd ? c : s;
+  return {(q == 1) | (q == 2) ? -cq : cq, q >= 2 ? -sq : sq};
 }
 
 /// The ground's side a point is on: 0 no ground, 1 above it, 2 below. A ground plane
 /// hides the half of the sky on its other side, so the sky's sampling keeps to the half
 /// a point can see.
 enum Side { kBoth = 0, kAbove = 1, kBelow = 2 };
-inline int sideOf(const TracerScene& s, const SurfacePacket& sp, int i) {
-  return !s.ground ? kBoth : sp.oz[i] > s.groundHeight ? kAbove : kBelow;
+SPINDLE_LANE int sideOf(const TracerScene& s, const SurfacePacket& sp, int i) {
+  // (kBoth is 0: a product, as a select on a loop-invariant bool does not vectorise)
+  return (sp.oz[i] > s.groundHeight ? kAbove : kBelow) * static_cast<int>(s.ground);
 }
 
 /// Duff et al.'s branch-free orthonormal basis (t, b) around the unit vector n.
 struct Basis {
   V3 t, b;
 };
-inline Basis basisAround(V3 n) {
+SPINDLE_LANE Basis basisAround(V3 n) {
   const float sign = std::copysign(1.0f, n.z), a = -1.0f / (sign + n.z), bb = n.x * n.y * a;
   return {{1 + sign * n.x * n.x * a, sign * bb, -sign * n.x}, {bb, sign + n.y * n.y * a, -n.y}};
 }
@@ -128,66 +142,46 @@ inline float coneOneMinusCos(float r2, float dc2) {
 /// at distance² d2 and cosine cosE: the emitter's pick over its area, to solid angle.
 inline float emitterPdf(const Emitter& em, float d2, float cosE) { return em.pick / em.area * d2 / cosE; }
 
-/// The BSDF at one surface point (see the top of this file).
-struct Bsdf {
-  V3 n, g, wo, t, b;  // shading and geometric normals, towards the viewer, a tangent frame
-  float albedo[3];
-  float spec, expo, refl;
+// Lane i of a packet's surfaces: the shading and geometric normals, towards the viewer.
+SPINDLE_LANE V3 shadingNormal(const SurfacePacket& sp, int i) { return {sp.nx[i], sp.ny[i], sp.nz[i]}; }
+SPINDLE_LANE V3 geometricNormal(const SurfacePacket& sp, int i) { return {sp.gx[i], sp.gy[i], sp.gz[i]}; }
+SPINDLE_LANE V3 towardsViewer(const SurfacePacket& sp, int i) { return {sp.wx[i], sp.wy[i], sp.wz[i]}; }
 
-  void setUp(const SurfacePacket& sp, int i) {
-    n = {sp.nx[i], sp.ny[i], sp.nz[i]}, g = {sp.gx[i], sp.gy[i], sp.gz[i]}, wo = {sp.wx[i], sp.wy[i], sp.wz[i]};
-    albedo[0] = sp.ar[i], albedo[1] = sp.ag[i], albedo[2] = sp.ab[i];
-    spec = sp.spec[i], expo = sp.expo[i], refl = sp.refl[i];
-    const Basis frame = basisAround(n);
-    t = frame.t, b = frame.b;
-  }
-  V3 local(float x, float y, float z) const { return x * t + y * b + z * n; }
-
-  /// f·cosθi of the diffuse and glossy lobes towards wi, and the density with which
-  /// sample() picks wi (solid angle; the mirror's share never picks it).
-  void eval(V3 wi, float fcos[3], float& pdf) const {
-    fcos[0] = fcos[1] = fcos[2] = 0, pdf = 0;
-    const float cosI = dot(n, wi);
-    if (!(cosI > 0) || !(dot(g, wi) > 0)) return;
-    const float diffuse = (1 - spec) * cosI * (1 / kPi);
-    float glossy = 0;
-    if (spec > 0) {
-      const V3 h = normalized(wo + wi);
-      const float nh = std::max(0.0f, dot(n, h)), oh = dot(wo, h);
-      if (oh > 0) glossy = spec * (expo + 1) * (0.5f / kPi) * powPlain(nh, expo) / (4 * oh);
-    }
-    const float keep = 1 - refl;
-    for (int c = 0; c < 3; ++c) fcos[c] = keep * (albedo[c] * diffuse + glossy);
-    pdf = keep * (diffuse + glossy);
-  }
-
-  /// Picks a lobe by uLobe and a direction by (u1, u2). False: the path ends here.
-  bool sample(float u1, float u2, float uLobe, V3& wi, float weight[3], float& pdf, bool& delta) const {
-    if (uLobe < refl) {  // the mirror: f / pdf = r / r
-      const V3 d = -1.0f * wo;
-      wi = normalized(d - (2 * dot(d, n)) * n);
-      weight[0] = weight[1] = weight[2] = 1, pdf = 0, delta = true;
-      return dot(wi, g) > 0 && std::isfinite(wi.x + wi.y + wi.z);
-    }
-    delta = false;
-    const CosSin phi = cosSin2Pi(u2);
-    if ((uLobe - refl) < spec * (1 - refl)) {  // glossy: a half vector from D, mirrored
-      const float cosH = powPlain(u1, 1 / (expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
-      const V3 h = local(sinH * phi.c, sinH * phi.s, cosH);
-      const float oh = dot(wo, h);
-      if (!(oh > 0)) return false;
-      wi = (2 * oh) * h - wo;
-    } else {  // diffuse: cosine-weighted
-      const float r = std::sqrt(u1);
-      wi = local(r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u1)));
-    }
-    float fcos[3];
-    eval(wi, fcos, pdf);
-    if (!(pdf > 0)) return false;
-    for (int c = 0; c < 3; ++c) weight[c] = fcos[c] / pdf;
-    return std::isfinite(weight[0] + weight[1] + weight[2]);
-  }
+/// The BSDF of lane i's surface (see the top of this file) towards wi: f·cosθi of the
+/// diffuse and glossy lobes, and the density with which scatter() picks wi (solid angle;
+/// the mirror's share never picks it). Zero below the shading or geometric surface.
+struct BsdfValue {
+  float fcos[3], pdf;
 };
+SPINDLE_LANE BsdfValue evalBsdf(const SurfacePacket& sp, int i, V3 wi) {
+  const V3 n = shadingNormal(sp, i), wo = towardsViewer(sp, i);
+  const float spec = sp.spec[i], expo = sp.expo[i];
+  const float cosI = dot(n, wi);
+  const bool above = (cosI > 0) & (dot(geometricNormal(sp, i), wi) > 0);
+  const float diffuse = (1 - spec) * cosI * (1 / kPi);
+  const V3 h = normalized(wo + wi);
+  const float nh = std::max(0.0f, dot(n, h)), oh = dot(wo, h);
+  const float lobe = spec * (expo + 1) * (0.5f / kPi) * powPlain(nh, expo) / (4 * oh);
+  const float glossy = selectF((spec > 0) & (oh > 0), lobe, 0.0f);
+  const float keep = 1 - sp.refl[i];
+  const float albedo[3] = {sp.ar[i], sp.ag[i], sp.ab[i]};
+  BsdfValue v;
+  for (int c = 0; c < 3; ++c) v.fcos[c] = selectF(above, keep * (albedo[c] * diffuse + glossy), 0.0f);
+  v.pdf = selectF(above, keep * (diffuse + glossy), 0.0f);
+  return v;
+}
+
+/// Fills lane i of a packet of rays from lane i's surface along d, or makes it inactive
+/// (the values RayPacket::setInactive gives).
+SPINDLE_LANE void rayLane(const SurfacePacket& sp, int i, bool active, V3 d, float tfar, RayPacket& rays) {
+  rays.valid[i] = active ? -1 : 0;
+  rays.ox[i] = selectF(active, sp.ox[i], 0.0f), rays.oy[i] = selectF(active, sp.oy[i], 0.0f);
+  rays.oz[i] = selectF(active, sp.oz[i], 0.0f);
+  rays.dx[i] = selectF(active, d.x, 0.0f), rays.dy[i] = selectF(active, d.y, 0.0f), rays.dz[i] = selectF(active, d.z, 1.0f);
+  rays.tnear[i] = 0;
+  rays.tfar[i] = selectF(active, tfar, -kInf);
+  rays.time[i] = sp.time[i];
+}
 
 /// An area light seen from o: a sampled direction, the distance, and the density.
 struct AreaSample {
@@ -261,15 +255,23 @@ inline std::uint64_t padSeed(std::uint64_t key, std::uint64_t tag, int depth, st
 
 }  // namespace
 
-/// Each lane's path so far.
+/// Each lane's path so far, and the tangent frame of its current vertex.
 struct PathTracer::Paths {
   float T[3][N];           // throughput: what the light reaching the current vertex is worth
-  bool alive[N];
+  std::int32_t alive[N];   // 0 or 1
   float pdf[N];            // the BSDF density of the direction that reached here (0: camera or mirror)
-  bool delta[N];           // reached by the camera or a mirror: what it meets counts in full
+  std::int32_t delta[N];   // reached by the camera or a mirror: what it meets counts in full
   std::int32_t side[N];    // the side of the ground the last vertex was on
   std::uint64_t key[N];    // the pixel's key: the seeds of its pads
-  Bsdf bsdf[N];
+  float tx[N], ty[N], tz[N], bx[N], by[N], bz[N];  // the tangent frame around the shading normal
+};
+
+/// One light's sample for one lane: towards wi, as far as tfar, the light arriving
+/// divided by the sample's density (Li), and that density (0: a delta light).
+struct LightLane {
+  bool ok;
+  V3 wi;
+  float tfar, Li[3], pl;
 };
 
 PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), f_(f), stats_(stats), decoder_(s, f) {
@@ -280,22 +282,21 @@ PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& sta
 
 /// The sky's luminance integrated over its upper and lower halves (over 2π), as far as
 /// a point on `side` of the ground sees them.
-void PathTracer::envHalves(int side, float& up, float& low) const {
-  up = side == kBelow ? 0.0f : envA_ + 0.5f * envC_;
-  low = side == kAbove ? 0.0f : envA_;
+SPINDLE_LANE void PathTracer::envHalves(int side, float& up, float& low) const {
+  up = selectF(side == kBelow, 0.0f, envA_ + 0.5f * envC_);
+  low = selectF(side == kAbove, 0.0f, envA_);
 }
 
 /// The density with which light sampling picks a sky direction of height dz from a
 /// point on `side` of the ground: proportional to the sky's luminance over the half
 /// (or the whole) it can see. 0: the sky is not light-sampled there (black).
-float PathTracer::envPdf(float dz, int side) const {
+SPINDLE_LANE float PathTracer::envPdf(float dz, int side) const {
   float up, low;
   envHalves(side, up, low);
   const float total = up + low;
-  if (!(total > 0)) return 0;
-  if ((side == kAbove && dz < 0) || (side == kBelow && dz > 0)) return 0;
-  const float y = dz > 0 ? envA_ + envC_ * std::min(dz, 1.0f) : envA_;
-  return y / (kTwoPi * total);
+  const bool hidden = ((side == kAbove) & (dz < 0)) | ((side == kBelow) & (dz > 0));
+  const float y = selectF(dz > 0, envA_ + envC_ * std::min(dz, 1.0f), envA_);
+  return selectF((total > 0) & !hidden, y / (kTwoPi * total), 0.0f);
 }
 
 void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::uint64_t pixelKey[N], float radiance[3][N],
@@ -304,7 +305,7 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
   for (int i = 0; i < N; ++i) {
     p.T[0][i] = p.T[1][i] = p.T[2][i] = 1;
     p.alive[i] = camera.ray.valid[i] != 0;
-    p.pdf[i] = 0, p.delta[i] = true, p.side[i] = kBoth;
+    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth;
     p.key[i] = pixelKey[i];
   }
   RayHitPacket packets[2];
@@ -318,11 +319,13 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
     emitted(packet->ray, sp, depth, p, radiance);
     // The last ray goes out for the light it meets only (max_depth + 1 scattering events).
     if (depth > s_.maxDepth) return;
-    bool any = false;
+    std::int32_t any = 0;
     for (int i = 0; i < N; ++i) {
-      p.alive[i] = p.alive[i] && sp.hit[i] != 0;
-      if (p.alive[i]) p.bsdf[i].setUp(sp, i);
+      p.alive[i] = p.alive[i] & (sp.hit[i] != 0);
       any |= p.alive[i];
+      const Basis frame = basisAround(shadingNormal(sp, i));
+      p.tx[i] = frame.t.x, p.ty[i] = frame.t.y, p.tz[i] = frame.t.z;
+      p.bx[i] = frame.b.x, p.by[i] = frame.b.y, p.bz[i] = frame.b.z;
     }
     if (!any) return;
     lightSamples(sp, depth, sample, p, radiance);
@@ -335,104 +338,124 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
 void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const {
   // Light from the second bounce on is "indirect", what render.clamp caps.
   const bool indirect = depth >= 2;
+  const float clamp = s_.clamp;
   const LightSampling mode = s_.lightSampling;
   // The weight of what BSDF sampling found, against light sampling's density pl there.
-  auto weight = [&](int i, float pl) {
-    if (p.delta[i] || !(pl > 0)) return 1.0f;  // light sampling cannot find it
-    if (mode == LightSampling::Light) return 0.0f;
-    if (mode == LightSampling::Bsdf) return 1.0f;
-    return powerHeuristic(p.pdf[i], pl);
+  const float misOf = mode == LightSampling::Light ? 0.0f : 1.0f;  // when not the power heuristic
+  auto weight = [&](int i, float pl) SPINDLE_LANE_LAMBDA {
+    const float mis = selectF(mode == LightSampling::Mis, powerHeuristic(p.pdf[i], pl), misOf);
+    return selectF((p.delta[i] != 0) | !(pl > 0), 1.0f, mis);  // light sampling cannot find it: in full
   };
-  auto add = [&](int i, float c[3]) {
-    clampIndirect(c, indirect, s_.clamp);
-    for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += c[ch];
-  };
-  for (int i = 0; i < N; ++i) {
-    if (!p.alive[i]) continue;
-    const V3 o{rays.ox[i], rays.oy[i], rays.oz[i]}, d{rays.dx[i], rays.dy[i], rays.dz[i]};
-    // Area lights are not in Embree and block nothing: a ray passes through them.
-    if (depth > 0) {
-      const float tSurface = sp.hit[i] ? sp.t[i] : kInf;
-      for (const Light& l : s_.lights) {
+  // Each lane's lights in one order (area lights, then the sky or the surface it hit),
+  // for the same sums however the loops run.
+  // Area lights are not in Embree and block nothing: a ray passes through them.
+  if (depth > 0)
+    for (const Light& l : s_.lights) {
+      if (l.type != LightType::Area) continue;
+      const float n = depth == 1 ? static_cast<float>(l.samples) : 1.0f;  // the shadow rays it had
+      for (int i = 0; i < N; ++i) {
+        const V3 o{rays.ox[i], rays.oy[i], rays.oz[i]}, d{rays.dx[i], rays.dy[i], rays.dz[i]};
         float t, pl;
-        if (l.type != LightType::Area || !hitArea(l, o, d, tSurface, t, pl)) continue;
-        const float n = depth == 1 ? static_cast<float>(l.samples) : 1.0f;  // the shadow rays it had
+        if (!p.alive[i] || !hitArea(l, o, d, sp.hit[i] ? sp.t[i] : kInf, t, pl)) continue;
         const float w = weight(i, n * pl);
         float c[3] = {p.T[0][i] * l.radiance.x * w, p.T[1][i] * l.radiance.y * w, p.T[2][i] * l.radiance.z * w};
-        add(i, c);
+        clampIndirect(c, indirect, clamp);
+        for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += c[ch];
       }
     }
-    if (!sp.hit[i]) {
-      if (depth == 0 && s_.transparentFilm) continue;  // the compositor's background
-      const glm::vec3 L = s_.background.at(d.z);
-      const float w = depth == 0 ? 1.0f : weight(i, envPdf(d.z, p.side[i]));
-      float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
-      add(i, c);
-    } else if (s_.emissive) {
-      float w = 1;
-      const int object = static_cast<int>(sp.id[i]) - 1;  // the ground (id 0) is not light-sampled
-      if (depth > 0 && object >= 0 && !f_.emitterOfObject.empty() && f_.emitterOfObject[static_cast<size_t>(object)] >= 0) {
-        const Emitter& em = f_.emitters[static_cast<size_t>(f_.emitterOfObject[static_cast<size_t>(object)])];
-        const float cosE = std::abs(sp.gx[i] * d.x + sp.gy[i] * d.y + sp.gz[i] * d.z);
-        w = weight(i, emitterPdf(em, sp.t[i] * sp.t[i], cosE));
-      }
-      float c[3] = {p.T[0][i] * sp.er[i] * w, p.T[1][i] * sp.eg[i] * w, p.T[2][i] * sp.eb[i] * w};
-      add(i, c);
-    }
+  // The sky (not for camera rays on a transparent film: the compositor's background).
+  const bool skySeen = depth > 0 || !s_.transparentFilm;
+  const Background sky = s_.background;
+  alignas(64) float fromSky[3][N];  // then added: radiance may alias nothing it reads
+  for (int i = 0; i < N; ++i) {
+    const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & skySeen;
+    const float dz = rays.dz[i];
+    const glm::vec3 L = sky.at(dz);
+    const float w = selectF(depth == 0, 1.0f, weight(i, envPdf(dz, p.side[i])));
+    float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
+    clampIndirect(c, indirect, clamp);
+    for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = selectF(miss, c[ch], 0.0f);
   }
+  for (int ch = 0; ch < 3; ++ch)
+    for (int i = 0; i < N; ++i) radiance[ch][i] += fromSky[ch][i];
+  if (!s_.emissive) return;
+  for (int i = 0; i < N; ++i) {
+    if (!p.alive[i] || !sp.hit[i]) continue;
+    float w = 1;
+    const int object = static_cast<int>(sp.id[i]) - 1;  // the ground (id 0) is not light-sampled
+    if (depth > 0 && object >= 0 && !f_.emitterOfObject.empty() && f_.emitterOfObject[static_cast<size_t>(object)] >= 0) {
+      const Emitter& em = f_.emitters[static_cast<size_t>(f_.emitterOfObject[static_cast<size_t>(object)])];
+      const float cosE = std::abs(sp.gx[i] * rays.dx[i] + sp.gy[i] * rays.dy[i] + sp.gz[i] * rays.dz[i]);
+      w = weight(i, emitterPdf(em, sp.t[i] * sp.t[i], cosE));
+    }
+    float c[3] = {p.T[0][i] * sp.er[i] * w, p.T[1][i] * sp.eg[i] * w, p.T[2][i] * sp.eb[i] * w};
+    clampIndirect(c, indirect, clamp);
+    for (int ch = 0; ch < 3; ++ch) radiance[ch][i] += c[ch];
+  }
+}
+
+/// One shadow packet towards one light: each live lane's sample from sampleLane(i),
+/// weighted T·f·cosθ·Li·w (w: MIS against the BSDF, for n samples of the light), cast,
+/// and added where it reaches the light.
+template <class SampleLane>
+SPINDLE_LANE void PathTracer::nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane,
+                           float radiance[3][N]) {
+  const bool lightOnly = s_.lightSampling == LightSampling::Light;
+  const float clamp = s_.clamp, groundHeight = s_.groundHeight;
+  const bool ground = s_.ground;
+  alignas(64) float contrib[3][N];
+  RayPacket shadow;
+  for (int i = 0; i < N; ++i) {
+    const LightLane l = sampleLane(i);
+    const BsdfValue f = evalBsdf(sp, i, l.wi);
+    const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
+    // Delta lights (pl = 0) and pure mirrors have no rival strategy.
+    const float w = selectF(!(l.pl > 0) | !(f.pdf > 0) | lightOnly, 1.0f, powerHeuristic(n * l.pl, f.pdf));
+    float c[3];
+    for (int ch = 0; ch < 3; ++ch) c[ch] = p.T[ch][i] * f.fcos[ch] * l.Li[ch] * w;
+    clampIndirect(c, indirect, clamp);
+    const bool ok = (p.alive[i] != 0) & l.ok & some & finiteF(c[0] + c[1] + c[2]) &
+                    !groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
+    rayLane(sp, i, ok, l.wi, l.tfar, shadow);
+    for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
+  }
+  addUnblocked(*s_.accel, shadow, contrib, radiance, stats_);
 }
 
 void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]) {
   const LightSampling mode = s_.lightSampling;
   const bool indirect = depth >= 1;
-  alignas(64) float contrib[3][N];
-  RayPacket shadow;
-  // Fills lane i's shadow ray towards wi (distance tfar) with T·f·cosθ·Li·w, unless
-  // the BSDF or the ground plane says nothing comes from there.
-  auto lane = [&](int i, V3 wi, float tfar, const float Li[3], float pl, float n) {
-    const Bsdf& bsdf = p.bsdf[i];
-    float fcos[3], pb;
-    bsdf.eval(wi, fcos, pb);
-    if (fcos[0] == 0 && fcos[1] == 0 && fcos[2] == 0) return;
-    // Delta lights (pl = 0) and pure mirrors have no rival strategy.
-    const float w = (!(pl > 0) || !(pb > 0) || mode == LightSampling::Light) ? 1.0f : powerHeuristic(n * pl, pb);
-    float c[3];
-    for (int ch = 0; ch < 3; ++ch) c[ch] = p.T[ch][i] * fcos[ch] * Li[ch] * w;
-    clampIndirect(c, indirect, s_.clamp);
-    if (!std::isfinite(c[0] + c[1] + c[2]) || !shadowLane(s_, sp, i, wi.x, wi.y, wi.z, tfar, shadow)) return;
-    for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
+  std::uint32_t seed[N];  // the lanes' pads for one light, folded (sobol::foldSeed)
+  auto seeds = [&](std::uint64_t tag, std::uint64_t light) {
+    for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], tag, depth, light));
   };
-  auto flush = [&]() { addUnblocked(*s_.accel, shadow, contrib, radiance, stats_); };
 
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& l = s_.lights[li];
-    const bool area = l.type == LightType::Area;
-    if (area && mode == LightSampling::Bsdf) continue;  // found by the BSDF's rays alone
-    const int n = area && depth == 0 ? l.samples : 1;
-    for (int k = 0; k < n; ++k) {
-      for (int i = 0; i < N; ++i) {
-        shadow.setInactive(i);
-        if (!p.alive[i]) continue;
-        const V3 o{sp.ox[i], sp.oy[i], sp.oz[i]};
-        if (l.type == LightType::Point) {
-          const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
-          if (!(g.d2 > 0)) continue;
-          const float e = g.invD * g.invD, Li[3] = {l.power.x * e, l.power.y * e, l.power.z * e};
-          lane(i, {g.wix, g.wiy, g.wiz}, g.d2 * g.invD * (1 - 1e-4f), Li, 0, 1);
-        } else if (l.type == LightType::Directional) {
-          const float Li[3] = {l.power.x, l.power.y, l.power.z};
-          lane(i, -1.0f * v3(l.direction), 1e30f, Li, 0, 1);
-        } else {
-          const sobol::Pad u = sobol::pad<2>(sample * static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(k),
-                                          padSeed(p.key[i], kPadLight, depth, li));
-          AreaSample a;
-          if (!sampleArea(l, o, u.u[0], u.u[1], a)) continue;
+    if (l.type == LightType::Point) {
+      nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
+        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+        const float e = g.invD * g.invD;
+        return LightLane{g.d2 > 0, {g.wix, g.wiy, g.wiz}, g.d2 * g.invD * (1 - 1e-4f), {l.power.x * e, l.power.y * e, l.power.z * e}, 0};
+      }, radiance);
+    } else if (l.type == LightType::Directional) {
+      nextEvent(sp, p, indirect, 1, [&](int) SPINDLE_LANE_LAMBDA {
+        return LightLane{true, -1.0f * v3(l.direction), 1e30f, {l.power.x, l.power.y, l.power.z}, 0};
+      }, radiance);
+    } else {
+      if (mode == LightSampling::Bsdf) continue;  // found by the BSDF's rays alone
+      const int n = depth == 0 ? l.samples : 1;
+      seeds(kPadLight, li);
+      for (int k = 0; k < n; ++k) {
+        const std::uint32_t index = sample * static_cast<std::uint32_t>(n) + static_cast<std::uint32_t>(k);
+        nextEvent(sp, p, indirect, static_cast<float>(n), [&](int i) SPINDLE_LANE_LAMBDA {
+          const sobol::Pad u = sobol::padFolded<2>(index, seed[i]);
+          AreaSample a{};
+          const bool ok = sampleArea(l, V3{sp.ox[i], sp.oy[i], sp.oz[i]}, u.u[0], u.u[1], a);
           const float k1 = 1 / (a.pdf * static_cast<float>(n));
-          const float Li[3] = {l.radiance.x * k1, l.radiance.y * k1, l.radiance.z * k1};
-          lane(i, a.wi, a.distance * (1 - 1e-4f), Li, a.pdf, static_cast<float>(n));
-        }
+          return LightLane{ok, a.wi, a.distance * (1 - 1e-4f), {l.radiance.x * k1, l.radiance.y * k1, l.radiance.z * k1}, a.pdf};
+        }, radiance);
       }
-      flush();
     }
   }
 
@@ -440,9 +463,9 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
 
   // Emitting objects: one of them by its power, a triangle by its area, a point on it.
   if (!f_.emitters.empty()) {
-    for (int i = 0; i < N; ++i) {
-      shadow.setInactive(i);
-      if (!p.alive[i]) continue;
+    nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
+      LightLane none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
+      if (!p.alive[i]) return none;
       const sobol::Pad u = sobol::pad(sample, padSeed(p.key[i], kPadEmitter, depth));
       size_t e = 0;
       for (float acc = f_.emitters[0].pick; e + 1 < f_.emitters.size() && !(u.u[0] < acc); acc += f_.emitters[++e].pick) {
@@ -459,79 +482,86 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
       const V3 nrm{e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x};
       const V3 d = x - V3{sp.ox[i], sp.oy[i], sp.oz[i]};
       const float d2 = dot(d, d), dist = std::sqrt(d2);
-      if (!(dist > 0)) continue;
+      if (!(dist > 0)) return none;
       const V3 wi = (1 / dist) * d;
       const float cosE = std::abs(dot(nrm, wi)) / std::sqrt(dot(nrm, nrm));
-      if (!(cosE > 0)) continue;
+      if (!(cosE > 0)) return none;
       const float pl = emitterPdf(em, d2, cosE);
-      const float Li[3] = {em.emission.x / pl, em.emission.y / pl, em.emission.z / pl};
-      lane(i, wi, dist * (1 - 1e-4f), Li, pl, 1);
-    }
-    flush();
+      return LightLane{true, wi, dist * (1 - 1e-4f), {em.emission.x / pl, em.emission.y / pl, em.emission.z / pl}, pl};
+    }, radiance);
   }
 
   // The sky, sampled by its luminance over the half a point can see.
-  for (int i = 0; i < N; ++i) {
-    shadow.setInactive(i);
-    if (!p.alive[i]) continue;
+  seeds(kPadSky, 0);
+  nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
     const int side = sideOf(s_, sp, i);
     float up, low;
     envHalves(side, up, low);
-    if (!(up + low > 0)) continue;
-    const sobol::Pad u = sobol::pad<2>(sample, padSeed(p.key[i], kPadSky, depth));
+    const sobol::Pad u = sobol::padFolded<2>(sample, seed[i]);
     const float pUp = up / (up + low);
-    float z;
-    if (u.u[0] < pUp) {
-      // z in [0, 1] with density ∝ a + c·z: the inverse of its quadratic CDF, in the
-      // form that stays exact as c goes to 0.
-      const float v = u.u[0] / pUp, K = envA_ + 0.5f * envC_;
-      const float root = envA_ + std::sqrt(std::max(0.0f, envA_ * envA_ + 2 * envC_ * v * K));
-      z = root > 0 ? std::min(1.0f, 2 * v * K / root) : 0.0f;
-    } else {
-      z = -(u.u[0] - pUp) / (1 - pUp);
-    }
+    // Above: z in [0, 1] with density ∝ a + c·z, the inverse of its quadratic CDF in the
+    // form that stays exact as c goes to 0. Below: uniform.
+    const float v = u.u[0] / pUp, K = envA_ + 0.5f * envC_;
+    const float root = envA_ + std::sqrt(std::max(0.0f, envA_ * envA_ + 2 * envC_ * v * K));
+    const float zUp = selectF(root > 0, std::min(1.0f, 2 * v * K / root), 0.0f);
+    const float z = selectF(u.u[0] < pUp, zUp, -(u.u[0] - pUp) / (1 - pUp));
     const float r = std::sqrt(std::max(0.0f, 1 - z * z));
     const CosSin phi = cosSin2Pi(u.u[1]);
-    const V3 wi{r * phi.c, r * phi.s, z};
     const float pl = envPdf(z, side);
-    if (!(pl > 0)) continue;
     const glm::vec3 L = s_.background.at(z);
-    const float Li[3] = {L.x / pl, L.y / pl, L.z / pl};
-    lane(i, wi, 1e30f, Li, pl, 1);
-  }
-  flush();
+    return LightLane{(up + low > 0) && (pl > 0), {r * phi.c, r * phi.s, z}, 1e30f, {L.x / pl, L.y / pl, L.z / pl}, pl};
+  }, radiance);
 }
 
-bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, RayPacket& next) const {
-  bool any = false;
+bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {
+  std::uint32_t seed[N];
+  for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadBsdf, depth));
+  // Russian roulette before a path's third vertex and on: it goes on with the chance of
+  // its throughput's largest channel (when under 1), and is worth that much more.
+  const bool roulette = depth >= 1;
+  std::int32_t any = 0;
   for (int i = 0; i < N; ++i) {
-    next.setInactive(i);
-    if (!p.alive[i]) continue;
-    const sobol::Pad u = sobol::pad(sample, padSeed(p.key[i], kPadBsdf, depth));
-    V3 wi;
-    float w[3], pdf;
-    bool delta;
-    if (!p.bsdf[i].sample(u.u[0], u.u[1], u.u[2], wi, w, pdf, delta)) {
-      p.alive[i] = false;
-      continue;
-    }
-    for (int c = 0; c < 3; ++c) p.T[c][i] *= w[c];
-    // Russian roulette before a path's third vertex and on: it goes on with the chance
-    // of its throughput's largest channel (when under 1), and is worth that much more.
-    const float m = std::max(p.T[0][i], std::max(p.T[1][i], p.T[2][i]));
-    if (depth >= 1 && m < 1) {
-      if (!(u.u[3] < m)) {
-        p.alive[i] = false;
-        continue;
-      }
-      for (int c = 0; c < 3; ++c) p.T[c][i] /= m;
-    }
-    p.pdf[i] = pdf, p.delta[i] = delta;
+    const sobol::Pad u = sobol::padFolded(sample, seed[i]);
+    const V3 n = shadingNormal(sp, i), wo = towardsViewer(sp, i);
+    const V3 t{p.tx[i], p.ty[i], p.tz[i]}, b{p.bx[i], p.by[i], p.bz[i]};
+    const float refl = sp.refl[i], spec = sp.spec[i], expo = sp.expo[i];
+    auto local = [&](float x, float y, float z) SPINDLE_LANE_LAMBDA { return x * t + y * b + z * n; };
+    // The three lobes' directions; uLobe = u2 picks one. The mirror: f / pdf = r / r.
+    const V3 d = -1.0f * wo;
+    const V3 mirrored = normalized(d - (2 * dot(d, n)) * n);
+    const CosSin phi = cosSin2Pi(u.u[1]);
+    // Glossy: a half vector from D, mirrored.
+    const float cosH = powPlain(u.u[0], 1 / (expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
+    const V3 h = local(sinH * phi.c, sinH * phi.s, cosH);
+    const float oh = dot(wo, h);
+    const V3 glossyDir = (2 * oh) * h - wo;
+    // Diffuse: cosine-weighted.
+    const float r = std::sqrt(u.u[0]);
+    const V3 diffuseDir = local(r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u.u[0])));
+    const bool mirror = u.u[2] < refl;
+    const bool glossy = !mirror & ((u.u[2] - refl) < spec * (1 - refl));
+    const V3 wi{selectF(mirror, mirrored.x, selectF(glossy, glossyDir.x, diffuseDir.x)),
+                selectF(mirror, mirrored.y, selectF(glossy, glossyDir.y, diffuseDir.y)),
+                selectF(mirror, mirrored.z, selectF(glossy, glossyDir.z, diffuseDir.z))};
+    const BsdfValue f = evalBsdf(sp, i, wi);
+    float w[3];
+    for (int c = 0; c < 3; ++c) w[c] = selectF(mirror, 1.0f, f.fcos[c] / f.pdf);
+    const bool mirrorOk = (dot(wi, geometricNormal(sp, i)) > 0) & finiteF(wi.x + wi.y + wi.z);
+    const bool lobeOk = (!glossy | (oh > 0)) & (f.pdf > 0) & finiteF(w[0] + w[1] + w[2]);
+    const bool sampled = (mirror & mirrorOk) | (!mirror & lobeOk);
+    float T[3];
+    for (int c = 0; c < 3; ++c) T[c] = p.T[c][i] * w[c];
+    const float m = std::max(T[0], std::max(T[1], T[2]));
+    const bool rr = roulette & (m < 1);
+    const bool goesOn = (p.alive[i] != 0) & sampled & (!rr | (u.u[3] < m));
+    for (int c = 0; c < 3; ++c) p.T[c][i] = selectF(rr, T[c] / m, T[c]);
+    p.alive[i] = goesOn;
+    p.pdf[i] = selectF(mirror, 0.0f, f.pdf), p.delta[i] = mirror;
     p.side[i] = sideOf(s_, sp, i);
-    bounceLane(sp, i, wi.x, wi.y, wi.z, next);
-    any = true;
+    rayLane(sp, i, goesOn, wi, kInf, next);
+    any |= goesOn;
   }
-  return any;
+  return any != 0;
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -22,7 +22,9 @@ class PathTracer {
   struct Paths;
   void emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const;
   void lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]);
-  bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, RayPacket& next) const;
+  bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
+  template <class SampleLane>
+  void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
   float envPdf(float dz, int side) const;
   void envHalves(int side, float& up, float& low) const;
 

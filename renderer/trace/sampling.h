@@ -108,16 +108,25 @@ __attribute__((always_inline)) inline std::uint32_t hash32(std::uint32_t x) {
 struct Pad {
   float u[4];
 };
+/// A pad's 64-bit seed folded to the 32 bits that pads use: lane loops fold their seeds
+/// in a loop of their own, so that the pads' (32-bit) arithmetic vectorises.
+__attribute__((always_inline)) inline std::uint32_t foldSeed(std::uint64_t seed) {
+  return static_cast<std::uint32_t>(seed ^ (seed >> 32));
+}
 template <int D = 4>
-__attribute__((always_inline)) inline Pad pad(std::uint32_t index, std::uint64_t seed) {
+__attribute__((always_inline)) inline Pad padFolded(std::uint32_t index, std::uint32_t s) {
   static_assert(D >= 1 && D <= 4);
-  const std::uint32_t s = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   const std::uint32_t shuffled = owenScramble(index, s);
   Pad p{};
+#pragma GCC unroll 4  // whole, so that the lane loops that call it vectorise
   for (int d = 0; d < D; ++d)
     p.u[d] = static_cast<float>(owenScramble(point(shuffled, d), hash32(s + 0x9e3779b9u * static_cast<std::uint32_t>(d + 1))) >> 8) *
              (1.0f / 16777216.0f);
   return p;
+}
+template <int D = 4>
+__attribute__((always_inline)) inline Pad pad(std::uint32_t index, std::uint64_t seed) {
+  return padFolded<D>(index, foldSeed(seed));
 }
 
 }  // namespace sobol
