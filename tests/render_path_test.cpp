@@ -110,6 +110,35 @@ TEST(RenderPath, ConvexDiffuseUnderUniformSkyIsAlbedoTimesSky) {
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / static_cast<double>(n), expected[c], 0.01 * expected[c]) << c;
 }
 
+// The point and directional lights and the sky share one shadow ray per vertex, picked
+// by their estimated irradiance: a convex diffuse ball of albedo ρ under a uniform sky L
+// and a sun of irradiance E along l is ρ·(L + E·max(0, n·l)/π) at every pixel, from the
+// normal pass; the mean over the ball within 1%, every pixel within its noise.
+TEST(RenderPath, ConvexDiffuseUnderSkyAndSunIsAnalytic) {
+  const std::string yaml = "render: {resolution: [64, 64], samples: 128, integrator: path, passes: [normal], film: {transparent: true}}\n"
+                           "background: [0.5, 0.5, 0.5]\ncamera: {position: [0, -8, 0], look_at: [0, 0, 0], fov: 20}\n"
+                           "lights: [{type: directional, direction: [-1, 1, -1], intensity: 3}]\n"
+                           "materials: {grey: {color: [0.6, 0.6, 0.6]}}\n"
+                           "shapes: {sphere: {profile: " + sphereShape(96) + ", segments: 192, smooth: true}}\n"
+                           "objects: [{name: ball, shape: sphere, material: grey}]\n";
+  const Framebuffer fb = renderOne(yaml);
+  const double l[3] = {1 / std::sqrt(3.0), -1 / std::sqrt(3.0), 1 / std::sqrt(3.0)};  // towards the sun
+  double sum = 0, expectedSum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < fb.pixelCount(); ++i) {
+    if (fb.rgba[4 * i + 3] != 1) continue;
+    const float* nrm = &fb.normal[3 * i];
+    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    if (len < 0.99) continue;  // an edge pixel: normals averaged
+    const double cosL = (nrm[0] * l[0] + nrm[1] * l[1] + nrm[2] * l[2]) / len;
+    const double expected = 0.6 * (0.5 + 3 * std::max(0.0, cosL) / kPi);
+    ASSERT_NEAR(fb.rgba[4 * i], expected, 0.15 * expected + 0.02) << "pixel " << i;
+    sum += fb.rgba[4 * i], expectedSum += expected, ++n;
+  }
+  ASSERT_GT(n, 500u);
+  EXPECT_NEAR(sum / static_cast<double>(n), expectedSum / static_cast<double>(n), 0.01 * expectedSum / static_cast<double>(n));
+}
+
 // The glossy lobe's albedo against the view angle, as scenes/README.md tabulates it
 // (roughness 0.3, 0.5, 0.7, 1 at 0°, 30°, 60°, 75°, 85°).
 TEST(RenderPath, GlossyAlbedoTableIsTheLobes) {
@@ -156,7 +185,8 @@ TEST(RenderPath, ConvexGlossyUnderUniformSkyIsLobeAlbedo) {
 
 // Multiple importance sampling: light sampling only, BSDF sampling only and their
 // combination estimate one integral. A glossy floor and ball under a rectangle and a
-// sphere light and a gradient sky (so the sky's sampling by its form is checked too), or
+// sphere light, a point and a directional light (picked per vertex against the sky) and a
+// gradient sky (so the sky's sampling by its form is checked too), or
 // lit by an emitting revolved lamp alone; direct light only, then two bounces: the three
 // images have one mean, within their noise.
 TEST(RenderPath, LightBsdfAndMisSamplingAgree) {
@@ -165,6 +195,8 @@ TEST(RenderPath, LightBsdfAndMisSamplingAgree) {
       "lights:\n"
       "  - {type: area, shape: rectangle, position: [0, 0, 3], normal: [0, 0, -1], size: [2, 1.5], intensity: 20}\n"
       "  - {type: area, shape: sphere, position: [2, 1, 2], radius: 0.6, intensity: 15, color: [1, 0.8, 0.6]}\n"
+      "  - {type: point, position: [-2, -1, 3], intensity: 8, color: [1, 0.9, 0.8]}\n"
+      "  - {type: directional, direction: [1, 2, -3], intensity: 0.7}\n"
       "objects: [{name: ball, shape: sphere, material: ball, translation: [-0.8, 0, 1]}]\n";
   const std::string lamp =
       "background: [0, 0, 0]\n"

@@ -262,6 +262,7 @@ struct PathTracer::Paths {
   float pdf[N];            // the BSDF density of the direction that reached here (0: camera or mirror)
   std::int32_t delta[N];   // reached by the camera or a mirror: what it meets counts in full
   std::int32_t side[N];    // the side of the ground the last vertex was on
+  float skyPick[N];        // the chance that light sampling picked the sky there (pickedLight)
   std::uint64_t key[N];    // the pixel's key: the seeds of its pads
   float tx[N], ty[N], tz[N], bx[N], by[N], bz[N];  // the tangent frame around the shading normal
 };
@@ -272,6 +273,12 @@ struct LightLane {
   bool ok;
   V3 wi;
   float tfar, Li[3], pl;
+};
+
+/// A packet's light samples, one per lane, as LightLane's fields.
+struct PathTracer::LightLanes {
+  alignas(64) float wx[N], wy[N], wz[N], tfar[N], Li[3][N], pl[N];
+  std::int32_t ok[N];
 };
 
 PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), f_(f), stats_(stats), decoder_(s, f) {
@@ -305,7 +312,7 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
   for (int i = 0; i < N; ++i) {
     p.T[0][i] = p.T[1][i] = p.T[2][i] = 1;
     p.alive[i] = camera.ray.valid[i] != 0;
-    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth;
+    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1;
     p.key[i] = pixelKey[i];
   }
   RayHitPacket packets[2];
@@ -371,7 +378,7 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
     const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & skySeen;
     const float dz = rays.dz[i];
     const glm::vec3 L = sky.at(dz);
-    const float w = selectF(depth == 0, 1.0f, weight(i, envPdf(dz, p.side[i])));
+    const float w = selectF(depth == 0, 1.0f, weight(i, p.skyPick[i] * envPdf(dz, p.side[i])));
     float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
     clampIndirect(c, indirect, clamp);
     for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = selectF(miss, c[ch], 0.0f);
@@ -430,20 +437,11 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], tag, depth, light));
   };
 
-  for (size_t li = 0; li < s_.lights.size(); ++li) {
-    const Light& l = s_.lights[li];
-    if (l.type == LightType::Point) {
-      nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
-        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
-        const float e = g.invD * g.invD;
-        return LightLane{g.d2 > 0, {g.wix, g.wiy, g.wiz}, g.d2 * g.invD * (1 - 1e-4f), {l.power.x * e, l.power.y * e, l.power.z * e}, 0};
-      }, radiance);
-    } else if (l.type == LightType::Directional) {
-      nextEvent(sp, p, indirect, 1, [&](int) SPINDLE_LANE_LAMBDA {
-        return LightLane{true, -1.0f * v3(l.direction), 1e30f, {l.power.x, l.power.y, l.power.z}, 0};
-      }, radiance);
-    } else {
-      if (mode == LightSampling::Bsdf) continue;  // found by the BSDF's rays alone
+  // Area lights: each of them, with its samples at the camera vertex.
+  if (mode != LightSampling::Bsdf)  // else found by the BSDF's rays alone
+    for (size_t li = 0; li < s_.lights.size(); ++li) {
+      const Light& l = s_.lights[li];
+      if (l.type != LightType::Area) continue;
       const int n = depth == 0 ? l.samples : 1;
       seeds(kPadLight, li);
       for (int k = 0; k < n; ++k) {
@@ -457,13 +455,10 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
         }, radiance);
       }
     }
-  }
-
-  if (mode == LightSampling::Bsdf) return;  // emitting objects and the sky: found by BSDF rays alone
 
   // Emitting objects: one of them by its power, a triangle by its area, a point on it.
-  if (!f_.emitters.empty()) {
-    nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
+  if (mode != LightSampling::Bsdf && !f_.emitters.empty()) {
+    nextEvent(sp, p, indirect, 1, [&](int i) {
       LightLane none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
       if (!p.alive[i]) return none;
       const sobol::Pad u = sobol::pad(sample, padSeed(p.key[i], kPadEmitter, depth));
@@ -491,26 +486,157 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
     }, radiance);
   }
 
-  // The sky, sampled by its luminance over the half a point can see.
-  seeds(kPadSky, 0);
+  LightLanes picks;
+  pickedLight(sp, depth, sample, p, picks);
   nextEvent(sp, p, indirect, 1, [&](int i) SPINDLE_LANE_LAMBDA {
-    const int side = sideOf(s_, sp, i);
-    float up, low;
-    envHalves(side, up, low);
-    const sobol::Pad u = sobol::padFolded<2>(sample, seed[i]);
-    const float pUp = up / (up + low);
+    return LightLane{picks.ok[i] != 0, {picks.wx[i], picks.wy[i], picks.wz[i]}, picks.tfar[i],
+                     {picks.Li[0][i], picks.Li[1][i], picks.Li[2][i]}, picks.pl[i]};
+  }, radiance);
+}
+
+/// The point and directional lights and the sky: one of them per vertex, one shadow ray,
+/// picked with a chance q proportional to the irradiance it would give there unshadowed
+/// (a point light I·cosθ/d², a directional light E·cosθ, the sky π times its mean
+/// luminance over the part of the sphere the normal faces), and worth 1/q. What has no
+/// chance here gives nothing here (cosθ <= 0); a sky not picked is left to the BSDF's
+/// rays, whose MIS weights count the sky's chance (Paths::skyPick).
+void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const {
+  const std::vector<Light>& lights = s_.lights;
+  const bool skySampled = s_.lightSampling != LightSampling::Bsdf;
+  auto lum = [](const glm::vec3& c) { return (c.x + c.y + c.z) * (1.0f / 3); };
+  // The sky as each lane sees it: the ground's side, the halves' mean luminance.
+  alignas(64) float up[N], low[N], estSky[N];
+  std::int32_t side[N];
+  // (sideOf and envHalves, spelt out in the form that vectorises here)
+  const bool ground = s_.ground;
+  const float groundHeight = s_.groundHeight, upper = envA_ + 0.5f * envC_, lower = envA_;
+  for (int i = 0; i < N; ++i) {
+    const bool above = ground & (sp.oz[i] > groundHeight), below = ground & !(sp.oz[i] > groundHeight);
+    const float a = selectF(below, 0.0f, upper), b = selectF(above, 0.0f, lower);
+    side[i] = static_cast<std::int32_t>(above) * kAbove + static_cast<std::int32_t>(below) * kBelow;
+    up[i] = a, low[i] = b;
+    estSky[i] = kPi * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
+  }
+  if (!skySampled)
+    for (int i = 0; i < N; ++i) estSky[i] = 0;
+  // Lane i's estimate of the point or directional light l, into est.
+  alignas(64) float est[N];
+  auto estimate = [&](const Light& l) {
+    const float power = lum(l.power);
+    if (l.type == LightType::Point) {
+      for (int i = 0; i < N; ++i) {
+        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+        const float cosI = sp.nx[i] * g.wix + sp.ny[i] * g.wiy + sp.nz[i] * g.wiz;
+        est[i] = selectF((cosI > 0) & (g.d2 > 0), power * cosI * (g.invD * g.invD), 0.0f);
+      }
+    } else {
+      const V3 wi = -1.0f * v3(l.direction);
+      for (int i = 0; i < N; ++i) {
+        const float cosI = sp.nx[i] * wi.x + sp.ny[i] * wi.y + sp.nz[i] * wi.z;
+        est[i] = selectF(cosI > 0, power * cosI, 0.0f);
+      }
+    }
+  };
+  auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
+
+  // The candidates in one order: the sky (index 0), then the lights (1 + their index).
+  alignas(64) float total[N];
+  for (int i = 0; i < N; ++i) total[i] = estSky[i];
+  for (const Light& l : lights)
+    if (delta(l)) {
+      estimate(l);
+      for (int i = 0; i < N; ++i) total[i] += est[i];
+    }
+  for (int i = 0; i < N; ++i) p.skyPick[i] = selectF(total[i] > 0, estSky[i] / total[i], 0.0f);
+  // One pad per vertex: the pick (dimension 2) and the sky's direction (0 and 1).
+  alignas(64) float u[3][N];
+  std::uint32_t seed[N];
+  for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadSky, depth));
+  for (int i = 0; i < N; ++i) {
+    const sobol::Pad pad = sobol::padFolded<3>(sample, seed[i]);
+    u[0][i] = pad.u[0], u[1][i] = pad.u[1], u[2][i] = pad.u[2] * total[i];
+  }
+  // The pick: the first candidate whose running sum passes u·total (the last one with an
+  // estimate if rounding carries u·total to the total itself). -1: none.
+  // (Candidates' indices as floats: selects of one type vectorise.)
+  alignas(64) float acc[N], picked[N], last[N], chosenF[N], lastF[N];
+  auto consider = [&](float k, const float e[N]) {
+    for (int i = 0; i < N; ++i) {
+      acc[i] += e[i];
+      const bool some = e[i] > 0, take = (chosenF[i] < 0) & some & (u[2][i] < acc[i]);
+      chosenF[i] = selectF(take, k, chosenF[i]), picked[i] = selectF(take, e[i], picked[i]);
+      lastF[i] = selectF(some, k, lastF[i]), last[i] = selectF(some, e[i], last[i]);
+    }
+  };
+  for (int i = 0; i < N; ++i) acc[i] = 0, picked[i] = 0, last[i] = 0, chosenF[i] = -1, lastF[i] = -1;
+  consider(0, estSky);
+  for (size_t k = 0; k < lights.size(); ++k)
+    if (delta(lights[k])) {
+      estimate(lights[k]);
+      consider(static_cast<float>(k + 1), est);
+    }
+  std::int32_t chosen[N];
+  for (int i = 0; i < N; ++i) {
+    const bool none = chosenF[i] < 0;
+    chosen[i] = static_cast<std::int32_t>(selectF(none, lastF[i], chosenF[i]));
+    picked[i] = selectF(none, last[i], picked[i]);
+  }
+
+  // Each lane's sample of what it picked: the sky's, then each light's where picked.
+  LightLanes out;  // filled here, then copied: writes through `picks` could alias what the loops read
+  float(&wx)[N] = out.wx, (&wy)[N] = out.wy, (&wz)[N] = out.wz, (&tfar)[N] = out.tfar, (&pl)[N] = out.pl;
+  float(&Li)[3][N] = out.Li;
+  std::int32_t(&ok)[N] = out.ok;
+  for (int i = 0; i < N; ++i) {
     // Above: z in [0, 1] with density ∝ a + c·z, the inverse of its quadratic CDF in the
     // form that stays exact as c goes to 0. Below: uniform.
-    const float v = u.u[0] / pUp, K = envA_ + 0.5f * envC_;
+    const float pUp = up[i] / (up[i] + low[i]);
+    const float v = u[0][i] / pUp, K = envA_ + 0.5f * envC_;
     const float root = envA_ + std::sqrt(std::max(0.0f, envA_ * envA_ + 2 * envC_ * v * K));
     const float zUp = selectF(root > 0, std::min(1.0f, 2 * v * K / root), 0.0f);
-    const float z = selectF(u.u[0] < pUp, zUp, -(u.u[0] - pUp) / (1 - pUp));
+    const float z = selectF(u[0][i] < pUp, zUp, -(u[0][i] - pUp) / (1 - pUp));
     const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-    const CosSin phi = cosSin2Pi(u.u[1]);
-    const float pl = envPdf(z, side);
+    const CosSin phi = cosSin2Pi(u[1][i]);
+    const float pdf = envPdf(z, side[i]);
     const glm::vec3 L = s_.background.at(z);
-    return LightLane{(up + low > 0) && (pl > 0), {r * phi.c, r * phi.s, z}, 1e30f, {L.x / pl, L.y / pl, L.z / pl}, pl};
-  }, radiance);
+    ok[i] = (up[i] + low[i] > 0) & (pdf > 0);
+    wx[i] = r * phi.c, wy[i] = r * phi.s, wz[i] = z, tfar[i] = 1e30f;
+    Li[0][i] = L.x / pdf, Li[1][i] = L.y / pdf, Li[2][i] = L.z / pdf, pl[i] = pdf;
+  }
+  for (size_t k = 0; k < lights.size(); ++k) {
+    const Light& l = lights[k];
+    const std::int32_t kk = static_cast<std::int32_t>(k + 1);
+    if (l.type == LightType::Point) {
+      for (int i = 0; i < N; ++i) {
+        const bool mine = chosen[i] == kk;
+        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+        const float e = g.invD * g.invD;
+        ok[i] = mine ? static_cast<std::int32_t>(g.d2 > 0) : ok[i];
+        wx[i] = selectF(mine, g.wix, wx[i]), wy[i] = selectF(mine, g.wiy, wy[i]), wz[i] = selectF(mine, g.wiz, wz[i]);
+        tfar[i] = selectF(mine, g.d2 * g.invD * (1 - 1e-4f), tfar[i]), pl[i] = selectF(mine, 0.0f, pl[i]);
+        Li[0][i] = selectF(mine, l.power.x * e, Li[0][i]), Li[1][i] = selectF(mine, l.power.y * e, Li[1][i]);
+        Li[2][i] = selectF(mine, l.power.z * e, Li[2][i]);
+      }
+    } else if (l.type == LightType::Directional) {
+      const V3 wi = -1.0f * v3(l.direction);
+      for (int i = 0; i < N; ++i) {
+        const bool mine = chosen[i] == kk;
+        ok[i] = mine ? 1 : ok[i];
+        wx[i] = selectF(mine, wi.x, wx[i]), wy[i] = selectF(mine, wi.y, wy[i]), wz[i] = selectF(mine, wi.z, wz[i]);
+        tfar[i] = selectF(mine, 1e30f, tfar[i]), pl[i] = selectF(mine, 0.0f, pl[i]);
+        Li[0][i] = selectF(mine, l.power.x, Li[0][i]), Li[1][i] = selectF(mine, l.power.y, Li[1][i]);
+        Li[2][i] = selectF(mine, l.power.z, Li[2][i]);
+      }
+    }
+  }
+  // Worth 1/q: the light arriving over q, the density times q.
+  for (int i = 0; i < N; ++i) {
+    const float q = picked[i] / total[i], invQ = 1 / q;
+    ok[i] = ok[i] & (chosen[i] >= 0) & (q > 0);
+    for (int c = 0; c < 3; ++c) Li[c][i] = Li[c][i] * invQ;
+    pl[i] = pl[i] * q;
+  }
+  picks = out;
 }
 
 bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {

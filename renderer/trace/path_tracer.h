@@ -22,6 +22,8 @@ class PathTracer {
   struct Paths;
   void emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const;
   void lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]);
+  struct LightLanes;
+  void pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const;
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
   template <class SampleLane>
   void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
