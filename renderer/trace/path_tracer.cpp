@@ -495,15 +495,15 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
 }
 
 /// The point and directional lights and the sky: one of them per vertex, one shadow ray,
-/// picked with a chance q proportional to the irradiance it would give there unshadowed
-/// (a point light I·cosθ/d², a directional light E·cosθ, the sky π times its mean
-/// luminance over the part of the sphere the normal faces), and worth 1/q. What has no
-/// chance here gives nothing here (cosθ <= 0); a sky not picked is left to the BSDF's
-/// rays, whose MIS weights count the sky's chance (Paths::skyPick).
+/// picked with a chance q proportional to the light it would reflect there unshadowed
+/// (a point or directional light: its contribution, f·cosθ·Li, exactly; the sky: the
+/// BSDF's albedo, the glossy lobe's taken as 1, times the mean luminance of the sky over
+/// the part of the sphere the normal faces), and worth 1/q. What has no chance here
+/// gives nothing here; a sky not picked is left to the BSDF's rays, whose MIS weights
+/// count the sky's chance (Paths::skyPick).
 void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const {
   const std::vector<Light>& lights = s_.lights;
   const bool skySampled = s_.lightSampling != LightSampling::Bsdf;
-  auto lum = [](const glm::vec3& c) { return (c.x + c.y + c.z) * (1.0f / 3); };
   // The sky as each lane sees it: the ground's side, the halves' mean luminance.
   alignas(64) float up[N], low[N], estSky[N];
   std::int32_t side[N];
@@ -515,26 +515,31 @@ void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t s
     const float a = selectF(below, 0.0f, upper), b = selectF(above, 0.0f, lower);
     side[i] = static_cast<std::int32_t>(above) * kAbove + static_cast<std::int32_t>(below) * kBelow;
     up[i] = a, low[i] = b;
-    estSky[i] = kPi * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
+    // Its light reflected: the BSDF's albedo (the glossy lobe's taken as 1) times the
+    // irradiance / π of the halves the normal faces.
+    const float albedo = (1 - sp.refl[i]) * ((1 - sp.spec[i]) * (sp.ar[i] + sp.ag[i] + sp.ab[i]) * (1.0f / 3) + sp.spec[i]);
+    estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
   if (!skySampled)
     for (int i = 0; i < N; ++i) estSky[i] = 0;
-  // Lane i's estimate of the point or directional light l, into est.
-  alignas(64) float est[N];
-  auto estimate = [&](const Light& l) {
-    const float power = lum(l.power);
+  // A point or directional light's estimate: the light it reflects, unshadowed (its
+  // contribution, but for the path's throughput). Those of the first kKept lights are
+  // kept for the pick; later ones are computed again there.
+  constexpr size_t kKept = 4;
+  alignas(64) float kept[kKept][N], est[N];
+  auto estimate = [&](const Light& l, float out[N]) {
+    auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
+      const BsdfValue f = evalBsdf(sp, i, wi);
+      return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
+    };
     if (l.type == LightType::Point) {
       for (int i = 0; i < N; ++i) {
         const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
-        const float cosI = sp.nx[i] * g.wix + sp.ny[i] * g.wiy + sp.nz[i] * g.wiz;
-        est[i] = selectF((cosI > 0) & (g.d2 > 0), power * cosI * (g.invD * g.invD), 0.0f);
+        out[i] = selectF(g.d2 > 0, reflected(i, {g.wix, g.wiy, g.wiz}) * (g.invD * g.invD), 0.0f);
       }
     } else {
       const V3 wi = -1.0f * v3(l.direction);
-      for (int i = 0; i < N; ++i) {
-        const float cosI = sp.nx[i] * wi.x + sp.ny[i] * wi.y + sp.nz[i] * wi.z;
-        est[i] = selectF(cosI > 0, power * cosI, 0.0f);
-      }
+      for (int i = 0; i < N; ++i) out[i] = reflected(i, wi);
     }
   };
   auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
@@ -542,10 +547,12 @@ void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t s
   // The candidates in one order: the sky (index 0), then the lights (1 + their index).
   alignas(64) float total[N];
   for (int i = 0; i < N; ++i) total[i] = estSky[i];
-  for (const Light& l : lights)
-    if (delta(l)) {
-      estimate(l);
-      for (int i = 0; i < N; ++i) total[i] += est[i];
+  for (size_t k = 0, j = 0; k < lights.size(); ++k)
+    if (delta(lights[k])) {
+      float* out = j < kKept ? kept[j] : est;
+      estimate(lights[k], out);
+      for (int i = 0; i < N; ++i) total[i] += out[i];
+      ++j;
     }
   for (int i = 0; i < N; ++i) p.skyPick[i] = selectF(total[i] > 0, estSky[i] / total[i], 0.0f);
   // One pad per vertex: the pick (dimension 2) and the sky's direction (0 and 1).
@@ -570,10 +577,11 @@ void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t s
   };
   for (int i = 0; i < N; ++i) acc[i] = 0, picked[i] = 0, last[i] = 0, chosenF[i] = -1, lastF[i] = -1;
   consider(0, estSky);
-  for (size_t k = 0; k < lights.size(); ++k)
+  for (size_t k = 0, j = 0; k < lights.size(); ++k)
     if (delta(lights[k])) {
-      estimate(lights[k]);
-      consider(static_cast<float>(k + 1), est);
+      if (j >= kKept) estimate(lights[k], est);
+      consider(static_cast<float>(k + 1), j < kKept ? kept[j] : est);
+      ++j;
     }
   std::int32_t chosen[N];
   for (int i = 0; i < N; ++i) {
