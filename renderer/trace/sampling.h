@@ -37,10 +37,11 @@ namespace sobol {
 
 /// Direction numbers of the first four Sobol dimensions (Joe and Kuo's table: dimension
 /// 1 is van der Corput's; then s = 1, 2, 3 with a = 0, 1, 1 and m = {1}, {1, 3}, {1, 3, 1}),
-/// as tables of the XOR of the numbers that each byte of an index selects: a point is
-/// four lookups per dimension (the shuffled indices have all 32 bits in use).
+/// as tables of the XOR of the numbers that each byte of an index selects, bit-reversed:
+/// a point is four lookups per dimension (the shuffled indices have all 32 bits in use).
+/// Dimension 0 needs none: its point is the index reversed.
 struct Tables {
-  std::uint32_t byte[4][4][256];  // [dimension][byte of the index][its value]
+  std::uint32_t byte[3][4][256];  // [dimension - 1][byte of the index][its value]
 };
 constexpr Tables makeTables() {
   std::uint32_t v[4][32] = {};
@@ -56,21 +57,24 @@ constexpr Tables makeTables() {
     }
   }
   Tables t{};
-  for (int d = 0; d < 4; ++d)
+  for (int d = 1; d < 4; ++d)
     for (int b = 0; b < 4; ++b)
       for (int value = 0; value < 256; ++value) {
         std::uint32_t x = 0;
         for (int bit = 0; bit < 8; ++bit)
           if (value & (1 << bit)) x ^= v[d][8 * b + bit];
-        t.byte[d][b][value] = x;
+        std::uint32_t r = 0;  // stored bit-reversed: what the scramble works on (see pad)
+        for (int bit = 0; bit < 32; ++bit) r |= ((x >> bit) & 1u) << (31 - bit);
+        t.byte[d - 1][b][value] = r;
       }
   return t;
 }
 inline constexpr Tables kTables = makeTables();
 
-/// The Sobol point `index` in dimension dim (0-3), as 32 bits of a fraction.
-__attribute__((always_inline)) inline std::uint32_t point(std::uint32_t index, int dim) {
-  const auto& t = kTables.byte[dim];
+/// The Sobol point `index` in dimension dim (1-3), as 32 bits of a fraction, bit-reversed.
+/// (Dimension 0, van der Corput's, is the index reversed: no table.)
+__attribute__((always_inline)) inline std::uint32_t reversedPoint(std::uint32_t index, int dim) {
+  const auto& t = kTables.byte[dim - 1];
   return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
 }
 
@@ -82,17 +86,18 @@ __attribute__((always_inline)) inline std::uint32_t reverseBits(std::uint32_t x)
   return (x >> 16) | (x << 16);
 }
 
-/// A nested uniform (Owen) scramble of the bits of x, from the high bit down: the
-/// Laine-Karras hash on the reversed bits (with Vegdahl's better constants).
-__attribute__((always_inline)) inline std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
-  x = reverseBits(x);
+/// The Laine-Karras hash (with Vegdahl's better constants) of bit-reversed x: on the
+/// reversed bits, a nested uniform (Owen) scramble of x from the high bit down, so that
+/// owen(x) = reverseBits(laineKarras(reverseBits(x), seed)).
+__attribute__((always_inline)) inline std::uint32_t laineKarras(std::uint32_t x, std::uint32_t seed) {
   x ^= x * 0x3d20adeau;
   x += seed;
   x *= (seed >> 16) | 1u;
   x ^= x * 0x05526c56u;
   x ^= x * 0x53a22864u;
-  return reverseBits(x);
+  return x;
 }
+
 
 /// A 32-bit integer hash (Wellons' lowbias32): one pad's seed per dimension.
 __attribute__((always_inline)) inline std::uint32_t hash32(std::uint32_t x) {
@@ -116,12 +121,16 @@ __attribute__((always_inline)) inline std::uint32_t foldSeed(std::uint64_t seed)
 template <int D = 4>
 __attribute__((always_inline)) inline Pad padFolded(std::uint32_t index, std::uint32_t s) {
   static_assert(D >= 1 && D <= 4);
-  const std::uint32_t shuffled = owenScramble(index, s);
+  // Dimension d's point is owen(sobol(shuffled, d), seed_d), shuffled = owen(index, s),
+  // computed with the reversals that cancel left out: Sobol's dimension 0 is the index
+  // reversed, and the tables hold the other dimensions reversed.
+  const std::uint32_t shuffled = reverseBits(laineKarras(reverseBits(index), s));
+  auto seedOf = [s](int d) __attribute__((always_inline)) { return hash32(s + 0x9e3779b9u * static_cast<std::uint32_t>(d + 1)); };
+  auto unit = [](std::uint32_t reversed) __attribute__((always_inline)) { return static_cast<float>(reverseBits(reversed) >> 8) * (1.0f / 16777216.0f); };
   Pad p{};
+  p.u[0] = unit(laineKarras(shuffled, seedOf(0)));
 #pragma GCC unroll 4  // whole, so that the lane loops that call it vectorise
-  for (int d = 0; d < D; ++d)
-    p.u[d] = static_cast<float>(owenScramble(point(shuffled, d), hash32(s + 0x9e3779b9u * static_cast<std::uint32_t>(d + 1))) >> 8) *
-             (1.0f / 16777216.0f);
+  for (int d = 1; d < D; ++d) p.u[d] = unit(laineKarras(reversedPoint(shuffled, d), seedOf(d)));
   return p;
 }
 template <int D = 4>
