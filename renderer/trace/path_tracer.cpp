@@ -110,7 +110,7 @@ SPINDLE_LANE CosSin cosSin2Pi(float u) {
   // Quadrants 0-3: (c, s), (-s, c), (-c, -s), (s, -c).
   const bool odd = (q & 1) != 0;
   const float cq = odd ? s : c, sq = odd ? c : s;
-  return {(q == 1) | (q == 2) ? -cq : cq, q >= 2 ? -sq : sq};
+  return {((q == 1) | (q == 2)) ? -cq : cq, q >= 2 ? -sq : sq};
 }
 
 /// The ground's side a point is on: 0 no ground, 1 above it, 2 below. A ground plane
@@ -421,8 +421,8 @@ SPINDLE_LANE void PathTracer::nextEvent(const SurfacePacket& sp, const Paths& p,
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = p.T[ch][i] * f.fcos[ch] * l.Li[ch] * w;
     clampIndirect(c, indirect, clamp);
-    const bool ok = (p.alive[i] != 0) & l.ok & some & finiteF(c[0] + c[1] + c[2]) &
-                    !groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
+    const bool finite = finiteF(c[0] + c[1] + c[2]), hidden = groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
+    const bool ok = (p.alive[i] != 0) & l.ok & some & finite & !hidden;
     rayLane(sp, i, ok, l.wi, l.tfar, shadow);
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
@@ -680,8 +680,9 @@ bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sampl
     const BsdfValue f = evalBsdf(sp, i, wi);
     float w[3];
     for (int c = 0; c < 3; ++c) w[c] = selectF(mirror, 1.0f, f.fcos[c] / f.pdf);
-    const bool mirrorOk = (dot(wi, geometricNormal(sp, i)) > 0) & finiteF(wi.x + wi.y + wi.z);
-    const bool lobeOk = (!glossy | (oh > 0)) & (f.pdf > 0) & finiteF(w[0] + w[1] + w[2]);
+    const bool finiteDir = finiteF(wi.x + wi.y + wi.z), finiteWeight = finiteF(w[0] + w[1] + w[2]);
+    const bool mirrorOk = (dot(wi, geometricNormal(sp, i)) > 0) & finiteDir;
+    const bool lobeOk = (!glossy | (oh > 0)) & (f.pdf > 0) & finiteWeight;
     const bool sampled = (mirror & mirrorOk) | (!mirror & lobeOk);
     float T[3];
     for (int c = 0; c < 3; ++c) T[c] = p.T[c][i] * w[c];

@@ -144,21 +144,43 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   if (distinctCount > 0) surfaceLanes<true>(rays, gw, nw, instOf, objMat, objId, sp, mat);
   else surfaceLanes<false>(rays, gw, nw, instOf, objMat, objId, sp, mat);
 
-  // 3. The materials' parameters, gathered per lane.
-  bool anyHit = false, anySpecular = false;
+  // 3. The materials' parameters: per distinct material of the packet (usually one or
+  //    two), over all lanes with selects; lane by lane past the first 64 materials.
+  std::int32_t hitBits = 0;
+  for (int i = 0; i < N; ++i) hitBits |= sp.hit[i];
+  bool anySpecular = false;
+  const Material* materials = s_.materials.data();
+  std::uint64_t present = 0;
+  bool beyond = false;
   for (int i = 0; i < N; ++i) {
-    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
-    sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
-    sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
-    anyHit |= sp.hit[i] != 0;
-    anySpecular |= m.specular > 0;
+    const auto m = static_cast<std::uint32_t>(mat[i]);
+    beyond |= m >= 64;
+    present |= std::uint64_t{1} << (m & 63u);
   }
-  if (s_.emissive)
+  if (beyond) {
     for (int i = 0; i < N; ++i) {
-      const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+      const Material& m = materials[mat[i]];
+      sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
+      sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
       sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+      anySpecular |= m.specular > 0;
     }
-  sp.anyHit = anyHit, sp.anySpecular = anySpecular;
+  } else {
+    for (; present != 0; present &= present - 1) {
+      const std::int32_t k = __builtin_ctzll(present);
+      const Material& m = materials[k];
+      anySpecular |= m.specular > 0;
+      const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
+      const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
+      for (int i = 0; i < N; ++i) {
+        const bool sel = mat[i] == k;
+        sp.ar[i] = sel ? ar : sp.ar[i], sp.ag[i] = sel ? ag : sp.ag[i], sp.ab[i] = sel ? ab : sp.ab[i];
+        sp.spec[i] = sel ? spec : sp.spec[i], sp.expo[i] = sel ? expo : sp.expo[i], sp.refl[i] = sel ? refl : sp.refl[i];
+        sp.er[i] = sel ? er : sp.er[i], sp.eg[i] = sel ? eg : sp.eg[i], sp.eb[i] = sel ? eb : sp.eb[i];
+      }
+    }
+  }
+  sp.anyHit = hitBits != 0, sp.anySpecular = anySpecular;
 }
 
 /// Where lane i's surface point is on screen at this frame's time and at the next
