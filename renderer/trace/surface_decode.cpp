@@ -261,6 +261,10 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const float gw[3][N], c
 }
 
 void SurfaceDecoder::accumulateFirst(const HitPacket& hits, const SurfacePacket& sp, PixelSums& first) const {
+  if (!s_.aovs) {  // the coverage alone, in a loop that vectorises
+    for (int i = 0; i < N; ++i) first.coverage[i] += sp.hit[i] ? 1.0f : 0.0f;
+    return;
+  }
   for (int i = 0; i < N; ++i) {
     if (!sp.hit[i]) continue;
     first.coverage[i] += 1;
