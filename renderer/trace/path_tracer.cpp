@@ -1,6 +1,7 @@
 // render.integrator: path (path_tracer.h). Per vertex of a path: the light it reached
-// (area lights, the sky, emitting surfaces; weighted by MIS against light sampling), a
-// sample of every light (weighted against BSDF sampling), then one BSDF sample to go on.
+// (area lights, the sky, emitting surfaces; weighted by MIS against light sampling), light
+// samples (each area light, the emitters, and one of the point and directional lights and
+// the sky: pickedLight; weighted against BSDF sampling), then one BSDF sample to go on.
 //
 // The BSDF (scenes/README.md, "Under the path integrator"): with r = reflectivity and
 // s = specular, a mirror takes r of the energy; of the rest, the glossy lobe takes s and

@@ -1,8 +1,9 @@
 #pragma once
 // render.integrator: path. Unidirectional path tracing of one 4x4 block's sample: the
 // lanes of a packet bounce together, one packet per bounce (a wavefront of 16 paths),
-// with next-event estimation to every light, multiple importance sampling against the
-// BSDF, and Russian roulette. Compiled once per instruction set, as packet_tracer.cpp.
+// with next-event estimation (each area light and the emitters at every vertex; one of
+// the point and directional lights and the sky, picked), multiple importance sampling
+// against the BSDF, and Russian roulette. Compiled once per instruction set, as packet_tracer.cpp.
 #include <cstdint>
 
 #include "trace/surface_packet.h"
