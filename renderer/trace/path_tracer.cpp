@@ -42,13 +42,6 @@ SPINDLE_LANE float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 SPINDLE_LANE V3 normalized(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
 SPINDLE_LANE V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 
-/// c ? a : b by bit masks: GCC turns some float selects (two on one condition) into
-/// branches, which keep a lane loop from vectorising; this form stays a select.
-SPINDLE_LANE float selectF(bool c, float a, float b) {
-  const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
-  return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
-}
-
 /// The power heuristic's weight (β = 2) of a strategy of density a against one of b.
 SPINDLE_LANE float powerHeuristic(float a, float b) {
   const float r = b / a;
@@ -172,17 +165,6 @@ SPINDLE_LANE BsdfValue evalBsdf(const SurfacePacket& sp, int i, V3 wi) {
   return v;
 }
 
-/// Fills lane i of a packet of rays from lane i's surface along d, or makes it inactive
-/// (the values RayPacket::setInactive gives).
-SPINDLE_LANE void rayLane(const SurfacePacket& sp, int i, bool active, V3 d, float tfar, RayPacket& rays) {
-  rays.valid[i] = active ? -1 : 0;
-  rays.ox[i] = selectF(active, sp.ox[i], 0.0f), rays.oy[i] = selectF(active, sp.oy[i], 0.0f);
-  rays.oz[i] = selectF(active, sp.oz[i], 0.0f);
-  rays.dx[i] = selectF(active, d.x, 0.0f), rays.dy[i] = selectF(active, d.y, 0.0f), rays.dz[i] = selectF(active, d.z, 1.0f);
-  rays.tnear[i] = 0;
-  rays.tfar[i] = selectF(active, tfar, -kInf);
-  rays.time[i] = sp.time[i];
-}
 
 /// An area light seen from o: a sampled direction, the distance, and the density.
 struct AreaSample {
@@ -424,7 +406,7 @@ SPINDLE_LANE void PathTracer::nextEvent(const SurfacePacket& sp, const Paths& p,
     clampIndirect(c, indirect, clamp);
     const bool finite = finiteF(c[0] + c[1] + c[2]), hidden = groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
     const bool ok = (p.alive[i] != 0) & l.ok & some & finite & !hidden;
-    rayLane(sp, i, ok, l.wi, l.tfar, shadow);
+    rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
   addUnblocked(*s_.accel, shadow, contrib, radiance, stats_);
@@ -694,7 +676,7 @@ bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sampl
     p.alive[i] = goesOn;
     p.pdf[i] = selectF(mirror, 0.0f, f.pdf), p.delta[i] = mirror;
     p.side[i] = sideOf(s_, sp, i);
-    rayLane(sp, i, goesOn, wi, kInf, next);
+    rayLane(sp, i, goesOn, wi.x, wi.y, wi.z, kInf, next);
     any |= goesOn;
   }
   return any != 0;

@@ -3,6 +3,7 @@
 // materials, one lane per ray. Shared by the integrators (packet_tracer.cpp for `direct`,
 // path_tracer.cpp for `path`), which are compiled once per instruction set, each build in
 // its own namespace (CMakeLists.txt); so is this code (surface_decode.cpp).
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -65,27 +66,38 @@ inline bool groundBetween(bool ground, float height, float oz, float wiz, float 
   return ground & (tg > 0) & (tg < tfar);
 }
 
+/// c ? a : b by bit masks: GCC turns some float selects (two on one condition) into
+/// branches, which keep a lane loop from vectorising; this form stays a select.
+SPINDLE_PACKET_INLINE float selectF(bool c, float a, float b) {
+  const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
+  return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
+}
+
+/// Fills lane i of a packet of rays from lane i's surface along (dx, dy, dz) as far as
+/// tfar, or makes it inactive (the values RayPacket::setInactive gives). In selects, so
+/// that the lane loops that call it vectorise.
+SPINDLE_PACKET_INLINE void rayLane(const SurfacePacket& sp, int i, bool active, float dx, float dy, float dz, float tfar,
+                                   RayPacket& rays) {
+  rays.valid[i] = active ? -1 : 0;
+  rays.ox[i] = selectF(active, sp.ox[i], 0.0f), rays.oy[i] = selectF(active, sp.oy[i], 0.0f);
+  rays.oz[i] = selectF(active, sp.oz[i], 0.0f);
+  rays.dx[i] = selectF(active, dx, 0.0f), rays.dy[i] = selectF(active, dy, 0.0f), rays.dz[i] = selectF(active, dz, 1.0f);
+  rays.tnear[i] = 0;
+  rays.tfar[i] = selectF(active, tfar, -kInf);
+  rays.time[i] = sp.time[i];
+}
+
 /// Fills lane i of a shadow packet; false when the ground plane already blocks it.
 inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float tfar,
                        RayPacket& shadow) {
   if (groundBetween(s.ground, s.groundHeight, sp.oz[i], wiz, tfar)) return false;
-  shadow.valid[i] = -1;
-  shadow.ox[i] = sp.ox[i], shadow.oy[i] = sp.oy[i], shadow.oz[i] = sp.oz[i];
-  shadow.dx[i] = wix, shadow.dy[i] = wiy, shadow.dz[i] = wiz;
-  shadow.tnear[i] = 0;
-  shadow.tfar[i] = tfar;
-  shadow.time[i] = sp.time[i];
+  rayLane(sp, i, true, wix, wiy, wiz, tfar, shadow);
   return true;
 }
 
 /// Fills lane i of the next bounce's packet: from lane i's surface along (dx, dy, dz).
 inline void bounceLane(const SurfacePacket& sp, int i, float dx, float dy, float dz, RayPacket& next) {
-  next.valid[i] = -1;
-  next.ox[i] = sp.ox[i], next.oy[i] = sp.oy[i], next.oz[i] = sp.oz[i];
-  next.dx[i] = dx, next.dy[i] = dy, next.dz[i] = dz;
-  next.tnear[i] = 0;
-  next.tfar[i] = kInf;
-  next.time[i] = sp.time[i];
+  rayLane(sp, i, true, dx, dy, dz, kInf, next);
 }
 
 /// Casts a packet of shadow rays and adds the contribution of each lane that reaches its
