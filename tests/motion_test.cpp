@@ -104,7 +104,7 @@ void expectFollowsTrack(const std::string& object, double openFrame, double clos
     RayHitPacket packet = a;
     accel.intersect(packet, k % 2 == 0);  // camera (coherent) and other rays
     RayPacket shadow = a.ray;
-    bool blocked[kPacketSize];
+    std::int32_t blocked[kPacketSize];
     accel.occluded(shadow, blocked);
     for (int i = 0; i < kPacketSize; ++i) {
       const ObjectState truth = evaluateObject(scene.objects[0], shutterSeconds(scene, openFrame, closeFrame, laneTime[i]));
@@ -208,13 +208,13 @@ TEST(Motion, ShadowRaysAgreeWithCameraRaysForAnInstanceOverPartOfTheShutter) {
       p.ray.time[i] = (static_cast<float>((k * 16 + i) % 997) + 0.5f) / 997;
     }
     RayPacket shadow = p.ray;
-    bool blocked[kPacketSize];
+    std::int32_t blocked[kPacketSize];
     accel.intersect(p, false);
     accel.occluded(shadow, blocked);
     for (int i = 0; i < kPacketSize; ++i) {
       const bool hit = p.hit.instance[i] != kNoHit;
       hits += hit;
-      disagree += hit != blocked[i];
+      disagree += hit != (blocked[i] != 0);
     }
   }
   EXPECT_GT(hits, 300);

@@ -232,7 +232,7 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   rtcIntersect16(packet.ray.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
 }
 
-void EmbreeAccel::occluded(RayPacket& rays, bool occluded[kPacketSize]) const {
+void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
   if (PacketLog* log = packetLogOfThisThread()) log->keep(PacketLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
@@ -241,12 +241,14 @@ void EmbreeAccel::occluded(RayPacket& rays, bool occluded[kPacketSize]) const {
     packet.ray = rays;
     for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID;
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
     return;
   }
   rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
   // Embree marks an occluded ray by setting its tfar to -inf.
-  for (int i = 0; i < kPacketSize; ++i) occluded[i] = rays.valid[i] && rays.tfar[i] == -std::numeric_limits<float>::infinity();
+  // (& rather than &&: a loop without branches, which vectorises.)
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
+  for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
 }
 
 }  // namespace spindle

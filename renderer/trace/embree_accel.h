@@ -57,9 +57,9 @@ class EmbreeAccel {
   /// Closest hits for the active lanes, in place: ray.tfar becomes the hit distance.
   /// `coherent` is for camera rays only.
   void intersect(RayHitPacket& packet, bool coherent) const;
-  /// Sets occluded[i] for active lanes that hit anything within [tnear, tfar]
-  /// (Embree overwrites their tfar).
-  void occluded(RayPacket& rays, bool occluded[kPacketSize]) const;
+  /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], else
+  /// 0 (Embree overwrites their tfar). 32-bit lanes, as the kernels' lane loops read them.
+  void occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
 
  private:
   struct Impl;

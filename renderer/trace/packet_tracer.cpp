@@ -140,10 +140,12 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
 
   // Direct light: one shadow packet per light sample, over the lanes that face it.
   alignas(64) float local[3][N];
+  const float ambR = s_.ambient.x, ambG = s_.ambient.y, ambB = s_.ambient.z;
   for (int i = 0; i < N; ++i) {
-    local[0][i] = sp.hit[i] ? s_.ambient.x * sp.ar[i] : 0;
-    local[1][i] = sp.hit[i] ? s_.ambient.y * sp.ag[i] : 0;
-    local[2][i] = sp.hit[i] ? s_.ambient.z * sp.ab[i] : 0;
+    const bool hit = sp.hit[i] != 0;
+    local[0][i] = selectF(hit, ambR * sp.ar[i], 0.0f);
+    local[1][i] = selectF(hit, ambG * sp.ag[i], 0.0f);
+    local[2][i] = selectF(hit, ambB * sp.ab[i], 0.0f);
   }
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];
@@ -158,13 +160,15 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   }
 
   for (int i = 0; i < N; ++i) {
-    const float keep = sp.hit[i] ? 1 - sp.refl[i] : 0;
-    for (int c = 0; c < 3; ++c) radiance[c][i] += weight[c][i] * keep * local[c][i];
+    const float keep = selectF(sp.hit[i] != 0, 1 - sp.refl[i], 0.0f);
+    radiance[0][i] += weight[0][i] * keep * local[0][i];
+    radiance[1][i] += weight[1][i] * keep * local[1][i];
+    radiance[2][i] += weight[2][i] * keep * local[2][i];
   }
 
   // Mirror reflection: the lanes on reflective surfaces continue as one packet.
-  bool reflective = false;
-  for (int i = 0; i < N; ++i) reflective |= sp.hit[i] && sp.refl[i] > 0;
+  int reflective = 0;
+  for (int i = 0; i < N; ++i) reflective |= (sp.hit[i] != 0) & (sp.refl[i] > 0);
   if (!reflective || depth >= s_.maxDepth) return;
   RayHitPacket nextPacket;
   RayPacket& next = nextPacket.ray;

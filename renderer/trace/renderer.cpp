@@ -507,7 +507,7 @@ double replayRays(Renderer& renderer, int frame, const RayLog& log, std::uint64_
           // ray generation would write it).
           if (shadow) {
             RayPacket rays = packets[i];
-            bool blocked[kPacketSize];
+            std::int32_t blocked[kPacketSize];
             m.accel->occluded(rays, blocked);
           } else {
             RayHitPacket packet;

@@ -150,14 +150,29 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   for (int i = 0; i < N; ++i) hitBits |= sp.hit[i];
   bool anySpecular = false;
   const Material* materials = s_.materials.data();
+  // One material over the whole packet (the common case, and every miss): its values in
+  // every lane, with no mask of the materials present to build (64-bit shifts, scalar).
+  const std::int32_t first = mat[0];
+  std::int32_t differ = 0;
+  for (int i = 0; i < N; ++i) differ |= mat[i] ^ first;
+  const bool uniform = differ == 0;
   std::uint64_t present = 0;
   bool beyond = false;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; !uniform && i < N; ++i) {
     const auto m = static_cast<std::uint32_t>(mat[i]);
     beyond |= m >= 64;
     present |= std::uint64_t{1} << (m & 63u);
   }
-  if (beyond) {
+  if (uniform) {
+    const Material& m = materials[first];
+    anySpecular = m.specular > 0;
+    const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
+    const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
+    for (int i = 0; i < N; ++i) {
+      sp.ar[i] = ar, sp.ag[i] = ag, sp.ab[i] = ab, sp.spec[i] = spec, sp.expo[i] = expo, sp.refl[i] = refl;
+      sp.er[i] = er, sp.eg[i] = eg, sp.eb[i] = eb;
+    }
+  } else if (beyond) {
     for (int i = 0; i < N; ++i) {
       const Material& m = materials[mat[i]];
       sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;

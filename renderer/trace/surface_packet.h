@@ -106,12 +106,17 @@ inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const floa
                          FrameStats& stats) {
   const int active = activeLanes(shadow);
   if (active == 0) return;
-  bool blocked[N];
+  std::int32_t blocked[N];
   accel.occluded(shadow, blocked);
   stats.shadowRays += static_cast<std::uint64_t>(active);
-  for (int i = 0; i < N; ++i)
-    if (shadow.valid[i] && !blocked[i])
-      for (int c = 0; c < 3; ++c) sum[c][i] += contrib[c][i];
+  // In selects, so that it vectorises: +0 where blocked, the same bits (a sum that starts
+  // at +0 never becomes -0).
+  for (int i = 0; i < N; ++i) {
+    const bool add = (shadow.valid[i] != 0) & (blocked[i] == 0);
+    sum[0][i] += selectF(add, contrib[0][i], 0.0f);
+    sum[1][i] += selectF(add, contrib[1][i], 0.0f);
+    sum[2][i] += selectF(add, contrib[2][i], 0.0f);
+  }
 }
 
 /// Turns Embree's hits into surfaces (the objects' instances, moving or not, and the
