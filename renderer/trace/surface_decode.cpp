@@ -79,13 +79,18 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   //    distinct instances hit (a packet covers 4x4 pixels: usually one or two).
   alignas(64) float nox[N], noy[N], noz[N];
   alignas(64) std::int32_t instOf[N];  // the instance hit, or -1
-  int distinct[N], distinctCount = 0;
+  std::int32_t anyObject = 0;
   for (int i = 0; i < N; ++i) {
     const unsigned inst = hits.instance[i];
-    const bool obj = rays.valid[i] != 0 && inst != kNoHit;
+    const std::int32_t obj = (rays.valid[i] != 0) & (inst != kNoHit);
     instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
     nox[i] = noy[i] = 0, noz[i] = 1;
-    if (!obj) continue;
+    anyObject |= obj;
+  }
+  int distinct[N], distinctCount = 0;
+  for (int i = 0; anyObject && i < N; ++i) {  // (none in a packet of ground and sky)
+    if (instOf[i] < 0) continue;
+    const unsigned inst = hits.instance[i];
     const TriangleMesh& mesh = *f_.instances[inst].mesh;
     const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
     const glm::vec3 &a = mesh.normals[ni.x], &b = mesh.normals[ni.y], &c = mesh.normals[ni.z];
@@ -151,17 +156,25 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   bool anySpecular = false;
   const Material* materials = s_.materials.data();
   // One material over the whole packet (the common case, and every miss): its values in
-  // every lane, with no mask of the materials present to build (64-bit shifts, scalar).
+  // every lane, with no mask of the materials present to build.
   const std::int32_t first = mat[0];
   std::int32_t differ = 0;
   for (int i = 0; i < N; ++i) differ |= mat[i] ^ first;
   const bool uniform = differ == 0;
   std::uint64_t present = 0;
   bool beyond = false;
-  for (int i = 0; !uniform && i < N; ++i) {
-    const auto m = static_cast<std::uint32_t>(mat[i]);
-    beyond |= m >= 64;
-    present |= std::uint64_t{1} << (m & 63u);
+  if (!uniform) {
+    // In 32-bit halves, whose variable shifts vectorise (64-bit ones stay scalar).
+    std::uint32_t low = 0, high = 0, over = 0;
+    for (int i = 0; i < N; ++i) {
+      const auto m = static_cast<std::uint32_t>(mat[i]);
+      const std::uint32_t bit = 1u << (m & 31u);
+      over |= m >> 6;  // nonzero past the first 64 materials
+      low |= bit & (0u - static_cast<std::uint32_t>(m < 32));
+      high |= bit & (0u - static_cast<std::uint32_t>(m - 32u < 32u));
+    }
+    present = (std::uint64_t{high} << 32) | low;
+    beyond = over != 0;
   }
   if (uniform) {
     const Material& m = materials[first];
