@@ -121,13 +121,14 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
   // Sky for the rays that hit nothing (not for camera rays on a transparent film: there
   // the sky is what a compositor puts behind the frame).
   const bool skyVisible = depth > 0 || !s_.transparentFilm;
-  for (int i = 0; i < N; ++i) {
-    const bool sky = skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0);
-    const glm::vec3 L = s_.background.at(rays.dz[i]);
-    radiance[0][i] += sky ? weight[0][i] * L.x : 0.0f;
-    radiance[1][i] += sky ? weight[1][i] * L.y : 0.0f;
-    radiance[2][i] += sky ? weight[2][i] * L.z : 0.0f;
-  }
+  if (sp.anyMiss)
+    for (int i = 0; i < N; ++i) {
+      const bool sky = skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0);
+      const glm::vec3 L = s_.background.at(rays.dz[i]);
+      radiance[0][i] += sky ? weight[0][i] * L.x : 0.0f;
+      radiance[1][i] += sky ? weight[1][i] * L.y : 0.0f;
+      radiance[2][i] += sky ? weight[2][i] * L.z : 0.0f;
+    }
   // Emitting surfaces are seen, and by mirrors; they light nothing under `direct`.
   if (s_.emissive)
     for (int i = 0; i < N; ++i) {
@@ -168,7 +169,8 @@ void BlockTracer::trace(RayHitPacket& packet, const float weight[3][N], int dept
 
   // Mirror reflection: the lanes on reflective surfaces continue as one packet.
   int reflective = 0;
-  for (int i = 0; i < N; ++i) reflective |= (sp.hit[i] != 0) & (sp.refl[i] > 0);
+  if (sp.anyReflective)
+    for (int i = 0; i < N; ++i) reflective |= (sp.hit[i] != 0) & (sp.refl[i] > 0);
   if (!reflective || depth >= s_.maxDepth) return;
   RayHitPacket nextPacket;
   RayPacket& next = nextPacket.ray;
@@ -254,7 +256,10 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
   int taken[N];
   bool converged[N];
   alignas(64) float oddR[N] = {}, oddG[N] = {}, oddB[N] = {};
-  for (int i = 0; i < N; ++i) taken[i] = 0, converged[i] = pixel[i] < 0;
+  bool anyOutside = false;  // lanes past the right or bottom edge (blocks at the frame's edges)
+  for (int i = 0; i < N; ++i) taken[i] = 0, converged[i] = pixel[i] < 0, anyOutside |= pixel[i] < 0;
+  // Keys for each sample's random numbers; only sampled (area) lights draw any.
+  std::uint64_t key[N] = {};
   for (int sIdx = 0; sIdx < S; ++sIdx) {
     if (adaptive) {
       bool all = true;
@@ -264,9 +269,7 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
     RayHitPacket camPacket;
     RayPacket& cam = camPacket.ray;
     alignas(64) float radiance[3][N] = {};
-    std::uint64_t key[N] = {};
     const glm::vec2 base = s.samplePattern[static_cast<size_t>(sIdx)];
-    // Keys for the sample's random numbers; only sampled (area) lights draw any.
     if (s.randomLights)
       for (int i = 0; i < N; ++i) key[i] = hashCoords(pixelKey[i], static_cast<std::uint64_t>(sIdx));
     if (f.shutterOpen) {
@@ -359,8 +362,9 @@ void traceBlock(const TracerScene& s, const FrameData& f, int bx, int by, Frameb
         cam.dx[i] = tx * inv, cam.dy[i] = ty * inv, cam.dz[i] = tz * inv;
       }
     }
-    for (int i = 0; i < N; ++i)
-      if (pixel[i] < 0 || converged[i]) cam.setInactive(i);  // past the right or bottom edge, or done
+    if (anyOutside || adaptive)
+      for (int i = 0; i < N; ++i)
+        if (converged[i]) cam.setInactive(i);  // past the right or bottom edge, or done
     if (s.path) pathTracer.trace(camPacket, static_cast<std::uint32_t>(sIdx), pixelKey, radiance, sums);
     else tracer.trace(camPacket, one, 0, key, radiance, &sums);
     // (A lane that takes no sample has radiance 0: adding it changes no bit.)

@@ -151,9 +151,9 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
 
   // 3. The materials' parameters: per distinct material of the packet (usually one or
   //    two), over all lanes with selects; lane by lane past the first 64 materials.
-  std::int32_t hitBits = 0;
-  for (int i = 0; i < N; ++i) hitBits |= sp.hit[i];
-  bool anySpecular = false;
+  std::int32_t hitBits = 0, missBits = 0;
+  for (int i = 0; i < N; ++i) hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
+  bool anySpecular = false, anyReflective = false;
   const Material* materials = s_.materials.data();
   // One material over the whole packet (the common case, and every miss): its values in
   // every lane, with no mask of the materials present to build.
@@ -178,7 +178,7 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   }
   if (uniform) {
     const Material& m = materials[first];
-    anySpecular = m.specular > 0;
+    anySpecular = m.specular > 0, anyReflective = m.reflectivity > 0;
     const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
     const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
     for (int i = 0; i < N; ++i) {
@@ -191,13 +191,13 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
       sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
       sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
       sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
-      anySpecular |= m.specular > 0;
+      anySpecular |= m.specular > 0, anyReflective |= m.reflectivity > 0;
     }
   } else {
     for (; present != 0; present &= present - 1) {
       const std::int32_t k = __builtin_ctzll(present);
       const Material& m = materials[k];
-      anySpecular |= m.specular > 0;
+      anySpecular |= m.specular > 0, anyReflective |= m.reflectivity > 0;
       const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
       const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
       for (int i = 0; i < N; ++i) {
@@ -208,7 +208,7 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
       }
     }
   }
-  sp.anyHit = hitBits != 0, sp.anySpecular = anySpecular;
+  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0, sp.anySpecular = anySpecular, sp.anyReflective = anyReflective;
 }
 
 /// Where lane i's surface point is on screen at this frame's time and at the next

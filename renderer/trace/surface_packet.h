@@ -33,7 +33,10 @@ struct alignas(64) SurfacePacket {
   float t[N], id[N];
   float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
   std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
-  bool anyHit, anySpecular;  // over the packet: lets whole loops be skipped
+  // Over the packet, so that whole loops can be skipped: a surface hit, an active ray
+  // that hit nothing (the sky), a glossy or a mirror material (the latter two may count
+  // a lane without a surface).
+  bool anyHit, anyMiss, anySpecular, anyReflective;
 };
 
 /// Per-lane sums over the samples of a pixel.
