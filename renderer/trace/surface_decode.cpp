@@ -109,7 +109,9 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   //    space (glm's mat3 * vec3, operation for operation), the material and the id.
   alignas(64) float gw[3][N], nw[3][N], objId[N];
   alignas(64) std::int32_t objMat[N];
-  for (int i = 0; i < N; ++i) gw[0][i] = gw[1][i] = nw[0][i] = nw[1][i] = 0, gw[2][i] = nw[2][i] = 1, objId[i] = 0, objMat[i] = 0;
+  for (int i = 0; i < N; ++i) objId[i] = 0, objMat[i] = 0;
+  if (distinctCount > 0)  // (the normals are read only when the packet has objects)
+    for (int i = 0; i < N; ++i) gw[0][i] = gw[1][i] = nw[0][i] = nw[1][i] = 0, gw[2][i] = nw[2][i] = 1;
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
     const glm::mat3& M = fi.normalFromObject;
