@@ -57,7 +57,7 @@ pov_task() {
 echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
-w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); scaleRatio=(); pov=(); povRatio=()
+w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); floorWallRatio=(); scaleRatio=(); pov=(); povRatio=()
 oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=(); blur=(); blurRatio=()
 for r in $(seq 1 "$RUNS"); do
   # Start-up, and short farm tasks as whole processes: frame 24 alone (EXR, PNG) and the
@@ -78,7 +78,16 @@ for r in $(seq 1 "$RUNS"); do
     pov1Ratio+=("$(calc "$(pov_task 24 24) / ${oneExr[-1]}")")
     pov6Ratio+=("$(calc "$(pov_task 19 24) / ${six[-1]}")")
   fi
+  # In-process: the render time of a frame and the Embree-only replay of its rays (the
+  # ratio per run, both from one process); then, right after, the 48 frames with files
+  # written, against which the same floor is taken per run too.
+  "$FLOOR" "$SCENE" 1 48 2 >"$TMP/floor.txt"
+  render+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
+  floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
+  rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
+  floorRatio+=("$(awk 'NR>1 {r+=$2; f+=$3} END {print f/r}' "$TMP/floor.txt")")
   w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
+  floorWallRatio+=("$(calc "${floor[-1]} / (${w48[-1]} / 48)")")
   # POV-Ray right after Spindle in the same run: the ratio is taken per run.
   if command -v povray >/dev/null; then
     t0=$(now)
@@ -96,24 +105,18 @@ for r in $(seq 1 "$RUNS"); do
     one=$(spindle_run 1-48 1 taskset -c 0)
     cpuRatio+=("$(calc "$one / $(spindle_run 1-48 2)")")
   fi
-  # In-process: the render time of a frame and the Embree-only replay of its rays.
-  "$FLOOR" "$SCENE" 1 48 2 >"$TMP/floor.txt"
-  render+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/floor.txt")")
-  floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
-  rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
   # One thread against two, taking turns frame by frame in one process (frames 1-12).
   "$SCALING" "$SCENE" 1 12 >"$TMP/scaling.txt"
   render1+=("$(awk 'NR>1 {s+=$2; n++} END {print s/n}' "$TMP/scaling.txt")")
   render12+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/scaling.txt")")
   # The ratios per run (both sides from the same process), then their median.
-  floorRatio+=("$(awk 'NR>1 {r+=$2; f+=$3} END {print f/r}' "$TMP/floor.txt")")
   scaleRatio+=("$(awk 'NR>1 {a+=$2; b+=$3} END {print a/b}' "$TMP/scaling.txt")")
 done
 W48=$(printf '%s\n' "${w48[@]}" | median); W480=$(printf '%s\n' "${w480[@]}" | median); W1=$(printf '%s\n' "${w1[@]}" | median)
 CPUR=""; [ ${#cpuRatio[@]} -gt 0 ] && CPUR=$(printf '%s\n' "${cpuRatio[@]}" | median)
 R=$(printf '%s\n' "${render[@]}" | median); F=$(printf '%s\n' "${floor[@]}" | median); RAYS=$(printf '%s\n' "${rays[@]}" | median)
 SPF=$(calc "$W48 / 48")
-FR=$(printf '%s\n' "${floorRatio[@]}" | median); SR=$(printf '%s\n' "${scaleRatio[@]}" | median)
+FR=$(printf '%s\n' "${floorRatio[@]}" | median); FWR=$(printf '%s\n' "${floorWallRatio[@]}" | median); SR=$(printf '%s\n' "${scaleRatio[@]}" | median)
 R1=$(printf '%s\n' "${render1[@]}" | median); R12=$(printf '%s\n' "${render12[@]}" | median); B=$(printf '%s\n' "${build[@]}" | median)
 
 # Each build of Spindle's kernels this CPU runs (--shading-isa), render only, frames 1-12;
@@ -164,8 +167,9 @@ printf '%-44s %10.2f %8s\n' "one-frame task EXR / frame in a long run" "$ONER" "
 printf '%-44s %10.2f %8s\n' "one-frame task PNG / frame in a long run" "$ONEPNGR" "<= 1.5"
 printf '%-44s %10.2f %8s\n' "motion-blurred / unblurred frame (render)" "$BLURR" "<= 1.3"
 printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (render only)" "$FR" ">= 0.7"
-# The same floor against the wall time with EXR files written (zlib runs beside rendering).
-printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (files written)" "$(calc "$F / $SPF")" ">= 0.7"
+# The same floor against the wall time with EXR files written just before it in the same
+# run (the deflate of each frame runs beside rendering).
+printf '%-44s %10.2f %8s\n' "Embree-only / Spindle (files written)" "$FWR" ">= 0.7"
 printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W48")" "<= 10.5"
 [ -n "$CPUR" ] && printf '%-44s %10.2f %8s\n' "1 CPU / 2 CPUs (48 frames, wall, taskset)" "$CPUR" ">= 1.8"
 # --threads 1 still writes frames on a second thread, which then has a core to itself.
