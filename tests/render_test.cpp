@@ -1,7 +1,10 @@
 // Pictures whose right answer is known in closed form, animation against static
 // scenes, and determinism across thread counts and tile sizes.
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -383,4 +386,46 @@ TEST(RenderDepthOfField, ThinLensCircleOfConfusion) {
   EXPECT_NEAR(spotRadius(5, 0.2, 10), std::sqrt(ball * ball + blur * blur), 0.05 * blur);
   EXPECT_NEAR(spotRadius(5, 0, 10), ball, 0.5);        // a pinhole
   EXPECT_NEAR(spotRadius(10, 0.2, 10), ball / 2, 0.5);  // in focus: sharp, whatever the lens
+}
+
+// A material's index in the scene's list changes no pixel: packets that mix materials
+// past the 32nd (the upper half of the decoder's mask of materials present) and past the
+// 64th (decoded lane by lane) give the bits that the same materials give as the only ones.
+TEST(RenderMaterials, IndexInTheListChangesNoPixel) {
+  auto sceneWith = [](const std::vector<int>& declared) {
+    std::string yaml = R"(render: {resolution: [80, 54], samples: 2, seed: 3, max_depth: 2, passes: [albedo]}
+camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 40}
+lights: [{type: point, position: [6, -4, 12], intensity: 300}]
+materials:
+)";
+    for (int m : declared) {
+      char line[160];
+      std::snprintf(line, sizeof line, "  m%d: {color: [%.3f, %.3f, %.3f], specular: %.2f, reflectivity: %.2f}\n", m,
+                    0.1 + 0.8 * ((m * 37) % 70) / 70.0, 0.1 + 0.8 * ((m * 11) % 70) / 70.0, 0.1 + 0.8 * m / 70.0,
+                    m % 2 ? 0.3 : 0.0, m == 66 ? 0.5 : 0.0);
+      yaml += line;
+    }
+    yaml += R"(ground: {height: 0, material: m1, checker: {size: 0.5, material: m45}}
+shapes:
+  diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 24}
+  vase: {profile: [[0, 0], [0.9, 0.05], [1.1, 0.8], [0.7, 1.8], [0.6, 3.0]], smooth: true, segments: 20}
+objects:
+  - {name: torus, shape: diamond, material: m40, rotation: {axis: [1, 1, 0], angle: 35}}
+  - {name: vase, shape: vase, material: m66, translation: [-3, 2, 0]}
+  - {name: small, shape: vase, material: m5, translation: [2.5, -3, 0], scale: [0.5, 0.5, 0.5]}
+)";
+    return loadSceneFromString(yaml, "materials.yaml");
+  };
+  std::vector<int> all(70);
+  for (int m = 0; m < 70; ++m) all[static_cast<size_t>(m)] = m;
+  const SceneDesc many = sceneWith(all), few = sceneWith({1, 5, 40, 45, 66});
+  ASSERT_EQ(many.materials.size(), 70u);
+  for (const std::string& isa : supportedShadingIsas()) {
+    SCOPED_TRACE(isa);
+    RenderOptions options;
+    options.shadingIsa = isa;
+    const Framebuffer a = Renderer(many, options).render(1), b = Renderer(few, options).render(1);
+    EXPECT_TRUE(sameBits(a.rgba, b.rgba));
+    EXPECT_TRUE(sameBits(a.albedo, b.albedo));
+  }
 }
