@@ -24,12 +24,24 @@ struct MotionStep {
   glm::vec3 scale{1}, shift{0}, translation{0};
 };
 
+/// The SLERP from one step's rotation to the next's, on the short arc, as far as it does not
+/// depend on where between them: `to` is the second rotation on the first one's side,
+/// theta the angle between them and sinTheta its sine; `linear` when they are so close
+/// that the interpolation is linear (then theta and sinTheta are unused).
+struct SlerpArc {
+  glm::quat to{1, 0, 0, 0};
+  float theta = 0, sinTheta = 0;
+  bool linear = true;
+};
+
 /// An instance that moves during the shutter: `steps` evenly spaced over shutter times
 /// [start, end] (Embree interpolates between them: SLERP and linear); outside it, absent.
+/// arcs[k] is the SLERP from steps[k] to steps[k + 1], for the shading normals.
 struct MovingInstance {
   int object = 0;  ///< the instance (object) whose mesh it shows
   float start = 0, end = 1;
   std::vector<MotionStep> steps;
+  std::vector<SlerpArc> arcs;
 };
 
 class EmbreeAccel {

@@ -65,6 +65,21 @@ std::uint64_t framebufferBytes(const RenderSettings& rs) {
 }
 
 namespace {
+/// The part of the SLERP from `from` to `to` that does not depend on where between them,
+/// for the decoder's normals of moving instances (surface_decode.cpp), in the float
+/// arithmetic it had there: computed once per frame instead of once per lane.
+SlerpArc slerpArc(const glm::quat& from, const glm::quat& to) {
+  const float a0 = from.w, a1 = from.x, a2 = from.y, a3 = from.z;
+  float b0 = to.w, b1 = to.x, b2 = to.y, b3 = to.z;
+  float d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;
+  if (d < 0) b0 = -b0, b1 = -b1, b2 = -b2, b3 = -b3, d = -d;
+  SlerpArc arc;
+  arc.to = glm::quat(b0, b1, b2, b3);
+  arc.linear = d > 0.9995f;
+  if (!arc.linear) arc.theta = std::acos(d), arc.sinTheta = std::sin(arc.theta);
+  return arc;
+}
+
 std::string gib(std::uint64_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
@@ -356,6 +371,7 @@ void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool
         // x ↦ (t + p) + R · (s ∘ x − s ∘ p): the pivot as Embree's shift and translation.
         m.steps.push_back(MotionStep{glm::quat(o.rotation), glm::vec3(o.scale), glm::vec3(-o.scale * pivot), glm::vec3(o.translation + pivot)});
       }
+      for (size_t k = 0; k + 1 < m.steps.size(); ++k) m.arcs.push_back(slerpArc(m.steps[k].rotation, m.steps[k + 1].rotation));
       FrameInstance inst = fd.instances[i];
       inst.motion = static_cast<int>(fd.motions.size());
       fd.instances.push_back(inst);

@@ -32,15 +32,11 @@ Mat3 movingNormalMatrix(const MovingInstance& m, float time) {
   const float f = x - static_cast<float>(k);
   const MotionStep& a = m.steps[static_cast<size_t>(k)];
   const MotionStep& b = m.steps[static_cast<size_t>(k + 1)];
+  const SlerpArc& arc = m.arcs[static_cast<size_t>(k)];  // the angle, once per frame (slerpArc)
   const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
-  float b0 = b.rotation.w, b1 = b.rotation.x, b2 = b.rotation.y, b3 = b.rotation.z;
-  float d = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;
-  if (d < 0) b0 = -b0, b1 = -b1, b2 = -b2, b3 = -b3, d = -d;
+  const float b0 = arc.to.w, b1 = arc.to.x, b2 = arc.to.y, b3 = arc.to.z;
   float wa = 1 - f, wb = f;
-  if (!(d > 0.9995f)) {
-    const float theta = std::acos(d), sinTheta = std::sin(theta);
-    wa = std::sin((1 - f) * theta) / sinTheta, wb = std::sin(f * theta) / sinTheta;
-  }
+  if (!arc.linear) wa = std::sin((1 - f) * arc.theta) / arc.sinTheta, wb = std::sin(f * arc.theta) / arc.sinTheta;
   float qw = a0 * wa + b0 * wb, qx = a1 * wa + b1 * wb, qy = a2 * wa + b2 * wb, qz = a3 * wa + b3 * wb;
   const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
   qw *= len, qx *= len, qy *= len, qz *= len;
