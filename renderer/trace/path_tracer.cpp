@@ -165,7 +165,6 @@ SPINDLE_LANE BsdfValue evalBsdf(const SurfacePacket& sp, int i, V3 wi) {
   return v;
 }
 
-
 /// An area light seen from o: a sampled direction, the distance, and the density.
 struct AreaSample {
   V3 wi;

@@ -98,7 +98,6 @@ __attribute__((always_inline)) inline std::uint32_t laineKarras(std::uint32_t x,
   return x;
 }
 
-
 /// A 32-bit integer hash (Wellons' lowbias32): one pad's seed per dimension.
 __attribute__((always_inline)) inline std::uint32_t hash32(std::uint32_t x) {
   x ^= x >> 16;
