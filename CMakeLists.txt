@@ -67,6 +67,7 @@ add_library(spindle_core STATIC
   renderer/trace/cpu_features.cpp
   renderer/trace/shading_isa.cpp
   renderer/image/row_progress.cpp
+  renderer/image/pixel_plane.cpp
   renderer/trace/ray_capture.cpp
   renderer/trace/renderer.cpp
   renderer/image/frame_attributes.cpp

@@ -14,6 +14,7 @@ add_executable(spindle_tests
   render_motion_blur_test.cpp
   image_io_test.cpp
   atomic_file_test.cpp
+  pixel_plane_test.cpp
   streaming_test.cpp
   path_map_test.cpp
   sequence_test.cpp

@@ -9,7 +9,8 @@
 namespace spindle::test {
 
 /// Two float buffers hold the same bits (NaNs included).
-inline bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+template <class A, class B>
+bool sameBits(const std::vector<float, A>& a, const std::vector<float, B>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
