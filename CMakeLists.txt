@@ -58,6 +58,7 @@ add_library(spindle_core STATIC
   renderer/geometry/revolve.cpp
   renderer/geometry/obj_export.cpp
   renderer/support/json.cpp
+  renderer/support/process_heap.cpp
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
   renderer/trace/shading.cpp

@@ -1,12 +1,11 @@
 // spindle: the command line. Parses arguments, dispatches, and maps errors to the
 // documented exit codes (README.md). The work is done in the *_command.cpp files.
-#include <malloc.h>
-
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 #include "spindle/error.h"
 #include "spindle/image/image_diff.h"
+#include "support/process_heap.h"
 
 using namespace spindle;
 
@@ -27,10 +26,7 @@ std::string progressAsked(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Frame buffers are megabytes: keep freed ones in the heap for the next frame instead
-  // of returning them to the kernel (each fresh mmap costs a page fault per 4 KiB).
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  setUpProcessHeap();
   CLI::App app{"Spindle: keyframe animation of surfaces of revolution, ray traced with Embree"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("spindle ") + SPINDLE_VERSION);

@@ -84,6 +84,14 @@ TriangleMesh buildRevolvedMesh(const ShapeDesc& shape) {
 
   TriangleMesh mesh;
   mesh.twoSided = !shape.closed;
+  // Room for all of it at once: growing by doubling would touch (and page-fault) twice
+  // the memory, a cost a one-frame farm task pays in full.
+  const size_t strips = profile.strip.size() / 2;
+  mesh.positions.reserve(profile.points.size() * static_cast<size_t>(rings));
+  mesh.normals.reserve(profile.strip.size() * static_cast<size_t>(rings) + 2);
+  const size_t capTriangles = shape.closed && !fullTurn ? 2 * profile.points.size() : 0;
+  mesh.triangles.reserve(2 * strips * static_cast<size_t>(n) + capTriangles);
+  mesh.normalIndices.reserve(2 * strips * static_cast<size_t>(n) + capTriangles);
   // Positions: one per (distinct profile point, ring); a point on the axis is one vertex.
   const double axisEps = 1e-12;
   std::vector<unsigned> firstIndex(profile.points.size());
