@@ -12,46 +12,6 @@ namespace {
 // here could be picked by the linker for the baseline build (tests/kernel_symbols.sh).
 // Hence the hand-written arithmetic below.
 
-/// A 3x3 matrix, column-major as glm's: m[column][row].
-struct Mat3 {
-  float m[3][3];
-  void apply(float x, float y, float z, float& ox, float& oy, float& oz) const {
-    ox = m[0][0] * x + m[1][0] * y + m[2][0] * z;
-    oy = m[0][1] * x + m[1][1] * y + m[2][1] * z;
-    oz = m[0][2] * x + m[1][2] * y + m[2][2] * z;
-  }
-};
-
-/// A moving instance's normal matrix R(q(t)) · S(t)⁻¹ at shutter time t, interpolated as
-/// Embree interpolates the transform (SLERP on the short arc, linear scale).
-Mat3 movingNormalMatrix(const MovingInstance& m, float time) {
-  const int n = static_cast<int>(m.steps.size()) - 1;
-  float x = (time - m.start) / (m.end - m.start) * static_cast<float>(n);
-  x = x > 0 ? (x < static_cast<float>(n) ? x : static_cast<float>(n)) : 0.0f;
-  const int k = std::min(static_cast<int>(x), n - 1);
-  const float f = x - static_cast<float>(k);
-  const MotionStep& a = m.steps[static_cast<size_t>(k)];
-  const MotionStep& b = m.steps[static_cast<size_t>(k + 1)];
-  const SlerpArc& arc = m.arcs[static_cast<size_t>(k)];  // the angle, once per frame (slerpArc)
-  const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
-  const float b0 = arc.to.w, b1 = arc.to.x, b2 = arc.to.y, b3 = arc.to.z;
-  float wa = 1 - f, wb = f;
-  if (!arc.linear) wa = std::sin((1 - f) * arc.theta) / arc.sinTheta, wb = std::sin(f * arc.theta) / arc.sinTheta;
-  float qw = a0 * wa + b0 * wb, qx = a1 * wa + b1 * wb, qy = a2 * wa + b2 * wb, qz = a3 * wa + b3 * wb;
-  const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-  qw *= len, qx *= len, qy *= len, qz *= len;
-  const float sx = a.scale.x + (b.scale.x - a.scale.x) * f, sy = a.scale.y + (b.scale.y - a.scale.y) * f,
-              sz = a.scale.z + (b.scale.z - a.scale.z) * f;
-  // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
-  const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
-  const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
-  Mat3 r;
-  r.m[0][0] = (1 - 2 * (yy + zz)) / sx, r.m[0][1] = 2 * (xy + wz) / sx, r.m[0][2] = 2 * (xz - wy) / sx;
-  r.m[1][0] = 2 * (xy - wz) / sy, r.m[1][1] = (1 - 2 * (xx + zz)) / sy, r.m[1][2] = 2 * (yz + wx) / sy;
-  r.m[2][0] = 2 * (xz + wy) / sz, r.m[2][1] = 2 * (yz - wx) / sz, r.m[2][2] = (1 - 2 * (xx + yy)) / sz;
-  return r;
-}
-
 /// M · (x, y, z, 1).
 inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
   for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
@@ -116,15 +76,61 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
     const std::int32_t id = distinct[k], material = fi.material;
     const float objectId = fi.id;
     if (fi.motion >= 0) {
-      // Moving in the shutter: each lane's normals at its ray's time.
+      // Moving in the shutter: each lane's normals at its ray's time, through the normal
+      // matrix R(q(t)) · S(t)⁻¹ interpolated as Embree interpolates the transform (SLERP on
+      // the short arc, linear scale). Each lane finds its step; then per step (usually
+      // one), over all lanes with selects.
       const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
+      const int n = static_cast<int>(motion.steps.size()) - 1;
+      const float t0 = motion.start, span = motion.end - motion.start, fn = static_cast<float>(n);
+      alignas(64) float fr[N], wa[N], wb[N];
+      alignas(64) std::int32_t stepOf[N];  // -1: not this instance's lane
       for (int i = 0; i < N; ++i) {
-        if (instOf[i] != id) continue;
-        const Mat3 L = movingNormalMatrix(motion, rays.time[i]);
-        L.apply(hits.ngx[i], hits.ngy[i], hits.ngz[i], gw[0][i], gw[1][i], gw[2][i]);
-        L.apply(nox[i], noy[i], noz[i], nw[0][i], nw[1][i], nw[2][i]);
-        objId[i] = objectId;
-        objMat[i] = material;
+        float x = (rays.time[i] - t0) / span * fn;
+        x = x > 0 ? (x < fn ? x : fn) : 0.0f;  // (a NaN gives 0)
+        const std::int32_t k = std::min(static_cast<std::int32_t>(x), n - 1);
+        fr[i] = x - static_cast<float>(k);
+        wa[i] = 1 - fr[i], wb[i] = fr[i];  // the SLERP's weights on an arc short enough to be linear
+        stepOf[i] = instOf[i] == id ? k : -1;
+      }
+      for (int k = 0; k < n; ++k) {
+        std::int32_t here = 0;
+        for (int i = 0; i < N; ++i) here |= stepOf[i] == k;
+        if (!here) continue;
+        const MotionStep& a = motion.steps[static_cast<size_t>(k)];
+        const MotionStep& b = motion.steps[static_cast<size_t>(k + 1)];
+        const SlerpArc& arc = motion.arcs[static_cast<size_t>(k)];  // its angle once per frame (slerpArc)
+        if (!arc.linear)  // libm's sin, lane by lane: a vector sin would round otherwise
+          for (int i = 0; i < N; ++i)
+            if (stepOf[i] == k)
+              wa[i] = std::sin((1 - fr[i]) * arc.theta) / arc.sinTheta, wb[i] = std::sin(fr[i] * arc.theta) / arc.sinTheta;
+        const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
+        const float b0 = arc.to.w, b1 = arc.to.x, b2 = arc.to.y, b3 = arc.to.z;
+        const float asx = a.scale.x, asy = a.scale.y, asz = a.scale.z;
+        const float dsx = b.scale.x - a.scale.x, dsy = b.scale.y - a.scale.y, dsz = b.scale.z - a.scale.z;
+        for (int i = 0; i < N; ++i) {
+          const bool sel = stepOf[i] == k;
+          const std::int32_t selMask = -static_cast<std::int32_t>(sel);
+          const float f = fr[i], ua = wa[i], ub = wb[i];
+          float qw = a0 * ua + b0 * ub, qx = a1 * ua + b1 * ub, qy = a2 * ua + b2 * ub, qz = a3 * ua + b3 * ub;
+          const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+          qw *= len, qx *= len, qy *= len, qz *= len;
+          const float sx = asx + dsx * f, sy = asy + dsy * f, sz = asz + dsz * f;
+          // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
+          const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
+          const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
+          const float r00 = (1 - 2 * (yy + zz)) / sx, r01 = 2 * (xy + wz) / sx, r02 = 2 * (xz - wy) / sx;
+          const float r10 = 2 * (xy - wz) / sy, r11 = (1 - 2 * (xx + zz)) / sy, r12 = 2 * (yz + wx) / sy;
+          const float r20 = 2 * (xz + wy) / sz, r21 = 2 * (yz - wx) / sz, r22 = (1 - 2 * (xx + yy)) / sz;
+          const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
+          const float g0 = r00 * ngx + r10 * ngy + r20 * ngz, g1 = r01 * ngx + r11 * ngy + r21 * ngz, g2 = r02 * ngx + r12 * ngy + r22 * ngz;
+          const float n0 = r00 * nox[i] + r10 * noy[i] + r20 * noz[i], n1 = r01 * nox[i] + r11 * noy[i] + r21 * noz[i],
+                      n2 = r02 * nox[i] + r12 * noy[i] + r22 * noz[i];
+          gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
+          nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
+          objId[i] = sel ? objectId : objId[i];
+          objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+        }
       }
       continue;
     }
