@@ -58,7 +58,7 @@ echo "machine: $(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f
 echo "scene: $SCENE (640x360, 16 samples, 48 frames); medians of $RUNS runs"
 
 w48=(); w480=(); w1=(); cpuRatio=(); floor=(); render=(); render12=(); render1=(); rays=(); build=(); floorRatio=(); floorWallRatio=(); scaleRatio=(); pov=(); povRatio=()
-oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=(); blur=(); blurRatio=()
+peakOne=(); peak48=(); peak480=(); oneExr=(); onePng=(); oneRatio=(); onePngRatio=(); six=(); pov1Ratio=(); pov6Ratio=(); version=(); validate=(); blur=(); blurRatio=()
 for r in $(seq 1 "$RUNS"); do
   # Start-up, and short farm tasks as whole processes: frame 24 alone (EXR, PNG) and the
   # 6-frame chunk 19-24, each beside the same frames inside a long run (the median of
@@ -66,13 +66,17 @@ for r in $(seq 1 "$RUNS"); do
   for _ in $(seq 11); do version+=("$(wall "$SPINDLE" --version)"); validate+=("$(wall "$SPINDLE" validate "$SCENE")"); done
   "$SPINDLE" render "$SCENE" --frames 20-27 -o "$TMP/run/b_####.exr" --stats "$TMP/run.json" --progress none 2>/dev/null
   inrun=$(grep -o '"seconds": [0-9.e-]*' "$TMP/run.json" | awk '{print $2}' | median)
+  # Right after: frame 24 alone, EXR and PNG taking turns, five of each (the median: one
+  # task is a tenth of a second, and this machine's noise is some 10%).
+  e=(); p=()
+  for _ in 1 2 3 4 5; do e+=("$(task 24 exr)"); p+=("$(task 24 png)"); done
+  peakOne+=("$(grep -o '"peak_rss_kib": [0-9]*' "$TMP/task.json" | awk '{print $2}')")
+  oneExr+=("$(printf '%s\n' "${e[@]}" | median)"); onePng+=("$(printf '%s\n' "${p[@]}" | median)")
+  oneRatio+=("$(calc "${oneExr[-1]} / $inrun")"); onePngRatio+=("$(calc "${onePng[-1]} / $inrun")")
   # Motion blur: the same frames with the shutter open, right after (render seconds).
   "$SPINDLE" render "$TMP/blur.yaml" --frames 20-27 -o "$TMP/run/m_####.exr" --stats "$TMP/blur.json" --progress none 2>/dev/null
   blur+=("$(grep -o '"seconds": [0-9.e-]*' "$TMP/blur.json" | awk '{print $2}' | median)")
   blurRatio+=("$(calc "${blur[-1]} / $inrun")")
-  oneExr+=("$(task 24 exr)"); peakOne=$(grep -o '"peak_rss_kib": [0-9]*' "$TMP/task.json" | awk '{print $2}')
-  onePng+=("$(task 24 png)")
-  oneRatio+=("$(calc "${oneExr[-1]} / $inrun")"); onePngRatio+=("$(calc "${onePng[-1]} / $inrun")")
   six+=("$(task 19-24 exr)")
   if command -v povray >/dev/null; then
     pov1Ratio+=("$(calc "$(pov_task 24 24) / ${oneExr[-1]}")")
@@ -86,7 +90,7 @@ for r in $(seq 1 "$RUNS"); do
   floor+=("$(awk 'NR>1 {s+=$3; n++} END {print s/n}' "$TMP/floor.txt")")
   rays+=("$(awk 'NR>1 {s+=$4; n++} END {print s/n}' "$TMP/floor.txt")")
   floorRatio+=("$(awk 'NR>1 {r+=$2; f+=$3} END {print f/r}' "$TMP/floor.txt")")
-  w48+=("$(spindle_run 1-48 2)"); peak48=$(peak_kib)
+  w48+=("$(spindle_run 1-48 2)"); peak48+=("$(peak_kib)")
   floorWallRatio+=("$(calc "${floor[-1]} / (${w48[-1]} / 48)")")
   # POV-Ray right after Spindle in the same run: the ratio is taken per run.
   if command -v povray >/dev/null; then
@@ -98,7 +102,7 @@ for r in $(seq 1 "$RUNS"); do
     povRatio+=("$(calc "${pov[-1]} / (${w48[-1]} / 48)")")
   fi
   build+=("$(grep -o '"build_seconds": [0-9.e-]*' "$TMP/stats.json" | awk '{print $2}')")
-  w480+=("$(spindle_run 1-480 2)"); peak480=$(peak_kib)
+  w480+=("$(spindle_run 1-480 2)"); peak480+=("$(peak_kib)")
   w1+=("$(spindle_run 1-48 1)")
   # One CPU against two, wall clock with files written, back to back: the ratio per run.
   if command -v taskset >/dev/null; then
@@ -128,6 +132,9 @@ for isa in baseline avx2 avx512; do
 done
 
 VER=$(printf '%s\n' "${version[@]}" | median); VAL=$(printf '%s\n' "${validate[@]}" | median)
+# Peak memory, the median of the runs: huge pages (where the kernel has them to give)
+# make a run's resident memory vary by a 2 MiB page or two.
+PEAK1=$(printf '%s\n' "${peakOne[@]}" | median); PEAK48=$(printf '%s\n' "${peak48[@]}" | median); PEAK480=$(printf '%s\n' "${peak480[@]}" | median)
 ONE=$(printf '%s\n' "${oneExr[@]}" | median); ONEPNG=$(printf '%s\n' "${onePng[@]}" | median); SIX=$(printf '%s\n' "${six[@]}" | median)
 ONER=$(printf '%s\n' "${oneRatio[@]}" | median); ONEPNGR=$(printf '%s\n' "${onePngRatio[@]}" | median)
 BLUR=$(printf '%s\n' "${blur[@]}" | median); BLURR=$(printf '%s\n' "${blurRatio[@]}" | median)
@@ -155,7 +162,7 @@ printf '%-44s %10.4f\n' "spindle validate SCENE (s, whole process)" "$VAL"
 printf '%-44s %10.4f\n' "one-frame task, EXR (s, whole process)" "$ONE"
 printf '%-44s %10.4f\n' "one-frame task, PNG (s, whole process)" "$ONEPNG"
 printf '%-44s %10.4f\n' "6-frame task, EXR (s, whole process)" "$SIX"
-printf '%-44s %10s\n' "peak memory, one-frame task (MiB)" "$((peakOne / 1024))"
+printf '%-44s %10s\n' "peak memory, one-frame task (MiB)" "$((${PEAK1%.*} / 1024))"
 printf '%-44s %10.1f\n' "rays per frame (camera + shadow)" "$RAYS"
 printf '%-44s %10.2f\n' "Spindle Mrays/s (render only)" "$(calc "$RAYS / $R / 1000000")"
 echo
@@ -175,6 +182,6 @@ printf '%-44s %10.2f %8s\n' "480 frames / 48 frames (wall)" "$(calc "$W480 / $W4
 # --threads 1 still writes frames on a second thread, which then has a core to itself.
 printf '%-44s %10.2f %8s\n' "--threads 1 / 2 (48 frames, wall)" "$(calc "$W1 / $W48")" ""
 printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, side by side)" "$SR" ">= 1.8"
-printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((peak48 / 1024)) / $((peak480 / 1024))" "equal"
+printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((${PEAK48%.*} / 1024)) / $((${PEAK480%.*} / 1024))" "equal"
 printf '%-44s %10s %8s\n' "spindle --version / validate (ms)" "$(calc "$VER * 1000") / $(calc "$VAL * 1000")" "<= 20 / 40"
-printf '%-44s %10s %8s\n' "peak memory, one-frame task (MiB)" "$((peakOne / 1024))" "<= 48"
+printf '%-44s %10s %8s\n' "peak memory, one-frame task (MiB)" "$((${PEAK1%.*} / 1024))" "<= 48"
