@@ -18,6 +18,7 @@
 #include "spindle/sequence/sequence.h"
 #include "spindle/trace/renderer.h"
 #include "support/json.h"
+#include "support/process_heap.h"
 
 namespace spindle::cli {
 
@@ -241,6 +242,10 @@ int renderWithArgs(const RenderArgs& args) {
   }
 
   options.threads = threads;
+  // A farm task of a few frames pays its fresh pages in full: those of the meshes, the
+  // Embree scenes and the writer go in huge pages (support/process_heap.h).
+  constexpr size_t kShortTask = 8;
+  if (plan.frames.size() <= kShortTask) adviseHeapForHugePages();
   Progress progress(progressMode, static_cast<int>(plan.frames.size()));
   Renderer renderer(scene, options);
   ConsoleObserver console(progress, progressMode, a.scene);

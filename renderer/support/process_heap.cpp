@@ -17,15 +17,16 @@ void setUpProcessHeap() {
   // One heap for all threads: a thread's own arena is a fresh mapping of 4 KiB pages.
   // Threads allocate once per frame, not per ray or pixel, so they do not contend.
   mallopt(M_ARENA_MAX, 1);
+}
 
-  // Grow the heap by 8 MiB now (address space, not memory: what a one-frame task of the
-  // benchmark scene allocates, with room) and advise it for transparent huge pages:
-  // where the kernel has them, the first touch of each 2 MiB is one fault. (More would
-  // cost resident memory: a heap's allocations spread over more 2 MiB pages than they
-  // fill; 32 MiB measured slower and larger.) The stretch of heap below the first 2 MiB
-  // boundary cannot be a huge page; it is taken by a block that is held and never
-  // touched, so that allocations start on the boundary. Under a sanitizer's allocator
-  // (or any that does not use brk) the break does not move and nothing is done.
+void adviseHeapForHugePages() {
+  // Grow the heap by 8 MiB now (address space, not memory: what a short task of the
+  // benchmark scene allocates after its scene, with room) and advise it for transparent
+  // huge pages: where the kernel has them, the first touch of each 2 MiB is one fault.
+  // The stretch of heap below the first 2 MiB boundary cannot be a huge page; it is
+  // taken by a block that is held and never touched, so that allocations start on the
+  // boundary. Under a sanitizer's allocator (or any that does not use brk) the break
+  // does not move and nothing is done.
   constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
   constexpr size_t kStretch = size_t{8} << 20;
   mallopt(M_TOP_PAD, static_cast<int>(kStretch));
