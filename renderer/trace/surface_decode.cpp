@@ -12,6 +12,30 @@ namespace {
 // here could be picked by the linker for the baseline build (tests/kernel_symbols.sh).
 // Hence the hand-written arithmetic below.
 
+/// A 3x3 matrix, column-major as glm's: m[column][row].
+struct Mat3 {
+  float m[3][3];
+};
+
+/// Where `sel`, lane i becomes the object's: its geometric and shading normals through
+/// M (glm's mat3 * vec3, operation for operation), its id and its material. Inlined
+/// into the lane loops, which GCC then vectorises.
+[[gnu::always_inline]] inline void takeLane(int i, bool sel, const Mat3& M, const HitPacket& hits, const float* nox,
+                                            const float* noy, const float* noz, float (&gw)[3][N], float (&nw)[3][N],
+                                            float* objId, std::int32_t* objMat, float objectId, std::int32_t material) {
+  const std::int32_t selMask = -static_cast<std::int32_t>(sel);
+  const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
+  const float g0 = M.m[0][0] * ngx + M.m[1][0] * ngy + M.m[2][0] * ngz, g1 = M.m[0][1] * ngx + M.m[1][1] * ngy + M.m[2][1] * ngz,
+              g2 = M.m[0][2] * ngx + M.m[1][2] * ngy + M.m[2][2] * ngz;
+  const float n0 = M.m[0][0] * nox[i] + M.m[1][0] * noy[i] + M.m[2][0] * noz[i],
+              n1 = M.m[0][1] * nox[i] + M.m[1][1] * noy[i] + M.m[2][1] * noz[i],
+              n2 = M.m[0][2] * nox[i] + M.m[1][2] * noy[i] + M.m[2][2] * noz[i];
+  gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
+  nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
+  objId[i] = sel ? objectId : objId[i];
+  objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+}
+
 /// M · (x, y, z, 1).
 inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
   for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
@@ -71,8 +95,7 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
     const glm::mat3& M = fi.normalFromObject;
-    const float m00 = M[0][0], m01 = M[0][1], m02 = M[0][2], m10 = M[1][0], m11 = M[1][1], m12 = M[1][2];
-    const float m20 = M[2][0], m21 = M[2][1], m22 = M[2][2];
+    const Mat3 M3 = {{{M[0][0], M[0][1], M[0][2]}, {M[1][0], M[1][1], M[1][2]}, {M[2][0], M[2][1], M[2][2]}}};
     const std::int32_t id = distinct[k], material = fi.material;
     const float objectId = fi.id;
     if (fi.motion >= 0) {
@@ -109,8 +132,6 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
         const float asx = a.scale.x, asy = a.scale.y, asz = a.scale.z;
         const float dsx = b.scale.x - a.scale.x, dsy = b.scale.y - a.scale.y, dsz = b.scale.z - a.scale.z;
         for (int i = 0; i < N; ++i) {
-          const bool sel = stepOf[i] == k;
-          const std::int32_t selMask = -static_cast<std::int32_t>(sel);
           const float f = fr[i], ua = wa[i], ub = wb[i];
           float qw = a0 * ua + b0 * ub, qx = a1 * ua + b1 * ub, qy = a2 * ua + b2 * ub, qz = a3 * ua + b3 * ub;
           const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
@@ -119,33 +140,15 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
           // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
           const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
           const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
-          const float r00 = (1 - 2 * (yy + zz)) / sx, r01 = 2 * (xy + wz) / sx, r02 = 2 * (xz - wy) / sx;
-          const float r10 = 2 * (xy - wz) / sy, r11 = (1 - 2 * (xx + zz)) / sy, r12 = 2 * (yz + wx) / sy;
-          const float r20 = 2 * (xz + wy) / sz, r21 = 2 * (yz - wx) / sz, r22 = (1 - 2 * (xx + yy)) / sz;
-          const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
-          const float g0 = r00 * ngx + r10 * ngy + r20 * ngz, g1 = r01 * ngx + r11 * ngy + r21 * ngz, g2 = r02 * ngx + r12 * ngy + r22 * ngz;
-          const float n0 = r00 * nox[i] + r10 * noy[i] + r20 * noz[i], n1 = r01 * nox[i] + r11 * noy[i] + r21 * noz[i],
-                      n2 = r02 * nox[i] + r12 * noy[i] + r22 * noz[i];
-          gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
-          nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
-          objId[i] = sel ? objectId : objId[i];
-          objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+          const Mat3 R = {{{(1 - 2 * (yy + zz)) / sx, 2 * (xy + wz) / sx, 2 * (xz - wy) / sx},
+                           {2 * (xy - wz) / sy, (1 - 2 * (xx + zz)) / sy, 2 * (yz + wx) / sy},
+                           {2 * (xz + wy) / sz, 2 * (yz - wx) / sz, (1 - 2 * (xx + yy)) / sz}}};
+          takeLane(i, stepOf[i] == k, R, hits, nox, noy, noz, gw, nw, objId, objMat, objectId, material);
         }
       }
       continue;
     }
-    for (int i = 0; i < N; ++i) {
-      const bool sel = instOf[i] == id;
-      const std::int32_t selMask = -static_cast<std::int32_t>(sel);
-      const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
-      const float g0 = m00 * ngx + m10 * ngy + m20 * ngz, g1 = m01 * ngx + m11 * ngy + m21 * ngz, g2 = m02 * ngx + m12 * ngy + m22 * ngz;
-      const float n0 = m00 * nox[i] + m10 * noy[i] + m20 * noz[i], n1 = m01 * nox[i] + m11 * noy[i] + m21 * noz[i],
-                  n2 = m02 * nox[i] + m12 * noy[i] + m22 * noz[i];
-      gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
-      nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
-      objId[i] = sel ? objectId : objId[i];
-      objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
-    }
+    for (int i = 0; i < N; ++i) takeLane(i, instOf[i] == id, M3, hits, nox, noy, noz, gw, nw, objId, objMat, objectId, material);
   }
 
   // 2. The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
