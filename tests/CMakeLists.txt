@@ -15,6 +15,7 @@ add_executable(spindle_tests
   image_io_test.cpp
   atomic_file_test.cpp
   pixel_plane_test.cpp
+  exit_code_test.cpp
   streaming_test.cpp
   path_map_test.cpp
   sequence_test.cpp

@@ -4,6 +4,8 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <system_error>
 
 namespace spindle {
 
@@ -120,12 +122,22 @@ class ModuleError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A thread that could not be started: pthread_create's EAGAIN, a process, memory or
+/// address-space limit that another machine (or this one later) may not have. TBB
+/// reports it as std::runtime_error("pthread_create has failed: ..."), the standard
+/// library as std::system_error. Exit code 75, as for memory.
+inline bool isThreadLimit(const std::exception& e) {
+  if (const auto* s = dynamic_cast<const std::system_error*>(&e))
+    return s->code() == std::errc::resource_unavailable_try_again || s->code() == std::errc::not_enough_memory;
+  return std::string_view(e.what()).rfind("pthread_create has failed", 0) == 0;
+}
+
 /// The exit code that an error ending the command stands for (the table above).
 inline int exitCodeFor(const std::exception& e) {
   if (dynamic_cast<const SceneError*>(&e) || dynamic_cast<const UsageError*>(&e)) return kExitUsage;
   if (dynamic_cast<const InputError*>(&e)) return kExitMissingInput;
   if (dynamic_cast<const ModuleError*>(&e)) return kExitUnavailable;
-  if (dynamic_cast<const ResourceError*>(&e) || dynamic_cast<const std::bad_alloc*>(&e)) return kExitRetry;
+  if (dynamic_cast<const ResourceError*>(&e) || dynamic_cast<const std::bad_alloc*>(&e) || isThreadLimit(e)) return kExitRetry;
   return kExitFrameFailed;
 }
 

@@ -5,6 +5,7 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <string>
 #include <system_error>
 
 #include "sequence/frame_metadata.h"
@@ -12,6 +13,7 @@
 #include "sequence/stats_file.h"
 #include "spindle/sequence/atomic_file.h"
 #include "spindle/sequence/sequence.h"
+#include "spindle/trace/renderer.h"
 
 namespace fs = std::filesystem;
 
@@ -38,6 +40,10 @@ bool regularFileExists(const std::string& path) {
 }
 
 bool isSet(const std::atomic<bool>* flag) { return flag && flag->load(); }
+
+std::string threadLimitMessage(const std::exception& e) {
+  return std::string("cannot start a thread (") + e.what() + "): a process, memory or address-space limit" + memoryLimitsNote();
+}
 
 FrameRecord failedFrame(const PlannedFrame& f, const std::string& error, FailureKind kind) {
   FrameRecord r{FrameRecord::Status::Failed, f.frame, f.paths};
@@ -160,7 +166,8 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
         } catch (const IoError& e) {
           r.error = e.what(), r.failure = failureKindOf(e.errorNumber());
         } catch (const std::exception& e) {
-          r.error = e.what(), r.failure = FailureKind::Permanent;
+          if (isThreadLimit(e)) r.error = threadLimitMessage(e), r.failure = FailureKind::Retry;
+          else r.error = e.what(), r.failure = FailureKind::Permanent;
         }
         order.post(i, std::move(r));
       };
@@ -193,6 +200,12 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       waitForPreviousWrite();
       order.post(i, failedFrame(planned, "out of memory", FailureKind::Retry));
     } catch (const std::exception& e) {
+      if (isThreadLimit(e)) {
+        // As for memory: the run stops here, and the task may run again (exit 75).
+        waitForPreviousWrite();
+        order.post(i, failedFrame(planned, threadLimitMessage(e), FailureKind::Retry));
+        continue;
+      }
       // Whatever else a frame throws fails that frame: the run, its events, the stats
       // and the exit code go on as for any failed frame.
       order.post(i, failedFrame(planned, e.what(), FailureKind::Permanent));

@@ -11,6 +11,7 @@
 #include <tbb/task_arena.h>
 
 #include "spindle/error.h"
+#include "spindle/trace/renderer.h"
 #include "trace/ray_capture.h"
 
 namespace spindle {
@@ -20,12 +21,14 @@ namespace {
 struct ErrorSink {
   std::mutex mutex;
   std::string error;
+  bool outOfMemory = false;
 };
 
 void onEmbreeError(void* user, RTCError code, const char* message) {
   auto* sink = static_cast<ErrorSink*>(user);
   std::lock_guard lock(sink->mutex);
   sink->error = "error " + std::to_string(static_cast<int>(code)) + (message ? std::string(": ") + message : "");
+  sink->outOfMemory = sink->outOfMemory || code == RTC_ERROR_OUT_OF_MEMORY;
 }
 }  // namespace
 
@@ -46,7 +49,10 @@ struct EmbreeAccel::Impl {
     std::lock_guard lock(errors.mutex);
     if (!errors.error.empty()) {
       const std::string message = std::string("Embree: ") + what + ": " + errors.error;
-      errors.error.clear();
+      const bool memory = errors.outOfMemory;
+      errors.error.clear(), errors.outOfMemory = false;
+      // Out of memory is this machine's limit, not the scene's fault: exit 75.
+      if (memory) throw ResourceError(message + " (out of memory" + memoryLimitsNote() + ")");
       throw RenderError(message);
     }
   }
@@ -94,9 +100,13 @@ std::string embreeConfigProblem(const std::string& config) {
 
 EmbreeAccel::EmbreeAccel(const std::string& deviceConfig) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(deviceConfig.c_str());
-  if (!impl_->device)
-    throw RenderError("Embree: cannot create a device with config '" + deviceConfig +
-                      "' (error " + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  if (!impl_->device) {
+    const RTCError code = rtcGetDeviceError(nullptr);  // (reading it clears it)
+    if (code == RTC_ERROR_OUT_OF_MEMORY)
+      throw ResourceError("Embree: cannot create a device: out of memory" + memoryLimitsNote());
+    throw RenderError("Embree: cannot create a device with config '" + deviceConfig + "' (error " +
+                      std::to_string(static_cast<int>(code)) + ")");
+  }
   rtcSetDeviceErrorFunction(impl_->device, onEmbreeError, &impl_->errors);
   impl_->top = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->top, RTC_BUILD_QUALITY_LOW);  // rebuilt every frame, few instances

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <new>
@@ -80,9 +81,11 @@ SlerpArc slerpArc(const glm::quat& from, const glm::quat& to) {
   return arc;
 }
 
+/// "4.00 GiB", or "3.5 MiB" below one GiB (a small frame's buffers are not "0.00 GiB").
 std::string gib(std::uint64_t bytes) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  if (bytes < (std::uint64_t{1} << 30)) std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  else std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
   return buf;
 }
 
@@ -91,8 +94,16 @@ std::string gib(std::uint64_t bytes) {
 std::string memoryLimitsNote() {
   std::string out;
   struct rlimit as = {};
-  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
     out += "; this process may map at most " + gib(as.rlim_cur) + " (ulimit -v)";
+    // What is mapped already (libraries, thread stacks, the scene) counts against it too.
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmSize:", 0) == 0) {
+        const unsigned long long kib = std::strtoull(line.c_str() + 7, nullptr, 10);
+        if (kib > 0) out += ", of which " + gib(kib * 1024) + " is mapped now";
+      }
+  }
   std::ifstream cgroups("/proc/self/cgroup");
   for (std::string line; std::getline(cgroups, line);) {
     const size_t a = line.find(':'), b = line.find(':', a + 1);

@@ -180,6 +180,21 @@ else
   expect_exit 0 "frames that fit one at a time" bash -c 'ulimit -v 1250000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
     --resolution 8192x4096 --samples 1 -o "$WORK/fit/s_####.exr" --progress plain
   check "both frames written" [ -s "$WORK/fit/s_0001.exr" -a -s "$WORK/fit/s_0002.exr" ]
+  # Under any address-space limit, a render ends in 0 or 75 (this machine's limit: run it
+  # again elsewhere), never 1: Embree's device out of memory, a thread that cannot start
+  # (TBB's "pthread_create has failed"), the buffers. From where the libraries barely
+  # load to where everything fits.
+  bad=""
+  for kib in $(seq 100000 5000 300000); do
+    rm -rf "$WORK/lim"
+    rc=0
+    bash -c 'ulimit -v "$1"; shift; exec "$@"' _ "$kib" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/lim/s_####.exr" \
+      "${SMALL[@]}" >/dev/null 2>"$WORK/lim.txt" || rc=$?
+    if [ "$rc" -ne 0 ] && { [ "$rc" -ne 75 ] || ! grep -q "^ERROR: " "$WORK/lim.txt" || grep -q bad_alloc "$WORK/lim.txt"; }; then
+      bad="$bad ${kib}KiB:rc$rc:$(grep -m1 '^ERROR' "$WORK/lim.txt" | cut -c1-120)"
+    fi
+  done
+  check "every limit gives 0 or 75 with a message${bad:+ (not:$bad)}" [ -z "$bad" ]
 fi
 # Farm inputs that used to misfire: an empty frame spec (an unset $FRAMES), a frame listed
 # twice, and flags that were silently taken: exit 2 naming the value, nothing rendered.
