@@ -171,8 +171,10 @@ struct ZipChunkEncoder {
 void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int linesPerChunk, int chunks, int level,
                     int threads, RowProgress* rows) {
   constexpr int kBatch = 64;
-  // One encoder per thread, kept for the next frame: a compressor's tables are 0.5 MB of
-  // fresh pages each time otherwise.
+  // One encoder per thread, kept for the next frame by the threads that outlive it (TBB's
+  // workers): a compressor's tables are 0.5 MB. The frame writer's own thread is new each
+  // frame (sequence_run.cpp), so its encoder is made again, from freed heap memory (one
+  // arena: support/process_heap.h), not from fresh pages.
   auto encoder = [level]() -> ZipChunkEncoder& {
     thread_local std::unique_ptr<ZipChunkEncoder> mine;
     if (!mine || mine->level != level) mine = std::make_unique<ZipChunkEncoder>(level);

@@ -82,7 +82,7 @@ SlerpArc slerpArc(const glm::quat& from, const glm::quat& to) {
 }
 
 /// "4.00 GiB", or "3.5 MiB" below one GiB (a small frame's buffers are not "0.00 GiB").
-std::string gib(std::uint64_t bytes) {
+std::string sizeText(std::uint64_t bytes) {
   char buf[32];
   if (bytes < (std::uint64_t{1} << 30)) std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
   else std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
@@ -95,13 +95,13 @@ std::string memoryLimitsNote() {
   std::string out;
   struct rlimit as = {};
   if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
-    out += "; this process may map at most " + gib(as.rlim_cur) + " (ulimit -v)";
+    out += "; this process may map at most " + sizeText(as.rlim_cur) + " (ulimit -v)";
     // What is mapped already (libraries, thread stacks, the scene) counts against it too.
     std::ifstream status("/proc/self/status");
     for (std::string line; std::getline(status, line);)
       if (line.rfind("VmSize:", 0) == 0) {
         const unsigned long long kib = std::strtoull(line.c_str() + 7, nullptr, 10);
-        if (kib > 0) out += ", of which " + gib(kib * 1024) + " is mapped now";
+        if (kib > 0) out += ", of which " + sizeText(kib * 1024) + " is mapped now";
       }
   }
   std::ifstream cgroups("/proc/self/cgroup");
@@ -116,7 +116,7 @@ std::string memoryLimitsNote() {
     std::ifstream limit(file);
     unsigned long long bytes = 0;
     if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
-      out += "; its cgroup allows " + gib(bytes) + " (" + file + ")";
+      out += "; its cgroup allows " + sizeText(bytes) + " (" + file + ")";
   }
   return out;
 }
@@ -124,7 +124,7 @@ std::string memoryLimitsNote() {
 std::string outOfMemoryMessage(const RenderSettings& rs) {
   const std::uint64_t one = framebufferBytes(rs);
   return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
-         gib(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
+         sizeText(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
          " bytes a pixel)" + memoryLimitsNote();
 }
 
