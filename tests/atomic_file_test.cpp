@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/error.h"
 #include "test_files.h"
 

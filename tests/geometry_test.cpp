@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "spindle/geometry/mesh.h"
-#include "spindle/geometry/profile.h"
+#include "spindle/scene/profile.h"
 
 using namespace spindle;
 

@@ -13,7 +13,7 @@
 #include <Imath/half.h>
 
 #include "image/half_float.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/error.h"
 #include "spindle/image/image_io.h"
 #include "spindle/sequence/output_path.h"

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "spindle/animation/interpolation.h"
-#include "spindle/animation/rotation.h"
+#include "spindle/scene/rotation.h"
 
 using namespace spindle;
 

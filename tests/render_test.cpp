@@ -10,7 +10,7 @@
 
 #include "test_scenes.h"
 
-#include "trace/cpu_features.h"
+#include "support/cpu_features.h"
 #include "spindle/image/image_io.h"
 #include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"

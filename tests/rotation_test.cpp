@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/animation/rotation.h"
+#include "spindle/scene/rotation.h"
 
 using namespace spindle;
 

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/image/image_io.h"
 #include "spindle/trace/renderer.h"
 #include "spindle/image/row_progress.h"

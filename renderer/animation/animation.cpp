@@ -229,6 +229,8 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
 
 double evaluateScalar(const ScalarTrack& track, double time) { return evaluateVector(track.track, time).x; }
 
+bool cameraRollBuilt(const CameraDesc& camera, double fps) { return camera.roll.fps == fps && camera.roll.points > 0; }
+
 CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   CameraState state;
   // A Catmull-Rom track may overshoot its keys: the lens stays a lens.
@@ -249,7 +251,7 @@ CameraState evaluateCamera(const CameraDesc& camera, double time, double fps) {
   }
   CameraDesc built;
   const CameraRoll* roll = &camera.roll;
-  if (roll->fps != fps || roll->points == 0) {  // a scene not from the loader, or its tracks changed
+  if (!cameraRollBuilt(camera, fps)) {  // not built, or its tracks changed
     built = camera;
     buildCameraRoll(built, fps);
     roll = &built.roll;

@@ -11,7 +11,7 @@
 #include <filesystem>
 
 #include "spindle/error.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 
 namespace spindle::cli {
 

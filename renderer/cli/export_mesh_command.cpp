@@ -6,8 +6,8 @@
 #include "cli/commands.h"
 #include "spindle/error.h"
 #include "spindle/geometry/obj_export.h"
-#include "spindle/scene/scene_check.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/sequence/scene_check.h"
+#include "spindle/support/atomic_file.h"
 
 namespace spindle::cli {
 

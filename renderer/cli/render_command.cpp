@@ -16,6 +16,7 @@
 #include "spindle/preview/preview.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
+#include "spindle/support/process_limits.h"
 #include "spindle/trace/renderer.h"
 #include "support/json.h"
 #include "support/process_heap.h"

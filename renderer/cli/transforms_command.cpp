@@ -7,7 +7,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/scene/path_map.h"
-#include "spindle/scene/scene_check.h"
+#include "spindle/sequence/scene_check.h"
 #include "spindle/scene/scene_loader.h"
 
 namespace spindle::cli {
@@ -19,11 +19,16 @@ void printError(const std::string& message) {
 }
 
 SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathMap, std::string* pattern) {
-  if (pathMap.empty()) return loadSceneFile(scenePath);
-  const PathMap map = PathMap::fromFile(pathMap);
-  SceneDesc scene = loadSceneFile(map.map(scenePath));
-  map.mapScenePaths(scene);
-  if (pattern && !pattern->empty()) *pattern = map.map(*pattern);
+  SceneDesc scene;
+  if (pathMap.empty()) {
+    scene = loadSceneFile(scenePath);
+  } else {
+    const PathMap map = PathMap::fromFile(pathMap);
+    scene = loadSceneFile(map.map(scenePath));
+    map.mapScenePaths(scene);
+    if (pattern && !pattern->empty()) *pattern = map.map(*pattern);
+  }
+  buildCameraRoll(scene.camera, scene.fps);  // once: every command evaluates frames
   return scene;
 }
 

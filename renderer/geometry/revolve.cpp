@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "spindle/geometry/mesh.h"
-#include "spindle/geometry/profile.h"
+#include "spindle/scene/profile.h"
 
 namespace spindle {
 

@@ -4,7 +4,7 @@
 
 #include <Imath/half.h>
 
-#include "trace/cpu_features.h"
+#include "support/cpu_features.h"
 
 namespace spindle {
 

@@ -12,7 +12,7 @@
 #include "image/png_file.h"
 #include "image/srgb_curve.h"
 #include "spindle/error.h"
-#include "spindle/trace/renderer.h"
+#include "spindle/support/process_limits.h"
 
 namespace spindle {
 

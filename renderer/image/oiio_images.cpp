@@ -15,7 +15,7 @@
 #include "image/oiio_display.h"
 #include "image/srgb_curve.h"
 #include "image/module_entry.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/error.h"
 
 namespace spindle {

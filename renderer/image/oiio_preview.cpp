@@ -13,7 +13,7 @@
 #include "image/oiio_display.h"
 #include "image/preview_job.h"
 #include "spindle/error.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 
 namespace spindle {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "spindle/error.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 
 extern char** environ;
 

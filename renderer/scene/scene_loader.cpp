@@ -1,5 +1,5 @@
 // Scene file → SceneDesc: the file read, its YAML parsed (yaml_document), the schema
-// applied (schema/scene_reader.h, on typed_yaml.h), the camera's roll resolved. Every
+// applied (schema/scene_reader.h, on typed_yaml.h). Every
 // value is checked where it is read, and every error names the file, line and column of
 // the offending node.
 #include "spindle/scene/scene_loader.h"
@@ -12,7 +12,6 @@
 
 #include "scene/schema/scene_reader.h"
 #include "scene/yaml_document.h"
-#include "spindle/animation/animation.h"
 
 namespace spindle {
 
@@ -41,7 +40,6 @@ SceneDesc loadSceneFromString(const std::string& text, const std::string& name) 
   const auto root = parseYaml(text, name);
   SceneDesc scene = SceneReader(name).load(*root);
   scene.contentHash = fnv1a(text);
-  buildCameraRoll(scene.camera, scene.fps);
   return scene;
 }
 

@@ -5,7 +5,7 @@
 #include <system_error>
 
 #include "spindle/scene/frame_spec.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
 

@@ -11,8 +11,9 @@
 #include "sequence/frame_metadata.h"
 #include "sequence/frame_order.h"
 #include "sequence/stats_file.h"
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/sequence/sequence.h"
+#include "spindle/support/process_limits.h"
 #include "spindle/trace/renderer.h"
 
 namespace fs = std::filesystem;

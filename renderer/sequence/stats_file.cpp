@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "support/json.h"
 
 namespace spindle {

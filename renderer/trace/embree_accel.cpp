@@ -11,6 +11,7 @@
 #include <tbb/task_arena.h>
 
 #include "spindle/error.h"
+#include "spindle/support/process_limits.h"
 #include "spindle/trace/renderer.h"
 #include "trace/ray_capture.h"
 

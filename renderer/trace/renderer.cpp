@@ -3,14 +3,9 @@
 // pure function of (scene, frame, pixel): tiles share nothing but read-only frame data.
 #include "spindle/trace/renderer.h"
 
-#include <sched.h>
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <mutex>
 #include <new>
 
@@ -28,16 +23,10 @@
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
+#include "spindle/support/process_limits.h"
 #include "trace/sampling.h"
 
 namespace spindle {
-
-int availableCpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
-  return 1;
-}
 
 void checkRenderOptions(const RenderOptions& o) {
   if (o.tileSize < 4 || o.tileSize > 1024 || o.tileSize % kBlock != 0)
@@ -81,50 +70,12 @@ SlerpArc slerpArc(const glm::quat& from, const glm::quat& to) {
   return arc;
 }
 
-/// "4.00 GiB", or "3.5 MiB" below one GiB (a small frame's buffers are not "0.00 GiB").
-std::string sizeText(std::uint64_t bytes) {
-  char buf[32];
-  if (bytes < (std::uint64_t{1} << 30)) std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
-  else std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
-  return buf;
-}
-
 }  // namespace
-
-std::string memoryLimitsNote() {
-  std::string out;
-  struct rlimit as = {};
-  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
-    out += "; this process may map at most " + sizeText(as.rlim_cur) + " (ulimit -v)";
-    // What is mapped already (libraries, thread stacks, the scene) counts against it too.
-    std::ifstream status("/proc/self/status");
-    for (std::string line; std::getline(status, line);)
-      if (line.rfind("VmSize:", 0) == 0) {
-        const unsigned long long kib = std::strtoull(line.c_str() + 7, nullptr, 10);
-        if (kib > 0) out += ", of which " + sizeText(kib * 1024) + " is mapped now";
-      }
-  }
-  std::ifstream cgroups("/proc/self/cgroup");
-  for (std::string line; std::getline(cgroups, line);) {
-    const size_t a = line.find(':'), b = line.find(':', a + 1);
-    if (a == std::string::npos || b == std::string::npos) continue;
-    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
-    const std::string file = controllers.empty() ? "/sys/fs/cgroup" + path + "/memory.max"  // cgroup v2
-                             : controllers.find("memory") != std::string::npos
-                                 ? "/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes"  // v1
-                                 : "";
-    std::ifstream limit(file);
-    unsigned long long bytes = 0;
-    if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
-      out += "; its cgroup allows " + sizeText(bytes) + " (" + file + ")";
-  }
-  return out;
-}
 
 std::string outOfMemoryMessage(const RenderSettings& rs) {
   const std::uint64_t one = framebufferBytes(rs);
   return "cannot allocate the buffers of a " + std::to_string(rs.width) + "x" + std::to_string(rs.height) + " frame: it needs " +
-         sizeText(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
+         memorySizeText(one) + " (" + std::to_string(one / (static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height))) +
          " bytes a pixel)" + memoryLimitsNote();
 }
 
@@ -154,6 +105,7 @@ struct Renderer::Impl {
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.scene = scene;
+  if (!cameraRollBuilt(m.scene.camera, m.scene.fps)) buildCameraRoll(m.scene.camera, m.scene.fps);  // evaluated every frame
   m.options = options;
   m.arena.initialize(options.threads > 0 ? options.threads : availableCpus());
   m.kernel = selectShadingKernel(options.shadingIsa);

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "trace/cpu_features.h"
+#include "support/cpu_features.h"
 #include "spindle/error.h"
 #include "spindle/trace/renderer.h"
 

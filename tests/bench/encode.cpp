@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 #include "spindle/image/image_io.h"
 #include "spindle/trace/renderer.h"
 #include "spindle/scene/scene_loader.h"

@@ -13,7 +13,7 @@
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
-#include "spindle/scene/scene_check.h"
+#include "spindle/sequence/scene_check.h"
 #include "spindle/scene/scene_loader.h"
 
 namespace {
@@ -28,6 +28,7 @@ void exercise(const std::string& text) {
   } catch (const UsageError&) {
     return;
   }
+  buildCameraRoll(scene.camera, scene.fps);  // as the commands do after loading
   try {
     checkRenderable(scene);
   } catch (const SceneError&) {

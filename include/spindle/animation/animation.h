@@ -52,8 +52,12 @@ double evaluateScalar(const ScalarTrack& track, double time);
 CameraState evaluateCamera(const CameraDesc& camera, double time, double fps);
 
 /// Resolves a look-at camera's roll on the grid t0 + k/(4·fps) over its keys (at most
-/// 2^20 points); call again after changing its tracks. The loader does it.
+/// 2^20 points); call again after changing its tracks. Whoever evaluates many frames of
+/// a scene builds it once (the commands, the Renderer, validate's checks): without it,
+/// evaluateCamera builds one for every call, with the same result.
 void buildCameraRoll(CameraDesc& camera, double fps);
+/// Whether camera.roll is built, for `fps`.
+bool cameraRollBuilt(const CameraDesc& camera, double fps);
 
 FrameState evaluate(const SceneDesc& scene, double frame);
 

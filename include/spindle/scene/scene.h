@@ -11,7 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "spindle/error.h"
-#include "spindle/animation/rotation.h"
+#include "spindle/scene/rotation.h"
 
 namespace spindle {
 

@@ -74,14 +74,6 @@ void checkRenderOptions(const RenderOptions& options);
 std::uint64_t framebufferBytes(const RenderSettings& settings);
 /// Why a frame could not be allocated, with its resolution and the memory it needs.
 std::string outOfMemoryMessage(const RenderSettings& settings);
-/// The limits a farm task may have hit rather than the machine's memory, as
-/// "; this process may map at most 3.00 GiB (ulimit -v)" and "; its cgroup allows ..."
-/// (memory.max: Slurm --mem, systemd, containers); empty when neither is set.
-std::string memoryLimitsNote();
-
-/// The CPUs this process may run on (sched_getaffinity), at least 1.
-int availableCpus();
-
 /// The kernel builds (RenderOptions::shadingIsa) that this binary has and this CPU
 /// runs, narrowest first: "baseline", then "avx2" (x86-64-v3), "avx512" (x86-64-v4).
 std::vector<std::string> supportedShadingIsas();

@@ -2,7 +2,7 @@
 #include "scene/schema/scene_reader.h"
 
 #include <cmath>
-#include "spindle/geometry/profile.h"
+#include "spindle/scene/profile.h"
 
 namespace spindle {
 

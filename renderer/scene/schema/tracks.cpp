@@ -1,7 +1,7 @@
 // Keyed tracks: a rotation track (keys in any orientation form) and a vector track.
 #include "scene/schema/scene_reader.h"
 
-#include "spindle/animation/rotation.h"
+#include "spindle/scene/rotation.h"
 
 namespace spindle {
 

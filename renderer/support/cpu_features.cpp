@@ -1,4 +1,4 @@
-#include "trace/cpu_features.h"
+#include "support/cpu_features.h"
 
 #if defined(__x86_64__)
 #include <cpuid.h>

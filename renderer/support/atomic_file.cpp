@@ -1,4 +1,4 @@
-#include "spindle/sequence/atomic_file.h"
+#include "spindle/support/atomic_file.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "spindle/scene/scene_check.h"
+#include "spindle/sequence/scene_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -78,8 +78,16 @@ void checkRenderable(const SceneDesc& scene) {
     keyFrames(o.translation.keys);
     keyFrames(o.scale.keys);
   }
+  // Up to kMaxCheckedFrames evaluations: with the camera's roll built once.
+  SceneDesc rolled;
+  const SceneDesc* evaluated = &scene;
+  if (!cameraRollBuilt(scene.camera, scene.fps)) {
+    rolled = scene;
+    buildCameraRoll(rolled.camera, rolled.fps);
+    evaluated = &rolled;
+  }
   for (double f : check)
-    if (const auto problem = frameProblem(scene, evaluate(scene, f))) {
+    if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, f))) {
       char name[32];
       std::snprintf(name, sizeof name, "%.10g", f);
       throw SceneError(problem->loc, std::string("frame ") + name + ": " + problem->message);

@@ -1,4 +1,4 @@
-#include "spindle/animation/rotation.h"
+#include "spindle/scene/rotation.h"
 
 #include <cmath>
 

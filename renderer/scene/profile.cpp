@@ -1,4 +1,4 @@
-#include "spindle/geometry/profile.h"
+#include "spindle/scene/profile.h"
 
 #include <algorithm>
 #include <cmath>

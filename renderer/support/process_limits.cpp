@@ -1,0 +1,57 @@
+#include "spindle/support/process_limits.h"
+
+#include <sched.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+namespace spindle {
+
+int availableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return 1;
+}
+
+std::string memorySizeText(std::uint64_t bytes) {
+  char buf[32];
+  if (bytes < (std::uint64_t{1} << 30)) std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  else std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  return buf;
+}
+
+std::string memoryLimitsNote() {
+  std::string out;
+  struct rlimit as = {};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
+    out += "; this process may map at most " + memorySizeText(as.rlim_cur) + " (ulimit -v)";
+    // What is mapped already (libraries, thread stacks, the scene) counts against it too.
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmSize:", 0) == 0) {
+        const unsigned long long kib = std::strtoull(line.c_str() + 7, nullptr, 10);
+        if (kib > 0) out += ", of which " + memorySizeText(kib * 1024) + " is mapped now";
+      }
+  }
+  std::ifstream cgroups("/proc/self/cgroup");
+  for (std::string line; std::getline(cgroups, line);) {
+    const size_t a = line.find(':'), b = line.find(':', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+    const std::string file = controllers.empty() ? "/sys/fs/cgroup" + path + "/memory.max"  // cgroup v2
+                             : controllers.find("memory") != std::string::npos
+                                 ? "/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes"  // v1
+                                 : "";
+    std::ifstream limit(file);
+    unsigned long long bytes = 0;
+    if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
+      out += "; its cgroup allows " + memorySizeText(bytes) + " (" + file + ")";
+  }
+  return out;
+}
+
+}  // namespace spindle
