@@ -146,13 +146,20 @@ spindle_stage(image LINKS OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE TBB::
 target_include_directories(spindle_image PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>)
 target_include_directories(spindle_image_headers PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>
                            $<TARGET_PROPERTY:PkgConfig::OIIO,INTERFACE_INCLUDE_DIRECTORIES>)
+# The kernels: Spindle's own code on the hot path (camera rays, hit decoding, the
+# integrators, the film), built once per instruction set (below).
+set(SPINDLE_KERNEL_SOURCES
+  renderer/trace/render_block.cpp
+  renderer/trace/camera_rays.cpp
+  renderer/trace/surface_decode.cpp
+  renderer/trace/direct_integrator.cpp
+  renderer/trace/path_integrator.cpp
+  renderer/trace/film.cpp)
 spindle_stage(trace LINKS embree TBB::tbb SOURCES
+  ${SPINDLE_KERNEL_SOURCES}
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
   renderer/trace/shading.cpp
-  renderer/trace/packet_tracer.cpp
-  renderer/trace/surface_decode.cpp
-  renderer/trace/path_tracer.cpp
   renderer/trace/shading_isa.cpp
   renderer/trace/ray_capture.cpp
   renderer/trace/renderer.cpp)
@@ -182,8 +189,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     string(MAKE_C_IDENTIFIER "SPINDLE_CAN_${_march}" _can)
     check_cxx_compiler_flag(-march=${_march} ${_can})
     if(${_can})
-      add_library(spindle_kernel_${_isa} OBJECT renderer/trace/packet_tracer.cpp renderer/trace/surface_decode.cpp
-                  renderer/trace/path_tracer.cpp)
+      add_library(spindle_kernel_${_isa} OBJECT ${SPINDLE_KERNEL_SOURCES})
       target_include_directories(spindle_kernel_${_isa} PRIVATE ${trace_view})
       target_compile_definitions(spindle_kernel_${_isa} PRIVATE ${SPINDLE_DEFINITIONS} SPINDLE_KERNEL_NS=kernel_${_isa})
       # Optimised in Debug too: unoptimised code would emit inline functions and templates

@@ -20,6 +20,7 @@ add_executable(spindle_tests
   path_map_test.cpp
   sequence_test.cpp
   light_agreement_test.cpp
+  passes_test.cpp
   obj_export_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)

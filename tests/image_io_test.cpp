@@ -40,10 +40,10 @@ Framebuffer gradient(int w, int h, bool passes) {
     fb.rgba[4 * i + 3] = 1.0f;
   }
   if (passes) {
-    fb.depth.assign(n, 12345.5f);
-    fb.normal.assign(3 * n, 0.5f);
-    fb.albedo.assign(3 * n, 0.25f);
-    fb.id.assign(n, 3.0f);
+    fb.pass(Pass::Depth).assign(n, 12345.5f);
+    fb.pass(Pass::Normal).assign(3 * n, 0.5f);
+    fb.pass(Pass::Albedo).assign(3 * n, 0.25f);
+    fb.pass(Pass::Id).assign(n, 3.0f);
   }
   return fb;
 }

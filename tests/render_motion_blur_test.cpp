@@ -191,10 +191,10 @@ TEST(RenderMotionBlur, Deterministic) {
   for (const std::string& isa : supportedShadingIsas()) others.push_back(renderWith(2, 8, isa));
   for (const Framebuffer& fb : others) {
     EXPECT_TRUE(sameBits(base.rgba, fb.rgba));
-    EXPECT_TRUE(sameBits(base.depth, fb.depth));
-    EXPECT_TRUE(sameBits(base.normal, fb.normal));
-    EXPECT_TRUE(sameBits(base.id, fb.id));
-    EXPECT_TRUE(sameBits(base.motion, fb.motion));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Depth), fb.pass(Pass::Depth)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Normal), fb.pass(Pass::Normal)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Id), fb.pass(Pass::Id)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Motion), fb.pass(Pass::Motion)));
   }
 }
 
@@ -250,7 +250,7 @@ objects:
 )";
   const SceneDesc scene = loadSceneFromString(yaml, "motion.yaml");
   const Framebuffer fb = Renderer(scene, RenderOptions{}).render(1);
-  ASSERT_EQ(fb.motion.size(), 2 * fb.pixelCount());
+  ASSERT_EQ(fb.pass(Pass::Motion).size(), 2 * fb.pixelCount());
   const FrameMetadata now = frameMetadata(scene, 1), next = frameMetadata(scene, 2);
   auto pixel = [](const FrameMetadata& m, const glm::dvec3& p) {
     double r[4];
@@ -260,14 +260,14 @@ objects:
   // The ball's nearest point to the camera, at its centre's pixel.
   const glm::dvec2 a = pixel(now, {-1, -0.5, 0}), b = pixel(next, {-0.8, -0.5, 0.1});
   const size_t centre = static_cast<size_t>(std::floor(a.y)) * 200 + static_cast<size_t>(std::floor(a.x));
-  ASSERT_EQ(fb.id[centre], 1);
-  EXPECT_NEAR(fb.motion[2 * centre], b.x - a.x, 0.02 * std::abs(b.x - a.x));
-  EXPECT_NEAR(fb.motion[2 * centre + 1], a.y - b.y, 0.02 * std::abs(a.y - b.y));
-  EXPECT_GT(fb.motion[2 * centre], 1) << "+u is to the right";
-  EXPECT_GT(fb.motion[2 * centre + 1], 0.5) << "+v is up";
+  ASSERT_EQ(fb.pass(Pass::Id)[centre], 1);
+  EXPECT_NEAR(fb.pass(Pass::Motion)[2 * centre], b.x - a.x, 0.02 * std::abs(b.x - a.x));
+  EXPECT_NEAR(fb.pass(Pass::Motion)[2 * centre + 1], a.y - b.y, 0.02 * std::abs(a.y - b.y));
+  EXPECT_GT(fb.pass(Pass::Motion)[2 * centre], 1) << "+u is to the right";
+  EXPECT_GT(fb.pass(Pass::Motion)[2 * centre + 1], 0.5) << "+v is up";
   for (size_t p = 0; p < fb.pixelCount(); ++p)
-    if (fb.id[p] != 1) {
-      EXPECT_EQ(fb.motion[2 * p], 0) << "pixel " << p;
-      EXPECT_EQ(fb.motion[2 * p + 1], 0) << "pixel " << p;
+    if (fb.pass(Pass::Id)[p] != 1) {
+      EXPECT_EQ(fb.pass(Pass::Motion)[2 * p], 0) << "pixel " << p;
+      EXPECT_EQ(fb.pass(Pass::Motion)[2 * p + 1], 0) << "pixel " << p;
     }
 }

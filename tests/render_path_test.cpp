@@ -127,7 +127,7 @@ TEST(RenderPath, ConvexDiffuseUnderSkyAndSunIsAnalytic) {
   size_t n = 0;
   for (size_t i = 0; i < fb.pixelCount(); ++i) {
     if (fb.rgba[4 * i + 3] != 1) continue;
-    const float* nrm = &fb.normal[3 * i];
+    const float* nrm = &fb.pass(Pass::Normal)[3 * i];
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     if (len < 0.99) continue;  // an edge pixel: normals averaged
     const double cosL = (nrm[0] * l[0] + nrm[1] * l[1] + nrm[2] * l[2]) / len;
@@ -170,7 +170,7 @@ TEST(RenderPath, ConvexGlossyUnderUniformSkyIsLobeAlbedo) {
   const double e = exponentOf(roughness);
   for (size_t i = 0; i < fb.pixelCount(); ++i) {
     if (fb.rgba[4 * i + 3] != 1) continue;
-    const float* nrm = &fb.normal[3 * i];
+    const float* nrm = &fb.pass(Pass::Normal)[3 * i];
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     const double cosO = -nrm[1] / len;  // the camera looks along +y from far away
     if (len < 0.99 || cosO < 0.2) continue;
@@ -273,8 +273,8 @@ TEST(RenderPath, AdaptiveSamplingStopsConvergedPixels) {
   const Framebuffer adaptive = renderOne(head + ", noise_threshold: 0.02, min_samples: 16" + rest);
   size_t sky = 0, more = 0;
   for (size_t i = 0; i < full.pixelCount(); ++i) {
-    ASSERT_EQ(full.samples[i], 128.0f);
-    const float n = adaptive.samples[i];
+    ASSERT_EQ(full.pass(Pass::Samples)[i], 128.0f);
+    const float n = adaptive.pass(Pass::Samples)[i];
     ASSERT_GE(n, 16.0f);
     ASSERT_LE(n, 128.0f);
     if (i < 64 * 10) {  // the top rows see only sky

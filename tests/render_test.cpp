@@ -273,10 +273,10 @@ objects:
     SCOPED_TRACE(isa);
     const Framebuffer fb = renderWith(isa);
     EXPECT_TRUE(sameBits(base.rgba, fb.rgba));
-    EXPECT_TRUE(sameBits(base.depth, fb.depth));
-    EXPECT_TRUE(sameBits(base.normal, fb.normal));
-    EXPECT_TRUE(sameBits(base.albedo, fb.albedo));
-    EXPECT_TRUE(sameBits(base.id, fb.id));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Depth), fb.pass(Pass::Depth)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Normal), fb.pass(Pass::Normal)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Albedo), fb.pass(Pass::Albedo)));
+    EXPECT_TRUE(sameBits(base.pass(Pass::Id), fb.pass(Pass::Id)));
   }
   renderWith("auto");
   if (camera.find("aperture") != std::string::npos) continue;
@@ -293,19 +293,19 @@ TEST(RenderPasses, AovsAreFilled) {
   yaml.replace(yaml.find("seed: 7}"), 8, "seed: 7, passes: [depth, normal, albedo, id]}");
   yaml.erase(yaml.find("ground: {height: 0, material: clay}\n"), 36);
   const Framebuffer fb = renderOne(yaml, 1);
-  ASSERT_EQ(fb.depth.size(), fb.pixelCount());
-  ASSERT_EQ(fb.normal.size(), 3 * fb.pixelCount());
-  ASSERT_EQ(fb.albedo.size(), 3 * fb.pixelCount());
-  ASSERT_EQ(fb.id.size(), fb.pixelCount());
+  ASSERT_EQ(fb.pass(Pass::Depth).size(), fb.pixelCount());
+  ASSERT_EQ(fb.pass(Pass::Normal).size(), 3 * fb.pixelCount());
+  ASSERT_EQ(fb.pass(Pass::Albedo).size(), 3 * fb.pixelCount());
+  ASSERT_EQ(fb.pass(Pass::Id).size(), fb.pixelCount());
   // The image centre looks at the torus (id 1); the corner at the sky (depth inf, id 0).
   const size_t centre = static_cast<size_t>(fb.height / 2 * fb.width + fb.width / 2);
-  EXPECT_EQ(fb.id[centre], 1.0f);
-  EXPECT_GT(fb.depth[centre], 5.0f);
-  EXPECT_LT(fb.depth[centre], 20.0f);
-  EXPECT_TRUE(std::isinf(fb.depth[0]));
-  EXPECT_EQ(fb.id[0], 0.0f);
+  EXPECT_EQ(fb.pass(Pass::Id)[centre], 1.0f);
+  EXPECT_GT(fb.pass(Pass::Depth)[centre], 5.0f);
+  EXPECT_LT(fb.pass(Pass::Depth)[centre], 20.0f);
+  EXPECT_TRUE(std::isinf(fb.pass(Pass::Depth)[0]));
+  EXPECT_EQ(fb.pass(Pass::Id)[0], 0.0f);
   EXPECT_EQ(fb.rgba[3], 1.0f);  // the film is opaque by default, the sky too
-  EXPECT_NEAR(fb.albedo[3 * centre], 0.8f, 1e-6);
+  EXPECT_NEAR(fb.pass(Pass::Albedo)[3 * centre], 0.8f, 1e-6);
 }
 
 // The CPUID reading that picks the kernels (clang 14 has no level names for
@@ -348,8 +348,8 @@ TEST(RenderAnimation, ScaleThroughZeroAndMirrored) {
     if (first.rgba[4 * i + 3] < 1 || mirrored.rgba[4 * i + 3] < 1) continue;
     ++covered;
     // Outward on a sphere seen from -y: towards the camera.
-    facing += mirrored.normal[3 * i + 1] < 0;
-    for (int c = 0; c < 3; ++c) sum += std::abs(first.normal[3 * i + c] - mirrored.normal[3 * i + c]);
+    facing += mirrored.pass(Pass::Normal)[3 * i + 1] < 0;
+    for (int c = 0; c < 3; ++c) sum += std::abs(first.pass(Pass::Normal)[3 * i + c] - mirrored.pass(Pass::Normal)[3 * i + c]);
   }
   EXPECT_GT(covered, 100u);
   EXPECT_EQ(facing, covered) << "mirrored normals point outward";
@@ -426,6 +426,6 @@ objects:
     options.shadingIsa = isa;
     const Framebuffer a = Renderer(many, options).render(1), b = Renderer(few, options).render(1);
     EXPECT_TRUE(sameBits(a.rgba, b.rgba));
-    EXPECT_TRUE(sameBits(a.albedo, b.albedo));
+    EXPECT_TRUE(sameBits(a.pass(Pass::Albedo), b.pass(Pass::Albedo)));
   }
 }

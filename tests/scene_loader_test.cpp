@@ -177,7 +177,7 @@ TEST(SceneLoader, CameraTracksAndMotionBlur) {
   ASSERT_TRUE(s.render.motionBlur);
   EXPECT_EQ(s.render.motionBlur->shutter, 0.5);
   EXPECT_EQ(s.render.motionBlur->openAt(10), 9.5);
-  EXPECT_TRUE(s.render.passMotion);
+  EXPECT_TRUE(s.render.passes.has(Pass::Motion));
   EXPECT_EQ(evaluateScalar(s.camera.fov, s.timeOfFrame(25)), 20);
   EXPECT_EQ(evaluateScalar(s.camera.apertureRadius, s.timeOfFrame(1.5)), 0.25);
   EXPECT_EQ(evaluateScalar(*s.camera.focusDistance, s.timeOfFrame(2.9)), 3);
@@ -251,9 +251,9 @@ TEST(SceneLoader, RenderOutputSettings) {
       "render: {passes: [depth, id], exr: {pixel_type: float, compression: piz}, png: {bit_depth: 16, alpha: false}}\n"
       "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n",
       "s.yaml");
-  EXPECT_TRUE(s.render.passDepth);
-  EXPECT_TRUE(s.render.passId);
-  EXPECT_FALSE(s.render.passNormal);
+  EXPECT_TRUE(s.render.passes.has(Pass::Depth));
+  EXPECT_TRUE(s.render.passes.has(Pass::Id));
+  EXPECT_FALSE(s.render.passes.has(Pass::Normal));
   EXPECT_EQ(s.render.exrPixelType, ExrPixelType::Float);
   EXPECT_EQ(s.render.exrCompression, "piz");
   EXPECT_EQ(s.render.pngBitDepth, 16);

@@ -29,7 +29,8 @@ SceneDesc seedScene(const std::string& extra) {
   scene.render.width = 200;  // not a multiple of the tile or chunk size
   scene.render.height = 110;
   scene.render.samples = 2;
-  if (extra == "passes") scene.render.passDepth = scene.render.passNormal = scene.render.passAlbedo = scene.render.passId = true;
+  if (extra == "passes")
+    for (Pass p : {Pass::Depth, Pass::Normal, Pass::Albedo, Pass::Id}) scene.render.passes.add(p);
   if (extra == "piz") scene.render.exrCompression = "piz";
   if (extra == "zips") scene.render.exrCompression = "zips";
   if (extra == "png16") scene.render.pngBitDepth = 16;

@@ -31,10 +31,10 @@ inline Framebuffer writerReferenceFrame() {
     return static_cast<float>(i >> 8) / 16777216.0f;
   };
   fb.rgba.resize(4 * n);
-  fb.depth.resize(n);
-  fb.normal.resize(3 * n);
-  fb.albedo.resize(3 * n);
-  fb.id.resize(n);
+  fb.pass(Pass::Depth).resize(n);
+  fb.pass(Pass::Normal).resize(3 * n);
+  fb.pass(Pass::Albedo).resize(3 * n);
+  fb.pass(Pass::Id).resize(n);
   for (size_t p = 0; p < n; ++p) {
     const auto i = static_cast<std::uint32_t>(p);
     for (int c = 0; c < 4; ++c) {
@@ -47,12 +47,12 @@ inline Framebuffer writerReferenceFrame() {
       }
       fb.rgba[4 * p + static_cast<size_t>(c)] = c == 3 ? value(i * 7) : v;
     }
-    fb.depth[p] = p % 7 == 0 ? std::numeric_limits<float>::infinity() : 1e5f * value(i + 99);
+    fb.pass(Pass::Depth)[p] = p % 7 == 0 ? std::numeric_limits<float>::infinity() : 1e5f * value(i + 99);
     for (int c = 0; c < 3; ++c) {
-      fb.normal[3 * p + static_cast<size_t>(c)] = 2 * value(i * 3 + static_cast<std::uint32_t>(c) + 7) - 1;
-      fb.albedo[3 * p + static_cast<size_t>(c)] = value(i * 5 + static_cast<std::uint32_t>(c) + 11);
+      fb.pass(Pass::Normal)[3 * p + static_cast<size_t>(c)] = 2 * value(i * 3 + static_cast<std::uint32_t>(c) + 7) - 1;
+      fb.pass(Pass::Albedo)[3 * p + static_cast<size_t>(c)] = value(i * 5 + static_cast<std::uint32_t>(c) + 11);
     }
-    fb.id[p] = static_cast<float>(p % 4);
+    fb.pass(Pass::Id)[p] = static_cast<float>(p % 4);
   }
   return fb;
 }
@@ -94,7 +94,7 @@ inline std::vector<WriterVariant> writerVariants() {
 /// where a = 0 the writer keeps the colour as it is).
 inline Framebuffer writerReferenceFrameFor(const WriterVariant& v) {
   Framebuffer fb = writerReferenceFrame();
-  if (v.format == ImageFormat::Png) fb.depth.clear(), fb.normal.clear(), fb.albedo.clear(), fb.id.clear();
+  if (v.format == ImageFormat::Png) fb.pass(Pass::Depth).clear(), fb.pass(Pass::Normal).clear(), fb.pass(Pass::Albedo).clear(), fb.pass(Pass::Id).clear();
   if (v.format == ImageFormat::Png && v.settings.pngAlpha)
     for (size_t p = 0; p < fb.pixelCount(); ++p)
       for (int c = 0; c < 3 && fb.rgba[4 * p + 3] > 0; ++c) fb.rgba[4 * p + static_cast<size_t>(c)] *= fb.rgba[4 * p + 3];

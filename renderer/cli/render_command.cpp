@@ -209,7 +209,7 @@ int renderWithArgs(const RenderArgs& args) {
   request.sceneName = a.scene;
   const SequencePlan plan = planSequence(request);
   const RenderSettings& rs = scene.render;
-  if ((rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId || rs.passMotion || rs.passSamples) &&
+  if (rs.passes.any() &&
       std::find(plan.formats.begin(), plan.formats.end(), ImageFormat::Exr) == plan.formats.end())
     warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
   // Warnings go with the progress: `--progress none` is errors only.

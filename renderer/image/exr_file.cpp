@@ -35,8 +35,6 @@ static_assert(std::endian::native == std::endian::little, "EXR chunks are packed
 namespace {
 
 constexpr const char* kRgba[] = {"R", "G", "B", "A"};
-constexpr const char* kNormal[] = {"N.x", "N.y", "N.z"};
-constexpr const char* kAlbedo[] = {"albedo.R", "albedo.G", "albedo.B"};
 
 /// OpenEXR's default zlib level, which OpenImageIO used too.
 constexpr int kDefaultZipLevel = 4;
@@ -275,20 +273,17 @@ struct ContextGuard {
 void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
               int threads, RowProgress* rows) {
   const exr_pixel_type_t colour = settings.exrPixelType == ExrPixelType::Float ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
-  // Z and id always float: half cannot hold large depths or ids exactly.
+  // The passes' channels as the table says (passes.h): Z and id, say, always float, as
+  // half cannot hold large depths or ids exactly.
   std::vector<ChannelSource> channels;
   for (int k = 0; k < 4; ++k) channels.push_back({kRgba[k], colour, fb.rgba.data(), 4, k});
-  if (!fb.depth.empty()) channels.push_back({"Z", EXR_PIXEL_FLOAT, fb.depth.data(), 1, 0});
-  if (!fb.normal.empty())
-    for (int k = 0; k < 3; ++k) channels.push_back({kNormal[k], colour, fb.normal.data(), 3, k});
-  if (!fb.albedo.empty())
-    for (int k = 0; k < 3; ++k) channels.push_back({kAlbedo[k], colour, fb.albedo.data(), 3, k});
-  if (!fb.id.empty()) channels.push_back({"id", EXR_PIXEL_FLOAT, fb.id.data(), 1, 0});
-  if (!fb.motion.empty()) {
-    channels.push_back({"motion.u", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 0});
-    channels.push_back({"motion.v", EXR_PIXEL_FLOAT, fb.motion.data(), 2, 1});
+  for (const PassInfo& info : kPasses) {
+    const PixelPlane& plane = fb.pass(info.pass);
+    if (plane.empty()) continue;
+    const exr_pixel_type_t type = info.pixelType == PassPixelType::Colour ? colour : EXR_PIXEL_FLOAT;
+    for (int k = 0; k < info.components; ++k)
+      channels.push_back({info.channels[static_cast<size_t>(k)].data(), type, plane.data(), info.components, k});
   }
-  if (!fb.samples.empty()) channels.push_back({"samples", EXR_PIXEL_FLOAT, fb.samples.data(), 1, 0});
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
   if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {

@@ -142,6 +142,10 @@ class YamlReader {
   }
   template <class Enum>
   Enum choice(const YamlNode& n, const std::string& what, std::initializer_list<std::pair<std::string_view, Enum>> options) const {
+    return choice<Enum>(n, what, std::vector<std::pair<std::string_view, Enum>>(options));
+  }
+  template <class Enum>
+  Enum choice(const YamlNode& n, const std::string& what, const std::vector<std::pair<std::string_view, Enum>>& options) const {
     if (n.isScalar())
       for (const auto& [name, value] : options)
         if (n.text == name) return value;

@@ -45,6 +45,7 @@ struct EmbreeAccel::Impl {
   // shadow rays are traced as closest-hit rays (tests/motion_test.cpp).
   bool occlusionByIntersection = false;
   ErrorSink errors;
+  RayLog* capture = nullptr;  // benchmarks only
 
   void check(const char* what) {
     std::lock_guard lock(errors.mutex);
@@ -230,8 +231,10 @@ SPINDLE_SAME_FIELD(hit.instance, hit.instID);
 #undef SPINDLE_SAME_FIELD
 static_assert(sizeof(RayHitPacket) == sizeof(RTCRayHit16) && sizeof(RayPacket) == sizeof(RTCRay16));
 
+void EmbreeAccel::setCapture(RayLog* log) { impl_->capture = log; }
+
 void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
-  if (PacketLog* log = packetLogOfThisThread()) log->keep(coherent ? PacketLog::kCamera : PacketLog::kSecondary, packet.ray);
+  if (impl_->capture) impl_->capture->keep(coherent ? RayLog::kCamera : RayLog::kSecondary, packet.ray);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -244,7 +247,7 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
 }
 
 void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
-  if (PacketLog* log = packetLogOfThisThread()) log->keep(PacketLog::kShadow, rays);
+  if (impl_->capture) impl_->capture->keep(RayLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
   if (impl_->occlusionByIntersection) {

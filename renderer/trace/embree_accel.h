@@ -44,6 +44,8 @@ struct MovingInstance {
   std::vector<SlerpArc> arcs;
 };
 
+struct RayLog;
+
 class EmbreeAccel {
  public:
   /// `deviceConfig` is Embree's configuration string (e.g. "isa=avx2").
@@ -72,6 +74,9 @@ class EmbreeAccel {
   /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], else
   /// 0 (Embree overwrites their tfar). 32-bit lanes, as the kernels' lane loops read them.
   void occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
+
+  /// Benchmarks only (ray_capture.h): while `log` is set, every packet cast is kept there.
+  void setCapture(RayLog* log);
 
  private:
   struct Impl;

@@ -2,8 +2,8 @@
 // For benchmarks only (tests/bench/embree_floor.cpp), outside the public API: every ray
 // packet a frame casts, kept as it goes to Embree, and the same packets cast again
 // through Embree alone, so that a benchmark can tell Embree's share of a frame from
-// Spindle's. The kernels know nothing of it: EmbreeAccel keeps the packets of the
-// threads that have a log set.
+// Spindle's. Neither the kernels nor the frame loop know of it: the accelerator keeps
+// the packets while a log is set on it (EmbreeAccel::setCapture).
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -14,29 +14,12 @@
 
 namespace spindle {
 
-struct PacketLog {
-  std::vector<RayPacket> camera, shadow, secondary;
-  enum Kind { kCamera, kShadow, kSecondary };
-  void keep(Kind kind, const RayPacket& packet);
-};
-
-/// The log that EmbreeAccel's queries on this thread add to (none: nullptr).
-PacketLog* packetLogOfThisThread();
-/// Sets it for this thread while alive.
-class ScopedPacketLog {
- public:
-  explicit ScopedPacketLog(PacketLog* log);
-  ~ScopedPacketLog();
-  ScopedPacketLog(const ScopedPacketLog&) = delete;
-  ScopedPacketLog& operator=(const ScopedPacketLog&) = delete;
-
- private:
-  PacketLog* previous_;
-};
-
 struct RayLog {
+  enum Kind { kCamera, kShadow, kSecondary };
   std::mutex mutex;
-  PacketLog packets;
+  std::vector<RayPacket> camera, shadow, secondary;
+  /// Keeps a copy of `packet` (any thread).
+  void keep(Kind kind, const RayPacket& packet);
 };
 
 /// Renders `frame` and keeps every camera, shadow and mirror packet it cast.

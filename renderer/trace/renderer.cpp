@@ -14,7 +14,7 @@
 #include <tbb/task_arena.h>
 
 #include "trace/embree_accel.h"
-#include "trace/packet_tracer.h"
+#include "trace/kernels.h"
 #include "trace/ray_capture.h"
 #include "trace/shading.h"
 #include "trace/shading_isa.h"
@@ -48,8 +48,8 @@ void checkRenderOptions(const RenderOptions& o) {
 }
 
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
-  const int floatsPerPixel = 4 + (rs.passDepth ? 1 : 0) + (rs.passNormal ? 3 : 0) + (rs.passAlbedo ? 3 : 0) + (rs.passId ? 1 : 0) +
-                              (rs.passMotion ? 2 : 0) + (rs.passSamples ? 1 : 0);
+  int floatsPerPixel = 4;
+  for (const PassInfo& info : kPasses) floatsPerPixel += rs.passes.has(info.pass) ? info.components : 0;
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
          sizeof(float);
 }
@@ -88,7 +88,6 @@ struct Renderer::Impl {
   std::vector<int> objectMesh;       // object → index into meshes
   TracerScene tracer;
   ShadingKernel kernel;
-  RayLog* capture = nullptr;         // benchmarks only
   tbb::task_arena arena;
   double buildSeconds = 0;
 
@@ -146,8 +145,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.samples = rs.samples;
   t.maxDepth = rs.maxDepth;
   t.seed = rs.seed;
-  t.aovs = rs.passDepth || rs.passNormal || rs.passAlbedo || rs.passId || rs.passMotion;
-  t.motionPass = rs.passMotion;
+  t.passes = rs.passes;
   t.transparentFilm = rs.filmTransparent;
   t.path = rs.integrator == Integrator::Path;
   t.lightSampling = rs.lightSampling;
@@ -206,7 +204,7 @@ FrameData Renderer::Impl::prepare(int frame) {
     inst.object = static_cast<int>(i);
     fd.instances.push_back(inst);
   }
-  if (scene.render.passMotion) addMotionPass(frame, state, fd);
+  if (scene.render.passes.has(Pass::Motion)) addMotionPass(frame, state, fd);
   if (scene.render.motionBlur) addShutterMotion(frame, fd, visible);
   if (tracer.path && tracer.emissive) addEmitters(state, visible, fd);
   accel->setTransforms(transforms, visible, fd.motions);
@@ -351,12 +349,8 @@ Framebuffer Renderer::newFramebuffer() const {
   const size_t n = fb.pixelCount();
   try {
     fb.rgba.assign(4 * n, 0.0f);
-    if (rs.passDepth) fb.depth.assign(n, 0.0f);
-    if (rs.passNormal) fb.normal.assign(3 * n, 0.0f);
-    if (rs.passAlbedo) fb.albedo.assign(3 * n, 0.0f);
-    if (rs.passId) fb.id.assign(n, 0.0f);
-    if (rs.passMotion) fb.motion.assign(2 * n, 0.0f);
-    if (rs.passSamples) fb.samples.assign(n, 0.0f);
+    for (const PassInfo& info : kPasses)
+      if (rs.passes.has(info.pass)) fb.pass(info.pass).assign(static_cast<size_t>(info.components) * n, 0.0f);
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
@@ -382,10 +376,10 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   const auto start = std::chrono::steady_clock::now();
   const RenderSettings& rs = m.scene.render;
   const size_t n = static_cast<size_t>(rs.width) * static_cast<size_t>(rs.height);
-  if (fb.width != rs.width || fb.height != rs.height || fb.rgba.size() != 4 * n || fb.depth.size() != (rs.passDepth ? n : 0) ||
-      fb.normal.size() != (rs.passNormal ? 3 * n : 0) || fb.albedo.size() != (rs.passAlbedo ? 3 * n : 0) ||
-      fb.id.size() != (rs.passId ? n : 0) || fb.motion.size() != (rs.passMotion ? 2 * n : 0) ||
-      fb.samples.size() != (rs.passSamples ? n : 0))
+  bool fits = fb.width == rs.width && fb.height == rs.height && fb.rgba.size() == 4 * n;
+  for (const PassInfo& info : kPasses)
+    fits &= fb.pass(info.pass).size() == (rs.passes.has(info.pass) ? static_cast<size_t>(info.components) * n : 0);
+  if (!fits)
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
@@ -410,23 +404,10 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
     const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
     const int x1 = std::min(x0 + tile, rs.width), y1 = std::min(y0 + tile, rs.height);
     FrameStats local;
-    PacketLog tileLog;
-    const TraceBlockFn traceBlock = m.kernel.traceBlock;
-    {
-      const ScopedPacketLog keep(m.capture ? &tileLog : nullptr);
-      for (int by = y0; by < y1; by += kBlock)
-        for (int bx = x0; bx < x1; bx += kBlock) traceBlock(m.tracer, fd, bx, by, fb, local);
-    }
+    m.kernel.renderTile(m.tracer, fd, TileRect{x0, y0, x1, y1}, fb, local);
     cameraRays += local.cameraRays;
     shadowRays += local.shadowRays;
     secondaryRays += local.secondaryRays;
-    if (m.capture) {
-      std::lock_guard lock(m.capture->mutex);
-      auto append = [](std::vector<RayPacket>& to, const std::vector<RayPacket>& from) { to.insert(to.end(), from.begin(), from.end()); };
-      append(m.capture->packets.camera, tileLog.camera);
-      append(m.capture->packets.shadow, tileLog.shadow);
-      append(m.capture->packets.secondary, tileLog.secondary);
-    }
   };
   const int tiles = tilesX * tilesY;
   m.arena.execute([&] {
@@ -461,14 +442,14 @@ struct RendererInternals {
 std::unique_ptr<RayLog> captureRays(Renderer& renderer, int frame) {
   auto log = std::make_unique<RayLog>();
   auto& m = RendererInternals::of(renderer);
-  m.capture = log.get();
+  m.accel->setCapture(log.get());
   try {
     renderer.render(frame);
   } catch (...) {
-    m.capture = nullptr;
+    m.accel->setCapture(nullptr);
     throw;
   }
-  m.capture = nullptr;
+  m.accel->setCapture(nullptr);
   return log;
 }
 
@@ -498,9 +479,9 @@ double replayRays(Renderer& renderer, int frame, const RayLog& log, std::uint64_
         count += n;
       });
     };
-    cast(log.packets.camera, false, true);
-    cast(log.packets.shadow, true, false);
-    cast(log.packets.secondary, false, false);
+    cast(log.camera, false, true);
+    cast(log.shadow, true, false);
+    cast(log.secondary, false, false);
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (rays) *rays = count;

@@ -1,4 +1,4 @@
-// Runtime choice of the shading kernels' instruction set. packet_tracer.cpp is built
+// Runtime choice of the kernels' instruction set. The kernels (kernels.h) are built
 // once for baseline x86-64 and, where the compiler can, for x86-64-v3 (AVX2) and
 // x86-64-v4 (AVX-512); the 16-lane loops run 4, 8 or 16 lanes per instruction. No build
 // uses fused multiply-adds or reassociation, so all of them give the same bits.
@@ -16,7 +16,7 @@ namespace {
 
 struct KernelBuild {
   const char* isa;
-  TraceBlockFn traceBlock;
+  RenderTileFn renderTile;
   bool (*runsHere)();
 };
 
@@ -30,12 +30,12 @@ bool hasX86v4() { return cpuFeatures().x86_64_v4; }
 
 // Narrowest first.
 const KernelBuild kBuilds[] = {
-    {"baseline", kernel_baseline::traceBlock, always},
+    {"baseline", kernel_baseline::renderTile, always},
 #if defined(SPINDLE_HAVE_KERNEL_AVX2)
-    {"avx2", kernel_avx2::traceBlock, hasX86v3},
+    {"avx2", kernel_avx2::renderTile, hasX86v3},
 #endif
 #if defined(SPINDLE_HAVE_KERNEL_AVX512)
-    {"avx512", kernel_avx512::traceBlock, hasX86v4},
+    {"avx512", kernel_avx512::renderTile, hasX86v4},
 #endif
 };
 
@@ -58,7 +58,7 @@ ShadingKernel selectShadingKernel(const std::string& isa) {
   }
   if (!chosen)
     throw RenderError("shading ISA '" + isa + "' is not available on this CPU or in this build (available: auto, " + known + ")");
-  return {chosen->isa, chosen->traceBlock};
+  return {chosen->isa, chosen->renderTile};
 }
 
 }  // namespace spindle

@@ -1,14 +1,14 @@
 #pragma once
-// Which build of the shading kernels (packet_tracer.cpp) this CPU runs.
+// Which build of Spindle's kernels (kernels.h) this CPU runs.
 #include <string>
 
-#include "trace/packet_tracer.h"
+#include "trace/kernels.h"
 
 namespace spindle {
 
 struct ShadingKernel {
   std::string isa;  // "baseline", "avx2" or "avx512"
-  TraceBlockFn traceBlock = nullptr;
+  RenderTileFn renderTile = nullptr;
 };
 
 /// The kernel for `isa`: a name from supportedShadingIsas(), or "auto" for the widest

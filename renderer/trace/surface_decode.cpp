@@ -36,11 +36,6 @@ struct Mat3 {
   objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
 }
 
-/// M · (x, y, z, 1).
-inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
-  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
-}
-
 /// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
 /// roundss), in 32-bit lanes so that it vectorises. Beyond ±2^30 floats are even
 /// integers, so the clamp changes no result and keeps the conversion in range; a NaN
@@ -55,109 +50,121 @@ inline int floorParity(float x) {
 }  // namespace
 
 void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
-  // 1. Gather, lane by lane, the interpolated shading normal in object space; note the
-  //    distinct instances hit (a packet covers 4x4 pixels: usually one or two).
-  alignas(64) float nox[N], noy[N], noz[N];
-  alignas(64) std::int32_t instOf[N];  // the instance hit, or -1
+  DecodeLanes d;
+  const int distinctCount = gatherNormals(rays, hits, d);
+  objectLanes(rays, hits, distinctCount, d);
+  // The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
+  alignas(64) std::int32_t mat[N];
+  if (distinctCount > 0) surfaceLanes<true>(rays, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  else surfaceLanes<false>(rays, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  materialLanes(rays, mat, sp);
+}
+
+int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& d) const {
+  // Lane by lane, the interpolated shading normal in object space; note the
+  // distinct instances hit (a packet covers 4x4 pixels: usually one or two).
   std::int32_t anyObject = 0;
   for (int i = 0; i < N; ++i) {
     const unsigned inst = hits.instance[i];
     const std::int32_t obj = (rays.valid[i] != 0) & (inst != kNoHit);
-    instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
-    nox[i] = noy[i] = 0, noz[i] = 1;
+    d.instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
+    d.nox[i] = d.noy[i] = 0, d.noz[i] = 1;
     anyObject |= obj;
   }
-  int distinct[N], distinctCount = 0;
+  int distinctCount = 0;
   for (int i = 0; anyObject && i < N; ++i) {  // (none in a packet of ground and sky)
-    if (instOf[i] < 0) continue;
+    if (d.instOf[i] < 0) continue;
     const unsigned inst = hits.instance[i];
     const TriangleMesh& mesh = *f_.instances[inst].mesh;
     const glm::uvec3 ni = mesh.normalIndices[hits.prim[i]];
     const glm::vec3 &a = mesh.normals[ni.x], &b = mesh.normals[ni.y], &c = mesh.normals[ni.z];
     const float u = hits.u[i], v = hits.v[i], w = 1 - u - v;
-    nox[i] = w * a.x + u * b.x + v * c.x;
-    noy[i] = w * a.y + u * b.y + v * c.y;
-    noz[i] = w * a.z + u * b.z + v * c.z;
-    if (distinctCount == 0 || distinct[distinctCount - 1] != instOf[i]) {
+    d.nox[i] = w * a.x + u * b.x + v * c.x;
+    d.noy[i] = w * a.y + u * b.y + v * c.y;
+    d.noz[i] = w * a.z + u * b.z + v * c.z;
+    if (distinctCount == 0 || d.distinct[distinctCount - 1] != d.instOf[i]) {
       bool seen = false;
-      for (int k = 0; k < distinctCount; ++k) seen |= distinct[k] == instOf[i];
-      if (!seen) distinct[distinctCount++] = instOf[i];
+      for (int k = 0; k < distinctCount; ++k) seen |= d.distinct[k] == d.instOf[i];
+      if (!seen) d.distinct[distinctCount++] = d.instOf[i];
     }
   }
+  return distinctCount;
+}
 
-  // 2. Per distinct instance, over all lanes with selects: object-space normals to world
-  //    space (glm's mat3 * vec3, operation for operation), the material and the id.
-  alignas(64) float gw[3][N], nw[3][N], objId[N];
-  alignas(64) std::int32_t objMat[N];
-  for (int i = 0; i < N; ++i) objId[i] = 0, objMat[i] = 0;
+void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& d) const {
+  // Per distinct instance, over all lanes with selects: object-space normals to world
+  // space (glm's mat3 * vec3, operation for operation), the material and the id.
+  for (int i = 0; i < N; ++i) d.objId[i] = 0, d.objMat[i] = 0;
   if (distinctCount > 0)  // (the normals are read only when the packet has objects)
-    for (int i = 0; i < N; ++i) gw[0][i] = gw[1][i] = nw[0][i] = nw[1][i] = 0, gw[2][i] = nw[2][i] = 1;
+    for (int i = 0; i < N; ++i) d.gw[0][i] = d.gw[1][i] = d.nw[0][i] = d.nw[1][i] = 0, d.gw[2][i] = d.nw[2][i] = 1;
   for (int k = 0; k < distinctCount; ++k) {
-    const FrameInstance& fi = f_.instances[static_cast<size_t>(distinct[k])];
+    const FrameInstance& fi = f_.instances[static_cast<size_t>(d.distinct[k])];
     const glm::mat3& M = fi.normalFromObject;
     const Mat3 M3 = {{{M[0][0], M[0][1], M[0][2]}, {M[1][0], M[1][1], M[1][2]}, {M[2][0], M[2][1], M[2][2]}}};
-    const std::int32_t id = distinct[k], material = fi.material;
+    const std::int32_t id = d.distinct[k], material = fi.material;
     const float objectId = fi.id;
     if (fi.motion >= 0) {
-      // Moving in the shutter: each lane's normals at its ray's time, through the normal
-      // matrix R(q(t)) · S(t)⁻¹ interpolated as Embree interpolates the transform (SLERP on
-      // the short arc, linear scale). Each lane finds its step; then per step (usually
-      // one), over all lanes with selects.
-      const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
-      const int n = static_cast<int>(motion.steps.size()) - 1;
-      const float t0 = motion.start, span = motion.end - motion.start, fn = static_cast<float>(n);
-      alignas(64) float fr[N], wa[N], wb[N];
-      alignas(64) std::int32_t stepOf[N];  // -1: not this instance's lane
-      for (int i = 0; i < N; ++i) {
-        float x = (rays.time[i] - t0) / span * fn;
-        x = x > 0 ? (x < fn ? x : fn) : 0.0f;  // (a NaN gives 0)
-        const std::int32_t k = std::min(static_cast<std::int32_t>(x), n - 1);
-        fr[i] = x - static_cast<float>(k);
-        wa[i] = 1 - fr[i], wb[i] = fr[i];  // the SLERP's weights on an arc short enough to be linear
-        stepOf[i] = instOf[i] == id ? k : -1;
-      }
-      for (int k = 0; k < n; ++k) {
-        std::int32_t here = 0;
-        for (int i = 0; i < N; ++i) here |= stepOf[i] == k;
-        if (!here) continue;
-        const MotionStep& a = motion.steps[static_cast<size_t>(k)];
-        const MotionStep& b = motion.steps[static_cast<size_t>(k + 1)];
-        const SlerpArc& arc = motion.arcs[static_cast<size_t>(k)];  // its angle once per frame (slerpArc)
-        if (!arc.linear)  // libm's sin, lane by lane: a vector sin would round otherwise
-          for (int i = 0; i < N; ++i)
-            if (stepOf[i] == k)
-              wa[i] = std::sin((1 - fr[i]) * arc.theta) / arc.sinTheta, wb[i] = std::sin(fr[i] * arc.theta) / arc.sinTheta;
-        const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
-        const float b0 = arc.to.w, b1 = arc.to.x, b2 = arc.to.y, b3 = arc.to.z;
-        const float asx = a.scale.x, asy = a.scale.y, asz = a.scale.z;
-        const float dsx = b.scale.x - a.scale.x, dsy = b.scale.y - a.scale.y, dsz = b.scale.z - a.scale.z;
-        for (int i = 0; i < N; ++i) {
-          const float f = fr[i], ua = wa[i], ub = wb[i];
-          float qw = a0 * ua + b0 * ub, qx = a1 * ua + b1 * ub, qy = a2 * ua + b2 * ub, qz = a3 * ua + b3 * ub;
-          const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-          qw *= len, qx *= len, qy *= len, qz *= len;
-          const float sx = asx + dsx * f, sy = asy + dsy * f, sz = asz + dsz * f;
-          // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
-          const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
-          const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
-          const Mat3 R = {{{(1 - 2 * (yy + zz)) / sx, 2 * (xy + wz) / sx, 2 * (xz - wy) / sx},
-                           {2 * (xy - wz) / sy, (1 - 2 * (xx + zz)) / sy, 2 * (yz + wx) / sy},
-                           {2 * (xz + wy) / sz, 2 * (yz - wx) / sz, (1 - 2 * (xx + yy)) / sz}}};
-          takeLane(i, stepOf[i] == k, R, hits, nox, noy, noz, gw, nw, objId, objMat, objectId, material);
-        }
-      }
+      movingLanes(rays, hits, fi, id, d);
       continue;
     }
-    for (int i = 0; i < N; ++i) takeLane(i, instOf[i] == id, M3, hits, nox, noy, noz, gw, nw, objId, objMat, objectId, material);
+    for (int i = 0; i < N; ++i) takeLane(i, d.instOf[i] == id, M3, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, objectId, material);
   }
+}
 
-  // 2. The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
-  alignas(64) std::int32_t mat[N];
-  if (distinctCount > 0) surfaceLanes<true>(rays, gw, nw, instOf, objMat, objId, sp, mat);
-  else surfaceLanes<false>(rays, gw, nw, instOf, objMat, objId, sp, mat);
+void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id,
+                                 DecodeLanes& d) const {
+  // Moving in the shutter: each lane's normals at its ray's time, through the normal
+  // matrix R(q(t)) · S(t)⁻¹ interpolated as Embree interpolates the transform (SLERP on
+  // the short arc, linear scale). Each lane finds its step; then per step (usually
+  // one), over all lanes with selects.
+  const MovingInstance& motion = f_.motions[static_cast<size_t>(fi.motion)];
+  const int n = static_cast<int>(motion.steps.size()) - 1;
+  const float t0 = motion.start, span = motion.end - motion.start, fn = static_cast<float>(n);
+  alignas(64) float fr[N], wa[N], wb[N];
+  alignas(64) std::int32_t stepOf[N];  // -1: not this instance's lane
+  for (int i = 0; i < N; ++i) {
+    float x = (rays.time[i] - t0) / span * fn;
+    x = x > 0 ? (x < fn ? x : fn) : 0.0f;  // (a NaN gives 0)
+    const std::int32_t k = std::min(static_cast<std::int32_t>(x), n - 1);
+    fr[i] = x - static_cast<float>(k);
+    wa[i] = 1 - fr[i], wb[i] = fr[i];  // the SLERP's weights on an arc short enough to be linear
+    stepOf[i] = d.instOf[i] == id ? k : -1;
+  }
+  for (int k = 0; k < n; ++k) {
+    std::int32_t here = 0;
+    for (int i = 0; i < N; ++i) here |= stepOf[i] == k;
+    if (!here) continue;
+    const MotionStep& a = motion.steps[static_cast<size_t>(k)];
+    const MotionStep& b = motion.steps[static_cast<size_t>(k + 1)];
+    const SlerpArc& arc = motion.arcs[static_cast<size_t>(k)];  // its angle once per frame (slerpArc)
+    if (!arc.linear)  // libm's sin, lane by lane: a vector sin would round otherwise
+      for (int i = 0; i < N; ++i)
+        if (stepOf[i] == k)
+          wa[i] = std::sin((1 - fr[i]) * arc.theta) / arc.sinTheta, wb[i] = std::sin(fr[i] * arc.theta) / arc.sinTheta;
+    const float a0 = a.rotation.w, a1 = a.rotation.x, a2 = a.rotation.y, a3 = a.rotation.z;
+    const float b0 = arc.to.w, b1 = arc.to.x, b2 = arc.to.y, b3 = arc.to.z;
+    const float asx = a.scale.x, asy = a.scale.y, asz = a.scale.z;
+    const float dsx = b.scale.x - a.scale.x, dsy = b.scale.y - a.scale.y, dsz = b.scale.z - a.scale.z;
+    for (int i = 0; i < N; ++i) {
+      const float f = fr[i], ua = wa[i], ub = wb[i];
+      float qw = a0 * ua + b0 * ub, qx = a1 * ua + b1 * ub, qy = a2 * ua + b2 * ub, qz = a3 * ua + b3 * ub;
+      const float len = 1.0f / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+      qw *= len, qx *= len, qy *= len, qz *= len;
+      const float sx = asx + dsx * f, sy = asy + dsy * f, sz = asz + dsz * f;
+      // The rotation matrix of q (glm's mat3_cast), its columns divided by the scale.
+      const float xx = qx * qx, yy = qy * qy, zz = qz * qz, xz = qx * qz, xy = qx * qy, yz = qy * qz;
+      const float wx = qw * qx, wy = qw * qy, wz = qw * qz;
+      const Mat3 R = {{{(1 - 2 * (yy + zz)) / sx, 2 * (xy + wz) / sx, 2 * (xz - wy) / sx},
+                       {2 * (xy - wz) / sy, (1 - 2 * (xx + zz)) / sy, 2 * (yz + wx) / sy},
+                       {2 * (xz + wy) / sz, 2 * (yz - wx) / sz, (1 - 2 * (xx + yy)) / sz}}};
+      takeLane(i, stepOf[i] == k, R, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, fi.id, fi.material);
+    }
+  }
+}
 
-  // 3. The materials' parameters: per distinct material of the packet (usually one or
-  //    two), over all lanes with selects; lane by lane past the first 64 materials.
+void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& sp) const {
+  // Per distinct material of the packet (usually one or two), over all lanes with
+  // selects; lane by lane past the first 64 materials.
   std::int32_t hitBits = 0, missBits = 0;
   for (int i = 0; i < N; ++i) hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
   bool anySpecular = false, anyReflective = false;
@@ -218,28 +225,6 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0, sp.anySpecular = anySpecular, sp.anyReflective = anyReflective;
 }
 
-/// Where lane i's surface point is on screen at this frame's time and at the next
-/// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
-void SurfaceDecoder::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
-  float now[4] = {sp.px[i], sp.py[i], sp.pz[i], 1}, next[4] = {now[0], now[1], now[2], 1};  // the ground stays put
-  if (sp.id[i] != 0) {
-    // The hit on the object's own mesh, carried by its transforms at both frames.
-    const FrameInstance& fi = f_.instances[hits.instance[i]];
-    const glm::uvec3 t = fi.mesh->triangles[hits.prim[i]];
-    const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
-    const glm::vec3 &p0 = fi.mesh->positions[t.x], &p1 = fi.mesh->positions[t.y], &p2 = fi.mesh->positions[t.z];
-    const float px = bw * p0.x + bu * p1.x + bv * p2.x, py = bw * p0.y + bu * p1.y + bv * p2.y, pz = bw * p0.z + bu * p1.z + bv * p2.z;
-    transformPoint(f_.objectNow[static_cast<size_t>(fi.object)], px, py, pz, now);
-    transformPoint(f_.objectNext[static_cast<size_t>(fi.object)], px, py, pz, next);
-  }
-  float a[4], b[4];
-  transformPoint(f_.ndcNow, now[0], now[1], now[2], a);
-  transformPoint(f_.ndcNext, next[0], next[1], next[2], b);
-  const bool ok = a[3] > 0 && b[3] > 0;
-  u = ok ? (b[0] / b[3] - a[0] / a[3]) * static_cast<float>(s_.width) : 0.0f;
-  v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
-}
-
 template <bool kObjects>
 void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N],
                                const std::int32_t instOf[N], const std::int32_t objMat[N], const float objId[N],
@@ -292,24 +277,6 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const float gw[3][N], c
     sp.time[i] = rays.time[i];
     sp.id[i] = ground ? 0.0f : objId[i];
     mat[i] = hit ? material : 0;
-  }
-}
-
-void SurfaceDecoder::accumulateFirst(const HitPacket& hits, const SurfacePacket& sp, PixelSums& first) const {
-  if (!s_.aovs) {  // the coverage alone, in a loop that vectorises
-    for (int i = 0; i < N; ++i) first.coverage[i] += sp.hit[i] ? 1.0f : 0.0f;
-    return;
-  }
-  for (int i = 0; i < N; ++i) {
-    if (!sp.hit[i]) continue;
-    first.coverage[i] += 1;
-    if (!s_.aovs) continue;
-    first.nx[i] += sp.nx[i], first.ny[i] += sp.ny[i], first.nz[i] += sp.nz[i];
-    first.ar[i] += sp.ar[i], first.ag[i] += sp.ag[i], first.ab[i] += sp.ab[i];
-    const float z = sp.t[i] * -(sp.wx[i] * f_.camForward.x + sp.wy[i] * f_.camForward.y + sp.wz[i] * f_.camForward.z);
-    if (!(z < first.depth[i])) continue;
-    first.depth[i] = z, first.id[i] = sp.id[i];
-    if (s_.motionPass) screenMotion(hits, sp, i, first.mu[i], first.mv[i]);
   }
 }
 

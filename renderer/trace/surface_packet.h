@@ -1,24 +1,18 @@
 #pragma once
 // What a packet of rays hit, decoded for shading: positions, normals facing the ray,
-// materials, one lane per ray. Shared by the integrators (packet_tracer.cpp for `direct`,
-// path_tracer.cpp for `path`), which are compiled once per instruction set, each build in
-// its own namespace (CMakeLists.txt); so is this code (surface_decode.cpp).
-#include <bit>
+// materials, one lane per ray. Shared by the integrators (direct_integrator.cpp,
+// path_integrator.cpp), which are compiled once per instruction set, each build in its
+// own namespace (CMakeLists.txt); so is this code (surface_decode.cpp).
 #include <cmath>
 #include <cstdint>
-#include <limits>
 
-#include "trace/packet_tracer.h"
-
-#ifndef SPINDLE_KERNEL_NS
-#define SPINDLE_KERNEL_NS kernel_baseline
-#endif
+#include "trace/frame_data.h"
+#include "trace/lane_math.h"
+#include "trace/ray_packet.h"
+#include "trace/tracer_scene.h"
+#include "spindle/trace/renderer.h"
 
 namespace spindle::SPINDLE_KERNEL_NS {
-
-constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr float kInvPi = 0.318309886183790671f;
-constexpr int N = kPacketSize;
 
 /// The surfaces a packet hit, one lane per ray, normals facing the incoming ray.
 struct alignas(64) SurfacePacket {
@@ -39,16 +33,6 @@ struct alignas(64) SurfacePacket {
   bool anyHit, anyMiss, anySpecular, anyReflective;
 };
 
-/// Per-lane sums over the samples of a pixel.
-struct alignas(64) PixelSums {
-  float r[N] = {}, g[N] = {}, b[N] = {}, coverage[N] = {};
-  float nx[N] = {}, ny[N] = {}, nz[N] = {}, ar[N] = {}, ag[N] = {}, ab[N] = {};
-  float depth[N], id[N] = {};
-  float mu[N] = {}, mv[N] = {};  // the motion pass, of the nearest hit
-};
-
-inline bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
-
 inline int activeLanes(const RayPacket& p) {
   int n = 0;
   for (int i = 0; i < N; ++i) n += p.valid[i] != 0;
@@ -67,13 +51,6 @@ inline float halfVectorCosine(float nx, float ny, float nz, float hx, float hy, 
 inline bool groundBetween(bool ground, float height, float oz, float wiz, float tfar) {
   const float tg = (height - oz) / wiz;
   return ground & (tg > 0) & (tg < tfar);
-}
-
-/// c ? a : b by bit masks: GCC turns some float selects (two on one condition) into
-/// branches, which keep a lane loop from vectorising; this form stays a select.
-SPINDLE_PACKET_INLINE float selectF(bool c, float a, float b) {
-  const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
-  return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
 }
 
 /// Fills lane i of a packet of rays from lane i's surface along (dx, dy, dz) as far as
@@ -128,11 +105,26 @@ class SurfaceDecoder {
  public:
   SurfaceDecoder(const TracerScene& s, const FrameData& f) : s_(s), f_(f) {}
   void decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const;
-  /// The camera hit's coverage and, when asked for, its AOVs.
-  void accumulateFirst(const HitPacket& hits, const SurfacePacket& sp, PixelSums& first) const;
 
  private:
-  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
+  /// What the steps of decode() hand on: per lane, the instance hit (or -1), its shading
+  /// normal in object space, its normals in world space, its id and material; the
+  /// distinct instances of the packet.
+  struct DecodeLanes {
+    alignas(64) float nox[N], noy[N], noz[N];
+    alignas(64) std::int32_t instOf[N];
+    alignas(64) float gw[3][N], nw[3][N], objId[N];
+    alignas(64) std::int32_t objMat[N];
+    int distinct[N];
+  };
+  /// The interpolated object-space normals; returns the number of distinct instances.
+  int gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& d) const;
+  /// The objects' normals in world space, ids and materials, instance by instance.
+  void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& d) const;
+  /// objectLanes for an instance that moves in the shutter: at each lane's time.
+  void movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id, DecodeLanes& d) const;
+  /// The materials' parameters, and the packet's flags.
+  void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& sp) const;
   template <bool kObjects>
   void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
                     const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;

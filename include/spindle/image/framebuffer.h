@@ -1,23 +1,21 @@
 #pragma once
 /// The pixels of one rendered frame, linear light, rows top to bottom.
+#include <array>
+
 #include "spindle/image/pixel_plane.h"
+#include "spindle/scene/passes.h"
 
 namespace spindle {
 
 struct Framebuffer {
   int width = 0, height = 0;
-  PixelPlane rgba;    ///< 4 per pixel: RGB as the camera saw it (sky included), A = coverage by geometry
-  PixelPlane depth;   ///< 1 per pixel, camera-space distance of the nearest hit (+inf: none); empty unless asked
-  PixelPlane normal;  ///< 3 per pixel, mean world-space shading normal of the hits; empty unless asked
-  PixelPlane albedo;  ///< 3 per pixel, mean surface albedo (0 for sky); empty unless asked
-  PixelPlane id;      ///< 1 per pixel: object index + 1 of the nearest hit, 0 for ground and sky; empty unless asked
-  /// 2 per pixel (u, v): the screen-space motion, in pixels (+u right, +v up), of the
-  /// nearest hit's surface point from this frame's time to the next frame's; 0 for the
-  /// sky; empty unless asked.
-  PixelPlane motion;
-  /// 1 per pixel: the samples it took (render.noise_threshold stops pixels early); empty unless asked.
-  PixelPlane samples;
+  PixelPlane rgba;  ///< 4 per pixel: RGB as the camera saw it (sky included), A = coverage by geometry
+  /// One plane per pass (passes.h: its components per pixel, interleaved); empty unless
+  /// the scene asks for that pass.
+  std::array<PixelPlane, kPassCount> passes;
 
+  PixelPlane& pass(Pass p) { return passes[static_cast<size_t>(p)]; }
+  const PixelPlane& pass(Pass p) const { return passes[static_cast<size_t>(p)]; }
   size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
 };
 

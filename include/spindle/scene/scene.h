@@ -11,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "spindle/error.h"
+#include "spindle/scene/passes.h"
 #include "spindle/scene/rotation.h"
 
 namespace spindle {
@@ -183,7 +184,7 @@ struct RenderSettings {
   /// render.clamp, under `path`: a sample's light from the second bounce on is scaled
   /// down so that its largest channel is at most this (Cycles' "clamp indirect"); 0: off.
   double clamp = 0;
-  bool passDepth = false, passNormal = false, passAlbedo = false, passId = false, passMotion = false, passSamples = false;
+  PassSet passes;  ///< render.passes: the extra channels (passes.h)
   /// render.noise_threshold: adaptive sampling, a pixel stops once its error estimate is
   /// under this (Cycles' convention); 0: every pixel takes `samples`.
   double noiseThreshold = 0;

@@ -43,13 +43,14 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     if (r.minSamples > r.samples) fail(*m, "render min_samples: " + std::to_string(r.minSamples) + " is more than samples (" + std::to_string(r.samples) + ")");
   }
   if (const YamlNode* p = find(n, "passes")) {
-    if (!p->isSequence()) fail(*p, "render passes: expected a list of depth, normal, albedo, id, motion, samples");
-    for (const auto& item : p->items) {
-      const int which =
-          choice<int>(*item, "render passes", {{"depth", 0}, {"normal", 1}, {"albedo", 2}, {"id", 3}, {"motion", 4}, {"samples", 5}});
-      (which == 0 ? r.passDepth : which == 1 ? r.passNormal : which == 2 ? r.passAlbedo : which == 3 ? r.passId : which == 4 ? r.passMotion
-                                                                                                              : r.passSamples) = true;
+    std::vector<std::pair<std::string_view, Pass>> names;
+    std::string list;
+    for (const PassInfo& info : kPasses) {
+      names.emplace_back(info.key, info.pass);
+      list += (list.empty() ? "" : ", ") + std::string(info.key);
     }
+    if (!p->isSequence()) fail(*p, "render passes: expected a list of " + list);
+    for (const auto& item : p->items) r.passes.add(choice<Pass>(*item, "render passes", names));
   }
   if (const YamlNode* m = find(n, "motion_blur")) {
     map(*m, "render motion_blur", {"shutter", "position"});

@@ -1,4 +1,7 @@
-// render.integrator: path (path_tracer.h). Per vertex of a path: the light it reached
+// render.integrator: path (integrator.h). Unidirectional path tracing: the lanes of a
+// packet bounce together, one packet per bounce (a wavefront of 16 paths), with
+// next-event estimation, multiple importance sampling against the BSDF, and Russian
+// roulette. Per vertex of a path: the light it reached
 // (area lights, the sky, emitting surfaces; weighted by MIS against light sampling), light
 // samples (each area light, the emitters, and one of the point and directional lights and
 // the sky: pickedLight; weighted against BSDF sampling), then one BSDF sample to go on.
@@ -10,14 +13,14 @@
 // reproduces exactly: f·cosθi = D(h) / (4 wo·h). Its albedo is the chance that the
 // mirrored direction stays above the surface (the table in scenes/README.md), so no
 // material reflects more than it receives.
-#include "trace/path_tracer.h"
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 
+#include "trace/integrator.h"
 #include "trace/sampling.h"
+#include "trace/surface_packet.h"
 
 namespace spindle::SPINDLE_KERNEL_NS {
 
@@ -237,8 +240,47 @@ inline std::uint64_t padSeed(std::uint64_t key, std::uint64_t tag, int depth, st
 
 }  // namespace
 
+class PathIntegrator final : public Integrator {
+ public:
+  PathIntegrator(const TracerScene& s, const FrameData& f, FrameStats& stats);
+
+  void traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels, float radiance[3][N],
+                   FilmBlock& film) override;
+
+ private:
+  struct Paths;
+  void emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const;
+  void lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]);
+  struct LightLanes;
+  void pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const;
+  /// What pickedLight's steps hand on, per lane: the sky's halves as the lane sees them,
+  /// the side of the ground, the estimates' total and the sky's, the pad, the pick.
+  struct Pick {
+    alignas(64) float up[N], low[N], estSky[N], total[N], u[3][N], picked[N];
+    std::int32_t side[N], chosen[N];
+  };
+  void skyEstimate(const SurfacePacket& sp, Pick& k) const;
+  void lightEstimate(const SurfacePacket& sp, const Light& l, float out[N]) const;
+  void pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, Pick& k) const;
+  void skySample(const Pick& k, LightLanes& out) const;
+  void pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& out) const;
+  bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
+  template <class SampleLane>
+  void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
+  float envPdf(float dz, int side) const;
+  void envHalves(int side, float& up, float& low) const;
+
+  const TracerScene& s_;
+  const FrameData& f_;
+  FrameStats& stats_;
+  SurfaceDecoder decoder_;
+  // The sky as a light: its luminance is a + c·z above the horizon and a below.
+  float envA_ = 0, envC_ = 0;
+};
+
+
 /// Each lane's path so far, and the tangent frame of its current vertex.
-struct PathTracer::Paths {
+struct PathIntegrator::Paths {
   float T[3][N];           // throughput: what the light reaching the current vertex is worth
   std::int32_t alive[N];   // 0 or 1
   float pdf[N];            // the BSDF density of the direction that reached here (0: camera or mirror)
@@ -258,12 +300,12 @@ struct LightLane {
 };
 
 /// A packet's light samples, one per lane, as LightLane's fields.
-struct PathTracer::LightLanes {
+struct PathIntegrator::LightLanes {
   alignas(64) float wx[N], wy[N], wz[N], tfar[N], Li[3][N], pl[N];
   std::int32_t ok[N];
 };
 
-PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), f_(f), stats_(stats), decoder_(s, f) {
+PathIntegrator::PathIntegrator(const TracerScene& s, const FrameData& f, FrameStats& stats) : s_(s), f_(f), stats_(stats), decoder_(s, f) {
   const glm::vec3 &top = s.background.top, &bottom = s.background.bottom;
   envA_ = (bottom.x + bottom.y + bottom.z) * (1.0f / 3);
   envC_ = (top.x + top.y + top.z) * (1.0f / 3) - envA_;
@@ -271,7 +313,7 @@ PathTracer::PathTracer(const TracerScene& s, const FrameData& f, FrameStats& sta
 
 /// The sky's luminance integrated over its upper and lower halves (over 2π), as far as
 /// a point on `side` of the ground sees them.
-SPINDLE_LANE void PathTracer::envHalves(int side, float& up, float& low) const {
+SPINDLE_LANE void PathIntegrator::envHalves(int side, float& up, float& low) const {
   up = selectF(side == kBelow, 0.0f, envA_ + 0.5f * envC_);
   low = selectF(side == kAbove, 0.0f, envA_);
 }
@@ -279,7 +321,7 @@ SPINDLE_LANE void PathTracer::envHalves(int side, float& up, float& low) const {
 /// The density with which light sampling picks a sky direction of height dz from a
 /// point on `side` of the ground: proportional to the sky's luminance over the half
 /// (or the whole) it can see. 0: the sky is not light-sampled there (black).
-SPINDLE_LANE float PathTracer::envPdf(float dz, int side) const {
+SPINDLE_LANE float PathIntegrator::envPdf(float dz, int side) const {
   float up, low;
   envHalves(side, up, low);
   const float total = up + low;
@@ -288,14 +330,14 @@ SPINDLE_LANE float PathTracer::envPdf(float dz, int side) const {
   return selectF((total > 0) & !hidden, y / (kTwoPi * total), 0.0f);
 }
 
-void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::uint64_t pixelKey[N], float radiance[3][N],
-                       PixelSums& first) {
+void PathIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels, float radiance[3][N],
+                                 FilmBlock& film) {
   Paths p;
   for (int i = 0; i < N; ++i) {
     p.T[0][i] = p.T[1][i] = p.T[2][i] = 1;
     p.alive[i] = camera.ray.valid[i] != 0;
     p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1;
-    p.key[i] = pixelKey[i];
+    p.key[i] = pixels.key[i];
   }
   RayHitPacket packets[2];
   RayHitPacket* packet = &camera;
@@ -304,7 +346,7 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
     (depth == 0 ? stats_.cameraRays : stats_.secondaryRays) += static_cast<std::uint64_t>(activeLanes(packet->ray));
     SurfacePacket sp;
     decoder_.decode(packet->ray, packet->hit, sp);
-    if (depth == 0) decoder_.accumulateFirst(packet->hit, sp, first);
+    if (depth == 0) film.addCameraHits(packet->hit, sp);
     emitted(packet->ray, sp, depth, p, radiance);
     // The last ray goes out for the light it meets only (max_depth + 1 scattering events).
     if (depth > s_.maxDepth) return;
@@ -324,7 +366,7 @@ void PathTracer::trace(RayHitPacket& camera, std::uint32_t sample, const std::ui
   }
 }
 
-void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const {
+void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int depth, Paths& p, float radiance[3][N]) const {
   // Light from the second bounce on is "indirect", what render.clamp caps.
   const bool indirect = depth >= 2;
   const float clamp = s_.clamp;
@@ -387,7 +429,7 @@ void PathTracer::emitted(const RayPacket& rays, const SurfacePacket& sp, int dep
 /// weighted T·f·cosθ·Li·w (w: MIS against the BSDF, for n samples of the light), cast,
 /// and added where it reaches the light.
 template <class SampleLane>
-SPINDLE_LANE void PathTracer::nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane,
+SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane,
                            float radiance[3][N]) {
   const bool lightOnly = s_.lightSampling == LightSampling::Light;
   const float clamp = s_.clamp, groundHeight = s_.groundHeight;
@@ -411,7 +453,7 @@ SPINDLE_LANE void PathTracer::nextEvent(const SurfacePacket& sp, const Paths& p,
   addUnblocked(*s_.accel, shadow, contrib, radiance, stats_);
 }
 
-void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]) {
+void PathIntegrator::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]) {
   const LightSampling mode = s_.lightSampling;
   const bool indirect = depth >= 1;
   std::uint32_t seed[N];  // the lanes' pads for one light, folded (sobol::foldSeed)
@@ -483,153 +525,168 @@ void PathTracer::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t 
 /// the part of the sphere the normal faces), and worth 1/q. What has no chance here
 /// gives nothing here; a sky not picked is left to the BSDF's rays, whose MIS weights
 /// count the sky's chance (Paths::skyPick).
-void PathTracer::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const {
-  const std::vector<Light>& lights = s_.lights;
-  const bool skySampled = s_.lightSampling != LightSampling::Bsdf;
-  // The sky as each lane sees it: the ground's side, the halves' mean luminance.
-  alignas(64) float up[N], low[N], estSky[N];
-  std::int32_t side[N];
+void PathIntegrator::pickedLight(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, LightLanes& picks) const {
+  Pick k;
+  skyEstimate(sp, k);
+  pick(sp, depth, sample, p, k);
+  // Each lane's sample of what it picked: the sky's, then each light's where picked.
+  LightLanes out;  // filled here, then copied: writes through `picks` could alias what the loops read
+  skySample(k, out);
+  pickedLightSamples(sp, k, out);
+  // Worth 1/q: the light arriving over q, the density times q.
+  for (int i = 0; i < N; ++i) {
+    const float q = k.picked[i] / k.total[i], invQ = 1 / q;
+    out.ok[i] = out.ok[i] & (k.chosen[i] >= 0) & (q > 0);
+    for (int c = 0; c < 3; ++c) out.Li[c][i] = out.Li[c][i] * invQ;
+    out.pl[i] = out.pl[i] * q;
+  }
+  picks = out;
+}
+
+/// The sky as each lane sees it: the ground's side, the halves' mean luminance, and the
+/// light the lane's surface would reflect from it (the pick's estimate).
+void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& k) const {
   // (sideOf and envHalves, spelt out in the form that vectorises here)
   const bool ground = s_.ground;
   const float groundHeight = s_.groundHeight, upper = envA_ + 0.5f * envC_, lower = envA_;
   for (int i = 0; i < N; ++i) {
     const bool above = ground & (sp.oz[i] > groundHeight), below = ground & !(sp.oz[i] > groundHeight);
     const float a = selectF(below, 0.0f, upper), b = selectF(above, 0.0f, lower);
-    side[i] = static_cast<std::int32_t>(above) * kAbove + static_cast<std::int32_t>(below) * kBelow;
-    up[i] = a, low[i] = b;
+    k.side[i] = static_cast<std::int32_t>(above) * kAbove + static_cast<std::int32_t>(below) * kBelow;
+    k.up[i] = a, k.low[i] = b;
     // Its light reflected: the BSDF's albedo (the glossy lobe's taken as 1) times the
     // irradiance / π of the halves the normal faces.
     const float albedo = (1 - sp.refl[i]) * ((1 - sp.spec[i]) * (sp.ar[i] + sp.ag[i] + sp.ab[i]) * (1.0f / 3) + sp.spec[i]);
-    estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
+    k.estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
-  if (!skySampled)
-    for (int i = 0; i < N; ++i) estSky[i] = 0;
-  // A point or directional light's estimate: the light it reflects, unshadowed (its
-  // contribution, but for the path's throughput). Those of the first kKept lights are
-  // kept for the pick; later ones are computed again there.
+  if (s_.lightSampling == LightSampling::Bsdf)
+    for (int i = 0; i < N; ++i) k.estSky[i] = 0;
+}
+
+/// A point or directional light's estimate at each lane: the light it reflects,
+/// unshadowed (its contribution, but for the path's throughput).
+void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, float out[N]) const {
+  auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
+    const BsdfValue f = evalBsdf(sp, i, wi);
+    return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
+  };
+  if (l.type == LightType::Point) {
+    for (int i = 0; i < N; ++i) {
+      const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+      out[i] = selectF(g.d2 > 0, reflected(i, {g.wix, g.wiy, g.wiz}) * (g.invD * g.invD), 0.0f);
+    }
+  } else {
+    const V3 wi = -1.0f * v3(l.direction);
+    for (int i = 0; i < N; ++i) out[i] = reflected(i, wi);
+  }
+}
+
+/// The pick of each lane: the candidates in one order, the sky (index 0), then the point
+/// and directional lights (1 + their index), each with the chance of its estimate.
+void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, Pick& k) const {
+  const std::vector<Light>& lights = s_.lights;
+  auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
+  // The estimates of the first kKept lights are kept for the pick; later ones are
+  // computed again there.
   constexpr size_t kKept = 4;
   alignas(64) float kept[kKept][N], est[N];
-  auto estimate = [&](const Light& l, float out[N]) {
-    auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
-      const BsdfValue f = evalBsdf(sp, i, wi);
-      return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
-    };
-    if (l.type == LightType::Point) {
-      for (int i = 0; i < N; ++i) {
-        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
-        out[i] = selectF(g.d2 > 0, reflected(i, {g.wix, g.wiy, g.wiz}) * (g.invD * g.invD), 0.0f);
-      }
-    } else {
-      const V3 wi = -1.0f * v3(l.direction);
-      for (int i = 0; i < N; ++i) out[i] = reflected(i, wi);
-    }
-  };
-  auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
-
-  // The candidates in one order: the sky (index 0), then the lights (1 + their index).
-  alignas(64) float total[N];
-  for (int i = 0; i < N; ++i) total[i] = estSky[i];
-  for (size_t k = 0, j = 0; k < lights.size(); ++k)
-    if (delta(lights[k])) {
+  for (int i = 0; i < N; ++i) k.total[i] = k.estSky[i];
+  for (size_t l = 0, j = 0; l < lights.size(); ++l)
+    if (delta(lights[l])) {
       float* out = j < kKept ? kept[j] : est;
-      estimate(lights[k], out);
-      for (int i = 0; i < N; ++i) total[i] += out[i];
+      lightEstimate(sp, lights[l], out);
+      for (int i = 0; i < N; ++i) k.total[i] += out[i];
       ++j;
     }
-  for (int i = 0; i < N; ++i) p.skyPick[i] = selectF(total[i] > 0, estSky[i] / total[i], 0.0f);
+  for (int i = 0; i < N; ++i) p.skyPick[i] = selectF(k.total[i] > 0, k.estSky[i] / k.total[i], 0.0f);
   // One pad per vertex: the pick (dimension 2) and the sky's direction (0 and 1).
-  alignas(64) float u[3][N];
   std::uint32_t seed[N];
   for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadSky, depth));
   for (int i = 0; i < N; ++i) {
     const sobol::Pad pad = sobol::padFolded<3>(sample, seed[i]);
-    u[0][i] = pad.u[0], u[1][i] = pad.u[1], u[2][i] = pad.u[2] * total[i];
+    k.u[0][i] = pad.u[0], k.u[1][i] = pad.u[1], k.u[2][i] = pad.u[2] * k.total[i];
   }
   // The pick: the first candidate whose running sum passes u·total (the last one with an
   // estimate if rounding carries u·total to the total itself). -1: none.
   // (Candidates' indices as floats: selects of one type vectorise.)
-  alignas(64) float acc[N], picked[N], last[N], chosenF[N], lastF[N];
-  auto consider = [&](float k, const float e[N]) {
+  alignas(64) float acc[N], last[N], chosenF[N], lastF[N];
+  auto consider = [&](float index, const float e[N]) {
     for (int i = 0; i < N; ++i) {
       acc[i] += e[i];
-      const bool some = e[i] > 0, take = (chosenF[i] < 0) & some & (u[2][i] < acc[i]);
-      chosenF[i] = selectF(take, k, chosenF[i]), picked[i] = selectF(take, e[i], picked[i]);
-      lastF[i] = selectF(some, k, lastF[i]), last[i] = selectF(some, e[i], last[i]);
+      const bool some = e[i] > 0, take = (chosenF[i] < 0) & some & (k.u[2][i] < acc[i]);
+      chosenF[i] = selectF(take, index, chosenF[i]), k.picked[i] = selectF(take, e[i], k.picked[i]);
+      lastF[i] = selectF(some, index, lastF[i]), last[i] = selectF(some, e[i], last[i]);
     }
   };
-  for (int i = 0; i < N; ++i) acc[i] = 0, picked[i] = 0, last[i] = 0, chosenF[i] = -1, lastF[i] = -1;
-  consider(0, estSky);
-  for (size_t k = 0, j = 0; k < lights.size(); ++k)
-    if (delta(lights[k])) {
-      if (j >= kKept) estimate(lights[k], est);
-      consider(static_cast<float>(k + 1), j < kKept ? kept[j] : est);
+  for (int i = 0; i < N; ++i) acc[i] = 0, k.picked[i] = 0, last[i] = 0, chosenF[i] = -1, lastF[i] = -1;
+  consider(0, k.estSky);
+  for (size_t l = 0, j = 0; l < lights.size(); ++l)
+    if (delta(lights[l])) {
+      if (j >= kKept) lightEstimate(sp, lights[l], est);
+      consider(static_cast<float>(l + 1), j < kKept ? kept[j] : est);
       ++j;
     }
-  std::int32_t chosen[N];
   for (int i = 0; i < N; ++i) {
     const bool none = chosenF[i] < 0;
-    chosen[i] = static_cast<std::int32_t>(selectF(none, lastF[i], chosenF[i]));
-    picked[i] = selectF(none, last[i], picked[i]);
+    k.chosen[i] = static_cast<std::int32_t>(selectF(none, lastF[i], chosenF[i]));
+    k.picked[i] = selectF(none, last[i], k.picked[i]);
   }
+}
 
-  // Each lane's sample of what it picked: the sky's, then each light's where picked.
-  LightLanes out;  // filled here, then copied: writes through `picks` could alias what the loops read
-  float(&wx)[N] = out.wx, (&wy)[N] = out.wy, (&wz)[N] = out.wz, (&tfar)[N] = out.tfar, (&pl)[N] = out.pl;
-  float(&Li)[3][N] = out.Li;
-  std::int32_t(&ok)[N] = out.ok;
+/// A sky direction for every lane, by its luminance over the halves the lane sees.
+void PathIntegrator::skySample(const Pick& k, LightLanes& out) const {
   for (int i = 0; i < N; ++i) {
     // Above: z in [0, 1] with density ∝ a + c·z, the inverse of its quadratic CDF in the
     // form that stays exact as c goes to 0. Below: uniform.
-    const float pUp = up[i] / (up[i] + low[i]);
-    const float v = u[0][i] / pUp, K = envA_ + 0.5f * envC_;
+    const float pUp = k.up[i] / (k.up[i] + k.low[i]);
+    const float v = k.u[0][i] / pUp, K = envA_ + 0.5f * envC_;
     const float root = envA_ + std::sqrt(std::max(0.0f, envA_ * envA_ + 2 * envC_ * v * K));
     const float zUp = selectF(root > 0, std::min(1.0f, 2 * v * K / root), 0.0f);
-    const float z = selectF(u[0][i] < pUp, zUp, -(u[0][i] - pUp) / (1 - pUp));
+    const float z = selectF(k.u[0][i] < pUp, zUp, -(k.u[0][i] - pUp) / (1 - pUp));
     const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-    const CosSin phi = cosSin2Pi(u[1][i]);
-    const float pdf = envPdf(z, side[i]);
+    const CosSin phi = cosSin2Pi(k.u[1][i]);
+    const float pdf = envPdf(z, k.side[i]);
     const glm::vec3 L = s_.background.at(z);
-    ok[i] = (up[i] + low[i] > 0) & (pdf > 0);
-    wx[i] = r * phi.c, wy[i] = r * phi.s, wz[i] = z, tfar[i] = 1e30f;
-    Li[0][i] = L.x / pdf, Li[1][i] = L.y / pdf, Li[2][i] = L.z / pdf, pl[i] = pdf;
+    out.ok[i] = (k.up[i] + k.low[i] > 0) & (pdf > 0);
+    out.wx[i] = r * phi.c, out.wy[i] = r * phi.s, out.wz[i] = z, out.tfar[i] = 1e30f;
+    out.Li[0][i] = L.x / pdf, out.Li[1][i] = L.y / pdf, out.Li[2][i] = L.z / pdf, out.pl[i] = pdf;
   }
-  for (size_t k = 0; k < lights.size(); ++k) {
-    const Light& l = lights[k];
-    const std::int32_t kk = static_cast<std::int32_t>(k + 1);
-    if (l.type == LightType::Point) {
+}
+
+/// Where a lane picked a point or directional light: that light's sample in place of the sky's.
+void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& out) const {
+  float(&wx)[N] = out.wx, (&wy)[N] = out.wy, (&wz)[N] = out.wz, (&tfar)[N] = out.tfar, (&pl)[N] = out.pl;
+  float(&Li)[3][N] = out.Li;
+  std::int32_t(&ok)[N] = out.ok;
+  for (size_t l = 0; l < s_.lights.size(); ++l) {
+    const Light& light = s_.lights[l];
+    const std::int32_t index = static_cast<std::int32_t>(l + 1);
+    if (light.type == LightType::Point) {
       for (int i = 0; i < N; ++i) {
-        const bool mine = chosen[i] == kk;
-        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+        const bool mine = k.chosen[i] == index;
+        const PointLightGeometry g = pointLightGeometry(light.position, sp.px[i], sp.py[i], sp.pz[i]);
         const float e = g.invD * g.invD;
         ok[i] = mine ? static_cast<std::int32_t>(g.d2 > 0) : ok[i];
         wx[i] = selectF(mine, g.wix, wx[i]), wy[i] = selectF(mine, g.wiy, wy[i]), wz[i] = selectF(mine, g.wiz, wz[i]);
         tfar[i] = selectF(mine, g.d2 * g.invD * (1 - 1e-4f), tfar[i]), pl[i] = selectF(mine, 0.0f, pl[i]);
-        Li[0][i] = selectF(mine, l.power.x * e, Li[0][i]), Li[1][i] = selectF(mine, l.power.y * e, Li[1][i]);
-        Li[2][i] = selectF(mine, l.power.z * e, Li[2][i]);
+        Li[0][i] = selectF(mine, light.power.x * e, Li[0][i]), Li[1][i] = selectF(mine, light.power.y * e, Li[1][i]);
+        Li[2][i] = selectF(mine, light.power.z * e, Li[2][i]);
       }
-    } else if (l.type == LightType::Directional) {
-      const V3 wi = -1.0f * v3(l.direction);
+    } else if (light.type == LightType::Directional) {
+      const V3 wi = -1.0f * v3(light.direction);
       for (int i = 0; i < N; ++i) {
-        const bool mine = chosen[i] == kk;
+        const bool mine = k.chosen[i] == index;
         ok[i] = mine ? 1 : ok[i];
         wx[i] = selectF(mine, wi.x, wx[i]), wy[i] = selectF(mine, wi.y, wy[i]), wz[i] = selectF(mine, wi.z, wz[i]);
         tfar[i] = selectF(mine, 1e30f, tfar[i]), pl[i] = selectF(mine, 0.0f, pl[i]);
-        Li[0][i] = selectF(mine, l.power.x, Li[0][i]), Li[1][i] = selectF(mine, l.power.y, Li[1][i]);
-        Li[2][i] = selectF(mine, l.power.z, Li[2][i]);
+        Li[0][i] = selectF(mine, light.power.x, Li[0][i]), Li[1][i] = selectF(mine, light.power.y, Li[1][i]);
+        Li[2][i] = selectF(mine, light.power.z, Li[2][i]);
       }
     }
   }
-  // Worth 1/q: the light arriving over q, the density times q.
-  for (int i = 0; i < N; ++i) {
-    const float q = picked[i] / total[i], invQ = 1 / q;
-    ok[i] = ok[i] & (chosen[i] >= 0) & (q > 0);
-    for (int c = 0; c < 3; ++c) Li[c][i] = Li[c][i] * invQ;
-    pl[i] = pl[i] * q;
-  }
-  picks = out;
 }
 
-bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {
+bool PathIntegrator::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {
   std::uint32_t seed[N];
   for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadBsdf, depth));
   // Russian roulette before a path's third vertex and on: it goes on with the chance of
@@ -679,6 +736,10 @@ bool PathTracer::scatter(const SurfacePacket& sp, int depth, std::uint32_t sampl
     any |= goesOn;
   }
   return any != 0;
+}
+
+std::unique_ptr<Integrator> makePathIntegrator(const TracerScene& s, const FrameData& f, FrameStats& stats) {
+  return std::make_unique<PathIntegrator>(s, f, stats);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -1,0 +1,146 @@
+#include "trace/film.h"
+
+#include <algorithm>
+
+// Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
+namespace spindle::SPINDLE_KERNEL_NS {
+
+namespace {
+/// M · (x, y, z, 1).
+inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
+  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
+}
+}  // namespace
+
+FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
+    : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0) {
+  for (int i = 0; i < N; ++i) {
+    nearest_[i] = kInf;
+    taken_[i] = 0;
+    converged_[i] = pixels.pixel[i] < 0;
+  }
+  for (const PassInfo& info : kPasses)
+    for (int k = kPassOffsets[static_cast<size_t>(info.pass)]; k < kPassOffsets[static_cast<size_t>(info.pass) + 1]; ++k)
+      for (int i = 0; i < N; ++i) pass_[k][i] = info.rule == PassRule::Nearest ? info.none : 0.0f;
+}
+
+bool FilmBlock::done() const {
+  if (!adaptive_) return false;
+  bool all = true;
+  for (int i = 0; i < N; ++i) all &= converged_[i];
+  return all;
+}
+
+void FilmBlock::leaveOutDone(RayPacket& camera) const {
+  if (pixels_.anyOutside || adaptive_)
+    for (int i = 0; i < N; ++i)
+      if (converged_[i]) camera.setInactive(i);  // past the right or bottom edge, or done
+}
+
+void FilmBlock::addCameraHits(const HitPacket& hits, const SurfacePacket& sp) {
+  if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
+    for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1.0f : 0.0f;
+    return;
+  }
+  const glm::vec3 forward = f_.camForward;
+  for (int i = 0; i < N; ++i) {
+    if (!sp.hit[i]) continue;
+    coverage_[i] += 1;
+    const float z = sp.t[i] * -(sp.wx[i] * forward.x + sp.wy[i] * forward.y + sp.wz[i] * forward.z);
+    float value[4] = {};
+    for (const PassInfo& info : kPasses) {
+      if (info.rule != PassRule::Mean || !s_.passes.has(info.pass)) continue;
+      produce(info.pass, hits, sp, i, z, value);
+      for (int c = 0; c < info.components; ++c) pass_[kPassOffsets[static_cast<size_t>(info.pass)] + c][i] += value[c];
+    }
+    if (!(z < nearest_[i])) continue;
+    nearest_[i] = z;
+    for (const PassInfo& info : kPasses) {
+      if (info.rule != PassRule::Nearest || !s_.passes.has(info.pass)) continue;
+      produce(info.pass, hits, sp, i, z, value);
+      for (int c = 0; c < info.components; ++c) pass_[kPassOffsets[static_cast<size_t>(info.pass)] + c][i] = value[c];
+    }
+  }
+}
+
+void FilmBlock::produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, int i, float z, float* out) const {
+  switch (p) {
+    case Pass::Depth: out[0] = z; return;
+    case Pass::Normal: out[0] = sp.nx[i], out[1] = sp.ny[i], out[2] = sp.nz[i]; return;
+    case Pass::Albedo: out[0] = sp.ar[i], out[1] = sp.ag[i], out[2] = sp.ab[i]; return;
+    case Pass::Id: out[0] = sp.id[i]; return;
+    case Pass::Motion: screenMotion(hits, sp, i, out[0], out[1]); return;
+    case Pass::Samples: return;  // counted, not produced
+  }
+}
+
+/// Where lane i's surface point is on screen at this frame's time and at the next
+/// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
+void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
+  float now[4] = {sp.px[i], sp.py[i], sp.pz[i], 1}, next[4] = {now[0], now[1], now[2], 1};  // the ground stays put
+  if (sp.id[i] != 0) {
+    // The hit on the object's own mesh, carried by its transforms at both frames.
+    const FrameInstance& fi = f_.instances[hits.instance[i]];
+    const glm::uvec3 t = fi.mesh->triangles[hits.prim[i]];
+    const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
+    const glm::vec3 &p0 = fi.mesh->positions[t.x], &p1 = fi.mesh->positions[t.y], &p2 = fi.mesh->positions[t.z];
+    const float px = bw * p0.x + bu * p1.x + bv * p2.x, py = bw * p0.y + bu * p1.y + bv * p2.y, pz = bw * p0.z + bu * p1.z + bv * p2.z;
+    transformPoint(f_.objectNow[static_cast<size_t>(fi.object)], px, py, pz, now);
+    transformPoint(f_.objectNext[static_cast<size_t>(fi.object)], px, py, pz, next);
+  }
+  float a[4], b[4];
+  transformPoint(f_.ndcNow, now[0], now[1], now[2], a);
+  transformPoint(f_.ndcNext, next[0], next[1], next[2], b);
+  const bool ok = a[3] > 0 && b[3] > 0;
+  u = ok ? (b[0] / b[3] - a[0] / a[3]) * static_cast<float>(s_.width) : 0.0f;
+  v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
+}
+
+void FilmBlock::addSample(int sample, const float radiance[3][N]) {
+  for (int i = 0; i < N; ++i) {
+    r_[i] += radiance[0][i];
+    g_[i] += radiance[1][i];
+    b_[i] += radiance[2][i];
+  }
+  if (!adaptive_) return;
+  // A pixel stops taking samples once its error estimate is under the threshold (Cycles'
+  // estimate: the mean of all samples against twice the mean of the odd ones), checked
+  // every 4 samples from min_samples on.
+  const int n = sample + 1;
+  for (int i = 0; i < N; ++i) {
+    if (converged_[i]) continue;
+    taken_[i] = n;
+    if (sample & 1) oddR_[i] += radiance[0][i], oddG_[i] += radiance[1][i], oddB_[i] += radiance[2][i];
+    if (n < s_.minSamples || n % 4 != 0) continue;
+    const float invN = 1.0f / static_cast<float>(n);
+    const float difference = (std::abs(r_[i] - 2 * oddR_[i]) + std::abs(g_[i] - 2 * oddG_[i]) + std::abs(b_[i] - 2 * oddB_[i])) * invN;
+    const float scale = std::sqrt(std::max(0.0f, r_[i] + g_[i] + b_[i]) * invN);
+    converged_[i] = difference / (0.0001f + scale) < s_.noiseThreshold;
+  }
+}
+
+void FilmBlock::writeTo(Framebuffer& fb) const {
+  for (int i = 0; i < N; ++i) {
+    if (pixels_.pixel[i] < 0) continue;
+    const int samples = adaptive_ ? taken_[i] : s_.samples;
+    const float inv = 1.0f / static_cast<float>(samples);
+    const size_t p = static_cast<size_t>(pixels_.pixel[i]);
+    fb.rgba[4 * p + 0] = r_[i] * inv;
+    fb.rgba[4 * p + 1] = g_[i] * inv;
+    fb.rgba[4 * p + 2] = b_[i] * inv;
+    fb.rgba[4 * p + 3] = s_.transparentFilm ? coverage_[i] * inv : 1.0f;
+    for (const PassInfo& info : kPasses) {
+      PixelPlane& plane = fb.pass(info.pass);
+      if (plane.empty()) continue;
+      const int first = kPassOffsets[static_cast<size_t>(info.pass)];
+      for (int c = 0; c < info.components; ++c) {
+        const float value = info.rule == PassRule::Count  ? static_cast<float>(samples)
+                            : info.rule == PassRule::Mean ? pass_[first + c][i] * inv
+                                                          : pass_[first + c][i];
+        plane[static_cast<size_t>(info.components) * p + static_cast<size_t>(c)] = value;
+      }
+    }
+  }
+}
+
+}  // namespace spindle::SPINDLE_KERNEL_NS

@@ -1,0 +1,58 @@
+#pragma once
+// The film of one 4x4 block: per pixel (one lane each), the sum of its samples' radiance,
+// the coverage and the passes of what its camera rays hit (each by its rule in the passes
+// table, spindle/scene/passes.h), when it may stop taking samples (adaptive sampling),
+// and the write of its pixels into the frame. Compiled once per instruction set, as the
+// integrators are.
+#include <array>
+
+#include "trace/camera_rays.h"
+#include "trace/surface_packet.h"
+
+namespace spindle::SPINDLE_KERNEL_NS {
+
+/// Where each pass's components start in FilmBlock's per-lane values (the table's order).
+constexpr std::array<int, kPassCount + 1> kPassOffsets = [] {
+  std::array<int, kPassCount + 1> offsets{};
+  for (int p = 0; p < kPassCount; ++p) offsets[static_cast<size_t>(p) + 1] = offsets[static_cast<size_t>(p)] + kPasses[static_cast<size_t>(p)].components;
+  return offsets;
+}();
+constexpr int kPassFloats = kPassOffsets[kPassCount];
+
+class FilmBlock {
+ public:
+  FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels);
+
+  /// Whether no pixel of the block takes another sample (adaptive sampling stopped them
+  /// all; never without it).
+  bool done() const;
+  /// Leaves the pixels that take no more samples (or lie past the frame's edge) out of
+  /// the camera's packet.
+  void leaveOutDone(RayPacket& camera) const;
+  /// What the camera rays of a sample hit: their coverage and, when asked for, passes.
+  void addCameraHits(const HitPacket& hits, const SurfacePacket& sp);
+  /// Sample `sample`'s radiance (0 in the lanes that took none); under adaptive sampling,
+  /// which pixels may stop.
+  void addSample(int sample, const float radiance[3][N]);
+  /// The block's pixels: the means of their samples, their passes.
+  void writeTo(Framebuffer& fb) const;
+
+ private:
+  /// Pass `p`'s value at lane i's camera hit (z: its camera depth) into out.
+  void produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, int i, float z, float* out) const;
+  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
+
+  const TracerScene& s_;
+  const FrameData& f_;
+  const PixelBlock& pixels_;
+  const bool adaptive_;
+  alignas(64) float r_[N] = {}, g_[N] = {}, b_[N] = {}, coverage_[N] = {};
+  alignas(64) float nearest_[N];          // the camera depth of the nearest hit so far
+  alignas(64) float pass_[kPassFloats][N];  // per pass component: a sum (Mean) or a value (Nearest)
+  // render.noise_threshold: the samples taken, whether done, the sums of the odd samples.
+  int taken_[N];
+  bool converged_[N];
+  alignas(64) float oddR_[N] = {}, oddG_[N] = {}, oddB_[N] = {};
+};
+
+}  // namespace spindle::SPINDLE_KERNEL_NS

@@ -1,0 +1,42 @@
+#pragma once
+// The scene as the kernels read it, fixed for the life of a Renderer: the accelerator,
+// render-ready materials and lights, the ground, the film's settings and the sample
+// patterns. Made once by the Renderer.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "trace/embree_accel.h"
+#include "trace/shading.h"
+#include "spindle/scene/passes.h"
+#include "spindle/scene/scene.h"
+
+namespace spindle {
+
+/// What the tracer reads; fixed for the life of a Renderer.
+struct TracerScene {
+  const EmbreeAccel* accel = nullptr;
+  std::vector<Material> materials;  // the scene's, then the default
+  std::vector<Light> lights;
+  Background background;
+  glm::vec3 ambient{0};
+  bool ground = false;
+  float groundHeight = 0, checkerSize = 1;
+  int groundMaterial = 0, checkerMaterial = -1;
+  int width = 1, height = 1, samples = 1, maxDepth = 0;
+  std::uint64_t seed = 0;
+  PassSet passes;                       // render.passes
+  bool transparentFilm = false;         // camera rays add no sky; A = coverage (else 1)
+  bool path = false;                    // render.integrator: path (path_integrator.cpp), else direct
+  LightSampling lightSampling = LightSampling::Mis;
+  float clamp = 0;                      // path: the largest channel of an indirect contribution; 0: off
+  float noiseThreshold = 0;             // adaptive sampling (render.noise_threshold); 0: off
+  int minSamples = 0;                   // ... the samples a pixel takes before it may stop
+  bool emissive = false;                // a material emits: hits add its emission
+  bool randomLights = false;            // an area light: shading draws random numbers
+  std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
+  std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel
+};
+
+}  // namespace spindle
