@@ -26,14 +26,16 @@ class CameraRays {
  public:
   CameraRays(const TracerScene& s, const FrameData& f, const PixelBlock& pixels);
   /// The rays of sample `sample` (of the scene's samples), one per lane.
-  void generate(int sample, RayPacket& cam);
+  void generate(int sample, RayPacket& __restrict cam);
 
  private:
-  void shutterTimes(int sample);
-  void cameraAtLaneTimes();
+  // (`this` and the packet are __restrict: the lane loops read one and write the other,
+  // and vectorise only when the compiler knows that they do not overlap.)
+  void shutterTimes(int sample) __restrict;
+  void cameraAtLaneTimes() __restrict;
   template <bool kLaneCamera>
-  void pinholeRays(int sample, RayPacket& cam) const;
-  void thinLens(int sample, RayPacket& cam) const;
+  void pinholeRays(int sample, RayPacket& __restrict cam) const __restrict;
+  void thinLens(int sample, RayPacket& __restrict cam) const __restrict;
   void setLaneCamera(int i, const CameraStep& c);
 
   const TracerScene& s_;

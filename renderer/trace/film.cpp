@@ -37,7 +37,7 @@ void FilmBlock::leaveOutDone(RayPacket& camera) const {
       if (converged_[i]) camera.setInactive(i);  // past the right or bottom edge, or done
 }
 
-void FilmBlock::addCameraHits(const HitPacket& hits, const SurfacePacket& sp) {
+void FilmBlock::addCameraHits(const HitPacket& hits, const SurfacePacket& sp) __restrict {
   if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
     for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1.0f : 0.0f;
     return;
@@ -96,7 +96,7 @@ void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int
   v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
 }
 
-void FilmBlock::addSample(int sample, const float radiance[3][N]) {
+void FilmBlock::addSample(int sample, const float radiance[3][N]) __restrict {
   for (int i = 0; i < N; ++i) {
     r_[i] += radiance[0][i];
     g_[i] += radiance[1][i];
@@ -129,6 +129,7 @@ void FilmBlock::writeTo(Framebuffer& fb) const {
     fb.rgba[4 * p + 1] = g_[i] * inv;
     fb.rgba[4 * p + 2] = b_[i] * inv;
     fb.rgba[4 * p + 3] = s_.transparentFilm ? coverage_[i] * inv : 1.0f;
+    if (!s_.passes.any()) continue;
     for (const PassInfo& info : kPasses) {
       PixelPlane& plane = fb.pass(info.pass);
       if (plane.empty()) continue;

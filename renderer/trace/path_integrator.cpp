@@ -259,11 +259,13 @@ class PathIntegrator final : public Integrator {
     alignas(64) float up[N], low[N], estSky[N], total[N], u[3][N], picked[N];
     std::int32_t side[N], chosen[N];
   };
-  void skyEstimate(const SurfacePacket& sp, Pick& k) const;
-  void lightEstimate(const SurfacePacket& sp, const Light& l, float out[N]) const;
-  void pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, Pick& k) const;
-  void skySample(const Pick& k, LightLanes& out) const;
-  void pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& out) const;
+  // (What they write is __restrict, and the members they read are copied first, so that
+  // their lane loops vectorise: a write that could alias a read keeps a loop scalar.)
+  void skyEstimate(const SurfacePacket& sp, Pick& __restrict k) const;
+  void lightEstimate(const SurfacePacket& sp, const Light& l, float* __restrict out) const;
+  void pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, Pick& __restrict k) const;
+  void skySample(const Pick& k, LightLanes& __restrict out) const;
+  void pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& __restrict out) const;
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
   template <class SampleLane>
   void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
@@ -545,7 +547,7 @@ void PathIntegrator::pickedLight(const SurfacePacket& sp, int depth, std::uint32
 
 /// The sky as each lane sees it: the ground's side, the halves' mean luminance, and the
 /// light the lane's surface would reflect from it (the pick's estimate).
-void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& k) const {
+void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) const {
   // (sideOf and envHalves, spelt out in the form that vectorises here)
   const bool ground = s_.ground;
   const float groundHeight = s_.groundHeight, upper = envA_ + 0.5f * envC_, lower = envA_;
@@ -565,7 +567,7 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& k) const {
 
 /// A point or directional light's estimate at each lane: the light it reflects,
 /// unshadowed (its contribution, but for the path's throughput).
-void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, float out[N]) const {
+void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, float* __restrict out) const {
   auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
     const BsdfValue f = evalBsdf(sp, i, wi);
     return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
@@ -583,7 +585,7 @@ void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, floa
 
 /// The pick of each lane: the candidates in one order, the sky (index 0), then the point
 /// and directional lights (1 + their index), each with the chance of its estimate.
-void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, Pick& k) const {
+void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, Pick& __restrict k) const {
   const std::vector<Light>& lights = s_.lights;
   auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
   // The estimates of the first kKept lights are kept for the pick; later ones are
@@ -634,19 +636,21 @@ void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t samp
 }
 
 /// A sky direction for every lane, by its luminance over the halves the lane sees.
-void PathIntegrator::skySample(const Pick& k, LightLanes& out) const {
+void PathIntegrator::skySample(const Pick& k, LightLanes& __restrict out) const {
+  const float envA = envA_, envC = envC_;
+  const Background sky = s_.background;
   for (int i = 0; i < N; ++i) {
     // Above: z in [0, 1] with density ∝ a + c·z, the inverse of its quadratic CDF in the
     // form that stays exact as c goes to 0. Below: uniform.
     const float pUp = k.up[i] / (k.up[i] + k.low[i]);
-    const float v = k.u[0][i] / pUp, K = envA_ + 0.5f * envC_;
-    const float root = envA_ + std::sqrt(std::max(0.0f, envA_ * envA_ + 2 * envC_ * v * K));
+    const float v = k.u[0][i] / pUp, K = envA + 0.5f * envC;
+    const float root = envA + std::sqrt(std::max(0.0f, envA * envA + 2 * envC * v * K));
     const float zUp = selectF(root > 0, std::min(1.0f, 2 * v * K / root), 0.0f);
     const float z = selectF(k.u[0][i] < pUp, zUp, -(k.u[0][i] - pUp) / (1 - pUp));
     const float r = std::sqrt(std::max(0.0f, 1 - z * z));
     const CosSin phi = cosSin2Pi(k.u[1][i]);
     const float pdf = envPdf(z, k.side[i]);
-    const glm::vec3 L = s_.background.at(z);
+    const glm::vec3 L = sky.at(z);
     out.ok[i] = (k.up[i] + k.low[i] > 0) & (pdf > 0);
     out.wx[i] = r * phi.c, out.wy[i] = r * phi.s, out.wz[i] = z, out.tfar[i] = 1e30f;
     out.Li[0][i] = L.x / pdf, out.Li[1][i] = L.y / pdf, out.Li[2][i] = L.z / pdf, out.pl[i] = pdf;
@@ -654,7 +658,7 @@ void PathIntegrator::skySample(const Pick& k, LightLanes& out) const {
 }
 
 /// Where a lane picked a point or directional light: that light's sample in place of the sky's.
-void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& out) const {
+void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& __restrict out) const {
   float(&wx)[N] = out.wx, (&wy)[N] = out.wy, (&wz)[N] = out.wz, (&tfar)[N] = out.tfar, (&pl)[N] = out.pl;
   float(&Li)[3][N] = out.Li;
   std::int32_t(&ok)[N] = out.ok;

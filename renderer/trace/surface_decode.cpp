@@ -60,7 +60,7 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   materialLanes(rays, mat, sp);
 }
 
-int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& d) const {
+int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& __restrict d) const {
   // Lane by lane, the interpolated shading normal in object space; note the
   // distinct instances hit (a packet covers 4x4 pixels: usually one or two).
   std::int32_t anyObject = 0;
@@ -91,7 +91,7 @@ int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, 
   return distinctCount;
 }
 
-void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& d) const {
+void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const {
   // Per distinct instance, over all lanes with selects: object-space normals to world
   // space (glm's mat3 * vec3, operation for operation), the material and the id.
   for (int i = 0; i < N; ++i) d.objId[i] = 0, d.objMat[i] = 0;
@@ -112,7 +112,7 @@ void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, i
 }
 
 void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id,
-                                 DecodeLanes& d) const {
+                                 DecodeLanes& __restrict d) const {
   // Moving in the shutter: each lane's normals at its ray's time, through the normal
   // matrix R(q(t)) · S(t)⁻¹ interpolated as Embree interpolates the transform (SLERP on
   // the short arc, linear scale). Each lane finds its step; then per step (usually
@@ -162,7 +162,7 @@ void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, c
   }
 }
 
-void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& sp) const {
+void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
   // Per distinct material of the packet (usually one or two), over all lanes with
   // selects; lane by lane past the first 64 materials.
   std::int32_t hitBits = 0, missBits = 0;

@@ -118,13 +118,13 @@ class SurfaceDecoder {
     int distinct[N];
   };
   /// The interpolated object-space normals; returns the number of distinct instances.
-  int gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& d) const;
+  int gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& __restrict d) const;
   /// The objects' normals in world space, ids and materials, instance by instance.
-  void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& d) const;
+  void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const;
   /// objectLanes for an instance that moves in the shutter: at each lane's time.
-  void movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id, DecodeLanes& d) const;
+  void movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id, DecodeLanes& __restrict d) const;
   /// The materials' parameters, and the packet's flags.
-  void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& sp) const;
+  void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
   template <bool kObjects>
   void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
                     const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
