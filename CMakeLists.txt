@@ -159,7 +159,8 @@ spindle_stage(trace LINKS embree TBB::tbb SOURCES
   ${SPINDLE_KERNEL_SOURCES}
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
-  renderer/trace/shading.cpp
+  renderer/trace/lights.cpp
+  renderer/trace/bsdf.cpp
   renderer/trace/shading_isa.cpp
   renderer/trace/ray_capture.cpp
   renderer/trace/renderer.cpp)

@@ -26,7 +26,7 @@ background: {top: [0.35, 0.5, 0.8], bottom: [0.8, 0.85, 0.9]}
 ambient: [0.08, 0.09, 0.1]
 materials:
   clay: {color: [0.8, 0.75, 0.7], specular: 0.2, roughness: 0.4}
-  glaze: {color: [0.2, 0.35, 0.7], specular: 0.6, roughness: 0.15}
+  glaze: {color: [0.2, 0.35, 0.7], specular: 0.5, roughness: 0.4}
   stripe: {color: [0.85, 0.3, 0.15], specular: 0.3, roughness: 0.3}
   floor_light: {color: [0.75, 0.75, 0.72]}
   floor_dark: {color: [0.45, 0.45, 0.43]}

@@ -12,7 +12,7 @@ background: {top: [0.35, 0.5, 0.8], bottom: [0.8, 0.85, 0.9]}
 ambient: [0.08, 0.09, 0.1]
 materials:
   clay: {color: [0.8, 0.75, 0.7], specular: 0.2, roughness: 0.4}
-  glaze: {color: [0.2, 0.35, 0.7], specular: 0.6, roughness: 0.15}
+  glaze: {color: [0.2, 0.35, 0.7], specular: 0.5, roughness: 0.4}
   floor_light: {color: [0.75, 0.75, 0.72]}
   floor_dark: {color: [0.45, 0.45, 0.43]}
 ground: {height: 0, material: floor_light, checker: {size: 1, material: floor_dark}}

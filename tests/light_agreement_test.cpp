@@ -1,10 +1,11 @@
-// The packet kernels (every build this CPU runs) against a scalar reference that uses
-// shading.h's definitions directly: for each light type and the sky, a glossy ground
-// plane seen from above is rendered, and each pixel where the picture is smooth must
-// match the reference evaluated at the pixel's centre (analytic camera ray, analytic
-// ground hit, sampleLight + the BRDF, unshadowed; area lights integrated on a fine
-// stratified grid). A lane loop that drifted from the scalar definition of its light
-// would show here.
+// The packet kernels (every build this CPU runs) against a scalar reference that calls
+// the kernels' own definitions of the lights and the BSDF (lights.h, bsdf.h) one lane at
+// a time: for each light type and the sky, a glossy ground plane seen from above is
+// rendered by both integrators, and each pixel where the picture is smooth must match
+// the reference evaluated at the pixel's centre (analytic camera ray, analytic ground
+// hit, the light's sample and the BSDF, unshadowed; area lights integrated on a fine
+// stratified grid). What the lane loops do around the definitions (ray generation, hit
+// decoding, shadow packets, the film) must not change what the definitions say.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,21 +15,24 @@
 #include "spindle/animation/animation.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
-#include "trace/shading.h"
+#include "trace/bsdf.h"
+#include "trace/lights.h"
 
 using namespace spindle;
+using namespace spindle::kernel_baseline;  // the definitions, as the baseline kernels compile them
 
 namespace {
 
-constexpr float kInvPi = 0.318309886183790671f;
-
-std::string sceneWith(const std::string& light) {
-  return "render: {resolution: [48, 32], samples: 64, seed: 5}\n"
-         "camera: {position: [0, -6, 5], look_at: [0, 4, 1], fov: 60}\n"
-         "background: {top: [0.2, 0.3, 0.9], bottom: [0.9, 0.8, 0.6]}\n"
-         "ambient: [0.02, 0.03, 0.04]\n"
+/// Under `path` (direct light only: max_depth 0), the sky is black: a sky that lit the
+/// ground would be a light of its own, picked against the others, whose noise this
+/// comparison of definitions has no use for.
+std::string sceneWith(const std::string& light, const std::string& integrator) {
+  const bool path = integrator == "path";
+  return "render: {resolution: [48, 32], samples: 64, seed: 5, integrator: " + integrator + (path ? ", max_depth: 0" : "") + "}\n"
+         "camera: {position: [0, -6, 5], look_at: [0, 4, 1], fov: 60}\n" +
+         std::string(path ? "background: [0, 0, 0]\n" : "background: {top: [0.2, 0.3, 0.9], bottom: [0.9, 0.8, 0.6]}\nambient: [0.02, 0.03, 0.04]\n") +
          "lights: [" + light + "]\n"
-         "materials: {m: {color: [0.7, 0.5, 0.3], specular: 0.4, roughness: 0.35}}\n"
+         "materials: {m: {color: [0.7, 0.5, 0.3], specular: 0.4, roughness: 0.55}}\n"
          "ground: {height: 0, material: m}\n"
          "shapes: {s: {profile: [[0, 0], [0.1, 0], [0, 0.1]], closed: true, segments: 8}}\n"
          // The one object is behind the camera: the picture is the ground and the sky.
@@ -39,35 +43,40 @@ std::string sceneWith(const std::string& light) {
 /// the top left) brings back.
 glm::vec3 reference(const SceneDesc& scene, const CameraState& cam, double x, double y) {
   const RenderSettings& rs = scene.render;
-  const double tanHalf = std::tan(cam.fovDegrees * 3.14159265358979323846 / 360), aspect = double(rs.width) / rs.height;
+  const double tanHalf = std::tan(cam.fovDegrees * kPi / 360), aspect = double(rs.width) / rs.height;
   const double sx = (2 * x / rs.width - 1) * tanHalf * aspect, sy = (1 - 2 * y / rs.height) * tanHalf;
   const glm::vec3 dir = glm::normalize(glm::vec3(cam.forward + sx * cam.right + sy * cam.up));
   const glm::vec3 origin(cam.position);
-  Background sky{glm::vec3(scene.background.top), glm::vec3(scene.background.bottom)};
-  if (!(dir.z < 0)) return sky.radiance(dir);
+  const Background sky{glm::vec3(scene.background.top), glm::vec3(scene.background.bottom)};
+  if (!(dir.z < 0)) return sky.at(dir.z);
   const float t = (static_cast<float>(scene.ground.height) - origin.z) / dir.z;
-  const glm::vec3 p = origin + t * dir, n(0, 0, 1), wo = -dir;
+  const glm::vec3 p = origin + t * dir;
   const Material m = makeMaterial(scene.materials[static_cast<size_t>(scene.ground.material)]);
-  glm::vec3 sum = glm::vec3(scene.ambient) * m.albedo;
+  const SurfaceLane surface{{0, 0, 1}, {0, 0, 1}, {-dir.x, -dir.y, -dir.z}, {m.albedo.x, m.albedo.y, m.albedo.z},
+                            m.specular, m.exponent, m.reflectivity};
+  glm::vec3 sum(0);
+  if (scene.render.integrator == Integrator::Direct)  // ambient stands in for bounced light under direct only
+    for (int c = 0; c < 3; ++c) sum[c] = static_cast<float>(scene.ambient[c]) * uniformAlbedo(m.albedo[c], m.specular, m.reflectivity);
   for (const LightDesc& desc : scene.lights) {
     const Light light = makeLight(desc);
     const int k = desc.type == LightType::Area ? 48 : 1;  // k x k stratified samples
     glm::vec3 e(0);
     for (int a = 0; a < k; ++a)
       for (int b = 0; b < k; ++b) {
-        const LightSample ls = sampleLight(light, p, (a + 0.5f) / k, (b + 0.5f) / k);
-        const float cosS = glm::dot(n, ls.wi);
-        if (!(cosS > 0)) continue;
-        const float nh = std::max(0.0f, glm::dot(n, glm::normalize(wo + ls.wi)));
-        e += (m.albedo * kInvPi + specularLobe(m.specular, m.exponent, nh)) * ls.irradiance * cosS;
+        const LightSample ls = light.type == LightType::Point         ? samplePointLight(light, p.x, p.y, p.z)
+                               : light.type == LightType::Directional ? sampleDirectionalLight(light)
+                                                                      : sampleAreaLight(light, {p.x, p.y, p.z}, (a + 0.5f) / k, (b + 0.5f) / k, 1);
+        if (!ls.ok) continue;
+        const BsdfValue f = evalBsdf(surface, ls.wi);
+        for (int c = 0; c < 3; ++c) e[c] += f.fcos[c] * ls.Li[c];
       }
     sum += e / static_cast<float>(k * k);
   }
-  return sum * (1 - m.reflectivity);
+  return sum;
 }
 
-void expectAgreement(const std::string& light) {
-  const SceneDesc scene = loadSceneFromString(sceneWith(light), "lights.yaml");
+void expectAgreementUnder(const std::string& light, const std::string& integrator) {
+  const SceneDesc scene = loadSceneFromString(sceneWith(light, integrator), "lights.yaml");
   const CameraState cam = evaluate(scene, 1).camera;
   const int w = scene.render.width, h = scene.render.height;
   for (const std::string& isa : supportedShadingIsas()) {
@@ -93,11 +102,19 @@ void expectAgreement(const std::string& light) {
         const size_t i = 4 * (static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x));
         for (int ch = 0; ch < 3; ++ch)
           EXPECT_NEAR(fb.rgba[i + static_cast<size_t>(ch)], c[ch], 0.015f * c[ch] + 2e-4f)
-              << light << ", " << isa << ", pixel (" << x << ", " << y << "), channel " << ch;
+              << light << ", " << integrator << ", " << isa << ", pixel (" << x << ", " << y << "), channel " << ch;
       }
-    EXPECT_GT(compared, w * h / 3) << light << ": too few smooth pixels to compare";
+    // (Under path, without ambient light, the far ground is dark and changes fast across
+    // a pixel relative to its value: fewer pixels count as smooth.)
+    EXPECT_GT(compared, w * h / (integrator == "path" ? 6 : 3)) << light << ", " << integrator << ": too few smooth pixels to compare ("
+                                                                << compared << ")";
     EXPECT_GT(sky, 0) << "the sky is in the picture";
   }
+}
+
+void expectAgreement(const std::string& light) {
+  expectAgreementUnder(light, "direct");
+  expectAgreementUnder(light, "path");
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // render.integrator: direct (integrator.h). Per surface the camera or a mirror sees: the
 // sky where it sees none, emission, ambient light, one shadow ray per light sample (each
 // point and directional light once, each area light `samples` times), then the mirror
-// bounce, as one packet, to render.max_depth.
+// bounce, as one packet, to render.max_depth. The lights and the BSDF are lights.h's and
+// bsdf.h's, as the path integrator's are; the mirror takes its share r of the BSDF.
 #include <cmath>
-#include <limits>
 
+#include "trace/bsdf.h"
 #include "trace/integrator.h"
+#include "trace/lights.h"
 #include "trace/sampling.h"
 #include "trace/surface_packet.h"
 
@@ -13,8 +15,6 @@
 namespace spindle::SPINDLE_KERNEL_NS {
 
 namespace {
-
-// The kernels call no glm function that is not a plain accessor (tests/kernel_symbols.sh).
 
 class DirectIntegrator final : public Integrator {
  public:
@@ -28,90 +28,20 @@ class DirectIntegrator final : public Integrator {
   /// `film` (depth 0).
   void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
              FilmBlock* film);
-  template <bool kSpecular>
-  void pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const;
-  void sampledLight(const Light& light, int li, int k, int depth, const std::uint64_t key[N], const SurfacePacket& sp,
-                    RayPacket& shadow, float contrib[3][N]) const;
+  /// Light that reaches the surfaces directly: ambient, then every light's samples.
+  void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
+  /// One shadow packet: each lane's light sample from sampleLane(i), its contribution
+  /// f·cosθ·Li, cast, and added to `sum` where it reaches the light.
+  template <bool kGlossy, class SampleLane>
+  void lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
+  /// The mirror bounce of the lanes on reflective surfaces, as one packet.
+  void mirrorBounce(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
+                    float radiance[3][N]);
 
   const TracerScene& s_;
   FrameStats& stats_;
   SurfaceDecoder decoder_;
 };
-
-/// BRDF (Lambert + normalised Blinn-Phong with Schlick's rational power) times the
-/// irradiance E·cosθ, for lane i; for every light but points (pointLight, in lanes).
-inline void shadeLane(const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float cosS, const glm::vec3& irradiance,
-                      float contrib[3][N]) {
-  float spec = 0;
-  if (sp.spec[i] > 0) {
-    const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
-    spec = specularLobe(sp.spec[i], sp.expo[i], halfVectorCosine(sp.nx[i], sp.ny[i], sp.nz[i], hx, hy, hz));
-  }
-  contrib[0][i] = (sp.ar[i] * kInvPi + spec) * irradiance.x * cosS;
-  contrib[1][i] = (sp.ag[i] * kInvPi + spec) * irradiance.y * cosS;
-  contrib[2][i] = (sp.ab[i] * kInvPi + spec) * irradiance.z * cosS;
-}
-
-template <bool kSpecular>
-void DirectIntegrator::pointLight(const Light& light, const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
-  // Straight-line lane arithmetic with selects, so that the compiler vectorises it.
-  const glm::vec3 L = light.position;
-  const float Pr = light.power.x, Pg = light.power.y, Pb = light.power.z;
-  const float gh = s_.groundHeight;
-  const bool ground = s_.ground;
-  for (int i = 0; i < N; ++i) {
-    const PointLightGeometry g = pointLightGeometry(L, sp.px[i], sp.py[i], sp.pz[i]);
-    const float d2 = g.d2, invD = g.invD, wix = g.wix, wiy = g.wiy, wiz = g.wiz;
-    const float cosS = sp.nx[i] * wix + sp.ny[i] * wiy + sp.nz[i] * wiz;
-    const float cosG = sp.gx[i] * wix + sp.gy[i] * wiy + sp.gz[i] * wiz;
-    const float tfar = d2 * invD * (1 - 1e-4f);
-    const bool groundBlocks = groundBetween(ground, gh, sp.oz[i], wiz, tfar);
-    const bool ok = (sp.hit[i] != 0) & (cosS > 0) & (cosG > 0) & (d2 > 0) & !groundBlocks;
-    // Lambert + the glossy lobe.
-    // (Without a glossy lane in the packet the lobe is 0 everywhere, and x + 0 is x.)
-    float spec = 0;
-    if constexpr (kSpecular) {
-      const float hx = sp.wx[i] + wix, hy = sp.wy[i] + wiy, hz = sp.wz[i] + wiz;
-      spec = specularLobe(sp.spec[i], sp.expo[i], halfVectorCosine(sp.nx[i], sp.ny[i], sp.nz[i], hx, hy, hz));
-    }
-    const float scale = cosS * invD * invD;  // E = I cosθ / d²
-    contrib[0][i] = ok ? (sp.ar[i] * kInvPi + spec) * Pr * scale : 0;
-    contrib[1][i] = ok ? (sp.ag[i] * kInvPi + spec) * Pg * scale : 0;
-    contrib[2][i] = ok ? (sp.ab[i] * kInvPi + spec) * Pb * scale : 0;
-    shadow.valid[i] = ok ? -1 : 0;
-    shadow.ox[i] = ok ? sp.ox[i] : 0;
-    shadow.oy[i] = ok ? sp.oy[i] : 0;
-    shadow.oz[i] = ok ? sp.oz[i] : 0;
-    shadow.dx[i] = ok ? wix : 0;
-    shadow.dy[i] = ok ? wiy : 0;
-    shadow.dz[i] = ok ? wiz : 1;
-    shadow.tnear[i] = 0;
-    shadow.tfar[i] = ok ? tfar : -kInf;
-    shadow.time[i] = sp.time[i];
-  }
-}
-
-void DirectIntegrator::sampledLight(const Light& light, int li, int k, int depth, const std::uint64_t key[N],
-                               const SurfacePacket& sp, RayPacket& shadow, float contrib[3][N]) const {
-  for (int i = 0; i < N; ++i) {
-    shadow.setInactive(i);
-    if (!sp.hit[i]) continue;
-    float u1 = 0, u2 = 0;
-    if (light.type == LightType::Area) {
-      const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), static_cast<std::uint64_t>(li),
-                                         static_cast<std::uint64_t>(k));
-      u1 = hashToFloat(h);
-      u2 = hashToFloat(mix64(h));
-    }
-    const LightSample ls = sampleLight(light, glm::vec3(sp.px[i], sp.py[i], sp.pz[i]), u1, u2);
-    const float cosS = sp.nx[i] * ls.wi.x + sp.ny[i] * ls.wi.y + sp.nz[i] * ls.wi.z;
-    const float cosG = sp.gx[i] * ls.wi.x + sp.gy[i] * ls.wi.y + sp.gz[i] * ls.wi.z;
-    if (!(cosS > 0 && cosG > 0) || ls.irradiance == glm::vec3(0) || !finite3(ls.wi.x, ls.wi.y, ls.wi.z)) continue;
-    const float tfar = std::isfinite(ls.distance) ? ls.distance * (1 - 1e-4f) : 1e30f;
-    if (!(tfar > 0) || !shadowLane(s_, sp, i, ls.wi.x, ls.wi.y, ls.wi.z, tfar, shadow)) continue;
-    shadeLane(sp, i, ls.wi.x, ls.wi.y, ls.wi.z, cosS, ls.irradiance * (1.0f / static_cast<float>(light.samples)), contrib);
-  }
-}
 
 void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
                                    float radiance[3][N], FilmBlock& film) {
@@ -156,35 +86,73 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
     }
   if (film) film->addCameraHits(hits, sp);
 
-  // Direct light: one shadow packet per light sample, over the lanes that face it.
   alignas(64) float local[3][N];
-  const float ambR = s_.ambient.x, ambG = s_.ambient.y, ambB = s_.ambient.z;
+  directLight(sp, depth, key, local);
+  for (int i = 0; i < N; ++i) {
+    radiance[0][i] += weight[0][i] * local[0][i];
+    radiance[1][i] += weight[1][i] * local[1][i];
+    radiance[2][i] += weight[2][i] * local[2][i];
+  }
+  mirrorBounce(sp, weight, depth, key, radiance);
+}
+
+void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]) {
+  // Ambient light: from everywhere, unshadowed, returned by the BSDF's albedo.
+  const float amb[3] = {s_.ambient.x, s_.ambient.y, s_.ambient.z};
   for (int i = 0; i < N; ++i) {
     const bool hit = sp.hit[i] != 0;
-    local[0][i] = selectF(hit, ambR * sp.ar[i], 0.0f);
-    local[1][i] = selectF(hit, ambG * sp.ag[i], 0.0f);
-    local[2][i] = selectF(hit, ambB * sp.ab[i], 0.0f);
+    const float albedo[3] = {sp.ar[i], sp.ag[i], sp.ab[i]};
+    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * uniformAlbedo(albedo[c], sp.spec[i], sp.refl[i]), 0.0f);
   }
+  // (Without a glossy lane in the packet the glossy lobe is 0 everywhere: left out.)
+  const bool glossy = sp.anySpecular;
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];
-    for (int k = 0; k < light.samples; ++k) {
-      RayPacket shadow;
-      alignas(64) float contrib[3][N];
-      if (light.type == LightType::Point && sp.anySpecular) pointLight<true>(light, sp, shadow, contrib);
-      else if (light.type == LightType::Point) pointLight<false>(light, sp, shadow, contrib);
-      else sampledLight(light, static_cast<int>(li), k, depth, key, sp, shadow, contrib);
-      addUnblocked(*s_.accel, shadow, contrib, local, stats_);
+    if (light.type == LightType::Point) {
+      auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
+      if (glossy) lightPacket<true>(sp, point, local);
+      else lightPacket<false>(sp, point, local);
+    } else if (light.type == LightType::Directional) {
+      const LightSample sample = sampleDirectionalLight(light);
+      auto directional = [&](int) SPINDLE_LANE_LAMBDA { return sample; };
+      if (glossy) lightPacket<true>(sp, directional, local);
+      else lightPacket<false>(sp, directional, local);
+    } else {
+      for (int k = 0; k < light.samples; ++k) {
+        auto area = [&](int i) {
+          const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), static_cast<std::uint64_t>(li),
+                                             static_cast<std::uint64_t>(k));
+          return sampleAreaLight(light, V3{sp.ox[i], sp.oy[i], sp.oz[i]}, hashToFloat(h), hashToFloat(mix64(h)), light.samples);
+        };
+        if (glossy) lightPacket<true>(sp, area, local);
+        else lightPacket<false>(sp, area, local);
+      }
     }
   }
+}
 
+template <bool kGlossy, class SampleLane>
+void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
+  const float groundHeight = s_.groundHeight;
+  const bool ground = s_.ground;
+  alignas(64) float contrib[3][N];
+  RayPacket shadow;
   for (int i = 0; i < N; ++i) {
-    const float keep = selectF(sp.hit[i] != 0, 1 - sp.refl[i], 0.0f);
-    radiance[0][i] += weight[0][i] * keep * local[0][i];
-    radiance[1][i] += weight[1][i] * keep * local[1][i];
-    radiance[2][i] += weight[2][i] * keep * local[2][i];
+    const LightSample l = sampleLane(i);
+    const BsdfValue f = evalBsdf<kGlossy>(laneOf(sp, i), l.wi);
+    const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
+    float c[3];
+    for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];
+    const bool finite = finiteF(c[0] + c[1] + c[2]), hidden = groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
+    const bool ok = (sp.hit[i] != 0) & l.ok & (l.tfar > 0) & some & finite & !hidden;
+    rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
+    for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
+  addUnblocked(*s_.accel, shadow, contrib, sum, stats_);
+}
 
-  // Mirror reflection: the lanes on reflective surfaces continue as one packet.
+void DirectIntegrator::mirrorBounce(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
+                                    float radiance[3][N]) {
   int reflective = 0;
   if (sp.anyReflective)
     for (int i = 0; i < N; ++i) reflective |= (sp.hit[i] != 0) & (sp.refl[i] > 0);
@@ -201,10 +169,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
     if (!sp.hit[i]) continue;
     const float refl = sp.refl[i];
     if (refl <= 0) continue;
-    const float dx = -sp.wx[i], dy = -sp.wy[i], dz = -sp.wz[i];
-    const float dn = 2 * (dx * sp.nx[i] + dy * sp.ny[i] + dz * sp.nz[i]);
-    glm::vec3 r(dx - dn * sp.nx[i], dy - dn * sp.ny[i], dz - dn * sp.nz[i]);
-    r = glm::normalize(r);
+    const V3 r = mirrorDirection(laneOf(sp, i));
     if (r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] <= 0 || !finite3(r.x, r.y, r.z)) continue;
     bounceLane(sp, i, r.x, r.y, r.z, next);
     for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;

@@ -5,13 +5,6 @@
 // Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
 namespace spindle::SPINDLE_KERNEL_NS {
 
-namespace {
-/// M · (x, y, z, 1).
-inline void transformPoint(const Mat4f& M, float x, float y, float z, float out[4]) {
-  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
-}
-}  // namespace
-
 FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
     : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0) {
   for (int i = 0; i < N; ++i) {

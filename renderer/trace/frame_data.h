@@ -7,6 +7,8 @@
 #include <glm/glm.hpp>
 
 #include "trace/embree_accel.h"
+#include "trace/lane_math.h"
+#include "trace/lights.h"
 #include "spindle/geometry/mesh.h"
 
 namespace spindle {
@@ -14,7 +16,7 @@ namespace spindle {
 /// Per object, per frame: what shading needs, computed once per frame.
 /// Per Embree instance id: the objects' static instances, then the moving ones.
 struct FrameInstance {
-  glm::mat3 normalFromObject;  // inverse transpose of the linear part
+  Mat3 normalFromObject;  // inverse transpose of the linear part
   const TriangleMesh* mesh;
   int material;
   float id;
@@ -22,31 +24,11 @@ struct FrameInstance {
   int object = 0;   // index into SceneDesc::objects
 };
 
-/// A 4x4 matrix for the kernels, column-major as glm's (m[column][row]): the kernels
-/// use no glm operator (tests/kernel_symbols.sh).
-struct Mat4f {
-  float m[4][4];
-};
-
 /// The camera at one time, in the tracer's floats.
 struct CameraStep {
   glm::vec3 position, forward, right, up;
   float tanHalfFov = 1;
   float aperture = 0, focusDistance = 1;  // a thin lens; aperture 0: a pinhole
-};
-
-/// An emitting object that the path integrator samples by area: its triangles in world
-/// space at the frame's time. (Objects that move in the shutter are found by BSDF
-/// sampling alone: their triangles are elsewhere at each ray's time.)
-struct Emitter {
-  glm::vec3 emission{0};
-  std::vector<glm::vec3> corner, edge1, edge2;  // per triangle: a vertex and the edges from it
-  // Walker's alias table over the triangles by area: slot k of n is picked with chance
-  // 1/n, and keeps triangle k with chance `keep[k]`, else gives `alias[k]`.
-  std::vector<float> keep;
-  std::vector<std::uint32_t> alias;
-  float area = 0;
-  float pick = 0;  // the chance that a light sample picks this emitter (∝ area × mean emission)
 };
 
 struct FrameData {
@@ -61,8 +43,8 @@ struct FrameData {
   std::vector<MovingInstance> motions;
   /// The motion pass: world-from-object per object and the camera's world-to-NDC (glm's
   /// column vectors: ndc = M · p, then / w) at this frame's time and the next's.
-  std::vector<Mat4f> objectNow, objectNext;
-  Mat4f ndcNow{}, ndcNext{};
+  std::vector<Mat4> objectNow, objectNext;
+  Mat4 ndcNow{}, ndcNext{};
   /// render.integrator: path: the emitting objects, and per object its emitter or -1.
   std::vector<Emitter> emitters;
   std::vector<int> emitterOfObject;

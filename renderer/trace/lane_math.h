@@ -1,33 +1,149 @@
 #pragma once
 // Arithmetic for lane loops: the loops over the 16 lanes of a packet that the kernels are
 // made of. Each is straight-line code with selects, so that the compiler vectorises it;
-// what a lane loop calls is always inlined (no out-of-line copy is emitted, so no wide
-// build's copy can be shared with the baseline code: tests/kernel_symbols.sh). The
-// kernels call no glm function but plain accessors, for the same reason.
+// what a lane loop calls is always inlined (SPINDLE_LANE: no out-of-line copy is emitted,
+// so no wide build's copy can be shared with the baseline code, tests/kernel_symbols.sh).
+// The kernels call no glm function but plain accessors, for the same reason: their small
+// vectors and matrices are these. The types are the same for every build; the functions
+// are compiled once per instruction set, in its namespace.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include <glm/glm.hpp>
+
 #include "trace/ray_packet.h"
+#include "spindle/support/constants.h"
 
 #ifndef SPINDLE_KERNEL_NS
 #define SPINDLE_KERNEL_NS kernel_baseline
 #endif
 
+// Inlined into the lane loops that call it (which then vectorise).
+#define SPINDLE_LANE __attribute__((always_inline)) inline
+#define SPINDLE_LANE_LAMBDA __attribute__((always_inline))
+
+namespace spindle {
+
+/// A 3-vector of the kernels.
+struct V3 {
+  float x, y, z;
+};
+/// 3x3 and 4x4 matrices, column-major as glm's (m[column][row]).
+struct Mat3 {
+  float m[3][3];
+};
+struct Mat4 {
+  float m[4][4];
+};
+
+inline Mat3 toMat3(const glm::mat3& a) {
+  return {{{a[0][0], a[0][1], a[0][2]}, {a[1][0], a[1][1], a[1][2]}, {a[2][0], a[2][1], a[2][2]}}};
+}
+
+/// The kernels' constants: kPi (support/constants.h) and its kin, in float.
+inline constexpr float kPiF = static_cast<float>(kPi);
+inline constexpr float kTwoPiF = static_cast<float>(2 * kPi);
+inline constexpr float kInvPiF = static_cast<float>(1 / kPi);
+inline constexpr float kInf = std::numeric_limits<float>::infinity();
+
+}  // namespace spindle
+
 namespace spindle::SPINDLE_KERNEL_NS {
 
 constexpr int N = kPacketSize;
-constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr float kInvPi = 0.318309886183790671f;
+
+SPINDLE_LANE V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+SPINDLE_LANE V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+SPINDLE_LANE V3 operator*(float k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
+SPINDLE_LANE float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+SPINDLE_LANE V3 normalized(V3 a) { return (1.0f / std::sqrt(dot(a, a))) * a; }
+SPINDLE_LANE V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+/// M · v (glm's mat3 * vec3, operation for operation).
+SPINDLE_LANE V3 operator*(const Mat3& M, V3 v) {
+  return {M.m[0][0] * v.x + M.m[1][0] * v.y + M.m[2][0] * v.z, M.m[0][1] * v.x + M.m[1][1] * v.y + M.m[2][1] * v.z,
+          M.m[0][2] * v.x + M.m[1][2] * v.y + M.m[2][2] * v.z};
+}
+/// M · (x, y, z, 1).
+SPINDLE_LANE void transformPoint(const Mat4& M, float x, float y, float z, float out[4]) {
+  for (int r = 0; r < 4; ++r) out[r] = M.m[0][r] * x + M.m[1][r] * y + M.m[2][r] * z + M.m[3][r];
+}
 
 inline bool finite3(float x, float y, float z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+/// Neither infinite nor NaN (std::isfinite does not vectorise).
+SPINDLE_LANE bool finiteF(float x) { return std::abs(x) <= 3.40282347e38f; }
+
+SPINDLE_LANE float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1], c[2])); }
 
 /// c ? a : b by bit masks: GCC turns some float selects (two on one condition) into
 /// branches, which keep a lane loop from vectorising; this form stays a select.
-SPINDLE_PACKET_INLINE float selectF(bool c, float a, float b) {
+SPINDLE_LANE float selectF(bool c, float a, float b) {
   const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
   return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
+}
+
+/// The power heuristic's weight (β = 2) of a strategy of density a against one of b.
+SPINDLE_LANE float powerHeuristic(float a, float b) {
+  const float r = b / a;
+  return selectF(a > 0, 1 / (1 + r * r), 0.0f);
+}
+
+/// x^y for x in [0, 1] and y >= 0, as 2^(y·log2 x), in plain float arithmetic and bit
+/// operations (relative error about 1e-6 for the lobe's exponents): libm's powf picks
+/// FMA or non-FMA code by the CPU, and frames must be the same bits on every machine.
+SPINDLE_LANE float powPlain(float x, float y) {
+  const bool tiny = !(x > 1.17549435e-38f);  // 0 (or a denormal) to a power
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
+  int exponent = static_cast<int>((bits >> 23) & 255u) - 127;
+  bits = (bits & 0x007fffffu) | 0x3f800000u;
+  float m = std::bit_cast<float>(bits);  // x = m · 2^exponent, m in [1, 2)
+  const bool high = m > 1.41421356f;
+  m = high ? m * 0.5f : m;
+  exponent += high ? 1 : 0;
+  // ln m = 2 atanh(t), t = (m - 1)/(m + 1), |t| < 0.172: the series to t⁹.
+  const float t = (m - 1) / (m + 1), t2 = t * t;
+  const float ln = 2 * t * (1 + t2 * (1.0f / 3 + t2 * (1.0f / 5 + t2 * (1.0f / 7 + t2 * (1.0f / 9)))));
+  float e = y * (static_cast<float>(exponent) + ln * 1.44269504088896341f);  // y·log2 x <= 0
+  const bool under = !(e > -126);  // NaN too
+  e = e > 0 ? 0.0f : e;            // x = 1 within rounding
+  e = selectF(under, -126.5f, e);  // keeps the conversions below in range; the result is 0
+  // 2^e = 2^i · √2 · e^(g), g = (f - 1/2)·ln 2, |g| <= 0.347: the series to g⁷.
+  const int i = static_cast<int>(e) - (static_cast<float>(static_cast<int>(e)) > e ? 1 : 0);  // floor
+  const float g = (e - static_cast<float>(i) - 0.5f) * 0.693147180559945309f;
+  const float eg = 1 + g * (1 + g * (0.5f + g * (1.0f / 6 + g * (1.0f / 24 + g * (1.0f / 120 + g * (1.0f / 720 + g * (1.0f / 5040)))))));
+  const float scale = std::bit_cast<float>(static_cast<std::uint32_t>(i + 127) << 23);
+  const float r = scale * (1.41421356237309505f * eg);
+  return selectF(tiny, y > 0 ? 0.0f : 1.0f, selectF(under, 0.0f, r));
+}
+
+/// cos and sin of 2π·u for u in [0, 1): a quadrant, then Taylor series to the 11th power
+/// on [0, π/2) (error under 1e-7), in plain float arithmetic: cheaper than libm's, and the
+/// same bits on every CPU (libm picks its code by the CPU, FMA or not).
+struct CosSin {
+  float c, s;
+};
+SPINDLE_LANE CosSin cosSin2Pi(float u) {
+  const float x4 = 4 * u;
+  const int whole = static_cast<int>(x4), q = whole & 3;
+  const float t = (x4 - static_cast<float>(whole)) * 1.57079632679489662f, t2 = t * t;
+  const float s = t * (1 + t2 * (-1.0f / 6 + t2 * (1.0f / 120 + t2 * (-1.0f / 5040 + t2 * (1.0f / 362880 + t2 * (-1.0f / 39916800))))));
+  const float c = 1 + t2 * (-0.5f + t2 * (1.0f / 24 + t2 * (-1.0f / 720 + t2 * (1.0f / 40320 + t2 * (-1.0f / 3628800 + t2 * (1.0f / 479001600))))));
+  // Quadrants 0-3: (c, s), (-s, c), (-c, -s), (s, -c).
+  const bool odd = (q & 1) != 0;
+  const float cq = odd ? s : c, sq = odd ? c : s;
+  return {((q == 1) | (q == 2)) ? -cq : cq, q >= 2 ? -sq : sq};
+}
+
+/// Duff et al.'s branch-free orthonormal basis (t, b) around the unit vector n.
+struct Basis {
+  V3 t, b;
+};
+SPINDLE_LANE Basis basisAround(V3 n) {
+  const float sign = std::copysign(1.0f, n.z), a = -1.0f / (sign + n.z), bb = n.x * n.y * a;
+  return {{1 + sign * n.x * n.x * a, sign * bb, -sign * n.x}, {bb, sign + n.y * n.y * a, -n.y}};
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

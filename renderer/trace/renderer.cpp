@@ -16,13 +16,15 @@
 #include "trace/embree_accel.h"
 #include "trace/kernels.h"
 #include "trace/ray_capture.h"
-#include "trace/shading.h"
+#include "trace/lights.h"
+#include "trace/bsdf.h"
 #include "trace/shading_isa.h"
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
+#include "spindle/support/constants.h"
 #include "spindle/support/process_limits.h"
 #include "trace/sampling.h"
 
@@ -181,7 +183,7 @@ FrameData Renderer::Impl::prepare(int frame) {
   fd.camForward = glm::vec3(state.camera.forward);
   fd.camRight = glm::vec3(state.camera.right);
   fd.camUp = glm::vec3(state.camera.up);
-  fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * 3.14159265358979323846 / 360));
+  fd.tanHalfFov = static_cast<float>(std::tan(state.camera.fovDegrees * kPi / 360));
   fd.aspect = static_cast<float>(scene.render.width) / static_cast<float>(scene.render.height);
   fd.aperture = static_cast<float>(state.camera.apertureRadius);
   fd.focusDistance = static_cast<float>(state.camera.focusDistance);
@@ -197,7 +199,7 @@ FrameData Renderer::Impl::prepare(int frame) {
     visible.push_back(isVisible(state.objects[i]));
     transforms.emplace_back(visible.back() ? glm::mat4(w) : glm::mat4(1));
     FrameInstance inst;
-    inst.normalFromObject = visible.back() ? glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w)))) : glm::mat3(1);
+    inst.normalFromObject = toMat3(visible.back() ? glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w)))) : glm::mat3(1));
     inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
     inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
     inst.id = static_cast<float>(i + 1);
@@ -277,13 +279,13 @@ void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData
   // Imath's row-vector matrices, transposed into glm's column-vector ones.
   auto ndc = [&](const CameraState& c) {
     const RowMatrix m = cameraProjection(c, aspect).worldToNDC;
-    Mat4f out;
+    Mat4 out;
     for (size_t i = 0; i < 4; ++i)
       for (size_t j = 0; j < 4; ++j) out.m[i][j] = static_cast<float>(m[i][j]);
     return out;
   };
   auto mat = [](const glm::dmat4& w) {
-    Mat4f out;
+    Mat4 out;
     for (int c = 0; c < 4; ++c)
       for (int r = 0; r < 4; ++r) out.m[c][r] = static_cast<float>(w[c][r]);
     return out;
@@ -311,7 +313,7 @@ void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool
       const CameraState& c = camera.steps[k];
       if (const auto problem = cameraProblem(scene, c)) fail(*problem, open + (close - open) * static_cast<double>(k) / static_cast<double>(camera.steps.size() - 1));
       fd.cameraSteps.push_back(CameraStep{glm::vec3(c.position), glm::vec3(c.forward), glm::vec3(c.right), glm::vec3(c.up),
-                                          static_cast<float>(std::tan(c.fovDegrees * 3.14159265358979323846 / 360)),
+                                          static_cast<float>(std::tan(c.fovDegrees * kPi / 360)),
                                           static_cast<float>(c.apertureRadius), static_cast<float>(c.focusDistance)});
     }
   for (size_t i = 0; i < scene.objects.size(); ++i) {

@@ -8,30 +8,16 @@ namespace spindle::SPINDLE_KERNEL_NS {
 
 namespace {
 
-// The kernels call no glm function that is not a plain accessor: one emitted out of line
-// here could be picked by the linker for the baseline build (tests/kernel_symbols.sh).
-// Hence the hand-written arithmetic below.
-
-/// A 3x3 matrix, column-major as glm's: m[column][row].
-struct Mat3 {
-  float m[3][3];
-};
-
 /// Where `sel`, lane i becomes the object's: its geometric and shading normals through
-/// M (glm's mat3 * vec3, operation for operation), its id and its material. Inlined
-/// into the lane loops, which GCC then vectorises.
-[[gnu::always_inline]] inline void takeLane(int i, bool sel, const Mat3& M, const HitPacket& hits, const float* nox,
+/// M (lane_math.h's M · v: glm's mat3 * vec3, operation for operation), its id and its
+/// material. Inlined into the lane loops, which GCC then vectorises.
+SPINDLE_LANE void takeLane(int i, bool sel, const Mat3& M, const HitPacket& hits, const float* nox,
                                             const float* noy, const float* noz, float (&gw)[3][N], float (&nw)[3][N],
                                             float* objId, std::int32_t* objMat, float objectId, std::int32_t material) {
   const std::int32_t selMask = -static_cast<std::int32_t>(sel);
-  const float ngx = hits.ngx[i], ngy = hits.ngy[i], ngz = hits.ngz[i];
-  const float g0 = M.m[0][0] * ngx + M.m[1][0] * ngy + M.m[2][0] * ngz, g1 = M.m[0][1] * ngx + M.m[1][1] * ngy + M.m[2][1] * ngz,
-              g2 = M.m[0][2] * ngx + M.m[1][2] * ngy + M.m[2][2] * ngz;
-  const float n0 = M.m[0][0] * nox[i] + M.m[1][0] * noy[i] + M.m[2][0] * noz[i],
-              n1 = M.m[0][1] * nox[i] + M.m[1][1] * noy[i] + M.m[2][1] * noz[i],
-              n2 = M.m[0][2] * nox[i] + M.m[1][2] * noy[i] + M.m[2][2] * noz[i];
-  gw[0][i] = sel ? g0 : gw[0][i], gw[1][i] = sel ? g1 : gw[1][i], gw[2][i] = sel ? g2 : gw[2][i];
-  nw[0][i] = sel ? n0 : nw[0][i], nw[1][i] = sel ? n1 : nw[1][i], nw[2][i] = sel ? n2 : nw[2][i];
+  const V3 g = M * V3{hits.ngx[i], hits.ngy[i], hits.ngz[i]}, n = M * V3{nox[i], noy[i], noz[i]};
+  gw[0][i] = sel ? g.x : gw[0][i], gw[1][i] = sel ? g.y : gw[1][i], gw[2][i] = sel ? g.z : gw[2][i];
+  nw[0][i] = sel ? n.x : nw[0][i], nw[1][i] = sel ? n.y : nw[1][i], nw[2][i] = sel ? n.z : nw[2][i];
   objId[i] = sel ? objectId : objId[i];
   objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
 }
@@ -99,8 +85,7 @@ void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, i
     for (int i = 0; i < N; ++i) d.gw[0][i] = d.gw[1][i] = d.nw[0][i] = d.nw[1][i] = 0, d.gw[2][i] = d.nw[2][i] = 1;
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(d.distinct[k])];
-    const glm::mat3& M = fi.normalFromObject;
-    const Mat3 M3 = {{{M[0][0], M[0][1], M[0][2]}, {M[1][0], M[1][1], M[1][2]}, {M[2][0], M[2][1], M[2][2]}}};
+    const Mat3& M3 = fi.normalFromObject;
     const std::int32_t id = d.distinct[k], material = fi.material;
     const float objectId = fi.id;
     if (fi.motion >= 0) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "trace/bsdf.h"
 #include "trace/frame_data.h"
 #include "trace/lane_math.h"
 #include "trace/ray_packet.h"
@@ -33,16 +34,16 @@ struct alignas(64) SurfacePacket {
   bool anyHit, anyMiss, anySpecular, anyReflective;
 };
 
+/// Lane i's surface as the BSDF sees it (bsdf.h).
+SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
+  return {{sp.nx[i], sp.ny[i], sp.nz[i]}, {sp.gx[i], sp.gy[i], sp.gz[i]}, {sp.wx[i], sp.wy[i], sp.wz[i]},
+          {sp.ar[i], sp.ag[i], sp.ab[i]}, sp.spec[i], sp.expo[i], sp.refl[i]};
+}
+
 inline int activeLanes(const RayPacket& p) {
   int n = 0;
   for (int i = 0; i < N; ++i) n += p.valid[i] != 0;
   return n;
-}
-
-/// n·h for the glossy lobe, with h = wo + wi unnormalised: one definition for the point
-/// lights' lane loop and for every other light (shadeLane).
-inline float halfVectorCosine(float nx, float ny, float nz, float hx, float hy, float hz) {
-  return std::max(0.0f, (nx * hx + ny * hy + nz * hz) / std::sqrt(hx * hx + hy * hy + hz * hz));
 }
 
 /// Whether the ground plane z = height lies between a shading point at height oz and a
@@ -65,14 +66,6 @@ SPINDLE_PACKET_INLINE void rayLane(const SurfacePacket& sp, int i, bool active, 
   rays.tnear[i] = 0;
   rays.tfar[i] = selectF(active, tfar, -kInf);
   rays.time[i] = sp.time[i];
-}
-
-/// Fills lane i of a shadow packet; false when the ground plane already blocks it.
-inline bool shadowLane(const TracerScene& s, const SurfacePacket& sp, int i, float wix, float wiy, float wiz, float tfar,
-                       RayPacket& shadow) {
-  if (groundBetween(s.ground, s.groundHeight, sp.oz[i], wiz, tfar)) return false;
-  rayLane(sp, i, true, wix, wiy, wiz, tfar, shadow);
-  return true;
 }
 
 /// Fills lane i of the next bounce's packet: from lane i's surface along (dx, dy, dz).

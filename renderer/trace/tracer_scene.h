@@ -8,7 +8,8 @@
 #include <glm/glm.hpp>
 
 #include "trace/embree_accel.h"
-#include "trace/shading.h"
+#include "trace/bsdf.h"
+#include "trace/lights.h"
 #include "spindle/scene/passes.h"
 #include "spindle/scene/scene.h"
 
