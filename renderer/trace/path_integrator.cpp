@@ -403,16 +403,25 @@ void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, 
   for (size_t l = 0; l < s_.lights.size(); ++l) {
     const Light& light = s_.lights[l];
     const std::int32_t index = static_cast<std::int32_t>(l + 1);
-    if (light.type != LightType::Point && light.type != LightType::Directional) continue;
-    const bool point = light.type == LightType::Point;
-    const LightSample directional = sampleDirectionalLight(light);
-    for (int i = 0; i < N; ++i) {
-      const bool mine = k.chosen[i] == index;
-      const LightSample l = point ? samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]) : directional;
-      ok[i] = mine ? static_cast<std::int32_t>(l.ok) : ok[i];
-      wx[i] = selectF(mine, l.wi.x, wx[i]), wy[i] = selectF(mine, l.wi.y, wy[i]), wz[i] = selectF(mine, l.wi.z, wz[i]);
-      tfar[i] = selectF(mine, l.tfar, tfar[i]), pl[i] = selectF(mine, l.pdf, pl[i]);
-      for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, l.Li[c], Li[c][i]);
+    // (A loop each, in place: one that chose between the two per lane would not vectorise.)
+    if (light.type == LightType::Point) {
+      for (int i = 0; i < N; ++i) {
+        const bool mine = k.chosen[i] == index;
+        const LightSample l = samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]);
+        ok[i] = mine ? static_cast<std::int32_t>(l.ok) : ok[i];
+        wx[i] = selectF(mine, l.wi.x, wx[i]), wy[i] = selectF(mine, l.wi.y, wy[i]), wz[i] = selectF(mine, l.wi.z, wz[i]);
+        tfar[i] = selectF(mine, l.tfar, tfar[i]), pl[i] = selectF(mine, l.pdf, pl[i]);
+        for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, l.Li[c], Li[c][i]);
+      }
+    } else if (light.type == LightType::Directional) {
+      const LightSample l = sampleDirectionalLight(light);
+      for (int i = 0; i < N; ++i) {
+        const bool mine = k.chosen[i] == index;
+        ok[i] = mine ? static_cast<std::int32_t>(l.ok) : ok[i];
+        wx[i] = selectF(mine, l.wi.x, wx[i]), wy[i] = selectF(mine, l.wi.y, wy[i]), wz[i] = selectF(mine, l.wi.z, wz[i]);
+        tfar[i] = selectF(mine, l.tfar, tfar[i]), pl[i] = selectF(mine, l.pdf, pl[i]);
+        for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, l.Li[c], Li[c][i]);
+      }
     }
   }
 }
