@@ -154,7 +154,8 @@ set(SPINDLE_KERNEL_SOURCES
   renderer/trace/surface_decode.cpp
   renderer/trace/direct_integrator.cpp
   renderer/trace/path_integrator.cpp
-  renderer/trace/film.cpp)
+  renderer/trace/film.cpp
+  renderer/trace/ground_plane.cpp)
 spindle_stage(trace LINKS embree TBB::tbb SOURCES
   ${SPINDLE_KERNEL_SOURCES}
   renderer/trace/sampling.cpp

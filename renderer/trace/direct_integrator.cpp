@@ -133,8 +133,6 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
 
 template <bool kGlossy, class SampleLane>
 void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
-  const float groundHeight = s_.groundHeight;
-  const bool ground = s_.ground;
   alignas(64) float contrib[3][N];
   RayPacket shadow;
   for (int i = 0; i < N; ++i) {
@@ -143,8 +141,8 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];
-    const bool finite = finiteF(c[0] + c[1] + c[2]), hidden = groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
-    const bool ok = (sp.hit[i] != 0) & l.ok & (l.tfar > 0) & some & finite & !hidden;
+    const bool finite = finiteF(c[0] + c[1] + c[2]);
+    const bool ok = (sp.hit[i] != 0) & l.ok & (l.tfar > 0) & some & finite;
     rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }

@@ -40,6 +40,7 @@ struct EmbreeAccel::Impl {
   std::vector<RTCGeometry> instances;
   std::vector<int> instanceMesh;
   std::vector<RTCGeometry> moving;  // ids instances.size() + k; reused from frame to frame
+  GroundPlane ground;  // resolved here beside Embree's query (setGround); none: no pass
   // Embree 3.13.5's rtcOccluded16 does not leave out an instance whose time range
   // excludes a lane's time (rtcIntersect16 does): with such instances in the frame,
   // shadow rays are traced as closest-hit rays (tests/motion_test.cpp).
@@ -155,6 +156,8 @@ int EmbreeAccel::addInstance(int meshIndex) {
   return static_cast<int>(id);
 }
 
+void EmbreeAccel::setGround(const GroundPlane& ground) { impl_->ground = ground; }
+
 int EmbreeAccel::instanceCount() const { return static_cast<int>(impl_->instances.size()); }
 
 glm::mat4 EmbreeAccel::transformAt(int id, float time) const {
@@ -169,6 +172,7 @@ void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject, c
                                 const std::vector<MovingInstance>& moving) {
   const unsigned base = static_cast<unsigned>(impl_->instances.size());
   impl_->occlusionByIntersection = false;
+
   for (size_t k = 0; k < std::max(moving.size(), impl_->moving.size()); ++k) {
     if (k == impl_->moving.size()) {
       impl_->moving.push_back(rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE));
@@ -209,6 +213,7 @@ void EmbreeAccel::setTransforms(const std::vector<glm::mat4>& worldFromObject, c
     rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &worldFromObject[i][0][0]);
     rtcCommitGeometry(inst);
   }
+
   impl_->commitDeterministically(impl_->top);
   impl_->check("commit frame transforms");
 }
@@ -238,15 +243,28 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  RayPacket& r = packet.ray;
+  HitPacket& hit = packet.hit;
   for (int i = 0; i < kPacketSize; ++i) {
-    packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
+    hit.geom[i] = hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
     // Embree leaves a miss's normal unwritten; lane loops read it (then discard it).
-    packet.hit.ngx[i] = packet.hit.ngy[i] = packet.hit.ngz[i] = 0;
+    hit.ngx[i] = hit.ngy[i] = hit.ngz[i] = 0;
   }
-  rtcIntersect16(packet.ray.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
+  rtcIntersect16(r.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
+  if (impl_->ground.nearestHits) impl_->ground.nearestHits(impl_->ground.height, packet);
 }
 
-void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
+int EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
+  // The ground first: the lanes it blocks are left out of Embree's query (tfar -inf: the
+  // packet calls ignore the valid mask where the CPU lacks 16-wide packets).
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
+  int cast = 0;
+  if (impl_->ground.blockedRays) {
+    cast = impl_->ground.blockedRays(impl_->ground.height, rays, occluded);
+  } else {
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = 0, cast += rays.valid[i] != 0;
+  }
+  if (cast == 0) return 0;
   if (impl_->capture) impl_->capture->keep(RayLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
@@ -255,14 +273,14 @@ void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) 
     packet.ray = rays;
     for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
-    return;
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] |= (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
+    return cast;
   }
   rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
   // Embree marks an occluded ray by setting its tfar to -inf.
   // (& rather than &&: a loop without branches, which vectorises.)
-  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
-  for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
+  for (int i = 0; i < kPacketSize; ++i) occluded[i] |= (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
+  return cast;
 }
 
 }  // namespace spindle

@@ -1,6 +1,7 @@
 #pragma once
 // Ray intersection: one Embree scene per mesh, built once; one instance per object in a
-// top-level scene whose transforms change per frame. The only file that knows Embree.
+// top-level scene whose transforms change per frame; and the ground plane, so that every
+// hit comes back from here, in one form (HitPacket). The only file that knows Embree.
 #include <memory>
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "trace/ground_plane.h"
 #include "trace/ray_packet.h"
 #include "spindle/geometry/mesh.h"
 
@@ -58,6 +60,12 @@ class EmbreeAccel {
   int addMesh(const TriangleMesh& mesh);
   /// Adds an instance of mesh `meshIndex` to the top level; returns the instance index.
   int addInstance(int meshIndex);
+  /// Adds the infinite ground plane (ground_plane.h): hits on it come back with the instance
+  /// kGroundHit and the geometric normal +z, and it blocks shadow rays as any surface.
+  /// It is resolved here, per lane, beside Embree's query rather than as an Embree user
+  /// geometry: the user geometry's callbacks, one per ray, made the benchmark's frames
+  /// take 1.38x as long (direct) and 1.15x (path).
+  void setGround(const GroundPlane& ground);
   /// Sets every instance's world-from-object transform and whether it is there at all
   /// this frame, adds the instances that move in the shutter (with the ids
   /// instanceCount() + k, in order), then commits the top level only.
@@ -72,8 +80,9 @@ class EmbreeAccel {
   /// `coherent` is for camera rays only.
   void intersect(RayHitPacket& packet, bool coherent) const;
   /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], else
-  /// 0 (Embree overwrites their tfar). 32-bit lanes, as the kernels' lane loops read them.
-  void occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
+  /// 0 (their tfar and valid are overwritten). 32-bit lanes, as the kernels' lane loops
+  /// read them. Returns the rays traced through Embree (those the ground did not block).
+  int occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
 
   /// Benchmarks only (ray_capture.h): while `log` is set, every packet cast is kept there.
   void setCapture(RayLog* log);

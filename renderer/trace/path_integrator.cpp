@@ -206,8 +206,7 @@ template <class SampleLane>
 SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane,
                            float radiance[3][N]) {
   const bool lightOnly = s_.lightSampling == LightSampling::Light;
-  const float clamp = s_.clamp, groundHeight = s_.groundHeight;
-  const bool ground = s_.ground;
+  const float clamp = s_.clamp;
   alignas(64) float contrib[3][N];
   RayPacket shadow;
   for (int i = 0; i < N; ++i) {
@@ -219,8 +218,8 @@ SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = p.T[ch][i] * f.fcos[ch] * l.Li[ch] * w;
     clampIndirect(c, indirect, clamp);
-    const bool finite = finiteF(c[0] + c[1] + c[2]), hidden = groundBetween(ground, groundHeight, sp.oz[i], l.wi.z, l.tfar);
-    const bool ok = (p.alive[i] != 0) & l.ok & some & finite & !hidden;
+    const bool finite = finiteF(c[0] + c[1] + c[2]);
+    const bool ok = (p.alive[i] != 0) & l.ok & some & finite;
     rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }

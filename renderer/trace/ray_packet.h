@@ -15,6 +15,8 @@ namespace spindle {
 
 constexpr int kPacketSize = 16;
 constexpr unsigned kNoHit = std::numeric_limits<unsigned>::max();
+/// HitPacket::instance of a hit on the ground plane (EmbreeAccel::setGround).
+constexpr unsigned kGroundHit = kNoHit - 1;
 
 struct alignas(64) RayPacket {
   float ox[kPacketSize], oy[kPacketSize], oz[kPacketSize], tnear[kPacketSize];
@@ -45,7 +47,7 @@ struct alignas(64) HitPacket {
   float ngx[kPacketSize], ngy[kPacketSize], ngz[kPacketSize];  // object space, unnormalised
   float u[kPacketSize], v[kPacketSize];
   unsigned prim[kPacketSize], geom[kPacketSize];
-  unsigned instance[kPacketSize];  // kNoHit: a miss (or an unused lane)
+  unsigned instance[kPacketSize];  // the object's instance; kGroundHit: the ground; kNoHit: a miss (or an unused lane)
 };
 
 /// A packet and its hits, laid out as Embree's RTCRayHit16.

@@ -125,6 +125,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
     m.objectMesh.push_back(o.shape);
     m.accel->addInstance(accelMesh[s]);
   }
+  if (scene.ground.enabled) m.accel->setGround({static_cast<float>(scene.ground.height), m.kernel.groundHits, m.kernel.groundBlocks});
 
   TracerScene& t = m.tracer;
   t.accel = m.accel.get();

@@ -17,6 +17,8 @@ namespace {
 struct KernelBuild {
   const char* isa;
   RenderTileFn renderTile;
+  decltype(GroundPlane::nearestHits) groundHits;
+  decltype(GroundPlane::blockedRays) groundBlocks;
   bool (*runsHere)();
 };
 
@@ -30,12 +32,12 @@ bool hasX86v4() { return cpuFeatures().x86_64_v4; }
 
 // Narrowest first.
 const KernelBuild kBuilds[] = {
-    {"baseline", kernel_baseline::renderTile, always},
+    {"baseline", kernel_baseline::renderTile, kernel_baseline::groundHits, kernel_baseline::groundBlocks, always},
 #if defined(SPINDLE_HAVE_KERNEL_AVX2)
-    {"avx2", kernel_avx2::renderTile, hasX86v3},
+    {"avx2", kernel_avx2::renderTile, kernel_avx2::groundHits, kernel_avx2::groundBlocks, hasX86v3},
 #endif
 #if defined(SPINDLE_HAVE_KERNEL_AVX512)
-    {"avx512", kernel_avx512::renderTile, hasX86v4},
+    {"avx512", kernel_avx512::renderTile, kernel_avx512::groundHits, kernel_avx512::groundBlocks, hasX86v4},
 #endif
 };
 
@@ -58,7 +60,7 @@ ShadingKernel selectShadingKernel(const std::string& isa) {
   }
   if (!chosen)
     throw RenderError("shading ISA '" + isa + "' is not available on this CPU or in this build (available: auto, " + known + ")");
-  return {chosen->isa, chosen->renderTile};
+  return {chosen->isa, chosen->renderTile, chosen->groundHits, chosen->groundBlocks};
 }
 
 }  // namespace spindle

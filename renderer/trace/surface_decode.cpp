@@ -41,8 +41,8 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   objectLanes(rays, hits, distinctCount, d);
   // The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
   alignas(64) std::int32_t mat[N];
-  if (distinctCount > 0) surfaceLanes<true>(rays, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
-  else surfaceLanes<false>(rays, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  if (distinctCount > 0) surfaceLanes<true>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  else surfaceLanes<false>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
   materialLanes(rays, mat, sp);
 }
 
@@ -52,7 +52,7 @@ int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, 
   std::int32_t anyObject = 0;
   for (int i = 0; i < N; ++i) {
     const unsigned inst = hits.instance[i];
-    const std::int32_t obj = (rays.valid[i] != 0) & (inst != kNoHit);
+    const std::int32_t obj = (rays.valid[i] != 0) & (inst != kNoHit) & (inst != kGroundHit);
     d.instOf[i] = obj ? static_cast<std::int32_t>(inst) : -1;
     d.nox[i] = d.noy[i] = 0, d.noz[i] = 1;
     anyObject |= obj;
@@ -211,20 +211,18 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
 }
 
 template <bool kObjects>
-void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N],
+void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, const float gw[3][N], const float nw[3][N],
                                const std::int32_t instOf[N], const std::int32_t objMat[N], const float objId[N],
                                SurfacePacket& sp, std::int32_t mat[N]) const {
   // Straight-line lane arithmetic with selects, so that the compiler vectorises it: the
-  // ground plane, the hit point, world normals facing the viewer, the material.
-  const float gh = s_.groundHeight, invChecker = 1.0f / s_.checkerSize;
-  const bool groundOn = s_.ground;
+  // hit point, world normals facing the viewer, the material.
+  const float invChecker = 1.0f / s_.checkerSize;
   const int groundMat = s_.groundMaterial;
   const int checkerStep = s_.checkerMaterial >= 0 ? s_.checkerMaterial - s_.groundMaterial : 0;
   for (int i = 0; i < N; ++i) {
     const float dx = rays.dx[i], dy = rays.dy[i], dz = rays.dz[i];
-    const float tg = (gh - rays.oz[i]) / dz;
-    const bool ground = groundOn & (rays.valid[i] != 0) & (dz != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
-    const float t = ground ? tg : rays.tfar[i];  // the hit's distance, or the ray's end on a miss
+    const bool ground = (rays.valid[i] != 0) & (hits.instance[i] == kGroundHit);
+    const float t = rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
     float gx = 0, gy = 0, gz = 1, nx = 0, ny = 0, nz = 1;
     if constexpr (kObjects) {

@@ -46,14 +46,6 @@ inline int activeLanes(const RayPacket& p) {
   return n;
 }
 
-/// Whether the ground plane z = height lies between a shading point at height oz and a
-/// light reached along a direction with z component wiz within tfar (a horizontal wiz
-/// gives an infinite or NaN distance: not between). One definition for every light.
-inline bool groundBetween(bool ground, float height, float oz, float wiz, float tfar) {
-  const float tg = (height - oz) / wiz;
-  return ground & (tg > 0) & (tg < tfar);
-}
-
 /// Fills lane i of a packet of rays from lane i's surface along (dx, dy, dz) as far as
 /// tfar, or makes it inactive (the values RayPacket::setInactive gives). In selects, so
 /// that the lane loops that call it vectorise.
@@ -77,11 +69,10 @@ inline void bounceLane(const SurfacePacket& sp, int i, float dx, float dy, float
 /// light to `sum`. One definition for both integrators.
 inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const float contrib[3][N], float sum[3][N],
                          FrameStats& stats) {
-  const int active = activeLanes(shadow);
-  if (active == 0) return;
   std::int32_t blocked[N];
-  accel.occluded(shadow, blocked);
-  stats.shadowRays += static_cast<std::uint64_t>(active);
+  const int cast = accel.occluded(shadow, blocked);
+  if (cast == 0) return;  // (nothing to add where every lane is blocked or inactive)
+  stats.shadowRays += static_cast<std::uint64_t>(cast);
   // In selects, so that it vectorises: +0 where blocked, the same bits (a sum that starts
   // at +0 never becomes -0).
   for (int i = 0; i < N; ++i) {
@@ -92,8 +83,8 @@ inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const floa
   }
 }
 
-/// Turns Embree's hits into surfaces (the objects' instances, moving or not, and the
-/// ground plane, which is not in Embree: a plane is cheaper to intersect here).
+/// Turns the accelerator's hits into surfaces: the objects' instances, moving or not, and
+/// the ground plane (kGroundHit).
 class SurfaceDecoder {
  public:
   SurfaceDecoder(const TracerScene& s, const FrameData& f) : s_(s), f_(f) {}
@@ -119,7 +110,7 @@ class SurfaceDecoder {
   /// The materials' parameters, and the packet's flags.
   void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
   template <bool kObjects>
-  void surfaceLanes(const RayPacket& rays, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
+  void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
                     const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
 
   const TracerScene& s_;
