@@ -6,22 +6,29 @@ add_executable(spindle_tests
   interpolation_test.cpp
   frame_spec_test.cpp
   scene_loader_test.cpp
+  passes_test.cpp
   animation_test.cpp
-  geometry_test.cpp
-  render_test.cpp
-  render_path_test.cpp
   motion_test.cpp
-  render_motion_blur_test.cpp
-  image_io_test.cpp
+  geometry_test.cpp
+  obj_export_test.cpp
+  cpu_features_test.cpp
   atomic_file_test.cpp
-  pixel_plane_test.cpp
   exit_code_test.cpp
+  pixel_plane_test.cpp
+  row_progress_test.cpp
+  half_float_test.cpp
+  srgb8_test.cpp
+  image_io_test.cpp
   streaming_test.cpp
+  renderer_test.cpp
+  renderer_motion_blur_test.cpp
+  path_integrator_test.cpp
+  film_test.cpp
+  light_agreement_test.cpp
+  output_path_test.cpp
+  frame_metadata_test.cpp
   path_map_test.cpp
   sequence_test.cpp
-  light_agreement_test.cpp
-  passes_test.cpp
-  obj_export_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)

@@ -3,22 +3,21 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.h"
+
 #include "spindle/animation/animation.h"
 #include "spindle/animation/interpolation.h"
 #include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
+using spindle::test::angleBetween;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 SceneDesc scene(const std::string& objectBody, const std::string& camera = "{position: [0, -5, 0], look_at: [0, 0, 0]}") {
   return loadSceneFromString("fps: 24\ncamera: " + camera +
                                  "\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects:\n  - name: o\n    shape: s\n" + objectBody,
                              "a.yaml");
-}
-double angleBetween(const glm::dquat& a, const glm::dquat& b) {
-  return 2 * std::acos(std::min(1.0, std::abs(quatDot(a, b))));
 }
 }  // namespace
 

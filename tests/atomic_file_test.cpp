@@ -13,7 +13,7 @@
 
 #include "spindle/support/atomic_file.h"
 #include "spindle/error.h"
-#include "test_files.h"
+#include "test_support.h"
 
 using namespace spindle;
 using test::bytesOf;

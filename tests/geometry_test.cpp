@@ -4,13 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "spindle/support/constants.h"
+
 #include "spindle/geometry/mesh.h"
 #include "spindle/scene/profile.h"
 
 using namespace spindle;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 ShapeDesc diamond(int segments, double sweep = 360) {
   ShapeDesc s;

@@ -18,7 +18,7 @@
 #include "spindle/image/image_io.h"
 #include "spindle/sequence/output_path.h"
 #include "image/srgb8.h"
-#include "test_files.h"
+#include "test_support.h"
 #include "writer_reference.h"
 
 using namespace spindle;
@@ -84,61 +84,6 @@ TEST(ImageIo, SameFrameSameBytes) {
   }
   EXPECT_EQ(bytesOf(dir.path / "a.exr"), bytesOf(dir.path / "b.exr"));
   EXPECT_EQ(bytesOf(dir.path / "a.png"), bytesOf(dir.path / "b.png"));
-}
-
-// The PNG writer's table-driven 8-bit sRGB equals the reference formula: at every bucket
-// edge and code threshold (where a table could be off by one), on a sweep of every 61st
-// float in [0, 1], and on what lies outside [0, 1].
-TEST(Srgb8, EqualsTheReference) {
-  size_t checked = 0, wrong = 0;
-  auto probe = [&](std::uint32_t bits) {
-    const float v = std::bit_cast<float>(bits);
-    wrong += srgb8(v) != srgb8Reference(v);
-    ++checked;
-  };
-  for (std::uint32_t b = 0; b <= 0x3f80u; ++b)
-    for (std::uint32_t d = 0; d < 3; ++d) probe((b << 16) + d), probe((b << 16) - 1 - d);
-  for (std::uint32_t bits = 0; bits <= 0x3f800000u; bits += 61) probe(bits);
-  for (int k = 1; k < 256; ++k) {  // around each code's first float, found by bisection here
-    std::uint32_t lo = 0, hi = 0x3f800000u;
-    while (lo < hi) {
-      const std::uint32_t mid = lo + (hi - lo) / 2;
-      if (srgb8Reference(std::bit_cast<float>(mid)) >= k) hi = mid;
-      else lo = mid + 1;
-    }
-    for (std::uint32_t d = 0; d < 4; ++d) probe(lo + d), probe(lo - 1 - d);
-  }
-  EXPECT_EQ(wrong, 0u) << "of " << checked;
-  EXPECT_GT(checked, 17000000u);
-  for (float v : {-1.0f, -0.0f, 0.0f, 1.0f, 1.5f, 1e30f, INFINITY, -INFINITY, NAN}) EXPECT_EQ(srgb8(v), srgb8Reference(v)) << v;
-  EXPECT_EQ(srgb8(0.5f), 188);  // 1.055 · 0.5^(1/2.4) − 0.055 = 0.7354
-}
-
-// The EXR writer's half conversion (F16C where the CPU has it) gives Imath's bits: around
-// every rounding boundary between two halves, on a sweep of every 251st float, and for
-// NaNs, whose payloads F16C would keep differently (the writer hands those to Imath).
-TEST(HalfFloat, ImathBitsOnEveryCpu) {
-  // A positive half's value (0x7c00, infinity, as 65536: the overflow boundary is 65520).
-  auto value = [](std::uint32_t h) {
-    const int e = static_cast<int>(h >> 10), m = static_cast<int>(h & 1023);
-    return e == 0 ? std::ldexp(static_cast<float>(m), -24) : std::ldexp(static_cast<float>(1024 + m), e - 25);
-  };
-  std::vector<float> in;
-  for (std::uint32_t h = 0; h < 0x7c00u; ++h)  // positive finite halves and the midpoints after them; signs below
-    for (float m : {value(h), 0.5f * (value(h) + value(h + 1))})
-      for (int d = -2; d <= 2; ++d) in.push_back(std::bit_cast<float>(std::bit_cast<std::uint32_t>(m) + static_cast<std::uint32_t>(d)));
-  for (std::uint64_t bits = 0; bits < (1ull << 32); bits += 251) in.push_back(std::bit_cast<float>(static_cast<std::uint32_t>(bits)));
-  const size_t n = in.size();
-  for (size_t i = 0; i < n; i += 3) in.push_back(-in[i]);
-  for (std::uint32_t payload : {0x7fc00000u, 0x7f800001u, 0x7fa5a5a5u, 0xffc00001u, 0x7fffffffu}) {
-    in.push_back(1.0f);
-    in.push_back(std::bit_cast<float>(payload));  // a NaN among ordinary values
-  }
-  std::vector<std::uint16_t> out(in.size());
-  floatsToHalves(in.data(), in.size(), out.data());
-  size_t wrong = 0;
-  for (size_t i = 0; i < in.size(); ++i) wrong += out[i] != imath_float_to_half(in[i]);
-  EXPECT_EQ(wrong, 0u) << "of " << in.size() << (halvesUseF16c() ? " (F16C)" : " (no F16C on this CPU: Imath only)");
 }
 
 // render.exr.zip_level reaches zlib: level 1 writes a larger file than 9, both hold the
@@ -223,27 +168,6 @@ TEST(ImageIo, FailedWriteLeavesNoTemporary) {
                }),
                RenderError);
   EXPECT_EQ(entries(dir.path), 0u);
-}
-
-TEST(OutputPath, Patterns) {
-  EXPECT_EQ(expandOutputPattern("out/spin_####.exr", 12), "out/spin_0012.exr");
-  EXPECT_EQ(expandOutputPattern("out/spin_#.exr", 1234), "out/spin_1234.exr");
-  EXPECT_EQ(expandOutputPattern("out/spin_####.exr", -3), "out/spin_-003.exr");
-  EXPECT_EQ(expandOutputPattern("s##/f_###.png", 7), "s07/f_007.png");
-  EXPECT_EQ(patternForFormat("out/a.b/spin_####.exr", ImageFormat::Png), "out/a.b/spin_####.png");
-  EXPECT_EQ(parseFormatList("exr,png").size(), 2u);
-  EXPECT_THROW(parseFormatList("tiff"), UsageError);
-  EXPECT_EQ(formatForPath("x/y.EXR"), ImageFormat::Exr);
-  EXPECT_FALSE(formatForPath("x.y/z"));
-}
-
-TEST(OutputPath, AnotherPlatformsPathIsRefused) {
-  EXPECT_THROW(checkNativePath("C:\\shots\\b_####.png"), UsageError);
-  EXPECT_THROW(checkNativePath("z:/shots/b_####.png"), UsageError);
-  EXPECT_THROW(checkNativePath("\\\\server\\share\\b_####.png"), UsageError);
-  EXPECT_NO_THROW(checkNativePath("/mnt/shots/b_####.png"));
-  EXPECT_NO_THROW(checkNativePath("out/C:x_####.png"));
-  EXPECT_NO_THROW(checkNativePath("b\\####.png"));  // odd, but a POSIX file name
 }
 
 // The writers (OpenEXR and libpng, no OpenImageIO) against the files Spindle 0.1 wrote

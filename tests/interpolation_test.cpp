@@ -3,16 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.h"
+
 #include "spindle/animation/interpolation.h"
 #include "spindle/scene/rotation.h"
 
 using namespace spindle;
+using spindle::test::angleBetween;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-double angleBetween(const glm::dquat& a, const glm::dquat& b) {
-  return 2 * std::acos(std::min(1.0, std::abs(quatDot(a, b))));
-}
 bool isFinite(const glm::dquat& q) {
   return std::isfinite(q.w) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
 }

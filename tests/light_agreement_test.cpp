@@ -15,6 +15,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
+#include "spindle/support/constants.h"
 #include "trace/bsdf.h"
 #include "trace/lights.h"
 

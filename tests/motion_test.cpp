@@ -9,6 +9,7 @@
 #include "spindle/scene/scene_loader.h"
 #include "trace/embree_accel.h"
 #include "trace/ray_packet.h"
+#include "spindle/support/constants.h"
 
 using namespace spindle;
 
@@ -49,7 +50,7 @@ void expectFollowsTrack(const std::string& object, double openFrame, double clos
     // No step turns by more than 90°.
     for (size_t k = 0; k + 1 < seg.steps.size(); ++k) {
       const double d = std::abs(glm::dot(seg.steps[k].rotation, seg.steps[k + 1].rotation));
-      EXPECT_GE(d, std::cos(kMaxStepDegrees * 3.14159265358979323846 / 360) - 1e-12);
+      EXPECT_GE(d, std::cos(kMaxStepDegrees * kPi / 360) - 1e-12);
     }
     moving.push_back(m);
   }
@@ -75,7 +76,7 @@ void expectFollowsTrack(const std::string& object, double openFrame, double clos
     const glm::dmat3 l(traced);
     auto axis = [&](int c) { return glm::normalize(l[c]) * (truth.scale[c] < 0 ? -1.0 : 1.0); };  // undo a mirror
     const glm::dquat q = glm::quat_cast(glm::dmat3(axis(0), axis(1), axis(2)));
-    worstAngle = std::max(worstAngle, 2 * std::acos(std::min(1.0, std::abs(glm::dot(q, truth.rotation)))) * 180 / 3.14159265358979323846);
+    worstAngle = std::max(worstAngle, 2 * std::acos(std::min(1.0, std::abs(glm::dot(q, truth.rotation)))) * 180 / kPi);
   }
   // The tolerance (0.1°, 0.1% of the size), plus Embree's single precision.
   EXPECT_LT(worst, 1.5e-3);

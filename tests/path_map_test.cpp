@@ -6,7 +6,7 @@
 
 #include "spindle/error.h"
 #include "spindle/scene/path_map.h"
-#include "test_files.h"
+#include "test_support.h"
 
 using namespace spindle;
 

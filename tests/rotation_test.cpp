@@ -3,12 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include "spindle/support/constants.h"
+
 #include "spindle/scene/rotation.h"
 
 using namespace spindle;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTol = 1e-6;  // the worked values have six decimals
 
 void expectVec(const glm::dvec3& v, double x, double y, double z, double tol = 1e-12) {

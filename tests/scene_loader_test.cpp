@@ -3,6 +3,7 @@
 
 #include "spindle/animation/animation.h"
 #include "spindle/scene/scene_loader.h"
+#include "spindle/support/constants.h"
 
 using namespace spindle;
 
@@ -70,7 +71,7 @@ TEST(SceneLoader, LoadsAFullScene) {
   // frame 48 is at (48 - 1) / 24 s.
   EXPECT_DOUBLE_EQ(o.rotation.keys[1].time, 47.0 / 24);
   EXPECT_EQ(o.rotation.keys[0].loc.line, 17);
-  EXPECT_NEAR(o.rotation.keys[1].q.w, std::cos(75 * 3.14159265358979323846 / 180), 1e-15);
+  EXPECT_NEAR(o.rotation.keys[1].q.w, std::cos(75 * kPi / 180), 1e-15);
 }
 
 TEST(SceneLoader, UnknownKeyWithSuggestion) {

@@ -14,7 +14,7 @@
 
 #include "spindle/scene/scene_loader.h"
 #include "spindle/sequence/sequence.h"
-#include "test_files.h"
+#include "test_support.h"
 
 using namespace spindle;
 namespace fs = std::filesystem;

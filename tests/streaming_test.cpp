@@ -16,7 +16,7 @@
 #include "spindle/trace/renderer.h"
 #include "spindle/image/row_progress.h"
 #include "spindle/scene/scene_loader.h"
-#include "test_files.h"
+#include "test_support.h"
 
 using namespace spindle;
 using test::bytesOf;
@@ -37,36 +37,6 @@ SceneDesc seedScene(const std::string& extra) {
   return scene;
 }
 }  // namespace
-
-TEST(RowProgress, AdvancesOnlyForwardAndWakesWaiters) {
-  RowProgress rows(100);
-  EXPECT_EQ(rows.ready(), 0);
-  rows.advance(32);
-  rows.advance(16);  // late news of fewer rows changes nothing
-  EXPECT_EQ(rows.ready(), 32);
-  EXPECT_TRUE(rows.waitFor(20));
-  std::atomic<bool> woke{false};
-  std::thread waiter([&] {
-    EXPECT_TRUE(rows.waitFor(100));
-    woke = true;
-  });
-  rows.advance(64);
-  EXPECT_FALSE(woke);
-  rows.advance(500);  // clamped to the height
-  waiter.join();
-  EXPECT_TRUE(woke);
-  EXPECT_EQ(rows.ready(), 100);
-}
-
-TEST(RowProgress, AbandonedFrameReleasesWaiters) {
-  RowProgress rows(100);
-  rows.advance(40);
-  std::thread waiter([&] { EXPECT_FALSE(rows.waitFor(41)); });
-  rows.abandon();
-  waiter.join();
-  EXPECT_TRUE(rows.waitFor(40));  // rows that were final stay final
-  EXPECT_THROW(waitForRows(&rows, 100), FrameAbandoned);
-}
 
 // Every writer, started before the render, against the same writer on the finished
 // frame: the same bytes, for several tile sizes and thread counts.

@@ -1,4 +1,5 @@
 #include "spindle/animation/camera_projection.h"
+#include "spindle/support/constants.h"
 
 #include <cmath>
 
@@ -14,7 +15,7 @@ CameraProjection cameraProjection(const CameraState& c, double aspect) {
   }
   v[3][3] = 1;
   // Camera space to NDC: x = 0.5 + 0.5 xc / (zc tan(fov/2) aspect), y = 0.5 - 0.5 yc / (zc tan(fov/2)).
-  const double t = std::tan(c.fovDegrees * 3.14159265358979323846 / 360);
+  const double t = std::tan(c.fovDegrees * kPi / 360);
   RowMatrix proj{};
   proj[0][0] = 0.5 / (t * aspect);
   proj[2][0] = 0.5;

@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "spindle/animation/interpolation.h"
+#include "spindle/support/constants.h"
 
 namespace spindle {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 /// Samples that look for motion, and for where a scale passes through zero.
 constexpr int kProbes = 64;
 /// Halvings of a stretch whose track 128 steps cannot follow (a wheel spinning for many

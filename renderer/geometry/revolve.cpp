@@ -3,11 +3,11 @@
 
 #include "spindle/geometry/mesh.h"
 #include "spindle/scene/profile.h"
+#include "spindle/support/constants.h"
 
 namespace spindle {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 int sweepSegments(const ShapeDesc& shape) {

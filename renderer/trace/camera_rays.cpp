@@ -62,7 +62,7 @@ void CameraRays::generate(int sample, RayPacket& __restrict cam) {
   if (lens_) thinLens(sample, cam);
 }
 
-void CameraRays::shutterTimes(int sample) __restrict {
+void CameraRays::shutterTimes(int sample) {
   const auto S = static_cast<std::uint64_t>(s_.samples);
   for (int i = 0; i < N; ++i) {
     float t = s_.timePattern[static_cast<size_t>((static_cast<std::uint64_t>(sample) + timeRotation_[i]) % S)] + timeShift_[i];
@@ -71,7 +71,7 @@ void CameraRays::shutterTimes(int sample) __restrict {
   }
 }
 
-void CameraRays::cameraAtLaneTimes() __restrict {
+void CameraRays::cameraAtLaneTimes() {
   const int n = static_cast<int>(f_.cameraSteps.size()) - 1;
   for (int i = 0; i < N; ++i) {
     const float x = ctime_[i] * static_cast<float>(n);
@@ -90,7 +90,7 @@ void CameraRays::cameraAtLaneTimes() __restrict {
 /// Straight-line lane arithmetic, so that the compiler vectorises it; a camera that holds
 /// still is read as loop constants (the same values: the same bits).
 template <bool kLanes>
-void CameraRays::pinholeRays(int sample, RayPacket& __restrict cam) const __restrict {
+void CameraRays::pinholeRays(int sample, RayPacket& __restrict cam) const {
   const glm::vec2 base = s_.samplePattern[static_cast<size_t>(sample)];
   const CameraStep& c = frameCamera_;
   const float W = static_cast<float>(s_.width), H = static_cast<float>(s_.height);
@@ -127,7 +127,7 @@ void CameraRays::pinholeRays(int sample, RayPacket& __restrict cam) const __rest
 /// under its own per-pixel shift and rotation of the sample index) towards the point where
 /// its pinhole ray meets the plane in focus. A pinhole camera never runs this, so its
 /// frames keep their bytes.
-void CameraRays::thinLens(int sample, RayPacket& __restrict cam) const __restrict {
+void CameraRays::thinLens(int sample, RayPacket& __restrict cam) const {
   const auto S = static_cast<std::uint64_t>(s_.samples);
   for (int i = 0; i < N; ++i) {
     const float R = caperture_[i], focus = cfocus_[i];

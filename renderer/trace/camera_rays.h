@@ -29,13 +29,13 @@ class CameraRays {
   void generate(int sample, RayPacket& __restrict cam);
 
  private:
-  // (`this` and the packet are __restrict: the lane loops read one and write the other,
-  // and vectorise only when the compiler knows that they do not overlap.)
-  void shutterTimes(int sample) __restrict;
-  void cameraAtLaneTimes() __restrict;
+  // (The packet is __restrict: the lane loops read the camera's lanes and write it, and
+  // vectorise only when the compiler knows that the two do not overlap.)
+  void shutterTimes(int sample);
+  void cameraAtLaneTimes();
   template <bool kLaneCamera>
-  void pinholeRays(int sample, RayPacket& __restrict cam) const __restrict;
-  void thinLens(int sample, RayPacket& __restrict cam) const __restrict;
+  void pinholeRays(int sample, RayPacket& __restrict cam) const;
+  void thinLens(int sample, RayPacket& __restrict cam) const;
   void setLaneCamera(int i, const CameraStep& c);
 
   const TracerScene& s_;

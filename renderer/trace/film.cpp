@@ -30,7 +30,7 @@ void FilmBlock::leaveOutDone(RayPacket& camera) const {
       if (converged_[i]) camera.setInactive(i);  // past the right or bottom edge, or done
 }
 
-void FilmBlock::addCameraHits(const HitPacket& hits, const SurfacePacket& sp) __restrict {
+void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
   if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
     for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1.0f : 0.0f;
     return;
@@ -89,7 +89,7 @@ void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int
   v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
 }
 
-void FilmBlock::addSample(int sample, const float radiance[3][N]) __restrict {
+void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
   for (int i = 0; i < N; ++i) {
     r_[i] += radiance[0][i];
     g_[i] += radiance[1][i];

@@ -30,14 +30,14 @@ class FilmBlock {
   /// the camera's packet.
   void leaveOutDone(RayPacket& camera) const;
   /// What the camera rays of a sample hit: their coverage and, when asked for, passes.
-  void addCameraHits(const HitPacket& hits, const SurfacePacket& sp) __restrict;
+  void addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp);
   /// Sample `sample`'s radiance (0 in the lanes that took none); under adaptive sampling,
   /// which pixels may stop.
-  void addSample(int sample, const float radiance[3][N]) __restrict;
+  void addSample(int sample, const float (*__restrict radiance)[N]);
   /// The block's pixels: the means of their samples, their passes.
   void writeTo(Framebuffer& fb) const;
-  // (`this` is __restrict where the lane loops write the film and read the arguments:
-  // they vectorise only when the compiler knows that the two do not overlap.)
+  // (What the lane loops read is __restrict: they write the film, and vectorise only
+  // when the compiler knows that the two do not overlap.)
 
  private:
   /// Pass `p`'s value at lane i's camera hit (z: its camera depth) into out.

@@ -2,12 +2,9 @@
 #include "scene/schema/scene_reader.h"
 
 #include "spindle/scene/rotation.h"
+#include "spindle/support/constants.h"
 
 namespace spindle {
-
-namespace {
-constexpr double kDegrees = 3.14159265358979323846 / 180;
-}  // namespace
 
 double SceneReader::keyTime(const YamlNode& key, const std::string& what) const {
   const YamlNode* frame = find(key, "frame");
@@ -50,9 +47,9 @@ RotationKey SceneReader::rotationKey(const YamlNode& n, const std::string& what,
   } else if (axis) {
     const glm::dvec3 a = nonZero(*axis, what + " axis");
     if (!angle) fail(n, what + ": 'axis' needs 'angle' (degrees)");
-    key.q = quatFromAxisAngle(a, number(*angle, what + " angle") * kDegrees);
+    key.q = quatFromAxisAngle(a, number(*angle, what + " angle") * kRadiansPerDegree);
   } else if (euler) {
-    const glm::dvec3 e = vec<3>(*euler, what + " euler") * kDegrees;
+    const glm::dvec3 e = vec<3>(*euler, what + " euler") * kRadiansPerDegree;
     if (order) {
       const auto o = order->isScalar() ? parseEulerOrder(order->text) : std::nullopt;
       if (!o) fail(*order, what + " order: expected one of xyz xzy yxz yzx zxy zyx, got " + kindName(*order));

@@ -7,28 +7,19 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
+#include "test_support.h"
 
 #include "spindle/error.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
 
 using namespace spindle;
+using spindle::test::renderOne;
 using spindle::test::sameBits;
 using spindle::test::sphereShape;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
-Framebuffer renderOne(const std::string& yaml, int threads = 0, int tile = 16, const std::string& isa = "auto") {
-  const SceneDesc scene = loadSceneFromString(yaml, "test.yaml");
-  RenderOptions options;
-  options.threads = threads;
-  options.tileSize = tile;
-  options.shadingIsa = isa;
-  Renderer r(scene, options);
-  return r.render(1);
-}
 
 
 
@@ -255,10 +246,10 @@ TEST(RenderPath, SameBitsForThreadsTilesAndIsas) {
                            "  - {name: torus, shape: diamond, material: clay, rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0},"
                            " {frame: 2, axis: [0, 0, 1], angle: 20}]}}\n"
                            "  - {name: lamp, shape: diamond, material: lamp, translation: [4, 3, 0], scale: [0.3, 0.3, 0.3]}\n";
-  const Framebuffer one = renderOne(yaml, 1, 16);
-  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16).rgba)) << "1 and 2 threads";
-  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 8).rgba)) << "tiles of 16 and 8";
-  for (const std::string& isa : supportedShadingIsas()) EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 2, 16, isa).rgba)) << isa;
+  const Framebuffer one = renderOne(yaml, 1, 1, 16);
+  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 1, 2, 16).rgba)) << "1 and 2 threads";
+  EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 1, 2, 8).rgba)) << "tiles of 16 and 8";
+  for (const std::string& isa : supportedShadingIsas()) EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 1, 2, 16, isa).rgba)) << isa;
 }
 
 // render.noise_threshold: pixels of plain sky (no noise: an error estimate of 0) stop

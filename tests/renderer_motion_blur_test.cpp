@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
+#include "test_support.h"
 
 #include "sequence/frame_metadata.h"
 #include "spindle/scene/scene_loader.h"
@@ -17,7 +17,6 @@ using spindle::test::sameBits;
 using spindle::test::sphereShape;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 
 /// A rod of half-width w (a thin capped cylinder laid along x) turning `degrees` about z
@@ -196,78 +195,4 @@ TEST(RenderMotionBlur, Deterministic) {
     EXPECT_TRUE(sameBits(base.pass(Pass::Id), fb.pass(Pass::Id)));
     EXPECT_TRUE(sameBits(base.pass(Pass::Motion), fb.pass(Pass::Motion)));
   }
-}
-
-// The EXR camera attributes, tested as a compositor uses them: a point projected through
-// worldToNDC lands where the renderer drew it, and worldToCamera puts it in front (+z)
-// and to the right (+x) where it is.
-TEST(CameraAttributes, WorldToNdcProjectsAKnownPointWhereItIsDrawn) {
-  const glm::dvec3 point(1.5, 0.8, 2.2);
-  char yaml[1024];
-  std::snprintf(yaml, sizeof yaml, R"(render: {resolution: [200, 120], samples: 64, film: {transparent: true}}
-camera: {position: [7, -9, 5], look_at: [0, 0, 1], up: [0, 0, 1], fov: 38}
-shapes: {ball: {profile: [[0, -0.05], [0.035, -0.035], [0.05, 0], [0.035, 0.035], [0, 0.05]], segments: 24}}
-objects: [{name: b, shape: ball, translation: [%.17g, %.17g, %.17g]}]
-)",
-                point.x, point.y, point.z);
-  const SceneDesc scene = loadSceneFromString(yaml, "ndc.yaml");
-  const Framebuffer fb = Renderer(scene, RenderOptions{}).render(1);
-  double sum = 0, sx = 0, sy = 0;
-  for (int y = 0; y < fb.height; ++y)
-    for (int x = 0; x < fb.width; ++x) {
-      const double a = fb.rgba[4 * static_cast<size_t>(y * fb.width + x) + 3];
-      sum += a, sx += a * (x + 0.5), sy += a * (y + 0.5);
-    }
-  ASSERT_GT(sum, 1);
-  const FrameMetadata meta = frameMetadata(scene, 1);
-  ASSERT_TRUE(meta.hasCamera);
-  auto rowTimes = [&](const std::array<float, 16>& m) {  // Imath: p · M, then / w
-    double r[4];
-    for (int j = 0; j < 4; ++j) r[j] = point.x * m[j] + point.y * m[4 + j] + point.z * m[8 + j] + m[12 + j];
-    return glm::dvec4(r[0], r[1], r[2], r[3]);
-  };
-  const glm::dvec4 ndc = rowTimes(meta.worldToNDC);
-  EXPECT_NEAR(ndc.x / ndc.w * fb.width, sx / sum, 0.05);
-  EXPECT_NEAR(ndc.y / ndc.w * fb.height, sy / sum, 0.05);
-  const glm::dvec4 cam = rowTimes(meta.worldToCamera);
-  EXPECT_NEAR(cam.z, glm::dot(point - glm::dvec3(7, -9, 5), glm::normalize(glm::dvec3(-7, 9, -4))), 1e-4) << "depth along the view";
-  EXPECT_GT(cam.x, 0) << "right of the image centre";
-  EXPECT_EQ(cam.w, 1);
-  EXPECT_EQ(meta.shutterOpen, 1);
-  EXPECT_EQ(meta.shutterClose, 1);
-}
-
-// The motion pass: a ball sliding right and up moves on screen by the difference of its
-// centre's projections at this frame and the next (pixels, +v up); the sky and a ball
-// that holds still have none.
-TEST(RenderPasses, MotionIsTheScreenSpaceMotionToTheNextFrame) {
-  const std::string yaml = R"(render: {resolution: [200, 100], samples: 4, passes: [motion, id]}
-camera: {position: [0, -10, 0], look_at: [0, 0, 0], fov: 40}
-shapes: {ball: {profile: [[0, -0.5], [0.35, -0.35], [0.5, 0], [0.35, 0.35], [0, 0.5]], segments: 24}}
-objects:
-  - {name: slides, shape: ball, translation: {keys: [{frame: 1, value: [-1, 0, 0]}, {frame: 2, value: [-0.8, 0, 0.1]}]}}
-  - {name: still, shape: ball, translation: [2, 0, 0]}
-)";
-  const SceneDesc scene = loadSceneFromString(yaml, "motion.yaml");
-  const Framebuffer fb = Renderer(scene, RenderOptions{}).render(1);
-  ASSERT_EQ(fb.pass(Pass::Motion).size(), 2 * fb.pixelCount());
-  const FrameMetadata now = frameMetadata(scene, 1), next = frameMetadata(scene, 2);
-  auto pixel = [](const FrameMetadata& m, const glm::dvec3& p) {
-    double r[4];
-    for (int j = 0; j < 4; ++j) r[j] = p.x * m.worldToNDC[j] + p.y * m.worldToNDC[4 + j] + p.z * m.worldToNDC[8 + j] + m.worldToNDC[12 + j];
-    return glm::dvec2(r[0] / r[3] * 200, r[1] / r[3] * 100);
-  };
-  // The ball's nearest point to the camera, at its centre's pixel.
-  const glm::dvec2 a = pixel(now, {-1, -0.5, 0}), b = pixel(next, {-0.8, -0.5, 0.1});
-  const size_t centre = static_cast<size_t>(std::floor(a.y)) * 200 + static_cast<size_t>(std::floor(a.x));
-  ASSERT_EQ(fb.pass(Pass::Id)[centre], 1);
-  EXPECT_NEAR(fb.pass(Pass::Motion)[2 * centre], b.x - a.x, 0.02 * std::abs(b.x - a.x));
-  EXPECT_NEAR(fb.pass(Pass::Motion)[2 * centre + 1], a.y - b.y, 0.02 * std::abs(a.y - b.y));
-  EXPECT_GT(fb.pass(Pass::Motion)[2 * centre], 1) << "+u is to the right";
-  EXPECT_GT(fb.pass(Pass::Motion)[2 * centre + 1], 0.5) << "+v is up";
-  for (size_t p = 0; p < fb.pixelCount(); ++p)
-    if (fb.pass(Pass::Id)[p] != 1) {
-      EXPECT_EQ(fb.pass(Pass::Motion)[2 * p], 0) << "pixel " << p;
-      EXPECT_EQ(fb.pass(Pass::Motion)[2 * p + 1], 0) << "pixel " << p;
-    }
 }

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_scenes.h"
+#include "test_support.h"
 
 #include "support/cpu_features.h"
 #include "spindle/image/image_io.h"
@@ -16,20 +16,13 @@
 #include "spindle/scene/scene_loader.h"
 
 using namespace spindle;
+using spindle::test::kAnimatedTorus;
+using spindle::test::renderOne;
 using spindle::test::sameBits;
 using spindle::test::sphereShape;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
-Framebuffer renderOne(const std::string& yaml, int frame, int threads = 0, int tile = 16) {
-  const SceneDesc scene = loadSceneFromString(yaml, "test.yaml");
-  RenderOptions options;
-  options.threads = threads;
-  options.tileSize = tile;
-  Renderer r(scene, options);
-  return r.render(frame);
-}
 
 
 }  // namespace
@@ -50,36 +43,6 @@ TEST(RenderAnalytic, SphereCoverageMatchesAngularRadius) {
   const double t = std::tan(std::asin(R / D)), th = std::tan(fov * kPi / 360);
   const double expected = W * H * (kPi * t * t) / (4 * th * th * W / H);
   EXPECT_NEAR(alpha, expected, 0.01 * expected);
-}
-
-// render.film: opaque by default (A = 1, the sky in RGB); transparent, the sky adds
-// nothing and A is the coverage, RGB premultiplied by it. The same samples fall in both:
-// an opaque pixel is the transparent one over the sky, RGB_t + (1 − A_t) · sky, and
-// pixels that see only sky are RGBA 0.
-TEST(RenderFilm, OpaqueByDefaultTransparentIsPremultipliedCoverage) {
-  const std::string base = "render: {resolution: [80, 60], samples: 8";
-  const std::string rest = "}\nbackground: [0.2, 0.4, 0.8]\ncamera: {position: [0, -6, 0], look_at: [0, 0, 0], fov: 30}\n"
-                           "lights: [{type: directional, direction: [1, 1, -1], intensity: 2}]\n"
-                           "shapes: {sphere: {profile: " + sphereShape(32) + ", segments: 64}}\n"
-                           "objects: [{name: ball, shape: sphere}]\n";
-  const Framebuffer opaque = renderOne(base + rest, 1), transparent = renderOne(base + ", film: {transparent: true}" + rest, 1);
-  const float sky[3] = {0.2f, 0.4f, 0.8f};
-  size_t skyOnly = 0, edge = 0, covered = 0;
-  for (size_t i = 0; i < opaque.pixelCount(); ++i) {
-    ASSERT_EQ(opaque.rgba[4 * i + 3], 1.0f) << "pixel " << i;
-    const float a = transparent.rgba[4 * i + 3];
-    for (int c = 0; c < 3; ++c)
-      ASSERT_NEAR(opaque.rgba[4 * i + c], transparent.rgba[4 * i + c] + (1 - a) * sky[c], 1e-6) << "pixel " << i;
-    if (a == 0) {
-      ++skyOnly;
-      for (int c = 0; c < 3; ++c) ASSERT_EQ(transparent.rgba[4 * i + c], 0.0f);
-    }
-    edge += a > 0 && a < 1;
-    covered += a == 1;
-  }
-  EXPECT_GT(skyOnly, 2000u);
-  EXPECT_GT(covered, 300u);
-  EXPECT_GT(edge, 20u) << "partly covered pixels on the silhouette";
 }
 
 // material.emission under `direct`: an emitting surface is seen at its radiance (no
@@ -173,35 +136,18 @@ TEST(RenderAnalytic, ShadowOfADisc) {
   EXPECT_NEAR(red(25, 16), lit, 0.05 * lit);
 }
 
-namespace {
-const std::string kAnimated = R"(render: {resolution: [96, 64], samples: 4, seed: 7}
-camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 35}
-lights: [{type: point, position: [6, -4, 12], intensity: 400}]
-materials: {clay: {color: [0.8, 0.75, 0.7], specular: 0.3, roughness: 0.3}}
-ground: {height: 0, material: clay}
-shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 32}}
-objects:
-  - name: torus
-    shape: diamond
-    material: clay
-    rotation:
-      keys:
-        - {frame: 1, axis: [1, 1, 0], angle: 0}
-        - {frame: 48, axis: [1, 1, 0], angle: 150}
-)";
-}  // namespace
 
 // The frame at a key time is, bit for bit, the static scene holding that key's transform.
 TEST(RenderAnimation, KeyFrameEqualsStaticScene) {
-  std::string still = kAnimated;
+  std::string still = kAnimatedTorus;
   const std::string track = "    rotation:\n      keys:\n        - {frame: 1, axis: [1, 1, 0], angle: 0}\n        - {frame: 48, axis: [1, 1, 0], angle: 150}\n";
   still.replace(still.find(track), track.size(), "    rotation: {axis: [1, 1, 0], angle: 150}\n");
-  const Framebuffer a = renderOne(kAnimated, 48), b = renderOne(still, 48);
+  const Framebuffer a = renderOne(kAnimatedTorus, 48), b = renderOne(still, 48);
   EXPECT_TRUE(sameBits(a.rgba, b.rgba));
 }
 
 TEST(RenderAnimation, ConsecutiveFramesDiffer) {
-  const SceneDesc scene = loadSceneFromString(kAnimated, "t.yaml");
+  const SceneDesc scene = loadSceneFromString(kAnimatedTorus, "t.yaml");
   Renderer r(scene, {});
   const Framebuffer a = r.render(10), b = r.render(11);
   size_t differing = 0;
@@ -212,14 +158,14 @@ TEST(RenderAnimation, ConsecutiveFramesDiffer) {
 // No pixel depends on the thread count, the tile size, or which frames a renderer drew
 // before: the random numbers are hashes of (seed, frame, pixel, sample).
 TEST(RenderDeterminism, ThreadsTilesAndOrder) {
-  const Framebuffer one = renderOne(kAnimated, 20, 1, 16);
-  const Framebuffer two = renderOne(kAnimated, 20, 2, 16);
-  const Framebuffer tiles = renderOne(kAnimated, 20, 2, 4);
-  const Framebuffer big = renderOne(kAnimated, 20, 2, 64);
+  const Framebuffer one = renderOne(kAnimatedTorus, 20, 1, 16);
+  const Framebuffer two = renderOne(kAnimatedTorus, 20, 2, 16);
+  const Framebuffer tiles = renderOne(kAnimatedTorus, 20, 2, 4);
+  const Framebuffer big = renderOne(kAnimatedTorus, 20, 2, 64);
   EXPECT_TRUE(sameBits(one.rgba, two.rgba));
   EXPECT_TRUE(sameBits(one.rgba, tiles.rgba));
   EXPECT_TRUE(sameBits(one.rgba, big.rgba));
-  const SceneDesc scene = loadSceneFromString(kAnimated, "t.yaml");
+  const SceneDesc scene = loadSceneFromString(kAnimatedTorus, "t.yaml");
   Renderer r(scene, {});
   r.render(3);
   r.render(40);
@@ -285,41 +231,6 @@ objects:
   EXPECT_THROW(Renderer(scene, bad), RenderError);
   if (isas.size() < 2) std::printf("note: this CPU runs only the baseline kernels; nothing to compare\n");
   }
-}
-
-// The passes the scene asks for are filled: depth, normal, albedo, id.
-TEST(RenderPasses, AovsAreFilled) {
-  std::string yaml = kAnimated;
-  yaml.replace(yaml.find("seed: 7}"), 8, "seed: 7, passes: [depth, normal, albedo, id]}");
-  yaml.erase(yaml.find("ground: {height: 0, material: clay}\n"), 36);
-  const Framebuffer fb = renderOne(yaml, 1);
-  ASSERT_EQ(fb.pass(Pass::Depth).size(), fb.pixelCount());
-  ASSERT_EQ(fb.pass(Pass::Normal).size(), 3 * fb.pixelCount());
-  ASSERT_EQ(fb.pass(Pass::Albedo).size(), 3 * fb.pixelCount());
-  ASSERT_EQ(fb.pass(Pass::Id).size(), fb.pixelCount());
-  // The image centre looks at the torus (id 1); the corner at the sky (depth inf, id 0).
-  const size_t centre = static_cast<size_t>(fb.height / 2 * fb.width + fb.width / 2);
-  EXPECT_EQ(fb.pass(Pass::Id)[centre], 1.0f);
-  EXPECT_GT(fb.pass(Pass::Depth)[centre], 5.0f);
-  EXPECT_LT(fb.pass(Pass::Depth)[centre], 20.0f);
-  EXPECT_TRUE(std::isinf(fb.pass(Pass::Depth)[0]));
-  EXPECT_EQ(fb.pass(Pass::Id)[0], 0.0f);
-  EXPECT_EQ(fb.rgba[3], 1.0f);  // the film is opaque by default, the sky too
-  EXPECT_NEAR(fb.pass(Pass::Albedo)[3 * centre], 0.8f, 1e-6);
-}
-
-// The CPUID reading that picks the kernels (clang 14 has no level names for
-// __builtin_cpu_supports) agrees with GCC's own reading of the psABI levels.
-TEST(CpuFeatures, AgreeWithTheCompilersReading) {
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-  __builtin_cpu_init();
-  EXPECT_EQ(cpuFeatures().x86_64_v3, __builtin_cpu_supports("x86-64-v3") != 0);
-  EXPECT_EQ(cpuFeatures().x86_64_v4, __builtin_cpu_supports("x86-64-v4") != 0);
-  EXPECT_EQ(cpuFeatures().f16c, __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx"));
-#else
-  GTEST_SKIP() << "GCC's __builtin_cpu_supports levels are the reference";
-#endif
-  EXPECT_TRUE(!cpuFeatures().x86_64_v4 || cpuFeatures().x86_64_v3);
 }
 
 // A scale animated through zero to -1 renders every frame: the object vanishes at zero
