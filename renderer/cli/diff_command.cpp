@@ -13,11 +13,23 @@
 #include "spindle/error.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
+#include "spindle/scene/passes.h"
 #include "spindle/sequence/output_path.h"
 
 namespace spindle::cli {
 
 namespace {
+
+/// Where a channel of Spindle's passes holds a non-finite value by design (the passes
+/// table's value where no surface is, such as depth's +inf), why: " (a depth pass holds
+/// +inf where no surface is)"; else "".
+std::string nonFiniteByDesign(const std::string& channel) {
+  for (const PassInfo& info : kPasses)
+    for (int c = 0; c < info.components; ++c)
+      if (info.channels[static_cast<size_t>(c)] == channel && !std::isfinite(info.none))
+        return " (a " + std::string(info.key) + " pass holds " + (info.none > 0 ? "+inf" : "-inf") + " where no surface is)";
+  return "";
+}
 
 /// A comma list, each name trimmed of spaces ("R, G" is R and G).
 std::vector<std::string> splitList(const std::string& s) {
@@ -86,9 +98,7 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
   if (r.nonFiniteMatches)
     std::printf("  %llu values are NaN or infinite at the same place in both images (first at %s)%s\n",
                 static_cast<unsigned long long>(r.nonFiniteMatches), at(same.x, same.y, same.channel).c_str(),
-                o.nanMatch ? ": matched (--nan-match)"
-                : same.channel == "Z" ? ": a failure unless --nan-match (a depth pass holds +inf where no surface is)"
-                                      : ": a failure unless --nan-match");
+                (o.nanMatch ? std::string(": matched (--nan-match)") : ": a failure unless --nan-match" + nonFiniteByDesign(same.channel)).c_str());
   if (r.nonFiniteMismatches || r.nonFiniteMatches) std::printf("  (mean, RMS and PSNR are of the finite values)\n");
   std::printf("%s\n", verdict.c_str());
 }
