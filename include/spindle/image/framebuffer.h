@@ -14,8 +14,9 @@ struct Framebuffer {
   /// the scene asks for that pass.
   std::array<PixelPlane, kPassCount> passes;
 
-  PixelPlane& pass(Pass p) { return passes[static_cast<size_t>(p)]; }
-  const PixelPlane& pass(Pass p) const { return passes[static_cast<size_t>(p)]; }
+  // (Always inlined: the kernels call them; see PassSet.)
+  [[gnu::always_inline]] PixelPlane& pass(Pass p) { return passes[static_cast<size_t>(p)]; }
+  [[gnu::always_inline]] const PixelPlane& pass(Pass p) const { return passes[static_cast<size_t>(p)]; }
   size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
 };
 

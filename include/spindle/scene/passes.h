@@ -63,14 +63,16 @@ constexpr std::optional<Pass> passByKey(std::string_view key) {
   return std::nullopt;
 }
 
-/// The passes a scene asks for.
+/// The passes a scene asks for. (Always inlined: the kernels, compiled once per
+/// instruction set, call them, and an out-of-line copy emitted by a wide build could be
+/// the one the linker keeps for every caller: tests/kernel_symbols.sh.)
 class PassSet {
  public:
-  constexpr bool has(Pass p) const { return (bits_ >> static_cast<unsigned>(p)) & 1u; }
-  constexpr void add(Pass p) { bits_ |= 1u << static_cast<unsigned>(p); }
-  constexpr bool any() const { return bits_ != 0; }
+  [[gnu::always_inline]] constexpr bool has(Pass p) const { return (bits_ >> static_cast<unsigned>(p)) & 1u; }
+  [[gnu::always_inline]] constexpr void add(Pass p) { bits_ |= 1u << static_cast<unsigned>(p); }
+  [[gnu::always_inline]] constexpr bool any() const { return bits_ != 0; }
   /// Any pass whose values come from the surfaces the camera hit (all but Count ones).
-  constexpr bool anyOfSurfaces() const {
+  [[gnu::always_inline]] constexpr bool anyOfSurfaces() const {
     for (const PassInfo& info : kPasses)
       if (has(info.pass) && info.rule != PassRule::Count) return true;
     return false;
