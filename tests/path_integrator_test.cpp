@@ -46,7 +46,7 @@ double glossyAlbedo(double e, double cosO, int n = 800) {
   return static_cast<double>(above) / (static_cast<double>(n) * n);
 }
 
-/// The Blinn-Phong exponent of a roughness, as materials map it (shading.cpp).
+/// The Blinn-Phong exponent of a roughness, as materials map it (bsdf.cpp).
 double exponentOf(double roughness) {
   const double alpha = std::max(0.02, roughness * roughness);
   return std::min(2 / (alpha * alpha) - 2, 10000.0);

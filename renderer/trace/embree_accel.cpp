@@ -255,16 +255,12 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
 }
 
 int EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
-  // The ground first: the lanes it blocks are left out of Embree's query (tfar -inf: the
-  // packet calls ignore the valid mask where the CPU lacks 16-wide packets).
-  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
   int cast = 0;
-  if (impl_->ground.blockedRays) {
-    cast = impl_->ground.blockedRays(impl_->ground.height, rays, occluded);
-  } else {
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = 0, cast += rays.valid[i] != 0;
+  for (int i = 0; i < kPacketSize; ++i) cast += rays.valid[i] != 0;
+  if (cast == 0) {
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = 0;
+    return 0;
   }
-  if (cast == 0) return 0;
   if (impl_->capture) impl_->capture->keep(RayLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
@@ -273,13 +269,15 @@ int EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) c
     packet.ray = rays;
     for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] |= (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
-    return cast;
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
+  } else {
+    rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
+    // Embree marks an occluded ray by setting its tfar to -inf.
+    // (& rather than &&: a loop without branches, which vectorises.)
+    constexpr float kBlocked = -std::numeric_limits<float>::infinity();
+    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
   }
-  rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
-  // Embree marks an occluded ray by setting its tfar to -inf.
-  // (& rather than &&: a loop without branches, which vectorises.)
-  for (int i = 0; i < kPacketSize; ++i) occluded[i] |= (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
+  if (impl_->ground.blockedRays) impl_->ground.blockedRays(impl_->ground.height, rays, occluded);
   return cast;
 }
 

@@ -79,9 +79,9 @@ class EmbreeAccel {
   /// Closest hits for the active lanes, in place: ray.tfar becomes the hit distance.
   /// `coherent` is for camera rays only.
   void intersect(RayHitPacket& packet, bool coherent) const;
-  /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], else
-  /// 0 (their tfar and valid are overwritten). 32-bit lanes, as the kernels' lane loops
-  /// read them. Returns the rays traced through Embree (those the ground did not block).
+  /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], the
+  /// ground included, else 0 (Embree overwrites their tfar). 32-bit lanes, as the kernels'
+  /// lane loops read them. Returns the active lanes: the shadow rays cast.
   int occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
 
   /// Benchmarks only (ray_capture.h): while `log` is set, every packet cast is kept there.

@@ -23,17 +23,11 @@ void groundHits(float height, RayHitPacket& packet) {
   }
 }
 
-int groundBlocks(float height, RayPacket& __restrict rays, std::int32_t* __restrict byGround) {
-  int left = 0;
+void groundBlocks(float height, const RayPacket& __restrict rays, std::int32_t* __restrict occluded) {
   for (int i = 0; i < N; ++i) {
     const float tg = (height - rays.oz[i]) / rays.dz[i];
-    const bool blocked = (rays.valid[i] != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
-    byGround[i] = blocked;
-    rays.valid[i] = blocked ? 0 : rays.valid[i];
-    rays.tfar[i] = selectF(blocked, -kInf, rays.tfar[i]);
-    left += rays.valid[i] != 0;
+    occluded[i] |= (rays.valid[i] != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
   }
-  return left;
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

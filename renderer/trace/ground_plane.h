@@ -14,15 +14,18 @@ struct GroundPlane {
   /// Where the ground is nearer than the hit Embree found (or there is none), the lane's
   /// hit becomes the ground's: tfar its distance, instance kGroundHit, normal +z.
   void (*nearestHits)(float height, RayHitPacket& packet) = nullptr;
-  /// byGround[i] = 1 where the ground lies within lane i's (tnear, tfar), else 0; those
-  /// lanes are left out of the packet (valid 0, tfar -inf). Returns the lanes left.
-  int (*blockedRays)(float height, RayPacket& rays, std::int32_t byGround[kPacketSize]) = nullptr;
+  /// After Embree's occlusion query: occluded[i] becomes 1 also where the ground lies
+  /// within active lane i's (tnear, tfar). (Lanes Embree found occluded are 1 already, so
+  /// the tfar it overwrote there changes nothing. Run after the query, beside the loop
+  /// that reads its answer: as a pass of its own before it, the same test cost 3% of a
+  /// frame.)
+  void (*blockedRays)(float height, const RayPacket& rays, std::int32_t occluded[kPacketSize]) = nullptr;
 };
 
 #define SPINDLE_DECLARE_GROUND(ns)                                                      \
   namespace ns {                                                                       \
   void groundHits(float height, RayHitPacket& packet);                                 \
-  int groundBlocks(float height, RayPacket& rays, std::int32_t byGround[kPacketSize]);  \
+  void groundBlocks(float height, const RayPacket& rays, std::int32_t occluded[kPacketSize]); \
   }
 SPINDLE_DECLARE_GROUND(kernel_baseline)
 SPINDLE_DECLARE_GROUND(kernel_avx2)

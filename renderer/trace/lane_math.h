@@ -21,10 +21,6 @@
 #define SPINDLE_KERNEL_NS kernel_baseline
 #endif
 
-// Inlined into the lane loops that call it (which then vectorise).
-#define SPINDLE_LANE __attribute__((always_inline)) inline
-#define SPINDLE_LANE_LAMBDA __attribute__((always_inline))
-
 namespace spindle {
 
 /// A 3-vector of the kernels.

@@ -10,8 +10,10 @@ namespace spindle {
 
 // The kernels for wider CPUs include this header too: an out-of-line copy of a member
 // emitted there (a weak symbol) could be the one the linker keeps for the baseline code.
-// Always inlined, none is emitted (tests/kernel_symbols.sh checks).
-#define SPINDLE_PACKET_INLINE __attribute__((always_inline)) inline
+// Always inlined, none is emitted (tests/kernel_symbols.sh checks). SPINDLE_LANE marks
+// what the kernels' lane loops call (lane_math.h): inlined into them, they vectorise.
+#define SPINDLE_LANE __attribute__((always_inline)) inline
+#define SPINDLE_LANE_LAMBDA __attribute__((always_inline))
 
 constexpr int kPacketSize = 16;
 constexpr unsigned kNoHit = std::numeric_limits<unsigned>::max();
@@ -26,14 +28,14 @@ struct alignas(64) RayPacket {
   std::int32_t valid[kPacketSize];  // Embree's ray id field, used as the lane mask: -1 active, 0 unused
   std::uint32_t flags[kPacketSize];
 
-  SPINDLE_PACKET_INLINE RayPacket() {
+  SPINDLE_LANE RayPacket() {
     for (int i = 0; i < kPacketSize; ++i) {
       time[i] = 0;
       mask[i] = ~0u;
       flags[i] = 0;
     }
   }
-  SPINDLE_PACKET_INLINE void setInactive(int i) {
+  SPINDLE_LANE void setInactive(int i) {
     valid[i] = 0;
     ox[i] = oy[i] = oz[i] = 0;
     dx[i] = dy[i] = 0;

@@ -1,5 +1,5 @@
 // The frame loop: evaluate the animation, set the instance transforms, then trace 4x4
-// pixel blocks of 16-wide packets in parallel tiles (packet_tracer.cpp). Every pixel is a
+// pixel blocks of 16-wide packets in parallel tiles (the kernels: kernels.h). Every pixel is a
 // pure function of (scene, frame, pixel): tiles share nothing but read-only frame data.
 #include "spindle/trace/renderer.h"
 

@@ -49,7 +49,7 @@ inline int activeLanes(const RayPacket& p) {
 /// Fills lane i of a packet of rays from lane i's surface along (dx, dy, dz) as far as
 /// tfar, or makes it inactive (the values RayPacket::setInactive gives). In selects, so
 /// that the lane loops that call it vectorise.
-SPINDLE_PACKET_INLINE void rayLane(const SurfacePacket& sp, int i, bool active, float dx, float dy, float dz, float tfar,
+SPINDLE_LANE void rayLane(const SurfacePacket& sp, int i, bool active, float dx, float dy, float dz, float tfar,
                                    RayPacket& rays) {
   rays.valid[i] = active ? -1 : 0;
   rays.ox[i] = selectF(active, sp.ox[i], 0.0f), rays.oy[i] = selectF(active, sp.oy[i], 0.0f);
