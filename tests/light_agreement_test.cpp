@@ -64,9 +64,12 @@ glm::vec3 reference(const SceneDesc& scene, const CameraState& cam, double x, do
     glm::vec3 e(0);
     for (int a = 0; a < k; ++a)
       for (int b = 0; b < k; ++b) {
-        const LightSample ls = light.type == LightType::Point         ? samplePointLight(light, p.x, p.y, p.z)
-                               : light.type == LightType::Directional ? sampleDirectionalLight(light)
-                                                                      : sampleAreaLight(light, {p.x, p.y, p.z}, (a + 0.5f) / k, (b + 0.5f) / k, 1);
+        LightSample ls{};
+        switch (light.type) {  // (no default: a new light type must be added to the reference)
+          case LightType::Point: ls = samplePointLight(light, p.x, p.y, p.z); break;
+          case LightType::Directional: ls = sampleDirectionalLight(light); break;
+          case LightType::Area: ls = sampleAreaLight(light, {p.x, p.y, p.z}, (a + 0.5f) / k, (b + 0.5f) / k, 1); break;
+        }
         if (!ls.ok) continue;
         const BsdfValue f = evalBsdf(surface, ls.wi);
         for (int c = 0; c < 3; ++c) e[c] += f.fcos[c] * ls.Li[c];

@@ -108,17 +108,22 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
   const bool glossy = sp.anySpecular;
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];
-    if (light.type == LightType::Point) {
-      auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
-      if (glossy) lightPacket<true>(sp, point, local);
-      else lightPacket<false>(sp, point, local);
-    } else if (light.type == LightType::Directional) {
-      const LightSample sample = sampleDirectionalLight(light);
-      auto directional = [&](int) SPINDLE_LANE_LAMBDA { return sample; };
-      if (glossy) lightPacket<true>(sp, directional, local);
-      else lightPacket<false>(sp, directional, local);
-    } else {
-      for (int k = 0; k < light.samples; ++k) {
+    switch (light.type) {  // (no default: a new type is a compile error here)
+      case LightType::Point: {
+        auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
+        if (glossy) lightPacket<true>(sp, point, local);
+        else lightPacket<false>(sp, point, local);
+        break;
+      }
+      case LightType::Directional: {
+        const LightSample sample = sampleDirectionalLight(light);
+        auto directional = [&](int) SPINDLE_LANE_LAMBDA { return sample; };
+        if (glossy) lightPacket<true>(sp, directional, local);
+        else lightPacket<false>(sp, directional, local);
+        break;
+      }
+      case LightType::Area:
+        for (int k = 0; k < light.samples; ++k) {
         auto area = [&](int i) {
           const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), static_cast<std::uint64_t>(li),
                                              static_cast<std::uint64_t>(k));
@@ -127,6 +132,7 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
         if (glossy) lightPacket<true>(sp, area, local);
         else lightPacket<false>(sp, area, local);
       }
+        break;
     }
   }
 }

@@ -33,6 +33,19 @@ struct Light {
 
 Light makeLight(const LightDesc& desc);
 
+/// A light of one point or one direction (no area: light sampling finds it exactly, BSDF
+/// sampling never), as the path integrator picks among them with the sky. Every dispatch
+/// on LightType is a switch without a default, so a new type is a compile error
+/// (-Wswitch) wherever it is not handled yet.
+constexpr bool isDeltaLight(LightType type) {
+  switch (type) {
+    case LightType::Point:
+    case LightType::Directional: return true;
+    case LightType::Area: return false;
+  }
+  return false;
+}
+
 /// The sky: `bottom` at and below the horizon, blending to `top` at the zenith. The one
 /// definition of its radiance, for the lane loops and the scalar code alike.
 struct Background {

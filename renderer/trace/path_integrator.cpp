@@ -319,14 +319,21 @@ void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, floa
     const BsdfValue f = evalBsdf(laneOf(sp, i), wi);
     return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
   };
-  if (l.type == LightType::Point) {
-    for (int i = 0; i < N; ++i) {
-      const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
-      out[i] = selectF(g.d2 > 0, reflected(i, {g.wix, g.wiy, g.wiz}) * (g.invD * g.invD), 0.0f);
+  switch (l.type) {  // (no default: a new type is a compile error here)
+    case LightType::Point:
+      for (int i = 0; i < N; ++i) {
+        const PointLightGeometry g = pointLightGeometry(l.position, sp.px[i], sp.py[i], sp.pz[i]);
+        out[i] = selectF(g.d2 > 0, reflected(i, {g.wix, g.wiy, g.wiz}) * (g.invD * g.invD), 0.0f);
+      }
+      return;
+    case LightType::Directional: {
+      const V3 wi = -1.0f * v3(l.direction);
+      for (int i = 0; i < N; ++i) out[i] = reflected(i, wi);
+      return;
     }
-  } else {
-    const V3 wi = -1.0f * v3(l.direction);
-    for (int i = 0; i < N; ++i) out[i] = reflected(i, wi);
+    case LightType::Area:  // sampled on its own (lightSamples), never picked
+      for (int i = 0; i < N; ++i) out[i] = 0;
+      return;
   }
 }
 
@@ -334,7 +341,7 @@ void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, floa
 /// and directional lights (1 + their index), each with the chance of its estimate.
 void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, Pick& __restrict k) const {
   const std::vector<Light>& lights = s_.lights;
-  auto delta = [&](const Light& l) { return l.type == LightType::Point || l.type == LightType::Directional; };
+  auto delta = [&](const Light& l) { return isDeltaLight(l.type); };
   // The estimates of the first kKept lights are kept for the pick; later ones are
   // computed again there.
   constexpr size_t kKept = 4;
@@ -399,30 +406,38 @@ void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, 
   float(&wx)[N] = out.wx, (&wy)[N] = out.wy, (&wz)[N] = out.wz, (&tfar)[N] = out.tfar, (&pl)[N] = out.pl;
   float(&Li)[3][N] = out.Li;
   std::int32_t(&ok)[N] = out.ok;
+  // Lane i becomes light sample l where it is `mine` (a macro: a function or lambda
+  // taking the lanes kept these loops scalar).
+#define SPINDLE_TAKE_SAMPLE(mine, l)                                                                                 \
+  ok[i] = (mine) ? static_cast<std::int32_t>((l).ok) : ok[i];                                                        \
+  wx[i] = selectF(mine, (l).wi.x, wx[i]), wy[i] = selectF(mine, (l).wi.y, wy[i]), wz[i] = selectF(mine, (l).wi.z, wz[i]); \
+  tfar[i] = selectF(mine, (l).tfar, tfar[i]), pl[i] = selectF(mine, (l).pdf, pl[i]);                                  \
+  for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, (l).Li[c], Li[c][i])
   for (size_t l = 0; l < s_.lights.size(); ++l) {
     const Light& light = s_.lights[l];
     const std::int32_t index = static_cast<std::int32_t>(l + 1);
-    // (A loop each, in place: one that chose between the two per lane would not vectorise.)
-    if (light.type == LightType::Point) {
-      for (int i = 0; i < N; ++i) {
-        const bool mine = k.chosen[i] == index;
-        const LightSample l = samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]);
-        ok[i] = mine ? static_cast<std::int32_t>(l.ok) : ok[i];
-        wx[i] = selectF(mine, l.wi.x, wx[i]), wy[i] = selectF(mine, l.wi.y, wy[i]), wz[i] = selectF(mine, l.wi.z, wz[i]);
-        tfar[i] = selectF(mine, l.tfar, tfar[i]), pl[i] = selectF(mine, l.pdf, pl[i]);
-        for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, l.Li[c], Li[c][i]);
+    // (A loop each: one that chose between the kinds per lane would not vectorise.)
+    switch (light.type) {  // (no default: a new type is a compile error here)
+      case LightType::Point:
+        for (int i = 0; i < N; ++i) {
+          const bool mine = k.chosen[i] == index;
+          const LightSample sample = samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]);
+          SPINDLE_TAKE_SAMPLE(mine, sample);
+        }
+        break;
+      case LightType::Directional: {
+        const LightSample sample = sampleDirectionalLight(light);
+        for (int i = 0; i < N; ++i) {
+          const bool mine = k.chosen[i] == index;
+          SPINDLE_TAKE_SAMPLE(mine, sample);
+        }
+        break;
       }
-    } else if (light.type == LightType::Directional) {
-      const LightSample l = sampleDirectionalLight(light);
-      for (int i = 0; i < N; ++i) {
-        const bool mine = k.chosen[i] == index;
-        ok[i] = mine ? static_cast<std::int32_t>(l.ok) : ok[i];
-        wx[i] = selectF(mine, l.wi.x, wx[i]), wy[i] = selectF(mine, l.wi.y, wy[i]), wz[i] = selectF(mine, l.wi.z, wz[i]);
-        tfar[i] = selectF(mine, l.tfar, tfar[i]), pl[i] = selectF(mine, l.pdf, pl[i]);
-        for (int c = 0; c < 3; ++c) Li[c][i] = selectF(mine, l.Li[c], Li[c][i]);
-      }
+      case LightType::Area:  // sampled on its own (lightSamples), never picked
+        break;
     }
   }
+#undef SPINDLE_TAKE_SAMPLE
 }
 
 bool PathIntegrator::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {
