@@ -23,6 +23,20 @@ std::string progressAsked(int argc, char** argv) {
   return mode;
 }
 
+/// Whole numbers as people and farm managers write them: decimal, leading zeros allowed
+/// (a task index padded as 010 is ten). CLI11 reads 010 as octal (8) and 0x10 as hex
+/// without a word, so every integer flag goes through this first.
+const CLI::Validator kDecimal(
+    [](std::string& text) -> std::string {
+      const size_t digits = !text.empty() && (text[0] == '+' || text[0] == '-') ? 1 : 0;
+      if (digits == text.size() || text.find_first_not_of("0123456789", digits) != std::string::npos)
+        return "expected a whole number in decimal, got '" + text + "'";
+      const size_t first = text.find_first_not_of('0', digits);
+      text = (text[0] == '-' ? "-" : "") + (first == std::string::npos ? std::string("0") : text.substr(first));
+      return "";
+    },
+    "INTEGER");
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,21 +65,21 @@ int main(int argc, char** argv) {
   renderCmd->add_option("scene", render.scene, "Scene file (YAML)")->required();
   auto* framesOpt = renderCmd->add_option("--frames", render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
   auto* singleOpt = renderCmd->add_option("-f,--frame", single, "Frames, as --frames (Blender's -f: one frame, or a list)");
-  auto* startOpt = renderCmd->add_option("-s,--start", start, "First frame (Blender-style, with -e and -j)");
-  auto* endOpt = renderCmd->add_option("-e,--end", end, "Last frame");
-  auto* stepOpt = renderCmd->add_option("-j,--step", step, "Frame step");
+  auto* startOpt = renderCmd->add_option("-s,--start", start, "First frame (Blender-style, with -e and -j)")->transform(kDecimal);
+  auto* endOpt = renderCmd->add_option("-e,--end", end, "Last frame")->transform(kDecimal);
+  auto* stepOpt = renderCmd->add_option("-j,--step", step, "Frame step")->transform(kDecimal);
   renderCmd->add_option("-o,--output", render.output, "Output pattern; a run of # is the zero-padded frame number");
   renderCmd->add_option("--format", render.formats, "exr, png or exr,png (default: the output's extension)");
-  renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)");
-  renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)");
+  renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)")->transform(kDecimal);
+  renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)")->transform(kDecimal);
   renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");
   auto* skip = renderCmd->add_flag("--skip-existing", render.skipExisting, "A frame already on disk is done: do not render it");
   renderCmd->add_flag("--no-overwrite", render.noOverwrite, "A frame already on disk is an error (exit 1); it is left untouched")
       ->excludes(skip);
   renderCmd->add_option("--progress", render.progress, "auto, bar, plain, json, openjd or none");
-  renderCmd->add_option("--chunk-size", render.chunkSize, "Frames per farm task (with --task-index)");
-  renderCmd->add_option("--task-index", render.taskIndex, "This task's index, e.g. $SLURM_ARRAY_TASK_ID (with --chunk-size)");
-  renderCmd->add_option("--index-base", render.indexBase, "Index of the first task (default 1)");
+  renderCmd->add_option("--chunk-size", render.chunkSize, "Frames per farm task (with --task-index)")->transform(kDecimal);
+  renderCmd->add_option("--task-index", render.taskIndex, "This task's index, e.g. $SLURM_ARRAY_TASK_ID (with --chunk-size)")->transform(kDecimal);
+  renderCmd->add_option("--index-base", render.indexBase, "Index of the first task (default 1)")->transform(kDecimal);
   renderCmd->add_flag("--dry-run", render.dryRun, "Print the frames and paths that would be written; render nothing");
   renderCmd->add_option("--stats", render.statsFile, "Write a JSON summary (per-frame seconds, rays/s, peak memory)");
   renderCmd->add_option("--path-map", render.pathMap,
@@ -73,7 +87,7 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--embree-config", render.embreeConfig, "Embree device configuration (default isa=avx2)");
   renderCmd->add_option("--shading-isa", render.shadingIsa,
                          "Build of Spindle's kernels: auto (default), baseline, avx2 or avx512; all give the same bits");
-  renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)");
+  renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)")->transform(kDecimal);
   renderCmd->add_option("--preview", render.preview,
                         "After the frames: a contact sheet (.png), GIF (.gif) or movie (.mp4) of them at the scene's fps");
   framesOpt->excludes(singleOpt);
@@ -95,7 +109,7 @@ int main(int argc, char** argv) {
   diffCmd->add_option("--channels", diff.channels, "Compare only these channels, e.g. R,G,B or Z");
   diffCmd->add_option("--diff-image", diff.diffImage, "Write |A-B| (times --scale) here");
   diffCmd->add_option("--scale", diff.scale, "Scale of the diff image (default 1)");
-  diffCmd->add_option("--allowfailures", diff.allowFailures, "Up to this many pixels may fail by any amount (default 0)");
+  diffCmd->add_option("--allowfailures", diff.allowFailures, "Up to this many pixels may fail by any amount (default 0)")->transform(kDecimal);
   diffCmd->add_flag("--nan-match", diff.nanMatch, "NaN or infinity at the same pixel and channel of both images matches (default: fails)");
   diffCmd->add_flag("--perceptual,-p", diff.perceptual, "Also Yee's perceptual test (idiff -p); fails past --failpercent");
   diffCmd->add_option("--report", diff.report, "Write an HTML report (index.html, report.json, images) into this folder");
@@ -117,8 +131,8 @@ int main(int argc, char** argv) {
   previewCmd->add_option("--frames", preview.frames, "Frames: 12, 1-48, 1-48:2 (default: every frame on disk)");
   previewCmd->add_option("-o,--output", preview.output, "sheet.png, anim.gif or movie.mp4")->required();
   previewCmd->add_option("--fps", preview.fps, "GIF and movie frame rate (default 24; a GIF stores round(100/fps) hundredths)");
-  previewCmd->add_option("--columns", preview.columns, "Contact sheet columns (default up to 8)");
-  previewCmd->add_option("--width", preview.width, "Thumbnail width of a sheet (default up to 200); frame width of a GIF or movie");
+  previewCmd->add_option("--columns", preview.columns, "Contact sheet columns (default up to 8)")->transform(kDecimal);
+  previewCmd->add_option("--width", preview.width, "Thumbnail width of a sheet (default up to 200); frame width of a GIF or movie")->transform(kDecimal);
 
   try {
     app.parse(argc, argv);

@@ -18,6 +18,13 @@ done
 expect_exit 2 "task past the last chunk" "$SPINDLE" render "$SCENE" --frames 1-12 --chunk-size 6 --task-index 3 --dry-run
 expect_exit 0 "chunk by index base 0" "$SPINDLE" render "$SCENE" --frames 1-12 --chunk-size 5 --task-index 2 --index-base 0 --dry-run
 check "index base 0: third chunk is 11-12" [ "$(awk '{print $2}' "$WORK/out.txt" | tr '\n' ,)" = "11,12," ]
+# Task indices are decimal however a farm manager pads them: 010 is task ten, not octal 8.
+expect_exit 0 "a zero-padded task index" "$SPINDLE" render "$SCENE" --frames 1-48 --chunk-size 1 --task-index 010 --dry-run
+check "... is read in decimal (frame 10)" [ "$(awk '{print $2}' "$WORK/out.txt")" = "10" ]
+expect_exit 2 "a task index in hex" "$SPINDLE" render "$SCENE" --frames 1-48 --chunk-size 1 --task-index 0x10 --dry-run
+check "... is refused, naming the flag" grep -q "^ERROR: --task-index: expected a whole number in decimal, got '0x10'" "$WORK/err.txt"
+expect_exit 0 "zero-padded -s/-e/-j" "$SPINDLE" render "$SCENE" -s 008 -e 010 -j 01 --dry-run
+check "... are frames 8 to 10" [ "$(awk '{print $2}' "$WORK/out.txt" | tr '\n' ,)" = "8,9,10," ]
 
 # --skip-existing: frames at their final name are done and untouched (bytes and mtime).
 touch -d '2001-01-01 00:00:00' "$WORK/whole/f_0003.exr"
