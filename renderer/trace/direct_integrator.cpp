@@ -43,16 +43,21 @@ class DirectIntegrator final : public Integrator {
   SurfaceDecoder decoder_;
 };
 
+// The camera rays' weight, and the keys where no light draws random numbers: constants,
+// so that no sample spends a pass over 16 lanes setting them.
+static_assert(N == 16, "kUnitWeight lists 16 lanes");
+alignas(64) constexpr float kUnitWeight[3][N] = {{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+                                                 {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+                                                 {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}};
+alignas(64) constexpr std::uint64_t kNoKeys[N] = {};
+
 void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
                                    float radiance[3][N], FilmBlock& film) {
   // Keys for the sample's random numbers; only sampled (area) lights draw any.
-  std::uint64_t key[N] = {};
-  if (s_.randomLights)
-    for (int i = 0; i < N; ++i) key[i] = hashCoords(pixels.key[i], static_cast<std::uint64_t>(sample));
-  alignas(64) float one[3][N];
-  for (int c = 0; c < 3; ++c)
-    for (int i = 0; i < N; ++i) one[c][i] = 1;
-  trace(camera, one, 0, key, radiance, &film);
+  if (!s_.randomLights) return trace(camera, kUnitWeight, 0, kNoKeys, radiance, &film);
+  alignas(64) std::uint64_t key[N];
+  for (int i = 0; i < N; ++i) key[i] = hashCoords(pixels.key[i], static_cast<std::uint64_t>(sample));
+  trace(camera, kUnitWeight, 0, key, radiance, &film);
 }
 
 void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
@@ -141,6 +146,7 @@ template <bool kGlossy, class SampleLane>
 void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
   alignas(64) float contrib[3][N];
   RayPacket shadow;
+  int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
     const BsdfValue f = evalBsdf<kGlossy>(laneOf(sp, i), l.wi);
@@ -150,9 +156,10 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
     const bool finite = finiteF(c[0] + c[1] + c[2]);
     const bool ok = (sp.hit[i] != 0) & l.ok & (l.tfar > 0) & some & finite;
     rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
+    cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
-  addUnblocked(*s_.accel, shadow, contrib, sum, stats_);
+  addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
 }
 
 void DirectIntegrator::mirrorBounce(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],

@@ -254,31 +254,24 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   if (impl_->ground.nearestHits) impl_->ground.nearestHits(impl_->ground.height, packet);
 }
 
-int EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
-  int cast = 0;
-  for (int i = 0; i < kPacketSize; ++i) cast += rays.valid[i] != 0;
-  if (cast == 0) {
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = 0;
-    return 0;
-  }
+void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
   if (impl_->capture) impl_->capture->keep(RayLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here
+  // Embree marks an occluded ray by setting its tfar to -inf.
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();
   if (impl_->occlusionByIntersection) {
     RayHitPacket packet;
     packet.ray = rays;
     for (int i = 0; i < kPacketSize; ++i) packet.hit.geom[i] = packet.hit.instance[i] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRayHit16*>(&packet));
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID);
+    for (int i = 0; i < kPacketSize; ++i) rays.tfar[i] = packet.hit.instance[i] != RTC_INVALID_GEOMETRY_ID ? kBlocked : rays.tfar[i];
   } else {
     rtcOccluded16(rays.valid, impl_->top, &context, reinterpret_cast<RTCRay16*>(&rays));
-    // Embree marks an occluded ray by setting its tfar to -inf.
-    // (& rather than &&: a loop without branches, which vectorises.)
-    constexpr float kBlocked = -std::numeric_limits<float>::infinity();
-    for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
   }
-  if (impl_->ground.blockedRays) impl_->ground.blockedRays(impl_->ground.height, rays, occluded);
-  return cast;
+  if (impl_->ground.blockedRays) return impl_->ground.blockedRays(impl_->ground.height, rays, occluded);  // reads the mark too
+  // (& rather than &&: a loop without branches, which vectorises.)
+  for (int i = 0; i < kPacketSize; ++i) occluded[i] = (rays.valid[i] != 0) & (rays.tfar[i] == kBlocked);
 }
 
 }  // namespace spindle

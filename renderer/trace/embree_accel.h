@@ -61,7 +61,7 @@ class EmbreeAccel {
   /// Adds an instance of mesh `meshIndex` to the top level; returns the instance index.
   int addInstance(int meshIndex);
   /// Adds the infinite ground plane (ground_plane.h): hits on it come back with the instance
-  /// kGroundHit and the geometric normal +z, and it blocks shadow rays as any surface.
+  /// kGroundHit and their distance in tfar (no other hit field is the ground's), and it blocks shadow rays as any surface.
   /// It is resolved here, per lane, beside Embree's query rather than as an Embree user
   /// geometry: the user geometry's callbacks, one per ray, made the benchmark's frames
   /// take 1.38x as long (direct) and 1.15x (path).
@@ -81,8 +81,9 @@ class EmbreeAccel {
   void intersect(RayHitPacket& packet, bool coherent) const;
   /// Sets occluded[i] to 1 for active lanes that hit anything within [tnear, tfar], the
   /// ground included, else 0 (Embree overwrites their tfar). 32-bit lanes, as the kernels'
-  /// lane loops read them. Returns the active lanes: the shadow rays cast.
-  int occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
+  /// lane loops read them. (The callers count the rays cast, in their own vector code, and
+  /// skip a packet with no active lane.)
+  void occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const;
 
   /// Benchmarks only (ray_capture.h): while `log` is set, every packet cast is kept there.
   void setCapture(RayLog* log);

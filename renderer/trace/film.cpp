@@ -12,9 +12,10 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
     taken_[i] = 0;
     converged_[i] = pixels.pixel[i] < 0;
   }
-  for (const PassInfo& info : kPasses)
-    for (int k = kPassOffsets[static_cast<size_t>(info.pass)]; k < kPassOffsets[static_cast<size_t>(info.pass) + 1]; ++k)
-      for (int i = 0; i < N; ++i) pass_[k][i] = info.rule == PassRule::Nearest ? info.none : 0.0f;
+  if (s.passes.any())  // (read by addCameraHits and writeTo only where there are passes)
+    for (const PassInfo& info : kPasses)
+      for (int k = kPassOffsets[static_cast<size_t>(info.pass)]; k < kPassOffsets[static_cast<size_t>(info.pass) + 1]; ++k)
+        for (int i = 0; i < N; ++i) pass_[k][i] = info.rule == PassRule::Nearest ? info.none : 0.0f;
 }
 
 bool FilmBlock::done() const {

@@ -9,6 +9,9 @@
 namespace spindle::SPINDLE_KERNEL_NS {
 
 void groundHits(float height, RayHitPacket& packet) {
+  // Only tfar and instance: nothing reads the rest of a ground hit's record (the decoder
+  // takes the ground's normal from the ray's side), and each field more is a select over
+  // 16 lanes of every packet.
   RayPacket& r = packet.ray;
   HitPacket& hit = packet.hit;
   for (int i = 0; i < N; ++i) {
@@ -16,17 +19,14 @@ void groundHits(float height, RayHitPacket& packet) {
     const bool ground = (r.valid[i] != 0) & (r.dz[i] != 0) & (tg > r.tnear[i]) & (tg < r.tfar[i]);
     r.tfar[i] = selectF(ground, tg, r.tfar[i]);
     hit.instance[i] = ground ? kGroundHit : hit.instance[i];
-    hit.geom[i] = ground ? 0u : hit.geom[i], hit.prim[i] = ground ? 0u : hit.prim[i];
-    hit.ngx[i] = selectF(ground, 0.0f, hit.ngx[i]), hit.ngy[i] = selectF(ground, 0.0f, hit.ngy[i]);
-    hit.ngz[i] = selectF(ground, 1.0f, hit.ngz[i]);
-    hit.u[i] = selectF(ground, 0.0f, hit.u[i]), hit.v[i] = selectF(ground, 0.0f, hit.v[i]);
   }
 }
 
 void groundBlocks(float height, const RayPacket& __restrict rays, std::int32_t* __restrict occluded) {
+  constexpr float kBlocked = -std::numeric_limits<float>::infinity();  // Embree's mark of an occluded ray
   for (int i = 0; i < N; ++i) {
     const float tg = (height - rays.oz[i]) / rays.dz[i];
-    occluded[i] |= (rays.valid[i] != 0) & (tg > rays.tnear[i]) & (tg < rays.tfar[i]);
+    occluded[i] = (rays.valid[i] != 0) & ((rays.tfar[i] == kBlocked) | ((tg > rays.tnear[i]) & (tg < rays.tfar[i])));
   }
 }
 

@@ -12,13 +12,14 @@ namespace spindle {
 struct GroundPlane {
   float height = 0;
   /// Where the ground is nearer than the hit Embree found (or there is none), the lane's
-  /// hit becomes the ground's: tfar its distance, instance kGroundHit, normal +z.
+  /// hit becomes the ground's: tfar its distance, instance kGroundHit. The lane's other
+  /// hit fields (normal, u, v, prim, geom) keep what Embree left: read none of them there.
   void (*nearestHits)(float height, RayHitPacket& packet) = nullptr;
-  /// After Embree's occlusion query: occluded[i] becomes 1 also where the ground lies
-  /// within active lane i's (tnear, tfar). (Lanes Embree found occluded are 1 already, so
-  /// the tfar it overwrote there changes nothing. Run after the query, beside the loop
-  /// that reads its answer: as a pass of its own before it, the same test cost 3% of a
-  /// frame.)
+  /// After Embree's occlusion query, its whole answer: occluded[i] = 1 where active lane
+  /// i is occluded, by what Embree found (its tfar is -inf) or by the ground within its
+  /// (tnear, tfar), else 0. (One pass per instruction set, in place of the accelerator's
+  /// own baseline loop over Embree's answer: a pass of its own for the ground, before or
+  /// after that loop, cost 1-3% of a frame.)
   void (*blockedRays)(float height, const RayPacket& rays, std::int32_t occluded[kPacketSize]) = nullptr;
 };
 

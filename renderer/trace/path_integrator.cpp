@@ -209,6 +209,7 @@ SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths
   const float clamp = s_.clamp;
   alignas(64) float contrib[3][N];
   RayPacket shadow;
+  int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
     const BsdfValue f = evalBsdf(laneOf(sp, i), l.wi);
@@ -221,9 +222,10 @@ SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths
     const bool finite = finiteF(c[0] + c[1] + c[2]);
     const bool ok = (p.alive[i] != 0) & l.ok & some & finite;
     rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
+    cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
-  addUnblocked(*s_.accel, shadow, contrib, radiance, stats_);
+  addUnblocked(*s_.accel, shadow, cast, contrib, radiance, stats_);
 }
 
 void PathIntegrator::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]) {

@@ -35,17 +35,6 @@ inline int floorParity(float x) {
 
 }  // namespace
 
-void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
-  DecodeLanes d;
-  const int distinctCount = gatherNormals(rays, hits, d);
-  objectLanes(rays, hits, distinctCount, d);
-  // The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
-  alignas(64) std::int32_t mat[N];
-  if (distinctCount > 0) surfaceLanes<true>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
-  else surfaceLanes<false>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
-  materialLanes(rays, mat, sp);
-}
-
 int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& __restrict d) const {
   // Lane by lane, the interpolated shading normal in object space; note the
   // distinct instances hit (a packet covers 4x4 pixels: usually one or two).
@@ -261,6 +250,17 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
     sp.id[i] = ground ? 0.0f : objId[i];
     mat[i] = hit ? material : 0;
   }
+}
+
+void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
+  DecodeLanes d;
+  const int distinctCount = gatherNormals(rays, hits, d);
+  objectLanes(rays, hits, distinctCount, d);
+  // The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
+  alignas(64) std::int32_t mat[N];
+  if (distinctCount > 0) surfaceLanes<true>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  else surfaceLanes<false>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  materialLanes(rays, mat, sp);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

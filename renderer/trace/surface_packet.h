@@ -65,13 +65,14 @@ inline void bounceLane(const SurfacePacket& sp, int i, float dx, float dy, float
   rayLane(sp, i, true, dx, dy, dz, kInf, next);
 }
 
-/// Casts a packet of shadow rays and adds the contribution of each lane that reaches its
-/// light to `sum`. One definition for both integrators.
-inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, const float contrib[3][N], float sum[3][N],
+/// Casts a packet of shadow rays, of which `cast` lanes are active, and adds the
+/// contribution of each lane that reaches its light to `sum`. One definition for both
+/// integrators.
+inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, int cast, const float contrib[3][N], float sum[3][N],
                          FrameStats& stats) {
-  std::int32_t blocked[N];
-  const int cast = accel.occluded(shadow, blocked);
   if (cast == 0) return;  // (nothing to add where every lane is blocked or inactive)
+  std::int32_t blocked[N];
+  accel.occluded(shadow, blocked);
   stats.shadowRays += static_cast<std::uint64_t>(cast);
   // In selects, so that it vectorises: +0 where blocked, the same bits (a sum that starts
   // at +0 never becomes -0).
@@ -101,14 +102,16 @@ class SurfaceDecoder {
     alignas(64) std::int32_t objMat[N];
     int distinct[N];
   };
+  // The steps are inlined into decode() (SPINDLE_LANE): called apart, each call's entry
+  // and exit cost as much as a step's lane loop over a packet of ground.
   /// The interpolated object-space normals; returns the number of distinct instances.
-  int gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& __restrict d) const;
+  SPINDLE_LANE int gatherNormals(const RayPacket& rays, const HitPacket& hits, DecodeLanes& __restrict d) const;
   /// The objects' normals in world space, ids and materials, instance by instance.
-  void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const;
+  SPINDLE_LANE void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const;
   /// objectLanes for an instance that moves in the shutter: at each lane's time.
   void movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id, DecodeLanes& __restrict d) const;
   /// The materials' parameters, and the packet's flags.
-  void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
+  SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
   template <bool kObjects>
   void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
                     const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
