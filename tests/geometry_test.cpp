@@ -148,3 +148,29 @@ TEST(Revolve, SmoothProfile) {
   const TriangleMesh m = buildRevolvedMesh(s);
   EXPECT_TRUE(m.twoSided);
 }
+
+// The loader's budget counts triangles before anything is built: meshTriangles is the
+// count buildRevolvedMesh makes, or a little more where a cap's flat corners are dropped.
+TEST(Revolve, TriangleEstimateIsTheCountBuilt) {
+  struct Case {
+    std::vector<glm::dvec2> profile;
+    bool closed, smooth;
+    double sweep;
+    int segments;
+  };
+  const Case cases[] = {{{{1, 2}, {2, 1}, {3, 2}, {2, 3}}, true, false, 360, 16},
+                        {{{1, 0}, {2, 1}, {1, 2}}, true, false, 270, 10},
+                        {{{0.6, 0}, {1.0, 0.8}, {0.5, 1.6}, {0.8, 2.4}}, false, true, 360, 0},
+                        {{{0.6, 0}, {1.0, 0.8}, {0.5, 1.6}, {0.8, 2.4}}, true, true, 120, 0},
+                        {{{1, 0}, {1, 1}}, false, false, 90, 1}};
+  for (const Case& c : cases) {
+    ShapeDesc s;
+    s.profile = c.profile, s.closed = c.closed, s.smooth = c.smooth, s.sweepDegrees = c.sweep, s.segments = c.segments;
+    const SampledProfile sampled = sampleProfile(s);
+    const std::uint64_t estimate = meshTriangles(s, sampled), built = buildRevolvedMesh(s).triangles.size();
+    // Exact but for the caps, where ear clipping drops corners that are flat to rounding.
+    const bool caps = c.closed && c.sweep < 360;
+    EXPECT_GE(estimate, built) << c.profile.size() << " points, sweep " << c.sweep;
+    EXPECT_LE(estimate - built, caps ? 2 * sampled.points.size() : 0) << c.profile.size() << " points, sweep " << c.sweep;
+  }
+}

@@ -268,3 +268,67 @@ TEST(SceneLoader, RenderOutputSettings) {
   EXPECT_NE(errorOf("render: {exr: {compression: piz, zip_level: 3}}\n" + camera).find("only for compression zip or zips (here piz)"),
             std::string::npos);
 }
+
+// Huge components: scaled by the largest before they are squared, so a quaternion or an
+// axis of 1e200s is the same rotation as the one of 1s (glm::length overflows to inf).
+TEST(SceneLoader, HugeQuaternionsAndAxesAreTheirDirections) {
+  auto rotationOf = [](const std::string& body) {
+    return loadSceneFromString(withObject(body), "s.yaml").objects[0].rotation.keys[0].q;
+  };
+  const glm::dquat q = rotationOf("    rotation: {quaternion: [1e200, 1e200, 0, 0]}\n");
+  const glm::dquat q1 = rotationOf("    rotation: {quaternion: [1, 1, 0, 0]}\n");
+  EXPECT_NEAR(q.w, q1.w, 1e-15);
+  EXPECT_NEAR(q.x, q1.x, 1e-15);
+  EXPECT_EQ(q.y, 0);
+  EXPECT_EQ(q.z, 0);
+  EXPECT_NEAR(q.w, std::sqrt(0.5), 1e-15);
+  const glm::dquat a = rotationOf("    rotation: {axis: [1e200, 1e200, 0], angle: 90}\n");
+  const glm::dquat a1 = rotationOf("    rotation: {axis: [1, 1, 0], angle: 90}\n");
+  EXPECT_NEAR(a.w, a1.w, 1e-15);
+  EXPECT_NEAR(a.x, a1.x, 1e-15);
+  EXPECT_NEAR(a.y, a1.y, 1e-15);
+  EXPECT_EQ(a.z, 0);
+  EXPECT_NEAR(glm::length(a), 1, 1e-15);
+  EXPECT_NE(errorOf(withObject("    rotation: {quaternion: [1e-200, 0, 1e-200, 0]}\n")), "");  // below 1e-12: zero, as before
+  EXPECT_NE(errorOf(withObject("    rotation: {quaternion: [0, 0, 0, 0]}\n")).find("quaternion: must not be zero"), std::string::npos);
+}
+
+// Sweeps that make no surface are errors at the key at fault.
+TEST(SceneLoader, DegenerateSweeps) {
+  auto scene = [](const std::string& shape) {
+    return "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: " + shape + "}\nobjects: [{name: o, shape: s}]\n";
+  };
+  for (const char* n : {"1", "2"})
+    EXPECT_NE(errorOf(scene(std::string("{profile: [[1, 0], [1, 1]], segments: ") + n + "}")).find("segments: a full sweep needs at least 3"),
+              std::string::npos);
+  EXPECT_EQ(errorOf(scene("{profile: [[1, 0], [1, 1]], segments: 3}")), "");
+  EXPECT_EQ(errorOf(scene("{profile: [[1, 0], [1, 1]], sweep: 90, segments: 1}")), "");  // a partial sweep: one is a face
+  EXPECT_NE(errorOf(scene("{profile: [[0, 0], [0, 1]]}")).find("s.yaml:2:23: shape 's' profile: every point lies on the axis"),
+            std::string::npos);
+}
+
+// A mesh beyond the budget is refused from its profile, tolerance and segments before
+// anything is meshed; the budget can be raised (--max-triangles).
+TEST(SceneLoader, MeshBudget) {
+  const std::string vase =
+      "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n"
+      "shapes: {v: {profile: [[0, 0], [0.9, 0.05], [1.1, 0.8], [0.7, 1.8]], smooth: true, tolerance: 1e-9}}\n"
+      "objects: [{name: o, shape: v}]\n";
+  const std::string e = errorOf(vase);
+  EXPECT_NE(e.find("s.yaml:2:95: shape 'v': its mesh would have about"), std::string::npos) << e;
+  EXPECT_NE(e.find("beyond the budget of 50 M triangles a shape: raise its tolerance, or give --max-triangles"), std::string::npos) << e;
+  // The budget is a bound on the count: exactly at it loads, one below it does not.
+  // (3 profile segments x 10 steps x 2, and the two caps of the partial sweep: one triangle each.)
+  const std::string small = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n"
+                            "shapes: {v: {profile: [[1, 0], [2, 1], [1, 2]], closed: true, sweep: 270, segments: 10}}\n"
+                            "objects: [{name: o, shape: v}]\n";
+  EXPECT_EQ(loadSceneFromString(small, "s.yaml", LoadLimits{62}).shapes.size(), 1u);
+  try {
+    loadSceneFromString(small, "s.yaml", LoadLimits{61});
+    ADD_FAILURE() << "a budget of 61 triangles took a mesh of 62";
+  } catch (const SceneError& error) {
+    EXPECT_NE(std::string(error.what()).find("s.yaml:2:85: shape 'v': its mesh would have about 62 triangles"), std::string::npos)
+        << error.what();
+    EXPECT_NE(std::string(error.what()).find("or lower its segments"), std::string::npos);
+  }
+}

@@ -1,11 +1,13 @@
 #pragma once
 // The subcommands of `spindle`; main.cpp only parses arguments and dispatches.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "spindle/preview/preview.h"
 #include "spindle/scene/scene.h"
+#include "spindle/scene/scene_loader.h"
 
 namespace spindle::cli {
 
@@ -13,12 +15,14 @@ struct TransformsArgs {
   std::string scene;
   std::string pathMap;  // --path-map: OpenJD pathmapping-1.0 rules
   std::optional<std::string> frames;  // not given: the scene's range
+  std::uint64_t maxTriangles = kDefaultMaxTriangles;  // --max-triangles: a shape's mesh budget
 };
 
 struct ExportMeshArgs {
   std::string scene, pathMap, output;
   std::optional<double> frame;  // not given: the scene's first frame
   double groundSize = 200;      // the ground's square, edge length
+  std::uint64_t maxTriangles = kDefaultMaxTriangles;
 };
 int runExportMesh(const ExportMeshArgs& args);
 
@@ -35,12 +39,13 @@ struct RenderArgs {
   bool skipExisting = false, noOverwrite = false, dryRun = false;
   std::string progress = "auto";
   std::optional<int> chunkSize, taskIndex;
-  int indexBase = 1;
+  std::optional<int> indexBase;  ///< 1 unless given; only with --chunk-size and --task-index
   std::string statsFile;
   std::string embreeConfig;    // empty = RenderOptions' pinned default
   std::string shadingIsa = "auto";
   int tileSize = 16;
   std::string preview;         // --preview OUT: a contact sheet, GIF or movie of the run's frames; empty = none
+  std::uint64_t maxTriangles = kDefaultMaxTriangles;
 };
 
 int runRender(const RenderArgs& args);
@@ -76,11 +81,12 @@ struct PreviewArgs {
 int runPreview(const PreviewArgs& args);
 /// The line on stderr that says what a preview holds and where it went.
 std::string previewLine(const PreviewSummary& summary, const std::string& output);
-int runValidate(const std::string& scene, const std::string& pathMap);
+int runValidate(const std::string& scene, const std::string& pathMap, std::uint64_t maxTriangles = kDefaultMaxTriangles);
 
 /// Loads `scene` through the path mapping rules in `pathMap` (none when empty): the scene
 /// file's own path first, then the paths in it; `pattern`, if given, too.
-SceneDesc loadMappedScene(const std::string& scene, const std::string& pathMap, std::string* pattern = nullptr);
+SceneDesc loadMappedScene(const std::string& scene, const std::string& pathMap, std::string* pattern = nullptr,
+                          const LoadLimits& limits = {});
 int runTransforms(const TransformsArgs& args);
 
 /// Prints "ERROR: message" on stderr: the stable prefix farm error regexes look for.

@@ -17,7 +17,7 @@ int runExportMesh(const ExportMeshArgs& a) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".obj") throw UsageError("export-mesh: -o names an .obj file (got '" + a.output + "')");
   if (!(a.groundSize > 0) || !std::isfinite(a.groundSize)) throw UsageError("--ground-size must be > 0");
-  const SceneDesc scene = loadMappedScene(a.scene, a.pathMap);
+  const SceneDesc scene = loadMappedScene(a.scene, a.pathMap, nullptr, LoadLimits{a.maxTriangles});
   checkRenderable(scene);
   const double frame = a.frame ? *a.frame : static_cast<double>(scene.frames.frames.front());
   if (!std::isfinite(frame)) throw UsageError("--frame must be a number");

@@ -45,16 +45,27 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("spindle ") + SPINDLE_VERSION);
 
+  // A shape's mesh beyond this many triangles is refused before anything is meshed.
+  const std::string maxTrianglesHelp = "Refuse a shape whose mesh would have more triangles (default 50000000)";
+  const CLI::Validator atLeastOne(
+      [](std::string& text) {
+        const bool below = text.empty() || text[0] == '-' || text.find_first_not_of('0') == std::string::npos;
+        return below ? std::string("must be at least 1 (got " + text + ")") : std::string();
+      },
+      "", "at least 1");
   std::string validateScene, validatePathMap;
+  std::uint64_t validateMaxTriangles = kDefaultMaxTriangles;
   auto* validate = app.add_subcommand("validate", "Check a scene file as render would; render nothing");
   validate->add_option("scene", validateScene, "Scene file (YAML)")->required();
   validate->add_option("--path-map", validatePathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
+  validate->add_option("--max-triangles", validateMaxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
 
   cli::TransformsArgs transforms;
   auto* transformsCmd = app.add_subcommand("transforms", "Print per-frame transforms as JSON lines");
   transformsCmd->add_option("scene", transforms.scene, "Scene file (YAML)")->required();
   transformsCmd->add_option("-f,--frames", transforms.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
   transformsCmd->add_option("--path-map", transforms.pathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
+  transformsCmd->add_option("--max-triangles", transforms.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
 
   cli::RenderArgs render;
   int start = 0, end = 0, step = 1;
@@ -90,6 +101,7 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--tile-size", render.tileSize, "Tile edge in pixels, a multiple of 4 (default 16)")->transform(kDecimal);
   renderCmd->add_option("--preview", render.preview,
                         "After the frames: a contact sheet (.png), GIF (.gif) or movie (.mp4) of them at the scene's fps");
+  renderCmd->add_option("--max-triangles", render.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
   framesOpt->excludes(singleOpt);
 
   cli::DiffArgs diff;
@@ -123,6 +135,7 @@ int main(int argc, char** argv) {
   exportCmd->add_option("-o,--output", exportMesh.output, "OUT.obj; OUT.mtl is written beside it")->required();
   exportCmd->add_option("--ground-size", exportMesh.groundSize, "Edge of the ground's square (default 200)");
   exportCmd->add_option("--path-map", exportMesh.pathMap, "OpenJD pathmapping-1.0 rules for the scene and its paths");
+  exportCmd->add_option("--max-triangles", exportMesh.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
 
   cli::PreviewArgs preview;
   auto* previewCmd = app.add_subcommand("preview", "A contact sheet (.png), animated GIF (.gif) or movie (.mp4) of rendered frames");
@@ -164,7 +177,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*validate) return cli::runValidate(validateScene, validatePathMap);
+    if (*validate) return cli::runValidate(validateScene, validatePathMap, validateMaxTriangles);
     if (*renderCmd) return cli::runRender(render);
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);

@@ -15,6 +15,7 @@
 #include "spindle/scene/frame_spec.h"
 #include "spindle/preview/preview.h"
 #include "spindle/sequence/output_path.h"
+#include "spindle/sequence/scene_check.h"
 #include "spindle/sequence/sequence.h"
 #include "spindle/support/process_limits.h"
 #include "spindle/trace/renderer.h"
@@ -172,8 +173,8 @@ namespace {
 int renderWithArgs(const RenderArgs& args) {
   installSignalHandlers();
   RenderArgs a = args;  // the output pattern goes through the path mapping too
-  SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output);
-  std::vector<std::string> warnings = scene.warnings;
+  SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output, LoadLimits{a.maxTriangles});
+  std::vector<std::string> warnings;  // the command line's; then the scene's (runWarnings)
   // Command-line overrides; each checked like the scene's own values.
   if (a.samples) {
     if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");
@@ -199,7 +200,9 @@ int renderWithArgs(const RenderArgs& args) {
     if (!a.chunkSize || !a.taskIndex)
       throw UsageError(std::string("--chunk-size and --task-index go together: ") + (a.chunkSize ? "--task-index" : "--chunk-size") +
                        " is missing");
-    request.chunk = FrameChunk{*a.chunkSize, *a.taskIndex, a.indexBase};
+    request.chunk = FrameChunk{*a.chunkSize, *a.taskIndex, a.indexBase.value_or(1)};
+  } else if (a.indexBase) {
+    throw UsageError("--index-base numbers the tasks of --chunk-size and --task-index, and neither is given");
   }
   request.pattern = a.output.empty() ? scene.output : a.output;
   if (a.output.empty()) request.patternLoc = scene.outputLoc;
@@ -208,10 +211,13 @@ int renderWithArgs(const RenderArgs& args) {
   request.statsFile = a.statsFile;
   request.sceneName = a.scene;
   const SequencePlan plan = planSequence(request);
-  const RenderSettings& rs = scene.render;
-  if (rs.passes.any() &&
-      std::find(plan.formats.begin(), plan.formats.end(), ImageFormat::Exr) == plan.formats.end())
-    warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
+  // What each frame would fail on in the renderer, refused before any frame renders (a
+  // dry run too): exit 2, as validate, rather than exit 1 after every frame has failed.
+  std::vector<int> planned;
+  for (const PlannedFrame& f : plan.frames) planned.push_back(f.frame);
+  checkFrames(scene, planned);
+  const std::vector<std::string> sceneWarnings = runWarnings(scene, plan.formats, frames);
+  warnings.insert(warnings.begin(), sceneWarnings.begin(), sceneWarnings.end());
   // Warnings go with the progress: `--progress none` is errors only.
   if (parseProgress(a.progress) != ProgressMode::None)
     for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -221,8 +227,6 @@ int renderWithArgs(const RenderArgs& args) {
   if (!a.preview.empty()) {
     const bool png = std::find(plan.formats.begin(), plan.formats.end(), ImageFormat::Png) != plan.formats.end();
     preview.pattern = patternForFormat(request.pattern, png ? ImageFormat::Png : plan.formats[0]);
-    std::vector<int> planned;
-    for (const PlannedFrame& f : plan.frames) planned.push_back(f.frame);
     preview.frames = planned;
     preview.output = a.preview;
     preview.fps = scene.fps;

@@ -7,6 +7,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/scene/path_map.h"
+#include "spindle/sequence/output_path.h"
 #include "spindle/sequence/scene_check.h"
 #include "spindle/scene/scene_loader.h"
 
@@ -18,13 +19,13 @@ void printError(const std::string& message) {
   std::fflush(stderr);
 }
 
-SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathMap, std::string* pattern) {
+SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathMap, std::string* pattern, const LoadLimits& limits) {
   SceneDesc scene;
   if (pathMap.empty()) {
-    scene = loadSceneFile(scenePath);
+    scene = loadSceneFile(scenePath, limits);
   } else {
     const PathMap map = PathMap::fromFile(pathMap);
-    scene = loadSceneFile(map.map(scenePath));
+    scene = loadSceneFile(map.map(scenePath), limits);
     map.mapScenePaths(scene);
     if (pattern && !pattern->empty()) *pattern = map.map(*pattern);
   }
@@ -32,17 +33,19 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
   return scene;
 }
 
-int runValidate(const std::string& scenePath, const std::string& pathMap) {
-  const SceneDesc scene = loadMappedScene(scenePath, pathMap);
+int runValidate(const std::string& scenePath, const std::string& pathMap, std::uint64_t maxTriangles) {
+  const SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
   checkRenderable(scene);
-  for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  // The warnings render prints for the scene's own output and frames.
+  for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames))
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
               scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
   return kExitOk;
 }
 
 int runTransforms(const TransformsArgs& args) {
-  const SceneDesc scene = loadMappedScene(args.scene, args.pathMap);
+  const SceneDesc scene = loadMappedScene(args.scene, args.pathMap, nullptr, LoadLimits{args.maxTriangles});
   // Fractional frames too: a track between frames (what a shutter sees).
   const std::vector<double> frames =
       args.frames ? parseFractionalFrameSpec(*args.frames) : std::vector<double>(scene.frames.frames.begin(), scene.frames.frames.end());

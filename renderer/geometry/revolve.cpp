@@ -10,18 +10,6 @@ namespace spindle {
 namespace {
 }
 
-int sweepSegments(const ShapeDesc& shape) {
-  if (shape.segments > 0) return shape.segments;
-  double rmax = 0;
-  for (const auto& p : shape.profile) rmax = std::max(rmax, p.x);
-  const double sweep = shape.sweepDegrees * kPi / 180;
-  const double tol = shape.tolerance > 0 ? shape.tolerance : defaultTolerance(shape);
-  // A chord of angle a on radius r deviates r (1 - cos(a/2)) from the circle.
-  const double a = rmax > tol ? 2 * std::acos(1 - tol / rmax) : sweep;
-  const int minimum = std::max(3, static_cast<int>(std::ceil(12 * shape.sweepDegrees / 360)));
-  return std::clamp(static_cast<int>(std::ceil(sweep / a)), minimum, 4096);
-}
-
 std::vector<glm::uvec3> triangulatePolygon(const std::vector<glm::dvec2>& polygon) {
   std::vector<glm::uvec3> tris;
   std::vector<unsigned> idx(polygon.size());

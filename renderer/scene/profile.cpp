@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "spindle/support/constants.h"
+
 namespace spindle {
 
 namespace {
@@ -93,6 +95,26 @@ double defaultTolerance(const ShapeDesc& shape) {
   // The revolved size spans r from -max to +max: use the larger of that and z's range.
   const double size = std::max(2 * hi.x, hi.y - lo.y);
   return std::max(size, 1e-9) * 0.002;
+}
+
+int sweepSegments(const ShapeDesc& shape) {
+  if (shape.segments > 0) return shape.segments;
+  double rmax = 0;
+  for (const auto& p : shape.profile) rmax = std::max(rmax, p.x);
+  const double sweep = shape.sweepDegrees * kPi / 180;
+  const double tol = shape.tolerance > 0 ? shape.tolerance : defaultTolerance(shape);
+  // A chord of angle a on radius r deviates r (1 - cos(a/2)) from the circle.
+  const double a = rmax > tol ? 2 * std::acos(1 - tol / rmax) : sweep;
+  const int minimum = std::max(3, static_cast<int>(std::ceil(12 * shape.sweepDegrees / 360)));
+  return std::clamp(static_cast<int>(std::ceil(sweep / a)), minimum, 4096);
+}
+
+std::uint64_t meshTriangles(const ShapeDesc& shape, const SampledProfile& profile) {
+  const auto steps = static_cast<std::uint64_t>(sweepSegments(shape));
+  const std::uint64_t strips = profile.strip.size() / 2;
+  // Each cap: the profile polygon ear-clipped into (points - 2) triangles.
+  const std::uint64_t caps = shape.closed && shape.sweepDegrees < 360 && profile.points.size() >= 3 ? 2 * (profile.points.size() - 2) : 0;
+  return 2 * strips * steps + caps;
 }
 
 SampledProfile sampleProfile(const ShapeDesc& shape) {

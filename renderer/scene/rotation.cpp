@@ -1,5 +1,6 @@
 #include "spindle/scene/rotation.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace spindle {
@@ -19,8 +20,25 @@ std::optional<EulerOrder> parseEulerOrder(std::string_view text) {
 
 std::string_view eulerOrderName(EulerOrder order) { return kOrderNames[static_cast<int>(order)]; }
 
+double safeLength(const glm::dvec3& v) {
+  const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  return m > 0 ? m * glm::length(v / m) : 0.0;
+}
+
+glm::dvec3 unitVector(const glm::dvec3& v) {
+  const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  return glm::normalize(v / m);
+}
+
+glm::dquat unitQuaternion(double w, double x, double y, double z) {
+  const double m = std::max({std::abs(w), std::abs(x), std::abs(y), std::abs(z)});
+  w /= m, x /= m, y /= m, z /= m;
+  const double len = std::sqrt(w * w + x * x + y * y + z * z);
+  return glm::dquat(w / len, x / len, y / len, z / len);
+}
+
 glm::dquat quatFromAxisAngle(const glm::dvec3& axis, double radians) {
-  const glm::dvec3 n = glm::normalize(axis);
+  const glm::dvec3 n = unitVector(axis);
   const double s = std::sin(radians / 2);
   return glm::dquat(std::cos(radians / 2), s * n.x, s * n.y, s * n.z);
 }
@@ -34,13 +52,13 @@ glm::dquat quatFromEuler(const glm::dvec3& radians, EulerOrder order) {
 }
 
 glm::dquat quatFromReflections(const glm::dvec3& n1, const glm::dvec3& n2) {
-  const glm::dquat a(0, glm::normalize(n1));
-  const glm::dquat b(0, glm::normalize(n2));
+  const glm::dquat a(0, unitVector(n1));
+  const glm::dquat b(0, unitVector(n2));
   return glm::normalize(b * a);
 }
 
 glm::dvec3 reflectInPlane(const glm::dvec3& n, const glm::dvec3& p) {
-  const glm::dquat nq(0, glm::normalize(n));
+  const glm::dquat nq(0, unitVector(n));
   // n^-1 = -n for a unit pure quaternion, so -n p n^-1 = n p n.
   const glm::dquat r = nq * glm::dquat(0, p) * nq;
   return {r.x, r.y, r.z};

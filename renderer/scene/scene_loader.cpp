@@ -36,13 +36,15 @@ std::string readFile(const std::string& path) {
 
 }  // namespace
 
-SceneDesc loadSceneFromString(const std::string& text, const std::string& name) {
+SceneDesc loadSceneFromString(const std::string& text, const std::string& name, const LoadLimits& limits) {
   const auto root = parseYaml(text, name);
-  SceneDesc scene = SceneReader(name).load(*root);
+  SceneDesc scene = SceneReader(name, limits).load(*root);
   scene.contentHash = fnv1a(text);
   return scene;
 }
 
-SceneDesc loadSceneFile(const std::string& path) { return loadSceneFromString(readFile(path), path); }
+SceneDesc loadSceneFile(const std::string& path, const LoadLimits& limits) {
+  return loadSceneFromString(readFile(path), path, limits);
+}
 
 }  // namespace spindle

@@ -44,9 +44,9 @@ std::vector<ImageFormat> parseFormatList(const std::string& list) {
     if (item == "exr") f = ImageFormat::Exr;
     else if (item == "png") f = ImageFormat::Png;
     else throw UsageError("--format: unknown format '" + item + "' (expected exr, png or exr,png)");
-    bool seen = false;
-    for (ImageFormat g : formats) seen |= g == f;
-    if (!seen) formats.push_back(f);
+    for (ImageFormat g : formats)
+      if (g == f) throw UsageError("--format: '" + item + "' is listed twice (expected exr, png or exr,png)");
+    formats.push_back(f);
     start = comma + 1;
   }
   return formats;

@@ -25,22 +25,25 @@ void checkRenderable(const SceneDesc& scene) {
   // DWA is an EXR setting: its module is needed whenever EXR frames are written, -o too.
   prepareWriter(ImageFormat::Exr, scene.render);
 
-  // Every frame of the range (evenly sampled beyond kMaxCheckedFrames), and the frames of
-  // every key inside the range: a spike at one key is caught however the range is sampled.
+  // Every frame of the range (evenly sampled beyond kMaxCheckedFrames) for the whole
+  // scene; then the frames where one track could spike (its keys inside the range, a
+  // Catmull-Rom track's turning points) for the camera or the one object that owns it:
+  // a spike at one key is caught however the range is sampled, and the work grows with
+  // objects + keys, not with their product (25,000 objects took 72 s as frames x objects).
   const std::vector<int>& frames = scene.frames.frames;
-  std::vector<double> check;
+  std::vector<double> whole;
   const size_t n = frames.size(), sampled = std::min(n, kMaxCheckedFrames);
-  for (size_t k = 0; k < sampled; ++k) check.push_back(frames[sampled < 2 ? 0 : k * (n - 1) / (sampled - 1)]);
+  for (size_t k = 0; k < sampled; ++k) whole.push_back(frames[sampled < 2 ? 0 : k * (n - 1) / (sampled - 1)]);
   const auto range = std::minmax_element(frames.begin(), frames.end());
   // With motion blur, a frame sees the scene over its whole shutter: its ends too.
   const auto& blur = scene.render.motionBlur;
   const double lo = blur ? blur->openAt(*range.first) : *range.first, hi = blur ? blur->closeAt(*range.second) : *range.second;
   if (blur)
-    for (size_t k = 0, m = check.size(); k < m; ++k) check.push_back(blur->openAt(check[k])), check.push_back(blur->closeAt(check[k]));
-  auto keyFrames = [&](const auto& keys) {
+    for (size_t k = 0, m = whole.size(); k < m; ++k) whole.push_back(blur->openAt(whole[k])), whole.push_back(blur->closeAt(whole[k]));
+  auto keyFrames = [&](const auto& keys, std::vector<double>& into) {
     for (const auto& key : keys) {
       const double f = key.time * scene.fps + 1;
-      if (f >= lo && f <= hi) check.push_back(f);
+      if (f >= lo && f <= hi) into.push_back(f);
     }
   };
   // Where a Catmull-Rom track overshoots its keys the most (between keys), when a
@@ -49,36 +52,21 @@ void checkRenderable(const SceneDesc& scene) {
   // Between two turning points the track is monotone, so the most a shutter sees of it
   // is at the turning point, if a shutter holds it, else at the shutter end nearest it:
   // the last to close before it and the first to open after it.
-  auto extremes = [&](const VectorTrack& track) {
+  auto extremes = [&](const VectorTrack& track, std::vector<double>& into) {
     if (!blur) return;
     const double before = blur->openAt(0), S = blur->shutter;  // frame g's shutter: [g + before, g + before + S]
     for (double t : vectorTrackExtremes(track)) {
       const double f = t * scene.fps + 1;
       bool seen = false;
       for (double g = std::ceil(f - before - S); g <= f - before && !seen; ++g) seen = rendered.count(static_cast<int>(g)) > 0;
-      if (seen) check.push_back(f);
+      if (seen) into.push_back(f);
       if (auto it = rendered.upper_bound(static_cast<int>(std::floor(f - before - S))); it != rendered.begin())
-        check.push_back(blur->closeAt(*std::prev(it)));
+        into.push_back(blur->closeAt(*std::prev(it)));
       if (auto it = rendered.lower_bound(static_cast<int>(std::ceil(f - before))); it != rendered.end())
-        check.push_back(blur->openAt(*it));
+        into.push_back(blur->openAt(*it));
     }
   };
-  extremes(scene.camera.position);
-  extremes(scene.camera.lookAt);
-  for (const ObjectDesc& o : scene.objects) extremes(o.translation), extremes(o.scale);
-  keyFrames(scene.camera.position.keys);
-  keyFrames(scene.camera.lookAt.keys);
-  keyFrames(scene.camera.orientation.keys);
-  keyFrames(scene.camera.up.keys);
-  keyFrames(scene.camera.fov.track.keys);
-  keyFrames(scene.camera.apertureRadius.track.keys);
-  if (scene.camera.focusDistance) keyFrames(scene.camera.focusDistance->track.keys);
-  for (const ObjectDesc& o : scene.objects) {
-    keyFrames(o.rotation.keys);
-    keyFrames(o.translation.keys);
-    keyFrames(o.scale.keys);
-  }
-  // Up to kMaxCheckedFrames evaluations: with the camera's roll built once.
+  // With the camera's roll built once.
   SceneDesc rolled;
   const SceneDesc* evaluated = &scene;
   if (!cameraRollBuilt(scene.camera, scene.fps)) {
@@ -86,12 +74,114 @@ void checkRenderable(const SceneDesc& scene) {
     buildCameraRoll(rolled.camera, rolled.fps);
     evaluated = &rolled;
   }
-  for (double f : check)
-    if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, f))) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%.10g", f);
-      throw SceneError(problem->loc, std::string("frame ") + name + ": " + problem->message);
+  auto fail = [](double f, const FrameProblem& problem) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%.10g", f);
+    throw SceneError(problem.loc, std::string("frame ") + name + ": " + problem.message);
+  };
+  for (double f : whole)
+    if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, f))) fail(f, *problem);
+
+  std::vector<double> cameraFrames;
+  const CameraDesc& camera = evaluated->camera;
+  extremes(camera.position, cameraFrames);
+  extremes(camera.lookAt, cameraFrames);
+  keyFrames(camera.position.keys, cameraFrames);
+  keyFrames(camera.lookAt.keys, cameraFrames);
+  keyFrames(camera.orientation.keys, cameraFrames);
+  keyFrames(camera.up.keys, cameraFrames);
+  keyFrames(camera.fov.track.keys, cameraFrames);
+  keyFrames(camera.apertureRadius.track.keys, cameraFrames);
+  if (camera.focusDistance) keyFrames(camera.focusDistance->track.keys, cameraFrames);
+  for (double f : cameraFrames)
+    if (const auto problem = cameraProblem(*evaluated, evaluateCamera(camera, scene.timeOfFrame(f), scene.fps))) fail(f, *problem);
+
+  std::vector<double> objectFrames;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const ObjectDesc& o = scene.objects[i];
+    objectFrames.clear();
+    extremes(o.translation, objectFrames);
+    extremes(o.scale, objectFrames);
+    keyFrames(o.rotation.keys, objectFrames);
+    keyFrames(o.translation.keys, objectFrames);
+    keyFrames(o.scale.keys, objectFrames);
+    for (double f : objectFrames) {
+      const ObjectState state = evaluateObject(o, scene.timeOfFrame(f));
+      if (!isVisible(state)) continue;
+      if (const auto problem = objectProblem(scene, i, state)) fail(f, *problem);
     }
+  }
+}
+
+void checkFrames(const SceneDesc& scene, const std::vector<int>& frames) {
+  SceneDesc rolled;
+  const SceneDesc* evaluated = &scene;
+  if (!cameraRollBuilt(scene.camera, scene.fps)) {
+    rolled = scene;
+    buildCameraRoll(rolled.camera, rolled.fps);
+    evaluated = &rolled;
+  }
+  const auto& blur = scene.render.motionBlur;
+  auto check = [&](int frame, double at) {
+    if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, at))) {
+      char when[64] = "";
+      if (at != frame) std::snprintf(when, sizeof when, " (at frame %.10g, in the shutter)", at);
+      throw SceneError(problem->loc, "frame " + std::to_string(frame) + ": " + problem->message + when);
+    }
+  };
+  for (int f : frames) {
+    check(f, f);
+    if (blur) check(f, blur->openAt(f)), check(f, blur->closeAt(f));
+  }
+}
+
+namespace {
+
+/// The span of frames between a track's first and last keys; false if it has fewer than two.
+template <class Keys>
+bool keySpan(const Keys& keys, double fps, double& first, double& last) {
+  if (keys.size() < 2) return false;
+  first = keys.front().time * fps + 1, last = keys.back().time * fps + 1;
+  return true;
+}
+
+std::string frameText(double f) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", f);
+  return text;
+}
+
+}  // namespace
+
+std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<ImageFormat>& formats, const std::vector<int>& frames) {
+  std::vector<std::string> warnings = scene.warnings;
+  if (scene.render.passes.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
+    warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
+  // A range that misses every key: each animated track holds its first or last key
+  // throughout, so nothing moves (keys written for frames 1-48, frames: 100-200).
+  if (!frames.empty()) {
+    const auto range = std::minmax_element(frames.begin(), frames.end());
+    const double lo = *range.first, hi = *range.second;
+    bool animated = false, moves = false;
+    double keysFrom = 0, keysTo = 0;
+    auto track = [&](const auto& keys) {
+      double first = 0, last = 0;
+      if (!keySpan(keys, scene.fps, first, last)) return;
+      keysFrom = animated ? std::min(keysFrom, first) : first;
+      keysTo = animated ? std::max(keysTo, last) : last;
+      animated = true;
+      moves |= hi > first && lo < last;
+    };
+    const CameraDesc& c = scene.camera;
+    track(c.position.keys), track(c.lookAt.keys), track(c.orientation.keys), track(c.up.keys);
+    track(c.fov.track.keys), track(c.apertureRadius.track.keys);
+    if (c.focusDistance) track(c.focusDistance->track.keys);
+    for (const ObjectDesc& o : scene.objects) track(o.rotation.keys), track(o.translation.keys), track(o.scale.keys);
+    if (animated && !moves)
+      warnings.push_back("frames " + frameText(lo) + "-" + frameText(hi) + " miss every key (the keys span frames " + frameText(keysFrom) + "-" +
+                         frameText(keysTo) + "): every track holds its first or last key, so nothing moves");
+  }
+  return warnings;
 }
 
 }  // namespace spindle

@@ -30,6 +30,9 @@ check "... is a warning" grep -q "^warning: --samples 4 is below the scene's ren
 sed 's/min_samples: 8}/min_samples: 8, passes: [samples]}/' gi.yaml >passes.yaml
 expect_exit 0 "passes with PNG output" "$SPINDLE" render passes.yaml -o "d_#.png"
 check "... warn that they are not written" grep -q "^warning: render passes are written to EXR only" err.txt
+{ cat passes.yaml; echo 'output: "p_#.png"'; } >passes_png.yaml
+expect_exit 0 "validate a scene whose own output is PNG only, with passes" "$SPINDLE" validate passes_png.yaml
+check "... warns as render does" grep -q "^warning: render passes are written to EXR only" err.txt
 expect_exit 0 "--progress none" "$SPINDLE" render passes.yaml -o "e_#.png" --progress none
 check "... prints no warning" test ! -s err.txt
 

@@ -211,6 +211,10 @@ expect_exit 2 "--chunk-size 0" "$SPINDLE" render "$SCENE" --chunk-size 0 --task-
 check "chunk size message" grep -q "at least 1 (got 0)" "$WORK/err.txt"
 expect_exit 2 "--task-index below the base" "$SPINDLE" render "$SCENE" --chunk-size 10 --task-index 0 -o "$WORK/fi/s_####.exr"
 check "task index message names the values and the fix" grep -q "task-index 0 is below --index-base 1.*--index-base 0" "$WORK/err.txt"
+expect_exit 2 "--index-base without chunks" "$SPINDLE" render "$SCENE" --index-base 0 -o "$WORK/fi/s_####.exr"
+check "index base message names the flags it goes with" grep -q "\-\-index-base numbers the tasks of --chunk-size and --task-index, and neither is given" "$WORK/err.txt"
+expect_exit 2 "--format exr,exr" "$SPINDLE" render "$SCENE" --format exr,exr -o "$WORK/fi/s_####.exr"
+check "format message" grep -q "\-\-format: 'exr' is listed twice" "$WORK/err.txt"
 expect_exit 2 "a step without its number" "$SPINDLE" render "$SCENE" --frames 1-5x -o "$WORK/fi/s_####.exr"
 check "step message" grep -q "'1-5x' has no step after its 'x'" "$WORK/err.txt"
 check "nothing rendered by any of them" [ ! -e "$WORK/fi" ]

@@ -53,8 +53,13 @@ check "a bow-tie crosses itself (not: encloses no area)" grep -q "the closed pro
 printf 'frames: 1-3\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {keys: [{frame: 1, value: [0, 0, 0]}, {frame: 3, value: [1e39, 0, 0]}]}}]\n' >"$WORK/far.yaml"
 expect_exit 2 "a transform beyond float in some frame" "$SPINDLE" validate "$WORK/far.yaml"
 check "the frame and object are named" grep -q "far.yaml:4:11: frame 2: object 'o' reaches 5e+38 from the origin, beyond the ±1e15 Spindle traces" "$WORK/err.txt"
-expect_exit 1 "render fails that frame only" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
-check "the others are written" [ -s "$WORK/far/f_0001.exr" ]
+# render refuses it up front as validate does (exit 2, nothing written), a dry run too,
+# rather than failing that frame after the others rendered.
+expect_exit 2 "render refuses it before any frame" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
+check "render names the frame, the object and the key" grep -q "^ERROR: $WORK/far.yaml:4:11: frame 2: object 'o' reaches 5e+38 from the origin" "$WORK/err.txt"
+check "no frame is written" [ -z "$(ls -A "$WORK/far" 2>/dev/null)" ]
+expect_exit 2 "a dry run says so too" "$SPINDLE" render "$WORK/far.yaml" -o "$WORK/far/f_####.exr" --dry-run
+expect_exit 0 "a task of frame 1 alone renders" "$SPINDLE" render "$WORK/far.yaml" --frames 1 -o "$WORK/far/f_####.exr" --resolution 32x18 --samples 1
 
 # A crane over the pole: the camera's right vector never reverses between
 # frames, it ends upright, and a frame alone (one farm task per frame) agrees with it in
@@ -93,12 +98,12 @@ zxy 0,0,1 -1,0,0
 zyx 0,1,0 0,0,1
 TABLE
 # Beyond the coordinates Embree traces (it aborted on a camera at 1.9e18): validate names
-# it; render fails those frames, exit 1, without aborting and without leftovers.
+# it; render refuses it up front, exit 2, without aborting and without leftovers.
 printf 'frames: 1-2\ncamera: {position: [0, -1.9e18, 1], look_at: [0, 0, 0]}\n' >"$WORK/farcam.yaml"
 expect_exit 2 "validate a camera beyond range" "$SPINDLE" validate "$WORK/farcam.yaml"
 check "camera range message" grep -q "farcam.yaml:2:9: frame 1: the camera is 1.9e+18 from the origin, beyond the ±1e15 Spindle traces" "$WORK/err.txt"
-expect_exit 1 "render it: no abort" "$SPINDLE" render "$WORK/farcam.yaml" -o "$WORK/fc/f_####.png" --resolution 32x18 --samples 1
-check "each frame reported once, with the location" grep -q "^ERROR: frame 2: $WORK/farcam.yaml:2:9: the camera is" "$WORK/err.txt"
+expect_exit 2 "render it: no abort" "$SPINDLE" render "$WORK/farcam.yaml" -o "$WORK/fc/f_####.png" --resolution 32x18 --samples 1
+check "reported with the location" grep -q "^ERROR: $WORK/farcam.yaml:2:9: frame 1: the camera is" "$WORK/err.txt"
 check "no leftovers" [ -z "$(ls -A "$WORK/fc" 2>/dev/null)" ]
 # render names the scene's own output key too.
 expect_exit 2 "render a scene with output x.jpg" "$SPINDLE" render "$WORK/jpg.yaml"
@@ -120,10 +125,10 @@ check "... and says where fractions go" grep -q "fractional frames are for spind
 printf 'frames: 1-3\nrender: {motion_blur: {shutter: 1}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {interpolation: step, keys: [{frame: 1, value: [0, 0, 0]}, {frame: 3.5, value: [1e39, 0, 0]}]}}]\n' >"$WORK/shutter.yaml"
 expect_exit 2 "validate: a transform beyond range inside a shutter" "$SPINDLE" validate "$WORK/shutter.yaml"
 check "its frame time is named" grep -q "shutter.yaml:5:11: frame 3.5: object 'o' reaches" "$WORK/err.txt"
-expect_exit 1 "render it: frame 3 fails" "$SPINDLE" render "$WORK/shutter.yaml" -o "$WORK/sh/f_####.png" --resolution 32x18 --samples 1
-check "frames 1 and 2 are written" [ -s "$WORK/sh/f_0001.png" ] && [ -s "$WORK/sh/f_0002.png" ]
-check "frame 3 is not" [ ! -e "$WORK/sh/f_0003.png" ]
-check "frame 3 says where in its shutter" grep -q "^ERROR: frame 3: .*shutter.yaml:5:11: object 'o' reaches .* (at frame 3.5, in the shutter)" "$WORK/err.txt"
+expect_exit 2 "render refuses it up front: frame 3's shutter" "$SPINDLE" render "$WORK/shutter.yaml" -o "$WORK/sh/f_####.png" --resolution 32x18 --samples 1
+check "no frame is written" [ -z "$(ls -A "$WORK/sh" 2>/dev/null)" ]
+check "frame 3 says where in its shutter" grep -q "^ERROR: .*shutter.yaml:5:11: frame 3: object 'o' reaches .* (at frame 3.5, in the shutter)" "$WORK/err.txt"
+expect_exit 0 "frames 1-2 alone render" "$SPINDLE" render "$WORK/shutter.yaml" --frames 1-2 -o "$WORK/sh/f_####.png" --resolution 32x18 --samples 1
 # A Catmull-Rom overshoot between keys that only frame 2's shutter sees: validate finds it
 # (where the track turns); without motion blur no frame sees it, and it validates.
 printf 'frames: 1-4\nrender: {motion_blur: {shutter: 0.5}}\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, translation: {interpolation: catmull-rom, keys: [{frame: 1, value: [0, 0, 0]}, {frame: 2, value: [9.9e14, 0, 0]}, {frame: 3, value: [-9.9e14, 0, 0]}, {frame: 4, value: [0, 0, 0]}]}}]\n' >"$WORK/over.yaml"
@@ -152,4 +157,24 @@ check "says what it wrote" grep -q "^export-mesh: frame 24, 3 objects, [0-9]* ve
 expect_exit 2 "export-mesh to another type" "$SPINDLE" export-mesh "$SRC/scenes/seed_torus.yaml" -o "$WORK/mesh/scene.ply"
 expect_exit 3 "export-mesh of a missing scene" "$SPINDLE" export-mesh "$WORK/none.yaml" -o "$WORK/mesh/x.obj"
 check "nothing written for mistakes" [ ! -e "$WORK/mesh/scene.ply" ] && [ ! -e "$WORK/mesh/x.obj" ]
+# A frame range that misses every key: nothing moves, and validate and render say so.
+printf 'frames: 100-120\noutput: "miss/m_####.png"\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape: s, rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 48, axis: [0, 0, 1], angle: 90}]}}]\n' >"$WORK/miss.yaml"
+expect_exit 0 "validate frames past every key" "$SPINDLE" validate "$WORK/miss.yaml"
+check "validate warns that nothing moves" grep -q "^warning: frames 100-120 miss every key (the keys span frames 1-48)" "$WORK/err.txt"
+expect_exit 0 "render's dry run of them" "$SPINDLE" render "$WORK/miss.yaml" --dry-run
+check "render warns too" grep -q "^warning: frames 100-120 miss every key" "$WORK/err.txt"
+expect_exit 0 "frames 1-3 of it" "$SPINDLE" validate "$WORK/miss.yaml" && "$SPINDLE" render "$WORK/miss.yaml" --frames 1-3 --dry-run 2>"$WORK/err13.txt" >/dev/null
+check "... do not warn" bash -c "! grep -q 'miss every key' '$WORK/err13.txt'"
+# A mesh beyond the budget is refused before anything is meshed, at its tolerance;
+# --max-triangles raises the budget.
+printf 'camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes:\n  vase: {profile: [[0, 0], [0.9, 0.05], [1.1, 0.8], [0.7, 1.8]], smooth: true, tolerance: 1e-9}\nobjects: [{name: o, shape: vase}]\n' >"$WORK/huge.yaml"
+expect_exit 2 "validate a mesh beyond the budget" "$SPINDLE" validate "$WORK/huge.yaml"
+check "it names the shape, the key and the estimate" grep -q "huge.yaml:3:91: shape 'vase': its mesh would have about [0-9]* M triangles (.* points along the profile x 4,096 sweep segments), about [0-9.]* GB of memory, beyond the budget of 50 M" "$WORK/err.txt"
+expect_exit 2 "render refuses it too" "$SPINDLE" render "$WORK/huge.yaml" -o "$WORK/huge/h_####.exr"
+check "... with nothing written" [ ! -e "$WORK/huge" ]
+sed 's/tolerance: 1e-9/tolerance: 1e-4/' "$WORK/huge.yaml" >"$WORK/fine.yaml"
+expect_exit 2 "a budget below a fine mesh" "$SPINDLE" validate "$WORK/fine.yaml" --max-triangles 1000
+expect_exit 0 "the budget raised for it" "$SPINDLE" validate "$WORK/fine.yaml" --max-triangles 1000000
+expect_exit 2 "--max-triangles 0" "$SPINDLE" render "$WORK/fine.yaml" --max-triangles 0 --dry-run
+check "... names the flag" grep -q "\-\-max-triangles: must be at least 1" "$WORK/err.txt"
 finish

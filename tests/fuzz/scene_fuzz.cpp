@@ -13,6 +13,7 @@
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
+#include "spindle/scene/profile.h"
 #include "spindle/sequence/scene_check.h"
 #include "spindle/scene/scene_loader.h"
 

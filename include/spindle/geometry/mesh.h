@@ -18,10 +18,6 @@ struct TriangleMesh {
   bool twoSided = false;                  ///< open profiles are shaded on both sides
 };
 
-/// The number of steps of the sweep, n: `segments` when given, else the count that keeps the chordal
-/// error of the widest ring within the shape's tolerance.
-int sweepSegments(const ShapeDesc& shape);
-
 TriangleMesh buildRevolvedMesh(const ShapeDesc& shape);
 
 /// Triangulates a simple polygon (either orientation, concave allowed) by ear clipping.

@@ -1,6 +1,7 @@
 #pragma once
 /// The profile curve of a surface of revolution, in the (r, z) half-plane, sampled into
 /// a polyline with exact tangent normals.
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -36,5 +37,18 @@ bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed = true);
 
 /// The chordal tolerance used when a shape gives none: 0.2% of the profile's size.
 double defaultTolerance(const ShapeDesc& shape);
+
+/// The number of steps of the sweep, n: `segments` when given, else the count that keeps the chordal
+/// error of the widest ring within the shape's tolerance (3 to 4096).
+int sweepSegments(const ShapeDesc& shape);
+
+/// The triangles buildRevolvedMesh makes of `shape` (sampled as `profile`), counted
+/// before anything is built: two per profile segment per sweep step, and the end caps of
+/// a partial sweep of a closed profile. (An upper bound: segments on the axis make fewer.)
+std::uint64_t meshTriangles(const ShapeDesc& shape, const SampledProfile& profile);
+
+/// What a mesh takes in memory per triangle, measured on this build: its vertices,
+/// normals and indices and Embree's BVH over it (6.8 M triangles took 1.8 GB).
+inline constexpr std::uint64_t kBytesPerTriangle = 265;
 
 }  // namespace spindle

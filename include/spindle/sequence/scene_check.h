@@ -4,6 +4,10 @@
 /// (a format Spindle writes, a '#' when there are several frames), the modules its
 /// settings need, and its tracks over its frame range (a camera or a transform that is
 /// not finite in some frame).
+#include <string>
+#include <vector>
+
+#include "spindle/image/image_io.h"
 #include "spindle/scene/scene.h"
 
 namespace spindle {
@@ -13,5 +17,17 @@ inline constexpr size_t kMaxCheckedFrames = 100000;
 
 /// Throws SceneError (at the key at fault) or ModuleError.
 void checkRenderable(const SceneDesc& scene);
+
+/// The frames a run renders, each at its time and (with motion blur) its shutter's ends:
+/// the checks each frame would fail in the renderer (a camera or a transform that is
+/// not finite, an object beyond ±1e15), made before anything renders. Throws
+/// SceneError("frame N: ...") at the key at fault. render's up-front refusal: its cost
+/// is one evaluation of the scene per frame, as rendering it is.
+void checkFrames(const SceneDesc& scene, const std::vector<int>& frames);
+
+/// Every warning a run of the scene prints before it renders, validate's and render's
+/// alike: the loader's (scene.warnings), render passes where no format written keeps
+/// them, frames (the run's) in which nothing moves because they miss every track's keys.
+std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<ImageFormat>& formats, const std::vector<int>& frames);
 
 }  // namespace spindle

@@ -1,5 +1,6 @@
 // lights: point, directional and area (rectangle, sphere) lights.
 #include "scene/schema/scene_reader.h"
+#include "spindle/scene/rotation.h"
 
 namespace spindle {
 
@@ -17,7 +18,7 @@ LightDesc SceneReader::light(const YamlNode& n, const std::string& what) const {
       break;
   }
   if (l.type != LightType::Directional) l.position = vec<3>(required(n, "position", what), what + " position");
-  if (l.type == LightType::Directional) l.direction = glm::normalize(nonZero(required(n, "direction", what), what + " direction"));
+  if (l.type == LightType::Directional) l.direction = unitVector(nonZero(required(n, "direction", what), what + " direction"));
   if (const YamlNode* i = find(n, "intensity")) l.intensity = number(*i, what + " intensity", 0, 1e12);
   if (const YamlNode* c = find(n, "color")) l.color = color(*c, what + " color");
   if (l.type == LightType::Area) {
@@ -29,7 +30,7 @@ LightDesc SceneReader::light(const YamlNode& n, const std::string& what) const {
         l.size = vec<2>(*s, what + " size");
         if (l.size.x <= 0 || l.size.y <= 0) fail(*s, what + " size: must be positive");
       }
-      if (const YamlNode* d = find(n, "normal")) l.direction = glm::normalize(nonZero(*d, what + " normal"));
+      if (const YamlNode* d = find(n, "normal")) l.direction = unitVector(nonZero(*d, what + " normal"));
     } else {
       if (find(n, "size")) fail(*find(n, "size"), what + ": 'size' is for rectangle area lights; spheres take 'radius'");
       if (find(n, "normal")) fail(*find(n, "normal"), what + ": 'normal' is for rectangle area lights");

@@ -11,12 +11,13 @@
 
 #include "scene/typed_yaml.h"
 #include "spindle/scene/scene.h"
+#include "spindle/scene/scene_loader.h"
 
 namespace spindle {
 
 class SceneReader : public YamlReader {
  public:
-  using YamlReader::YamlReader;
+  SceneReader(std::string file, const LoadLimits& limits) : YamlReader(std::move(file)), limits_(limits) {}
 
   /// The whole scene from its document's root.
   SceneDesc load(const YamlNode& root);
@@ -44,6 +45,7 @@ class SceneReader : public YamlReader {
   BackgroundDesc background(const YamlNode& n) const;
 
   double fps_ = 24;  // set from the scene's fps before any key is read
+  LoadLimits limits_;
 };
 
 }  // namespace spindle

@@ -1,6 +1,9 @@
 // Keyed tracks: a rotation track (keys in any orientation form) and a vector track.
 #include "scene/schema/scene_reader.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "spindle/scene/rotation.h"
 #include "spindle/support/constants.h"
 
@@ -41,9 +44,9 @@ RotationKey SceneReader::rotationKey(const YamlNode& n, const std::string& what,
   if (order && !euler) fail(*order, what + ": 'order' belongs with 'euler'");
   if (quaternion) {
     const glm::dvec4 v = vec<4>(*quaternion, what + " quaternion");
-    const double len = glm::length(v);
-    if (len < 1e-12) fail(*quaternion, what + " quaternion: must not be zero");
-    key.q = glm::dquat(v[0] / len, v[1] / len, v[2] / len, v[3] / len);  // [w, x, y, z]
+    const double m = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2]), std::abs(v[3])});
+    if (!(m > 0) || m * glm::length(v / m) < 1e-12) fail(*quaternion, what + " quaternion: must not be zero");
+    key.q = unitQuaternion(v[0], v[1], v[2], v[3]);  // [w, x, y, z]; [1e200, 1e200, 0, 0] as [1, 1, 0, 0]
   } else if (axis) {
     const glm::dvec3 a = nonZero(*axis, what + " axis");
     if (!angle) fail(n, what + ": 'axis' needs 'angle' (degrees)");
