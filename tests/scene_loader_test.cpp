@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "spindle/animation/animation.h"
+#include "scene/yaml_document.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/support/constants.h"
 
@@ -136,10 +137,19 @@ TEST(SceneLoader, NestingAndSizeCaps) {
   for (int i = 0; i < 100; ++i) deep += "[";
   for (int i = 0; i < 100; ++i) deep += "]";
   EXPECT_NE(errorOf(deep + "\n").find("nesting deeper than 32 levels"), std::string::npos);
+  // The node limit at a small value (the default's 8 M nodes take seconds to parse).
   std::string big = "objects: [";
-  for (int i = 0; i < 1100000; ++i) big += "1,";
+  for (int i = 0; i < 1100; ++i) big += "1,";
   big += "1]\n";
-  EXPECT_NE(errorOf(big).find("more than 1000000 YAML nodes"), std::string::npos);
+  try {
+    parseYaml(big, "s.yaml", YamlLimits{256u << 20, 32, 1000});
+    ADD_FAILURE() << "1,102 nodes passed a limit of 1,000";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 1000 YAML nodes, the limit of a scene file"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(YamlLimits{}.maxNodes, 8'000'000u);  // scenes/README.md, "Limits"
+  EXPECT_EQ(YamlLimits{}.maxBytes, 256u << 20);
+  EXPECT_EQ(errorOf(big).find("too large"), std::string::npos);  // far under the default
 }
 
 TEST(SceneLoader, SyntaxErrorHasPosition) {

@@ -68,7 +68,8 @@ class TreeBuilder : public YAML::EventHandler {
   }
   std::unique_ptr<YamlNode> make(YamlNode::Kind kind, const YAML::Mark& mark) {
     if (++nodes_ > limits_.maxNodes)
-      fail(mark, "scene file too large: more than " + std::to_string(limits_.maxNodes) + " YAML nodes");
+      fail(mark, "scene file too large: more than " + std::to_string(limits_.maxNodes) +
+                     " YAML nodes, the limit of a scene file (about 250,000 animated objects written out in full)");
     auto node = std::make_unique<YamlNode>();
     node->kind = kind;
     node->line = mark.line + 1;
@@ -130,8 +131,8 @@ class TreeBuilder : public YAML::EventHandler {
 std::unique_ptr<YamlNode> parseYaml(const std::string& text, const std::string& fileName,
                                     const YamlLimits& limits) {
   if (text.size() > limits.maxBytes)
-    throw SceneError({fileName, 0, 0}, "scene file too large (" + std::to_string(text.size()) +
-                                           " bytes; at most " + std::to_string(limits.maxBytes) + ")");
+    throw SceneError({fileName, 0, 0}, "scene file too large (" + std::to_string(text.size()) + " bytes; a scene file's limit is " +
+                                           std::to_string(limits.maxBytes) + " bytes, 256 MiB)");
   if (text.find('\0') != std::string::npos) throw SceneError({fileName, 0, 0}, "scene file contains NUL bytes");
   std::istringstream in(text);
   TreeBuilder builder(fileName, limits);

@@ -24,10 +24,13 @@ struct YamlNode {
   bool isScalar() const { return kind == Kind::Scalar; }
 };
 
+/// A scene file's limits (scenes/README.md, "Limits"): room for 250,000 animated objects
+/// in the verbose form (about 30 nodes and 240 bytes each; 100,000 load in 8 s and 0.6 GB),
+/// while a file of nothing but nodes stops near 1.6 GB of memory.
 struct YamlLimits {
-  size_t maxBytes = 16u << 20;
+  size_t maxBytes = 256u << 20;
   int maxDepth = 32;
-  size_t maxNodes = 1'000'000;
+  size_t maxNodes = 8'000'000;
 };
 
 /// Parses one YAML document; an empty document is a Null root. Throws SceneError.
