@@ -8,6 +8,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/animation/interpolation.h"
 #include "spindle/scene/scene_loader.h"
+#include "spindle/support/constants.h"
 
 using namespace spindle;
 using spindle::test::angleBetween;
@@ -238,4 +239,45 @@ TEST(Animation, ZeroScaleHidesNegativeScaleMirrors) {
   EXPECT_FALSE(isVisible(tiny));
   tiny.scale = {1, -1e-11, 1};
   EXPECT_TRUE(isVisible(tiny));
+}
+
+// interpolation: axis_angle: the angle linear in time about the keys' one axis, any
+// number of turns; where consecutive keys are under 180° apart, slerp's rotation.
+TEST(Animation, AxisAngleInterpolation) {
+  const SceneDesc wheel = scene("    rotation: {interpolation: axis_angle, keys: [{frame: 1, axis: [0, 0, 2], angle: 0}, "
+                                "{frame: 49, axis: [0, 0, 1], angle: 21600}]}\n");
+  for (double frame : {1.0, 1.5, 2.0, 13.0, 48.9}) {
+    const double degrees = 21600 * (frame - 1) / 48;
+    const glm::dquat q = evaluateRotation(wheel.objects[0].rotation, wheel.timeOfFrame(frame));
+    EXPECT_NEAR(q.w, std::cos(degrees * kRadiansPerDegree / 2), 1e-9) << frame;
+    EXPECT_NEAR(q.z, std::sin(degrees * kRadiansPerDegree / 2), 1e-9) << frame;
+  }
+  const char* keys = "keys: [{frame: 1, axis: [1, 1, 0], angle: 10}, {frame: 9, axis: [1, 1, 0], angle: 170}, "
+                     "{frame: 17, axis: [1, 1, 0], angle: -5}]}\n";
+  const SceneDesc a = scene(std::string("    rotation: {interpolation: axis_angle, ") + keys);
+  const SceneDesc b = scene(std::string("    rotation: {interpolation: slerp, ") + keys);
+  for (double frame = 1; frame <= 17; frame += 0.75)
+    EXPECT_LT(angleBetween(evaluateRotation(a.objects[0].rotation, a.timeOfFrame(frame)),
+                           evaluateRotation(b.objects[0].rotation, b.timeOfFrame(frame))),
+              1e-6)
+        << frame;
+}
+
+TEST(Animation, AxisAngleNeedsOneAxisAndAxisAngleKeys) {
+  auto error = [](const std::string& body) {
+    try {
+      scene(body);
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("    rotation: {interpolation: axis_angle, keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, "
+                  "{frame: 2, quaternion: [1, 0, 0, 0]}]}\n")
+                .find("key 2: 'interpolation: axis_angle' needs every key in axis + angle form"),
+            std::string::npos);
+  EXPECT_NE(error("    rotation: {interpolation: axis_angle, keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, "
+                  "{frame: 2, axis: [0, 0, -1], angle: 90}]}\n")
+                .find("key 2: 'interpolation: axis_angle' needs one axis on all keys"),
+            std::string::npos);
 }

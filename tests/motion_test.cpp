@@ -221,3 +221,11 @@ TEST(Motion, ShadowRaysAgreeWithCameraRaysForAnInstanceOverPartOfTheShutter) {
   EXPECT_GT(hits, 300);
   EXPECT_EQ(disagree, 0) << "of " << hits << " hits";
 }
+
+// interpolation: axis_angle, sixty turns in one frame: the shutter's steps follow it
+// (none over 90°), as many as the turns need.
+TEST(Motion, AxisAngleTurnsAsWrittenInTheShutter) {
+  expectFollowsTrack("{name: o, shape: s, rotation: {interpolation: axis_angle, keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, "
+                     "{frame: 2, axis: [0, 0, 1], angle: 21600}]}}",
+                     1, 2, 240);
+}

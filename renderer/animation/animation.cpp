@@ -52,6 +52,8 @@ glm::dquat evaluateRotation(const RotationTrack& track, double time) {
       const glm::dvec3 angles = glm::mix(*a.eulerRadians, *b.eulerRadians, u);
       return quatFromEuler(angles, a.order);
     }
+    case RotationInterpolation::AxisAngle:  // the loader guarantees one axis on every key
+      return quatFromAxisAngle(*a.axis, a.angleRadians + (b.angleRadians - a.angleRadians) * u);
     case RotationInterpolation::Squad: {
       const size_t n = keys.size();
       const glm::dquat q0 = alignedKey(keys, i);
@@ -64,6 +66,15 @@ glm::dquat evaluateRotation(const RotationTrack& track, double time) {
     }
   }
   return a.q;
+}
+
+double writtenAngle(const RotationTrack& track, double time) {
+  const auto& keys = track.keys;
+  if (track.interpolation != RotationInterpolation::AxisAngle || keys.empty()) return 0;
+  if (time <= keys.front().time) return keys.front().angleRadians;
+  if (time >= keys.back().time) return keys.back().angleRadians;
+  const auto [i, u] = segmentAt(keys, time);
+  return keys[i].angleRadians + (keys[i + 1].angleRadians - keys[i].angleRadians) * u;
 }
 
 namespace {
@@ -203,6 +214,7 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
   // Walk the grid once, carrying the right vector; keep what a query cannot recompute.
   glm::dvec3 right(0), previousForward = forward;
   int sign = 1;
+  bool fallback = true;  // every point so far at the pole: the right is anyPerpendicular's
   for (size_t k = 0; k < roll.points; ++k) {
     const double t = gridTime(roll, k, t1);
     if (!viewDirection(camera, t, evaluateVector(camera.position, t), forward)) roll.heldForward[k] = forward;
@@ -213,6 +225,8 @@ void buildCameraRoll(CameraDesc& camera, double fps) {
     // in one step: the camera went through its look_at point and now looks back, and a
     // camera operator turns round rather than upside down, so it starts afresh.
     const bool fresh = k == 0 || glm::dot(forward, previousForward) < 0;
+    fallback &= len < kDegenerate;
+    if (fallback) roll.fallbackPoints = k + 1;
     if (len < kDegenerate) {  // at the pole: carry the previous right over
       right = k == 0 ? anyPerpendicular(forward) : continuousRight(forward, up, right);
       roll.poleRight[k] = right;

@@ -53,6 +53,11 @@ class ObjectSampler {
   }
 
   ObjectState at(double u) const { return evaluateObject(desc_, shutterSeconds(scene_, open_, close_, u)); }
+  /// The rotation's angle as written (interpolation axis_angle; else 0), in degrees: a
+  /// wheel's whole turns, which its rotations alone cannot tell from standing still.
+  double writtenDegrees(double u) const {
+    return writtenAngle(desc_.rotation, shutterSeconds(scene_, open_, close_, u)) / kRadiansPerDegree;
+  }
 
   /// -1 where the object counts as vanished, else the signs of its scale as three bits:
   /// a stretch of one signature can be interpolated without passing through zero.
@@ -66,6 +71,7 @@ class ObjectSampler {
   }
 
   bool isStatic() const {
+    if (writtenDegrees(0) != writtenDegrees(1)) return false;
     const glm::dmat4 first = at(0).worldFromObject;
     for (int k = 1; k <= kProbes; ++k)
       if (at(static_cast<double>(k) / kProbes).worldFromObject != first) return false;
@@ -138,6 +144,7 @@ class ObjectSampler {
     for (int k = 0; k < n; ++k) {
       if (rotationDegrees(steps[k].rotation, steps[k + 1].rotation) > kMaxStepDegrees) return false;
       const double t0 = a + dt * k;
+      if (std::abs(writtenDegrees(t0 + dt) - writtenDegrees(t0)) > kMaxStepDegrees) return false;
       std::vector<double> checks{0.25, 0.5, 0.75};
       for (double key : keys_)
         if (key > t0 && key < t0 + dt) checks.push_back((key - t0) / dt);

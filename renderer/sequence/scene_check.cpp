@@ -9,6 +9,7 @@
 #include "spindle/error.h"
 #include "spindle/image/image_io.h"
 #include "spindle/sequence/output_path.h"
+#include "spindle/support/constants.h"
 
 namespace spindle {
 
@@ -151,10 +152,34 @@ std::string frameText(double f) {
   return text;
 }
 
+/// Consecutive keys in axis + angle form about one axis, written 180° or more apart, on a
+/// track that takes the short way between orientations (slerp, nlerp, squad): 0 -> 270
+/// runs backwards as -90, 0 -> 21600 (60 turns) does not turn.
+void longTurns(const RotationTrack& track, const std::string& owner, double fps, std::vector<std::string>& warnings) {
+  const RotationInterpolation i = track.interpolation;
+  if (i != RotationInterpolation::Slerp && i != RotationInterpolation::Nlerp && i != RotationInterpolation::Squad) return;
+  const char* name = i == RotationInterpolation::Slerp ? "slerp" : i == RotationInterpolation::Nlerp ? "nlerp" : "squad";
+  for (size_t k = 1; k < track.keys.size(); ++k) {
+    const RotationKey &a = track.keys[k - 1], &b = track.keys[k];
+    if (!a.axis || !b.axis || glm::length(*a.axis - *b.axis) > 1e-9) continue;
+    const double written = (b.angleRadians - a.angleRadians) / kRadiansPerDegree;
+    if (std::abs(written) < 180) continue;
+    double taken = written - 360 * std::round(written / 360);  // in [-180, 180]
+    if (taken == -180) taken = 180;
+    warnings.push_back(b.loc.str() + ": " + owner + " keys " + std::to_string(k) + "-" + std::to_string(k + 1) + " (frames " +
+                       frameText(a.time * fps + 1) + "-" + frameText(b.time * fps + 1) + ") turn " + frameText(written) +
+                       " degrees about one axis as written, but " + name + " takes the short way: " +
+                       (taken == 0 ? std::string("it does not turn at all") : frameText(taken) + " degrees") +
+                       "; interpolation: axis_angle turns as written");
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<ImageFormat>& formats, const std::vector<int>& frames) {
   std::vector<std::string> warnings = scene.warnings;
+  if (scene.camera.useOrientation) longTurns(scene.camera.orientation, "camera orientation", scene.fps, warnings);
+  for (const ObjectDesc& o : scene.objects) longTurns(o.rotation, "object '" + o.name + "' rotation", scene.fps, warnings);
   if (scene.render.passes.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
     warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
   // A range that misses every key: each animated track holds its first or last key
@@ -177,6 +202,31 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
     track(c.fov.track.keys), track(c.apertureRadius.track.keys);
     if (c.focusDistance) track(c.focusDistance->track.keys);
     for (const ObjectDesc& o : scene.objects) track(o.rotation.keys), track(o.translation.keys), track(o.scale.keys);
+    // An up along the view from the first frame on: no roll before it to carry, so the
+    // fallback's (a 60° roll for up [6, -8, 3] seen along itself).
+    const CameraDesc* camera = &scene.camera;
+    CameraDesc built;
+    if (!camera->useOrientation && !cameraRollBuilt(*camera, scene.fps)) {
+      built = *camera;
+      buildCameraRoll(built, scene.fps);
+      camera = &built;
+    }
+    if (!camera->useOrientation && camera->roll.fallbackPoints > 0) {
+      const CameraRoll& roll = camera->roll;
+      const bool always = roll.fallbackPoints >= roll.points;
+      const double until = roll.t0 + static_cast<double>(roll.fallbackPoints - 1) * roll.step;
+      std::vector<int> along;
+      for (int f : frames)
+        if (always || scene.timeOfFrame(f) <= until + 1e-9) along.push_back(f);
+      if (!along.empty()) {
+        const auto span = std::minmax_element(along.begin(), along.end());
+        const std::string which = along.size() == 1 ? "frame " + std::to_string(*span.first)
+                                                    : "frames " + std::to_string(*span.first) + "-" + std::to_string(*span.second);
+        warnings.push_back(scene.camera.loc.str() + ": camera up lies along the view (position to look_at) at " + which +
+                           ": the roll there is the fallback's, right = view x y (view x x within 26 degrees of +-y); "
+                           "give an up across the view");
+      }
+    }
     if (animated && !moves)
       warnings.push_back("frames " + frameText(lo) + "-" + frameText(hi) + " miss every key (the keys span frames " + frameText(keysFrom) + "-" +
                          frameText(keysTo) + "): every track holds its first or last key, so nothing moves");

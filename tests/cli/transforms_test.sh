@@ -177,4 +177,21 @@ expect_exit 2 "a budget below a fine mesh" "$SPINDLE" validate "$WORK/fine.yaml"
 expect_exit 0 "the budget raised for it" "$SPINDLE" validate "$WORK/fine.yaml" --max-triangles 1000000
 expect_exit 2 "--max-triangles 0" "$SPINDLE" render "$WORK/fine.yaml" --max-triangles 0 --dry-run
 check "... names the flag" grep -q "\-\-max-triangles: must be at least 1" "$WORK/err.txt"
+# Long turns: slerp takes the short way, and validate and render say which keys and by how
+# much; interpolation: axis_angle turns as written, without a warning.
+printf 'frames: 1-48\noutput: "w/w_####.png"\ncamera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nshapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects:\n  - {name: back, shape: s, rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 48, axis: [0, 0, 1], angle: 270}]}}\n  - {name: still, shape: s, rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 48, axis: [0, 0, 1], angle: 21600}]}}\n  - {name: wheel, shape: s, rotation: {interpolation: axis_angle, keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 48, axis: [0, 0, 1], angle: 21600}]}}\n' >"$WORK/turns.yaml"
+expect_exit 0 "validate long turns" "$SPINDLE" validate "$WORK/turns.yaml"
+check "270 degrees run backwards" grep -q "^warning: $WORK/turns.yaml:6:.*: object 'back' rotation keys 1-2 (frames 1-48) turn 270 degrees about one axis as written, but slerp takes the short way: -90 degrees; interpolation: axis_angle turns as written" "$WORK/err.txt"
+check "60 turns do not turn" grep -q "object 'still' rotation keys 1-2 (frames 1-48) turn 21600 degrees .*it does not turn at all" "$WORK/err.txt"
+check "axis_angle does not warn" bash -c "! grep -q \"'wheel'\" '$WORK/err.txt'"
+expect_exit 0 "render warns too" "$SPINDLE" render "$WORK/turns.yaml" --dry-run
+check "... the same warning" grep -q "object 'back' rotation keys 1-2 (frames 1-48) turn 270 degrees" "$WORK/err.txt"
+"$SPINDLE" transforms "$WORK/turns.yaml" --frames 2 >"$WORK/turns.txt"
+check "the wheel at frame 2: 21600/47 = 459.6 degrees" grep -q '"object": "wheel", "rotation": \[-0.6456' "$WORK/turns.txt"
+# An up along the view from the first frame: the roll is the fallback's, and both say so.
+printf 'frames: 1-3\ncamera: {position: [0, 0, 0], look_at: [6, -8, 3], up: [6, -8, 3]}\n' >"$WORK/upview.yaml"
+expect_exit 0 "validate an up along the view" "$SPINDLE" validate "$WORK/upview.yaml"
+check "it warns, naming the frames and the fallback" grep -q "^warning: $WORK/upview.yaml:2:9: camera up lies along the view (position to look_at) at frames 1-3: the roll there is the fallback's" "$WORK/err.txt"
+expect_exit 0 "validate the seed scene" "$SPINDLE" validate "$SRC/scenes/seed_torus.yaml"
+check "... which has no such warning" bash -c "! grep -q 'along the view' '$WORK/err.txt'"
 finish

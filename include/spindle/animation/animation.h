@@ -38,6 +38,10 @@ struct FrameState {
 
 /// Orientation of a rotation track at `time` seconds (clamped outside the keys).
 glm::dquat evaluateRotation(const RotationTrack& track, double time);
+/// An axis_angle track's angle at `time` as written, in radians (any number of turns,
+/// held before the first key and after the last); 0 for a track of another interpolation.
+/// What a shutter's steps follow: the rotation alone repeats every turn.
+double writtenAngle(const RotationTrack& track, double time);
 /// Value of a vector track at `time` seconds (clamped outside the keys).
 glm::dvec3 evaluateVector(const VectorTrack& track, double time);
 /// The times (seconds) between keys where a component of a Catmull-Rom track turns (it

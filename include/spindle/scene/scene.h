@@ -16,7 +16,9 @@
 
 namespace spindle {
 
-enum class RotationInterpolation { Slerp, Nlerp, Step, Squad, Euler };
+/// AxisAngle: every key `axis` + `angle` about one axis, the angle linear in time (any
+/// number of turns; slerp wherever consecutive keys are under 180° apart).
+enum class RotationInterpolation { Slerp, Nlerp, Step, Squad, Euler, AxisAngle };
 enum class VectorInterpolation { Linear, Step, CatmullRom };
 
 /// One orientation key. Every form the user may write becomes `q` in the loader;
@@ -26,6 +28,10 @@ struct RotationKey {
   glm::dquat q{1, 0, 0, 0};
   std::optional<glm::dvec3> eulerRadians;
   EulerOrder order = EulerOrder::XYZ;
+  /// The key as written in `axis` + `angle` form: the unit axis, and the angle in radians
+  /// (any number of turns: what interpolation axis_angle follows).
+  std::optional<glm::dvec3> axis;
+  double angleRadians = 0;
   SourceLoc loc;
 };
 
@@ -66,6 +72,10 @@ struct CameraRoll {
   std::vector<size_t> signChanges;         ///< grid points from which the sign is the other one
   std::map<size_t, glm::dvec3> poleRight;  ///< right where forward × up vanishes
   std::map<size_t, glm::dvec3> heldForward;  ///< the last view direction where there is none
+  /// The leading grid points whose up lies along the view with no roll before them to
+  /// carry: their right vector is the fallback's, view × y (view × x within 26° of ±y).
+  /// All of them for a camera that never leaves such an up.
+  size_t fallbackPoints = 0;
 };
 
 struct CameraDesc {

@@ -50,7 +50,9 @@ RotationKey SceneReader::rotationKey(const YamlNode& n, const std::string& what,
   } else if (axis) {
     const glm::dvec3 a = nonZero(*axis, what + " axis");
     if (!angle) fail(n, what + ": 'axis' needs 'angle' (degrees)");
-    key.q = quatFromAxisAngle(a, number(*angle, what + " angle") * kRadiansPerDegree);
+    key.axis = unitVector(a);
+    key.angleRadians = number(*angle, what + " angle") * kRadiansPerDegree;
+    key.q = quatFromAxisAngle(a, key.angleRadians);
   } else if (euler) {
     const glm::dvec3 e = vec<3>(*euler, what + " euler") * kRadiansPerDegree;
     if (order) {
@@ -82,7 +84,7 @@ RotationTrack SceneReader::rotationTrack(const YamlNode& n, const std::string& w
         *i, what + " interpolation",
         {{"slerp", RotationInterpolation::Slerp}, {"nlerp", RotationInterpolation::Nlerp},
          {"step", RotationInterpolation::Step}, {"squad", RotationInterpolation::Squad},
-         {"euler", RotationInterpolation::Euler}});
+         {"euler", RotationInterpolation::Euler}, {"axis_angle", RotationInterpolation::AxisAngle}});
   const YamlNode& keys = required(n, "keys", what);
   if (!keys.isSequence() || keys.items.empty()) fail(keys, what + " keys: expected a non-empty list of keys");
   for (size_t i = 0; i < keys.items.size(); ++i) {
@@ -94,6 +96,11 @@ RotationTrack SceneReader::rotationTrack(const YamlNode& n, const std::string& w
       if (!key.eulerRadians) fail(*keys.items[i], kwhat + ": 'interpolation: euler' needs every key in euler form");
       if (!track.keys.empty() && key.order != track.keys.front().order)
         fail(*keys.items[i], kwhat + ": 'interpolation: euler' needs one order on all keys");
+    }
+    if (track.interpolation == RotationInterpolation::AxisAngle) {
+      if (!key.axis) fail(*keys.items[i], kwhat + ": 'interpolation: axis_angle' needs every key in axis + angle form");
+      if (!track.keys.empty() && glm::length(*key.axis - *track.keys.front().axis) > 1e-9)
+        fail(*keys.items[i], kwhat + ": 'interpolation: axis_angle' needs one axis on all keys (a negative angle turns the other way)");
     }
     track.keys.push_back(key);
   }
