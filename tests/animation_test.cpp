@@ -281,3 +281,53 @@ TEST(Animation, AxisAngleNeedsOneAxisAndAxisAngleKeys) {
                 .find("key 2: 'interpolation: axis_angle' needs one axis on all keys"),
             std::string::npos);
 }
+
+// A hold between equal keys: squad and catmull-rom drift (13°; 5 -> 5.62) unless
+// clamped, which holds exactly there and leaves the other spans smooth.
+TEST(Animation, ClampedSquadAndCatmullRomHold) {
+  const char* rotationKeys = "keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 10, axis: [1, 0, 0], angle: 90}, "
+                             "{frame: 20, axis: [1, 0, 0], angle: 90}, {frame: 30, axis: [0, 1, 0], angle: 60}]}\n";
+  const SceneDesc loose = scene(std::string("    rotation: {interpolation: squad, ") + rotationKeys);
+  const SceneDesc held = scene(std::string("    rotation: {interpolation: squad, clamp: true, ") + rotationKeys);
+  const glm::dquat hold = held.objects[0].rotation.keys[1].q;
+  double drift = 0;
+  for (double frame = 10; frame <= 20; frame += 0.5) {
+    drift = std::max(drift, angleBetween(evaluateRotation(loose.objects[0].rotation, loose.timeOfFrame(frame)), hold));
+    EXPECT_LT(angleBetween(evaluateRotation(held.objects[0].rotation, held.timeOfFrame(frame)), hold), 1e-6) << frame;
+  }
+  EXPECT_GT(drift, 0.05) << "squad unclamped drifts between equal keys (what clamp is for)";
+  // Away from the hold, still through every key.
+  for (size_t k = 0; k < 4; ++k)
+    EXPECT_LT(angleBetween(evaluateRotation(held.objects[0].rotation, held.objects[0].rotation.keys[k].time), held.objects[0].rotation.keys[k].q),
+              1e-6);
+
+  const char* vectorKeys = "keys: [{frame: 1, value: [0, 0, 0]}, {frame: 10, value: [5, 1, 0]}, {frame: 20, value: [5, 3, 0]}, "
+                           "{frame: 30, value: [0, 2, 0]}]}\n";
+  const SceneDesc over = scene(std::string("    translation: {interpolation: catmull-rom, ") + vectorKeys);
+  const SceneDesc flat = scene(std::string("    translation: {interpolation: catmull-rom, clamp: true, ") + vectorKeys);
+  double most = 0, mostClamped = 0;
+  for (double frame = 1; frame <= 30; frame += 0.25) {
+    most = std::max(most, evaluateVector(over.objects[0].translation, over.timeOfFrame(frame)).x);
+    const glm::dvec3 v = evaluateVector(flat.objects[0].translation, flat.timeOfFrame(frame));
+    mostClamped = std::max(mostClamped, v.x);
+    if (frame >= 10 && frame <= 20) {
+      EXPECT_EQ(v.x, 5) << frame;  // x holds between the equal keys
+    }
+  }
+  EXPECT_GT(most, 5.1) << "catmull-rom unclamped overshoots the hold";
+  EXPECT_LE(mostClamped, 5.0);
+  // y (1 -> 3, no hold) still passes through its keys.
+  EXPECT_EQ(evaluateVector(flat.objects[0].translation, flat.timeOfFrame(20)).y, 3);
+}
+
+TEST(Animation, ClampBelongsWithSquadAndCatmullRom) {
+  for (const char* body : {"    rotation: {interpolation: slerp, clamp: true, keys: [{frame: 1, axis: [0, 0, 1], angle: 0}]}\n",
+                           "    translation: {interpolation: linear, clamp: true, keys: [{frame: 1, value: [0, 0, 0]}]}\n"}) {
+    try {
+      scene(body);
+      ADD_FAILURE() << body;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("clamp: belongs with"), std::string::npos) << e.what();
+    }
+  }
+}

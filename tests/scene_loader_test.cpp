@@ -342,3 +342,20 @@ TEST(SceneLoader, MeshBudget) {
     EXPECT_NE(std::string(error.what()).find("or lower its segments"), std::string::npos);
   }
 }
+
+// Where YAML's reading differs from the writer's intent, the error points at the key's
+// line and says why: an unquoted '#' starts a comment; a key without its ':'.
+TEST(SceneLoader, MessagesPointAtTheKeysLine) {
+  const std::string camera = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n";
+  const std::string hash = errorOf("output: ####.png\n" + camera);
+  EXPECT_NE(hash.find("s.yaml:1:9: output: expected a name, got nothing: YAML read '####.png' as a comment ('#' starts one); "
+                      "quote a value with a '#' in it, \"####.png\""),
+            std::string::npos)
+      << hash;
+  EXPECT_EQ(errorOf("output: \"out/####.png\"\n" + camera), "");
+  const std::string colon = errorOf(camera +
+                                    "shapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects:\n  - name: o\n    shape: s\n"
+                                    "    material clay\n    translation: [0, 0, 0]\n");
+  EXPECT_NE(colon.find("s.yaml:6:5: YAML syntax error: 'material clay' has no ':' after its key (write 'key: value')"), std::string::npos)
+      << colon;
+}

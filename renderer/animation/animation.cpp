@@ -60,8 +60,12 @@ glm::dquat evaluateRotation(const RotationTrack& track, double time) {
       const glm::dquat q1 = quatDot(q0, b.q) < 0 ? negated(b.q) : b.q;
       const glm::dquat prev = i > 0 ? (quatDot(q0, keys[i - 1].q) < 0 ? negated(keys[i - 1].q) : keys[i - 1].q) : q0;
       const glm::dquat next = i + 2 < n ? (quatDot(q1, keys[i + 2].q) < 0 ? negated(keys[i + 2].q) : keys[i + 2].q) : q1;
-      const glm::dquat s0 = squadControl(prev, q0, q1);
-      const glm::dquat s1 = squadControl(q0, q1, next);
+      // Clamped: a key equal to a neighbour is its own control, so equal keys hold.
+      auto same = [](const glm::dquat& x, const glm::dquat& y) { return std::abs(quatDot(x, y)) >= 1 - 1e-15; };
+      const bool hold0 = track.clamp && (same(q0, q1) || (i > 0 && same(q0, prev)));
+      const bool hold1 = track.clamp && (same(q0, q1) || (i + 2 < n && same(q1, next)));
+      const glm::dquat s0 = hold0 ? q0 : squadControl(prev, q0, q1);
+      const glm::dquat s1 = hold1 ? q1 : squadControl(q0, q1, next);
       return squad(q0, q1, s0, s1, u);
     }
   }
@@ -80,10 +84,16 @@ double writtenAngle(const RotationTrack& track, double time) {
 namespace {
 /// A Catmull-Rom track's tangent at key k, per second: central differences in time
 /// (one-sided at the ends), so that the track is C1 in time even for uneven keys.
-glm::dvec3 catmullRomTangent(const std::vector<VectorKey>& keys, size_t k) {
+glm::dvec3 catmullRomTangent(const std::vector<VectorKey>& keys, size_t k, bool clamp = false) {
   const size_t lo = k > 0 ? k - 1 : k;
   const size_t hi = k + 1 < keys.size() ? k + 1 : k;
-  return (keys[hi].value - keys[lo].value) / (keys[hi].time - keys[lo].time);
+  glm::dvec3 m = (keys[hi].value - keys[lo].value) / (keys[hi].time - keys[lo].time);
+  if (clamp)  // flat where a neighbour is equal or the key is a turning point (the ends too: no neighbour to follow)
+    for (int c = 0; c < 3; ++c) {
+      const double before = keys[k].value[c] - keys[lo].value[c], after = keys[hi].value[c] - keys[k].value[c];
+      if (before * after <= 0) m[c] = 0;
+    }
+  return m;
 }
 }  // namespace
 
@@ -100,7 +110,12 @@ glm::dvec3 evaluateVector(const VectorTrack& track, double time) {
     case VectorInterpolation::Linear: return a.value + (b.value - a.value) * u;
     case VectorInterpolation::CatmullRom: {
       const double dt = b.time - a.time;
-      return hermite(a.value, b.value, catmullRomTangent(keys, i) * dt, catmullRomTangent(keys, i + 1) * dt, u);
+      const glm::dvec3 m1 = catmullRomTangent(keys, i, track.clamp) * dt, m2 = catmullRomTangent(keys, i + 1, track.clamp) * dt;
+      glm::dvec3 v = hermite(a.value, b.value, m1, m2, u);
+      if (track.clamp)  // a hold is the key's value itself, not the cubic's rounding of it
+        for (int c = 0; c < 3; ++c)
+          if (a.value[c] == b.value[c] && m1[c] == 0 && m2[c] == 0) v[c] = a.value[c];
+      return v;
     }
   }
   return a.value;
@@ -113,7 +128,7 @@ std::vector<double> vectorTrackExtremes(const VectorTrack& track) {
   for (size_t i = 0; i + 1 < keys.size(); ++i) {
     const double dt = keys[i + 1].time - keys[i].time;
     const glm::dvec3 p1 = keys[i].value, p2 = keys[i + 1].value;
-    const glm::dvec3 m1 = catmullRomTangent(keys, i) * dt, m2 = catmullRomTangent(keys, i + 1) * dt;
+    const glm::dvec3 m1 = catmullRomTangent(keys, i, track.clamp) * dt, m2 = catmullRomTangent(keys, i + 1, track.clamp) * dt;
     // The Hermite cubic's derivative a u² + b u + c, per component: its roots in (0, 1).
     const glm::dvec3 qa = 6.0 * p1 + 3.0 * m1 - 6.0 * p2 + 3.0 * m2, qb = -6.0 * p1 - 4.0 * m1 + 6.0 * p2 - 2.0 * m2, qc = m1;
     for (int c = 0; c < 3; ++c) {

@@ -35,7 +35,10 @@ class YamlReader {
 
   static std::string kindName(const YamlNode& n) {
     switch (n.kind) {
-      case YamlNode::Kind::Null: return "nothing";
+      case YamlNode::Kind::Null:
+        return n.comment.empty() ? "nothing"
+                                 : "nothing: YAML read '" + n.comment + "' as a comment ('#' starts one); quote a value with a '#' in it, \"" +
+                                       n.comment + "\"";
       case YamlNode::Kind::Scalar: return "'" + n.text + "'";
       case YamlNode::Kind::Sequence: return "a list";
       case YamlNode::Kind::Map: return "a map";

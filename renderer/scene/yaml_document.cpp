@@ -1,6 +1,8 @@
 #include "scene/yaml_document.h"
 
+#include <algorithm>
 #include <optional>
+#include <string_view>
 #include <sstream>
 
 #include <yaml-cpp/eventhandler.h>
@@ -14,7 +16,7 @@ namespace {
 
 class TreeBuilder : public YAML::EventHandler {
  public:
-  TreeBuilder(const std::string& file, const YamlLimits& limits) : file_(file), limits_(limits) {}
+  TreeBuilder(const std::string& file, const std::string& text, const YamlLimits& limits) : file_(file), text_(text), limits_(limits) {}
 
   std::unique_ptr<YamlNode> root;
   std::optional<SceneError> keyError;  // the first key that is not a plain name
@@ -111,12 +113,43 @@ class TreeBuilder : public YAML::EventHandler {
                                           std::to_string(k->line) + ")");
       pending = std::move(node);
     } else {
+      if (node->kind == YamlNode::Kind::Null) placeEmptyValue(*pending, *node);
       parent->keys.push_back(std::move(pending));
       parent->items.push_back(std::move(node));
     }
   }
+  /// yaml-cpp places an empty value where the next token starts (often the next line):
+  /// put it on its key's line, after the ':', and keep a comment that follows there.
+  void placeEmptyValue(const YamlNode& key, YamlNode& value) const {
+    const std::string_view line = lineText(key.line);
+    const size_t from = static_cast<size_t>(key.col - 1) + key.text.size();
+    const size_t colon = line.find(':', std::min(from, line.size()));
+    if (colon == std::string_view::npos) return;
+    const size_t at = line.find_first_not_of(" \t", colon + 1);
+    value.line = key.line;
+    value.col = static_cast<int>((at == std::string_view::npos ? colon + 1 : at) + 1);
+    if (at != std::string_view::npos && line[at] == '#') value.comment = std::string(line.substr(at));
+  }
+
+ public:
+  /// Line `n` (1-based) of the document, without its end of line.
+  std::string_view lineText(int n) const {
+    size_t start = 0;
+    for (int k = 1; k < n && start != std::string::npos; ++k) {
+      start = text_.find('\n', start);
+      if (start != std::string::npos) ++start;
+    }
+    if (start == std::string::npos || start > text_.size()) return {};
+    size_t end = text_.find('\n', start);
+    if (end == std::string::npos) end = text_.size();
+    if (end > start && text_[end - 1] == '\r') --end;
+    return std::string_view(text_).substr(start, end - start);
+  }
+
+ private:
 
   std::string file_;
+  const std::string& text_;
   YamlLimits limits_;
   size_t nodes_ = 0;
   struct Open {
@@ -135,13 +168,25 @@ std::unique_ptr<YamlNode> parseYaml(const std::string& text, const std::string& 
                                            std::to_string(limits.maxBytes) + " bytes, 256 MiB)");
   if (text.find('\0') != std::string::npos) throw SceneError({fileName, 0, 0}, "scene file contains NUL bytes");
   std::istringstream in(text);
-  TreeBuilder builder(fileName, limits);
+  TreeBuilder builder(fileName, text, limits);
   try {
     YAML::Parser parser(in);
     // A second document is reported by attach(), which sees a root already there.
     while (parser.HandleNextDocument(builder)) {
     }
   } catch (const YAML::Exception& e) {
+    // A key without its ':' (`material clay`) is a plain scalar that runs on into the
+    // next line, where yaml-cpp finds the ':' it cannot place: name the line that lacks it.
+    if (e.msg == "illegal map value")
+      for (int n = e.mark.line; n >= 1; --n) {
+        const std::string_view line = builder.lineText(n);
+        const size_t first = line.find_first_not_of(" \t-");
+        if (first == std::string_view::npos || line[first] == '#') continue;
+        if (line.find(':') != std::string_view::npos) break;
+        const std::string_view written = line.substr(first, line.find_last_not_of(" \t") + 1 - first);
+        throw SceneError({fileName, n, static_cast<int>(first) + 1},
+                         "YAML syntax error: '" + std::string(written) + "' has no ':' after its key (write 'key: value')");
+      }
     throw SceneError({fileName, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
   }
   if (builder.keyError) throw *builder.keyError;

@@ -16,6 +16,9 @@ struct YamlNode {
   int line = 0, col = 0;  // 1-based
   std::string text;       // scalars
   bool quoted = false;    // a quoted scalar is always a string
+  // A map's empty value whose key's line goes on with a '#': YAML read the rest of the
+  // line as a comment (`output: ####.png`); the comment, for the error's hint.
+  std::string comment;
   std::vector<std::unique_ptr<YamlNode>> items;  // sequence items, or map values
   std::vector<std::unique_ptr<YamlNode>> keys;   // map keys, parallel to items
 

@@ -37,6 +37,9 @@ struct RotationKey {
 
 struct RotationTrack {
   RotationInterpolation interpolation = RotationInterpolation::Slerp;
+  /// squad with clamped controls: a key equal to a neighbour (as an orientation) is its
+  /// own control, so that two equal keys hold exactly between them.
+  bool clamp = false;
   std::vector<RotationKey> keys;  ///< strictly increasing time; empty = identity
 };
 
@@ -48,6 +51,9 @@ struct VectorKey {
 
 struct VectorTrack {
   VectorInterpolation interpolation = VectorInterpolation::Linear;
+  /// catmull-rom with clamped tangents: flat at a key whose neighbour is equal, or that
+  /// is a turning point, per component, so that equal keys hold and no key is overshot.
+  bool clamp = false;
   std::vector<VectorKey> keys;  ///< strictly increasing time; empty = `fallback`
   glm::dvec3 fallback{0};
 };

@@ -78,13 +78,18 @@ RotationTrack SceneReader::rotationTrack(const YamlNode& n, const std::string& w
     track.keys.push_back(rotationKey(n, what, false));  // a fixed orientation
     return track;
   }
-  map(n, what, {"interpolation", "keys"});
+  map(n, what, {"interpolation", "clamp", "keys"});
   if (const YamlNode* i = find(n, "interpolation"))
     track.interpolation = choice<RotationInterpolation>(
         *i, what + " interpolation",
         {{"slerp", RotationInterpolation::Slerp}, {"nlerp", RotationInterpolation::Nlerp},
          {"step", RotationInterpolation::Step}, {"squad", RotationInterpolation::Squad},
          {"euler", RotationInterpolation::Euler}, {"axis_angle", RotationInterpolation::AxisAngle}});
+  if (const YamlNode* c = find(n, "clamp")) {
+    track.clamp = boolean(*c, what + " clamp");
+    if (track.interpolation != RotationInterpolation::Squad)
+      fail(*c, what + " clamp: belongs with 'interpolation: squad' (the other rotation interpolations never overshoot a hold)");
+  }
   const YamlNode& keys = required(n, "keys", what);
   if (!keys.isSequence() || keys.items.empty()) fail(keys, what + " keys: expected a non-empty list of keys");
   for (size_t i = 0; i < keys.items.size(); ++i) {
@@ -109,12 +114,17 @@ RotationTrack SceneReader::rotationTrack(const YamlNode& n, const std::string& w
 
 VectorTrack SceneReader::keyedTrack(const YamlNode& n, const std::string& what, const KeyValueReader& value) const {
   VectorTrack track;
-  map(n, what, {"interpolation", "keys"});
+  map(n, what, {"interpolation", "clamp", "keys"});
   if (const YamlNode* i = find(n, "interpolation"))
     track.interpolation = choice<VectorInterpolation>(
         *i, what + " interpolation",
         {{"linear", VectorInterpolation::Linear}, {"step", VectorInterpolation::Step},
          {"catmull-rom", VectorInterpolation::CatmullRom}});
+  if (const YamlNode* c = find(n, "clamp")) {
+    track.clamp = boolean(*c, what + " clamp");
+    if (track.interpolation != VectorInterpolation::CatmullRom)
+      fail(*c, what + " clamp: belongs with 'interpolation: catmull-rom' (linear and step never overshoot a key)");
+  }
   const YamlNode& keys = required(n, "keys", what);
   if (!keys.isSequence() || keys.items.empty()) fail(keys, what + " keys: expected a non-empty list of keys");
   for (size_t i = 0; i < keys.items.size(); ++i) {
