@@ -127,29 +127,39 @@ void writeAtomically(const std::string& finalPath, const std::function<void(cons
   syncPath(dir.string(), O_RDONLY | O_DIRECTORY, "folder");
 }
 
+namespace {
+/// Whether a file can be made in `dir`: one, uniquely named, created and removed at once.
+/// (access() says yes for root on /proc and /sys, and on a read-only mount's folders.)
+std::string probeProblem(const fs::path& dir) {
+  char tag[9];
+  std::snprintf(tag, sizeof tag, "%08x", randomTag());
+  const std::string probe = (dir / (".spindle-write-test-" + std::to_string(::getpid()) + "-" + tag)).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return "";
+}
+}  // namespace
+
 std::string writableFolderProblem(const std::string& folder, bool create) {
   const fs::path dir = folder.empty() ? fs::path(".") : fs::path(folder);
   std::error_code ec;
   if (!create) {
+    // A dry run creates no folder: it probes the nearest one that exists (the one thing
+    // it touches: a uniquely named file there, removed at once).
     fs::path existing = dir;
     while (!fs::exists(existing, ec) && existing.has_parent_path() && existing != existing.parent_path())
       existing = existing.parent_path();
     if (!fs::is_directory(existing, ec)) return "cannot be created: '" + existing.string() + "' is not a folder";
-    if (::access(existing.c_str(), W_OK | X_OK) != 0)
-      return std::string(existing == dir ? "is not writable: " : "cannot be created in '" + existing.string() + "': ") +
-             std::strerror(errno);
+    if (const std::string problem = probeProblem(existing); !problem.empty())
+      return (existing == dir ? "is not writable: " : "cannot be created in '" + existing.string() + "': ") + problem;
     return "";
   }
   fs::create_directories(dir, ec);
   if (ec) return "cannot be created: " + ec.message();
   if (!fs::is_directory(dir, ec)) return "cannot be created: a file of another kind is in the way";
-  char tag[9];
-  std::snprintf(tag, sizeof tag, "%08x", randomTag());
-  const std::string probe = (dir / (".spindle-write-test-" + std::to_string(::getpid()) + "-" + tag)).string();
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-  if (fd < 0) return std::string("is not writable: ") + std::strerror(errno);
-  ::close(fd);
-  ::unlink(probe.c_str());
+  if (const std::string problem = probeProblem(dir); !problem.empty()) return "is not writable: " + problem;
   return "";
 }
 

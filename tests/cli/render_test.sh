@@ -211,6 +211,14 @@ expect_exit 2 "--chunk-size 0" "$SPINDLE" render "$SCENE" --chunk-size 0 --task-
 check "chunk size message" grep -q "at least 1 (got 0)" "$WORK/err.txt"
 expect_exit 2 "--task-index below the base" "$SPINDLE" render "$SCENE" --chunk-size 10 --task-index 0 -o "$WORK/fi/s_####.exr"
 check "task index message names the values and the fix" grep -q "task-index 0 is below --index-base 1.*--index-base 0" "$WORK/err.txt"
+# A dry run probes the nearest existing folder with a real file (access() says yes to root
+# on /proc): it says what the real run would, and leaves nothing behind.
+expect_exit 2 "a dry run into /proc" "$SPINDLE" render "$SCENE" -o /proc/spindle_####.png --dry-run
+check "... names the folder" grep -q "output folder '/proc' is not writable" "$WORK/err.txt"
+expect_exit 2 "a dry run into a new folder under /sys" "$SPINDLE" render "$SCENE" -o /sys/spindle/x_####.png --dry-run
+mkdir -p "$WORK/probe"
+expect_exit 0 "a dry run into a writable folder" "$SPINDLE" render "$SCENE" -o "$WORK/probe/new/x_####.png" --dry-run
+check "... creates nothing and leaves no probe" [ -z "$(ls -A "$WORK/probe")" ]
 expect_exit 2 "--index-base without chunks" "$SPINDLE" render "$SCENE" --index-base 0 -o "$WORK/fi/s_####.exr"
 check "index base message names the flags it goes with" grep -q "\-\-index-base numbers the tasks of --chunk-size and --task-index, and neither is given" "$WORK/err.txt"
 expect_exit 2 "--format exr,exr" "$SPINDLE" render "$SCENE" --format exr,exr -o "$WORK/fi/s_####.exr"
