@@ -327,6 +327,11 @@ TEST(SceneLoader, MeshBudget) {
   const std::string e = errorOf(vase);
   EXPECT_NE(e.find("s.yaml:2:95: shape 'v': its mesh would have about"), std::string::npos) << e;
   EXPECT_NE(e.find("beyond the budget of 50 M triangles a shape: raise its tolerance, or give --max-triangles"), std::string::npos) << e;
+  // A tolerance under double's resolution of the radius: the most segments (the sweep's
+  // angle came out as 1/0, and its conversion as the fewest), so refused too.
+  std::string below = vase;
+  below.replace(below.find("1e-9"), 4, "1e-17");
+  EXPECT_NE(errorOf(below).find("x 4,096 sweep segments"), std::string::npos) << errorOf(below);
   // The budget is a bound on the count: exactly at it loads, one below it does not.
   // (3 profile segments x 10 steps x 2, and the two caps of the partial sweep: one triangle each.)
   const std::string small = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n"
@@ -358,4 +363,6 @@ TEST(SceneLoader, MessagesPointAtTheKeysLine) {
                                     "    material clay\n    translation: [0, 0, 0]\n");
   EXPECT_NE(colon.find("s.yaml:6:5: YAML syntax error: 'material clay' has no ':' after its key (write 'key: value')"), std::string::npos)
       << colon;
+  const std::string tab = errorOf(camera + "shapes:\n  s:\n\tprofile: [[1, 0], [1, 1]]\n");
+  EXPECT_NE(tab.find("s.yaml:4:1: YAML syntax error: a tab in the indentation (YAML indents with spaces only)"), std::string::npos) << tab;
 }

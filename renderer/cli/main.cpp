@@ -80,7 +80,9 @@ int main(int argc, char** argv) {
   auto* endOpt = renderCmd->add_option("-e,--end", end, "Last frame")->transform(kDecimal);
   auto* stepOpt = renderCmd->add_option("-j,--step", step, "Frame step")->transform(kDecimal);
   renderCmd->add_option("-o,--output", render.output, "Output pattern; a run of # is the zero-padded frame number");
-  renderCmd->add_option("--format", render.formats, "exr, png or exr,png (default: the output's extension)");
+  renderCmd->add_option("--format", render.formats, "exr, png or exr,png (default: the output's extension)")
+      ->check(CLI::Validator([](std::string& text) { return text.empty() ? std::string("expected exr, png or exr,png, got nothing") : std::string(); },
+                             "", "not empty"));
   renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)")->transform(kDecimal);
   renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)")->transform(kDecimal);
   renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");

@@ -106,7 +106,10 @@ int sweepSegments(const ShapeDesc& shape) {
   // A chord of angle a on radius r deviates r (1 - cos(a/2)) from the circle.
   const double a = rmax > tol ? 2 * std::acos(1 - tol / rmax) : sweep;
   const int minimum = std::max(3, static_cast<int>(std::ceil(12 * shape.sweepDegrees / 360)));
-  return std::clamp(static_cast<int>(std::ceil(sweep / a)), minimum, 4096);
+  // A tolerance under double's resolution of the radius (1e-17 of it) makes a = 0: the
+  // most segments, not a conversion of infinity (undefined, which came out as the fewest).
+  if (!(a > 0)) return 4096;
+  return static_cast<int>(std::clamp(std::ceil(sweep / a), static_cast<double>(minimum), 4096.0));
 }
 
 std::uint64_t meshTriangles(const ShapeDesc& shape, const SampledProfile& profile) {

@@ -177,6 +177,14 @@ std::unique_ptr<YamlNode> parseYaml(const std::string& text, const std::string& 
   } catch (const YAML::Exception& e) {
     // A key without its ':' (`material clay`) is a plain scalar that runs on into the
     // next line, where yaml-cpp finds the ':' it cannot place: name the line that lacks it.
+    // YAML indents with spaces only; a tab there reads as content, and the error is elsewhere.
+    for (int n = e.mark.line + 1; n >= std::max(1, e.mark.line); --n) {
+      const std::string_view line = builder.lineText(n);
+      const size_t indent = line.find_first_not_of(' ');
+      if (indent != std::string_view::npos && line[indent] == '\t')
+        throw SceneError({fileName, n, static_cast<int>(indent) + 1},
+                         "YAML syntax error: a tab in the indentation (YAML indents with spaces only)");
+    }
     if (e.msg == "illegal map value")
       for (int n = e.mark.line; n >= 1; --n) {
         const std::string_view line = builder.lineText(n);

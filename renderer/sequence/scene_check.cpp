@@ -13,6 +13,16 @@
 
 namespace spindle {
 
+namespace {
+/// `scene` if its camera's roll is built, else a copy in `storage` with it built.
+const SceneDesc& withCameraRoll(const SceneDesc& scene, SceneDesc& storage) {
+  if (cameraRollBuilt(scene.camera, scene.fps)) return scene;
+  storage = scene;
+  buildCameraRoll(storage.camera, storage.fps);
+  return storage;
+}
+}  // namespace
+
 void checkRenderable(const SceneDesc& scene) {
   std::vector<ImageFormat> formats;
   try {
@@ -69,12 +79,7 @@ void checkRenderable(const SceneDesc& scene) {
   };
   // With the camera's roll built once.
   SceneDesc rolled;
-  const SceneDesc* evaluated = &scene;
-  if (!cameraRollBuilt(scene.camera, scene.fps)) {
-    rolled = scene;
-    buildCameraRoll(rolled.camera, rolled.fps);
-    evaluated = &rolled;
-  }
+  const SceneDesc* evaluated = &withCameraRoll(scene, rolled);
   auto fail = [](double f, const FrameProblem& problem) {
     char name[32];
     std::snprintf(name, sizeof name, "%.10g", f);
@@ -116,12 +121,7 @@ void checkRenderable(const SceneDesc& scene) {
 
 void checkFrames(const SceneDesc& scene, const std::vector<int>& frames) {
   SceneDesc rolled;
-  const SceneDesc* evaluated = &scene;
-  if (!cameraRollBuilt(scene.camera, scene.fps)) {
-    rolled = scene;
-    buildCameraRoll(rolled.camera, rolled.fps);
-    evaluated = &rolled;
-  }
+  const SceneDesc* evaluated = &withCameraRoll(scene, rolled);
   const auto& blur = scene.render.motionBlur;
   auto check = [&](int frame, double at) {
     if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, at))) {
@@ -152,25 +152,41 @@ std::string frameText(double f) {
   return text;
 }
 
-/// Consecutive keys in axis + angle form about one axis, written 180° or more apart, on a
-/// track that takes the short way between orientations (slerp, nlerp, squad): 0 -> 270
-/// runs backwards as -90, 0 -> 21600 (60 turns) does not turn.
+/// Consecutive keys that a track taking the short way between orientations (slerp, nlerp,
+/// squad) does not turn as written: axis + angle keys about one axis (0 -> 270 runs
+/// backwards as -90, 0 -> 21600, 60 turns, does not turn), and euler keys written more
+/// than 180° apart in some angle.
 void longTurns(const RotationTrack& track, const std::string& owner, double fps, std::vector<std::string>& warnings) {
   const RotationInterpolation i = track.interpolation;
   if (i != RotationInterpolation::Slerp && i != RotationInterpolation::Nlerp && i != RotationInterpolation::Squad) return;
   const char* name = i == RotationInterpolation::Slerp ? "slerp" : i == RotationInterpolation::Nlerp ? "nlerp" : "squad";
   for (size_t k = 1; k < track.keys.size(); ++k) {
     const RotationKey &a = track.keys[k - 1], &b = track.keys[k];
-    if (!a.axis || !b.axis || glm::length(*a.axis - *b.axis) > 1e-9) continue;
-    const double written = (b.angleRadians - a.angleRadians) / kRadiansPerDegree;
-    if (std::abs(written) < 180) continue;
-    double taken = written - 360 * std::round(written / 360);  // in [-180, 180]
-    if (taken == -180) taken = 180;
-    warnings.push_back(b.loc.str() + ": " + owner + " keys " + std::to_string(k) + "-" + std::to_string(k + 1) + " (frames " +
-                       frameText(a.time * fps + 1) + "-" + frameText(b.time * fps + 1) + ") turn " + frameText(written) +
-                       " degrees about one axis as written, but " + name + " takes the short way: " +
-                       (taken == 0 ? std::string("it does not turn at all") : frameText(taken) + " degrees") +
-                       "; interpolation: axis_angle turns as written");
+    const std::string keys = owner + " keys " + std::to_string(k) + "-" + std::to_string(k + 1) + " (frames " + frameText(a.time * fps + 1) +
+                             "-" + frameText(b.time * fps + 1) + ")";
+    const std::string advice = "; interpolation: axis_angle turns as written (or add keys under 180 degrees apart)";
+    if (a.axis && b.axis && glm::length(*a.axis - *b.axis) <= 1e-9) {
+      const double written = (b.angleRadians - a.angleRadians) / kRadiansPerDegree;
+      // The turn slerp takes: from the first key to the second, or to its negation where
+      // they are more than a half turn apart (the short arc), about the keys' axis; read
+      // off the quaternions themselves, as exactly ±180° is decided by their rounding.
+      const glm::dquat to = glm::dot(a.q, b.q) < 0 ? -b.q : b.q;
+      const glm::dquat r = glm::conjugate(a.q) * to;
+      const double taken = 2 * std::atan2(glm::dot(glm::dvec3(r.x, r.y, r.z), *a.axis), r.w) / kRadiansPerDegree;
+      if (std::abs(taken - written) <= 1e-9 * std::max(1.0, std::abs(written))) continue;
+      warnings.push_back(b.loc.str() + ": " + keys + " turn " + frameText(written) + " degrees about one axis as written, but " + name +
+                         " takes the short way: " + (std::abs(taken) < 1e-9 ? std::string("it does not turn at all") : frameText(taken) + " degrees") +
+                         advice);
+    } else if (a.eulerRadians && b.eulerRadians) {
+      const glm::dvec3 d = (*b.eulerRadians - *a.eulerRadians) / kRadiansPerDegree;
+      const double written = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+      if (written <= 180) continue;
+      const double taken = 2 * std::acos(std::min(1.0, std::abs(glm::dot(a.q, b.q)))) / kRadiansPerDegree;
+      warnings.push_back(b.loc.str() + ": " + keys + " have euler angles written " + frameText(written) + " degrees apart, but " + name +
+                         " takes the short way between the two orientations: " +
+                         (taken < 1e-7 ? std::string("it does not turn at all") : "a turn of " + frameText(std::round(taken * 1e6) / 1e6) + " degrees") +
+                         "; interpolation: euler turns the angles as written");
+    }
   }
 }
 
@@ -195,7 +211,7 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
       keysFrom = animated ? std::min(keysFrom, first) : first;
       keysTo = animated ? std::max(keysTo, last) : last;
       animated = true;
-      moves |= hi > first && lo < last;
+      moves |= !(hi < first || lo > last);  // (a frame at a key or between keys sees the track)
     };
     const CameraDesc& c = scene.camera;
     track(c.position.keys), track(c.lookAt.keys), track(c.orientation.keys), track(c.up.keys);

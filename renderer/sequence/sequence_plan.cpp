@@ -40,6 +40,8 @@ SequencePlan planSequence(const SequenceRequest& request) {
   SequencePlan plan;
   plan.existing = request.existing;
   plan.sceneName = request.sceneName;
+  // --format's own mistakes are the command line's: named by the flag, not the scene.
+  if (!request.formatList.empty()) parseFormatList(request.formatList);
   try {
     plan.formats = outputFormats(request.pattern, request.formatList);
     checkFramesFit(request.pattern, frames.size());

@@ -222,7 +222,9 @@ check "... creates nothing and leaves no probe" [ -z "$(ls -A "$WORK/probe")" ]
 expect_exit 2 "--index-base without chunks" "$SPINDLE" render "$SCENE" --index-base 0 -o "$WORK/fi/s_####.exr"
 check "index base message names the flags it goes with" grep -q "\-\-index-base numbers the tasks of --chunk-size and --task-index, and neither is given" "$WORK/err.txt"
 expect_exit 2 "--format exr,exr" "$SPINDLE" render "$SCENE" --format exr,exr -o "$WORK/fi/s_####.exr"
-check "format message" grep -q "\-\-format: 'exr' is listed twice" "$WORK/err.txt"
+check "format message names the flag, not the scene" grep -q "^ERROR: --format: 'exr' is listed twice" "$WORK/err.txt"
+expect_exit 2 "--format with nothing" "$SPINDLE" render "$SCENE" --format "" -o "$WORK/fi/s_####.exr"
+check "... says so" grep -q "\-\-format: expected exr, png or exr,png, got nothing" "$WORK/err.txt"
 expect_exit 2 "a step without its number" "$SPINDLE" render "$SCENE" --frames 1-5x -o "$WORK/fi/s_####.exr"
 check "step message" grep -q "'1-5x' has no step after its 'x'" "$WORK/err.txt"
 check "nothing rendered by any of them" [ ! -e "$WORK/fi" ]
