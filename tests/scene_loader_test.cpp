@@ -363,6 +363,8 @@ TEST(SceneLoader, MessagesPointAtTheKeysLine) {
                                     "    material clay\n    translation: [0, 0, 0]\n");
   EXPECT_NE(colon.find("s.yaml:6:5: YAML syntax error: 'material clay' has no ':' after its key (write 'key: value')"), std::string::npos)
       << colon;
+  const std::string flow = errorOf(camera + "shapes: {s: {profile: [[1, 0], [1, 1]]}}\nobjects: [{name: o, shape s}]\n");
+  EXPECT_NE(flow.find("s.yaml:3:21: unknown key 'shape s' in object 1 (a ':' missing after 'shape'?)"), std::string::npos) << flow;
   const std::string tab = errorOf(camera + "shapes:\n  s:\n\tprofile: [[1, 0], [1, 1]]\n");
   EXPECT_NE(tab.find("s.yaml:4:1: YAML syntax error: a tab in the indentation (YAML indents with spaces only)"), std::string::npos) << tab;
 }

@@ -60,7 +60,12 @@ class YamlReader {
         const size_t d = editDistance(key->text, a);
         if (d < bestDistance) bestDistance = d, best = std::string(a);
       }
-      if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+      // `shape diamond` as a key: a ':' left out (in a flow map, or on a map's last line).
+      const size_t space = key->text.find(' ');
+      bool spaced = false;
+      for (auto a : allowed) spaced |= space != std::string::npos && key->text.substr(0, space) == a;
+      if (spaced) msg += " (a ':' missing after '" + key->text.substr(0, space) + "'?)";
+      else if (!best.empty()) msg += " (did you mean '" + best + "'?)";
       msg += "; expected one of:";
       for (auto a : allowed) msg += " " + std::string(a);
       fail(*key, msg);
