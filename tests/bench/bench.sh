@@ -185,3 +185,6 @@ printf '%-44s %10.2f %8s\n' "1 thread / 2 threads (render, side by side)" "$SR" 
 printf '%-44s %10s %8s\n' "peak memory 48 / 480 frames (MiB)" "$((${PEAK48%.*} / 1024)) / $((${PEAK480%.*} / 1024))" "equal"
 printf '%-44s %10s %8s\n' "spindle --version / validate (ms)" "$(calc "$VER * 1000") / $(calc "$VAL * 1000")" "<= 20 / 40"
 printf '%-44s %10s %8s\n' "peak memory, one-frame task (MiB)" "$((${PEAK1%.*} / 1024))" "<= 48"
+# validate at scale (a crowd of 1k to 100k animated objects): its own script, one run.
+echo
+RUNS=1 tests/bench/bench_validate.sh "$BUILD"
