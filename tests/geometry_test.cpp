@@ -174,3 +174,38 @@ TEST(Revolve, TriangleEstimateIsTheCountBuilt) {
     EXPECT_LE(estimate - built, caps ? 2 * sampled.points.size() : 0) << c.profile.size() << " points, sweep " << c.sweep;
   }
 }
+
+// The loader's crossing check on sampled smooth profiles: a grid of cells, the same answer
+// as testing every pair of edges, on random polylines that cross and long ones that do not.
+TEST(Profile, SelfIntersectsAgreesWithEveryPair) {
+  std::uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  int crossing = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const size_t n = 260 + static_cast<size_t>(uniform() * 400);
+    std::vector<glm::dvec2> points;
+    // A spiral (no crossing) with a few random jumps (often crossing).
+    for (size_t k = 0; k < n; ++k) {
+      const double t = static_cast<double>(k) / static_cast<double>(n) * 12.0;
+      glm::dvec2 p(1 + t * std::cos(t), 1 + t * std::sin(t));
+      if (trial % 3 == 0 && uniform() < 0.01) p = glm::dvec2(uniform() * 20 - 10, uniform() * 20 - 10);
+      points.push_back(p);
+    }
+    for (bool closed : {false, true}) {
+      const bool expected = selfIntersectsByPairs(points, closed);
+      EXPECT_EQ(selfIntersects(points, closed), expected) << "trial " << trial << (closed ? " closed" : " open");
+      crossing += expected;
+    }
+  }
+  EXPECT_GT(crossing, 5);   // both answers met
+  EXPECT_LT(crossing, 115);
+  // Collinear overlaps and a touch at a vertex count, as in every-pair testing.
+  std::vector<glm::dvec2> line;
+  for (int k = 0; k < 300; ++k) line.emplace_back(k, 0);
+  line.emplace_back(150.5, 0);  // back along the line: overlaps an earlier edge
+  EXPECT_TRUE(selfIntersects(line, false));
+  EXPECT_EQ(selfIntersects(line, false), selfIntersectsByPairs(line, false));
+}

@@ -77,7 +77,7 @@ bool segmentsTouch(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec2 d) {
 }
 }  // namespace
 
-bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed) {
+bool selfIntersectsByPairs(const std::vector<glm::dvec2>& points, bool closed) {
   const size_t n = points.size();
   const size_t edges = closed ? n : n - 1;
   if (n < (closed ? 4u : 3u)) return false;
@@ -86,6 +86,44 @@ bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed) {
       if (closed && i == 0 && j == n - 1) continue;  // adjacent through the closing edge
       if (segmentsTouch(points[i], points[(i + 1) % n], points[j], points[(j + 1) % n])) return true;
     }
+  return false;
+}
+
+bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed) {
+  const size_t n = points.size();
+  const size_t edges = closed ? n : n - 1;
+  // Every pair, for the few edges of a written profile; a grid of cells for a sampled
+  // smooth one (tens of thousands of edges took the pairs half a minute).
+  if (edges < 256) return selfIntersectsByPairs(points, closed);
+  glm::dvec2 lo(points[0]), hi(points[0]);
+  for (const glm::dvec2& p : points) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const size_t side = static_cast<size_t>(std::ceil(std::sqrt(static_cast<double>(edges))));
+  const glm::dvec2 extent = glm::max(hi - lo, glm::dvec2(1e-300));
+  auto cellOf = [&](double v, double origin, double size) {
+    const double c = std::floor((v - origin) / size * static_cast<double>(side));
+    return static_cast<size_t>(std::clamp(c, 0.0, static_cast<double>(side - 1)));
+  };
+  std::vector<std::vector<size_t>> cells(side * side);
+  std::vector<glm::dvec2> boxLo(edges), boxHi(edges);
+  for (size_t e = 0; e < edges; ++e) {
+    const glm::dvec2 a = points[e], b = points[(e + 1) % n];
+    boxLo[e] = glm::min(a, b), boxHi[e] = glm::max(a, b);
+    for (size_t y = cellOf(boxLo[e].y, lo.y, extent.y); y <= cellOf(boxHi[e].y, lo.y, extent.y); ++y)
+      for (size_t x = cellOf(boxLo[e].x, lo.x, extent.x); x <= cellOf(boxHi[e].x, lo.x, extent.x); ++x) cells[y * side + x].push_back(e);
+  }
+  for (size_t cell = 0; cell < cells.size(); ++cell) {
+    const std::vector<size_t>& in = cells[cell];
+    for (size_t p = 0; p < in.size(); ++p)
+      for (size_t q = p + 1; q < in.size(); ++q) {
+        const size_t i = std::min(in[p], in[q]), j = std::max(in[p], in[q]);
+        if (j == i + 1 || (closed && i == 0 && j == n - 1)) continue;  // neighbours share an end
+        // Each pair once: in the cell that holds the low corner of their boxes' overlap.
+        const glm::dvec2 corner = glm::max(boxLo[i], boxLo[j]);
+        if (corner.x > std::min(boxHi[i].x, boxHi[j].x) || corner.y > std::min(boxHi[i].y, boxHi[j].y)) continue;
+        if (cellOf(corner.y, lo.y, extent.y) * side + cellOf(corner.x, lo.x, extent.x) != cell) continue;
+        if (segmentsTouch(points[i], points[(i + 1) % n], points[j], points[(j + 1) % n])) return true;
+      }
+  }
   return false;
 }
 

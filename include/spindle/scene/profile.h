@@ -34,6 +34,8 @@ double signedArea(const std::vector<glm::dvec2>& polygon);
 /// True when two non-adjacent edges touch or cross: of the polygon through `points`
 /// when `closed`, else of the polyline (its ends not joined).
 bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed = true);
+/// The same answer by testing every pair of edges (the reference of the tests).
+bool selfIntersectsByPairs(const std::vector<glm::dvec2>& points, bool closed = true);
 
 /// The chordal tolerance used when a shape gives none: 0.2% of the profile's size.
 double defaultTolerance(const ShapeDesc& shape);
