@@ -136,3 +136,20 @@ TEST(Rotation, GimbalLockLosesOneDegreeOfFreedom) {
   const glm::dmat3 m4 = rotationMatrix(quatFromEuler({0.6, 0.3, 0.9}, EulerOrder::XYZ));
   EXPECT_GT(std::abs(m3[0][0] - m4[0][0]) + std::abs(m3[1][2] - m4[1][2]), 1e-3);
 }
+
+// unitVector and unitQuaternion: glm's bits for ordinary values (no scene changes by a
+// last bit), and the direction where glm's squares overflow or underflow.
+TEST(Rotation, UnitVectorsKeepGlmsBitsAndSurviveHugeValues) {
+  const glm::dvec3 v(0.3, -1.7, 2.9);
+  EXPECT_EQ(unitVector(v), glm::normalize(v));
+  const glm::dvec4 q(0.9, 0.1, -0.3, 0.2);
+  const glm::dquat u = unitQuaternion(q[0], q[1], q[2], q[3]);
+  const double len = glm::length(q);
+  EXPECT_EQ(u.w, q[0] / len);
+  EXPECT_EQ(u.x, q[1] / len);
+  EXPECT_EQ(u.z, q[3] / len);
+  EXPECT_NEAR(unitVector(glm::dvec3(1e200, 1e200, 0)).x, std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(unitVector(glm::dvec3(0, 3e-200, 4e-200)).z, 0.8, 1e-15);
+  EXPECT_NEAR(safeLength(glm::dvec3(3e200, 4e200, 0)), 5e200, 1e186);
+  EXPECT_NEAR(unitQuaternion(1e-300, 0, 0, 1e-300).w, std::sqrt(0.5), 1e-15);
+}

@@ -20,20 +20,34 @@ std::optional<EulerOrder> parseEulerOrder(std::string_view text) {
 
 std::string_view eulerOrderName(EulerOrder order) { return kOrderNames[static_cast<int>(order)]; }
 
-double safeLength(const glm::dvec3& v) {
-  const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+namespace {
+/// Squares of components within [2^-450, 2^450] neither overflow nor lose precision.
+template <class V>
+bool plainLengthIsSafe(const V& v) {
+  double m = 0;
+  for (int i = 0; i < V::length(); ++i) m = std::max(m, std::abs(v[i]));
+  return m < 0x1p450 && m > 0x1p-450;
+}
+template <class V>
+double scaledLength(const V& v) {
+  double m = 0;
+  for (int i = 0; i < V::length(); ++i) m = std::max(m, std::abs(v[i]));
   return m > 0 ? m * glm::length(v / m) : 0.0;
 }
+}  // namespace
+
+double safeLength(const glm::dvec3& v) { return plainLengthIsSafe(v) ? glm::length(v) : scaledLength(v); }
+double safeLength(const glm::dvec4& v) { return plainLengthIsSafe(v) ? glm::length(v) : scaledLength(v); }
 
 glm::dvec3 unitVector(const glm::dvec3& v) {
+  if (plainLengthIsSafe(v)) return glm::normalize(v);
   const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   return glm::normalize(v / m);
 }
 
 glm::dquat unitQuaternion(double w, double x, double y, double z) {
-  const double m = std::max({std::abs(w), std::abs(x), std::abs(y), std::abs(z)});
-  w /= m, x /= m, y /= m, z /= m;
-  const double len = std::sqrt(w * w + x * x + y * y + z * z);
+  const glm::dvec4 v(w, x, y, z);
+  const double len = safeLength(v);  // (v / len for ordinary quaternions, as before)
   return glm::dquat(w / len, x / len, y / len, z / len);
 }
 

@@ -4,7 +4,6 @@
 // to a defined name, a map with known keys (suggesting the nearest for a typo). Every
 // error is a SceneError at the node's file:line:col, with `what` (the scene path of the
 // value, "object 'torus' rotation key 2") in front of the message.
-#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <initializer_list>
@@ -17,6 +16,7 @@
 #include <glm/glm.hpp>
 
 #include "scene/yaml_document.h"
+#include "spindle/scene/rotation.h"
 #include "spindle/error.h"
 
 namespace spindle {
@@ -140,8 +140,7 @@ class YamlReader {
   }
   glm::dvec3 nonZero(const YamlNode& n, const std::string& what) const {
     const glm::dvec3 v = vec<3>(n, what);
-    const double m = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});  // (no square overflows)
-    if (!(m > 0) || m * glm::length(v / m) < 1e-12) fail(n, what + ": must not be the zero vector");
+    if (!(safeLength(v) >= 1e-12)) fail(n, what + ": must not be the zero vector");  // (no square overflows)
     return v;
   }
   glm::dvec3 color(const YamlNode& n, const std::string& what) const {

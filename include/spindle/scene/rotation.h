@@ -17,13 +17,15 @@ enum class EulerOrder { XYZ, XZY, YXZ, YZX, ZXY, ZYX };
 std::optional<EulerOrder> parseEulerOrder(std::string_view text);
 std::string_view eulerOrderName(EulerOrder order);
 
-/// v / |v| (v nonzero and finite), scaled by its largest component first so that no
-/// square overflows or underflows: [1e200, 1e200, 0] gives (1, 1, 0)/√2, where
-/// glm::normalize gives 0 (its length is inf).
-glm::dvec3 unitVector(const glm::dvec3& v);
-/// |v| without overflow or underflow (the scaling of unitVector).
+/// |v| without overflow or underflow: glm::length where its squares are in range (the
+/// same bits), else scaled by the largest component first ([1e200, 1e200, 0] is 1.41e200,
+/// not inf).
 double safeLength(const glm::dvec3& v);
-/// The unit quaternion along (w, x, y, z), nonzero and finite, scaled the same way.
+double safeLength(const glm::dvec4& v);
+/// v / |v| (v nonzero and finite): glm::normalize's bits where its squares are in range,
+/// and [1e200, 1e200, 0] gives (1, 1, 0)/√2, where glm::normalize gives 0.
+glm::dvec3 unitVector(const glm::dvec3& v);
+/// The unit quaternion along (w, x, y, z), nonzero and finite, the same way.
 glm::dquat unitQuaternion(double w, double x, double y, double z);
 
 /// Rotation by `radians` counter-clockwise (right-hand rule) about `axis` (any length > 0):

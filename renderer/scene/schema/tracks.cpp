@@ -44,8 +44,7 @@ RotationKey SceneReader::rotationKey(const YamlNode& n, const std::string& what,
   if (order && !euler) fail(*order, what + ": 'order' belongs with 'euler'");
   if (quaternion) {
     const glm::dvec4 v = vec<4>(*quaternion, what + " quaternion");
-    const double m = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2]), std::abs(v[3])});
-    if (!(m > 0) || m * glm::length(v / m) < 1e-12) fail(*quaternion, what + " quaternion: must not be zero");
+    if (!(safeLength(v) >= 1e-12)) fail(*quaternion, what + " quaternion: must not be zero");
     key.q = unitQuaternion(v[0], v[1], v[2], v[3]);  // [w, x, y, z]; [1e200, 1e200, 0, 0] as [1, 1, 0, 0]
   } else if (axis) {
     const glm::dvec3 a = nonZero(*axis, what + " axis");
