@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 
 #include "spindle/animation/animation.h"
@@ -20,6 +21,24 @@ const SceneDesc& withCameraRoll(const SceneDesc& scene, SceneDesc& storage) {
   storage = scene;
   buildCameraRoll(storage.camera, storage.fps);
   return storage;
+}
+
+/// f(keys) for the keys of each of the camera's tracks, then of an object's.
+template <class F>
+void forEachCameraKeys(const CameraDesc& c, F&& f) {
+  f(c.position.keys), f(c.lookAt.keys), f(c.orientation.keys), f(c.up.keys), f(c.fov.track.keys), f(c.apertureRadius.track.keys);
+  if (c.focusDistance) f(c.focusDistance->track.keys);
+}
+template <class F>
+void forEachObjectKeys(const ObjectDesc& o, F&& f) {
+  f(o.rotation.keys), f(o.translation.keys), f(o.scale.keys);
+}
+
+/// A frame number as the messages write it: 12, 3.5.
+std::string frameText(double f) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", f);
+  return text;
 }
 }  // namespace
 
@@ -51,11 +70,14 @@ void checkRenderable(const SceneDesc& scene) {
   const double lo = blur ? blur->openAt(*range.first) : *range.first, hi = blur ? blur->closeAt(*range.second) : *range.second;
   if (blur)
     for (size_t k = 0, m = whole.size(); k < m; ++k) whole.push_back(blur->openAt(whole[k])), whole.push_back(blur->closeAt(whole[k]));
-  auto keyFrames = [&](const auto& keys, std::vector<double>& into) {
-    for (const auto& key : keys) {
-      const double f = key.time * scene.fps + 1;
-      if (f >= lo && f <= hi) into.push_back(f);
-    }
+  // The frames of the keys inside the range.
+  auto keyFrames = [&](std::vector<double>& into) {
+    return [&, out = &into](const auto& keys) {
+      for (const auto& key : keys) {
+        const double f = key.time * scene.fps + 1;
+        if (f >= lo && f <= hi) out->push_back(f);
+      }
+    };
   };
   // Where a Catmull-Rom track overshoots its keys the most (between keys), when a
   // frame's shutter is open then; the frames are looked up only with motion blur.
@@ -80,11 +102,7 @@ void checkRenderable(const SceneDesc& scene) {
   // With the camera's roll built once.
   SceneDesc rolled;
   const SceneDesc* evaluated = &withCameraRoll(scene, rolled);
-  auto fail = [](double f, const FrameProblem& problem) {
-    char name[32];
-    std::snprintf(name, sizeof name, "%.10g", f);
-    throw SceneError(problem.loc, std::string("frame ") + name + ": " + problem.message);
-  };
+  auto fail = [](double f, const FrameProblem& problem) { throw SceneError(problem.loc, "frame " + frameText(f) + ": " + problem.message); };
   for (double f : whole)
     if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, f))) fail(f, *problem);
 
@@ -92,13 +110,7 @@ void checkRenderable(const SceneDesc& scene) {
   const CameraDesc& camera = evaluated->camera;
   extremes(camera.position, cameraFrames);
   extremes(camera.lookAt, cameraFrames);
-  keyFrames(camera.position.keys, cameraFrames);
-  keyFrames(camera.lookAt.keys, cameraFrames);
-  keyFrames(camera.orientation.keys, cameraFrames);
-  keyFrames(camera.up.keys, cameraFrames);
-  keyFrames(camera.fov.track.keys, cameraFrames);
-  keyFrames(camera.apertureRadius.track.keys, cameraFrames);
-  if (camera.focusDistance) keyFrames(camera.focusDistance->track.keys, cameraFrames);
+  forEachCameraKeys(camera, keyFrames(cameraFrames));
   for (double f : cameraFrames)
     if (const auto problem = cameraProblem(*evaluated, evaluateCamera(camera, scene.timeOfFrame(f), scene.fps))) fail(f, *problem);
 
@@ -108,9 +120,7 @@ void checkRenderable(const SceneDesc& scene) {
     objectFrames.clear();
     extremes(o.translation, objectFrames);
     extremes(o.scale, objectFrames);
-    keyFrames(o.rotation.keys, objectFrames);
-    keyFrames(o.translation.keys, objectFrames);
-    keyFrames(o.scale.keys, objectFrames);
+    forEachObjectKeys(o, keyFrames(objectFrames));
     for (double f : objectFrames) {
       const ObjectState state = evaluateObject(o, scene.timeOfFrame(f));
       if (!isVisible(state)) continue;
@@ -125,8 +135,7 @@ void checkFrames(const SceneDesc& scene, const std::vector<int>& frames) {
   const auto& blur = scene.render.motionBlur;
   auto check = [&](int frame, double at) {
     if (const auto problem = frameProblem(*evaluated, evaluate(*evaluated, at))) {
-      char when[64] = "";
-      if (at != frame) std::snprintf(when, sizeof when, " (at frame %.10g, in the shutter)", at);
+      const std::string when = at != frame ? " (at frame " + frameText(at) + ", in the shutter)" : "";
       throw SceneError(problem->loc, "frame " + std::to_string(frame) + ": " + problem->message + when);
     }
   };
@@ -144,12 +153,6 @@ bool keySpan(const Keys& keys, double fps, double& first, double& last) {
   if (keys.size() < 2) return false;
   first = keys.front().time * fps + 1, last = keys.back().time * fps + 1;
   return true;
-}
-
-std::string frameText(double f) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.10g", f);
-  return text;
 }
 
 /// Consecutive keys that a track taking the short way between orientations (slerp, nlerp,
@@ -192,61 +195,67 @@ void longTurns(const RotationTrack& track, const std::string& owner, double fps,
 
 }  // namespace
 
+namespace {
+
+/// Frames that miss every key: each animated track holds its first or last key
+/// throughout, so nothing moves (keys written for frames 1-48, frames: 100-200).
+std::optional<std::string> missedKeys(const SceneDesc& scene, const std::vector<int>& frames) {
+  const auto range = std::minmax_element(frames.begin(), frames.end());
+  const double lo = *range.first, hi = *range.second;
+  bool animated = false, moves = false;
+  double keysFrom = 0, keysTo = 0;
+  auto track = [&](const auto& keys) {
+    double first = 0, last = 0;
+    if (!keySpan(keys, scene.fps, first, last)) return;
+    keysFrom = animated ? std::min(keysFrom, first) : first;
+    keysTo = animated ? std::max(keysTo, last) : last;
+    animated = true;
+    moves |= !(hi < first || lo > last);  // (a frame at a key or between keys sees the track)
+  };
+  forEachCameraKeys(scene.camera, track);
+  for (const ObjectDesc& o : scene.objects) forEachObjectKeys(o, track);
+  if (!animated || moves) return std::nullopt;
+  return "frames " + frameText(lo) + "-" + frameText(hi) + " miss every key (the keys span frames " + frameText(keysFrom) + "-" +
+         frameText(keysTo) + "): every track holds its first or last key, so nothing moves";
+}
+
+/// An up along the view from the first frame on: no roll before it to carry, so the
+/// fallback's (a 60° roll for up [6, -8, 3] seen along itself).
+std::optional<std::string> upAlongTheView(const SceneDesc& scene, const std::vector<int>& frames) {
+  if (scene.camera.useOrientation) return std::nullopt;
+  const CameraDesc* camera = &scene.camera;
+  CameraDesc built;
+  if (!cameraRollBuilt(*camera, scene.fps)) {
+    built = *camera;
+    buildCameraRoll(built, scene.fps);
+    camera = &built;
+  }
+  const CameraRoll& roll = camera->roll;
+  if (roll.fallbackPoints == 0) return std::nullopt;
+  const bool always = roll.fallbackPoints >= roll.points;
+  const double until = roll.t0 + static_cast<double>(roll.fallbackPoints - 1) * roll.step;
+  std::vector<int> along;
+  for (int f : frames)
+    if (always || scene.timeOfFrame(f) <= until + 1e-9) along.push_back(f);
+  if (along.empty()) return std::nullopt;
+  const auto span = std::minmax_element(along.begin(), along.end());
+  const std::string which = along.size() == 1 ? "frame " + std::to_string(*span.first)
+                                              : "frames " + std::to_string(*span.first) + "-" + std::to_string(*span.second);
+  return scene.camera.loc.str() + ": camera up lies along the view (position to look_at) at " + which +
+         ": the roll there is the fallback's, right = view x y (view x x within 26 degrees of +-y); give an up across the view";
+}
+
+}  // namespace
+
 std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<ImageFormat>& formats, const std::vector<int>& frames) {
   std::vector<std::string> warnings = scene.warnings;
   if (scene.camera.useOrientation) longTurns(scene.camera.orientation, "camera orientation", scene.fps, warnings);
   for (const ObjectDesc& o : scene.objects) longTurns(o.rotation, "object '" + o.name + "' rotation", scene.fps, warnings);
   if (scene.render.passes.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
     warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
-  // A range that misses every key: each animated track holds its first or last key
-  // throughout, so nothing moves (keys written for frames 1-48, frames: 100-200).
-  if (!frames.empty()) {
-    const auto range = std::minmax_element(frames.begin(), frames.end());
-    const double lo = *range.first, hi = *range.second;
-    bool animated = false, moves = false;
-    double keysFrom = 0, keysTo = 0;
-    auto track = [&](const auto& keys) {
-      double first = 0, last = 0;
-      if (!keySpan(keys, scene.fps, first, last)) return;
-      keysFrom = animated ? std::min(keysFrom, first) : first;
-      keysTo = animated ? std::max(keysTo, last) : last;
-      animated = true;
-      moves |= !(hi < first || lo > last);  // (a frame at a key or between keys sees the track)
-    };
-    const CameraDesc& c = scene.camera;
-    track(c.position.keys), track(c.lookAt.keys), track(c.orientation.keys), track(c.up.keys);
-    track(c.fov.track.keys), track(c.apertureRadius.track.keys);
-    if (c.focusDistance) track(c.focusDistance->track.keys);
-    for (const ObjectDesc& o : scene.objects) track(o.rotation.keys), track(o.translation.keys), track(o.scale.keys);
-    // An up along the view from the first frame on: no roll before it to carry, so the
-    // fallback's (a 60° roll for up [6, -8, 3] seen along itself).
-    const CameraDesc* camera = &scene.camera;
-    CameraDesc built;
-    if (!camera->useOrientation && !cameraRollBuilt(*camera, scene.fps)) {
-      built = *camera;
-      buildCameraRoll(built, scene.fps);
-      camera = &built;
-    }
-    if (!camera->useOrientation && camera->roll.fallbackPoints > 0) {
-      const CameraRoll& roll = camera->roll;
-      const bool always = roll.fallbackPoints >= roll.points;
-      const double until = roll.t0 + static_cast<double>(roll.fallbackPoints - 1) * roll.step;
-      std::vector<int> along;
-      for (int f : frames)
-        if (always || scene.timeOfFrame(f) <= until + 1e-9) along.push_back(f);
-      if (!along.empty()) {
-        const auto span = std::minmax_element(along.begin(), along.end());
-        const std::string which = along.size() == 1 ? "frame " + std::to_string(*span.first)
-                                                    : "frames " + std::to_string(*span.first) + "-" + std::to_string(*span.second);
-        warnings.push_back(scene.camera.loc.str() + ": camera up lies along the view (position to look_at) at " + which +
-                           ": the roll there is the fallback's, right = view x y (view x x within 26 degrees of +-y); "
-                           "give an up across the view");
-      }
-    }
-    if (animated && !moves)
-      warnings.push_back("frames " + frameText(lo) + "-" + frameText(hi) + " miss every key (the keys span frames " + frameText(keysFrom) + "-" +
-                         frameText(keysTo) + "): every track holds its first or last key, so nothing moves");
-  }
+  if (frames.empty()) return warnings;
+  if (auto w = upAlongTheView(scene, frames)) warnings.push_back(*w);
+  if (auto w = missedKeys(scene, frames)) warnings.push_back(*w);
   return warnings;
 }
 
