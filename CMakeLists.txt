@@ -172,7 +172,8 @@ spindle_stage(sequence LINKS TBB::tbb Threads::Threads SOURCES
   renderer/sequence/frame_order.cpp
   renderer/sequence/sequence_run.cpp
   renderer/sequence/stats_file.cpp
-  renderer/sequence/frame_metadata.cpp)
+  renderer/sequence/frame_metadata.cpp
+  renderer/sequence/frame_check.cpp)
 spindle_stage(preview SOURCES
   renderer/preview/preview.cpp
   renderer/preview/ffmpeg_movie.cpp)
@@ -237,6 +238,7 @@ add_executable(spindle
   renderer/cli/main.cpp
   renderer/cli/transforms_command.cpp
   renderer/cli/render_command.cpp
+  renderer/cli/check_command.cpp
   renderer/cli/progress.cpp
   renderer/cli/signals.cpp
   renderer/cli/diff_command.cpp

@@ -148,7 +148,7 @@ TEST(Sequence, SkipExistingSkipsWholeFramesOnly) {
   runSequence(fx.plan(), fx.scene, fx.renderer, first);
   fs::remove(fx.frame(3));
   const std::string before = test::bytesOf(fx.frame(2));
-  const DryRun dry = dryRun(fx.plan(ExistingFiles::Skip));
+  const DryRun dry = dryRun(fx.plan(ExistingFiles::Skip), fx.scene);
   EXPECT_EQ(dry.skip, 3);
   EXPECT_EQ(dry.render, 1);
   EXPECT_EQ(dry.exitCode, kExitOk);
@@ -163,7 +163,7 @@ TEST(Sequence, SkipExistingSkipsWholeFramesOnly) {
 TEST(Sequence, NoOverwriteRefusesAFrameThereAndWritesTheOthers) {
   Fixture fx;
   { std::ofstream(fx.frame(2)) << "mine"; }
-  const DryRun dry = dryRun(fx.plan(ExistingFiles::Refuse));
+  const DryRun dry = dryRun(fx.plan(ExistingFiles::Refuse), fx.scene);
   EXPECT_EQ(dry.refuse, 1);
   EXPECT_EQ(dry.exitCode, kExitFrameFailed);
   Recorder rec;
@@ -187,7 +187,7 @@ TEST(Sequence, NoOverwriteRefusesTheWholeFrameAndNamesTheFileThere) {
   const SequencePlan plan = planSequence(r);
   checkFolders(plan, true);
   { std::ofstream(plan.frames[0].paths[1]) << "mine"; }  // the PNG
-  const DryRun dry = dryRun(plan);
+  const DryRun dry = dryRun(plan, fx.scene);
   ASSERT_EQ(dry.files.size(), 2u);
   EXPECT_EQ(dry.files[0].action, FileAction::Refuse);
   EXPECT_EQ(dry.files[1].action, FileAction::Refuse);

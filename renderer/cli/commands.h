@@ -8,6 +8,7 @@
 #include "spindle/preview/preview.h"
 #include "spindle/scene/scene.h"
 #include "spindle/scene/scene_loader.h"
+#include "spindle/sequence/sequence.h"
 
 namespace spindle::cli {
 
@@ -36,8 +37,12 @@ struct RenderArgs {
   int threads = 0;
   std::optional<int> samples;  // not given: the scene's
   std::string resolution;      // WxH; empty = the scene's
-  bool skipExisting = false, noOverwrite = false, dryRun = false;
+  /// --skip-existing: "ok" (a frame that is this frame, whole, is done) or "any" (any
+  /// file there is); empty: not given.
+  std::string skipExisting;
+  bool noOverwrite = false, dryRun = false;
   std::string progress = "auto";
+  std::string progressFile;    // --progress-file: the progress stream goes there (appended); empty = stdout
   std::optional<int> chunkSize, taskIndex;
   std::optional<int> indexBase;  ///< 1 unless given; only with --chunk-size and --task-index
   std::string statsFile;
@@ -50,8 +55,28 @@ struct RenderArgs {
 
 int runRender(const RenderArgs& args);
 /// What a farm manager reading `--progress json` or `openjd` needs when a render cannot
-/// start (bad arguments, an invalid scene): an error and an end event, or openjd_fail.
-void reportFailedStart(const std::string& progress, const std::string& message, int exitCode);
+/// start (bad arguments, an invalid scene): an error and an end event, or openjd_fail,
+/// on stdout or appended to `progressFile`.
+void reportFailedStart(const std::string& progress, const std::string& message, int exitCode, const std::string& progressFile = "");
+
+/// What render and check share: the scene with the command line's overrides (checked as
+/// the scene's own values are), the frames, the plan and the warnings to print.
+struct PreparedRun {
+  SceneDesc scene;
+  std::vector<int> frames;  ///< the whole run's (before any chunk)
+  SequenceRequest request;
+  SequencePlan plan;
+  std::vector<std::string> warnings;
+};
+PreparedRun prepareRun(const RenderArgs& args);
+
+struct CheckArgs {
+  RenderArgs render;         ///< the options that change a frame, as render takes them
+  bool json = false;
+  std::string statsDir;      ///< --stats-dir: the tasks' --stats files, for seconds, task and attempt
+  std::string taskStates;    ///< --task-states: "TASK STATE [EXIT]" lines from the scheduler
+};
+int runCheck(const CheckArgs& args);
 
 struct DiffArgs {
   std::string a, b;        // files, or patterns with # when frames is given

@@ -23,6 +23,17 @@ std::string progressAsked(int argc, char** argv) {
   return mode;
 }
 
+/// The --progress-file on a refused command line, as progressAsked finds --progress.
+std::string progressFileAsked(int argc, char** argv) {
+  std::string file;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--progress-file" && i + 1 < argc) file = argv[++i];
+    else if (arg.rfind("--progress-file=", 0) == 0) file = arg.substr(16);
+  }
+  return file;
+}
+
 /// Whole numbers as people and farm managers write them: decimal, leading zeros allowed
 /// (a task index padded as 010 is ten). CLI11 reads 010 as octal (8) and 0x10 as hex
 /// without a word, so every integer flag goes through this first.
@@ -86,10 +97,12 @@ int main(int argc, char** argv) {
   renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)")->transform(kDecimal);
   renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)")->transform(kDecimal);
   renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");
-  auto* skip = renderCmd->add_flag("--skip-existing", render.skipExisting, "A frame already on disk is done: do not render it");
+  auto* skip = renderCmd->add_flag("--skip-existing{ok}", render.skipExisting,
+                                   "A frame on disk that checks ok (this scene's, whole) is done; =any: any file there is");
   renderCmd->add_flag("--no-overwrite", render.noOverwrite, "A frame already on disk is an error (exit 1); it is left untouched")
       ->excludes(skip);
   renderCmd->add_option("--progress", render.progress, "auto, bar, plain, json, openjd or none");
+  renderCmd->add_option("--progress-file", render.progressFile, "Append the progress stream to this file instead of stdout");
   renderCmd->add_option("--chunk-size", render.chunkSize, "Frames per farm task (with --task-index)")->transform(kDecimal);
   renderCmd->add_option("--task-index", render.taskIndex, "This task's index, e.g. $SLURM_ARRAY_TASK_ID (with --chunk-size)")->transform(kDecimal);
   renderCmd->add_option("--index-base", render.indexBase, "Index of the first task (default 1)")->transform(kDecimal);
@@ -105,6 +118,24 @@ int main(int argc, char** argv) {
                         "After the frames: a contact sheet (.png), GIF (.gif) or movie (.mp4) of them at the scene's fps");
   renderCmd->add_option("--max-triangles", render.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
   framesOpt->excludes(singleOpt);
+
+  cli::CheckArgs check;
+  auto* checkCmd = app.add_subcommand("check", "Is every frame on disk, whole and this scene's? ok, missing, stale or damaged; exit 0 when all are ok");
+  checkCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  checkCmd->add_option("scene", check.render.scene, "Scene file (YAML)")->required();
+  checkCmd->add_option("--frames,-f", check.render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
+  checkCmd->add_option("-o,--output", check.render.output, "Output pattern, as render's");
+  checkCmd->add_option("--format", check.render.formats, "exr, png or exr,png (default: the output's extension)");
+  checkCmd->add_option("--samples", check.render.samples, "Samples per pixel the frames were rendered with (overrides the scene)")->transform(kDecimal);
+  checkCmd->add_option("--resolution", check.render.resolution, "WIDTHxHEIGHT the frames were rendered at (overrides the scene)");
+  checkCmd->add_option("--path-map", check.render.pathMap, "OpenJD pathmapping-1.0 rules, as render's");
+  checkCmd->add_option("--chunk-size", check.render.chunkSize, "Frames per farm task: reports name each frame's task")->transform(kDecimal);
+  checkCmd->add_option("--task-index", check.render.taskIndex, "Check only this task's chunk (with --chunk-size)")->transform(kDecimal);
+  checkCmd->add_option("--index-base", check.render.indexBase, "Index of the first task (default 1)")->transform(kDecimal);
+  checkCmd->add_option("--max-triangles", check.render.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
+  checkCmd->add_option("--stats-dir", check.statsDir, "A folder of the tasks' --stats files: each frame's seconds, task, attempt, error");
+  checkCmd->add_option("--task-states", check.taskStates, "A file of 'TASK STATE [EXIT]' lines from the scheduler (sacct)");
+  checkCmd->add_flag("--json", check.json, "One JSON document: {\"frames\": [{\"frame\", \"status\", \"reason\", ...}], ...}");
 
   cli::DiffArgs diff;
   auto* diffCmd = app.add_subcommand("diff", "Compare two images (or sequences) the way idiff does; exit 0 pass, 1 warn, 2 fail, 3 mismatch, 4 unreadable");
@@ -165,7 +196,7 @@ int main(int argc, char** argv) {
     // One line, the last: it says why (the farm's contract), and where help is.
     const char* sub = diffCmd->parsed() ? "diff" : renderCmd->parsed() ? "render" : validate->parsed() ? "validate"
                       : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview"
-                      : exportCmd->parsed() ? "export-mesh" : nullptr;
+                      : exportCmd->parsed() ? "export-mesh" : checkCmd->parsed() ? "check" : nullptr;
     cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
     if (diffCmd->parsed()) {
@@ -174,13 +205,14 @@ int main(int argc, char** argv) {
       if (json) cli::printDiffUsageJson(e.what());
       return static_cast<int>(DiffVerdict::Unreadable);
     }
-    if (renderCmd->parsed()) cli::reportFailedStart(progressAsked(argc, argv), e.what(), kExitUsage);
+    if (renderCmd->parsed()) cli::reportFailedStart(progressAsked(argc, argv), e.what(), kExitUsage, progressFileAsked(argc, argv));
     return kExitUsage;
   }
 
   try {
     if (*validate) return cli::runValidate(validateScene, validatePathMap, validateMaxTriangles);
     if (*renderCmd) return cli::runRender(render);
+    if (*checkCmd) return cli::runCheck(check);
     if (*diffCmd) return cli::runDiff(diff);
     if (*transformsCmd) return cli::runTransforms(transforms);
     if (*previewCmd) return cli::runPreview(preview);

@@ -3,6 +3,7 @@
 // otherwise ("Progress: 40%", Deadline-style), OpenJD's "openjd_progress:", or one
 // JSON object per event. Every line is flushed as it is written.
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +17,8 @@ enum class ProgressMode { Auto, Bar, Plain, Json, OpenJd, None };
 
 class Progress {
  public:
-  Progress(ProgressMode mode, int totalFrames);
+  /// Progress goes to `out` (stdout, or the --progress-file); stderrLine to stderr.
+  Progress(ProgressMode mode, int totalFrames, std::FILE* out = stdout);
   void start(const std::string& scene, int threads, double buildSeconds);
   void frameDone(const FrameRecord& r);  ///< a rendered frame, its files in place
   void frameSkipped(int frame, const std::vector<std::string>& paths);
@@ -29,8 +31,10 @@ class Progress {
   /// `failedAfterFrames`: the run failed after its frames (--preview): OpenJD hears it too.
   void end(int exitCode, int rendered, int skipped, int failed, const std::string& why = "", bool failedAfterFrames = false);
   /// --dry-run: what would happen to one output file (state: render, overwrite,
-  /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events.
-  void planned(int frame, const std::string& path, const std::string& state);
+  /// skip (exists), error (exists)); `frame N PATH STATE` lines, or JSON events. An
+  /// overwrite under --skip-existing says what it replaces: `(stale: why)`, or JSON's
+  /// "replaces".
+  void planned(int frame, const std::string& path, const std::string& state, const std::string& replaces = "");
   /// --dry-run's last line in JSON: the exit code the real run would have, and how many
   /// frames it would render, skip and fail ("rendered" as in the real run's end).
   void plannedEnd(int exitCode, int render, int skip, int failed);
@@ -43,6 +47,7 @@ class Progress {
   int done_ = 0;
   bool barOnLine_ = false;  // a bar without its newline is on the terminal's last line
   std::chrono::steady_clock::time_point start_;
+  std::FILE* out_;
 };
 
 }  // namespace spindle::cli

@@ -5,7 +5,9 @@
 #include <csignal>
 #include <functional>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "cli/commands.h"
@@ -62,6 +64,13 @@ int resolveThreads(int requested) {
     const int n = std::atoi(slurm);
     if (n > 0) return std::min(n, availableCpus());
   }
+  // A Slurm task given no --cpus-per-task has the CPUs its job holds on this node, which
+  // a cluster without task affinity does not show in the affinity mask.
+  if (std::getenv("SLURM_JOB_ID"))
+    if (const char* node = std::getenv("SLURM_CPUS_ON_NODE")) {
+      const int n = std::atoi(node);
+      if (n > 0) return std::min(n, availableCpus());
+    }
   return availableCpus();
 }
 
@@ -96,7 +105,7 @@ class ConsoleObserver : public SequenceObserver {
           for (const std::string& p : r.paths) where += (where.empty() ? "" : ", ") + p;
           char line[96];
           std::snprintf(line, sizeof line, "frame %d: %.3f s, %.2f Mrays/s, ", r.frame, seconds, rps / 1e6);
-          progress_.stderrLine(line + where);
+          progress_.stderrLine(line + where + (r.replaced.empty() ? "" : " (rendered again: it was " + r.replaced + ")"));
         }
         progress_.frameDone(r);
         break;
@@ -145,16 +154,19 @@ int renderWithArgs(const RenderArgs& a);
 
 }  // namespace
 
-void reportFailedStart(const std::string& progress, const std::string& message, int exitCode) {
+void reportFailedStart(const std::string& progress, const std::string& message, int exitCode, const std::string& progressFile) {
+  std::FILE* out = progressFile.empty() ? stdout : std::fopen(progressFile.c_str(), "ae");
+  if (!out) return;  // the file is what failed: main's ERROR: line says so
   if (progress == "json") {
     const std::string why = json::string(message);
-    std::printf("{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
-                "\"rendered\": 0, \"skipped\": 0, \"failed\": 0, \"message\": %s}\n",
-                why.c_str(), exitCode, why.c_str());
+    std::fprintf(out, "{\"event\": \"error\", \"frame\": null, \"message\": %s}\n{\"event\": \"end\", \"exit_code\": %d, "
+                 "\"rendered\": 0, \"skipped\": 0, \"failed\": 0, \"message\": %s}\n",
+                 why.c_str(), exitCode, why.c_str());
   } else if (progress == "openjd") {
-    std::printf("openjd_fail: %s\n", message.c_str());
+    std::fprintf(out, "openjd_fail: %s\n", message.c_str());
   }
-  std::fflush(stdout);
+  std::fflush(out);
+  if (out != stdout) std::fclose(out);
 }
 
 int runRender(const RenderArgs& a) {
@@ -163,18 +175,21 @@ int runRender(const RenderArgs& a) {
   } catch (const std::exception& e) {
     // Farm managers that read --progress json or openjd see why the run never started, on
     // stdout too (stderr gets the ERROR: line from main).
-    reportFailedStart(a.progress, e.what(), exitCodeFor(e));
+    reportFailedStart(a.progress, e.what(), exitCodeFor(e), a.progressFile);
     throw;
   }
 }
 
 namespace {
 
-int renderWithArgs(const RenderArgs& args) {
-  installSignalHandlers();
+}  // namespace
+
+PreparedRun prepareRun(const RenderArgs& args) {
+  PreparedRun run;
   RenderArgs a = args;  // the output pattern goes through the path mapping too
-  SceneDesc scene = loadMappedScene(a.scene, a.pathMap, &a.output, LoadLimits{a.maxTriangles});
-  std::vector<std::string> warnings;  // the command line's; then the scene's (runWarnings)
+  run.scene = loadMappedScene(a.scene, a.pathMap, &a.output, LoadLimits{a.maxTriangles});
+  SceneDesc& scene = run.scene;
+  std::vector<std::string>& warnings = run.warnings;  // the command line's; then the scene's (runWarnings)
   // Command-line overrides; each checked like the scene's own values.
   if (a.samples) {
     if (*a.samples < 1 || *a.samples > 65536) throw UsageError("--samples must be in [1, 65536] (got " + std::to_string(*a.samples) + ")");
@@ -184,18 +199,13 @@ int renderWithArgs(const RenderArgs& args) {
                          std::to_string(scene.render.minSamples) + "): every pixel takes " + std::to_string(*a.samples));
   }
   if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
-  if (a.skipExisting && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
-  RenderOptions options;
-  options.tileSize = a.tileSize;
-  if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
-  options.shadingIsa = a.shadingIsa;
-  checkRenderOptions(options);
-  const ProgressMode progressMode = parseProgress(a.progress);
-  const std::vector<int> frames = resolveFrames(a, scene);
-  const int threads = resolveThreads(a.threads);
+  if (!a.skipExisting.empty() && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
+  if (!a.skipExisting.empty() && a.skipExisting != "ok" && a.skipExisting != "any")
+    throw UsageError("--skip-existing=" + a.skipExisting + ": expected --skip-existing (frames that check ok) or --skip-existing=any");
+  run.frames = resolveFrames(a, scene);
 
-  SequenceRequest request;
-  request.frames = frames;
+  SequenceRequest& request = run.request;
+  request.frames = run.frames;
   if (a.chunkSize || a.taskIndex) {
     if (!a.chunkSize || !a.taskIndex)
       throw UsageError(std::string("--chunk-size and --task-index go together: ") + (a.chunkSize ? "--task-index" : "--chunk-size") +
@@ -207,20 +217,54 @@ int renderWithArgs(const RenderArgs& args) {
   request.pattern = a.output.empty() ? scene.output : a.output;
   if (a.output.empty()) request.patternLoc = scene.outputLoc;
   request.formatList = a.formats;
-  request.existing = a.skipExisting ? ExistingFiles::Skip : a.noOverwrite ? ExistingFiles::Refuse : ExistingFiles::Overwrite;
+  request.existing = a.skipExisting == "any" ? ExistingFiles::SkipAny
+                     : !a.skipExisting.empty() ? ExistingFiles::Skip
+                     : a.noOverwrite           ? ExistingFiles::Refuse
+                                               : ExistingFiles::Overwrite;
   request.statsFile = a.statsFile;
   request.sceneName = a.scene;
-  const SequencePlan plan = planSequence(request);
+  run.plan = planSequence(request);
   // What each frame would fail on in the renderer, refused before any frame renders (a
   // dry run too): exit 2, as validate, rather than exit 1 after every frame has failed.
   std::vector<int> planned;
-  for (const PlannedFrame& f : plan.frames) planned.push_back(f.frame);
+  for (const PlannedFrame& f : run.plan.frames) planned.push_back(f.frame);
   checkFrames(scene, planned);
-  const std::vector<std::string> sceneWarnings = runWarnings(scene, plan.formats, frames);
+  const std::vector<std::string> sceneWarnings = runWarnings(scene, run.plan.formats, run.frames);
   warnings.insert(warnings.begin(), sceneWarnings.begin(), sceneWarnings.end());
+  return run;
+}
+
+namespace {
+
+/// The progress stream: stdout, or --progress-file opened for appending (a requeued
+/// task's attempts follow each other in one file).
+std::FILE* openProgress(const std::string& file) {
+  if (file.empty()) return stdout;
+  std::FILE* out = std::fopen(file.c_str(), "ae");
+  if (!out) throw UsageError("--progress-file: cannot open '" + file + "' for appending: " + std::strerror(errno));
+  return out;
+}
+
+int renderWithArgs(const RenderArgs& args) {
+  installSignalHandlers();
+  const RenderArgs& a = args;
+  PreparedRun run = prepareRun(a);
+  RenderOptions options;
+  options.tileSize = a.tileSize;
+  if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
+  options.shadingIsa = a.shadingIsa;
+  checkRenderOptions(options);
+  const ProgressMode progressMode = parseProgress(a.progress);
+  const int threads = resolveThreads(a.threads);
+  const SceneDesc& scene = run.scene;
+  const SequenceRequest& request = run.request;
+  const SequencePlan& plan = run.plan;
+  std::vector<int> planned;
+  for (const PlannedFrame& f : plan.frames) planned.push_back(f.frame);
   // Warnings go with the progress: `--progress none` is errors only.
-  if (parseProgress(a.progress) != ProgressMode::None)
-    for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (progressMode != ProgressMode::None)
+    for (const std::string& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::FILE* progressOut = openProgress(a.progressFile);
   // --preview: what can be checked now is checked now (the output's type, ffmpeg), not
   // after an hour of frames.
   PreviewOptions preview;
@@ -239,11 +283,11 @@ int renderWithArgs(const RenderArgs& args) {
 
   if (a.dryRun) {
     // What the run would do, and the exit code it would end with.
-    Progress progress(progressMode, static_cast<int>(plan.frames.size()));
-    const DryRun run = dryRun(plan);
-    for (const DryRunFile& f : run.files) progress.planned(f.frame, f.path, fileActionName(f.action));
-    progress.plannedEnd(run.exitCode, run.render, run.skip, run.refuse);
-    return run.exitCode;
+    Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
+    const DryRun dry = dryRun(plan, scene);
+    for (const DryRunFile& f : dry.files) progress.planned(f.frame, f.path, fileActionName(f.action), f.replaces);
+    progress.plannedEnd(dry.exitCode, dry.render, dry.skip, dry.refuse);
+    return dry.exitCode;
   }
 
   options.threads = threads;
@@ -251,7 +295,7 @@ int renderWithArgs(const RenderArgs& args) {
   // Embree scenes and the writer go in huge pages (support/process_heap.h).
   constexpr size_t kShortTask = 8;
   if (plan.frames.size() <= kShortTask) adviseHeapForHugePages();
-  Progress progress(progressMode, static_cast<int>(plan.frames.size()));
+  Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
   Renderer renderer(scene, options);
   ConsoleObserver console(progress, progressMode, a.scene);
   StopRequests requests;

@@ -27,4 +27,7 @@ class ZlibCompressor {
   libdeflate_compressor* compressor_;
 };
 
+/// CRC-32 as zlib and PNG compute it (libdeflate's), continuing from `crc` (0 to start).
+std::uint32_t crc32Of(std::uint32_t crc, const std::uint8_t* data, size_t size);
+
 }  // namespace spindle

@@ -8,10 +8,12 @@
 #include "image/exr_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <bit>
+#include <charconv>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -362,6 +364,79 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   const int fd = job.fd;
   job.fd = -1;
   if (::close(fd) != 0) throw IoError(std::strerror(errno), errno);
+}
+
+FrameFileHeader inspectExr(const std::string& path) {
+  FrameFileHeader out;
+  struct stat st = {};
+  if (::stat(path.c_str(), &st) != 0) {
+    out.damage = std::string("cannot read it: ") + std::strerror(errno);
+    return out;
+  }
+  const auto fileSize = static_cast<std::uint64_t>(st.st_size);
+  if (fileSize == 0) {
+    out.damage = "empty (0 bytes)";
+    return out;
+  }
+  lastExrError.clear();
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = &recordError;
+  init.flags |= EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE | EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
+  ContextGuard guard;
+  const exr_result_t opened = exr_start_read(&guard.ctx, path.c_str(), &init);
+  auto why = [](exr_result_t rv) { return lastExrError.empty() ? std::string(exr_get_default_error_message(rv)) : lastExrError; };
+  if (opened != EXR_ERR_SUCCESS) {
+    out.damage = (opened == EXR_ERR_FILE_BAD_HEADER ? "not an EXR file, or its header is cut off: "
+                                                    : "its header does not read: ") + why(opened) + " (" + std::to_string(fileSize) + " bytes)";
+    return out;
+  }
+  exr_context_t ctx = guard.ctx;
+  exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
+  exr_attr_box2i_t window = {};
+  int32_t chunks = 0, linesPerChunk = 0, count = 0;
+  if (exr_get_storage(ctx, 0, &storage) != EXR_ERR_SUCCESS || storage != EXR_STORAGE_SCANLINE) {
+    out.damage = "not a scanline EXR, as Spindle writes";
+    return out;
+  }
+  if (exr_get_data_window(ctx, 0, &window) != EXR_ERR_SUCCESS || exr_get_chunk_count(ctx, 0, &chunks) != EXR_ERR_SUCCESS ||
+      exr_get_scanlines_per_chunk(ctx, 0, &linesPerChunk) != EXR_ERR_SUCCESS || linesPerChunk < 1) {
+    out.damage = "its header has no data window or chunk layout";
+    return out;
+  }
+  out.width = window.max.x - window.min.x + 1;
+  out.height = window.max.y - window.min.y + 1;
+  // Every chunk: its entry in the table, its leader, its data inside the file. A file cut
+  // anywhere after the header fails one of these.
+  for (int32_t c = 0; c < chunks; ++c) {
+    exr_chunk_info_t info = {};
+    lastExrError.clear();
+    const exr_result_t rv = exr_read_scanline_chunk_info(ctx, 0, window.min.y + c * linesPerChunk, &info);
+    if (rv != EXR_ERR_SUCCESS) {
+      out.damage = "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " is cut off or damaged: " + why(rv);
+      return out;
+    }
+    if (info.data_offset + info.packed_size > fileSize) {
+      out.damage = "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " ends at byte " +
+                   std::to_string(info.data_offset + info.packed_size) + " of a " + std::to_string(fileSize) + "-byte file (cut off)";
+      return out;
+    }
+  }
+  if (exr_get_attribute_count(ctx, 0, &count) != EXR_ERR_SUCCESS) count = 0;
+  for (int32_t i = 0; i < count; ++i) {
+    const exr_attribute_t* a = nullptr;
+    if (exr_get_attribute_by_index(ctx, 0, EXR_ATTR_LIST_FILE_ORDER, i, &a) != EXR_ERR_SUCCESS || !a) continue;
+    // The text forms frame_attributes.cpp gives: decimal ints, shortest floats.
+    char buf[32];
+    switch (a->type) {
+      case EXR_ATTR_INT: out.attributes[a->name] = std::to_string(a->i); break;
+      case EXR_ATTR_FLOAT: out.attributes[a->name].assign(buf, std::to_chars(buf, buf + sizeof buf, a->f).ptr); break;
+      case EXR_ATTR_STRING:
+        if (a->string && a->string->str) out.attributes[a->name].assign(a->string->str, static_cast<size_t>(a->string->length));
+        break;
+      default: break;
+    }
+  }
+  return out;
 }
 
 }  // namespace spindle

@@ -19,4 +19,9 @@ namespace spindle {
 void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
               int threads = 1, RowProgress* rows = nullptr);
 
+/// inspectFrameFile for EXR: the header through OpenEXR (chunk reconstruction off, so a
+/// damaged table is told rather than repaired), then every chunk's leader read and its
+/// data checked to lie inside the file. No pixel is decoded.
+FrameFileHeader inspectExr(const std::string& path);
+
 }  // namespace spindle

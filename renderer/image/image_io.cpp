@@ -8,6 +8,7 @@
 
 #include "image/exr_dwa_module.h"
 #include "image/exr_file.h"
+#include "image/frame_attributes.h"
 #include "image/image_module.h"
 #include "image/png_file.h"
 #include "image/srgb_curve.h"
@@ -41,6 +42,17 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
 
 void prepareWriter(ImageFormat format, const RenderSettings& settings) {
   if (format == ImageFormat::Exr && (settings.exrCompression == "dwaa" || settings.exrCompression == "dwab")) exr_dwa_module::get();
+}
+
+std::map<std::string, std::string> frameIdentity(const FrameMetadata& meta) {
+  std::map<std::string, std::string> identity;
+  for (const FrameAttribute& a : frameAttributes(meta))
+    if (a.name.rfind("spindle:", 0) == 0 && a.name != "spindle:version") identity[a.name] = a.text;
+  return identity;
+}
+
+FrameFileHeader inspectFrameFile(const std::string& path, ImageFormat format) {
+  return format == ImageFormat::Png ? inspectPng(path) : inspectExr(path);
 }
 
 ImageData readImage(const std::string& path) {

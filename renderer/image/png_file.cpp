@@ -14,6 +14,7 @@
 #include <cstring>
 #include <vector>
 
+#include "image/deflate.h"
 #include "image/frame_attributes.h"
 #include "image/srgb8.h"
 #include "spindle/error.h"
@@ -151,6 +152,82 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   if (job.abandoned) throw FrameAbandoned{};
   if (ioErrno != 0) throw IoError(std::strerror(ioErrno), ioErrno);
   if (!encoded) throw RenderError(std::string("cannot encode PNG: ") + job.error);
+}
+
+FrameFileHeader inspectPng(const std::string& path) {
+  FrameFileHeader out;
+  std::FILE* file = std::fopen(path.c_str(), "rbe");
+  if (!file) {
+    out.damage = std::string("cannot read it: ") + std::strerror(errno);
+    return out;
+  }
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{file};
+  std::fseek(file, 0, SEEK_END);
+  const long size = std::ftell(file);
+  std::fseek(file, 0, SEEK_SET);
+  const std::string bytes = " (" + std::to_string(size) + " bytes)";
+  if (size == 0) {
+    out.damage = "empty (0 bytes)";
+    return out;
+  }
+  unsigned char signature[8];
+  if (std::fread(signature, 1, 8, file) != 8 || png_sig_cmp(signature, 0, 8) != 0) {
+    out.damage = "not a PNG file" + bytes;
+    return out;
+  }
+  auto be32 = [](const unsigned char* p) {
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+  };
+  long at = 8;
+  bool header = false;
+  std::vector<unsigned char> data;
+  for (int index = 1;; ++index) {
+    unsigned char lead[8];
+    if (std::fread(lead, 1, 8, file) != 8) {
+      out.damage = "cut off after " + std::to_string(at) + " bytes: no IEND chunk" + bytes;
+      return out;
+    }
+    const std::uint32_t length = be32(lead);
+    const std::string type(reinterpret_cast<const char*>(lead + 4), 4);
+    if (length > 0x7fffffffu || at + 12 + static_cast<long>(length) > size) {
+      out.damage = "chunk " + std::to_string(index) + " (" + type + ") runs past the end of the file: cut off" + bytes;
+      return out;
+    }
+    if (!header && type != "IHDR") {
+      out.damage = "its first chunk is not IHDR" + bytes;
+      return out;
+    }
+    // The data and CRC of every chunk but the image data (which may be most of the file).
+    if (type == "IDAT") {
+      std::fseek(file, static_cast<long>(length) + 4, SEEK_CUR);
+    } else {
+      data.resize(length + 4);
+      if (std::fread(data.data(), 1, data.size(), file) != data.size()) {
+        out.damage = "cut off in chunk " + std::to_string(index) + " (" + type + ")" + bytes;
+        return out;
+      }
+      const std::uint32_t crc = crc32Of(crc32Of(0, lead + 4, 4), data.data(), length);
+      if (crc != be32(data.data() + length)) {
+        out.damage = "chunk " + std::to_string(index) + " (" + type + ") fails its CRC" + bytes;
+        return out;
+      }
+      if (type == "IHDR" && length >= 8) {
+        out.width = static_cast<int>(be32(data.data()));
+        out.height = static_cast<int>(be32(data.data() + 4));
+        header = true;
+      } else if (type == "tEXt") {
+        const auto nul = std::find(data.begin(), data.begin() + length, 0);
+        if (nul != data.begin() + length)
+          out.attributes[std::string(data.begin(), nul)] = std::string(nul + 1, data.begin() + length);
+      } else if (type == "IEND") {
+        return out;
+      }
+    }
+    at += 12 + static_cast<long>(length);
+  }
 }
 
 }  // namespace spindle

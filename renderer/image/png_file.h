@@ -16,4 +16,9 @@ namespace spindle {
 void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
               RowProgress* rows = nullptr);
 
+/// inspectFrameFile for PNG: the signature, then chunk after chunk by their lengths (each
+/// inside the file, the critical ones' CRCs checked except IDAT's, which would mean
+/// reading every pixel) to IEND; IHDR gives the size, tEXt chunks the attributes.
+FrameFileHeader inspectPng(const std::string& path);
+
 }  // namespace spindle

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "spindle/scene/frame_spec.h"
+#include "spindle/sequence/frame_check.h"
 #include "spindle/support/atomic_file.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
@@ -40,6 +41,7 @@ SequencePlan planSequence(const SequenceRequest& request) {
   SequencePlan plan;
   plan.existing = request.existing;
   plan.sceneName = request.sceneName;
+  if (request.chunk) plan.taskIndex = request.chunk->index;
   // --format's own mistakes are the command line's: named by the flag, not the scene.
   if (!request.formatList.empty()) parseFormatList(request.formatList);
   try {
@@ -80,7 +82,7 @@ void checkFolders(const SequencePlan& plan, bool create) {
   }
 }
 
-DryRun dryRun(const SequencePlan& plan) {
+DryRun dryRun(const SequencePlan& plan, const SceneDesc& scene) {
   DryRun run;
   for (const PlannedFrame& f : plan.frames) {
     bool all = true, any = false;
@@ -90,13 +92,19 @@ DryRun dryRun(const SequencePlan& plan) {
       all = all && exists.back();
       any = any || exists.back();
     }
-    const bool skip = plan.existing == ExistingFiles::Skip && all;
+    FrameVerdict verdict{FrameState::Missing};
+    if (plan.existing == ExistingFiles::Skip && any) verdict = verifyFrame(scene, f.frame, f.paths, plan.formats);
+    const bool skip = (plan.existing == ExistingFiles::SkipAny && all) || verdict.state == FrameState::Ok;
     const bool refuse = plan.existing == ExistingFiles::Refuse && any;
     (skip ? run.skip : refuse ? run.refuse : run.render)++;
     // A refused frame renders nothing: every one of its files is refused with it.
-    for (size_t k = 0; k < f.paths.size(); ++k)
-      run.files.push_back({f.frame, f.paths[k],
-                           refuse ? FileAction::Refuse : !exists[k] ? FileAction::Render : skip ? FileAction::Skip : FileAction::Overwrite});
+    for (size_t k = 0; k < f.paths.size(); ++k) {
+      DryRunFile file{f.frame, f.paths[k],
+                      refuse ? FileAction::Refuse : !exists[k] ? FileAction::Render : skip ? FileAction::Skip : FileAction::Overwrite, ""};
+      if (file.action == FileAction::Overwrite && verdict.path == f.paths[k])
+        file.replaces = std::string(frameStateName(verdict.state)) + ": " + verdict.why;
+      run.files.push_back(std::move(file));
+    }
   }
   run.exitCode = run.refuse > 0 ? kExitFrameFailed : kExitOk;
   return run;

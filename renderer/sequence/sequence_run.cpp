@@ -11,6 +11,7 @@
 #include "sequence/frame_metadata.h"
 #include "sequence/frame_order.h"
 #include "sequence/stats_file.h"
+#include "spindle/sequence/frame_check.h"
 #include "spindle/support/atomic_file.h"
 #include "spindle/sequence/sequence.h"
 #include "spindle/support/process_limits.h"
@@ -122,7 +123,18 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       allExist = allExist && e;
       if (e && existing.empty()) existing = p;
     }
-    if (plan.existing == ExistingFiles::Skip && allExist) {
+    // --skip-existing: a frame is done when its files are this frame, whole; one that is
+    // stale or damaged is rendered again (atomically, as any frame), and says so.
+    std::string replaced;
+    if (plan.existing == ExistingFiles::Skip && !existing.empty()) {
+      const FrameVerdict verdict = verifyFrame(scene, planned.frame, planned.paths, plan.formats);
+      if (verdict.state == FrameState::Ok) {
+        order.post(i, FrameRecord{FrameRecord::Status::Skipped, planned.frame, planned.paths});
+        continue;
+      }
+      if (verdict.state != FrameState::Missing) replaced = std::string(frameStateName(verdict.state)) + ": " + verdict.reason();
+    }
+    if (plan.existing == ExistingFiles::SkipAny && allExist) {
       order.post(i, FrameRecord{FrameRecord::Status::Skipped, planned.frame, planned.paths});
       continue;
     }
@@ -149,8 +161,9 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       const int encodeThreads = renderer.threads();
       std::shared_future<FrameStats> statsKnown = stats->get_future().share();
       const std::vector<ImageFormat>& formats = plan.formats;
-      auto write = [fb, rows, statsKnown, meta, planned, &formats, settings, encodeThreads, &order, &writer, i] {
+      auto write = [fb, rows, statsKnown, meta, planned, &formats, settings, encodeThreads, &order, &writer, i, replaced] {
         FrameRecord r = failedFrame(planned, "", FailureKind::Permanent);
+        r.replaced = replaced;
         try {
           for (size_t k = 0; k < formats.size(); ++k)
             writeAtomically(planned.paths[k], [&](const std::string& tmp) {
@@ -230,7 +243,8 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       if (result.exitCode == kExitOk || result.exitCode == kExitRetry) result.exitCode = code;
     };
     try {
-      writeStatsFile(plan.statsPath, {plan.sceneName, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), result.exitCode},
+      writeStatsFile(plan.statsPath,
+                     {plan.sceneName, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), result.exitCode, plan.taskIndex},
                      result.records);
     } catch (const IoError& e) {
       observer.statsFailed(e.what());

@@ -68,6 +68,28 @@ struct ImageData {
   }
 };
 
+/// A frame file's header, read without decoding its pixels (`spindle check`, and
+/// --skip-existing): whether the file is whole and what it says it is.
+struct FrameFileHeader {
+  /// Empty: whole. Else why not, in a few words: not an EXR (a PNG), a header that does
+  /// not read, the chunk table or a chunk cut off (EXR), no IEND (PNG).
+  std::string damage;
+  int width = 0, height = 0;
+  /// The frame attributes found (image/frame_attributes.h), their values as text in the
+  /// form the writer gives them.
+  std::map<std::string, std::string> attributes;
+};
+
+/// The header attributes that make a file this frame (frame, time, samples, seed, scene
+/// hash: every `spindle:` attribute but the version), as inspectFrameFile gives them
+/// back. A file whose attributes differ was rendered from another scene or settings.
+std::map<std::string, std::string> frameIdentity(const FrameMetadata& meta);
+
+/// Inspects `path` as a `format` file: EXR through OpenEXR's header and chunk table,
+/// checking that every chunk is present; PNG by walking its chunks to IEND. Never throws
+/// for a bad file: `damage` says what is wrong (a file that cannot be opened too).
+FrameFileHeader inspectFrameFile(const std::string& path, ImageFormat format);
+
 /// Reads any image OpenImageIO can; throws InputError when it cannot.
 ImageData readImage(const std::string& path);
 

@@ -21,7 +21,8 @@ namespace spindle {
 /// What to do with a frame whose files exist.
 enum class ExistingFiles {
   Overwrite,  ///< render it again and replace them whole (the default)
-  Skip,       ///< --skip-existing: a frame whose every file exists is done
+  Skip,       ///< --skip-existing: a frame whose files are this frame, whole (frame_check.h), is done
+  SkipAny,    ///< --skip-existing=any: a frame whose every file exists is done, whatever they hold
   Refuse,     ///< --no-overwrite: a frame with any file there fails, the files untouched
 };
 
@@ -61,6 +62,7 @@ struct SequencePlan {
   ExistingFiles existing = ExistingFiles::Overwrite;
   std::string statsPath;             ///< absolute; empty: none
   std::string sceneName;
+  std::optional<int> taskIndex;      ///< the chunk's task index (--task-index), for the stats file
 };
 
 /// Plans `request`: every frame's paths, decided before anything renders. Touches
@@ -79,13 +81,15 @@ struct DryRunFile {
   int frame;
   std::string path;
   FileAction action;
+  std::string replaces;  ///< Overwrite under --skip-existing: "stale: why" or "damaged: why"
 };
 struct DryRun {
   std::vector<DryRunFile> files;
   int render = 0, skip = 0, refuse = 0;  ///< frames
   int exitCode = kExitOk;                ///< what the run would end with (1: a refusal)
 };
-DryRun dryRun(const SequencePlan& plan);
+/// `scene` (with the run's overrides) judges the files on disk under --skip-existing.
+DryRun dryRun(const SequencePlan& plan, const SceneDesc& scene);
 
 /// How one frame ended, as told to the observer and kept in the stats.
 struct FrameRecord {
@@ -94,6 +98,9 @@ struct FrameRecord {
   std::vector<std::string> paths;  ///< absolute
   FrameStats stats;                ///< Rendered
   std::string error;               ///< Failed: why
+  /// Rendered under --skip-existing over files that were not this frame: "stale: why" or
+  /// "damaged: why" (frame_check.h); empty otherwise.
+  std::string replaced;
   FailureKind failure = FailureKind::Permanent;
   double raysPerSecond() const;
 };

@@ -1,0 +1,206 @@
+// `spindle check`: is every frame of a run on disk, whole, and this scene's? The plan
+// render would make (the same options), each frame judged by verifyFrame (frame_check.h),
+// and with a job's --stats files and the scheduler's task states, a job report: every
+// frame's status, seconds, task, attempt and reason, and the CPU-hours the rest will take.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "sequence/stats_file.h"
+#include "spindle/scene/frame_spec.h"
+#include "spindle/sequence/frame_check.h"
+#include "support/json.h"
+
+namespace spindle::cli {
+
+namespace {
+
+/// What the scheduler said of one task (`--task-states`: "TASK STATE [EXIT]").
+struct TaskState {
+  std::string state, exit;
+};
+
+std::map<int, TaskState> readTaskStates(const std::string& path) {
+  std::map<int, TaskState> out;
+  if (path.empty()) return out;
+  std::ifstream in(path);
+  if (!in) throw InputError("--task-states: cannot read '" + path + "'");
+  int lineNumber = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
+    std::istringstream words(line);
+    std::string task;
+    TaskState s;
+    if (!(words >> task) || task[0] == '#') continue;
+    words >> s.state >> s.exit;
+    char* end = nullptr;
+    const long index = std::strtol(task.c_str(), &end, 10);
+    if (*end != 0 || s.state.empty())
+      throw UsageError("--task-states " + path + ":" + std::to_string(lineNumber) + ": expected 'TASK STATE [EXIT]', got '" + line + "'");
+    out[static_cast<int>(index)] = s;
+  }
+  return out;
+}
+
+/// The scheduler's words for a task that did not end well, or empty.
+std::string taskEnding(const TaskState& s) {
+  if (s.state.empty() || s.state == "COMPLETED") return "";
+  std::string out = s.state;
+  const size_t colon = s.exit.find(':');
+  if (colon != std::string::npos) {
+    const std::string code = s.exit.substr(0, colon), signal = s.exit.substr(colon + 1);
+    if (signal != "0") out += " by signal " + signal;
+    else if (code != "0") out += " with exit " + code;
+  } else if (!s.exit.empty() && s.exit != "0") {
+    out += " with exit " + s.exit;
+  }
+  return out;
+}
+
+struct FrameReport {
+  int frame = 0;
+  FrameVerdict verdict;
+  std::vector<std::string> paths;
+  std::optional<int> task;  ///< the chunk it belongs to (with --chunk-size)
+  // From the last stats record that rendered it (else the last that failed it).
+  std::optional<int> attempt;
+  std::optional<double> seconds;
+  int threads = 0;
+  std::string job, host, taskError;
+  std::string reason;  ///< the verdict's, with what the task said or the scheduler saw
+};
+
+std::string optionalNumber(const std::optional<int>& v) { return v ? std::to_string(*v) : "null"; }
+
+}  // namespace
+
+int runCheck(const CheckArgs& args) {
+  RenderArgs a = args.render;
+  a.skipExisting.clear();
+  // --chunk-size alone numbers the tasks in the report; with --task-index it checks
+  // that task's chunk only, as render renders it.
+  const std::optional<int> chunkSize = a.chunkSize;
+  const int indexBase = a.indexBase.value_or(1);
+  if (a.chunkSize && !a.taskIndex) a.chunkSize.reset(), a.indexBase.reset();
+  const PreparedRun run = prepareRun(a);
+  for (const std::string& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const SequencePlan& plan = run.plan;
+
+  // Which task renders each frame: its place among the whole run's frames, cut as the
+  // tasks cut them (--chunk-size, --index-base).
+  std::map<int, int> taskOfFrame;
+  if (chunkSize && *chunkSize > 0)
+    for (size_t k = 0; k < run.frames.size(); ++k) taskOfFrame.emplace(run.frames[k], indexBase + static_cast<int>(k) / *chunkSize);
+  std::vector<std::string> unreadStats;
+  const std::vector<StatsFileContents> stats = args.statsDir.empty() ? std::vector<StatsFileContents>{}
+                                                                      : readStatsFolder(args.statsDir, unreadStats);
+  for (const std::string& u : unreadStats) std::fprintf(stderr, "warning: --stats-dir: left out %s\n", u.c_str());
+  const std::map<int, TaskState> states = readTaskStates(args.taskStates);
+
+  std::vector<FrameReport> reports;
+  std::map<FrameState, int> counts;
+  for (const PlannedFrame& f : plan.frames) {
+    FrameReport r;
+    r.frame = f.frame;
+    r.paths = f.paths;
+    r.verdict = verifyFrame(run.scene, f.frame, f.paths, plan.formats);
+    counts[r.verdict.state]++;
+    if (const auto t = taskOfFrame.find(f.frame); t != taskOfFrame.end()) r.task = t->second;
+    // The stats files in name order, attempts in order: the last rendering wins, else
+    // the last failure.
+    const StatsFileContents* rendered = nullptr;
+    const StatsFrame* renderedFrame = nullptr;
+    const StatsFileContents* failed = nullptr;
+    const StatsFrame* failedFrame = nullptr;
+    std::vector<std::pair<const StatsFileContents*, const StatsFrame*>> records;
+    for (const StatsFileContents& c : stats)
+      for (const StatsFrame& sf : c.frames)
+        if (sf.frame == f.frame) records.emplace_back(&c, &sf);
+    std::stable_sort(records.begin(), records.end(), [](const auto& x, const auto& y) { return x.first->attempt < y.first->attempt; });
+    for (const auto& [c, sf] : records) {
+      if (sf->status == "rendered") rendered = c, renderedFrame = sf;
+      else if (sf->status == "failed") failed = c, failedFrame = sf;
+    }
+    const StatsFileContents* source = rendered ? rendered : failed;
+    if (source) {
+      r.attempt = source->attempt;
+      r.job = source->job;
+      r.host = source->host;
+      r.threads = source->threads;
+      if (source->task && !r.task) r.task = source->task;
+    }
+    if (renderedFrame) r.seconds = renderedFrame->seconds;
+    r.reason = r.verdict.reason();
+    if (r.verdict.state != FrameState::Ok) {
+      if (failedFrame && (!rendered || failed->attempt >= rendered->attempt)) {
+        r.taskError = failedFrame->error;
+        r.reason += "; task " + optionalNumber(failed->task) + " attempt " + std::to_string(failed->attempt) + " said: " + failedFrame->error;
+      }
+      if (r.task)
+        if (const auto s = states.find(*r.task); s != states.end() && !taskEnding(s->second).empty())
+          r.reason += "; the scheduler: task " + std::to_string(*r.task) + " " + taskEnding(s->second);
+    }
+    reports.push_back(std::move(r));
+  }
+  const int total = static_cast<int>(reports.size()), ok = counts[FrameState::Ok];
+  const int exitCode = ok == total ? kExitOk : kExitFrameFailed;
+
+  // What the frames measured say the rest will take: CPU-seconds a frame (seconds times
+  // the task's threads), over the frames that rendered.
+  int measured = 0;
+  double cpuSeconds = 0, wallSeconds = 0;
+  for (const FrameReport& r : reports)
+    if (r.seconds && *r.seconds > 0) ++measured, cpuSeconds += *r.seconds * std::max(1, r.threads), wallSeconds += *r.seconds;
+  const double perFrame = measured ? cpuSeconds / measured : 0;
+  const double hoursAll = perFrame * total / 3600, hoursLeft = perFrame * (total - ok) / 3600;
+
+  if (args.json) {
+    std::string out = "{\"frames\": [";
+    for (size_t i = 0; i < reports.size(); ++i) {
+      const FrameReport& r = reports[i];
+      std::string paths;
+      for (const std::string& p : r.paths) paths += (paths.empty() ? "" : ", ") + json::string(p);
+      out += std::string(i ? "," : "") + "\n  {\"frame\": " + std::to_string(r.frame) + ", \"status\": " +
+             json::string(frameStateName(r.verdict.state)) + ", \"reason\": " + json::string(r.reason) + ", \"paths\": [" + paths +
+             "], \"seconds\": " + (r.seconds ? json::number(*r.seconds) : "null") + ", \"task\": " + optionalNumber(r.task) +
+             ", \"attempt\": " + optionalNumber(r.attempt) + ", \"job\": " + (r.job.empty() ? "null" : json::string(r.job)) +
+             ", \"host\": " + (r.host.empty() ? "null" : json::string(r.host)) + "}";
+    }
+    out += "\n], \"total\": " + std::to_string(total);
+    for (FrameState s : {FrameState::Ok, FrameState::Missing, FrameState::Stale, FrameState::Damaged})
+      out += ", \"" + std::string(frameStateName(s)) + "\": " + std::to_string(counts[s]);
+    std::string tasks;
+    for (const auto& [index, s] : states)
+      tasks += (tasks.empty() ? "" : ", ") + ("{\"task\": " + std::to_string(index) + ", \"state\": " + json::string(s.state) +
+                                              ", \"exit\": " + json::string(s.exit) + "}");
+    out += ", \"tasks\": [" + tasks + "]";
+    out += ", \"estimate\": {\"frames_measured\": " + std::to_string(measured) +
+           ", \"mean_seconds\": " + json::number(measured ? wallSeconds / measured : 0) +
+           ", \"cpu_seconds_per_frame\": " + json::number(perFrame) + ", \"cpu_hours\": " + json::number(hoursAll) +
+           ", \"cpu_hours_left\": " + json::number(hoursLeft) + "}";
+    out += ", \"exit_code\": " + std::to_string(exitCode) + "}\n";
+    std::fputs(out.c_str(), stdout);
+  } else {
+    std::printf("%-8s %-8s %8s %6s %8s  %s\n", "frame", "status", "seconds", "task", "attempt", "reason");
+    for (const FrameReport& r : reports) {
+      char seconds[32] = "-";
+      if (r.seconds) std::snprintf(seconds, sizeof seconds, "%.3f", *r.seconds);
+      std::printf("%-8d %-8s %8s %6s %8s  %s\n", r.frame, frameStateName(r.verdict.state), seconds,
+                  r.task ? std::to_string(*r.task).c_str() : "-", r.attempt ? std::to_string(*r.attempt).c_str() : "-", r.reason.c_str());
+    }
+    std::printf("%d frames: %d ok, %d missing, %d stale, %d damaged\n", total, ok, counts[FrameState::Missing], counts[FrameState::Stale],
+                counts[FrameState::Damaged]);
+    for (const auto& [index, s] : states)
+      if (!taskEnding(s).empty()) std::printf("task %d: %s\n", index, taskEnding(s).c_str());
+    if (measured)
+      std::printf("measured: %d frames rendered, %.3f s each on average (%.1f CPU-seconds): about %.3f CPU-hours for all %d, %.3f for the %d not ok\n",
+                  measured, wallSeconds / measured, perFrame, hoursAll, total, hoursLeft, total - ok);
+  }
+  std::fflush(stdout);
+  return exitCode;
+}
+
+}  // namespace spindle::cli
