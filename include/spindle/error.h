@@ -22,6 +22,10 @@ enum ExitCode : int {
   /// scheduler requeues), or a frame this machine has not the memory for.
   kExitRetry = 75,
   kExitRequeue = kExitRetry,
+  /// The task's resources are too small (EX_CONFIG): a frame needs more memory than this
+  /// process may have (ulimit -v, the cgroup's memory.max: Slurm's --mem). Another
+  /// attempt under the same limit fails the same way: give the task more, not a requeue.
+  kExitResourcesTooSmall = 78,
   kExitInterrupted = 130, ///< SIGINT
   kExitTerminated = 143,  ///< SIGTERM
 };
@@ -93,12 +97,15 @@ enum class FailureKind {
   Permanent,  ///< running it again will not help: exit 1
   BadInput,   ///< the output cannot be written here (permission, read-only): exit 2
   Retry,      ///< it may well work again, possibly elsewhere (memory, space, I/O, a lost mount): exit 75
+  TooSmall,   ///< it needs more memory than the task's limit allows: exit 78
 };
 
 /// The failure kind of a system error number.
 inline FailureKind failureKindOf(int errorNumber) {
   switch (errorNumber) {
-    case ENOMEM: case ENOSPC: case EDQUOT: case EIO: case ESTALE: case ENOTCONN: case ETIMEDOUT: case EAGAIN:
+    // ENOENT: a folder of the output vanished under the run (removed, a lost mount); a
+    // rerun makes it again.
+    case ENOMEM: case ENOSPC: case EDQUOT: case EIO: case ESTALE: case ENOTCONN: case ETIMEDOUT: case EAGAIN: case ENOENT:
       return FailureKind::Retry;
     case EACCES: case EPERM: case EROFS:
       return FailureKind::BadInput;
@@ -112,6 +119,13 @@ inline FailureKind failureKindOf(int errorNumber) {
 class ResourceError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A frame needs more memory than a limit on this process allows (ResourceError's case
+/// when a limit is in force and the need exceeds it). Exit code 78.
+class ResourcesTooSmall : public ResourceError {
+ public:
+  using ResourceError::ResourceError;
 };
 
 /// One of Spindle's modules (spindle-oiio.so, spindle-exr-dwa.so: loaded on demand) is
@@ -137,6 +151,7 @@ inline int exitCodeFor(const std::exception& e) {
   if (dynamic_cast<const SceneError*>(&e) || dynamic_cast<const UsageError*>(&e)) return kExitUsage;
   if (dynamic_cast<const InputError*>(&e)) return kExitMissingInput;
   if (dynamic_cast<const ModuleError*>(&e)) return kExitUnavailable;
+  if (dynamic_cast<const ResourcesTooSmall*>(&e)) return kExitResourcesTooSmall;
   if (dynamic_cast<const ResourceError*>(&e) || dynamic_cast<const std::bad_alloc*>(&e) || isThreadLimit(e)) return kExitRetry;
   return kExitFrameFailed;
 }

@@ -144,10 +144,10 @@ void Progress::planned(int frame, const std::string& path, const std::string& st
   std::fflush(out_);
 }
 
-void Progress::plannedEnd(int exitCode, int render, int skip, int failed) {
+void Progress::plannedEnd(int exitCode, int render, int skip, int failed, std::uint64_t memoryBytes) {
   if (mode_ == ProgressMode::Json)
-    std::fprintf(out_, "{\"event\": \"end\", \"dry_run\": true, \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d}\n",
-                exitCode, render, skip, failed);
+    std::fprintf(out_, "{\"event\": \"end\", \"dry_run\": true, \"exit_code\": %d, \"rendered\": %d, \"skipped\": %d, \"failed\": %d, \"memory_mib\": %llu}\n",
+                exitCode, render, skip, failed, static_cast<unsigned long long>((memoryBytes + (1 << 20) - 1) >> 20));
   std::fflush(out_);
 }
 

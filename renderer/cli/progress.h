@@ -3,6 +3,7 @@
 // otherwise ("Progress: 40%", Deadline-style), OpenJD's "openjd_progress:", or one
 // JSON object per event. Every line is flushed as it is written.
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -36,8 +37,9 @@ class Progress {
   /// "replaces".
   void planned(int frame, const std::string& path, const std::string& state, const std::string& replaces = "");
   /// --dry-run's last line in JSON: the exit code the real run would have, and how many
-  /// frames it would render, skip and fail ("rendered" as in the real run's end).
-  void plannedEnd(int exitCode, int render, int skip, int failed);
+  /// frames it would render, skip and fail ("rendered" as in the real run's end), and
+  /// the memory a task of it needs at its peak (`memory_mib`, rounded up).
+  void plannedEnd(int exitCode, int render, int skip, int failed, std::uint64_t memoryBytes);
 
  private:
   void advance();

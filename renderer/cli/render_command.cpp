@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <csignal>
 #include <functional>
+#include <memory>
 #include <cstdio>
 #include <cerrno>
 #include <cstdlib>
@@ -286,7 +287,13 @@ int renderWithArgs(const RenderArgs& args) {
     Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
     const DryRun dry = dryRun(plan, scene);
     for (const DryRunFile& f : dry.files) progress.planned(f.frame, f.path, fileActionName(f.action), f.replaces);
-    progress.plannedEnd(dry.exitCode, dry.render, dry.skip, dry.refuse);
+    // The memory a task of this run needs, for the scheduler's request (submit.sh
+    // compares it with --mem).
+    const MemoryEstimate need = estimateMemory(scene);
+    if (progressMode != ProgressMode::Json && progressMode != ProgressMode::None)
+      std::fprintf(stderr, "memory: about %s at peak (buffers %s a frame, meshes and BVH %s)\n", memorySizeText(need.resident).c_str(),
+                   memorySizeText(need.buffers).c_str(), memorySizeText(need.meshes).c_str());
+    progress.plannedEnd(dry.exitCode, dry.render, dry.skip, dry.refuse, need.resident);
     return dry.exitCode;
   }
 
@@ -295,8 +302,21 @@ int renderWithArgs(const RenderArgs& args) {
   // Embree scenes and the writer go in huge pages (support/process_heap.h).
   constexpr size_t kShortTask = 8;
   if (plan.frames.size() <= kShortTask) adviseHeapForHugePages();
+  // A frame that cannot fit the task's memory limit fails every attempt under it: exit
+  // 78 before anything is built, not 75 (which a scheduler would requeue for ever).
+  checkMemoryFits(estimateMemory(scene));
   Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
-  Renderer renderer(scene, options);
+  std::unique_ptr<Renderer> built;
+  try {
+    built = std::make_unique<Renderer>(scene, options);
+  } catch (const ResourcesTooSmall&) {
+    throw;
+  } catch (const ResourceError& e) {
+    // Out of memory while building under a limit: the limit is what is too small.
+    if (memoryLimit()) throw ResourcesTooSmall(std::string("the task's resources are too small: ") + e.what());
+    throw;
+  }
+  Renderer& renderer = *built;
   ConsoleObserver console(progress, progressMode, a.scene);
   StopRequests requests;
   requests.stop = &stopRequested();

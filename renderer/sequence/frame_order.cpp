@@ -17,7 +17,10 @@ void FrameOrder::post(size_t slot, FrameRecord record) {
       case FrameRecord::Status::Failed:
         ++totals_.failed;
         if (totals_.firstFailure.empty()) totals_.firstFailure = "frame " + std::to_string(r.frame) + ": " + r.error;
-        (r.failure == FailureKind::BadInput ? totals_.badInput : r.failure == FailureKind::Retry ? totals_.retry : totals_.permanent) = true;
+        (r.failure == FailureKind::BadInput   ? totals_.badInput
+         : r.failure == FailureKind::Retry    ? totals_.retry
+         : r.failure == FailureKind::TooSmall ? totals_.tooSmall
+                                              : totals_.permanent) = true;
         break;
     }
     totals_.records.push_back(r);
@@ -26,7 +29,7 @@ void FrameOrder::post(size_t slot, FrameRecord record) {
 
 bool FrameOrder::retryRequested() const {
   std::lock_guard lock(mutex_);
-  return totals_.retry;
+  return totals_.retry || totals_.tooSmall;
 }
 
 FrameOrder::Totals FrameOrder::totals() const {

@@ -24,7 +24,7 @@ class FrameOrder {
 
   struct Totals {
     int rendered = 0, skipped = 0, failed = 0;
-    bool badInput = false, permanent = false, retry = false;
+    bool badInput = false, permanent = false, retry = false, tooSmall = false;
     std::string firstFailure;  ///< "frame 3: ..." of the first failure told
     std::vector<FrameRecord> records;
   };

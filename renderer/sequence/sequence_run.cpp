@@ -41,10 +41,23 @@ bool regularFileExists(const std::string& path) {
   return fs::is_regular_file(path, ec);
 }
 
+/// What a thread's start maps: its stack (glibc's default, 8 MiB).
+constexpr std::uint64_t kThreadStack = 8 << 20;
+
 bool isSet(const std::atomic<bool>* flag) { return flag && flag->load(); }
 
 std::string threadLimitMessage(const std::exception& e) {
   return std::string("cannot start a thread (") + e.what() + "): a process, memory or address-space limit" + memoryLimitsNote();
+}
+
+/// A frame's memory failure: the task's size (78) when a limit is in force that `need`
+/// (the frame's buffers, a thread's stack) does not fit beside what is used now; else
+/// one that a retry may fix (75).
+FailureKind memoryFailure(std::uint64_t need, std::string& message) {
+  const std::optional<MemoryLimit> limit = memoryLimit();
+  if (!limit || limit->used + need <= limit->bytes) return FailureKind::Retry;
+  message = "the task's resources are too small: " + message;
+  return FailureKind::TooSmall;
 }
 
 FrameRecord failedFrame(const PlannedFrame& f, const std::string& error, FailureKind kind) {
@@ -59,6 +72,7 @@ FrameRecord failedFrame(const PlannedFrame& f, const std::string& error, Failure
 int exitCodeOf(const SequencePlan& plan, const FrameOrder::Totals& t, bool stopped, bool requeued, const StopRequests& requests) {
   if (stopped) return requests.stopExitCode ? requests.stopExitCode() : kExitTerminated;
   if (t.badInput) return kExitUsage;
+  if (t.tooSmall) return kExitResourcesTooSmall;
   if (t.permanent) return kExitFrameFailed;
   if (t.retry || requeued) return kExitRetry;
   for (const PlannedFrame& f : plan.frames)
@@ -77,8 +91,9 @@ std::string whyOf(const SequencePlan& plan, const FrameOrder::Totals& t, int exi
     const size_t told = static_cast<size_t>(t.rendered + t.skipped + t.failed);
     return std::to_string(t.failed) + " of " + std::to_string(plan.frames.size()) + " frames failed (first: " + t.firstFailure + ")" +
            (told < plan.frames.size() ? "; the run stopped there" : "") + "; exit " + std::to_string(exitCode) +
-           (exitCode == kExitRetry   ? ": run the rest again, where there is the memory, space or mount they need"
+           (exitCode == kExitRetry   ? ": run the rest again, where there is the memory, space, mount or folder they need"
             : exitCode == kExitUsage ? ": the output cannot be written there (fix it first)"
+            : exitCode == kExitResourcesTooSmall ? ": give the task more memory; another attempt under the same limit fails the same way"
                                      : ": running again will not help without a change");
   }
   if (requeued) return "SIGUSR1: stopped after the frame in progress; exit 75 asks the scheduler to requeue";
@@ -161,7 +176,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       const int encodeThreads = renderer.threads();
       std::shared_future<FrameStats> statsKnown = stats->get_future().share();
       const std::vector<ImageFormat>& formats = plan.formats;
-      auto write = [fb, rows, statsKnown, meta, planned, &formats, settings, encodeThreads, &order, &writer, i, replaced] {
+      auto write = [fb, rows, statsKnown, meta, planned, &formats, settings, encodeThreads, &order, &writer, i, replaced, &scene] {
         FrameRecord r = failedFrame(planned, "", FailureKind::Permanent);
         r.replaced = replaced;
         try {
@@ -174,13 +189,13 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
         } catch (const FrameAbandoned&) {
           return;  // nothing to tell: the render's own error (or the stop) is
         } catch (const ResourceError& e) {
-          r.error = e.what(), r.failure = FailureKind::Retry;
+          r.error = e.what(), r.failure = memoryFailure(framebufferBytes(scene.render), r.error);
         } catch (const std::bad_alloc&) {
-          r.error = "out of memory while writing the frame", r.failure = FailureKind::Retry;
+          r.error = "out of memory while writing the frame", r.failure = memoryFailure(framebufferBytes(scene.render), r.error);
         } catch (const IoError& e) {
           r.error = e.what(), r.failure = failureKindOf(e.errorNumber());
         } catch (const std::exception& e) {
-          if (isThreadLimit(e)) r.error = threadLimitMessage(e), r.failure = FailureKind::Retry;
+          if (isThreadLimit(e)) r.error = threadLimitMessage(e), r.failure = memoryFailure(kThreadStack, r.error);
           else r.error = e.what(), r.failure = FailureKind::Permanent;
         }
         order.post(i, std::move(r));
@@ -208,16 +223,22 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       break;
     } catch (const ResourceError& e) {
       waitForPreviousWrite();
-      order.post(i, failedFrame(planned, e.what(), FailureKind::Retry));
+      std::string message = e.what();
+      const FailureKind kind = memoryFailure(framebufferBytes(scene.render), message);
+      order.post(i, failedFrame(planned, message, kind));
     } catch (const std::bad_alloc&) {
       // Memory for the frame's bookkeeping, or a thread: as for its buffers.
       waitForPreviousWrite();
-      order.post(i, failedFrame(planned, "out of memory", FailureKind::Retry));
+      std::string message = "out of memory";
+      const FailureKind kind = memoryFailure(framebufferBytes(scene.render), message);
+      order.post(i, failedFrame(planned, message, kind));
     } catch (const std::exception& e) {
       if (isThreadLimit(e)) {
         // As for memory: the run stops here, and the task may run again (exit 75).
         waitForPreviousWrite();
-        order.post(i, failedFrame(planned, threadLimitMessage(e), FailureKind::Retry));
+        std::string message = threadLimitMessage(e);
+        const FailureKind kind = memoryFailure(kThreadStack, message);
+        order.post(i, failedFrame(planned, message, kind));
         continue;
       }
       // Whatever else a frame throws fails that frame: the run, its events, the stats

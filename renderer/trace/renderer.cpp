@@ -24,6 +24,7 @@
 #include "spindle/animation/motion.h"
 #include "spindle/error.h"
 #include "spindle/geometry/mesh.h"
+#include "spindle/scene/profile.h"
 #include "spindle/support/constants.h"
 #include "spindle/support/process_limits.h"
 #include "trace/sampling.h"
@@ -54,6 +55,39 @@ std::uint64_t framebufferBytes(const RenderSettings& rs) {
   for (const PassInfo& info : kPasses) floatsPerPixel += rs.passes.has(info.pass) ? info.components : 0;
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
          sizeof(float);
+}
+
+MemoryEstimate estimateMemory(const SceneDesc& scene) {
+  // The process before any frame (libraries, the scene): 16 MiB resident measured, and
+  // Embree's device with its threads' stacks about 130 MiB of address space.
+  constexpr std::uint64_t kMiB = 1 << 20, kProcessResident = 24 * kMiB, kDeviceAddressSpace = 130 * kMiB;
+  MemoryEstimate e;
+  e.buffers = framebufferBytes(scene.render);
+  std::vector<bool> used(scene.shapes.size(), false);
+  for (const ObjectDesc& o : scene.objects)
+    if (o.shape >= 0 && static_cast<size_t>(o.shape) < used.size()) used[static_cast<size_t>(o.shape)] = true;
+  for (size_t i = 0; i < scene.shapes.size(); ++i)
+    if (used[i]) e.meshes += meshTriangles(scene.shapes[i], sampleProfile(scene.shapes[i])) * kBytesPerTriangle;
+  const std::uint64_t frames = e.buffers * 5 / 2 + e.meshes;
+  e.resident = kProcessResident + frames;
+  e.addressSpace = kDeviceAddressSpace + frames;
+  return e;
+}
+
+void checkMemoryFits(const MemoryEstimate& need) {
+  const std::optional<MemoryLimit> limit = memoryLimit();
+  if (!limit) return;
+  const bool addressSpace = limit->what == "ulimit -v";
+  const std::uint64_t more = addressSpace ? need.addressSpace : need.resident > limit->used ? need.resident - limit->used : 0;
+  if (more <= limit->headroom()) return;
+  const std::uint64_t ask = ((limit->used + more) * 5 / 4 + (1 << 20) - 1) >> 20;  // a quarter more, in MiB
+  throw ResourcesTooSmall("the task's resources are too small: it needs about " + memorySizeText(limit->used + more) +
+                          (addressSpace ? " of address space" : "") + " (buffers " + memorySizeText(need.buffers) +
+                          " a frame, meshes and BVH " + memorySizeText(need.meshes) + "), and " + limit->what + " allows " +
+                          memorySizeText(limit->bytes) +
+                          (addressSpace ? ": give it an address-space limit (ulimit -v) of at least " + std::to_string(ask << 10) + " KiB"
+                                        : ": give the task at least " + std::to_string(ask) + " MiB (Slurm: --mem=" + std::to_string(ask) + "M)") +
+                          "; another attempt under the same limit fails the same way");
 }
 
 namespace {

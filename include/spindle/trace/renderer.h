@@ -72,6 +72,25 @@ void checkRenderOptions(const RenderOptions& options);
 
 /// The bytes of one frame's buffers (RGBA and the passes the settings ask for, as float).
 std::uint64_t framebufferBytes(const RenderSettings& settings);
+/// What a run of `scene` needs at its peak, estimated before anything is built: two
+/// frames' buffers (one renders while the one before is written) and the encoder's
+/// half of one, every shape's mesh with Embree's BVH over it (kBytesPerTriangle), and
+/// the process itself. Measured against Slurm-style limits on this build: within ~10%.
+struct MemoryEstimate {
+  std::uint64_t buffers = 0;   ///< one frame's (framebufferBytes)
+  std::uint64_t meshes = 0;    ///< meshes and BVHs
+  std::uint64_t resident = 0;  ///< the peak resident size of the whole process (a cgroup's, Slurm --mem's measure)
+  /// What the run adds to the address space it maps now (ulimit -v's measure): the frames,
+  /// the meshes, and Embree's device and the threads' stacks.
+  std::uint64_t addressSpace = 0;
+};
+MemoryEstimate estimateMemory(const SceneDesc& scene);
+
+/// Throws ResourcesTooSmall (exit 78) when a memory limit is in force (memoryLimit) and
+/// `need` does not fit what it leaves: the message gives the need, the limit and the
+/// memory to ask for.
+void checkMemoryFits(const MemoryEstimate& need);
+
 /// Why a frame could not be allocated, with its resolution and the memory it needs.
 std::string outOfMemoryMessage(const RenderSettings& settings);
 /// The kernel builds (RenderOptions::shadingIsa) that this binary has and this CPU
