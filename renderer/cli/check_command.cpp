@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -45,18 +46,27 @@ std::map<int, TaskState> readTaskStates(const std::string& path) {
   return out;
 }
 
+/// What Spindle's exit codes mean, for a task's line in the report.
+std::string exitMeaning(const std::string& code) {
+  if (code == "1") return " (a frame failed)";
+  if (code == "2") return " (bad input: nothing rendered)";
+  if (code == "3") return " (the scene or an input is missing)";
+  if (code == "69") return " (Spindle's installation is incomplete)";
+  if (code == "75") return " (it asked to be run again)";
+  if (code == "78") return " (its resources are too small: it needs more memory; see its log)";
+  if (code == "130" || code == "143") return code == "130" ? " (SIGINT)" : " (SIGTERM)";
+  return "";
+}
+
 /// The scheduler's words for a task that did not end well, or empty.
 std::string taskEnding(const TaskState& s) {
   if (s.state.empty() || s.state == "COMPLETED") return "";
   std::string out = s.state;
   const size_t colon = s.exit.find(':');
-  if (colon != std::string::npos) {
-    const std::string code = s.exit.substr(0, colon), signal = s.exit.substr(colon + 1);
-    if (signal != "0") out += " by signal " + signal;
-    else if (code != "0") out += " with exit " + code;
-  } else if (!s.exit.empty() && s.exit != "0") {
-    out += " with exit " + s.exit;
-  }
+  const std::string code = colon != std::string::npos ? s.exit.substr(0, colon) : s.exit;
+  const std::string signal = colon != std::string::npos ? s.exit.substr(colon + 1) : "0";
+  if (signal != "0" && !signal.empty()) out += " by signal " + signal + (signal == "9" ? " (SIGKILL)" : "");
+  else if (!code.empty() && code != "0") out += " with exit " + code + exitMeaning(code);
   return out;
 }
 
@@ -134,6 +144,9 @@ int runCheck(const CheckArgs& args) {
     }
     if (renderedFrame) r.seconds = renderedFrame->seconds;
     r.reason = r.verdict.reason();
+    if (r.verdict.state == FrameState::Ok && renderedFrame && !renderedFrame->replaced.empty())
+      r.reason = "rendered again by task " + optionalNumber(rendered->task) + " attempt " + std::to_string(rendered->attempt) +
+                 ": it was " + renderedFrame->replaced;
     if (r.verdict.state != FrameState::Ok) {
       if (failedFrame && (!rendered || failed->attempt >= rendered->attempt)) {
         r.taskError = failedFrame->error;
@@ -193,10 +206,14 @@ int runCheck(const CheckArgs& args) {
     }
     std::printf("%d frames: %d ok, %d missing, %d stale, %d damaged\n", total, ok, counts[FrameState::Missing], counts[FrameState::Stale],
                 counts[FrameState::Damaged]);
+    // The scheduler's word on the tasks that hold frames not ok.
+    std::set<int> tasksNotOk;
+    for (const FrameReport& r : reports)
+      if (r.verdict.state != FrameState::Ok && r.task) tasksNotOk.insert(*r.task);
     for (const auto& [index, s] : states)
-      if (!taskEnding(s).empty()) std::printf("task %d: %s\n", index, taskEnding(s).c_str());
+      if (tasksNotOk.count(index) && !taskEnding(s).empty()) std::printf("task %d: %s\n", index, taskEnding(s).c_str());
     if (measured)
-      std::printf("measured: %d frames rendered, %.3f s each on average (%.1f CPU-seconds): about %.3f CPU-hours for all %d, %.3f for the %d not ok\n",
+      std::printf("measured: %d frames rendered, %.4g s each on average (%.4g CPU-seconds): about %.4g CPU-hours for all %d, %.4g for the %d not ok\n",
                   measured, wallSeconds / measured, perFrame, hoursAll, total, hoursLeft, total - ok);
   }
   std::fflush(stdout);

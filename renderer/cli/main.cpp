@@ -135,6 +135,14 @@ int main(int argc, char** argv) {
   checkCmd->add_option("--max-triangles", check.render.maxTriangles, maxTrianglesHelp)->transform(kDecimal)->check(atLeastOne);
   checkCmd->add_option("--stats-dir", check.statsDir, "A folder of the tasks' --stats files: each frame's seconds, task, attempt, error");
   checkCmd->add_option("--task-states", check.taskStates, "A file of 'TASK STATE [EXIT]' lines from the scheduler (sacct)");
+  // Render's options that do not change a frame are taken and ignored, so that a farm
+  // script can give check the render's own arguments.
+  static std::string ignoredText;
+  static int ignoredNumber = 0;
+  for (const char* name : {"-t,--threads", "--tile-size"})
+    checkCmd->add_option(name, ignoredNumber, "(render's; does not change a frame: ignored)")->transform(kDecimal)->group("Ignored");
+  for (const char* name : {"--embree-config", "--shading-isa", "--stats", "--progress", "--progress-file"})
+    checkCmd->add_option(name, ignoredText, "(render's; does not change a frame: ignored)")->group("Ignored");
   checkCmd->add_flag("--json", check.json, "One JSON document: {\"frames\": [{\"frame\", \"status\", \"reason\", ...}], ...}");
 
   cli::DiffArgs diff;

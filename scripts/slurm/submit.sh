@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Submit a Spindle sequence to Slurm as a job array, one array task per chunk of frames.
 # Each task renders its chunk with --skip-existing, so a resubmission (or a requeued
-# task) renders only what is missing. Everything is checked before anything is queued:
-# the render's arguments by spindle's own dry run, the sbatch options by sbatch
-# --test-only; on any refusal nothing is queued or created, exit 2.
+# task) renders only what is not done: missing, stale or damaged frames. Everything is
+# checked before anything is queued: the render's arguments by spindle's own dry run
+# (with the memory a task needs against --mem), the sbatch options by sbatch
+# --test-only; on any refusal nothing is queued or created, exit 2. Each submission has a
+# job folder (LOGS/spindle-job-...) holding the tasks' stats, the check script and the
+# job report that `spindle check` writes from them (--check, --recheck).
 set -euo pipefail
 
 usage() {  # usage [EXIT]: --help prints it on stdout and exits 0
@@ -11,6 +14,8 @@ usage() {  # usage [EXIT]: --help prints it on stdout and exits 0
   if [ "$code" -eq 0 ]; then exec 3>&1; else exec 3>&2; fi
   cat >&3 <<'USAGE'
 usage: scripts/slurm/submit.sh SCENE FIRST-LAST CHUNK OUTPUT_PATTERN [options] [-- sbatch options]
+       scripts/slurm/submit.sh --recheck JOBDIR
+       scripts/slurm/submit.sh --resubmit-missing JOBDIR [-- sbatch options]
 
 Options, in any order:
   --spindle PATH        the spindle binary on the compute nodes (default: spindle on PATH,
@@ -23,32 +28,60 @@ Options, in any order:
   --max-running N       at most N tasks at once (a positive integer)
   --logs DIR            task logs as DIR/%A_%a.out (default: logs/ beside the output)
   --check               also submit a job that runs when the array has ended, whatever
-                        its outcome, lists the frames that are not on disk and fails
-                        unless every frame is there
+                        its outcome: spindle check over every frame (ok, missing, stale,
+                        damaged), the job report (JOBDIR/job_report.json and .txt), and a
+                        failure unless every frame is ok
+  --scout N             first render N evenly spaced frames (an array of their own); the
+                        rest follow once they succeed, and a report after the scouts
+                        estimates the job's CPU-hours from their seconds
+  --max-attempts N      a task requeued (exit 75, RequeueExit) runs at most N times in all
+                        (default 3); the attempt after that fails at once (exit 1)
+  --progress MODE       plain (default, in the task's log), json or openjd: those go to
+                        LOGS/%A_%a.progress, apart from the log's messages
   --no-output-check     this host does not see the output folder: check everything else
+  --recheck JOBDIR      run the job's check again here (after requeues) and rewrite its report
+  --resubmit-missing JOBDIR
+                        check the job again and submit only the chunks that hold frames
+                        that are not ok, as the same job (its folder, report and chunks)
 Everything after -- goes to sbatch, for both jobs, except --dependency and --hold, which
 only the array gets (the check job waits for the array). --array, --output and --error
 are submit.sh's own: use CHUNK and --logs.
-Prints the array job id (and the check job id with --check) on stdout.
+Prints the array job id (and the check job id with --check) on stdout; the job folder
+and any scout array on stderr.
 USAGE
   exit "$code"
 }
 die() { echo "submit.sh: $*" >&2; exit 2; }
 
+ARGS=("$@")  # as given: the job folder keeps them for --resubmit-missing
 POS=(); RENDER=(); SBATCH=(); SPINDLE="${SPINDLE:-}"; MAX=""; LOGS=""; CHECK=0; OUTPUT_CHECK=1; THREADS=0
+SCOUT=0; MAX_ATTEMPTS=3; PROGRESS=plain; RECHECK=""; RESUBMIT=""; ONLY_TASKS=""; JOBDIR=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --spindle | --samples | --resolution | --threads | --format | --path-map | --embree-config | --shading-isa | \
-      --tile-size | --render-arg | --max-running | --logs)
+      --tile-size | --render-arg | --max-running | --logs | --scout | --max-attempts | --progress | --recheck | \
+      --resubmit-missing | --tasks | --job-dir)
       [ $# -ge 2 ] || die "$1 needs a value"
       # "--logs --check" would take the next option as the value; only --render-arg passes
       # options on.
       [ "$1" = --render-arg ] || [[ "$2" != --* ]] || die "$1 needs a value, got the option '$2'"
       case "$1" in
         --spindle) SPINDLE="$2" ;;
-        --render-arg) RENDER+=("$2") ;;
+        --render-arg)
+          case "$2" in
+            --stats | --stats=* | --progress | --progress=* | --progress-file | --progress-file=*)
+              die "--render-arg $2: submit.sh gives each task its own ($2 would be the same file for every task); see JOBDIR/stats and --progress" ;;
+          esac
+          RENDER+=("$2") ;;
         --max-running) [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "--max-running must be a positive integer, got '$2'"; MAX="%$2" ;;
         --logs) LOGS="$2" ;;
+        --scout) [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "--scout must be a positive integer, got '$2'"; SCOUT="$2" ;;
+        --max-attempts) [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "--max-attempts must be a positive integer, got '$2'"; MAX_ATTEMPTS="$2" ;;
+        --progress) case "$2" in plain | json | openjd) PROGRESS="$2" ;; *) die "--progress must be plain, json or openjd, got '$2'" ;; esac ;;
+        --recheck) RECHECK="$2" ;;
+        --resubmit-missing) RESUBMIT="$2" ;;
+        --tasks) [[ "$2" =~ ^[0-9]+(,[0-9]+)*$ ]] || die "--tasks must be task indices such as 0,3,7, got '$2'"; ONLY_TASKS="$2" ;;
+        --job-dir) JOBDIR="$2" ;;
         --path-map) [ -r "$2" ] || die "--path-map: cannot read '$2'"; RENDER+=("$1" "$(realpath "$2")") ;;
         --threads) THREADS=1; RENDER+=("$1" "$2") ;;
         *) RENDER+=("$1" "$2") ;;
@@ -92,6 +125,43 @@ for ((i = 0; i < ${#SBATCH[@]}; i++)); do
   fi
   CHECK_SBATCH+=("$o")
 done
+# --recheck and --resubmit-missing work on a job folder that submit.sh made.
+job_folder() {  # job_folder DIR: DIR, absolute, if submit.sh made it
+  [ -f "$1/check.sh" ] && [ -f "$1/job.args" ] || die "'$1' is not a job folder of submit.sh (no check.sh and job.args in it)"
+  realpath "$1"
+}
+if [ -n "$RECHECK" ]; then
+  [ ${#POS[@]} -eq 0 ] || die "--recheck JOBDIR takes nothing else"
+  dir=$(job_folder "$RECHECK")
+  exec bash "$dir/check.sh"
+fi
+if [ -n "$RESUBMIT" ]; then
+  [ ${#POS[@]} -eq 0 ] || die "--resubmit-missing JOBDIR takes nothing else but sbatch options after --"
+  dir=$(job_folder "$RESUBMIT")
+  set +e
+  bash "$dir/check.sh"
+  code=$?
+  set -e
+  [ "$code" -le 1 ] || die "the check failed (exit $code): nothing was submitted"
+  # The report's table: frame, status, seconds, task, ...; the tasks of frames not ok.
+  tasks=$(awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged") && $4 ~ /^[0-9]+$/ {print $4}' "$dir/job_report.txt" | sort -n | uniq | paste -sd, -)
+  if [ -z "$tasks" ]; then
+    echo "submit.sh: nothing to resubmit: every frame of $dir is ok" >&2
+    exit 0
+  fi
+  echo "submit.sh: resubmitting tasks $tasks of $dir" >&2
+  mapfile -d '' saved <"$dir/job.args"
+  # The original command without its scouts (done), the tasks to run, the same folder.
+  again=(); skip=0
+  for w in "${saved[@]}"; do
+    if [ "$skip" -eq 1 ]; then skip=0; continue; fi
+    case "$w" in --scout) skip=1; continue ;; --) break ;; esac
+    again+=("$w")
+  done
+  extra=()
+  for ((i = 0; i < ${#saved[@]}; i++)); do [ "${saved[i]}" != -- ] || { extra=("${saved[@]:i+1}"); break; }; done
+  exec "$0" "${again[@]}" --tasks "$tasks" --job-dir "$dir" -- "${extra[@]}" "${SBATCH[@]}"
+fi
 [ ${#POS[@]} -eq 4 ] || { echo "submit.sh: expected SCENE FIRST-LAST CHUNK OUTPUT_PATTERN (got ${#POS[@]} arguments)" >&2; usage; }
 SCENE="${POS[0]}"; RANGE="${POS[1]}"; CHUNK="${POS[2]}"; PATTERN="${POS[3]}"
 [[ "$CHUNK" =~ ^[1-9][0-9]*$ ]] || die "CHUNK must be a positive integer, got '$CHUNK'"
@@ -120,9 +190,44 @@ if ! "$SPINDLE" render "$SCENE" --frames "$RANGE" -o "$check_pattern" --skip-exi
   cat "$TMP/plan.err" >&2
   exit 2
 fi
-FRAMES=$(grep -o '"event": "planned", "frame": -\?[0-9]*' "$TMP/plan.json" | uniq | wc -l)
+FRAME_LIST=($(grep -o '"event": "planned", "frame": -\?[0-9]*' "$TMP/plan.json" | grep -o -- '-\?[0-9]*$' | uniq))
+FRAMES=${#FRAME_LIST[@]}
 [ "$FRAMES" -gt 0 ] || die "no frames in '$RANGE'"
 TASKS=$(( (FRAMES + CHUNK - 1) / CHUNK ))
+ARRAY="0-$((TASKS - 1))"
+if [ -n "$ONLY_TASKS" ]; then  # --resubmit-missing: these chunks only
+  for t in ${ONLY_TASKS//,/ }; do [ "$t" -lt "$TASKS" ] || die "--tasks: task $t is beyond the job's $TASKS tasks"; done
+  ARRAY="$ONLY_TASKS"
+fi
+# The memory a task needs (spindle's estimate) against what the job asks of Slurm:
+# --mem, or --mem-per-cpu times --cpus-per-task. A request too small would end every
+# attempt with exit 78; refused now, with the figure to ask for.
+NEED_MIB=$(grep -o '"memory_mib": [0-9]*' "$TMP/plan.json" | grep -o '[0-9]*$' || true)
+mib_of() {  # mib_of VALUE: Slurm's memory size (default unit M) in MiB, or empty
+  local v="$1" n unit
+  [[ "$v" =~ ^([0-9]+)([KkMmGgTt]?)$ ]] || return 0
+  n="${BASH_REMATCH[1]}"; unit="${BASH_REMATCH[2]^^}"
+  case "$unit" in K) echo $(( (n + 1023) / 1024 )) ;; "" | M) echo "$n" ;; G) echo $((n * 1024)) ;; T) echo $((n * 1024 * 1024)) ;; esac
+}
+MEM=""; MEM_PER_CPU=""; CPUS=1
+for ((i = 0; i < ${#SBATCH[@]}; i++)); do
+  o="${SBATCH[i]}"; next="${SBATCH[i+1]:-}"
+  case "$o" in
+    --mem=*) MEM=$(mib_of "${o#--mem=}") ;;
+    --mem) MEM=$(mib_of "$next") ;;
+    --mem-per-cpu=*) MEM_PER_CPU=$(mib_of "${o#--mem-per-cpu=}") ;;
+    --mem-per-cpu) MEM_PER_CPU=$(mib_of "$next") ;;
+    --cpus-per-task=*) CPUS="${o#--cpus-per-task=}" ;;
+    --cpus-per-task | -c) CPUS="$next" ;;
+    -c[0-9]*) CPUS="${o#-c}" ;;
+  esac
+done
+[[ "$CPUS" =~ ^[0-9]+$ ]] || CPUS=1
+ASKED=""
+if [ -n "$MEM" ] && [ "$MEM" -gt 0 ]; then ASKED="$MEM"; elif [ -n "$MEM_PER_CPU" ]; then ASKED=$((MEM_PER_CPU * CPUS)); fi
+if [ -n "$ASKED" ] && [ -n "$NEED_MIB" ] && [ "$NEED_MIB" -gt "$ASKED" ]; then
+  die "a task needs about $NEED_MIB MiB (spindle's estimate: two frames' buffers, the meshes and their BVH), but the job asks for $ASKED MiB: ask for --mem=$(( (NEED_MIB * 5 / 4 + 15) / 16 * 16 ))M or more (nothing was queued)"
+fi
 # Logs go beside the frames as the tasks see them: the first frame's folder in spindle's
 # own plan, after any --path-map (a plain-mode dry run: "frame N PATH STATE" lines).
 if [ -z "$LOGS" ]; then
@@ -149,36 +254,112 @@ SLURM_LOGS="${LOGS//%/%%}"
 
 # 2. The batch scripts are bash scripts (not sbatch --wrap, which /bin/sh runs): printf
 #    %q quotes every argument so that any path survives (spaces, quotes, $, non-ASCII in
-#    any locale).
+#    any locale). Their job folder: the one given (--resubmit-missing), else a new one
+#    beside the logs, made once sbatch has accepted the options.
 quoted() { printf ' %q' "$@"; }
-{
+NEW_JOBDIR=0
+if [ -z "$JOBDIR" ]; then JOBDIR="$LOGS/spindle-job-$(date -u +%Y%m%dT%H%M%SZ)-$$"; NEW_JOBDIR=1; fi
+# task_script FRAMES CHUNK STATS_PREFIX: a task renders chunk $SLURM_ARRAY_TASK_ID of
+# FRAMES; its log begins with the attempt, host and time; past --max-attempts it stops at
+# once (exit 1, which RequeueExit=75 does not requeue); spindle stays exec'd, so that
+# Slurm's signals reach it.
+task_script() {
+  local frames="$1" chunk="$2" prefix="$3"
   echo '#!/bin/bash'
   echo '# Written by scripts/slurm/submit.sh: one chunk of the sequence per array task.'
+  echo 'attempt=${SLURM_RESTART_COUNT:-0}'
+  echo 'echo "=== task ${SLURM_ARRAY_TASK_ID} attempt ${attempt} (job ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}) on $(hostname) at $(date -u +%Y-%m-%dT%H:%M:%SZ)"'
+  echo "if [ \"\$attempt\" -ge $MAX_ATTEMPTS ]; then"
+  echo "  echo \"ERROR: this task has run $MAX_ATTEMPTS times (submit.sh --max-attempts): not again; see the report of\"$(quoted "$JOBDIR") >&2"
+  echo '  exit 1'
+  echo 'fi'
   printf 'exec%s --task-index "$SLURM_ARRAY_TASK_ID"' \
-    "$(quoted "$SPINDLE" render "$SCENE" --frames "$RANGE" --chunk-size "$CHUNK" --index-base 0 -o "$PATTERN" \
-        --skip-existing --progress plain "${RENDER[@]}")"
+    "$(quoted "$SPINDLE" render "$SCENE" --frames "$frames" --chunk-size "$chunk" --index-base 0 -o "$PATTERN" \
+        --skip-existing "${RENDER[@]}")"
+  printf ' --stats %q"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}.attempt_${attempt}.json"' "$JOBDIR/stats/$prefix"
+  if [ "$PROGRESS" = plain ]; then
+    printf ' --progress plain'
+  else
+    printf ' --progress %s --progress-file %q"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}.progress"' "$PROGRESS" "$LOGS/"
+  fi
   # The user's --threads wins; else the CPUs Slurm gave the task.
   [ "$THREADS" -eq 1 ] || printf ' --threads "${SLURM_CPUS_PER_TASK:-0}"'
   echo
-} >"$TMP/array.sbatch"
+}
+task_script "$RANGE" "$CHUNK" "" >"$TMP/array.sbatch"
+SCOUT_FRAMES=""
+if [ "$SCOUT" -gt 0 ]; then
+  n=$SCOUT; [ "$n" -le "$FRAMES" ] || n=$FRAMES
+  for ((k = 0; k < n; k++)); do
+    if [ "$n" -eq 1 ]; then idx=$((FRAMES / 2)); else idx=$(( (k * (FRAMES - 1) + (n - 1) / 2) / (n - 1) )); fi
+    SCOUT_FRAMES+="${SCOUT_FRAMES:+,}${FRAME_LIST[idx]}"
+  done
+  task_script "$SCOUT_FRAMES" 1 scout_ >"$TMP/scout.sbatch"
+fi
+# The check: spindle check over every frame with the tasks' stats and the scheduler's
+# task states (sacct where accounting is on; else scontrol and the job-completion log),
+# the job report, and the lines and exit code the check job has always had.
 {
   echo '#!/bin/bash'
-  echo '# Written by scripts/slurm/submit.sh: after the array, whatever its outcome, every frame must be on disk.'
-  printf 'plan=$(%s --dry-run --progress json) || { echo "the dry run failed"; exit 2; }\n' \
-    "$(quoted "$SPINDLE" render "$SCENE" --frames "$RANGE" -o "$PATTERN" --skip-existing "${RENDER[@]}")"
-  echo 'missing=$(printf "%s\n" "$plan" | grep "\"state\": \"render\"" | grep -o "\"frame\": -\?[0-9]*" | grep -o -- "-\?[0-9]*$" | uniq)'
-  echo 'if [ -n "$missing" ]; then'
-  echo '  echo "missing frames: $(echo $missing | tr " " ,)"'
-  echo "  echo \"\$(echo \$missing | wc -w) of $FRAMES frames are not on disk\""
-  echo '  exit 1'
-  echo 'fi'
-  echo "echo \"all $FRAMES frames on disk\""
+  echo '# Written by scripts/slurm/submit.sh: after the array, whatever its outcome, every frame must be on disk, whole and current.'
+  printf 'jobdir=%q\n' "$JOBDIR"
+  echo "frames=$FRAMES"
+  printf 'check=(%s)\n' "$(quoted "$SPINDLE" check "$SCENE" --frames "$RANGE" -o "$PATTERN" --chunk-size "$CHUNK" --index-base 0 "${RENDER[@]}")"
+  cat <<'CHECK'
+states="$jobdir/task_states"
+: >"$states.tmp"
+fields='{ t = ""; st = ""; ex = ""; aj = ""
+  for (i = 1; i <= NF; i++) { k = $i; sub(/=.*/, "", k); v = $i; sub(/^[^=]*=/, "", v)
+    if (k == "ArrayTaskId") t = v; else if (k == "JobState") st = v; else if (k == "ExitCode") ex = v; else if (k == "ArrayJobId") aj = v }
+  if (aj == id && t ~ /^[0-9]+$/) print t, st, ex }'
+comp=$(scontrol show config 2>/dev/null | awk '$1 == "JobCompLoc" {print $3}')
+[ "$(scontrol show config 2>/dev/null | awk '$1 == "JobCompType" {print $3}')" = jobcomp/filetxt ] || comp=""
+while read -r id; do
+  [ -n "$id" ] || continue
+  if out=$(sacct -n -P -X -j "$id" -o JobID,State,ExitCode 2>/dev/null) && [ -n "$out" ]; then
+    printf '%s\n' "$out" | awk -F'|' -v id="$id" '{ n = split($1, a, "_"); split($2, s, " "); if (a[1] == id && a[2] ~ /^[0-9]+$/) print a[2], s[1], $3 }' >>"$states.tmp"
+  else
+    # Ended tasks leave scontrol after MinJobAge: the job-completion log keeps them.
+    [ -z "$comp" ] || [ ! -r "$comp" ] || awk -v id="$id" "$fields" "$comp" >>"$states.tmp"
+    scontrol -o show job "$id" 2>/dev/null | awk -v id="$id" "$fields" >>"$states.tmp"
+  fi
+done <"$jobdir/jobs"
+mv -f "$states.tmp" "$states"
+"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$states" --json >"$jobdir/job_report.json.tmp" 2>"$jobdir/check.err"
+code=$?
+if [ "$code" -gt 1 ]; then
+  echo "the check could not run (spindle check exit $code):"; cat "$jobdir/check.err"
+  rm -f "$jobdir/job_report.json.tmp"
+  exit 2
+fi
+"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$states" >"$jobdir/job_report.txt.tmp" 2>/dev/null
+mv -f "$jobdir/job_report.json.tmp" "$jobdir/job_report.json"
+mv -f "$jobdir/job_report.txt.tmp" "$jobdir/job_report.txt"
+echo "job report: $jobdir/job_report.txt"
+for state in missing stale damaged; do
+  list=$(awk -v s="$state" 'NR > 1 && $2 == s {print $1}' "$jobdir/job_report.txt" | paste -sd, -)
+  [ -z "$list" ] || echo "$state frames: $list"
+done
+grep '^measured: ' "$jobdir/job_report.txt" || true
+# After the scouts (check.sh --scouts): the estimate is what was asked; the frames the
+# array has yet to render are not a failure.
+[ "${1:-}" != --scouts ] || exit 0
+if [ "$code" -ne 0 ]; then
+  bad=$(awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/job_report.txt" | wc -l)
+  echo "$bad of $frames frames are not on disk, whole and current:"
+  awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/job_report.txt" | head -50
+  grep '^task [0-9]*: ' "$jobdir/job_report.txt" || true
+  exit 1
+fi
+echo "all $frames frames on disk"
+CHECK
 } >"$TMP/check.sbatch"
 
-# 3. sbatch checks its options, then the jobs are queued. The logs folder is made only
-#    now, and removed again (with any folder made for it) if sbatch refuses after all.
-array_opts=(--parsable --job-name=spindle --array="0-$((TASKS - 1))$MAX" -o "$SLURM_LOGS/%A_%a.out")
-check_opts=(--parsable --job-name=spindle-check -o "$SLURM_LOGS/%j-check.out")
+# 3. sbatch checks its options, then the jobs are queued. The logs and job folders are
+#    made only now, and removed again (with any folder made for them) if sbatch refuses
+#    after all.
+array_opts=(--parsable --job-name=spindle --array="$ARRAY$MAX" --open-mode=append -o "$SLURM_LOGS/%A_%a.out")
+check_opts=(--parsable --job-name=spindle-check --open-mode=append -o "$SLURM_LOGS/%j-check.out")
 if ! sbatch --test-only "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" </dev/null >/dev/null 2>"$TMP/sbatch.err"; then
   echo "submit.sh: sbatch refuses these options (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
@@ -186,7 +367,7 @@ if ! sbatch --test-only "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" </
 fi
 # The check job's options too (without its dependency on a job not yet queued): a value
 # that the filter above took for an option shows here, before anything is queued.
-if [ "$CHECK" -eq 1 ] && ! sbatch --test-only "${check_opts[@]}" "${CHECK_SBATCH[@]}" "$TMP/check.sbatch" </dev/null >/dev/null \
+if { [ "$CHECK" -eq 1 ] || [ "$SCOUT" -gt 0 ]; } && ! sbatch --test-only "${check_opts[@]}" "${CHECK_SBATCH[@]}" "$TMP/check.sbatch" </dev/null >/dev/null \
     2>"$TMP/sbatch.err"; then
   echo "submit.sh: sbatch refuses these options for the check job (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
@@ -196,15 +377,48 @@ fi
 made=""
 top="$LOGS"
 while [ ! -e "$top" ] && [ "$(dirname "$top")" != "$top" ]; do made="$top"; top=$(dirname "$top"); done
-mkdir -p "$LOGS"
-undo() { [ -z "$made" ] || rm -rf "$made"; }
-if ! job=$(sbatch </dev/null "${array_opts[@]}" "${SBATCH[@]}" "$TMP/array.sbatch" 2>"$TMP/sbatch.err"); then
+mkdir -p "$LOGS" "$JOBDIR/stats"
+undo() {
+  if [ -n "$made" ]; then rm -rf "$made"; elif [ "$NEW_JOBDIR" -eq 1 ]; then rm -rf "$JOBDIR"; fi
+}
+cp "$TMP/check.sbatch" "$JOBDIR/check.sh"
+cp "$TMP/array.sbatch" "$JOBDIR/array.sbatch"
+[ "$NEW_JOBDIR" -eq 0 ] || printf '%s\0' "${ARGS[@]}" >"$JOBDIR/job.args"
+touch "$JOBDIR/jobs"
+main_sbatch=("${SBATCH[@]}")
+if [ "$SCOUT" -gt 0 ]; then
+  cp "$TMP/scout.sbatch" "$JOBDIR/scout.sbatch"
+  scout_opts=(--parsable --job-name=spindle-scout --array="0-$(( $(echo "$SCOUT_FRAMES" | tr ',' '\n' | wc -l) - 1 ))" --open-mode=append
+              -o "$SLURM_LOGS/%A_%a.out")
+  if ! scout=$(sbatch </dev/null "${scout_opts[@]}" "${SBATCH[@]}" "$TMP/scout.sbatch" 2>"$TMP/sbatch.err"); then
+    undo
+    echo "submit.sh: sbatch refused the scout array (nothing was queued):" >&2
+    cat "$TMP/sbatch.err" >&2
+    exit 2
+  fi
+  echo "${scout%%;*}" >"$JOBDIR/scouts"
+  echo "submit.sh: scout array ${scout%%;*} renders frames $SCOUT_FRAMES first; the report after it estimates the job" >&2
+  # After the scouts, whatever their outcome: the report with the estimate.
+  sbatch </dev/null --parsable --job-name=spindle-scout-report --open-mode=append -o "$SLURM_LOGS/%j-scout-report.out" \
+    --dependency="afterany:${scout%%;*}" --kill-on-invalid-dep=yes "${CHECK_SBATCH[@]}" "$TMP/check.sbatch" --scouts >/dev/null 2>&1 || \
+    echo "submit.sh: the scout report job was refused; run submit.sh --recheck $JOBDIR after the scouts" >&2
+  # The rest once every scout has succeeded (a failed scout cancels them: the check says why).
+  main_sbatch=("${CHECK_SBATCH[@]}" --dependency="afterok:${scout%%;*}" --kill-on-invalid-dep=yes)
+fi
+if ! job=$(sbatch </dev/null "${array_opts[@]}" "${main_sbatch[@]}" "$TMP/array.sbatch" 2>"$TMP/sbatch.err"); then
+  if [ "$SCOUT" -gt 0 ]; then
+    echo "submit.sh: the scout array ${scout%%;*} is queued, but sbatch refused the array:" >&2
+    cat "$TMP/sbatch.err" >&2
+    exit 1
+  fi
   undo
   echo "submit.sh: sbatch refused the array (nothing was queued):" >&2
   cat "$TMP/sbatch.err" >&2
   exit 2
 fi
+echo "${job%%;*}" >>"$JOBDIR/jobs"
 echo "$job"
+echo "submit.sh: job folder $JOBDIR (stats, report; --recheck, --resubmit-missing)" >&2
 if [ "$CHECK" -eq 1 ]; then
   if ! check=$(sbatch </dev/null "${check_opts[@]}" --dependency="afterany:${job%%;*}" --kill-on-invalid-dep=yes "${CHECK_SBATCH[@]}" \
       "$TMP/check.sbatch" 2>"$TMP/sbatch.err"); then

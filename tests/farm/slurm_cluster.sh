@@ -144,6 +144,7 @@ SlurmctldLogFile=$_SC_DIR/log/slurmctld.log
 SlurmdLogFile=$_SC_DIR/log/slurmd.log
 KillWait=5
 MinJobAge=300
+RequeueExit=75
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=ci Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
