@@ -59,7 +59,8 @@ std::uint64_t framebufferBytes(const RenderSettings& rs) {
 
 MemoryEstimate estimateMemory(const SceneDesc& scene) {
   // The process before any frame (libraries, the scene): 16 MiB resident measured, and
-  // Embree's device with its threads' stacks about 130 MiB of address space.
+  // Embree's device with its threads' stacks about 130 MiB of address space. A frame's
+  // encoder takes up to half its buffers again; two frames overlap when they fit.
   constexpr std::uint64_t kMiB = 1 << 20, kProcessResident = 24 * kMiB, kDeviceAddressSpace = 130 * kMiB;
   MemoryEstimate e;
   e.buffers = framebufferBytes(scene.render);
@@ -68,9 +69,8 @@ MemoryEstimate estimateMemory(const SceneDesc& scene) {
     if (o.shape >= 0 && static_cast<size_t>(o.shape) < used.size()) used[static_cast<size_t>(o.shape)] = true;
   for (size_t i = 0; i < scene.shapes.size(); ++i)
     if (used[i]) e.meshes += meshTriangles(scene.shapes[i], sampleProfile(scene.shapes[i])) * kBytesPerTriangle;
-  const std::uint64_t frames = e.buffers * 5 / 2 + e.meshes;
-  e.resident = kProcessResident + frames;
-  e.addressSpace = kDeviceAddressSpace + frames;
+  e.resident = kProcessResident + e.buffers * 5 / 2 + e.meshes;
+  e.addressSpace = kDeviceAddressSpace + e.buffers * 3 / 2 + e.meshes;
   return e;
 }
 
@@ -78,6 +78,9 @@ void checkMemoryFits(const MemoryEstimate& need) {
   const std::optional<MemoryLimit> limit = memoryLimit();
   if (!limit) return;
   const bool addressSpace = limit->what == "ulimit -v";
+  // A cgroup does not refuse an allocation, it kills the process: there the whole peak
+  // must fit. Under ulimit -v a frame that cannot have its buffers waits for the one
+  // before to be written: the minimum must.
   const std::uint64_t more = addressSpace ? need.addressSpace : need.resident > limit->used ? need.resident - limit->used : 0;
   if (more <= limit->headroom()) return;
   const std::uint64_t ask = ((limit->used + more) * 5 / 4 + (1 << 20) - 1) >> 20;  // a quarter more, in MiB

@@ -41,9 +41,13 @@ differ() { ! cmp -s "$1" "$2"; }
 check "consecutive frames differ" differ "$WORK/a/s_0001.png" "$WORK/a/s_0002.png"
 
 # Dry run: paths and states, nothing written.
-expect_exit 0 "dry run" "$SPINDLE" render "$SCENE" --frames 2-4 -o "$WORK/a/s_####.png" --dry-run --skip-existing
+expect_exit 0 "dry run" "$SPINDLE" render "$SCENE" --frames 2-4 -o "$WORK/a/s_####.png" "${SMALL[@]}" --dry-run --skip-existing
 check "dry run lists frames" grep -q "^frame 4 $WORK/a/s_0004.png render$" "$WORK/out.txt"
 check "dry run sees existing" grep -q "^frame 2 $WORK/a/s_0002.png skip (exists)$" "$WORK/out.txt"
+# Without the settings they were rendered with, the frames on disk are another run's:
+# --skip-existing would render them again, and the dry run says why.
+expect_exit 0 "dry run, other settings" "$SPINDLE" render "$SCENE" --frames 2 -o "$WORK/a/s_####.png" --dry-run --skip-existing
+check "... would overwrite the stale frame, saying why" grep -q "^frame 2 $WORK/a/s_0002.png overwrite (stale: resolution .*, this run's .*samples .*)$" "$WORK/out.txt"
 check "dry run writes nothing" [ ! -e "$WORK/a/s_0004.png" ]
 
 # Usage errors: exit 2, nothing rendered.
@@ -163,25 +167,26 @@ else
   echo "note: no frame was being written at the kill (the locked-temporary cases above still ran)"
 fi
 
-# A frame whose buffers cannot be allocated: exit 75 (run again, elsewhere), a message
-# naming the resolution and the memory it needs, nothing written.
+# A frame that needs more than the process's limit allows: exit 78 (the task's resources
+# are too small; a requeue under the same limit would fail again), before anything is
+# built, with the memory it needs and what to ask for; nothing written.
 if ldd "$SPINDLE" | grep -q libasan || nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; then  # GCC links libasan, clang links it in
   echo "SKIP: out-of-memory case (AddressSanitizer needs more address space than the limit)"
 else
-  expect_exit 75 "frame too large for the memory" bash -c 'ulimit -v 3000000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-3 \
+  expect_exit 78 "frame too large for the memory" bash -c 'ulimit -v 3000000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-3 \
     --resolution 16384x16384 -o "$WORK/big/s_####.exr" --progress plain
-  check "memory message" grep -q "^ERROR: frame 1: cannot allocate the buffers of a 16384x16384 frame: it needs 4.00 GiB" "$WORK/err.txt"
-  check "the message names the limit" grep -q "this process may map at most 2.86 GiB (ulimit -v)" "$WORK/err.txt"
+  check "memory message" grep -q "^ERROR: the task's resources are too small: it needs about .* GiB of address space (buffers 4.00 GiB a frame" "$WORK/err.txt"
+  check "the message names the limit and what to give" grep -q "ulimit -v allows 2.86 GiB: give it an address-space limit (ulimit -v) of at least [0-9]* KiB" "$WORK/err.txt"
   check "no bad_alloc" bash -c "! grep -q bad_alloc '$WORK/err.txt'"
-  check "the run stopped at the first frame" [ "$(grep -c '^ERROR: frame' "$WORK/err.txt")" -eq 1 ]
+  check "no frame started" [ "$(grep -c '^ERROR: frame' "$WORK/err.txt")" -eq 0 ]
   check "nothing written" [ -z "$(ls -A "$WORK/big" 2>/dev/null)" ]
   # A limit one 512 MiB frame fits in (one frame peaks at about 0.95 GB here), though not
   # two at once: the second waits for the first to be written, and both land.
   expect_exit 0 "frames that fit one at a time" bash -c 'ulimit -v 1250000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
     --resolution 8192x4096 --samples 1 -o "$WORK/fit/s_####.exr" --progress plain
   check "both frames written" [ -s "$WORK/fit/s_0001.exr" -a -s "$WORK/fit/s_0002.exr" ]
-  # Under any address-space limit, a render ends in 0 or 75 (this machine's limit: run it
-  # again elsewhere), never 1: Embree's device out of memory, a thread that cannot start
+  # Under any address-space limit, a render ends in 0, 78 (the limit is too small for it)
+  # or 75 (run it again), never 1: Embree's device out of memory, a thread that cannot start
   # (TBB's "pthread_create has failed"), the buffers. From where the libraries barely
   # load to where everything fits.
   bad=""
@@ -190,11 +195,11 @@ else
     rc=0
     bash -c 'ulimit -v "$1"; shift; exec "$@"' _ "$kib" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/lim/s_####.exr" \
       "${SMALL[@]}" >/dev/null 2>"$WORK/lim.txt" || rc=$?
-    if [ "$rc" -ne 0 ] && { [ "$rc" -ne 75 ] || ! grep -q "^ERROR: " "$WORK/lim.txt" || grep -q bad_alloc "$WORK/lim.txt"; }; then
+    if [ "$rc" -ne 0 ] && { { [ "$rc" -ne 75 ] && [ "$rc" -ne 78 ]; } || ! grep -q "^ERROR: " "$WORK/lim.txt" || grep -q bad_alloc "$WORK/lim.txt"; }; then
       bad="$bad ${kib}KiB:rc$rc:$(grep -m1 '^ERROR' "$WORK/lim.txt" | cut -c1-120)"
     fi
   done
-  check "every limit gives 0 or 75 with a message${bad:+ (not:$bad)}" [ -z "$bad" ]
+  check "every limit gives 0, 75 or 78 with a message${bad:+ (not:$bad)}" [ -z "$bad" ]
 fi
 # Farm inputs that used to misfire: an empty frame spec (an unset $FRAMES), a frame listed
 # twice, and flags that were silently taken: exit 2 naming the value, nothing rendered.
@@ -238,7 +243,7 @@ check "nothing on stdout or stderr" [ ! -s "$WORK/out.txt" -a ! -s "$WORK/err.tx
 expect_exit 1 "dry run with --no-overwrite and frames on disk" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/a/s_####.png" \
   --dry-run --no-overwrite --progress json
 check "dry run events" grep -q '^{"event": "planned", "frame": 1, "path": "'"$WORK"'/a/s_0001.png", "state": "error (exists)"}$' "$WORK/out.txt"
-check "dry run end" grep -q '^{"event": "end", "dry_run": true, "exit_code": 1, "rendered": 0, "skipped": 0, "failed": 3}$' "$WORK/out.txt"
+check "dry run end" grep -q '^{"event": "end", "dry_run": true, "exit_code": 1, "rendered": 0, "skipped": 0, "failed": 3, "memory_mib": [0-9]*}$' "$WORK/out.txt"
 expect_exit 0 "dry run with --skip-existing" "$SPINDLE" render "$SCENE" --frames 1-4 -o "$WORK/a/s_####.png" --dry-run --skip-existing
 
 # A scale through zero to a mirror image: every frame renders (Embree aborted on these).

@@ -80,15 +80,15 @@ struct MemoryEstimate {
   std::uint64_t buffers = 0;   ///< one frame's (framebufferBytes)
   std::uint64_t meshes = 0;    ///< meshes and BVHs
   std::uint64_t resident = 0;  ///< the peak resident size of the whole process (a cgroup's, Slurm --mem's measure)
-  /// What the run adds to the address space it maps now (ulimit -v's measure): the frames,
-  /// the meshes, and Embree's device and the threads' stacks.
+  /// What the run adds, at the least, to the address space it maps now (ulimit -v's
+  /// measure): one frame, the meshes, and Embree's device and the threads' stacks.
   std::uint64_t addressSpace = 0;
 };
 MemoryEstimate estimateMemory(const SceneDesc& scene);
 
 /// Throws ResourcesTooSmall (exit 78) when a memory limit is in force (memoryLimit) and
-/// `need` does not fit what it leaves: the message gives the need, the limit and the
-/// memory to ask for.
+/// `need` does not fit what it leaves (a cgroup: the resident peak; ulimit -v: the address
+/// space of one frame at a time): the message gives the need, the limit and what to ask for.
 void checkMemoryFits(const MemoryEstimate& need);
 
 /// Why a frame could not be allocated, with its resolution and the memory it needs.
