@@ -29,6 +29,7 @@ add_executable(spindle_tests
   frame_metadata_test.cpp
   path_map_test.cpp
   sequence_test.cpp
+  frame_check_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
 target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
