@@ -97,4 +97,108 @@ expect_exit 0 "blender flags" "$SPINDLE" render "$SCENE" -s 2 -e 8 -j 3 -o "$WOR
 check "blender range" [ "$(awk '{print $2}' "$WORK/out.txt" | tr '\n' ,)" = "2,5,8," ]
 SLURM_CPUS_PER_TASK=1 "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/s/f_####.png" "${SMALL[@]}" --progress json >"$WORK/slurm.out" 2>/dev/null
 check "SLURM_CPUS_PER_TASK sets threads" grep -q '"threads": 1,' "$WORK/slurm.out"
+SLURM_JOB_ID=7 SLURM_CPUS_ON_NODE=1 "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/s/f_####.png" "${SMALL[@]}" --progress json >"$WORK/slurm.out" 2>/dev/null
+check "a Slurm task without --cpus-per-task runs on its job's CPUs" grep -q '"threads": 1,' "$WORK/slurm.out"
+
+# spindle check: ok, missing, stale, damaged, each with its reason; exit 0 only when all ok.
+CK=(--resolution 96x54 --samples 2)
+"$SPINDLE" render "$SCENE" --frames 1-6 -o "$WORK/ck/f_####.exr" "${CK[@]}" --progress none
+expect_exit 0 "check: every frame ok" "$SPINDLE" check "$SCENE" --frames 1-6 -o "$WORK/ck/f_####.exr" "${CK[@]}"
+check "... listed with its status" [ "$(grep -c '^[0-9]* *ok ' "$WORK/out.txt")" -eq 6 ]
+check "... and counted" grep -qx "6 frames: 6 ok, 0 missing, 0 stale, 0 damaged" "$WORK/out.txt"
+: >"$WORK/ck/f_0002.exr"
+head -c 1000 "$WORK/ck/f_0001.exr" >"$WORK/ck/cut" && mv "$WORK/ck/cut" "$WORK/ck/f_0003.exr"
+rm "$WORK/ck/f_0004.exr"
+"$SPINDLE" render "$SCENE" --frames 5 -o "$WORK/ck/f_####.exr" --resolution 96x54 --samples 3 --progress none
+expect_exit 1 "check: frames not ok" "$SPINDLE" check "$SCENE" --frames 1-6 -o "$WORK/ck/f_####.exr" "${CK[@]}" --json
+check "json: one document" python3 -c 'import json,sys; json.load(open(sys.argv[1]))' "$WORK/out.txt"
+status_of() {  # status_of FRAME: its status in the JSON document in out.txt
+  python3 -c 'import json, sys
+for f in json.load(open(sys.argv[1]))["frames"]:
+    if f["frame"] == int(sys.argv[2]): print(f["status"])' "$WORK/out.txt" "$1"
+}
+check "json: frame 1 ok" [ "$(status_of 1)" = ok ]
+check "json: an empty file is damaged" [ "$(status_of 2)" = damaged ]
+check "json: a cut file is damaged" [ "$(status_of 3)" = damaged ]
+check "json: a missing file is missing" [ "$(status_of 4)" = missing ]
+check "json: other samples are stale" [ "$(status_of 5)" = stale ]
+check "json: the reason says which" grep -q '"frame": 5, "status": "stale", "reason": "'"'$WORK"'/ck/f_0005.exr'"'"': samples 3, this run'"'"'s 2"' "$WORK/out.txt"
+check "json: counts" grep -q '"total": 6, "ok": 2, "missing": 1, "stale": 1, "damaged": 2' "$WORK/out.txt"
+expect_exit 1 "check: another resolution" "$SPINDLE" check "$SCENE" --frames 1 -o "$WORK/ck/f_####.exr" --resolution 64x36 --samples 2
+check "... is stale, naming it" grep -q "^1 *stale .*resolution 96x54, this run's 64x36" "$WORK/out.txt"
+expect_exit 2 "check: a bad option is usage" "$SPINDLE" check "$SCENE" --frames 1 -o "$WORK/ck/f_####.exr" --resolution 64by36
+expect_exit 3 "check: a missing scene" "$SPINDLE" check "$WORK/nonesuch.yaml" --frames 1 -o "$WORK/ck/f_####.exr"
+# --skip-existing renders exactly what is not ok, and says so; =any skips whatever is there.
+mkdir -p "$WORK/any" && cp "$WORK"/ck/f_000[1235].exr "$WORK/any/"
+expect_exit 0 "--skip-existing=any" "$SPINDLE" render "$SCENE" --frames 1-6 -o "$WORK/any/f_####.exr" "${CK[@]}" --skip-existing=any --progress plain
+check "... skips empty, cut and stale files" [ "$(grep -c 'skipped, already on disk' "$WORK/out.txt")" -eq 4 ]
+check "... leaves the empty one" [ ! -s "$WORK/any/f_0002.exr" ]
+expect_exit 2 "--skip-existing=other" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/any/f_####.exr" --skip-existing=most
+check "... names what it takes" grep -q "expected --skip-existing (frames that check ok) or --skip-existing=any" "$WORK/err.txt"
+expect_exit 0 "--skip-existing re-renders what is not ok" "$SPINDLE" render "$SCENE" --frames 1-6 -o "$WORK/ck/f_####.exr" "${CK[@]}" --skip-existing --progress json
+check "... frame 1 skipped" grep -q '^{"event": "frame_skipped", "frame": 1,' "$WORK/out.txt"
+check "... frame 2 replaced (damaged)" grep -q '^{"event": "frame_done", "frame": 2, .*"replaced": "damaged: ' "$WORK/out.txt"
+check "... frame 5 replaced (stale)" grep -q '^{"event": "frame_done", "frame": 5, .*"replaced": "stale: .*samples 3, this run' "$WORK/out.txt"
+check "... frame 4 rendered" grep -q '^{"event": "frame_done", "frame": 4, ' "$WORK/out.txt"
+check "... and stderr says so" grep -q "^frame 3: .* (rendered again: it was damaged: " "$WORK/err.txt"
+expect_exit 0 "check after it: all ok" "$SPINDLE" check "$SCENE" --frames 1-6 -o "$WORK/ck/f_####.exr" "${CK[@]}"
+"$SPINDLE" render "$SCENE" --frames 1-6 -o "$WORK/ck2/f_####.exr" "${CK[@]}" --progress none
+for f in 2 3 4 5; do check "re-rendered frame $f equals a clean render" cmp -s "$WORK/ck/f_000$f.exr" "$WORK/ck2/f_000$f.exr"; done
+: >"$WORK/ck/f_0006.exr"
+expect_exit 0 "plain progress tells the re-render" "$SPINDLE" render "$SCENE" --frames 6 -o "$WORK/ck/f_####.exr" "${CK[@]}" --skip-existing --progress plain
+check "... Frame 6 rendered again" grep -q "^Frame 6 rendered again, it was damaged: " "$WORK/out.txt"
+: >"$WORK/ck/f_0006.exr"
+expect_exit 0 "openjd progress tells the re-render" "$SPINDLE" render "$SCENE" --frames 6 -o "$WORK/ck/f_####.exr" "${CK[@]}" --skip-existing --progress openjd
+check "... openjd_status" grep -q "^openjd_status: Frame 6 rendered again, it was damaged: " "$WORK/out.txt"
+# 1,000 frames' headers: the figure, not a timing assert (machines here are shared).
+mkdir -p "$WORK/many"
+for i in $(seq -w 1 1000); do ln "$WORK/ck/f_0001.exr" "$WORK/many/f_$i.exr" 2>/dev/null || cp "$WORK/ck/f_0001.exr" "$WORK/many/f_$i.exr"; done
+start=$(date +%s%N)
+expect_exit 1 "check of 1,000 files" "$SPINDLE" check "$SCENE" --frames 1-1000 -o "$WORK/many/f_####.exr" "${CK[@]}"
+echo "note: spindle check read 1,000 frames' headers in $(( ($(date +%s%N) - start) / 1000000 )) ms"
+check "... 999 are copies of frame 1 (stale)" [ "$(grep -c '^[0-9]* *stale .*frame 1, this run' "$WORK/out.txt")" -eq 999 ]
+
+# --progress-file: the progress stream to a file (appended), messages stay on stderr.
+echo "an earlier attempt" >"$WORK/p.progress"
+expect_exit 0 "--progress-file" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/pf/f_####.png" "${SMALL[@]}" --progress json --progress-file "$WORK/p.progress"
+check "... nothing on stdout" [ ! -s "$WORK/out.txt" ]
+check "... the file keeps what was there" grep -qx "an earlier attempt" "$WORK/p.progress"
+check "... and gains the events" grep -q '^{"event": "end", "exit_code": 0' "$WORK/p.progress"
+check "... messages on stderr" grep -q "^frame 2: " "$WORK/err.txt"
+expect_exit 2 "--progress-file refused start" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/pf/f_####.txt" --progress json --progress-file "$WORK/p.progress"
+check "... the error event goes to the file" grep -q '^{"event": "end", "exit_code": 2' "$WORK/p.progress"
+expect_exit 2 "--progress-file in a missing folder" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/pf/f_####.png" --progress json --progress-file "$WORK/nope/p"
+check "... names the flag" grep -q "^ERROR: --progress-file: cannot open" "$WORK/err.txt"
+
+# Saved: paths are shell-quoted, so that a ' in a path reads back.
+expect_exit 0 "a quote in the output path" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/it's/f_####.png" "${SMALL[@]}"
+check "... Saved: is shell-quoted" grep -qxF "Saved: '$WORK/it'\\''s/f_0001.png'" "$WORK/out.txt"
+check "... and reads back" [ -f "$(eval "printf '%s' $(sed -n 's/^Saved: //p' "$WORK/out.txt")")" ]
+
+# openjd: a stop by signal is openjd_fail on stdout too.
+"$SPINDLE" render "$SCENE" --frames 1-20 -o "$WORK/oj/f_####.png" --resolution 320x180 --samples 128 --progress openjd >"$WORK/oj.out" 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do grep -q "^Saved: " "$WORK/oj.out" 2>/dev/null && break; sleep 0.1; done
+kill -TERM $pid; set +e; wait $pid; set -e
+check "openjd_fail on SIGTERM" grep -q "^openjd_fail: stopped by SIGTERM" "$WORK/oj.out"
+
+# An output folder removed under a run: exit 75 (a rerun makes it again), and a rerun does.
+"$SPINDLE" render "$SCENE" --frames 1-20 -o "$WORK/gone/f_####.png" --resolution 320x180 --samples 128 --progress plain >"$WORK/gone.out" 2>"$WORK/gone.err" &
+pid=$!
+for _ in $(seq 1 300); do grep -q "^Saved: " "$WORK/gone.out" 2>/dev/null && break; sleep 0.1; done
+rm -rf "$WORK/gone"
+set +e; wait $pid; rc=$?; set -e
+check "a removed output folder: exit 75 (got $rc)" [ "$rc" -eq 75 ]
+check "... not 'will not help'" bash -c "! grep -q 'will not help' '$WORK/gone.err'"
+expect_exit 0 "... a rerun makes it again" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/gone/f_####.png" "${SMALL[@]}"
+
+# A memory limit too small for the frames: exit 78 at once, not 75.
+if ! ldd "$SPINDLE" | grep -q libasan && ! nm "$SPINDLE" 2>/dev/null | grep -q " __asan_init$"; then
+  expect_exit 78 "a memory limit too small: 78" bash -c 'ulimit -v 400000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
+    -o "$WORK/mem/f_####.exr" --resolution 7680x4320 --samples 1 --progress json
+  check "... says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about " "$WORK/err.txt"
+  check "... and the JSON end event has 78" grep -q '"exit_code": 78' "$WORK/out.txt"
+fi
+expect_exit 0 "the dry run estimates the memory" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/mem/f_####.exr" --resolution 3840x2160 --dry-run --progress json
+check "... memory_mib" grep -q '"memory_mib": [0-9]' "$WORK/out.txt"
 finish
