@@ -146,11 +146,141 @@ slurm_wait "$(echo "$ids" | sed -n 1p)" 60
 check "mapped frames" [ -f "$WORK/win/b_0001.png" -a -f "$WORK/win/b_0002.png" ]
 check "... with their logs beside them" [ -n "$(ls "$WORK/win/logs" 2>/dev/null)" ]
 
-# 6. --threads given to submit.sh wins over the task's CPUs (one task: its stats say).
+# 6. --threads given to submit.sh wins over the task's CPUs (one task: its stats, in the
+#    job folder, say); a --stats of the user's would be one file for every task: refused.
 ids=$("$SUBMIT" "$SCENE" 1-2 2 "$WORK/thr/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --threads 1 \
-      --render-arg --stats --render-arg "$WORK/thr/stats.json" -- --cpus-per-task=2)
+      -- --cpus-per-task=2 2>/dev/null)
 slurm_wait "$(echo "$ids" | sed -n 1p)" 60
-check "the task rendered with --threads 1" grep -q '"threads": 1,' "$WORK/thr/stats.json"
+check "the task rendered with --threads 1" grep -q '"threads": 1,' "$WORK"/thr/logs/spindle-job-*/stats/*.json
+set +e
+"$SUBMIT" "$SCENE" 1-2 2 "$WORK/thr2/f_####.png" --spindle "$SPINDLE" --render-arg --stats --render-arg "$WORK/s.json" >/dev/null 2>"$WORK/st.err"; code=$?
+set -e
+check "--render-arg --stats: exit 2 ($code)" [ "$code" -eq 2 ]
+check "... saying where the stats go" grep -q "submit.sh gives each task its own" "$WORK/st.err"
+
+# 7. The job report tells the truth. Frames on disk from before a change of the scene
+#    (stale), an emptied one and a cut one (damaged): the tasks render them again, the
+#    check passes and the report says what each frame was.
+mkdir -p "$WORK/truth"
+cp "$SCENE" "$WORK/truth/s.yaml"
+"$SPINDLE" render "$WORK/truth/s.yaml" --frames 1-10 -o "$WORK/truth/out/f_####.exr" --resolution 64x36 --samples 4 --progress none
+sed -i 's/intensity: 500/intensity: 400/' "$WORK/truth/s.yaml"
+check "the scene's light changed" grep -q "intensity: 400" "$WORK/truth/s.yaml"
+: >"$WORK/truth/out/f_0005.exr"
+head -c 1000 "$WORK/truth/out/f_0001.exr" >"$WORK/truth/cut" && mv "$WORK/truth/cut" "$WORK/truth/out/f_0006.exr"
+ids=$("$SUBMIT" "$WORK/truth/s.yaml" 1-20 5 "$WORK/truth/out/f_####.exr" --spindle "$SPINDLE" --resolution 64x36 --samples 4 --check \
+      -- --cpus-per-task=1 2>"$WORK/truth/submit.err")
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
+jobdir=$(sed -n 's/^submit.sh: job folder \(.*\) (stats, .*$/\1/p' "$WORK/truth/submit.err")
+check "submit.sh names the job folder" [ -d "$jobdir" ]
+check "the check passed" grep -q "^all 20 frames on disk$" "$WORK/truth/out/logs/${checkjob}-check.out"
+check "job_report.json" grep -q '"total": 20, "ok": 20' "$jobdir/job_report.json"
+check "the report: frames 1-4 and 7-10 were stale" [ "$(grep -c '^[0-9]* *ok .*rendered again by task [0-9] attempt 0: it was stale: .*scene hash' "$jobdir/job_report.txt")" -eq 8 ]
+check "... 5 and 6 damaged" [ "$(grep -c '^[56] *ok .*it was damaged: ' "$jobdir/job_report.txt")" -eq 2 ]
+check "... every frame with its seconds, task and attempt" [ "$(grep -Ec '^[0-9]+ +ok +[0-9.]+ +[0-3] +0 ' "$jobdir/job_report.txt")" -eq 20 ]
+"$SPINDLE" render "$WORK/truth/s.yaml" --frames 1-20 -o "$WORK/truth/ref/f_####.exr" --resolution 64x36 --samples 4 --progress none
+same=0; for f in $(seq -w 1 20); do cmp -s "$WORK/truth/ref/f_00$f.exr" "$WORK/truth/out/f_00$f.exr" && same=$((same + 1)); done
+check "every frame equals a clean render ($same of 20)" [ "$same" -eq 20 ]
+
+# Damaged after the job: --recheck says so, --resubmit-missing submits only its chunk,
+# and the recheck after it passes.
+head -c 2000 "$WORK/truth/out/f_0012.exr" >"$WORK/truth/cut" && mv "$WORK/truth/cut" "$WORK/truth/out/f_0012.exr"
+set +e
+"$SUBMIT" --recheck "$jobdir" >"$WORK/truth/recheck.out" 2>&1; code=$?
+set -e
+check "--recheck: exit 1 ($code)" [ "$code" -eq 1 ]
+check "... damaged frames: 12" grep -qx "damaged frames: 12" "$WORK/truth/recheck.out"
+queued=$(squeue -h | wc -l)
+"$SUBMIT" --resubmit-missing "$jobdir" >"$WORK/truth/resubmit.out" 2>&1
+check "--resubmit-missing: only task 2" grep -q "resubmitting tasks 2 of" "$WORK/truth/resubmit.out"
+again=$(grep -E '^[0-9]+$' "$WORK/truth/resubmit.out" | head -1)
+slurm_wait "$again" 60
+check "... task 2 ran" [ -f "$WORK/truth/out/logs/${again}_2.out" ]
+check "... and no other" [ "$(ls "$WORK/truth/out/logs/" | grep -c "^${again}_")" -eq 1 ]
+set +e
+"$SUBMIT" --recheck "$jobdir" >"$WORK/truth/recheck2.out" 2>&1; code=$?
+set -e
+check "--recheck after it: exit 0 ($code)" [ "$code" -eq 0 ]
+check "... all 20" grep -qx "all 20 frames on disk" "$WORK/truth/recheck2.out"
+check "frame 12 equals a clean render" cmp -s "$WORK/truth/ref/f_0012.exr" "$WORK/truth/out/f_0012.exr"
+"$SUBMIT" --resubmit-missing "$jobdir" >"$WORK/truth/resubmit2.out" 2>&1
+check "--resubmit-missing with every frame ok submits nothing" grep -q "nothing to resubmit" "$WORK/truth/resubmit2.out"
+
+# 8. A task killed in the middle of its chunk: the report names it, and its frames.
+ids=$("$SUBMIT" "$SCENE" 1-12 6 "$WORK/kill/f_####.exr" --spindle "$SPINDLE" "${SETTINGS[@]}" --check -- --cpus-per-task=1 2>/dev/null)
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+for _ in $(seq 1 600); do grep -q "^Saved: " "$WORK/kill/logs/${job}_0.out" 2>/dev/null && break; sleep 0.05; done
+scancel --signal=KILL "${job}_0"
+slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
+out="$WORK/kill/logs/${checkjob}-check.out"
+check "the check fails" bash -c "scontrol -o show job $checkjob | grep -q 'JobState=FAILED.*ExitCode=1:0'"
+check "... naming the missing frames" grep -q "^missing frames: [2-6]" "$out"
+check "... and the task the scheduler ended" grep -Eq "^task 0: (CANCELLED|FAILED)" "$out"
+check "... for each of its frames" grep -Eq "^6 +missing .*the scheduler: task 0 (CANCELLED|FAILED)" "$out"
+
+# 9. A requeue (SIGUSR1: exit 75, RequeueExit=75): the log keeps both attempts, each
+#    headed; the report names the attempt that rendered each frame. With --max-attempts 1
+#    the attempt after the requeue stops at once (exit 1) instead of looping.
+requeue_now() {  # requeue_now JOB_TASK: once it is requeued, let it start without Slurm's delay
+  for _ in $(seq 1 200); do
+    scontrol -o show job "$1" 2>/dev/null | grep -q 'Restarts=[1-9]' && scontrol -o show job "$1" | grep -q 'JobState=PENDING' && break
+    sleep 0.1
+  done
+  scontrol update jobid="$1" StartTime=now 2>/dev/null || true
+}
+for cap in 3 1; do
+  ids=$("$SUBMIT" "$SCENE" 1-8 4 "$WORK/rq$cap/f_####.exr" --spindle "$SPINDLE" "${SETTINGS[@]}" --check --max-attempts $cap \
+        -- --cpus-per-task=1 2>"$WORK/rq$cap.err")
+  job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+  for _ in $(seq 1 600); do grep -q "^Saved: " "$WORK/rq$cap/logs/${job}_0.out" 2>/dev/null && break; sleep 0.05; done
+  scancel --signal=USR1 --batch "${job}_0"
+  requeue_now "${job}_0"
+  slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
+  log="$WORK/rq$cap/logs/${job}_0.out"
+  check "cap $cap: the log has both attempts" [ "$(grep -c '^=== task 0 attempt [01] (job '"${job}"'_0) on .* at 20' "$log")" -eq 2 ]
+  check "cap $cap: the first attempt's lines are kept" grep -q "exit 75 asks the scheduler to requeue" "$log"
+done
+check "cap 3: the requeued task finished its chunk" grep -qx "all 8 frames on disk" "$WORK"/rq3/logs/*-check.out
+check "cap 3: the report names attempt 1 for its later frames" grep -Eq '^4 +ok +[0-9.]+ +0 +1 ' "$WORK"/rq3/logs/spindle-job-*/job_report.txt
+check "cap 1: the second attempt stops at once" grep -q "^ERROR: this task has run 1 times (submit.sh --max-attempts): not again" "$WORK"/rq1/logs/*_0.out
+check "cap 1: ... and the report says the task failed" grep -q "^task 0: FAILED with exit 1" "$WORK"/rq1/logs/*-check.out
+
+# 10. Memory: a request below the estimate is refused at submit (exit 2, the figure to
+#     ask for); a limit too small at run time ends the task with 78, not requeued.
+set +e
+"$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 1920x1080 --samples 1 -- --mem=50M >/dev/null 2>"$WORK/mem.err"; code=$?
+set -e
+check "--mem below the estimate: exit 2 ($code)" [ "$code" -eq 2 ]
+check "... with the figure to ask for" grep -q "a task needs about [0-9]* MiB .* ask for --mem=[0-9]*M" "$WORK/mem.err"
+check "... nothing made" [ ! -e "$WORK/mem" ]
+if ! ldd "$SPINDLE" | grep -q libasan && ! nm "$SPINDLE" 2>/dev/null | grep -q " __asan_init$"; then
+  ids=$(ulimit -v 400000; "$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 7680x4320 --samples 1 --check \
+        -- --cpus-per-task=1 2>/dev/null)
+  job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+  slurm_wait "$job" 60 && slurm_wait "$checkjob" 60
+  check "a limit too small: the tasks exit 78" [ "$(scontrol -o show job "$job" | grep -c 'JobState=FAILED.*ExitCode=78:0')" -eq 2 ]
+  check "... not requeued" [ "$(scontrol -o show job "$job" | grep -c 'Restarts=0')" -eq 2 ]
+  check "... the log says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about" "$WORK/mem/logs/${job}_0.out"
+  check "... and the report names exit 78" grep -q "^task 0: FAILED with exit 78 (its resources are too small" "$WORK/mem/logs/${checkjob}-check.out"
+fi
+
+# 11. Scouts: 3 evenly spaced frames first, the rest after them; the report after the
+#     scouts estimates the job's CPU-hours from their seconds. --progress json goes to a
+#     file of its own, apart from the log's messages.
+ids=$("$SUBMIT" "$SCENE" 1-12 4 "$WORK/scout/f_####.exr" --spindle "$SPINDLE" --resolution 64x36 --samples 4 --check --scout 3 \
+      --progress json -- --cpus-per-task=1 2>"$WORK/scout.err")
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+scout=$(sed -n 's/^submit.sh: scout array \([0-9]*\) renders frames \([0-9,]*\) first.*/\1/p' "$WORK/scout.err")
+check "the scouts are frames 1, 7 and 12" grep -q "renders frames 1,7,12 first" "$WORK/scout.err"
+slurm_wait "$job" 120 && slurm_wait "$checkjob" 60
+check "the job's check passed" grep -qx "all 12 frames on disk" "$WORK/scout/logs/${checkjob}-check.out"
+check "the scout report estimates the job" grep -q "^measured: [0-9]* frames rendered, .* about .* CPU-hours for all 12" "$WORK"/scout/logs/*-scout-report.out
+started() { grep -h -m1 '^=== task' "$1" | awk '{print $NF}'; }
+check "the scouts ran before the array" bash -c '! [[ "$2" < "$1" ]]' _ "$(started "$WORK/scout/logs/${scout}_0.out")" "$(started "$WORK/scout/logs/${job}_0.out")"
+check "the array skipped the scouts' frames" grep -q '"event": "frame_skipped", "frame": 1,' "$WORK/scout/logs/${job}_0.progress"
+check "--progress json: the progress file holds JSON lines only" bash -c "! grep -v '^{' '$WORK/scout/logs/${job}_1.progress'"
+check "... and the log the messages" grep -q "^frame 5: " "$WORK/scout/logs/${job}_1.out"
 
 # 7. Sourcing the cluster script changed no shell option; slurm_down removed only its parts.
 check "sourcing slurm_cluster.sh leaves the shell's options alone" [ "$options_before" = "$options_after" ]
