@@ -223,10 +223,16 @@ check "... for each of its frames" grep -Eq "^6 +missing .*the scheduler: task 0
 #    headed; the report names the attempt that rendered each frame. With --max-attempts 1
 #    the attempt after the requeue stops at once (exit 1) instead of looping.
 requeue_now() {  # requeue_now JOB_TASK: once it is requeued, let it start without Slurm's delay
+  local id=""
   for _ in $(seq 1 200); do
     scontrol -o show job "$1" 2>/dev/null | grep -q 'Restarts=[1-9]' && scontrol -o show job "$1" | grep -q 'JobState=PENDING' && break
     sleep 0.1
   done
+  # Not before slurmd has cleaned up the first attempt (its spooled script): a start in
+  # the middle of that fails at once.
+  id=$(scontrol -o show job "$1" | sed -n 's/^JobId=\([0-9]*\) .*/\1/p')
+  for _ in $(seq 1 100); do [ -e "$WORK/spool/$(printf 'job%05d' "$id")" ] || break; sleep 0.1; done
+  sleep 0.5
   scontrol update jobid="$1" StartTime=now 2>/dev/null || true
 }
 for cap in 3 1; do
@@ -240,6 +246,7 @@ for cap in 3 1; do
   log="$WORK/rq$cap/logs/${job}_0.out"
   check "cap $cap: the log has both attempts" [ "$(grep -c '^=== task 0 attempt [01] (job '"${job}"'_0) on .* at 20' "$log")" -eq 2 ]
   check "cap $cap: the first attempt's lines are kept" grep -q "exit 75 asks the scheduler to requeue" "$log"
+  [ "$(grep -c '^=== task 0 attempt' "$log")" -eq 2 ] || { sed 's/^/  log: /' "$log"; scontrol -o show job "${job}_0" | sed 's/^/  job: /'; }
 done
 check "cap 3: the requeued task finished its chunk" grep -qx "all 8 frames on disk" "$WORK"/rq3/logs/*-check.out
 check "cap 3: the report names attempt 1 for its later frames" grep -Eq '^4 +ok +[0-9.]+ +0 +1 ' "$WORK"/rq3/logs/spindle-job-*/job_report.txt
