@@ -18,6 +18,14 @@ TEST(ExitCode, AThreadThatCannotStartAsksToRunAgain) {
   EXPECT_EQ(exitCodeFor(std::system_error(std::make_error_code(std::errc::not_enough_memory))), kExitRetry);
 }
 
+// A limit too small for the frames is the task's size, 78, which no requeue fixes; a
+// folder that vanished under the run is one that a rerun makes again, 75.
+TEST(ExitCode, ResourcesTooSmallIs78AndAVanishedFolderAsksToRunAgain) {
+  EXPECT_EQ(exitCodeFor(ResourcesTooSmall("the task's resources are too small")), kExitResourcesTooSmall);
+  EXPECT_EQ(kExitResourcesTooSmall, 78);
+  EXPECT_EQ(failureKindOf(ENOENT), FailureKind::Retry);
+}
+
 TEST(ExitCode, MemoryAsksToRunAgainAndOtherFailuresDoNot) {
   EXPECT_EQ(exitCodeFor(std::bad_alloc()), kExitRetry);
   EXPECT_EQ(exitCodeFor(ResourceError("cannot allocate the buffers")), kExitRetry);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sequence/stats_file.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/sequence/sequence.h"
 #include "test_support.h"
@@ -241,6 +242,54 @@ TEST(Sequence, APermanentFailureOutranksARetryableOne) {
   };
   const SequenceResult r = runSequence(fx.plan(), fx.scene, fx.renderer, rec, {}, writer);
   EXPECT_EQ(r.exitCode, kExitFrameFailed);
+}
+
+// The ranks: 2 over 78 over 1 (frame 1's failure lets the run go on to frame 2's).
+TEST(Sequence, FailuresRankBadInputThenTooSmallThenPermanent) {
+  struct Case {
+    int first, second, exitCode;  // errno of frames 1 and 2's writes; 0: too small
+  };
+  for (const Case c : {Case{EINVAL, 0, kExitResourcesTooSmall}, Case{EACCES, 0, kExitUsage}}) {
+    Fixture fx;
+    Recorder rec;
+    FrameFileWriter writer = [c](const std::string& path, ImageFormat format, const Framebuffer& fb, const RenderSettings& s,
+                                 const FrameMetadata& meta, int threads, RowProgress* rows) {
+      if (rows) rows->waitFor(fb.height);
+      const int error = meta.frame == 1 ? c.first : meta.frame == 2 ? c.second : -1;
+      if (error == 0) throw ResourcesTooSmall("the task's resources are too small: test");
+      if (error > 0) throw IoError("cannot write", error);
+      writeImage(path, format, fb, s, meta, threads, rows);
+    };
+    const SequenceResult r = runSequence(fx.plan(), fx.scene, fx.renderer, rec, {}, writer);
+    EXPECT_EQ(r.exitCode, c.exitCode) << std::strerror(c.first);
+    EXPECT_EQ(r.failed, 2);
+    EXPECT_NE(r.why.find("exit " + std::to_string(c.exitCode)), std::string::npos) << r.why;
+  }
+}
+
+// The stats file names each failure and each frame rendered again, and the task; it
+// reads back as the job report reads it.
+TEST(Sequence, StatsFileTellsFailuresAndReadsBack) {
+  Fixture fx;
+  Recorder rec;
+  const std::string stats = (fx.dir.path / "stats" / "t.json").string();
+  fs::create_directories(fx.dir.path / "stats");
+  const SequenceResult r = runSequence(fx.plan(ExistingFiles::Overwrite, stats), fx.scene, fx.renderer, rec, {}, failingAt(3, EINVAL));
+  EXPECT_EQ(r.exitCode, kExitFrameFailed);
+  const std::string text = test::bytesOf(stats);
+  EXPECT_NE(text.find("\"task\": {\"index\": null, \"attempt\": "), std::string::npos) << text;
+  std::vector<std::string> skipped;
+  { std::ofstream(fx.dir.path / "stats" / "junk.json") << "{not json"; }
+  const std::vector<StatsFileContents> read = readStatsFolder((fx.dir.path / "stats").string(), skipped);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_EQ(skipped.size(), 1u);
+  ASSERT_EQ(read[0].frames.size(), 4u);
+  EXPECT_EQ(read[0].frames[2].frame, 3);
+  EXPECT_EQ(read[0].frames[2].status, "failed");
+  EXPECT_NE(read[0].frames[2].error.find(std::strerror(EINVAL)), std::string::npos) << read[0].frames[2].error;
+  EXPECT_EQ(read[0].frames[0].status, "rendered");
+  EXPECT_GT(read[0].frames[0].seconds, 0);
+  EXPECT_EQ(read[0].exitCode, kExitFrameFailed);
 }
 
 // A stop during a frame's render: the frame is discarded, those before it kept.

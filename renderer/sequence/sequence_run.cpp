@@ -53,7 +53,8 @@ std::string threadLimitMessage(const std::exception& e) {
 /// A frame's memory failure: the task's size (78) when a limit is in force that `need`
 /// (the frame's buffers, a thread's stack) does not fit beside what is used now; else
 /// one that a retry may fix (75).
-FailureKind memoryFailure(std::uint64_t need, std::string& message) {
+FailureKind memoryFailure(std::uint64_t need, std::string& message, const std::exception* error = nullptr) {
+  if (dynamic_cast<const ResourcesTooSmall*>(error)) return FailureKind::TooSmall;  // said so already
   const std::optional<MemoryLimit> limit = memoryLimit();
   if (!limit || limit->used + need <= limit->bytes) return FailureKind::Retry;
   message = "the task's resources are too small: " + message;
@@ -189,7 +190,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
         } catch (const FrameAbandoned&) {
           return;  // nothing to tell: the render's own error (or the stop) is
         } catch (const ResourceError& e) {
-          r.error = e.what(), r.failure = memoryFailure(framebufferBytes(scene.render), r.error);
+          r.error = e.what(), r.failure = memoryFailure(framebufferBytes(scene.render), r.error, &e);
         } catch (const std::bad_alloc&) {
           r.error = "out of memory while writing the frame", r.failure = memoryFailure(framebufferBytes(scene.render), r.error);
         } catch (const IoError& e) {
@@ -224,7 +225,7 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
     } catch (const ResourceError& e) {
       waitForPreviousWrite();
       std::string message = e.what();
-      const FailureKind kind = memoryFailure(framebufferBytes(scene.render), message);
+      const FailureKind kind = memoryFailure(framebufferBytes(scene.render), message, &e);
       order.post(i, failedFrame(planned, message, kind));
     } catch (const std::bad_alloc&) {
       // Memory for the frame's bookkeeping, or a thread: as for its buffers.

@@ -193,7 +193,7 @@ check "... not 'will not help'" bash -c "! grep -q 'will not help' '$WORK/gone.e
 expect_exit 0 "... a rerun makes it again" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/gone/f_####.png" "${SMALL[@]}"
 
 # A memory limit too small for the frames: exit 78 at once, not 75.
-if ! ldd "$SPINDLE" | grep -q libasan && ! nm "$SPINDLE" 2>/dev/null | grep -q " __asan_init$"; then
+if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
   expect_exit 78 "a memory limit too small: 78" bash -c 'ulimit -v 400000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
     -o "$WORK/mem/f_####.exr" --resolution 7680x4320 --samples 1 --progress json
   check "... says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about " "$WORK/err.txt"

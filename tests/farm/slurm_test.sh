@@ -261,7 +261,7 @@ set -e
 check "--mem below the estimate: exit 2 ($code)" [ "$code" -eq 2 ]
 check "... with the figure to ask for" grep -q "a task needs about [0-9]* MiB .* ask for --mem=[0-9]*M" "$WORK/mem.err"
 check "... nothing made" [ ! -e "$WORK/mem" ]
-if ! ldd "$SPINDLE" | grep -q libasan && ! nm "$SPINDLE" 2>/dev/null | grep -q " __asan_init$"; then
+if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
   ids=$(ulimit -v 400000; "$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 7680x4320 --samples 1 --check \
         -- --cpus-per-task=1 2>/dev/null)
   job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
