@@ -20,19 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kScene = R"(render: {resolution: [40, 24], samples: 2, seed: 5}
-frames: 1-3
-camera: {position: [9, -12, 7], look_at: [0, 0, 1.5], fov: 35}
-lights: [{type: point, position: [6, -4, 12], intensity: 400}]
-materials: {clay: {color: [0.8, 0.75, 0.7]}}
-ground: {height: 0, material: clay}
-shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 16}}
-objects:
-  - name: d
-    shape: diamond
-    material: clay
-    rotation: {keys: [{frame: 1, axis: [0, 0, 1], angle: 0}, {frame: 3, axis: [0, 0, 1], angle: 90}]}
-)";
+const std::string& kScene = test::kAnimatedTorus;
 
 struct NullObserver : SequenceObserver {
   std::vector<FrameRecord> records;
@@ -166,7 +154,7 @@ TEST(FrameCheck, AnotherScenesOrSettingsFramesAreStale) {
   for (const char* ext : {"exr", "png"}) {
     Frames fx;
     const SequencePlan plan = fx.render(ext);
-    SceneDesc changed = loadSceneFromString(std::string(kScene).replace(std::string(kScene).find("intensity: 400"), 14, "intensity: 300"), "s.yaml");
+    SceneDesc changed = loadSceneFromString(std::string(kScene).replace(kScene.find("intensity: 400"), 14, "intensity: 300"), "s.yaml");
     FrameVerdict v = fx.verdict(plan, 0, &changed);
     EXPECT_EQ(v.state, FrameState::Stale) << ext;
     EXPECT_NE(v.why.find("scene hash"), std::string::npos) << v.why;
@@ -176,13 +164,13 @@ TEST(FrameCheck, AnotherScenesOrSettingsFramesAreStale) {
     samples.render.samples = 8;
     v = fx.verdict(plan, 1, &samples);
     EXPECT_EQ(v.state, FrameState::Stale);
-    EXPECT_EQ(v.why, "samples 2, this run's 8");
+    EXPECT_EQ(v.why, "samples 4, this run's 8");
 
     SceneDesc resolution = fx.scene;
     resolution.render.width = 80;
     v = fx.verdict(plan, 1, &resolution);
     EXPECT_EQ(v.state, FrameState::Stale);
-    EXPECT_EQ(v.why, "resolution 40x24, this run's 80x24");
+    EXPECT_EQ(v.why, "resolution 96x64, this run's 80x64");
 
     fs::copy_file(plan.frames[0].paths[0], plan.frames[2].paths[0], fs::copy_options::overwrite_existing);
     v = fx.verdict(plan, 2);
@@ -218,7 +206,7 @@ TEST(FrameCheck, SkipExistingRendersAgainExactlyTheFramesNotOk) {
   EXPECT_EQ(records[1].replaced.rfind("damaged: '", 0), 0u) << records[1].replaced;
   EXPECT_EQ(records[2].status, FrameRecord::Status::Rendered);
   EXPECT_EQ(records[2].replaced.rfind("stale: '", 0), 0u) << records[2].replaced;
-  EXPECT_NE(records[2].replaced.find("samples 1, this run's 2"), std::string::npos) << records[2].replaced;
+  EXPECT_NE(records[2].replaced.find("samples 1, this run's 4"), std::string::npos) << records[2].replaced;
   EXPECT_EQ(test::bytesOf(plan.frames[0].paths[0]), ok);
   EXPECT_EQ(test::bytesOf(plan.frames[1].paths[0]), good2);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(fx.verdict(plan, i).state, FrameState::Ok);

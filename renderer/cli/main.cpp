@@ -11,27 +11,17 @@ using namespace spindle;
 
 namespace {
 
-/// The --progress mode on a command line the parser refused, so that a farm manager that
-/// asked for JSON or OpenJD hears why: the last one given, as the parser would take it.
-std::string progressAsked(int argc, char** argv) {
-  std::string mode;
+/// The last value of `flag` (`--progress json`, `--progress=json`) on a command line the
+/// parser refused, as the parser would take it: so that a farm manager that asked for
+/// JSON or OpenJD (and a --progress-file) hears why.
+std::string lastValueOf(int argc, char** argv, const std::string& flag) {
+  std::string value;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--progress" && i + 1 < argc) mode = argv[++i];
-    else if (arg.rfind("--progress=", 0) == 0) mode = arg.substr(11);
+    if (arg == flag && i + 1 < argc) value = argv[++i];
+    else if (arg.rfind(flag + "=", 0) == 0) value = arg.substr(flag.size() + 1);
   }
-  return mode;
-}
-
-/// The --progress-file on a refused command line, as progressAsked finds --progress.
-std::string progressFileAsked(int argc, char** argv) {
-  std::string file;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--progress-file" && i + 1 < argc) file = argv[++i];
-    else if (arg.rfind("--progress-file=", 0) == 0) file = arg.substr(16);
-  }
-  return file;
+  return value;
 }
 
 /// Whole numbers as people and farm managers write them: decimal, leading zeros allowed
@@ -213,7 +203,7 @@ int main(int argc, char** argv) {
       if (json) cli::printDiffUsageJson(e.what());
       return static_cast<int>(DiffVerdict::Unreadable);
     }
-    if (renderCmd->parsed()) cli::reportFailedStart(progressAsked(argc, argv), e.what(), kExitUsage, progressFileAsked(argc, argv));
+    if (renderCmd->parsed()) cli::reportFailedStart(lastValueOf(argc, argv, "--progress"), e.what(), kExitUsage, lastValueOf(argc, argv, "--progress-file"));
     return kExitUsage;
   }
 
