@@ -54,6 +54,7 @@ USAGE
 die() { echo "submit.sh: $*" >&2; exit 2; }
 
 ARGS=("$@")  # as given: the job folder keeps them for --resubmit-missing
+SELF=$(realpath "$0")
 POS=(); RENDER=(); SBATCH=(); SPINDLE="${SPINDLE:-}"; MAX=""; LOGS=""; CHECK=0; OUTPUT_CHECK=1; THREADS=0
 SCOUT=0; MAX_ATTEMPTS=3; PROGRESS=plain; RECHECK=""; RESUBMIT=""; ONLY_TASKS=""; JOBDIR=""
 while [ $# -gt 0 ]; do
@@ -160,7 +161,9 @@ if [ -n "$RESUBMIT" ]; then
   done
   extra=()
   for ((i = 0; i < ${#saved[@]}; i++)); do [ "${saved[i]}" != -- ] || { extra=("${saved[@]:i+1}"); break; }; done
-  exec "$0" "${again[@]}" --tasks "$tasks" --job-dir "$dir" -- "${extra[@]}" "${SBATCH[@]}"
+  # From the folder it was first submitted in: its relative paths mean what they meant.
+  cd "$(cat "$dir/job.cwd")" || die "the job's submit folder '$(cat "$dir/job.cwd")' is gone"
+  exec "$SELF" "${again[@]}" --tasks "$tasks" --job-dir "$dir" -- "${extra[@]}" "${SBATCH[@]}"
 fi
 [ ${#POS[@]} -eq 4 ] || { echo "submit.sh: expected SCENE FIRST-LAST CHUNK OUTPUT_PATTERN (got ${#POS[@]} arguments)" >&2; usage; }
 SCENE="${POS[0]}"; RANGE="${POS[1]}"; CHUNK="${POS[2]}"; PATTERN="${POS[3]}"
@@ -383,7 +386,7 @@ undo() {
 }
 cp "$TMP/check.sbatch" "$JOBDIR/check.sh"
 cp "$TMP/array.sbatch" "$JOBDIR/array.sbatch"
-[ "$NEW_JOBDIR" -eq 0 ] || printf '%s\0' "${ARGS[@]}" >"$JOBDIR/job.args"
+[ "$NEW_JOBDIR" -eq 0 ] || { printf '%s\0' "${ARGS[@]}" >"$JOBDIR/job.args"; pwd >"$JOBDIR/job.cwd"; }
 touch "$JOBDIR/jobs"
 main_sbatch=("${SBATCH[@]}")
 if [ "$SCOUT" -gt 0 ]; then
