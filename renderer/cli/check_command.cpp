@@ -19,9 +19,10 @@ namespace spindle::cli {
 
 namespace {
 
-/// What the scheduler said of one task (`--task-states`: "TASK STATE [EXIT]").
+/// What the scheduler said of one task (`--task-states`: "TASK STATE [EXIT [NOTE]]"; the
+/// note, when given, says why in place of the exit code's meaning).
 struct TaskState {
-  std::string state, exit;
+  std::string state, exit, note;
 };
 
 std::map<int, TaskState> readTaskStates(const std::string& path) {
@@ -37,6 +38,7 @@ std::map<int, TaskState> readTaskStates(const std::string& path) {
     TaskState s;
     if (!(words >> task) || task[0] == '#') continue;
     words >> s.state >> s.exit;
+    std::getline(words >> std::ws, s.note);
     char* end = nullptr;
     const long index = std::strtol(task.c_str(), &end, 10);
     if (*end != 0 || s.state.empty())
@@ -66,7 +68,8 @@ std::string taskEnding(const TaskState& s) {
   const std::string code = colon != std::string::npos ? s.exit.substr(0, colon) : s.exit;
   const std::string signal = colon != std::string::npos ? s.exit.substr(colon + 1) : "0";
   if (signal != "0" && !signal.empty()) out += " by signal " + signal + (signal == "9" ? " (SIGKILL)" : "");
-  else if (!code.empty() && code != "0") out += " with exit " + code + exitMeaning(code);
+  else if (!code.empty() && code != "0") out += " with exit " + code + (s.note.empty() ? exitMeaning(code) : "");
+  if (!s.note.empty()) out += ": " + s.note;
   return out;
 }
 
@@ -87,8 +90,30 @@ std::string optionalNumber(const std::optional<int>& v) { return v ? std::to_str
 
 }  // namespace
 
+void printCheckError(const std::string& message, int exitCode) {
+  std::printf("{\"frames\": [], \"error\": %s, \"exit_code\": %d}\n", json::string(message).c_str(), exitCode);
+  std::fflush(stdout);
+}
+
+namespace {
+int checkWithArgs(const CheckArgs& args);
+}
+
 int runCheck(const CheckArgs& args) {
+  try {
+    return checkWithArgs(args);
+  } catch (const std::exception& e) {
+    // A script reading --json learns why no check was made (main prints the ERROR: line).
+    if (args.json) printCheckError(e.what(), exitCodeFor(e));
+    throw;
+  }
+}
+
+namespace {
+
+int checkWithArgs(const CheckArgs& args) {
   RenderArgs a = args.render;
+  if (a.chunkSize && *a.chunkSize < 1) throw UsageError("--chunk-size must be at least 1 (got " + std::to_string(*a.chunkSize) + ")");
   a.skipExisting.clear();
   // --chunk-size alone numbers the tasks in the report; with --task-index it checks
   // that task's chunk only, as render renders it.
@@ -197,12 +222,13 @@ int runCheck(const CheckArgs& args) {
     out += ", \"exit_code\": " + std::to_string(exitCode) + "}\n";
     std::fputs(out.c_str(), stdout);
   } else {
-    std::printf("%-8s %-8s %8s %6s %8s  %s\n", "frame", "status", "seconds", "task", "attempt", "reason");
+    std::printf("%-8s %-8s %8s %6s %8s %8s  %s\n", "frame", "status", "seconds", "task", "attempt", "job", "reason");
     for (const FrameReport& r : reports) {
       char seconds[32] = "-";
       if (r.seconds) std::snprintf(seconds, sizeof seconds, "%.3f", *r.seconds);
-      std::printf("%-8d %-8s %8s %6s %8s  %s\n", r.frame, frameStateName(r.verdict.state), seconds,
-                  r.task ? std::to_string(*r.task).c_str() : "-", r.attempt ? std::to_string(*r.attempt).c_str() : "-", r.reason.c_str());
+      std::printf("%-8d %-8s %8s %6s %8s %8s  %s\n", r.frame, frameStateName(r.verdict.state), seconds,
+                  r.task ? std::to_string(*r.task).c_str() : "-", r.attempt ? std::to_string(*r.attempt).c_str() : "-",
+                  r.job.empty() ? "-" : r.job.c_str(), r.reason.c_str());
     }
     std::printf("%d frames: %d ok, %d missing, %d stale, %d damaged\n", total, ok, counts[FrameState::Missing], counts[FrameState::Stale],
                 counts[FrameState::Damaged]);
@@ -219,5 +245,7 @@ int runCheck(const CheckArgs& args) {
   std::fflush(stdout);
   return exitCode;
 }
+
+}  // namespace
 
 }  // namespace spindle::cli

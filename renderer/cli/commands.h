@@ -77,6 +77,9 @@ struct CheckArgs {
   std::string taskStates;    ///< --task-states: "TASK STATE [EXIT]" lines from the scheduler
 };
 int runCheck(const CheckArgs& args);
+/// check --json's document for a check that could not be made: no frames, the error and
+/// its exit code.
+void printCheckError(const std::string& message, int exitCode);
 
 struct DiffArgs {
   std::string a, b;        // files, or patterns with # when frames is given

@@ -24,6 +24,13 @@ std::string lastValueOf(int argc, char** argv, const std::string& flag) {
   return value;
 }
 
+/// Whether `flag` is on the command line.
+bool lastFlag(int argc, char** argv, const std::string& flag) {
+  for (int i = 1; i < argc; ++i)
+    if (argv[i] == flag) return true;
+  return false;
+}
+
 /// Whole numbers as people and farm managers write them: decimal, leading zeros allowed
 /// (a task index padded as 010 is ten). CLI11 reads 010 as octal (8) and 0x10 as hex
 /// without a word, so every integer flag goes through this first.
@@ -114,6 +121,10 @@ int main(int argc, char** argv) {
   checkCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   checkCmd->add_option("scene", check.render.scene, "Scene file (YAML)")->required();
   checkCmd->add_option("--frames,-f", check.render.frames, "Frames: 12, 1-48, 1-48:2, 1-10,20 (default: the scene's)");
+  int checkStart = 0, checkEnd = 0, checkStep = 1;
+  auto* checkStartOpt = checkCmd->add_option("-s,--start", checkStart, "First frame (Blender-style, with -e and -j)")->transform(kDecimal);
+  auto* checkEndOpt = checkCmd->add_option("-e,--end", checkEnd, "Last frame")->transform(kDecimal);
+  auto* checkStepOpt = checkCmd->add_option("-j,--step", checkStep, "Frame step")->transform(kDecimal);
   checkCmd->add_option("-o,--output", check.render.output, "Output pattern, as render's");
   checkCmd->add_option("--format", check.render.formats, "exr, png or exr,png (default: the output's extension)");
   checkCmd->add_option("--samples", check.render.samples, "Samples per pixel the frames were rendered with (overrides the scene)")->transform(kDecimal);
@@ -184,6 +195,9 @@ int main(int argc, char** argv) {
     if (startOpt->count()) render.start = start;
     if (endOpt->count()) render.end = end;
     if (stepOpt->count()) render.step = step;
+    if (checkStartOpt->count()) check.render.start = checkStart;
+    if (checkEndOpt->count()) check.render.end = checkEnd;
+    if (checkStepOpt->count()) check.render.step = checkStep;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -203,6 +217,7 @@ int main(int argc, char** argv) {
       if (json) cli::printDiffUsageJson(e.what());
       return static_cast<int>(DiffVerdict::Unreadable);
     }
+    if (checkCmd->parsed() && lastFlag(argc, argv, "--json")) cli::printCheckError(e.what(), kExitUsage);
     if (renderCmd->parsed()) cli::reportFailedStart(lastValueOf(argc, argv, "--progress"), e.what(), kExitUsage, lastValueOf(argc, argv, "--progress-file"));
     return kExitUsage;
   }

@@ -98,9 +98,13 @@ void Progress::frameSkipped(int frame, const std::vector<std::string>& paths) {
   const double percent = total_ > 0 ? 100.0 * done_ / total_ : 100;
   switch (mode_) {
     case ProgressMode::Json:
-      std::fprintf(out_, "{\"event\": \"frame_skipped\", \"frame\": %d, \"path\": %s, \"done\": %d, \"total\": %d}\n", frame,
-                  json::string(paths.empty() ? "" : paths[0]).c_str(), done_, total_);
+    {
+      std::string all = "[";
+      for (size_t i = 0; i < paths.size(); ++i) all += (i ? ", " : "") + json::string(paths[i]);
+      std::fprintf(out_, "{\"event\": \"frame_skipped\", \"frame\": %d, \"path\": %s, \"paths\": %s], \"done\": %d, \"total\": %d}\n", frame,
+                   json::string(paths.empty() ? "" : paths[0]).c_str(), all.c_str(), done_, total_);
       break;
+    }
     case ProgressMode::OpenJd:
       std::fprintf(out_, "openjd_progress: %.1f\nopenjd_status: Frame %d exists, skipped (%d/%d)\n", percent, frame, done_, total_);
       break;

@@ -288,13 +288,22 @@ int renderWithArgs(const RenderArgs& args) {
     const DryRun dry = dryRun(plan, scene);
     for (const DryRunFile& f : dry.files) progress.planned(f.frame, f.path, fileActionName(f.action), f.replaces);
     // The memory a task of this run needs, for the scheduler's request (submit.sh
-    // compares it with --mem).
+    // compares it with --mem); under a limit it does not fit, the run would end 78.
     const MemoryEstimate need = estimateMemory(scene);
     if (progressMode != ProgressMode::Json && progressMode != ProgressMode::None)
       std::fprintf(stderr, "memory: about %s at peak (buffers %s a frame, meshes and BVH %s)\n", memorySizeText(need.resident).c_str(),
                    memorySizeText(need.buffers).c_str(), memorySizeText(need.meshes).c_str());
-    progress.plannedEnd(dry.exitCode, dry.render, dry.skip, dry.refuse, need.resident);
-    return dry.exitCode;
+    int exitCode = dry.exitCode;
+    if (dry.render > 0) {
+      try {
+        checkMemoryFits(need);
+      } catch (const ResourcesTooSmall& e) {
+        printError(e.what());
+        if (exitCode == kExitOk || exitCode == kExitFrameFailed) exitCode = kExitResourcesTooSmall;
+      }
+    }
+    progress.plannedEnd(exitCode, dry.render, dry.skip, dry.refuse, need.resident);
+    return exitCode;
   }
 
   options.threads = threads;

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <bit>
 #include <charconv>
+#include <cstdio>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -386,6 +387,16 @@ FrameFileHeader inspectExr(const std::string& path) {
   const exr_result_t opened = exr_start_read(&guard.ctx, path.c_str(), &init);
   auto why = [](exr_result_t rv) { return lastExrError.empty() ? std::string(exr_get_default_error_message(rv)) : lastExrError; };
   if (opened != EXR_ERR_SUCCESS) {
+    // Another format under the name says which, rather than "a header cut off".
+    unsigned char magic[8] = {};
+    if (std::FILE* f = std::fopen(path.c_str(), "rbe")) {
+      const size_t n = std::fread(magic, 1, sizeof magic, f);
+      std::fclose(f);
+      if (n == 8 && std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) == 0) {
+        out.damage = "a PNG file, not an EXR";
+        return out;
+      }
+    }
     out.damage = (opened == EXR_ERR_FILE_BAD_HEADER ? "not an EXR file, or its header is cut off: "
                                                     : "its header does not read: ") + why(opened) + " (" + std::to_string(fileSize) + " bytes)";
     return out;

@@ -80,6 +80,12 @@ void checkFolders(const SequencePlan& plan, bool create) {
     if (!problem.empty())
       throw UsageError((folder == statsFolder ? "--stats folder '" : "output folder '") + folder + "' " + problem);
   }
+  // A folder where a frame's file goes would fail that frame after its render: said now.
+  for (const PlannedFrame& f : plan.frames)
+    for (const std::string& p : f.paths) {
+      std::error_code ec;
+      if (fs::is_directory(p, ec)) throw UsageError("frame " + std::to_string(f.frame) + ": '" + p + "' is a folder: the frame cannot be written there");
+    }
 }
 
 DryRun dryRun(const SequencePlan& plan, const SceneDesc& scene) {

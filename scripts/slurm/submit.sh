@@ -72,6 +72,9 @@ while [ $# -gt 0 ]; do
           case "$2" in
             --stats | --stats=* | --progress | --progress=* | --progress-file | --progress-file=*)
               die "--render-arg $2: submit.sh gives each task its own ($2 would be the same file for every task); see JOBDIR/stats and --progress" ;;
+            --frames | --frames=* | -f | -f?* | --frame | --frame=* | -s | -s?* | --start* | -e | -e?* | --end* | -j | -j?* | --step* | \
+              -o | -o?* | --output | --output=* | --chunk-size* | --task-index* | --index-base* | --skip-existing* | --no-overwrite | --dry-run)
+              die "--render-arg $2: the frames, the output and how existing files are treated are submit.sh's own (FIRST-LAST, CHUNK, OUTPUT_PATTERN); the tasks and the check must agree on them" ;;
           esac
           RENDER+=("$2") ;;
         --max-running) [[ "$2" =~ ^[1-9][0-9]*$ ]] || die "--max-running must be a positive integer, got '$2'"; MAX="%$2" ;;
@@ -140,7 +143,7 @@ if [ -n "$RESUBMIT" ]; then
   [ ${#POS[@]} -eq 0 ] || die "--resubmit-missing JOBDIR takes nothing else but sbatch options after --"
   dir=$(job_folder "$RESUBMIT")
   set +e
-  bash "$dir/check.sh"
+  bash "$dir/check.sh" >&2  # stdout is for the job ids
   code=$?
   set -e
   [ "$code" -le 1 ] || die "the check failed (exit $code): nothing was submitted"
@@ -159,8 +162,20 @@ if [ -n "$RESUBMIT" ]; then
     case "$w" in --scout) skip=1; continue ;; --) break ;; esac
     again+=("$w")
   done
+  # The first submission's sbatch options, less its --hold and --dependency (those were
+  # the first array's; this one is to run now).
   extra=()
-  for ((i = 0; i < ${#saved[@]}; i++)); do [ "${saved[i]}" != -- ] || { extra=("${saved[@]:i+1}"); break; }; done
+  for ((i = 0; i < ${#saved[@]}; i++)); do
+    [ "${saved[i]}" = -- ] || continue
+    for ((k = i + 1; k < ${#saved[@]}; k++)); do
+      o="${saved[k]}"
+      if [[ "$o" == --?* ]] && is_long "$o" dependency 3; then [[ "$o" == *=* ]] || k=$((k + 1)); continue; fi
+      if [[ "$o" == --?* ]] && is_long "$o" hold 2; then continue; fi
+      case "$o" in -d) k=$((k + 1)); continue ;; -d?* | -H) continue ;; esac
+      extra+=("$o")
+    done
+    break
+  done
   # From the folder it was first submitted in: its relative paths mean what they meant.
   cd "$(cat "$dir/job.cwd")" || die "the job's submit folder '$(cat "$dir/job.cwd")' is gone"
   exec "$SELF" "${again[@]}" --tasks "$tasks" --job-dir "$dir" -- "${extra[@]}" "${SBATCH[@]}"
@@ -273,7 +288,7 @@ task_script() {
   echo 'attempt=${SLURM_RESTART_COUNT:-0}'
   echo 'echo "=== task ${SLURM_ARRAY_TASK_ID} attempt ${attempt} (job ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}) on $(hostname) at $(date -u +%Y-%m-%dT%H:%M:%SZ)"'
   echo "if [ \"\$attempt\" -ge $MAX_ATTEMPTS ]; then"
-  echo "  echo \"ERROR: this task has run $MAX_ATTEMPTS times (submit.sh --max-attempts): not again; see the report of\"$(quoted "$JOBDIR") >&2"
+  echo "  echo \"ERROR: attempt \$((attempt + 1)) is past the $MAX_ATTEMPTS that submit.sh --max-attempts allows: not running again; see the report in\"$(quoted "$JOBDIR") >&2"
   echo '  exit 1'
   echo 'fi'
   printf 'exec%s --task-index "$SLURM_ARRAY_TASK_ID"' \
@@ -306,52 +321,93 @@ fi
   echo '#!/bin/bash'
   echo '# Written by scripts/slurm/submit.sh: after the array, whatever its outcome, every frame must be on disk, whole and current.'
   printf 'jobdir=%q\n' "$JOBDIR"
+  printf 'logs=%q\n' "$LOGS"
   echo "frames=$FRAMES"
+  echo "max_attempts=$MAX_ATTEMPTS"
+  echo "scout_frames=$SCOUT_FRAMES"
   printf 'check=(%s)\n' "$(quoted "$SPINDLE" check "$SCENE" --frames "$RANGE" -o "$PATTERN" --chunk-size "$CHUNK" --index-base 0 "${RENDER[@]}")"
   cat <<'CHECK'
-states="$jobdir/task_states"
-: >"$states.tmp"
-fields='{ t = ""; st = ""; ex = ""; aj = ""
-  for (i = 1; i <= NF; i++) { k = $i; sub(/=.*/, "", k); v = $i; sub(/^[^=]*=/, "", v)
-    if (k == "ArrayTaskId") t = v; else if (k == "JobState") st = v; else if (k == "ExitCode") ex = v; else if (k == "ArrayJobId") aj = v }
-  if (aj == id && t ~ /^[0-9]+$/) print t, st, ex }'
+# check.sh [--scouts]: after the scouts, the estimate alone (scout_report.*), the array's
+# frames still to come being no failure; else the job's report (job_report.*).
+mode=${1:-job}
+name=job_report; [ "$mode" != --scouts ] || name=scout_report
+work=$(mktemp -d "$jobdir/.check.XXXXXX") || exit 2
+trap 'rm -rf "$work"' EXIT
+# "TASK STATE EXIT" for each array task of job $id, from scontrol or the jobcomp log;
+# a range of tasks that never started (ArrayTaskId=0-3, 0,2-5%2) is every one of them.
+fields='function put(list,   n, i, item, a, b, k, r) {
+    sub(/%.*/, "", list); n = split(list, item, ",")
+    for (i = 1; i <= n; i++) {
+      r = split(item[i], a, "-"); if (r == 1) a[2] = a[1]; sub(/:.*/, "", a[2])
+      if (a[1] ~ /^[0-9]+$/ && a[2] ~ /^[0-9]+$/) for (k = a[1] + 0; k <= a[2] + 0; k++) print k, st, ex
+    }
+  }
+  { t = ""; st = ""; ex = ""; aj = ""
+    for (i = 1; i <= NF; i++) { k = $i; sub(/=.*/, "", k); v = $i; sub(/^[^=]*=/, "", v)
+      if (k == "ArrayTaskId") t = v; else if (k == "JobState") st = v; else if (k == "ExitCode") ex = v; else if (k == "ArrayJobId") aj = v }
+    if (aj == id && t != "") put(t) }'
 comp=$(scontrol show config 2>/dev/null | awk '$1 == "JobCompLoc" {print $3}')
 [ "$(scontrol show config 2>/dev/null | awk '$1 == "JobCompType" {print $3}')" = jobcomp/filetxt ] || comp=""
-while read -r id; do
-  [ -n "$id" ] || continue
-  if out=$(sacct -n -P -X -j "$id" -o JobID,State,ExitCode 2>/dev/null) && [ -n "$out" ]; then
-    printf '%s\n' "$out" | awk -F'|' -v id="$id" '{ n = split($1, a, "_"); split($2, s, " "); if (a[1] == id && a[2] ~ /^[0-9]+$/) print a[2], s[1], $3 }' >>"$states.tmp"
+states_of() {  # states_of JOB: its tasks' states, oldest first (the last line of a task wins)
+  local out
+  if out=$(sacct -n -P -X -j "$1" -o JobID,State,ExitCode 2>/dev/null) && [ -n "$out" ]; then
+    printf '%s\n' "$out" | awk -F'|' -v id="$1" '{ split($1, a, "_"); split($2, s, " "); if (a[1] == id && a[2] ~ /^[0-9]+$/) print a[2], s[1], $3 }'
   else
     # Ended tasks leave scontrol after MinJobAge: the job-completion log keeps them.
-    [ -z "$comp" ] || [ ! -r "$comp" ] || awk -v id="$id" "$fields" "$comp" >>"$states.tmp"
-    scontrol -o show job "$id" 2>/dev/null | awk -v id="$id" "$fields" >>"$states.tmp"
+    [ -z "$comp" ] || [ ! -r "$comp" ] || awk -v id="$1" "$fields" "$comp"
+    scontrol -o show job "$1" 2>/dev/null | awk -v id="$1" "$fields"
   fi
+}
+: >"$work/states"
+while read -r id; do
+  [ -n "$id" ] || continue
+  states_of "$id" | while read -r task state exit; do
+    # A task stopped by submit.sh's retry cap says so, rather than "a frame failed".
+    if [ "$exit" = 1:0 ] && tail -n 3 "$logs/${id}_${task}.out" 2>/dev/null | grep -q 'submit.sh --max-attempts'; then
+      echo "$task $state $exit stopped by the retry cap: it had run $max_attempts time(s) (submit.sh --max-attempts)"
+    else
+      echo "$task $state $exit"
+    fi
+  done >>"$work/states"
 done <"$jobdir/jobs"
-mv -f "$states.tmp" "$states"
-"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$states" --json >"$jobdir/job_report.json.tmp" 2>"$jobdir/check.err"
+cp "$work/states" "$jobdir/task_states"
+"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$work/states" --json >"$work/report.json" 2>"$work/check.err"
 code=$?
 if [ "$code" -gt 1 ]; then
-  echo "the check could not run (spindle check exit $code):"; cat "$jobdir/check.err"
-  rm -f "$jobdir/job_report.json.tmp"
+  echo "the check could not run (spindle check exit $code):"; cat "$work/check.err"
   exit 2
 fi
-"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$states" >"$jobdir/job_report.txt.tmp" 2>/dev/null
-mv -f "$jobdir/job_report.json.tmp" "$jobdir/job_report.json"
-mv -f "$jobdir/job_report.txt.tmp" "$jobdir/job_report.txt"
-echo "job report: $jobdir/job_report.txt"
+"${check[@]}" --stats-dir "$jobdir/stats" --task-states "$work/states" >"$work/report.txt" 2>/dev/null
+# The scouts' own ends: a scout that did not complete is why the array never ran.
+scouts=""
+if [ -s "$jobdir/scouts" ] && [ -n "$scout_frames" ]; then
+  IFS=, read -r -a sf <<<"$scout_frames"
+  while read -r task state exit; do
+    [ "$state" = COMPLETED ] || scouts+="scout $task (frame ${sf[task]}): $state, exit $exit"$'\n'
+  done < <(states_of "$(cat "$jobdir/scouts")")
+  printf '%s' "$scouts" >>"$work/report.txt"
+fi
+mv -f "$work/report.json" "$jobdir/$name.json"
+mv -f "$work/report.txt" "$jobdir/$name.txt"
+echo "report: $jobdir/$name.txt"
+if [ "$mode" = --scouts ]; then
+  # The estimate is what was asked; the frames the array has yet to render are no failure.
+  grep '^measured: ' "$jobdir/$name.txt" || echo "no scout frame was measured"
+  printf '%s' "$scouts"
+  [ -z "$scouts" ] || exit 1
+  exit 0
+fi
 for state in missing stale damaged; do
-  list=$(awk -v s="$state" 'NR > 1 && $2 == s {print $1}' "$jobdir/job_report.txt" | paste -sd, -)
+  list=$(awk -v s="$state" 'NR > 1 && $2 == s {print $1}' "$jobdir/$name.txt" | paste -sd, -)
   [ -z "$list" ] || echo "$state frames: $list"
 done
-grep '^measured: ' "$jobdir/job_report.txt" || true
-# After the scouts (check.sh --scouts): the estimate is what was asked; the frames the
-# array has yet to render are not a failure.
-[ "${1:-}" != --scouts ] || exit 0
+grep '^measured: ' "$jobdir/$name.txt" || true
 if [ "$code" -ne 0 ]; then
-  bad=$(awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/job_report.txt" | wc -l)
+  bad=$(awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/$name.txt" | wc -l)
   echo "$bad of $frames frames are not on disk, whole and current:"
-  awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/job_report.txt" | head -50
-  grep '^task [0-9]*: ' "$jobdir/job_report.txt" || true
+  awk 'NR > 1 && ($2 == "missing" || $2 == "stale" || $2 == "damaged")' "$jobdir/$name.txt" | head -50
+  grep '^task [0-9]*: ' "$jobdir/$name.txt" || true
+  printf '%s' "$scouts"
   exit 1
 fi
 echo "all $frames frames on disk"

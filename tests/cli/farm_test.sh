@@ -199,6 +199,26 @@ if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " 
   check "... says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about " "$WORK/err.txt"
   check "... and the JSON end event has 78" grep -q '"exit_code": 78' "$WORK/out.txt"
 fi
+if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
+  expect_exit 78 "the dry run under a limit too small: 78, as the run" bash -c 'ulimit -v 400000; exec "$@"' _ "$SPINDLE" render "$SCENE" \
+    --frames 1-2 -o "$WORK/mem/f_####.exr" --resolution 7680x4320 --samples 1 --dry-run --progress json
+  check "... its end event says so" grep -q '"dry_run": true, "exit_code": 78' "$WORK/out.txt"
+fi
+# A folder where a frame's file goes: exit 2 before anything renders, the dry run too.
+mkdir -p "$WORK/way/f_0002.exr"
+expect_exit 2 "a folder in a frame's way (dry run)" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/way/f_####.exr" "${SMALL[@]}" --dry-run
+check "... names it" grep -q "^ERROR: frame 2: '$WORK/way/f_0002.exr' is a folder" "$WORK/err.txt"
+expect_exit 2 "a folder in a frame's way" "$SPINDLE" render "$SCENE" --frames 1-3 -o "$WORK/way/f_####.exr" "${SMALL[@]}"
+check "... nothing rendered" [ ! -e "$WORK/way/f_0001.exr" ]
+# check takes render's frame flags, refuses a chunk size below 1, and --json answers
+# even when no check could be made.
+expect_exit 0 "check -s -e" "$SPINDLE" check "$SCENE" -s 1 -e 3 -o "$WORK/ck/f_####.exr" "${CK[@]}"
+check "... three frames" grep -qx "3 frames: 3 ok, 0 missing, 0 stale, 0 damaged" "$WORK/out.txt"
+expect_exit 2 "check --chunk-size 0" "$SPINDLE" check "$SCENE" --frames 1-3 -o "$WORK/ck/f_####.exr" --chunk-size 0
+expect_exit 3 "check --json, no scene" "$SPINDLE" check "$WORK/nonesuch.yaml" --json
+check "... a JSON document with the error" grep -q '^{"frames": \[\], "error": "cannot open scene file.*", "exit_code": 3}$' "$WORK/out.txt"
+expect_exit 2 "check --json, a bad flag" "$SPINDLE" check "$SCENE" --json --bogus
+check "... a JSON document with the error" grep -q '^{"frames": \[\], "error": ".*--bogus", "exit_code": 2}$' "$WORK/out.txt"
 expect_exit 0 "the dry run estimates the memory" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/mem/f_####.exr" --resolution 3840x2160 --dry-run --progress json
 check "... memory_mib" grep -q '"memory_mib": [0-9]' "$WORK/out.txt"
 finish

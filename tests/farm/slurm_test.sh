@@ -206,6 +206,28 @@ check "... all 20" grep -qx "all 20 frames on disk" "$WORK/truth/recheck2.out"
 check "frame 12 equals a clean render" cmp -s "$WORK/truth/ref/f_0012.exr" "$WORK/truth/out/f_0012.exr"
 "$SUBMIT" --resubmit-missing "$jobdir" >"$WORK/truth/resubmit2.out" 2>&1
 check "--resubmit-missing with every frame ok submits nothing" grep -q "nothing to resubmit" "$WORK/truth/resubmit2.out"
+set +e
+"$SUBMIT" "$SCENE" 1-4 2 "$WORK/ra/f_####.exr" --spindle "$SPINDLE" --render-arg --frames --render-arg 1-2 >/dev/null 2>"$WORK/ra.err"; code=$?
+set -e
+check "--render-arg --frames: exit 2 ($code)" [ "$code" -eq 2 ]
+check "... the frames are submit.sh's own" grep -q "are submit.sh's own" "$WORK/ra.err"
+
+# A job submitted held: its resubmission runs at once (--hold and --dependency were the
+# first array's), and prints only job ids on stdout. A held array cancelled before any
+# task started: the report names every one of its tasks.
+ids=$("$SUBMIT" "$SCENE" 1-4 2 "$WORK/held/f_####.png" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check -- --hold 2>"$WORK/held.err")
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+scancel "$job"
+slurm_wait "$checkjob" 60
+check "a cancelled pending array: the report names task 0" grep -q "^task 0: CANCELLED" "$WORK/held/logs/${checkjob}-check.out"
+check "... and task 1" grep -q "^task 1: CANCELLED" "$WORK/held/logs/${checkjob}-check.out"
+heldir=$(sed -n 's/^submit.sh: job folder \(.*\) (stats, .*$/\1/p' "$WORK/held.err")
+"$SUBMIT" --resubmit-missing "$heldir" >"$WORK/held.out" 2>"$WORK/held2.err"
+check "the resubmission prints job ids only on stdout" bash -c "! grep -qv '^[0-9]*\$' '$WORK/held.out'"
+again=$(sed -n 1p "$WORK/held.out")
+check "... and is not held" bash -c "! scontrol -o show job $again | grep -q 'JobHeldUser'"
+slurm_wait "$again" 60 && slurm_wait "$(sed -n 2p "$WORK/held.out")" 60
+check "... and completes the job" grep -qx "all 4 frames on disk" "$WORK/held/logs/$(sed -n 2p "$WORK/held.out")-check.out"
 
 # 8. A task killed in the middle of its chunk: the report names it, and its frames.
 ids=$("$SUBMIT" "$SCENE" 1-12 6 "$WORK/kill/f_####.exr" --spindle "$SPINDLE" "${SETTINGS[@]}" --check -- --cpus-per-task=1 2>/dev/null)
@@ -250,8 +272,8 @@ for cap in 3 1; do
 done
 check "cap 3: the requeued task finished its chunk" grep -qx "all 8 frames on disk" "$WORK"/rq3/logs/*-check.out
 check "cap 3: the report names attempt 1 for its later frames" grep -Eq '^4 +ok +[0-9.]+ +0 +1 ' "$WORK"/rq3/logs/spindle-job-*/job_report.txt
-check "cap 1: the second attempt stops at once" grep -q "^ERROR: this task has run 1 times (submit.sh --max-attempts): not again" "$WORK"/rq1/logs/*_0.out
-check "cap 1: ... and the report says the task failed" grep -q "^task 0: FAILED with exit 1" "$WORK"/rq1/logs/*-check.out
+check "cap 1: the second attempt stops at once" grep -q "^ERROR: attempt 2 is past the 1 that submit.sh --max-attempts allows: not running again" "$WORK"/rq1/logs/*_0.out
+check "cap 1: ... and the report says the cap stopped it" grep -q "^task 0: FAILED with exit 1: stopped by the retry cap: it had run 1 time(s)" "$WORK"/rq1/logs/*-check.out
 
 # 10. Memory: a request below the estimate is refused at submit (exit 2, the figure to
 #     ask for); a limit too small at run time ends the task with 78, not requeued.
@@ -262,8 +284,19 @@ check "--mem below the estimate: exit 2 ($code)" [ "$code" -eq 2 ]
 check "... with the figure to ask for" grep -q "a task needs about [0-9]* MiB .* ask for --mem=[0-9]*M" "$WORK/mem.err"
 check "... nothing made" [ ! -e "$WORK/mem" ]
 if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
-  ids=$(ulimit -v 400000; "$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 7680x4320 --samples 1 --check \
-        -- --cpus-per-task=1 2>/dev/null)
+  # Under the limit at submit, the dry run sees it: refused, with the reason.
+  set +e
+  (ulimit -v 400000; "$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 7680x4320 --samples 1) \
+    >/dev/null 2>"$WORK/mem2.err"; code=$?
+  set -e
+  check "a limit too small at submit: exit 2 ($code)" [ "$code" -eq 2 ]
+  check "... spindle's reason" grep -q "the task's resources are too small" "$WORK/mem2.err"
+  # A limit only the tasks have (sbatch propagates its own shell's limits to them).
+  mkdir -p "$WORK/limited"
+  printf '#!/bin/bash\nulimit -v 400000\nexec %q "$@"\n' "$(command -v sbatch)" >"$WORK/limited/sbatch"
+  chmod +x "$WORK/limited/sbatch"
+  ids=$(PATH="$WORK/limited:$PATH" "$SUBMIT" "$SCENE" 1-4 2 "$WORK/mem/f_####.exr" --spindle "$SPINDLE" --resolution 7680x4320 --samples 1 \
+        --check -- --cpus-per-task=1 2>/dev/null)
   job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
   slurm_wait "$job" 60 && slurm_wait "$checkjob" 60
   check "a limit too small: the tasks exit 78" [ "$(scontrol -o show job "$job" | grep -c 'JobState=FAILED.*ExitCode=78:0')" -eq 2 ]
@@ -288,6 +321,15 @@ check "the scouts ran before the array" bash -c '! [[ "$2" < "$1" ]]' _ "$(start
 check "the array skipped the scouts' frames" grep -q '"event": "frame_skipped", "frame": 1,' "$WORK/scout/logs/${job}_0.progress"
 check "--progress json: the progress file holds JSON lines only" bash -c "! grep -v '^{' '$WORK/scout/logs/${job}_1.progress'"
 check "... and the log the messages" grep -q "^frame 5: " "$WORK/scout/logs/${job}_1.out"
+# A scout that fails (its frame's path is a folder: exit 2): the array never runs, and
+# the check names the scout and the cancelled tasks.
+mkdir -p "$WORK/sfail/f_0001.exr"
+ids=$("$SUBMIT" "$SCENE" 1-6 3 "$WORK/sfail/f_####.exr" --spindle "$SPINDLE" --resolution 64x36 --samples 1 --check --scout 2 \
+      --no-output-check --logs "$WORK/sfail/logs" -- --cpus-per-task=1 2>/dev/null) || true
+job=$(echo "$ids" | sed -n 1p); checkjob=$(echo "$ids" | sed -n 2p)
+[ -z "$checkjob" ] || slurm_wait "$checkjob" 90
+check "a failed scout: the check names it" grep -q "^scout 0 (frame 1): FAILED, exit 2:0" "$WORK"/sfail/logs/*-check.out
+check "... and the tasks that never ran" grep -q "^task 0: CANCELLED" "$WORK"/sfail/logs/*-check.out
 
 # 7. Sourcing the cluster script changed no shell option; slurm_down removed only its parts.
 check "sourcing slurm_cluster.sh leaves the shell's options alone" [ "$options_before" = "$options_after" ]
