@@ -177,6 +177,14 @@ int checkWithArgs(const CheckArgs& args) {
         r.taskError = failedFrame->error;
         r.reason += "; task " + optionalNumber(failed->task) + " attempt " + std::to_string(failed->attempt) + " said: " + failedFrame->error;
       }
+      // A run of its task that ended before any frame (exit 78, say), later than any
+      // rendering of it: its words.
+      const StatsFileContents* early = nullptr;
+      for (const StatsFileContents& c : stats)
+        if (!c.error.empty() && r.task && c.task == r.task && (!rendered || c.attempt >= rendered->attempt) && (!early || c.attempt >= early->attempt))
+          early = &c;
+      if (early && r.taskError.empty())
+        r.reason += "; task " + optionalNumber(early->task) + " attempt " + std::to_string(early->attempt) + " said: " + early->error;
       if (r.task)
         if (const auto s = states.find(*r.task); s != states.end() && !taskEnding(s->second).empty())
           r.reason += "; the scheduler: task " + std::to_string(*r.task) + " " + taskEnding(s->second);

@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "cli/signals.h"
+#include "sequence/stats_file.h"
 #include "spindle/image/image_io.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/preview/preview.h"
@@ -313,18 +314,32 @@ int renderWithArgs(const RenderArgs& args) {
   if (plan.frames.size() <= kShortTask) adviseHeapForHugePages();
   // A frame that cannot fit the task's memory limit fails every attempt under it: exit
   // 78 before anything is built, not 75 (which a scheduler would requeue for ever).
-  checkMemoryFits(estimateMemory(scene));
-  Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
+  // Such an end, before any frame, is in the stats file too: the job report quotes it.
+  auto toldInStats = [&](const std::exception& e) {
+    if (plan.statsPath.empty()) return;
+    try {
+      writeStatsFile(plan.statsPath, {a.scene, threads, "", 0, exitCodeFor(e), plan.taskIndex, e.what()}, {});
+    } catch (const std::exception&) {
+      // the run's own error is what it ends with
+    }
+  };
   std::unique_ptr<Renderer> built;
   try {
-    built = std::make_unique<Renderer>(scene, options);
-  } catch (const ResourcesTooSmall&) {
-    throw;
+    checkMemoryFits(estimateMemory(scene));
+    try {
+      built = std::make_unique<Renderer>(scene, options);
+    } catch (const ResourcesTooSmall&) {
+      throw;
+    } catch (const ResourceError& e) {
+      // Out of memory while building under a limit: the limit is what is too small.
+      if (memoryLimit()) throw ResourcesTooSmall(std::string("the task's resources are too small: ") + e.what());
+      throw;
+    }
   } catch (const ResourceError& e) {
-    // Out of memory while building under a limit: the limit is what is too small.
-    if (memoryLimit()) throw ResourcesTooSmall(std::string("the task's resources are too small: ") + e.what());
+    toldInStats(e);
     throw;
   }
+  Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
   Renderer& renderer = *built;
   ConsoleObserver console(progress, progressMode, a.scene);
   StopRequests requests;

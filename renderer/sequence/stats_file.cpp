@@ -61,7 +61,8 @@ void writeStatsFile(const std::string& path, const RunSummary& run, const std::v
   std::string out = "{\n  \"scene\": " + json::string(run.scene) + ",\n  \"threads\": " + std::to_string(run.threads) +
                     ",\n  \"shading_isa\": " + json::string(run.shadingIsa) +
                     ",\n  \"build_seconds\": " + json::number(run.buildSeconds) + ",\n  \"exit_code\": " + std::to_string(run.exitCode) +
-                    ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"task\": " + taskObject(run) + ",\n  \"frames\": [";
+                    ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"task\": " + taskObject(run) +
+                    (run.error.empty() ? "" : ",\n  \"error\": " + json::string(run.error)) + ",\n  \"frames\": [";
   for (size_t i = 0; i < records.size(); ++i) {
     const FrameRecord& r = records[i];
     const bool rendered = r.status == FrameRecord::Status::Rendered;
@@ -96,6 +97,7 @@ std::vector<StatsFileContents> readStatsFolder(const std::string& folder, std::v
       c.path = name;
       c.threads = static_cast<int>(numberOf(member(*root, "threads")));
       c.exitCode = static_cast<int>(numberOf(member(*root, "exit_code")));
+      c.error = textOf(member(*root, "error"));
       if (const YamlNode* task = member(*root, "task")) {
         const YamlNode* index = member(*task, "index");
         if (index && index->isScalar() && index->text != "null") c.task = std::atoi(index->text.c_str());

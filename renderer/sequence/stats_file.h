@@ -18,6 +18,7 @@ struct RunSummary {
   double buildSeconds = 0;
   int exitCode = 0;
   std::optional<int> taskIndex;  ///< --task-index
+  std::string error;             ///< why the run ended before its frames (exit 78, say); empty: it did not
 };
 
 /// Throws IoError (with the system's error number) or RenderError when it cannot be written.
@@ -38,6 +39,7 @@ struct StatsFileContents {
   std::optional<int> task;
   int attempt = 0;
   std::string job, host;
+  std::string error;  ///< the run's own failure before any frame, if any
   std::vector<StatsFrame> frames;
 };
 

@@ -195,8 +195,10 @@ expect_exit 0 "... a rerun makes it again" "$SPINDLE" render "$SCENE" --frames 1
 # A memory limit too small for the frames: exit 78 at once, not 75.
 if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
   expect_exit 78 "a memory limit too small: 78" bash -c 'ulimit -v 400000; exec "$@"' _ "$SPINDLE" render "$SCENE" --frames 1-2 \
-    -o "$WORK/mem/f_####.exr" --resolution 7680x4320 --samples 1 --progress json
+    -o "$WORK/mem/f_####.exr" --resolution 7680x4320 --samples 1 --progress json --stats "$WORK/mem/stats.json"
   check "... says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about " "$WORK/err.txt"
+  check "... and so does the stats file" grep -q '"exit_code": 78,' "$WORK/mem/stats.json"
+  check "... with the reason" grep -q '"error": "the task.s resources are too small: ' "$WORK/mem/stats.json"
   check "... and the JSON end event has 78" grep -q '"exit_code": 78' "$WORK/out.txt"
 fi
 if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then

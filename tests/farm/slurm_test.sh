@@ -303,6 +303,7 @@ if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " 
   check "... not requeued" [ "$(scontrol -o show job "$job" | grep -c 'Restarts=0')" -eq 2 ]
   check "... the log says what it needs" grep -q "^ERROR: the task's resources are too small: it needs about" "$WORK/mem/logs/${job}_0.out"
   check "... and the report names exit 78" grep -q "^task 0: FAILED with exit 78 (its resources are too small" "$WORK/mem/logs/${checkjob}-check.out"
+  check "... and quotes the task's words beside its frames" grep -q "^1 *missing .*task 0 attempt 0 said: the task's resources are too small: it needs about" "$WORK/mem/logs/${checkjob}-check.out"
 fi
 
 # 11. Scouts: 3 evenly spaced frames first, the rest after them; the report after the
