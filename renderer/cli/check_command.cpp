@@ -135,6 +135,19 @@ int checkWithArgs(const CheckArgs& args) {
   for (const std::string& u : unreadStats) std::fprintf(stderr, "warning: --stats-dir: left out %s\n", u.c_str());
   const std::map<int, TaskState> states = readTaskStates(args.taskStates);
 
+  // Every stats record of each frame, attempts in order (stable: the files' name order
+  // within an attempt), gathered once: a job's files hold each frame at most a few times.
+  using Record = std::pair<const StatsFileContents*, const StatsFrame*>;
+  std::map<int, std::vector<Record>> recordsOfFrame;
+  for (const StatsFileContents& c : stats)
+    for (const StatsFrame& sf : c.frames) recordsOfFrame[sf.frame].emplace_back(&c, &sf);
+  for (auto& [frame, records] : recordsOfFrame)
+    std::stable_sort(records.begin(), records.end(), [](const Record& x, const Record& y) { return x.first->attempt < y.first->attempt; });
+  // The runs that ended before any frame (exit 78, say), the latest attempt of each task.
+  std::map<int, const StatsFileContents*> earlyEnd;
+  for (const StatsFileContents& c : stats)
+    if (!c.error.empty() && c.task && (!earlyEnd.count(*c.task) || c.attempt >= earlyEnd[*c.task]->attempt)) earlyEnd[*c.task] = &c;
+
   std::vector<FrameReport> reports;
   std::map<FrameState, int> counts;
   for (const PlannedFrame& f : plan.frames) {
@@ -144,21 +157,16 @@ int checkWithArgs(const CheckArgs& args) {
     r.verdict = verifyFrame(run.scene, f.frame, f.paths, plan.formats);
     counts[r.verdict.state]++;
     if (const auto t = taskOfFrame.find(f.frame); t != taskOfFrame.end()) r.task = t->second;
-    // The stats files in name order, attempts in order: the last rendering wins, else
-    // the last failure.
+    // The last rendering wins, else the last failure.
     const StatsFileContents* rendered = nullptr;
     const StatsFrame* renderedFrame = nullptr;
     const StatsFileContents* failed = nullptr;
     const StatsFrame* failedFrame = nullptr;
-    std::vector<std::pair<const StatsFileContents*, const StatsFrame*>> records;
-    for (const StatsFileContents& c : stats)
-      for (const StatsFrame& sf : c.frames)
-        if (sf.frame == f.frame) records.emplace_back(&c, &sf);
-    std::stable_sort(records.begin(), records.end(), [](const auto& x, const auto& y) { return x.first->attempt < y.first->attempt; });
-    for (const auto& [c, sf] : records) {
-      if (sf->status == "rendered") rendered = c, renderedFrame = sf;
-      else if (sf->status == "failed") failed = c, failedFrame = sf;
-    }
+    if (const auto found = recordsOfFrame.find(f.frame); found != recordsOfFrame.end())
+      for (const auto& [c, sf] : found->second) {
+        if (sf->status == "rendered") rendered = c, renderedFrame = sf;
+        else if (sf->status == "failed") failed = c, failedFrame = sf;
+      }
     const StatsFileContents* source = rendered ? rendered : failed;
     if (source) {
       r.attempt = source->attempt;
@@ -179,10 +187,8 @@ int checkWithArgs(const CheckArgs& args) {
       }
       // A run of its task that ended before any frame (exit 78, say), later than any
       // rendering of it: its words.
-      const StatsFileContents* early = nullptr;
-      for (const StatsFileContents& c : stats)
-        if (!c.error.empty() && r.task && c.task == r.task && (!rendered || c.attempt >= rendered->attempt) && (!early || c.attempt >= early->attempt))
-          early = &c;
+      const auto end = r.task ? earlyEnd.find(*r.task) : earlyEnd.end();
+      const StatsFileContents* early = end != earlyEnd.end() && (!rendered || end->second->attempt >= rendered->attempt) ? end->second : nullptr;
       if (early && r.taskError.empty())
         r.reason += "; task " + optionalNumber(early->task) + " attempt " + std::to_string(early->attempt) + " said: " + early->error;
       if (r.task)

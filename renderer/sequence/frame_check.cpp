@@ -67,7 +67,7 @@ FrameVerdict verifyFrame(const SceneDesc& scene, int frame, const std::vector<st
     }
     const FrameFileHeader header = inspectFrameFile(path, formats[k]);
     if (!header.damage.empty()) return {FrameState::Damaged, path, header.damage};
-    if (!identityKnown) identity = frameIdentity(frameMetadata(scene, frame)), identityKnown = true;
+    if (!identityKnown) identity = frameIdentity(frameStamp(scene, frame)), identityKnown = true;
     const std::string why = staleness(header, identity, scene.render);
     if (!why.empty() && stale.state == FrameState::Ok) stale = {FrameState::Stale, path, why};
   }

@@ -5,8 +5,12 @@
 
 namespace spindle {
 
+FrameMetadata frameStamp(const SceneDesc& scene, int frame) {
+  return FrameMetadata{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
+}
+
 FrameMetadata frameMetadata(const SceneDesc& scene, int frame) {
-  FrameMetadata meta{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
+  FrameMetadata meta = frameStamp(scene, frame);
   const CameraState camera = evaluateCamera(scene.camera, scene.timeOfFrame(frame), scene.fps);
   const CameraProjection p = cameraProjection(camera, static_cast<double>(scene.render.width) / scene.render.height);
   meta.hasCamera = true;

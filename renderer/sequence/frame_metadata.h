@@ -8,4 +8,8 @@ namespace spindle {
 
 FrameMetadata frameMetadata(const SceneDesc& scene, int frame);
 
+/// The part of it that says which frame of which scene it is (frame, time, samples,
+/// seed, scene hash), without the camera: what a file on disk is checked against.
+FrameMetadata frameStamp(const SceneDesc& scene, int frame);
+
 }  // namespace spindle

@@ -51,6 +51,14 @@ std::vector<std::string> cgroupLimitFiles() {
   return files;
 }
 
+/// The limit in a cgroup's file, if it holds one (not "max", not v1's "no limit").
+std::optional<std::uint64_t> cgroupLimit(const std::string& file) {
+  std::ifstream limit(file);
+  unsigned long long bytes = 0;
+  if ((limit >> bytes) && bytes < (1ull << 60)) return bytes;
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<MemoryLimit> memoryLimit() {
@@ -60,11 +68,8 @@ std::optional<MemoryLimit> memoryLimit() {
   };
   struct rlimit as = {};
   if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) consider({as.rlim_cur, statusBytes("VmSize"), "ulimit -v"});
-  for (const std::string& file : cgroupLimitFiles()) {
-    std::ifstream limit(file);
-    unsigned long long bytes = 0;
-    if ((limit >> bytes) && bytes < (1ull << 60)) consider({bytes, statusBytes("VmRSS"), "the cgroup's limit (" + file + ")"});
-  }
+  for (const std::string& file : cgroupLimitFiles())
+    if (const std::optional<std::uint64_t> bytes = cgroupLimit(file)) consider({*bytes, statusBytes("VmRSS"), "the cgroup's limit (" + file + ")"});
   return best;
 }
 
@@ -74,27 +79,10 @@ std::string memoryLimitsNote() {
   if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
     out += "; this process may map at most " + memorySizeText(as.rlim_cur) + " (ulimit -v)";
     // What is mapped already (libraries, thread stacks, the scene) counts against it too.
-    std::ifstream status("/proc/self/status");
-    for (std::string line; std::getline(status, line);)
-      if (line.rfind("VmSize:", 0) == 0) {
-        const unsigned long long kib = std::strtoull(line.c_str() + 7, nullptr, 10);
-        if (kib > 0) out += ", of which " + memorySizeText(kib * 1024) + " is mapped now";
-      }
+    if (const std::uint64_t mapped = statusBytes("VmSize")) out += ", of which " + memorySizeText(mapped) + " is mapped now";
   }
-  std::ifstream cgroups("/proc/self/cgroup");
-  for (std::string line; std::getline(cgroups, line);) {
-    const size_t a = line.find(':'), b = line.find(':', a + 1);
-    if (a == std::string::npos || b == std::string::npos) continue;
-    const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
-    const std::string file = controllers.empty() ? "/sys/fs/cgroup" + path + "/memory.max"  // cgroup v2
-                             : controllers.find("memory") != std::string::npos
-                                 ? "/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes"  // v1
-                                 : "";
-    std::ifstream limit(file);
-    unsigned long long bytes = 0;
-    if (!file.empty() && (limit >> bytes) && bytes < (1ull << 60))
-      out += "; its cgroup allows " + memorySizeText(bytes) + " (" + file + ")";
-  }
+  for (const std::string& file : cgroupLimitFiles())
+    if (const std::optional<std::uint64_t> bytes = cgroupLimit(file)) out += "; its cgroup allows " + memorySizeText(*bytes) + " (" + file + ")";
   return out;
 }
 

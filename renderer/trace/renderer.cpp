@@ -68,7 +68,10 @@ MemoryEstimate estimateMemory(const SceneDesc& scene) {
   for (const ObjectDesc& o : scene.objects)
     if (o.shape >= 0 && static_cast<size_t>(o.shape) < used.size()) used[static_cast<size_t>(o.shape)] = true;
   for (size_t i = 0; i < scene.shapes.size(); ++i)
-    if (used[i]) e.meshes += meshTriangles(scene.shapes[i], sampleProfile(scene.shapes[i])) * kBytesPerTriangle;
+    if (used[i]) {
+      const ShapeDesc& shape = scene.shapes[i];
+      e.meshes += (shape.triangles ? shape.triangles : meshTriangles(shape, sampleProfile(shape))) * kBytesPerTriangle;
+    }
   e.resident = kProcessResident + e.buffers * 5 / 2 + e.meshes;
   e.addressSpace = kDeviceAddressSpace + e.buffers * 3 / 2 + e.meshes;
   return e;

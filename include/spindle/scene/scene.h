@@ -134,6 +134,9 @@ struct ShapeDesc {
   double sweepDegrees = 360;  ///< (0, 360]
   int segments = 0;           ///< 0 = derived from `tolerance`
   double tolerance = 0;       ///< chordal tolerance in scene units; 0 = 0.2% of the profile's size
+  /// meshTriangles (profile.h), counted once by the loader; 0 when the shape was made
+  /// in code: whoever needs it counts it then.
+  std::uint64_t triangles = 0;
   SourceLoc loc;
 };
 

@@ -69,7 +69,8 @@ ShapeDesc SceneReader::shape(const std::string& name, const YamlNode& n) const {
   const SampledProfile sampled = sampleProfile(s);
   // Its size first, before the checks that grow with it (and before anything is meshed
   // from it): a tolerance of 1e-9 asks for about 800 M triangles, more than any machine holds.
-  if (const std::uint64_t triangles = meshTriangles(s, sampled); triangles > limits_.maxTrianglesPerShape) {
+  s.triangles = meshTriangles(s, sampled);
+  if (const std::uint64_t triangles = s.triangles; triangles > limits_.maxTrianglesPerShape) {
     const YamlNode* tolerance = find(n, "tolerance");
     const YamlNode* segments = find(n, "segments");
     const YamlNode& at = tolerance ? *tolerance : segments ? *segments : n;
