@@ -254,7 +254,10 @@ requeue_now() {  # requeue_now JOB_TASK: once it is requeued, let it start witho
   # the middle of that fails at once.
   id=$(scontrol -o show job "$1" | sed -n 's/^JobId=\([0-9]*\) .*/\1/p')
   for _ in $(seq 1 100); do [ -e "$WORK/spool/$(printf 'job%05d' "$id")" ] || break; sleep 0.1; done
-  sleep 0.5
+  # slurmd refuses a credential made in the same second as the requeue revoked the old
+  # one (the task then fails at once, exit 1, no log line): that is what Slurm's own
+  # delay avoids. Two seconds later is safe.
+  sleep 2
   scontrol update jobid="$1" StartTime=now 2>/dev/null || true
 }
 for cap in 3 1; do
