@@ -156,8 +156,21 @@ set(SPINDLE_KERNEL_SOURCES
   renderer/trace/path_integrator.cpp
   renderer/trace/film.cpp
   renderer/trace/ground_plane.cpp)
+# The albedo tables of the microfacet lobes (renderer/trace/microfacet_tables.h),
+# integrated at build time from the kernels' own definitions.
+spindle_stage_view(trace tables_view)
+add_executable(spindle_microfacet_tables renderer/trace/microfacet_tables_gen.cpp)
+target_include_directories(spindle_microfacet_tables PRIVATE ${tables_view})
+target_compile_definitions(spindle_microfacet_tables PRIVATE ${SPINDLE_DEFINITIONS})
+target_link_libraries(spindle_microfacet_tables PRIVATE spindle_flags glm::glm)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/microfacet_tables.cpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND spindle_microfacet_tables ${CMAKE_BINARY_DIR}/generated/microfacet_tables.cpp
+  DEPENDS spindle_microfacet_tables
+  COMMENT "Integrating the microfacet albedo tables")
 spindle_stage(trace LINKS embree TBB::tbb SOURCES
   ${SPINDLE_KERNEL_SOURCES}
+  ${CMAKE_BINARY_DIR}/generated/microfacet_tables.cpp
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
   renderer/trace/lights.cpp

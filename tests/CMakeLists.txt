@@ -25,6 +25,7 @@ add_executable(spindle_tests
   path_integrator_test.cpp
   film_test.cpp
   light_agreement_test.cpp
+  bsdf_test.cpp
   output_path_test.cpp
   frame_metadata_test.cpp
   path_map_test.cpp

@@ -53,11 +53,14 @@ glm::vec3 reference(const SceneDesc& scene, const CameraState& cam, double x, do
   const float t = (static_cast<float>(scene.ground.height) - origin.z) / dir.z;
   const glm::vec3 p = origin + t * dir;
   const Material m = makeMaterial(scene.materials[static_cast<size_t>(scene.ground.material)]);
-  const SurfaceLane surface{{0, 0, 1}, {0, 0, 1}, {-dir.x, -dir.y, -dir.z}, {m.albedo.x, m.albedo.y, m.albedo.z},
-                            m.specular, m.exponent, m.reflectivity};
+  // The ground is a sheet (it bounds no solid), seen from above.
+  SurfaceLane surface = setupClosure(m, -dir.z, 0, true);
+  surface.n = surface.ng = {0, 0, 1}, surface.wo = {-dir.x, -dir.y, -dir.z};
   glm::vec3 sum(0);
+  float rough[3];
+  roughAlbedo(surface, rough);
   if (scene.render.integrator == Integrator::Direct)  // ambient stands in for bounced light under direct only
-    for (int c = 0; c < 3; ++c) sum[c] = static_cast<float>(scene.ambient[c]) * uniformAlbedo(m.albedo[c], m.specular, m.reflectivity);
+    for (int c = 0; c < 3; ++c) sum[c] = static_cast<float>(scene.ambient[c]) * rough[c];
   for (const LightDesc& desc : scene.lights) {
     const Light light = makeLight(desc);
     const int k = desc.type == LightType::Area ? 48 : 1;  // k x k stratified samples

@@ -12,6 +12,7 @@
 #include "spindle/error.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/trace/renderer.h"
+#include "trace/bsdf.h"
 
 using namespace spindle;
 using spindle::test::renderOne;
@@ -29,27 +30,25 @@ double meanRed(const Framebuffer& fb) {
   return sum / static_cast<double>(fb.pixelCount());
 }
 
-/// The glossy lobe's albedo at view angle acos(cosO) for Blinn-Phong exponent e: the share
-/// of half vectors h ~ (e + 1)/(2π) (n·h)^e whose mirror direction stays above the
-/// surface. Midpoint quadrature in the variables x = (n·h)^(e+1) and φ / 2π, where the
-/// density is uniform: an independent check of the integrator's sampling and weights.
-double glossyAlbedo(double e, double cosO, int n = 800) {
-  const double sinO = std::sqrt(1 - cosO * cosO);
-  long above = 0;
-  for (int i = 0; i < n; ++i) {
-    const double mu = std::pow((i + 0.5) / n, 1 / (e + 1)), s = std::sqrt(std::max(0.0, 1 - mu * mu));
+/// The directional albedo at cos θo of a material, by the BSDF's definitions (bsdf.h)
+/// evaluated in scalar code: the mean weight of its samples on an n x n stratified grid,
+/// in the red channel. An independent check of the kernels' decoding and weights.
+double closureAlbedo(const std::string& yamlMaterial, double cosO, int n = 256) {
+  using namespace spindle::kernel_baseline;
+  const SceneDesc scene = loadSceneFromString("camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nmaterials: {m: " + yamlMaterial + "}\n", "m.yaml");
+  const Material m = makeMaterial(scene.materials[0]);
+  const float mu = static_cast<float>(cosO);
+  SurfaceLane s = setupClosure(m, mu, 0, false);
+  s.n = s.ng = {0, 0, 1}, s.wo = {std::sqrt(1 - mu * mu), 0, mu};
+  const Basis frame{{1, 0, 0}, {0, 1, 0}};
+  double sum = 0;
+  for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      const double oh = sinO * s * std::cos(2 * kPi * (j + 0.5) / n) + cosO * mu;
-      above += oh > 0 && 2 * oh * mu - cosO > 0;
+      const float u2 = static_cast<float>(((i * 7919 + j * 104729) % 1000) + 0.5) / 1000;
+      const BsdfSample b = sampleBsdf(s, frame, (i + 0.5f) / n, (j + 0.5f) / n, u2);
+      if (b.ok) sum += b.weight[0];
     }
-  }
-  return static_cast<double>(above) / (static_cast<double>(n) * n);
-}
-
-/// The Blinn-Phong exponent of a roughness, as materials map it (bsdf.cpp).
-double exponentOf(double roughness) {
-  const double alpha = std::max(0.02, roughness * roughness);
-  return std::min(2 / (alpha * alpha) - 2, 10000.0);
+  return sum / (static_cast<double>(n) * n);
 }
 
 const std::string kDiamond = "shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2], [2, 3]], closed: true, segments: 64}}\n";
@@ -60,8 +59,12 @@ const std::string kDiamond = "shapes: {diamond: {profile: [[1, 2], [2, 1], [3, 2
 // between its parts: the image is 1 (within the noise of 64 samples), with and without a
 // mirror share in the material (r + (1 − r)·1 = 1).
 TEST(RenderPath, WhiteFurnaceIsOne) {
-  for (const char* material : {"{color: [1, 1, 1]}", "{color: [1, 1, 1], reflectivity: 0.5}"}) {
-    const std::string yaml = std::string("render: {resolution: [96, 72], samples: 64, integrator: path, max_depth: 32}\n") +
+  for (const char* material : {"{color: [1, 1, 1]}", "{color: [1, 1, 1], reflectivity: 0.5}",
+                               "{base_color: [1, 1, 1], base_metalness: 1, specular_roughness: 0.5}",
+                               "{base_color: [1, 1, 1], coat_weight: 1, coat_roughness: 0.2}",
+                               "{base_color: [1, 1, 1], base_diffuse_roughness: 1}",
+                               "{transmission_weight: 1, specular_roughness: 0}", "{transmission_weight: 1, specular_roughness: 0.4}"}) {
+    const std::string yaml = std::string("render: {resolution: [96, 72], samples: 64, integrator: path, max_depth: 64}\n") +
                              "background: [1, 1, 1]\ncamera: {position: [0, -9, 5], look_at: [0, 0, 2], fov: 45}\n"
                              "materials: {white: " + material + "}\n" + kDiamond +
                              "objects: [{name: torus, shape: diamond, material: white}]\n";
@@ -73,7 +76,9 @@ TEST(RenderPath, WhiteFurnaceIsOne) {
     }
     mean /= static_cast<double>(fb.pixelCount());
     EXPECT_NEAR(mean, 1.0, 0.01) << material;
-    EXPECT_LT(worst, 0.2) << material << ": no pixel strays far";
+    // (Lambert's weights are all 1: no noise at all; the others' vary.)
+    const bool exact = std::string(material).find("base_") == std::string::npos && std::string(material).find("transmission") == std::string::npos;
+    EXPECT_LT(worst, exact ? 0.2 : 0.6) << material << ": no pixel strays far";
   }
 }
 
@@ -130,43 +135,33 @@ TEST(RenderPath, ConvexDiffuseUnderSkyAndSunIsAnalytic) {
   EXPECT_NEAR(sum / static_cast<double>(n), expectedSum / static_cast<double>(n), 0.01 * expectedSum / static_cast<double>(n));
 }
 
-// The glossy lobe's albedo against the view angle, as scenes/README.md tabulates it
-// (roughness 0.3, 0.5, 0.7, 1 at 0°, 30°, 60°, 75°, 85°).
-TEST(RenderPath, GlossyAlbedoTableIsTheLobes) {
-  const double roughness[4] = {0.3, 0.5, 0.7, 1.0}, degrees[5] = {0, 30, 60, 75, 85};
-  const double table[4][5] = {{1.000, 1.000, 1.000, 0.980, 0.752},
-                              {1.000, 0.998, 0.920, 0.758, 0.592},
-                              {0.922, 0.869, 0.717, 0.613, 0.538},
-                              {0.293, 0.306, 0.351, 0.398, 0.451}};
-  for (int r = 0; r < 4; ++r)
-    for (int a = 0; a < 5; ++a)
-      EXPECT_NEAR(glossyAlbedo(exponentOf(roughness[r]), std::cos(degrees[a] * kPi / 180), 600), table[r][a], 0.003)
-          << "roughness " << roughness[r] << " at " << degrees[a] << "°";
-}
-
-// A convex, purely glossy sphere under a uniform sky: each pixel is ρ(view angle)·L,
-// where ρ is the lobe's albedo. Pixels are binned by the cosine of their view angle
-// (from the normal pass) and each bin's mean compared with the quadrature's.
-TEST(RenderPath, ConvexGlossyUnderUniformSkyIsLobeAlbedo) {
-  const double roughness = 0.7;
+// A convex rough conductor under a uniform sky: each pixel is ρ(view angle)·L, ρ the
+// closure's directional albedo (gold: below 1, and rising towards grazing by its F82
+// Fresnel factor). Pixels are binned by the cosine of their view angle (from the normal
+// pass) and each bin's mean compared with the scalar BSDF's.
+TEST(RenderPath, ConvexConductorUnderUniformSkyIsItsAlbedo) {
+  const std::string gold = "{base_metalness: 1, base_color: [0.9, 0.6, 0.3], specular_roughness: 0.6}";
   const std::string yaml = "render: {resolution: [96, 96], samples: 128, integrator: path, passes: [normal], film: {transparent: true}}\n"
                            "background: [1, 1, 1]\ncamera: {position: [0, -60, 0], look_at: [0, 0, 0], fov: 2.2}\n"
-                           "materials: {gloss: {color: [0, 0, 0], specular: 1, roughness: 0.7}}\n"
+                           "materials: {gold: " + gold + "}\n"
                            "shapes: {sphere: {profile: " + sphereShape(96) + ", segments: 192, smooth: true}}\n"
-                           "objects: [{name: ball, shape: sphere, material: gloss}]\n";
+                           "objects: [{name: ball, shape: sphere, material: gold}]\n";
   const Framebuffer fb = renderOne(yaml);
   constexpr int kBins = 8;
   double value[kBins] = {}, expected[kBins] = {};
   int count[kBins] = {};
-  const double e = exponentOf(roughness);
+  double albedoAt[kBins + 1];
+  for (int b = 0; b <= kBins; ++b) albedoAt[b] = closureAlbedo(gold, 0.2 + 0.8 * b / kBins);
   for (size_t i = 0; i < fb.pixelCount(); ++i) {
     if (fb.rgba[4 * i + 3] != 1) continue;
     const float* nrm = &fb.pass(Pass::Normal)[3 * i];
     const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     const double cosO = -nrm[1] / len;  // the camera looks along +y from far away
     if (len < 0.99 || cosO < 0.2) continue;
-    const int b = std::min(kBins - 1, static_cast<int>((cosO - 0.2) / 0.8 * kBins));
-    value[b] += fb.rgba[4 * i], expected[b] += glossyAlbedo(e, cosO, 200), ++count[b];
+    const double x = (cosO - 0.2) / 0.8 * kBins;
+    const int b = std::min(kBins - 1, static_cast<int>(x));
+    const double f = std::min(1.0, x - b);
+    value[b] += fb.rgba[4 * i], expected[b] += albedoAt[b] + f * (albedoAt[b + 1] - albedoAt[b]), ++count[b];
   }
   for (int b = 0; b < kBins; ++b) {
     ASSERT_GT(count[b], 30) << "bin " << b;

@@ -74,15 +74,15 @@ TEST(RenderEmission, SeenAtItsRadianceAndLightingNothing) {
   }
   EXPECT_GT(lamp, 100u);
   EXPECT_GT(ground, 100u);
-  // A mirror shows it: a mirrored ground reflects the lamp at its radiance, times the
-  // mirror's reflectivity.
+  // A mirror shows it: a smooth white conductor (its F82-tint Fresnel factor is 1 at
+  // every angle) reflects the lamp at its radiance.
   std::string mirror = yaml;
-  mirror.replace(mirror.find("white: {color: [1, 1, 1]}"), 25, "white: {color: [1, 1, 1], reflectivity: 0.5}");
+  mirror.replace(mirror.find("white: {color: [1, 1, 1]}"), 25, "white: {base_color: [1, 1, 1], base_metalness: 1, specular_roughness: 0}");
   const Framebuffer m = renderOne(mirror, 1);
   float brightest = 0;
   for (size_t i = 0; i < m.pixelCount(); ++i)
     if (i / 64 > 40) brightest = std::max(brightest, m.rgba[4 * i + 0]);
-  EXPECT_FLOAT_EQ(brightest, 1.0f) << "half of the lamp's red, seen in the mirror";
+  EXPECT_FLOAT_EQ(brightest, 2.0f) << "the lamp's red, seen in the mirror";
 }
 
 // A diffuse plane of albedo ρ under a directional light of irradiance E at incidence θ

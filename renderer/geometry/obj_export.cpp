@@ -32,11 +32,12 @@ ObjExport exportFrameAsObj(const SceneDesc& scene, double frame, const std::stri
   e.mtl = "# Spindle " SPINDLE_VERSION ": the diffuse colours of '" + scene.file + "'\n";
   for (const MaterialDesc& m : scene.materials) {
     e.mtl += "newmtl " + m.name + "\n";
-    line(e.mtl, "Kd %.9g %.9g %.9g\n", m.color.x, m.color.y, m.color.z);
+    const glm::dvec3 kd = m.baseWeight * m.baseColor;  // the base albedo
+    line(e.mtl, "Kd %.9g %.9g %.9g\n", kd.x, kd.y, kd.z);
   }
   const MaterialDesc fallback;
   e.mtl += "newmtl spindle_default\n";
-  line(e.mtl, "Kd %.9g %.9g %.9g\n", fallback.color.x, fallback.color.y, fallback.color.z);
+  line(e.mtl, "Kd %.9g %.9g %.9g\n", fallback.baseColor.x, fallback.baseColor.y, fallback.baseColor.z);
 
   const FrameState state = evaluate(scene, frame);
   size_t vertexBase = 1, normalBase = 1;

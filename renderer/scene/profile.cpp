@@ -63,6 +63,16 @@ double signedArea(const std::vector<glm::dvec2>& polygon) {
   return 0.5 * a;
 }
 
+int solidOrientation(const ShapeDesc& shape) {
+  if (shape.sweepDegrees < 360 || shape.profile.size() < 2) return 0;
+  if (shape.closed) return 1;  // sampled counter-clockwise: outward
+  if (shape.profile.front().x > 0 || shape.profile.back().x > 0) return 0;
+  // Ends on the axis: the polygon closed along it; counter-clockwise (right-hand normals
+  // outward) when its area is positive.
+  const double a = signedArea(shape.profile);
+  return a > 0 ? 1 : a < 0 ? -1 : 0;
+}
+
 namespace {
 double cross2(glm::dvec2 a, glm::dvec2 b) { return a.x * b.y - a.y * b.x; }
 bool onSegment(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {

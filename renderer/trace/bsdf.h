@@ -1,25 +1,63 @@
 #pragma once
-// The materials: each in render-ready form (made once per Renderer), and the one
-// definition of the BSDF, its value, its density and its sampling, for both integrators
-// and for the scalar reference of the tests (tests/light_agreement_test.cpp).
+// The materials: OpenPBR Surface's parameters in render-ready form (made once per
+// Renderer), and the one definition of the BSDF, its value, its density and its sampling,
+// for both integrators and for the scalar reference of the tests.
 //
-// With r = reflectivity and s = specular, a mirror takes r of the energy; of the rest, the
-// glossy lobe takes s and the diffuse lobe (colour / π) 1 - s. The glossy lobe is the
-// Blinn-Phong distribution of half vectors, D(h) = (e + 1) / (2π) (n·h)^e, as a BRDF that
-// importance sampling reproduces exactly: f·cosθi = D(h) / (4 wo·h). Its albedo is the
-// chance that the mirrored direction stays above the surface (the table in
-// scenes/README.md), so no material reflects more than it receives.
+// The layers, top to bottom, as OpenPBR stacks them (albedo scaling: a layer passes on
+// what it does not reflect, 1 - E(μo) of it, E its directional albedo at the viewer):
+//   coat (a GGX dielectric of coat_ior, weight coat_weight; below it coat_color tints)
+//   → a mix by base_metalness of a GGX conductor (F82-tint Fresnel: base_color at normal
+//     incidence, specular_color at 82°) and the dielectric base:
+//     GGX reflection of specular_ior (× specular_weight, specular_color) over a mix by
+//     transmission_weight of GGX transmission (Walter et al.) and the diffuse base
+//     (base_weight · base_color; Fujii's Oren-Nayar with EON's multiple-scattering term
+//     when base_diffuse_roughness > 0, else Lambert).
+// Each rough microfacet lobe is divided by its single-scattering albedo at μo (Turquin's
+// energy compensation; for a conductor 1 + F0 (1 - E) / E), from the build-time tables
+// (microfacet_tables.h), so a white conductor and a clear dielectric return all the light
+// they receive at every roughness. Below kSmoothAlpha a lobe is a delta lobe: the direct
+// integrator traces it (mirror and refraction chains), the path integrator samples it.
+//
+// A lane's closure (SurfaceLane) is fixed where the ray hits (surface_decode.cpp,
+// setupClosure): the layers' weights at μo, folded into each lobe's weight.
 #include <glm/glm.hpp>
 
 #include "trace/lane_math.h"
+#include "trace/microfacet.h"
+#include "trace/microfacet_tables.h"
 #include "spindle/scene/scene.h"
 
 namespace spindle {
 
+/// A material, render-ready: OpenPBR's parameters, with what they give fixed per
+/// material: the albedo curves over cos θo of its lobes (at its roughness and index).
 struct Material {
-  glm::vec3 albedo{0.8f};
-  float specular = 0, exponent = 1, reflectivity = 0;
-  glm::vec3 emission{0};
+  glm::vec3 baseAlbedo{0.8f};  // base_weight · base_color: the albedo pass, the diffuse colour, a conductor's F0
+  float metalness = 0, diffuseRoughness = 0;
+  float specularWeight = 1;
+  glm::vec3 specularColor{1};
+  float specularRoughness = 0.3f, ior = 1.5f;
+  float transmissionWeight = 0;
+  glm::vec3 transmissionColor{1};
+  float transmissionDepth = 0;
+  float coatWeight = 0;
+  glm::vec3 coatColor{1};
+  float coatRoughness = 0, coatIor = 1.6f;
+  glm::vec3 emission{0};  // emission_luminance · emission_color
+  bool thinWalled = false;
+  /// Derived: α (roughness²) of the specular and coat lobes; the conductor's F82 term
+  /// (conductorB); per cos θo node (kTableMu), each side (0 outside, 1 inside): the
+  /// specular reflection's albedo and its compensation 1 / E (dielectric), the coat's,
+  /// the conductor's compensation for a Fresnel factor of 1, the diffuse lobe's albedo.
+  float specularAlpha = 0.09f, coatAlpha = 0;
+  glm::vec3 conductorB{0};
+  float specularReflect[2][kTableMu], specularComp[2][kTableMu];
+  float coatReflect[kTableMu], coatComp[kTableMu];
+  float conductorE[kTableMu], diffuseE[kTableMu];
+  float diffuseMeanE = 1;
+  /// Which lobes it has at all, and which of them are rough (non-delta).
+  bool diffuse = true, specular = true, transmission = false, metal = false, coat = false;
+  bool roughSpecular = true, roughCoat = false;
 };
 
 Material makeMaterial(const MaterialDesc& desc);
@@ -28,39 +66,224 @@ Material makeMaterial(const MaterialDesc& desc);
 
 namespace spindle::SPINDLE_KERNEL_NS {
 
-/// One lane's surface as the BSDF sees it: the shading and geometric normals and the
-/// direction to the viewer (unit vectors, the normals on the viewer's side), and the
-/// material's parameters there.
-struct SurfaceLane {
-  V3 n, ng, wo;
-  float albedo[3];
-  float spec, expo, refl;
+/// The lobes, as bits: which of them a packet's materials have, so a lane loop can leave
+/// out the others (the same bits where their weight is 0).
+enum LobeBits : unsigned {
+  kLobeDiffuse = 1,
+  kLobeSpecular = 2,      // dielectric reflection (and coat) and the conductor
+  kLobeTransmission = 4,
+  kLobeRoughDiffuse = 8,  // Oren-Nayar rather than Lambert
+  kClassicLobes = kLobeDiffuse | kLobeSpecular,
+  kAllLobes = 15,
 };
 
-/// The BSDF towards wi: f·cosθi of the diffuse and glossy lobes, and the density with
-/// which sampleBsdf picks wi (solid angle; the mirror's share never picks it). Zero below
-/// the shading or geometric surface. kGlossy = false leaves the glossy lobe out: the same
-/// bits where spec is 0.
+/// One lane's surface as the BSDF sees it: the shading and geometric normals and the
+/// direction to the viewer (unit vectors, the normals on the viewer's side), and the
+/// closure there: each lobe's weight with the layers above it applied at μo (and, for
+/// a rough lobe, its energy compensation), the chance that sampling picks each lobe.
+struct SurfaceLane {
+  V3 n, ng, wo;
+  float kd[3], sigma;        // diffuse: weight, Oren-Nayar roughness (0: Lambert)
+  float dE0, dMean;          // ... EON: the white lobe's albedo at μo, and its mean
+  float ks[3];               // dielectric reflection
+  float kt[3];               // transmission
+  float km[3], f0[3], fb[3]; // conductor: weight, F82-tint's F0 and term
+  float kc;                  // coat reflection
+  float alpha, eta;          // specular: α, relative index of the far side (1 / ior leaving a solid)
+  float alphaC, etaC;        // coat
+  float pd, ps, pm;          // the chance for sampling of the diffuse lobe, the dielectric interface (its
+                             // reflection and transmission, then one by reflectChance), the conductor; the coat's: the rest
+  std::int32_t thin;         // a thin sheet: no refraction, both faces alike
+};
+
+/// The closure of `m` seen at cos θo = co from `side` (0 outside or a sheet, 1 inside a
+/// solid), on a sheet (`thin`: an open surface, or geometry_thin_walled): every weight
+/// but the geometry, which the caller sets. transmission_color tints at the surface of a
+/// sheet, and where a solid of transmission_depth 0 is entered.
+SPINDLE_LANE SurfaceLane setupClosure(const Material& m, float co, int side, bool thin) {
+  const bool tintIn = thin | ((side == 0) & !(m.transmissionDepth > 0));
+  SurfaceLane s;
+  const TableCoord c = tableCoord(co, kTableMu);
+  auto curve = [&](const float* t) SPINDLE_LANE_LAMBDA { return t[c.i] + c.f * (t[c.i + 1] - t[c.i]); };
+  const bool inside = side == 1;
+  // Coat (on the outside only): its reflection's albedo here, what it lets through tinted.
+  const float cw = inside ? 0.0f : m.coatWeight;
+  const float eCoat = m.roughCoat ? curve(m.coatReflect) : fresnelDielectric(co, m.coatIor).F;
+  float under[3];
+  for (int k = 0; k < 3; ++k) under[k] = (1 - cw) + cw * m.coatColor[k] * (1 - eCoat);
+  s.kc = cw * (m.roughCoat ? curve(m.coatComp) : 1.0f);
+  // Conductor, and the dielectric base beside it.
+  const float metal = m.metalness, base = 1 - metal;
+  const float eta = inside ? 1 / m.ior : m.ior;
+  const Fresnel fs = fresnelDielectric(co, eta);
+  const float fSmooth = thin ? thinSheetReflectance(fs.F) : fs.F;
+  // (A sheet's reflection and transmission share the reflection's geometry: together
+  // they keep what a Fresnel factor of 1 keeps, the conductor's table.)
+  const float eCond = curve(m.conductorE);
+  const float eSpec = m.roughSpecular ? (thin ? fSmooth : curve(m.specularReflect[side])) : fSmooth;
+  const float specComp = m.roughSpecular ? (thin ? 1 / eCond : curve(m.specularComp[side])) : 1.0f;
+  const float below = 1 - m.specularWeight * eSpec;
+  float aD = 0, aS = 0, aT = 0, aM = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float f0 = m.baseAlbedo[k];
+    s.f0[k] = f0, s.fb[k] = m.conductorB[k];
+    const float comp = m.roughSpecular ? 1 + f0 * (1 - eCond) / eCond : 1.0f;
+    s.km[k] = under[k] * metal * m.specularWeight * comp;
+    s.ks[k] = under[k] * base * m.specularWeight * m.specularColor[k] * specComp;
+    const float tint = tintIn ? m.transmissionColor[k] : 1.0f;
+    s.kt[k] = under[k] * base * m.transmissionWeight * tint * specComp;
+    s.kd[k] = under[k] * base * (1 - m.transmissionWeight) * f0 * below;
+    aD += s.kd[k], aS += s.ks[k] * eSpec / specComp;
+    aT += s.kt[k] * (1 - eSpec) / specComp, aM += s.km[k] * conductorFresnel(co, f0, m.conductorB[k]) / comp;
+  }
+  const float aC = 3 * s.kc * eCoat / (m.roughCoat ? curve(m.coatComp) : 1.0f);  // (the others are sums of 3 channels)
+  s.sigma = m.diffuseRoughness, s.dE0 = curve(m.diffuseE), s.dMean = m.diffuseMeanE;
+  s.alpha = m.specularAlpha, s.eta = eta, s.alphaC = m.coatAlpha, s.etaC = m.coatIor;
+  s.thin = thin;
+  // Lobes by their albedo here, each that has one at least a tenth of its share (so a
+  // lobe that is dim at μo but bright towards some wi is not a firefly); a black lobe is
+  // never picked.
+  const float total = aD + aS + aT + aM + aC;
+  const float some = static_cast<float>(aD > 0) + static_cast<float>(aS + aT > 0) + static_cast<float>(aM > 0) + static_cast<float>(aC > 0);
+  auto share = [&](float a) SPINDLE_LANE_LAMBDA { return a > 0 ? 0.9f * a / total + 0.1f / some : 0.0f; };
+  s.pd = share(aD), s.ps = share(aS + aT), s.pm = share(aM);
+  if (!(total > 0)) s.pd = 1;
+  return s;
+}
+
+/// The chance that the dielectric interface reflects at a facet of Fresnel factor F
+/// (else it transmits): its two weights there, as sampling pbrt's dielectric does.
+SPINDLE_LANE float reflectChance(const SurfaceLane& s, float F) {
+  const float r = (s.ks[0] + s.ks[1] + s.ks[2]) * F, t = (s.kt[0] + s.kt[1] + s.kt[2]) * (1 - F);
+  return selectF(r + t > 0, r / (r + t), 1.0f);
+}
+
+/// The albedo of the lanes' non-delta lobes per channel, with the conductor's and the
+/// dielectric's as at μo: what light arriving evenly from all directions (`ambient`) gives
+/// back, and the path integrator's estimate of the sky. (The delta lobes' share is the
+/// direct integrator's chains'.)
+SPINDLE_LANE void roughAlbedo(const SurfaceLane& s, float out[3]) {
+  const float co = dot(s.n, s.wo);
+  const Fresnel fs = fresnelDielectric(co, s.eta);
+  const bool rs = s.alpha >= kSmoothAlpha, rc = s.alphaC >= kSmoothAlpha;
+  const float fc = fresnelDielectric(co, s.etaC).F;
+  for (int k = 0; k < 3; ++k)
+    out[k] = s.kd[k] + selectF(rs, s.ks[k] * fs.F + s.kt[k] * (1 - fs.F) + s.km[k] * conductorFresnel(co, s.f0[k], s.fb[k]), 0.0f) +
+             selectF(rc, s.kc * fc, 0.0f);
+}
+
+/// The BSDF towards wi: f·cosθi of the non-delta lobes, and the density with which
+/// sampleBsdf picks wi (solid angle; the delta lobes' shares never pick it). Zero on the
+/// wrong side of the shading or geometric surface. kLobes leaves out lobes no lane has.
 struct BsdfValue {
   float fcos[3], pdf;
 };
-template <bool kGlossy = true>
+template <unsigned kLobes = kAllLobes>
 SPINDLE_LANE BsdfValue evalBsdf(const SurfaceLane& s, V3 wi) {
-  const float cosI = dot(s.n, wi);
-  const bool above = (cosI > 0) & (dot(s.ng, wi) > 0);
-  const float diffuse = (1 - s.spec) * cosI * (1 / kPiF);
-  float glossy = 0;
-  if constexpr (kGlossy) {
-    const V3 h = normalized(s.wo + wi);
-    const float nh = std::max(0.0f, dot(s.n, h)), oh = dot(s.wo, h);
-    const float lobe = s.spec * (s.expo + 1) * (0.5f / kPiF) * powPlain(nh, s.expo) / (4 * oh);
-    glossy = selectF((s.spec > 0) & (oh > 0), lobe, 0.0f);
+  const float co = std::max(dot(s.n, s.wo), 1e-6f), ci = dot(s.n, wi), gi = dot(s.ng, wi);
+  const bool above = (ci > 0) & (gi > 0), beneath = (ci < 0) & (gi < 0);
+  BsdfValue v{{0, 0, 0}, 0};
+  // Diffuse: Lambert, or Fujii's Oren-Nayar plus EON's multiple scattering.
+  float dfac = kInvPiF, dms = 0;
+  if constexpr ((kLobes & kLobeRoughDiffuse) != 0) {
+    const float sg = s.sigma, A = 1 / (1 + (0.5f - 2 / (3 * kPiF)) * sg);
+    const float sv = dot(wi, s.wo) - ci * co, t = selectF(sv > 0, std::max(ci, co), 1.0f);
+    const float fon = kInvPiF * A * (1 + sg * sv / t);
+    const float eI = diffuseAlbedo(ci, sg);
+    dms = selectF(sg > 0, kInvPiF * (1 - s.dE0) * (1 - eI) / (1 - s.dMean), 0.0f);
+    dfac = selectF(sg > 0, fon, kInvPiF);
   }
-  const float keep = 1 - s.refl;
-  BsdfValue v;
-  for (int c = 0; c < 3; ++c) v.fcos[c] = selectF(above, keep * (s.albedo[c] * diffuse + glossy), 0.0f);
-  v.pdf = selectF(above, keep * (diffuse + glossy), 0.0f);
+  const float pdfD = ci * kInvPiF;
+  float pdf = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float rho = s.kd[k], ms = rho * (s.dMean / (1 - rho * (1 - s.dMean)));  // EON's ρ_ms / ρ
+    v.fcos[k] = selectF(above, rho * (dfac + ms * dms) * ci, 0.0f);
+  }
+  pdf = selectF(above, s.pd * pdfD, 0.0f);
+  if constexpr ((kLobes & kLobeSpecular) != 0) {
+    // Reflection lobes share the half vector.
+    const V3 h = normalized(s.wo + wi);
+    const float nh = dot(s.n, h), oh = dot(s.wo, h), ciA = std::max(ci, 1e-6f);
+    const bool ok = above & (oh > 0);
+    const float a2 = s.alpha * s.alpha, g1 = smithG1(co, a2);
+    const float DG = ggxD(nh, a2) * smithG2(co, ciA, a2) / (4 * co);
+    const bool rough = s.alpha >= kSmoothAlpha;
+    const Fresnel fr = fresnelDielectric(std::min(oh, 1.0f), s.eta);
+    const float F = selectF(s.thin != 0, thinSheetReflectance(fr.F), fr.F);
+    const float pdfR = g1 * ggxD(nh, a2) / (4 * co);
+    const float c2 = s.alphaC * s.alphaC;
+    const bool roughC = s.alphaC >= kSmoothAlpha;
+    const float Fc = fresnelDielectric(std::min(oh, 1.0f), s.etaC).F;
+    const float coat = s.kc * Fc * ggxD(nh, c2) * smithG2(co, ciA, c2) / (4 * co);
+    const float pdfC = smithG1(co, c2) * ggxD(nh, c2) / (4 * co);
+    const float pc = std::max(0.0f, 1 - s.pd - s.ps - s.pm);
+    for (int k = 0; k < 3; ++k) {
+      const float fm = conductorFresnel(std::min(oh, 1.0f), s.f0[k], s.fb[k]);
+      const float lobes = selectF(rough, (s.ks[k] * F + s.km[k] * fm) * DG, 0.0f) + selectF(roughC, coat, 0.0f);
+      v.fcos[k] += selectF(ok, lobes, 0.0f);
+    }
+    pdf += selectF(ok, selectF(rough, (s.ps * reflectChance(s, F) + s.pm) * pdfR, 0.0f) + selectF(roughC, pc * pdfC, 0.0f), 0.0f);
+  }
+  if constexpr ((kLobes & kLobeTransmission) != 0) {
+    // Solid: the generalised half vector of refraction; a sheet: the reflection lobe
+    // mirrored through the surface.
+    const bool thin = s.thin != 0;
+    const V3 wr = wi - (2 * ci) * s.n;
+    const V3 hs = normalized(s.eta * wi + s.wo), hr = normalized(s.wo + wr);
+    const float flip = dot(hs, s.n) < 0 ? -1.0f : 1.0f;
+    const V3 h{selectF(thin, hr.x, flip * hs.x), selectF(thin, hr.y, flip * hs.y), selectF(thin, hr.z, flip * hs.z)};
+    const float nh = dot(s.n, h), oh = dot(s.wo, h), ih = dot(wi, h), ca = std::max(-ci, 1e-6f);
+    const float a2 = s.alpha * s.alpha, D = ggxD(nh, a2), g1 = smithG1(co, a2), G = smithG2(co, ca, a2);
+    const Fresnel fr = fresnelDielectric(std::min(std::max(oh, 1e-6f), 1.0f), s.eta);
+    const float denom = (ih + oh / s.eta) * (ih + oh / s.eta);
+    const float solidF = (1 - fr.F) * D * G * std::abs(ih) * oh / (denom * co) / (s.eta * s.eta);
+    const float solidPdf = g1 * oh * D / co * std::abs(ih) / denom;
+    const float sheetF = (1 - thinSheetReflectance(fr.F)) * D * G / (4 * co), sheetPdf = g1 * D / (4 * co);
+    const float through = 1 - reflectChance(s, selectF(thin, thinSheetReflectance(fr.F), fr.F));
+    const bool ok = beneath & (s.alpha >= kSmoothAlpha) & (oh > 0) & (thin | (ih < 0)) & (denom > 0);
+    for (int k = 0; k < 3; ++k) v.fcos[k] += selectF(ok, s.kt[k] * selectF(thin, sheetF, solidF), 0.0f);
+    pdf += selectF(ok, s.ps * through * selectF(thin, sheetPdf, solidPdf), 0.0f);
+  }
+  v.pdf = pdf;
   return v;
+}
+
+/// evalBsdf and sampleBsdf with the lobes a packet has (`lobes`: LobeBits), for lane
+/// loops: the choice is the same for every lane.
+SPINDLE_LANE BsdfValue evalLobes(unsigned lobes, const SurfaceLane& s, V3 wi) {
+  if (lobes == kLobeDiffuse) return evalBsdf<kLobeDiffuse>(s, wi);
+  if ((lobes & ~unsigned{kClassicLobes}) == 0) return evalBsdf<kClassicLobes>(s, wi);
+  return evalBsdf<kAllLobes>(s, wi);
+}
+
+/// The delta lobes' weights towards the mirror direction (the dielectric's, the
+/// conductor's and the coat's reflections) and straight through or refracted (the
+/// transmission's), at the viewer's μo: what the direct integrator's chains carry.
+struct SmoothWeights {
+  float mirror[3], refract[3];
+  V3 refracted;
+  bool anyMirror, anyRefract;
+};
+SPINDLE_LANE SmoothWeights smoothWeights(const SurfaceLane& s) {
+  const float co = std::min(std::max(dot(s.n, s.wo), 1e-6f), 1.0f);
+  const bool smooth = s.alpha < kSmoothAlpha, smoothC = s.alphaC < kSmoothAlpha;
+  const Fresnel fr = fresnelDielectric(co, s.eta);
+  const float F = selectF(s.thin != 0, thinSheetReflectance(fr.F), fr.F);
+  const float Fc = fresnelDielectric(co, s.etaC).F;
+  SmoothWeights w;
+  const bool thin = s.thin != 0;
+  const float tScale = selectF(thin, 1.0f, 1 / (s.eta * s.eta));
+  float m = 0, r = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float fm = conductorFresnel(co, s.f0[k], s.fb[k]);
+    w.mirror[k] = selectF(smooth, s.ks[k] * F + s.km[k] * fm, 0.0f) + selectF(smoothC, s.kc * Fc, 0.0f);
+    w.refract[k] = selectF(smooth & (F < 1), s.kt[k] * (1 - F) * tScale, 0.0f);
+    m += w.mirror[k], r += w.refract[k];
+  }
+  const V3 thru = -1.0f * s.wo, bent = refractAbout(s.wo, s.n, s.eta, fr.cosT);
+  w.refracted = {selectF(thin, thru.x, bent.x), selectF(thin, thru.y, bent.y), selectF(thin, thru.z, bent.z)};
+  w.anyMirror = m > 0, w.anyRefract = r > 0;
+  return w;
 }
 
 /// The mirror direction of the viewer's about the shading normal.
@@ -69,49 +292,76 @@ SPINDLE_LANE V3 mirrorDirection(const SurfaceLane& s) {
   return normalized(d - (2 * dot(d, s.n)) * s.n);
 }
 
-/// A direction from the BSDF: the mirror with chance r, else the glossy lobe with chance
-/// s, else the diffuse lobe, from u in [0, 1)³ and the tangent frame around the shading
-/// normal; the sample's weight f·cosθ / pdf (1 for the mirror), its density (0: the
-/// mirror's), and whether it is one (above the surface, finite).
+/// A direction from the BSDF: a lobe picked by its chance (SurfaceLane::pd...), then a
+/// direction from it, from u in [0, 1)³ and the tangent frame around the shading normal;
+/// the sample's weight f·cosθ / pdf, its density (0: a delta lobe's), and whether it is
+/// one (on the side its lobe scatters to, finite).
 struct BsdfSample {
   V3 wi;
   float weight[3];
   float pdf;
-  bool mirror, ok;
+  float etaScale;  // η² through a solid's surface (the weight's 1/η² undone), else 1: what Russian roulette judges by
+  bool delta, ok;
 };
+template <unsigned kLobes = kAllLobes>
 SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
-  auto local = [&](float x, float y, float z) SPINDLE_LANE_LAMBDA { return x * frame.t + y * frame.b + z * s.n; };
-  const V3 mirrored = mirrorDirection(s);
-  const CosSin phi = cosSin2Pi(u1);
-  // Glossy: a half vector from D, mirrored.
-  const float cosH = powPlain(u0, 1 / (s.expo + 1)), sinH = std::sqrt(std::max(0.0f, 1 - cosH * cosH));
-  const V3 h = local(sinH * phi.c, sinH * phi.s, cosH);
-  const float oh = dot(s.wo, h);
-  const V3 glossyDir = (2 * oh) * h - s.wo;
+  auto world = [&](V3 l) SPINDLE_LANE_LAMBDA { return l.x * frame.t + l.y * frame.b + l.z * s.n; };
+  const V3 woL{dot(s.wo, frame.t), dot(s.wo, frame.b), std::max(dot(s.wo, s.n), 1e-6f)};
+  const float co = woL.z;
+  // The lobe: diffuse, the dielectric interface, conductor, coat.
+  const float c1 = s.pd, c2 = c1 + s.ps, c3 = c2 + s.pm;
+  const bool isD = u2 < c1, isI = !isD & (u2 < c2), isM = !isD & !isI & (u2 < c3);
+  const bool isC = !isD & !isI & !isM;
+  const float alpha = selectF(isC, s.alphaC, s.alpha);
+  const bool smooth = !isD & (alpha < kSmoothAlpha);
+  // A visible normal (the shading normal itself for a delta lobe).
+  const V3 hL = sampleVisibleNormal(woL, std::max(alpha, 1e-4f), u0, u1);
+  const V3 h = smooth ? s.n : world(hL);
+  const float oh = std::min(std::max(dot(s.wo, h), 1e-6f), 1.0f);
+  const V3 reflected = reflectAbout(s.wo, h);
+  const Fresnel fr = fresnelDielectric(oh, s.eta);
+  const bool thin = s.thin != 0;
+  const float F = selectF(thin, thinSheetReflectance(fr.F), fr.F);
+  // The interface reflects or transmits by its weights at this facet (u2 again, within
+  // the interface's share of [0, 1)).
+  const float pr = reflectChance(s, F);
+  const bool isT = isI & !((u2 - c1) / s.ps < pr), isS = isI & !isT;
+  const float pick = selectF(isD, c1, selectF(isI, s.ps * selectF(isT, 1 - pr, pr), selectF(isM, s.pm, 1 - c3)));
+  const V3 refracted = refractAbout(s.wo, h, s.eta, fr.cosT);
+  const V3 sheet = reflected - (2 * dot(reflected, s.n)) * s.n;
+  const V3 tDir{selectF(thin, sheet.x, refracted.x), selectF(thin, sheet.y, refracted.y), selectF(thin, sheet.z, refracted.z)};
   // Diffuse: cosine-weighted.
   const float r = std::sqrt(u0);
-  const V3 diffuseDir = local(r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0)));
-  const bool mirror = u2 < s.refl;
-  const bool glossy = !mirror & ((u2 - s.refl) < s.spec * (1 - s.refl));
+  const CosSin phi = cosSin2Pi(u1);
+  const V3 diffuseDir = world(V3{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))});
   BsdfSample out;
-  out.wi = {selectF(mirror, mirrored.x, selectF(glossy, glossyDir.x, diffuseDir.x)),
-            selectF(mirror, mirrored.y, selectF(glossy, glossyDir.y, diffuseDir.y)),
-            selectF(mirror, mirrored.z, selectF(glossy, glossyDir.z, diffuseDir.z))};
-  const BsdfValue f = evalBsdf(s, out.wi);
-  for (int c = 0; c < 3; ++c) out.weight[c] = selectF(mirror, 1.0f, f.fcos[c] / f.pdf);
+  out.wi = {selectF(isD, diffuseDir.x, selectF(isT, tDir.x, reflected.x)), selectF(isD, diffuseDir.y, selectF(isT, tDir.y, reflected.y)),
+            selectF(isD, diffuseDir.z, selectF(isT, tDir.z, reflected.z))};
+  // A delta lobe's weight: its own at μo over its chance; else the BSDF's over its density.
+  const BsdfValue f = evalBsdf<kLobes>(s, out.wi);
+  const float Fc = fresnelDielectric(oh, s.etaC).F;
+  const float tScale = selectF(thin, 1.0f, 1 / (s.eta * s.eta));
+  for (int k = 0; k < 3; ++k) {
+    const float fm = conductorFresnel(oh, s.f0[k], s.fb[k]);
+    const float lobe = selectF(isS, s.ks[k] * F, selectF(isT, s.kt[k] * (1 - F) * tScale, selectF(isM, s.km[k] * fm, s.kc * Fc)));
+    out.weight[k] = selectF(smooth, lobe / pick, f.fcos[k] / f.pdf);
+  }
+  const float side = dot(out.wi, s.ng), shade = dot(out.wi, s.n);
+  const bool rightSide = selectF(isT, -1.0f, 1.0f) * side > 0 && selectF(isT, -1.0f, 1.0f) * shade > 0;
   const bool finiteDir = finiteF(out.wi.x + out.wi.y + out.wi.z), finiteWeight = finiteF(out.weight[0] + out.weight[1] + out.weight[2]);
-  const bool mirrorOk = (dot(out.wi, s.ng) > 0) & finiteDir;
-  const bool lobeOk = (!glossy | (oh > 0)) & (f.pdf > 0) & finiteWeight;
-  out.ok = (mirror & mirrorOk) | (!mirror & lobeOk);
-  out.pdf = selectF(mirror, 0.0f, f.pdf);
-  out.mirror = mirror;
+  const bool tirFail = isT & !thin & !(fr.F < 1);
+  out.ok = rightSide & finiteDir & finiteWeight & !tirFail & (pick > 0) & (smooth | (f.pdf > 0));
+  out.pdf = selectF(smooth, 0.0f, f.pdf);
+  out.etaScale = selectF(isT & !thin, s.eta * s.eta, 1.0f);
+  out.delta = smooth;
+  (void)co;
   return out;
 }
 
-/// The share of light arriving evenly from all directions that the BSDF returns (its
-/// albedo) in a channel of diffuse albedo `albedo`, the glossy lobe's taken as 1 (it is 1
-/// but at grazing angles: scenes/README.md's table), the mirror's share left out: what
-/// `ambient` light gives, and the path integrator's estimate of the sky.
-SPINDLE_LANE float uniformAlbedo(float albedo, float spec, float refl) { return (1 - refl) * ((1 - spec) * albedo + spec); }
+SPINDLE_LANE BsdfSample sampleLobes(unsigned lobes, const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
+  if (lobes == kLobeDiffuse) return sampleBsdf<kLobeDiffuse>(s, frame, u0, u1, u2);
+  if ((lobes & ~unsigned{kClassicLobes}) == 0) return sampleBsdf<kClassicLobes>(s, frame, u0, u1, u2);
+  return sampleBsdf<kAllLobes>(s, frame, u0, u1, u2);
+}
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -1,8 +1,10 @@
-// render.integrator: direct (integrator.h). Per surface the camera or a mirror sees: the
-// sky where it sees none, emission, ambient light, one shadow ray per light sample (each
-// point and directional light once, each area light `samples` times), then the mirror
-// bounce, as one packet, to render.max_depth. The lights and the BSDF are lights.h's and
-// bsdf.h's, as the path integrator's are; the mirror takes its share r of the BSDF.
+// render.integrator: direct (integrator.h). Per surface the camera or a chain of delta
+// lobes sees: the sky where it sees none, emission, ambient light, one shadow ray per
+// light sample (each point and directional light once, each area light `samples` times)
+// through the rough lobes, then the delta lobes' chains (Whitted style): the mirror
+// bounce of the smooth reflections and the smooth transmission's refracted (or, on a
+// sheet, straight-through) ray, each as one packet, to render.max_depth. The lights and
+// the BSDF are lights.h's and bsdf.h's, as the path integrator's are.
 #include <cmath>
 
 #include "trace/bsdf.h"
@@ -32,10 +34,12 @@ class DirectIntegrator final : public Integrator {
   void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
   /// One shadow packet: each lane's light sample from sampleLane(i), its contribution
   /// f·cosθ·Li, cast, and added to `sum` where it reaches the light.
-  template <bool kGlossy, class SampleLane>
+  template <unsigned kLobes, class SampleLane>
   void lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
-  /// The mirror bounce of the lanes on reflective surfaces, as one packet.
-  void mirrorBounce(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
+  template <class SampleLane>
+  void lightPackets(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
+  /// The delta lobes' chains: the mirror bounce and the refracted rays, a packet each.
+  void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
                     float radiance[3][N]);
 
   const TracerScene& s_;
@@ -69,6 +73,15 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
 
   SurfacePacket sp;
   decoder_.decode(rays, hits, sp);
+  // What reaches a surface from inside an absorbing solid is worth less by what the way
+  // there absorbed (the sky's rays met no surface: no absorption).
+  alignas(64) float absorbed[3][N];
+  const float(*w)[N] = weight;
+  if (sp.anyAbsorb) {
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < N; ++i) absorbed[c][i] = weight[c][i] * sp.absorb[c][i];
+    w = absorbed;
+  }
 
   // Sky for the rays that hit nothing (not for camera rays on a transparent film: there
   // the sky is what a compositor puts behind the frame).
@@ -85,46 +98,44 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
   if (s_.emissive)
     for (int i = 0; i < N; ++i) {
       const bool hit = sp.hit[i] != 0;
-      radiance[0][i] += hit ? weight[0][i] * sp.er[i] : 0.0f;
-      radiance[1][i] += hit ? weight[1][i] * sp.eg[i] : 0.0f;
-      radiance[2][i] += hit ? weight[2][i] * sp.eb[i] : 0.0f;
+      radiance[0][i] += hit ? w[0][i] * sp.er[i] : 0.0f;
+      radiance[1][i] += hit ? w[1][i] * sp.eg[i] : 0.0f;
+      radiance[2][i] += hit ? w[2][i] * sp.eb[i] : 0.0f;
     }
   if (film) film->addCameraHits(hits, sp);
 
   alignas(64) float local[3][N];
   directLight(sp, depth, key, local);
   for (int i = 0; i < N; ++i) {
-    radiance[0][i] += weight[0][i] * local[0][i];
-    radiance[1][i] += weight[1][i] * local[1][i];
-    radiance[2][i] += weight[2][i] * local[2][i];
+    radiance[0][i] += w[0][i] * local[0][i];
+    radiance[1][i] += w[1][i] * local[1][i];
+    radiance[2][i] += w[2][i] * local[2][i];
   }
-  mirrorBounce(sp, weight, depth, key, radiance);
+  smoothChains(sp, w, depth, key, radiance);
 }
 
 void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]) {
-  // Ambient light: from everywhere, unshadowed, returned by the BSDF's albedo.
+  // Ambient light: from everywhere, unshadowed, returned by the rough lobes' albedo (the
+  // delta lobes' chains meet it where they end).
   const float amb[3] = {s_.ambient.x, s_.ambient.y, s_.ambient.z};
   for (int i = 0; i < N; ++i) {
     const bool hit = sp.hit[i] != 0;
-    const float albedo[3] = {sp.ar[i], sp.ag[i], sp.ab[i]};
-    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * uniformAlbedo(albedo[c], sp.spec[i], sp.refl[i]), 0.0f);
+    float albedo[3];
+    roughAlbedo(laneOf(sp, i), albedo);
+    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * albedo[c], 0.0f);
   }
-  // (Without a glossy lane in the packet the glossy lobe is 0 everywhere: left out.)
-  const bool glossy = sp.anySpecular;
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];
     switch (light.type) {  // (no default: a new type is a compile error here)
       case LightType::Point: {
         auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
-        if (glossy) lightPacket<true>(sp, point, local);
-        else lightPacket<false>(sp, point, local);
+        lightPackets(sp, point, local);
         break;
       }
       case LightType::Directional: {
         const LightSample sample = sampleDirectionalLight(light);
         auto directional = [&](int) SPINDLE_LANE_LAMBDA { return sample; };
-        if (glossy) lightPacket<true>(sp, directional, local);
-        else lightPacket<false>(sp, directional, local);
+        lightPackets(sp, directional, local);
         break;
       }
       case LightType::Area:
@@ -134,22 +145,29 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
                                              static_cast<std::uint64_t>(k));
           return sampleAreaLight(light, V3{sp.ox[i], sp.oy[i], sp.oz[i]}, hashToFloat(h), hashToFloat(mix64(h)), light.samples);
         };
-        if (glossy) lightPacket<true>(sp, area, local);
-        else lightPacket<false>(sp, area, local);
+        lightPackets(sp, area, local);
       }
         break;
     }
   }
 }
 
-template <bool kGlossy, class SampleLane>
+/// lightPacket with the lobes the packet has (a lane loop per set: each vectorises alone).
+template <class SampleLane>
+void DirectIntegrator::lightPackets(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
+  if (sp.lobes == kLobeDiffuse) lightPacket<kLobeDiffuse>(sp, sampleLane, sum);
+  else if ((sp.lobes & ~unsigned{kClassicLobes}) == 0) lightPacket<kClassicLobes>(sp, sampleLane, sum);
+  else lightPacket<kAllLobes>(sp, sampleLane, sum);
+}
+
+template <unsigned kLobes, class SampleLane>
 void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
   alignas(64) float contrib[3][N];
   RayPacket shadow;
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
-    const BsdfValue f = evalBsdf<kGlossy>(laneOf(sp, i), l.wi);
+    const BsdfValue f = evalBsdf<kLobes>(laneOf(sp, i), l.wi);
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];
@@ -162,31 +180,36 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
   addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
 }
 
-void DirectIntegrator::mirrorBounce(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
+void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
                                     float radiance[3][N]) {
-  int reflective = 0;
-  if (sp.anyReflective)
-    for (int i = 0; i < N; ++i) reflective |= (sp.hit[i] != 0) & (sp.refl[i] > 0);
-  if (!reflective || depth >= s_.maxDepth) return;
-  RayHitPacket nextPacket;
-  RayPacket& next = nextPacket.ray;
-  alignas(64) float nextWeight[3][N];
-  bool any = false;
+  if (!sp.anyDelta || depth >= s_.maxDepth) return;
+  RayHitPacket mirrorPacket, refractPacket;
+  alignas(64) float mirrorWeight[3][N], refractWeight[3][N];
+  bool anyMirror = false, anyRefract = false;
   for (int i = 0; i < N; ++i) {
-    next.setInactive(i);
+    mirrorPacket.ray.setInactive(i), refractPacket.ray.setInactive(i);
     // Inactive lanes carry weight 0: the next bounce multiplies every lane's weight (by a
     // zero where there is no surface), and stack garbage could be a NaN.
-    for (int c = 0; c < 3; ++c) nextWeight[c][i] = 0;
+    for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = refractWeight[c][i] = 0;
     if (!sp.hit[i]) continue;
-    const float refl = sp.refl[i];
-    if (refl <= 0) continue;
-    const V3 r = mirrorDirection(laneOf(sp, i));
-    if (r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] <= 0 || !finite3(r.x, r.y, r.z)) continue;
-    bounceLane(sp, i, r.x, r.y, r.z, next);
-    for (int c = 0; c < 3; ++c) nextWeight[c][i] = weight[c][i] * refl;
-    any = true;
+    const SurfaceLane s = laneOf(sp, i);
+    const SmoothWeights sw = smoothWeights(s);
+    const V3 r = mirrorDirection(s), t = sw.refracted;
+    const bool mirrorOk = sw.anyMirror && r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] > 0 && finite3(r.x, r.y, r.z);
+    const bool refractOk = sw.anyRefract && t.x * sp.gx[i] + t.y * sp.gy[i] + t.z * sp.gz[i] < 0 && finite3(t.x, t.y, t.z);
+    if (mirrorOk) {
+      bounceLane(sp, i, r.x, r.y, r.z, mirrorPacket.ray);
+      for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = weight[c][i] * sw.mirror[c];
+      anyMirror = true;
+    }
+    if (refractOk) {
+      bounceLane(sp, i, t.x, t.y, t.z, refractPacket.ray);
+      for (int c = 0; c < 3; ++c) refractWeight[c][i] = weight[c][i] * sw.refract[c];
+      anyRefract = true;
+    }
   }
-  if (any) trace(nextPacket, nextWeight, depth + 1, key, radiance, nullptr);
+  if (anyMirror) trace(mirrorPacket, mirrorWeight, depth + 1, key, radiance, nullptr);
+  if (anyRefract) trace(refractPacket, refractWeight, depth + 1, key, radiance, nullptr);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ struct FrameInstance {
   float id;
   int motion = -1;  // moving: index into FrameData::motions (normals at the ray's time)
   int object = 0;   // index into SceneDesc::objects
+  int solid = 0;    // bounds a solid with normals outward (1) or inward (-1); 0: a sheet (solidOrientation)
 };
 
 /// The camera at one time, in the tracer's floats.

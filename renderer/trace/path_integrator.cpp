@@ -87,10 +87,11 @@ class PathIntegrator final : public Integrator {
 struct PathIntegrator::Paths {
   float T[3][N];           // throughput: what the light reaching the current vertex is worth
   std::int32_t alive[N];   // 0 or 1
-  float pdf[N];            // the BSDF density of the direction that reached here (0: camera or mirror)
-  std::int32_t delta[N];   // reached by the camera or a mirror: what it meets counts in full
+  float pdf[N];            // the BSDF density of the direction that reached here (0: camera or a delta lobe)
+  std::int32_t delta[N];   // reached by the camera or a delta lobe (mirror, refraction): what it meets counts in full
   std::int32_t side[N];    // the side of the ground the last vertex was on
   float skyPick[N];        // the chance that light sampling picked the sky there (pickedLight)
+  float etaScale[N];       // the product of η² over the solids' surfaces passed: T · etaScale is the energy carried
   std::uint64_t key[N];    // the pixel's key: the seeds of its pads
   float tx[N], ty[N], tz[N], bx[N], by[N], bz[N];  // the tangent frame around the shading normal
 };
@@ -110,7 +111,7 @@ void PathIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, con
   for (int i = 0; i < N; ++i) {
     p.T[0][i] = p.T[1][i] = p.T[2][i] = 1;
     p.alive[i] = camera.ray.valid[i] != 0;
-    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1;
+    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1, p.etaScale[i] = 1;
     p.key[i] = pixels.key[i];
   }
   RayHitPacket packets[2];
@@ -121,6 +122,9 @@ void PathIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, con
     SurfacePacket sp;
     decoder_.decode(packet->ray, packet->hit, sp);
     if (depth == 0) film.addCameraHits(packet->hit, sp);
+    if (sp.anyAbsorb)  // the way here ran inside an absorbing solid
+      for (int c = 0; c < 3; ++c)
+        for (int i = 0; i < N; ++i) p.T[c][i] *= sp.absorb[c][i];
     emitted(packet->ray, sp, depth, p, radiance);
     // The last ray goes out for the light it meets only (max_depth + 1 scattering events).
     if (depth > s_.maxDepth) return;
@@ -212,7 +216,7 @@ SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
-    const BsdfValue f = evalBsdf(laneOf(sp, i), l.wi);
+    const BsdfValue f = evalLobes(sp.lobes, laneOf(sp, i), l.wi);
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     // Delta lights (pdf 0) and pure mirrors have no rival strategy.
     const float w = selectF(!(l.pdf > 0) | !(f.pdf > 0) | lightOnly, 1.0f, powerHeuristic(n * l.pdf, f.pdf));
@@ -305,9 +309,11 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
     const float a = selectF(below, 0.0f, upper), b = selectF(above, 0.0f, lower);
     k.side[i] = static_cast<std::int32_t>(above) * kAbove + static_cast<std::int32_t>(below) * kBelow;
     k.up[i] = a, k.low[i] = b;
-    // Its light reflected: the BSDF's albedo (the glossy lobe's taken as 1) times the
+    // Its light reflected: the albedo of the BSDF's non-delta lobes times the
     // irradiance / π of the halves the normal faces.
-    const float albedo = (1 - sp.refl[i]) * ((1 - sp.spec[i]) * (sp.ar[i] + sp.ag[i] + sp.ab[i]) * (1.0f / 3) + sp.spec[i]);
+    float rough[3];
+    roughAlbedo(laneOf(sp, i), rough);
+    const float albedo = (rough[0] + rough[1] + rough[2]) * (1.0f / 3);
     k.estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
   if (s_.lightSampling == LightSampling::Bsdf)
@@ -318,7 +324,7 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
 /// unshadowed (its contribution, but for the path's throughput).
 void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, float* __restrict out) const {
   auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
-    const BsdfValue f = evalBsdf(laneOf(sp, i), wi);
+    const BsdfValue f = evalLobes(sp.lobes, laneOf(sp, i), wi);
     return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
   };
   switch (l.type) {  // (no default: a new type is a compile error here)
@@ -446,23 +452,26 @@ bool PathIntegrator::scatter(const SurfacePacket& sp, int depth, std::uint32_t s
   std::uint32_t seed[N];
   for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadBsdf, depth));
   // Russian roulette before a path's third vertex and on: it goes on with the chance of
-  // its throughput's largest channel (when under 1), and is worth that much more.
+  // its throughput's largest channel (when under 1), and is worth that much more. The
+  // throughput as energy (etaScale: a ray inside glass carries radiance 1/η² of the
+  // energy it carries), so that entering a solid does not kill the paths that leave it.
   const bool roulette = depth >= 1;
   std::int32_t any = 0;
   for (int i = 0; i < N; ++i) {
     const sobol::Pad u = sobol::padFolded(sample, seed[i]);
     const Basis frame{{p.tx[i], p.ty[i], p.tz[i]}, {p.bx[i], p.by[i], p.bz[i]}};
-    const BsdfSample b = sampleBsdf(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
+    const BsdfSample b = sampleLobes(sp.lobes, laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
     const V3 wi = b.wi;
     const float(&w)[3] = b.weight;
     float T[3];
     for (int c = 0; c < 3; ++c) T[c] = p.T[c][i] * w[c];
-    const float m = std::max(T[0], std::max(T[1], T[2]));
+    const float etaScale = p.etaScale[i] * b.etaScale;
+    const float m = std::max(T[0], std::max(T[1], T[2])) * etaScale;
     const bool rr = roulette & (m < 1);
     const bool goesOn = (p.alive[i] != 0) & b.ok & (!rr | (u.u[3] < m));
     for (int c = 0; c < 3; ++c) p.T[c][i] = selectF(rr, T[c] / m, T[c]);
     p.alive[i] = goesOn;
-    p.pdf[i] = b.pdf, p.delta[i] = b.mirror;
+    p.pdf[i] = b.pdf, p.delta[i] = b.delta, p.etaScale[i] = etaScale;
     p.side[i] = sideOf(s_, sp, i);
     rayLane(sp, i, goesOn, wi.x, wi.y, wi.z, kInf, next);
     any |= goesOn;

@@ -128,6 +128,7 @@ struct Renderer::Impl {
   std::unique_ptr<EmbreeAccel> accel;
   std::vector<TriangleMesh> meshes;  // per shape (empty when unused)
   std::vector<int> objectMesh;       // object → index into meshes
+  std::vector<int> objectSolid;      // object → solidOrientation of its shape
   TracerScene tracer;
   ShadingKernel kernel;
   tbb::task_arena arena;
@@ -163,6 +164,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
       accelMesh[s] = m.accel->addMesh(m.meshes[s]);
     }
     m.objectMesh.push_back(o.shape);
+    m.objectSolid.push_back(solidOrientation(scene.shapes[s]));
     m.accel->addInstance(accelMesh[s]);
   }
   if (scene.ground.enabled) m.accel->setGround({static_cast<float>(scene.ground.height), m.kernel.groundHits, m.kernel.groundBlocks});
@@ -244,6 +246,7 @@ FrameData Renderer::Impl::prepare(int frame) {
     inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
     inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
     inst.id = static_cast<float>(i + 1);
+    inst.solid = tracer.materials[static_cast<size_t>(inst.material)].thinWalled ? 0 : objectSolid[i];
     inst.object = static_cast<int>(i);
     fd.instances.push_back(inst);
   }

@@ -13,13 +13,15 @@ namespace {
 /// material. Inlined into the lane loops, which GCC then vectorises.
 SPINDLE_LANE void takeLane(int i, bool sel, const Mat3& M, const HitPacket& hits, const float* nox,
                                             const float* noy, const float* noz, float (&gw)[3][N], float (&nw)[3][N],
-                                            float* objId, std::int32_t* objMat, float objectId, std::int32_t material) {
+                                            float* objId, std::int32_t* objMat, std::int32_t* objSolid, float objectId,
+                                            std::int32_t material, std::int32_t solid) {
   const std::int32_t selMask = -static_cast<std::int32_t>(sel);
   const V3 g = M * V3{hits.ngx[i], hits.ngy[i], hits.ngz[i]}, n = M * V3{nox[i], noy[i], noz[i]};
   gw[0][i] = sel ? g.x : gw[0][i], gw[1][i] = sel ? g.y : gw[1][i], gw[2][i] = sel ? g.z : gw[2][i];
   nw[0][i] = sel ? n.x : nw[0][i], nw[1][i] = sel ? n.y : nw[1][i], nw[2][i] = sel ? n.z : nw[2][i];
   objId[i] = sel ? objectId : objId[i];
   objMat[i] = (material & selMask) | (objMat[i] & ~selMask);
+  objSolid[i] = (solid & selMask) | (objSolid[i] & ~selMask);
 }
 
 /// The parity of floor(x), branch-free and without a libm call (baseline x86-64 has no
@@ -69,19 +71,19 @@ int SurfaceDecoder::gatherNormals(const RayPacket& rays, const HitPacket& hits, 
 void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const {
   // Per distinct instance, over all lanes with selects: object-space normals to world
   // space (glm's mat3 * vec3, operation for operation), the material and the id.
-  for (int i = 0; i < N; ++i) d.objId[i] = 0, d.objMat[i] = 0;
+  for (int i = 0; i < N; ++i) d.objId[i] = 0, d.objMat[i] = 0, d.objSolid[i] = 0;
   if (distinctCount > 0)  // (the normals are read only when the packet has objects)
     for (int i = 0; i < N; ++i) d.gw[0][i] = d.gw[1][i] = d.nw[0][i] = d.nw[1][i] = 0, d.gw[2][i] = d.nw[2][i] = 1;
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(d.distinct[k])];
     const Mat3& M3 = fi.normalFromObject;
-    const std::int32_t id = d.distinct[k], material = fi.material;
+    const std::int32_t id = d.distinct[k], material = fi.material, solid = fi.solid;
     const float objectId = fi.id;
     if (fi.motion >= 0) {
       movingLanes(rays, hits, fi, id, d);
       continue;
     }
-    for (int i = 0; i < N; ++i) takeLane(i, d.instOf[i] == id, M3, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, objectId, material);
+    for (int i = 0; i < N; ++i) takeLane(i, d.instOf[i] == id, M3, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, d.objSolid, objectId, material, solid);
   }
 }
 
@@ -131,78 +133,53 @@ void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, c
       const Mat3 R = {{{(1 - 2 * (yy + zz)) / sx, 2 * (xy + wz) / sx, 2 * (xz - wy) / sx},
                        {2 * (xy - wz) / sy, (1 - 2 * (xx + zz)) / sy, 2 * (yz + wx) / sy},
                        {2 * (xz + wy) / sz, 2 * (yz - wx) / sz, (1 - 2 * (xx + yy)) / sz}}};
-      takeLane(i, stepOf[i] == k, R, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, fi.id, fi.material);
+      takeLane(i, stepOf[i] == k, R, hits, d.nox, d.noy, d.noz, d.gw, d.nw, d.objId, d.objMat, d.objSolid, fi.id, fi.material, fi.solid);
     }
   }
 }
 
 void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
-  // Per distinct material of the packet (usually one or two), over all lanes with
-  // selects; lane by lane past the first 64 materials.
+  // Lane by lane: each lane's closure depends on its cos θo and side (setupClosure).
   std::int32_t hitBits = 0, missBits = 0;
   for (int i = 0; i < N; ++i) hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
-  bool anySpecular = false, anyReflective = false;
   const Material* materials = s_.materials.data();
-  // One material over the whole packet (the common case, and every miss): its values in
-  // every lane, with no mask of the materials present to build.
-  const std::int32_t first = mat[0];
-  std::int32_t differ = 0;
-  for (int i = 0; i < N; ++i) differ |= mat[i] ^ first;
-  const bool uniform = differ == 0;
-  std::uint64_t present = 0;
-  bool beyond = false;
-  if (!uniform) {
-    // In 32-bit halves, whose variable shifts vectorise (64-bit ones stay scalar).
-    std::uint32_t low = 0, high = 0, over = 0;
-    for (int i = 0; i < N; ++i) {
-      const auto m = static_cast<std::uint32_t>(mat[i]);
-      const std::uint32_t bit = 1u << (m & 31u);
-      over |= m >> 6;  // nonzero past the first 64 materials
-      low |= bit & (0u - static_cast<std::uint32_t>(m < 32));
-      high |= bit & (0u - static_cast<std::uint32_t>(m - 32u < 32u));
+  unsigned lobes = kLobeDiffuse;
+  bool anyDelta = false, anyAbsorb = false;
+  for (int i = 0; i < N; ++i) {
+    const Material& m = materials[mat[i]];
+    const float co = std::min(std::max(sp.nx[i] * sp.wx[i] + sp.ny[i] * sp.wy[i] + sp.nz[i] * sp.wz[i], 0.0f), 1.0f);
+    const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | m.thinWalled;
+    const SurfaceLane c = setupClosure(m, co, inside ? 1 : 0, thin);
+    for (int k = 0; k < 3; ++k) {
+      sp.kd[k][i] = c.kd[k], sp.ks[k][i] = c.ks[k], sp.kt[k][i] = c.kt[k];
+      sp.km[k][i] = c.km[k], sp.f0[k][i] = c.f0[k], sp.fb[k][i] = c.fb[k];
+      // Beer-Lambert: transmission_color after transmission_depth, for the way inside.
+      const bool absorbs = inside & (m.transmissionDepth > 0);
+      sp.absorb[k][i] = absorbs ? powPlain(m.transmissionColor[k], sp.t[i] / m.transmissionDepth) : 1.0f;
+      anyAbsorb |= absorbs;
     }
-    present = (std::uint64_t{high} << 32) | low;
-    beyond = over != 0;
+    sp.sigma[i] = c.sigma, sp.dE0[i] = c.dE0, sp.dMean[i] = c.dMean, sp.kc[i] = c.kc;
+    sp.alpha[i] = c.alpha, sp.eta[i] = c.eta, sp.alphaC[i] = c.alphaC, sp.etaC[i] = c.etaC;
+    sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm;
+    sp.thin[i] = c.thin;
+    sp.ar[i] = m.baseAlbedo.x, sp.ag[i] = m.baseAlbedo.y, sp.ab[i] = m.baseAlbedo.z;
+    sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+    if (!sp.hit[i]) continue;
+    const bool reflects = m.specular | m.metal;
+    lobes |= ((reflects & m.roughSpecular) | (m.coat & m.roughCoat)) ? unsigned{kLobeSpecular} : 0u;
+    lobes |= (m.transmission & m.roughSpecular) ? unsigned{kLobeTransmission} : 0u;
+    lobes |= m.diffuseRoughness > 0 ? unsigned{kLobeRoughDiffuse} : 0u;
+    anyDelta |= ((reflects | m.transmission) & !m.roughSpecular) | (m.coat & !m.roughCoat);
   }
-  if (uniform) {
-    const Material& m = materials[first];
-    anySpecular = m.specular > 0, anyReflective = m.reflectivity > 0;
-    const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
-    const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
-    for (int i = 0; i < N; ++i) {
-      sp.ar[i] = ar, sp.ag[i] = ag, sp.ab[i] = ab, sp.spec[i] = spec, sp.expo[i] = expo, sp.refl[i] = refl;
-      sp.er[i] = er, sp.eg[i] = eg, sp.eb[i] = eb;
-    }
-  } else if (beyond) {
-    for (int i = 0; i < N; ++i) {
-      const Material& m = materials[mat[i]];
-      sp.ar[i] = m.albedo.x, sp.ag[i] = m.albedo.y, sp.ab[i] = m.albedo.z;
-      sp.spec[i] = m.specular, sp.expo[i] = m.exponent, sp.refl[i] = m.reflectivity;
-      sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
-      anySpecular |= m.specular > 0, anyReflective |= m.reflectivity > 0;
-    }
-  } else {
-    for (; present != 0; present &= present - 1) {
-      const std::int32_t k = __builtin_ctzll(present);
-      const Material& m = materials[k];
-      anySpecular |= m.specular > 0, anyReflective |= m.reflectivity > 0;
-      const float ar = m.albedo.x, ag = m.albedo.y, ab = m.albedo.z, spec = m.specular, expo = m.exponent;
-      const float refl = m.reflectivity, er = m.emission.x, eg = m.emission.y, eb = m.emission.z;
-      for (int i = 0; i < N; ++i) {
-        const bool sel = mat[i] == k;
-        sp.ar[i] = sel ? ar : sp.ar[i], sp.ag[i] = sel ? ag : sp.ag[i], sp.ab[i] = sel ? ab : sp.ab[i];
-        sp.spec[i] = sel ? spec : sp.spec[i], sp.expo[i] = sel ? expo : sp.expo[i], sp.refl[i] = sel ? refl : sp.refl[i];
-        sp.er[i] = sel ? er : sp.er[i], sp.eg[i] = sel ? eg : sp.eg[i], sp.eb[i] = sel ? eb : sp.eb[i];
-      }
-    }
-  }
-  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0, sp.anySpecular = anySpecular, sp.anyReflective = anyReflective;
+  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0, sp.anyDelta = anyDelta, sp.anyAbsorb = anyAbsorb;
+  sp.lobes = lobes;
 }
 
 template <bool kObjects>
-void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, const float gw[3][N], const float nw[3][N],
-                               const std::int32_t instOf[N], const std::int32_t objMat[N], const float objId[N],
-                               SurfacePacket& sp, std::int32_t mat[N]) const {
+void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp,
+                                  std::int32_t mat[N]) const {
+  const float(&gw)[3][N] = d.gw, (&nw)[3][N] = d.nw, (&objId)[N] = d.objId;
+  const std::int32_t(&instOf)[N] = d.instOf, (&objMat)[N] = d.objMat, (&objSolid)[N] = d.objSolid;
   // Straight-line lane arithmetic with selects, so that the compiler vectorises it: the
   // hit point, world normals facing the viewer, the material.
   const float invChecker = 1.0f / s_.checkerSize;
@@ -214,7 +191,10 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
     const float t = rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
     float gx = 0, gy = 0, gz = 1, nx = 0, ny = 0, nz = 1;
+    bool inside = false;
     if constexpr (kObjects) {
+      // Inside its solid: the ray runs along the normal that faces out.
+      inside = static_cast<float>(objSolid[i]) * (nw[0][i] * dx + nw[1][i] * dy + nw[2][i] * dz) > 0;
       // glm's normalize, operation for operation.
       const float gl = 1.0f / std::sqrt(gw[0][i] * gw[0][i] + gw[1][i] * gw[1][i] + gw[2][i] * gw[2][i]);
       gx = gw[0][i] * gl, gy = gw[1][i] * gl, gz = gw[2][i] * gl;
@@ -248,6 +228,8 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
     sp.t[i] = t;
     sp.time[i] = rays.time[i];
     sp.id[i] = ground ? 0.0f : objId[i];
+    sp.inside[i] = hit & !ground & inside;
+    sp.thin[i] = ground | (objSolid[i] == 0);  // (a sheet; the material may make a solid's surface one too)
     mat[i] = hit ? material : 0;
   }
 }
@@ -258,8 +240,8 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   objectLanes(rays, hits, distinctCount, d);
   // The surfaces; without objects in the packet (ground and sky only), a cheaper loop.
   alignas(64) std::int32_t mat[N];
-  if (distinctCount > 0) surfaceLanes<true>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
-  else surfaceLanes<false>(rays, hits, d.gw, d.nw, d.instOf, d.objMat, d.objId, sp, mat);
+  if (distinctCount > 0) surfaceLanes<true>(rays, hits, d, sp, mat);
+  else surfaceLanes<false>(rays, hits, d, sp, mat);
   materialLanes(rays, mat, sp);
 }
 

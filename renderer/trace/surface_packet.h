@@ -22,22 +22,39 @@ struct alignas(64) SurfacePacket {
   float gx[N], gy[N], gz[N];  // geometric normal
   float ox[N], oy[N], oz[N];  // shadow/mirror ray origin: p nudged off the surface
   float wx[N], wy[N], wz[N];  // towards the viewer (-ray direction)
-  float ar[N], ag[N], ab[N];  // albedo
+  float ar[N], ag[N], ab[N];  // the base albedo (the albedo pass)
   float er[N], eg[N], eb[N];  // emission (filled only when the scene has some)
-  float spec[N], expo[N], refl[N];
+  // The closure at each lane (bsdf.h's SurfaceLane, setupClosure), lobe by lobe.
+  float kd[3][N], sigma[N], dE0[N], dMean[N];
+  float ks[3][N], kt[3][N], km[3][N], f0[3][N], fb[3][N], kc[N];
+  float alpha[N], eta[N], alphaC[N], etaC[N];
+  float pd[N], ps[N], pm[N];
+  std::int32_t thin[N];
+  float absorb[3][N];  // what the medium let through on the way here (Beer-Lambert inside a solid; else 1)
   float t[N], id[N];
   float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
   std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
+  std::int32_t inside[N];  // the ray reached the surface from inside its solid
   // Over the packet, so that whole loops can be skipped: a surface hit, an active ray
-  // that hit nothing (the sky), a glossy or a mirror material (the latter two may count
-  // a lane without a surface).
-  bool anyHit, anyMiss, anySpecular, anyReflective;
+  // that hit nothing (the sky); the lobes its lanes have (LobeBits: rough lobes that
+  // light sampling reaches), a delta lobe (the direct integrator's chains), absorption.
+  bool anyHit, anyMiss, anyDelta, anyAbsorb;
+  unsigned lobes;
 };
 
 /// Lane i's surface as the BSDF sees it (bsdf.h).
 SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
-  return {{sp.nx[i], sp.ny[i], sp.nz[i]}, {sp.gx[i], sp.gy[i], sp.gz[i]}, {sp.wx[i], sp.wy[i], sp.wz[i]},
-          {sp.ar[i], sp.ag[i], sp.ab[i]}, sp.spec[i], sp.expo[i], sp.refl[i]};
+  SurfaceLane s;
+  s.n = {sp.nx[i], sp.ny[i], sp.nz[i]}, s.ng = {sp.gx[i], sp.gy[i], sp.gz[i]}, s.wo = {sp.wx[i], sp.wy[i], sp.wz[i]};
+  for (int c = 0; c < 3; ++c) {
+    s.kd[c] = sp.kd[c][i], s.ks[c] = sp.ks[c][i], s.kt[c] = sp.kt[c][i];
+    s.km[c] = sp.km[c][i], s.f0[c] = sp.f0[c][i], s.fb[c] = sp.fb[c][i];
+  }
+  s.sigma = sp.sigma[i], s.dE0 = sp.dE0[i], s.dMean = sp.dMean[i], s.kc = sp.kc[i];
+  s.alpha = sp.alpha[i], s.eta = sp.eta[i], s.alphaC = sp.alphaC[i], s.etaC = sp.etaC[i];
+  s.pd = sp.pd[i], s.ps = sp.ps[i], s.pm = sp.pm[i];
+  s.thin = sp.thin[i];
+  return s;
 }
 
 inline int activeLanes(const RayPacket& p) {
@@ -52,8 +69,12 @@ inline int activeLanes(const RayPacket& p) {
 SPINDLE_LANE void rayLane(const SurfacePacket& sp, int i, bool active, float dx, float dy, float dz, float tfar,
                                    RayPacket& rays) {
   rays.valid[i] = active ? -1 : 0;
-  rays.ox[i] = selectF(active, sp.ox[i], 0.0f), rays.oy[i] = selectF(active, sp.oy[i], 0.0f);
-  rays.oz[i] = selectF(active, sp.oz[i], 0.0f);
+  // From the side the ray leaves to: the viewer's (o), or beyond the surface (2p - o).
+  const bool beyond = dx * sp.gx[i] + dy * sp.gy[i] + dz * sp.gz[i] < 0;
+  const float ox = selectF(beyond, 2 * sp.px[i] - sp.ox[i], sp.ox[i]), oy = selectF(beyond, 2 * sp.py[i] - sp.oy[i], sp.oy[i]);
+  const float oz = selectF(beyond, 2 * sp.pz[i] - sp.oz[i], sp.oz[i]);
+  rays.ox[i] = selectF(active, ox, 0.0f), rays.oy[i] = selectF(active, oy, 0.0f);
+  rays.oz[i] = selectF(active, oz, 0.0f);
   rays.dx[i] = selectF(active, dx, 0.0f), rays.dy[i] = selectF(active, dy, 0.0f), rays.dz[i] = selectF(active, dz, 1.0f);
   rays.tnear[i] = 0;
   rays.tfar[i] = selectF(active, tfar, -kInf);
@@ -99,7 +120,7 @@ class SurfaceDecoder {
     alignas(64) float nox[N], noy[N], noz[N];
     alignas(64) std::int32_t instOf[N];
     alignas(64) float gw[3][N], nw[3][N], objId[N];
-    alignas(64) std::int32_t objMat[N];
+    alignas(64) std::int32_t objMat[N], objSolid[N];
     int distinct[N];
   };
   // The steps are inlined into decode() (SPINDLE_LANE): called apart, each call's entry
@@ -113,8 +134,7 @@ class SurfaceDecoder {
   /// The materials' parameters, and the packet's flags.
   SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
   template <bool kObjects>
-  void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const float gw[3][N], const float nw[3][N], const std::int32_t instOf[N],
-                    const std::int32_t objMat[N], const float objId[N], SurfacePacket& sp, std::int32_t mat[N]) const;
+  void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
 
   const TracerScene& s_;
   const FrameData& f_;

@@ -31,6 +31,11 @@ SampledProfile sampleProfile(const ShapeDesc& shape);
 /// Signed area of a closed polygon in (r, z); positive when counter-clockwise.
 double signedArea(const std::vector<glm::dvec2>& polygon);
 
+/// Whether the revolved surface bounds a solid (a closed profile, or one whose ends are
+/// on the axis, swept through a full turn), and which way its normals then face: +1
+/// outward, -1 inward; 0 for a sheet (an open surface), which has no inside.
+int solidOrientation(const ShapeDesc& shape);
+
 /// True when two non-adjacent edges touch or cross: of the polygon through `points`
 /// when `closed`, else of the polyline (its ends not joined).
 bool selfIntersects(const std::vector<glm::dvec2>& points, bool closed = true);

@@ -116,14 +116,32 @@ struct LightDesc {
   SourceLoc loc;
 };
 
+/// A material: OpenPBR Surface's parameters, by their names there (scenes/README.md,
+/// "Materials"). The keys of Spindle's first materials (color, specular, roughness,
+/// reflectivity, emission) are read onto these by the rule documented there.
 struct MaterialDesc {
   std::string name;
-  glm::dvec3 color{0.8};
-  double specular = 0;      ///< weight of the glossy lobe, 0..1
-  double roughness = 0.5;   ///< 0 (sharp highlight) .. 1 (broad)
-  double reflectivity = 0;  ///< mirror reflection weight, 0..1
-  glm::dvec3 emission{0};   ///< radiance the surface emits (linear); `direct` shows it and lights nothing with it
+  double baseWeight = 1;
+  glm::dvec3 baseColor{0.8};
+  double baseMetalness = 0;
+  double baseDiffuseRoughness = 0;
+  double specularWeight = 1;
+  glm::dvec3 specularColor{1};
+  double specularRoughness = 0.3;
+  double specularIor = 1.5;
+  double transmissionWeight = 0;
+  glm::dvec3 transmissionColor{1};
+  double transmissionDepth = 0;  ///< 0: transmission_color tints at the surface
+  double coatWeight = 0;
+  glm::dvec3 coatColor{1};
+  double coatRoughness = 0;
+  double coatIor = 1.6;
+  double emissionLuminance = 0;  ///< emitted radiance = luminance · colour (scene radiance units)
+  glm::dvec3 emissionColor{1};
+  bool thinWalled = false;
   SourceLoc loc;
+
+  glm::dvec3 emission() const { return emissionLuminance * emissionColor; }
 };
 
 struct ShapeDesc {
