@@ -24,8 +24,9 @@ V3 viewer(float mu) { return {std::sqrt(1 - mu * mu), 0, mu}; }
 
 /// The closure of `d` seen at cos θo = mu, from outside (or inside), flat at the origin.
 SurfaceLane lane(const MaterialDesc& d, float mu, int side = 0, bool thin = false) {
-  const Material m = makeMaterial(d);
-  SurfaceLane s = setupClosure(m, mu, side, thin);
+  const MaterialTable t = makeMaterialTable({makeMaterial(d)});
+  float rough[3];
+  SurfaceLane s = setupClosure(materialLane(t, 0, mu, side == 1), mu, side == 1, thin, rough);
   s.n = kN, s.ng = kN, s.wo = viewer(mu);
   return s;
 }

@@ -54,11 +54,11 @@ glm::vec3 reference(const SceneDesc& scene, const CameraState& cam, double x, do
   const glm::vec3 p = origin + t * dir;
   const Material m = makeMaterial(scene.materials[static_cast<size_t>(scene.ground.material)]);
   // The ground is a sheet (it bounds no solid), seen from above.
-  SurfaceLane surface = setupClosure(m, -dir.z, 0, true);
+  const MaterialTable table = makeMaterialTable({m});
+  float rough[3];
+  SurfaceLane surface = setupClosure(materialLane(table, 0, -dir.z, false), -dir.z, false, true, rough);
   surface.n = surface.ng = {0, 0, 1}, surface.wo = {-dir.x, -dir.y, -dir.z};
   glm::vec3 sum(0);
-  float rough[3];
-  roughAlbedo(surface, rough);
   if (scene.render.integrator == Integrator::Direct)  // ambient stands in for bounced light under direct only
     for (int c = 0; c < 3; ++c) sum[c] = static_cast<float>(scene.ambient[c]) * rough[c];
   for (const LightDesc& desc : scene.lights) {

@@ -36,9 +36,10 @@ double meanRed(const Framebuffer& fb) {
 double closureAlbedo(const std::string& yamlMaterial, double cosO, int n = 256) {
   using namespace spindle::kernel_baseline;
   const SceneDesc scene = loadSceneFromString("camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nmaterials: {m: " + yamlMaterial + "}\n", "m.yaml");
-  const Material m = makeMaterial(scene.materials[0]);
+  const MaterialTable t = makeMaterialTable({makeMaterial(scene.materials[0])});
   const float mu = static_cast<float>(cosO);
-  SurfaceLane s = setupClosure(m, mu, 0, false);
+  float rough[3];
+  SurfaceLane s = setupClosure(materialLane(t, 0, mu, false), mu, false, false, rough);
   s.n = s.ng = {0, 0, 1}, s.wo = {std::sqrt(1 - mu * mu), 0, mu};
   const Basis frame{{1, 0, 0}, {0, 1, 0}};
   double sum = 0;

@@ -50,4 +50,43 @@ Material makeMaterial(const MaterialDesc& d) {
   return m;
 }
 
+MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
+  MaterialTable t;
+  const int n = t.count = static_cast<int>(materials.size());
+  t.constants.assign(static_cast<size_t>(MaterialTable::kConstants * n), 0.0f);
+  for (int i = 0; i < n; ++i) {
+    const Material& m = materials[static_cast<size_t>(i)];
+    // The constants, in MaterialLane's order.
+    MaterialLane lane{};
+    for (int k = 0; k < 3; ++k) {
+      lane.base[k] = m.baseAlbedo[k], lane.specularColor[k] = m.specularColor[k], lane.transmissionColor[k] = m.transmissionColor[k];
+      lane.coatColor[k] = m.coatColor[k], lane.conductorB[k] = m.conductorB[k];
+    }
+    lane.specularWeight = m.specularWeight, lane.metalness = m.metalness, lane.transmissionWeight = m.transmissionWeight;
+    lane.coatWeight = m.coatWeight, lane.ior = m.ior, lane.coatIor = m.coatIor, lane.specularAlpha = m.specularAlpha;
+    lane.coatAlpha = m.coatAlpha, lane.diffuseRoughness = m.diffuseRoughness, lane.diffuseMeanE = m.diffuseMeanE;
+    lane.transmissionDepth = m.transmissionDepth, lane.roughSpecular = m.roughSpecular, lane.roughCoat = m.roughCoat;
+    lane.thinWalled = m.thinWalled;
+    const float* c = &lane.base[0];
+    for (int k = 0; k < MaterialTable::kConstants; ++k) t.constants[static_cast<size_t>(k * n + i)] = c[k];
+    // The curves, in MaterialTable::Curve's order.
+    const float* curves[MaterialTable::kCurves] = {m.specularReflect[0], m.specularReflect[1], m.specularComp[0], m.specularComp[1],
+                                                   m.coatReflect, m.coatComp, m.conductorE, m.diffuseE};
+    for (const float* curve : curves) t.curves.insert(t.curves.end(), curve, curve + kTableMu);
+    const bool reflects = m.specular || m.metal;
+    std::int32_t bits = kLobeDiffuse;
+    if (m.specular && m.roughSpecular) bits |= kLobeSpecular;
+    if (m.metal && m.roughSpecular) bits |= kLobeMetal;
+    if (m.coat && m.roughCoat) bits |= kLobeCoat;
+    if (m.transmission && m.roughSpecular) bits |= kLobeTransmission;
+    if (m.diffuseRoughness > 0) bits |= kLobeRoughDiffuse;
+    if (((reflects || m.transmission) && !m.roughSpecular) || (m.coat && !m.roughCoat)) bits |= MaterialTable::kMaterialDelta;
+    if (m.transmission && m.transmissionDepth > 0) bits |= MaterialTable::kMaterialAbsorbs;
+    if (m.thinWalled) bits |= MaterialTable::kMaterialThin;
+    if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0) bits |= MaterialTable::kMaterialLambert;
+    t.bits.push_back(bits);
+  }
+  return t;
+}
+
 }  // namespace spindle

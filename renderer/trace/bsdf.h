@@ -20,6 +20,9 @@
 //
 // A lane's closure (SurfaceLane) is fixed where the ray hits (surface_decode.cpp,
 // setupClosure): the layers' weights at μo, folded into each lobe's weight.
+#include <cstdint>
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "trace/lane_math.h"
@@ -28,6 +31,19 @@
 #include "spindle/scene/scene.h"
 
 namespace spindle {
+
+/// The lobes, as bits: which of them a packet's materials have, so a lane loop can leave
+/// out the others (the same bits where their weight is 0).
+enum LobeBits : unsigned {
+  kLobeDiffuse = 1,
+  kLobeSpecular = 2,      // dielectric reflection
+  kLobeTransmission = 4,
+  kLobeRoughDiffuse = 8,  // Oren-Nayar rather than Lambert
+  kLobeMetal = 16,
+  kLobeCoat = 32,
+  kClassicLobes = kLobeDiffuse | kLobeSpecular,
+  kAllLobes = 63,
+};
 
 /// A material, render-ready: OpenPBR's parameters, with what they give fixed per
 /// material: the albedo curves over cos θo of its lobes (at its roughness and index).
@@ -62,20 +78,38 @@ struct Material {
 
 Material makeMaterial(const MaterialDesc& desc);
 
+/// The materials as the decoder gathers them, lane by lane by material index: each
+/// material's constants (MaterialLane's, in its order) and albedo curves over cos θo, and
+/// its flags (the LobeBits it has, and kMaterial* below).
+struct MaterialTable {
+  enum Curve { kSpecularReflect, kSpecularReflectInside, kSpecularComp, kSpecularCompInside, kCoatReflect, kCoatComp, kConductorE,
+               kDiffuseE, kCurves };
+  static constexpr int kStride = kCurves * kTableMu;  // one material's curves
+  static constexpr int kConstants = 29;               // MaterialLane's constants
+  static constexpr std::int32_t kMaterialDelta = 1 << 8, kMaterialAbsorbs = 1 << 9, kMaterialThin = 1 << 10;
+  /// Lambert's lobe alone: its closure is its base albedo, at every angle (lambertClosure).
+  static constexpr std::int32_t kMaterialLambert = 1 << 11;
+  std::vector<float> curves, constants;  // constants[c * count + material]
+  std::vector<std::int32_t> bits;
+  int count = 0;
+};
+MaterialTable makeMaterialTable(const std::vector<Material>& materials);
+
+/// One lane's material as its closure reads it: the material's constants (the order of
+/// MaterialTable::constants), and its albedo curves at the lane's cos θo and side.
+struct MaterialLane {
+  float base[3], specularColor[3], transmissionColor[3], coatColor[3], conductorB[3];
+  float specularWeight, metalness, transmissionWeight, coatWeight, ior, coatIor, specularAlpha, coatAlpha;
+  float diffuseRoughness, diffuseMeanE, transmissionDepth, roughSpecular, roughCoat, thinWalled;
+  // (at cos θo)
+  float eSpecular, compSpecular, eCoat, compCoat, eConductor, eDiffuse;
+};
+static_assert(sizeof(MaterialLane) / sizeof(float) == MaterialTable::kConstants + 6, "MaterialTable::kConstants counts MaterialLane's constants");
+
+
 }  // namespace spindle
 
 namespace spindle::SPINDLE_KERNEL_NS {
-
-/// The lobes, as bits: which of them a packet's materials have, so a lane loop can leave
-/// out the others (the same bits where their weight is 0).
-enum LobeBits : unsigned {
-  kLobeDiffuse = 1,
-  kLobeSpecular = 2,      // dielectric reflection (and coat) and the conductor
-  kLobeTransmission = 4,
-  kLobeRoughDiffuse = 8,  // Oren-Nayar rather than Lambert
-  kClassicLobes = kLobeDiffuse | kLobeSpecular,
-  kAllLobes = 15,
-};
 
 /// One lane's surface as the BSDF sees it: the shading and geometric normals and the
 /// direction to the viewer (unit vectors, the normals on the viewer's side), and the
@@ -96,59 +130,117 @@ struct SurfaceLane {
   std::int32_t thin;         // a thin sheet: no refraction, both faces alike
 };
 
-/// The closure of `m` seen at cos θo = co from `side` (0 outside or a sheet, 1 inside a
-/// solid), on a sheet (`thin`: an open surface, or geometry_thin_walled): every weight
-/// but the geometry, which the caller sets. transmission_color tints at the surface of a
-/// sheet, and where a solid of transmission_depth 0 is entered.
-SPINDLE_LANE SurfaceLane setupClosure(const Material& m, float co, int side, bool thin) {
-  const bool tintIn = thin | ((side == 0) & !(m.transmissionDepth > 0));
+/// The closure of a material seen at cos θo = co from inside its solid or not, on a sheet
+/// (`thin`: an open surface, or geometry_thin_walled): every weight but the geometry,
+/// which the caller sets; and `rough`, the albedo per channel of its non-delta lobes at
+/// μo: what light arriving evenly from all directions (`ambient`) gives back, and the
+/// path integrator's estimate of the sky (the delta lobes' share is the direct
+/// integrator's chains'). transmission_color tints at the surface of a sheet, and where a
+/// solid of transmission_depth 0 is entered. Straight-line arithmetic with selects, so
+/// that the decoder's lane loop vectorises.
+template <unsigned kParts = kAllLobes>
+SPINDLE_LANE SurfaceLane setupClosure(const MaterialLane& m, float co, bool inside, bool thin, float rough[3]) {
+  // (kParts: the parts the material has, kLobeCoat, kLobeMetal, kLobeTransmission; a part
+  // left out is one whose weight is 0, and gives the same bits as its arithmetic would.)
+  constexpr bool kCoat = (kParts & kLobeCoat) != 0, kMetal = (kParts & kLobeMetal) != 0, kThrough = (kParts & kLobeTransmission) != 0;
   SurfaceLane s;
-  const TableCoord c = tableCoord(co, kTableMu);
-  auto curve = [&](const float* t) SPINDLE_LANE_LAMBDA { return t[c.i] + c.f * (t[c.i + 1] - t[c.i]); };
-  const bool inside = side == 1;
+  const bool roughS = m.roughSpecular != 0, roughC = m.roughCoat != 0;
   // Coat (on the outside only): its reflection's albedo here, what it lets through tinted.
-  const float cw = inside ? 0.0f : m.coatWeight;
-  const float eCoat = m.roughCoat ? curve(m.coatReflect) : fresnelDielectric(co, m.coatIor).F;
-  float under[3];
-  for (int k = 0; k < 3; ++k) under[k] = (1 - cw) + cw * m.coatColor[k] * (1 - eCoat);
-  s.kc = cw * (m.roughCoat ? curve(m.coatComp) : 1.0f);
-  // Conductor, and the dielectric base beside it.
-  const float metal = m.metalness, base = 1 - metal;
-  const float eta = inside ? 1 / m.ior : m.ior;
-  const Fresnel fs = fresnelDielectric(co, eta);
-  const float fSmooth = thin ? thinSheetReflectance(fs.F) : fs.F;
-  // (A sheet's reflection and transmission share the reflection's geometry: together
-  // they keep what a Fresnel factor of 1 keeps, the conductor's table.)
-  const float eCond = curve(m.conductorE);
-  const float eSpec = m.roughSpecular ? (thin ? fSmooth : curve(m.specularReflect[side])) : fSmooth;
-  const float specComp = m.roughSpecular ? (thin ? 1 / eCond : curve(m.specularComp[side])) : 1.0f;
-  const float below = 1 - m.specularWeight * eSpec;
-  float aD = 0, aS = 0, aT = 0, aM = 0;
-  for (int k = 0; k < 3; ++k) {
-    const float f0 = m.baseAlbedo[k];
-    s.f0[k] = f0, s.fb[k] = m.conductorB[k];
-    const float comp = m.roughSpecular ? 1 + f0 * (1 - eCond) / eCond : 1.0f;
-    s.km[k] = under[k] * metal * m.specularWeight * comp;
-    s.ks[k] = under[k] * base * m.specularWeight * m.specularColor[k] * specComp;
-    const float tint = tintIn ? m.transmissionColor[k] : 1.0f;
-    s.kt[k] = under[k] * base * m.transmissionWeight * tint * specComp;
-    s.kd[k] = under[k] * base * (1 - m.transmissionWeight) * f0 * below;
-    aD += s.kd[k], aS += s.ks[k] * eSpec / specComp;
-    aT += s.kt[k] * (1 - eSpec) / specComp, aM += s.km[k] * conductorFresnel(co, f0, m.conductorB[k]) / comp;
+  float under[3] = {1, 1, 1}, aC = 0;
+  s.kc = 0;
+  if constexpr (kCoat) {
+    const float cw = selectF(inside, 0.0f, m.coatWeight);
+    const float eCoat = selectF(roughC, m.eCoat, fresnelDielectric(co, m.coatIor).F);
+    for (int k = 0; k < 3; ++k) under[k] = (1 - cw) + cw * m.coatColor[k] * (1 - eCoat);
+    s.kc = cw * selectF(roughC, m.compCoat, 1.0f);
+    aC = cw * eCoat;
   }
-  const float aC = 3 * s.kc * eCoat / (m.roughCoat ? curve(m.coatComp) : 1.0f);  // (the others are sums of 3 channels)
-  s.sigma = m.diffuseRoughness, s.dE0 = curve(m.diffuseE), s.dMean = m.diffuseMeanE;
+  // The dielectric interface: its reflection's albedo here and its compensation. (A
+  // sheet's reflection and transmission share the reflection's geometry: together they
+  // keep what a Fresnel factor of 1 keeps, the conductor's curve.)
+  const float eta = selectF(inside, 1 / m.ior, m.ior);
+  const float F = fresnelDielectric(co, eta).F, fSmooth = selectF(thin, thinSheetReflectance(F), F);
+  const bool tabled = roughS & !thin;
+  const float eSpec = selectF(tabled, m.eSpecular, fSmooth);
+  const float specComp = selectF(tabled, m.compSpecular, selectF(roughS, 1 / m.eConductor, 1.0f));
+  const float below = 1 - m.specularWeight * eSpec;
+  const float base = 1 - m.metalness;
+  const bool tintIn = thin | (!inside & !(m.transmissionDepth > 0));
+  float aD = 0, aI = 0, aM = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float f0 = m.base[k];
+    s.f0[k] = f0, s.fb[k] = m.conductorB[k];
+    // The conductor: Turquin's compensation 1 + F0 (1 - E) / E, its albedo by F(μo).
+    float aMk = 0;
+    s.km[k] = 0;
+    if constexpr (kMetal) {
+      const float w = under[k] * m.metalness * m.specularWeight;
+      s.km[k] = w * selectF(roughS, 1 + f0 * (1 - m.eConductor) / m.eConductor, 1.0f);
+      aMk = w * conductorFresnel(co, f0, m.conductorB[k]);
+    }
+    const float ks = under[k] * base * m.specularWeight * m.specularColor[k];
+    float kt = 0;
+    if constexpr (kThrough) kt = under[k] * base * m.transmissionWeight * selectF(tintIn, m.transmissionColor[k], 1.0f);
+    s.ks[k] = ks * specComp, s.kt[k] = kt * specComp;
+    s.kd[k] = under[k] * base * (1 - m.transmissionWeight) * f0 * below;
+    const float interface = ks * eSpec + kt * (1 - eSpec);
+    aD += s.kd[k], aI += interface, aM += aMk;
+    rough[k] = s.kd[k] + selectF(roughS, interface + aMk, 0.0f) + selectF(roughC, aC, 0.0f);
+  }
+  s.sigma = m.diffuseRoughness, s.dE0 = m.eDiffuse, s.dMean = m.diffuseMeanE;
   s.alpha = m.specularAlpha, s.eta = eta, s.alphaC = m.coatAlpha, s.etaC = m.coatIor;
   s.thin = thin;
   // Lobes by their albedo here, each that has one at least a tenth of its share (so a
   // lobe that is dim at μo but bright towards some wi is not a firefly); a black lobe is
   // never picked.
-  const float total = aD + aS + aT + aM + aC;
-  const float some = static_cast<float>(aD > 0) + static_cast<float>(aS + aT > 0) + static_cast<float>(aM > 0) + static_cast<float>(aC > 0);
-  auto share = [&](float a) SPINDLE_LANE_LAMBDA { return a > 0 ? 0.9f * a / total + 0.1f / some : 0.0f; };
-  s.pd = share(aD), s.ps = share(aS + aT), s.pm = share(aM);
-  if (!(total > 0)) s.pd = 1;
+  const float aC3 = 3 * aC;  // (the others are sums of 3 channels)
+  const float total = aD + aI + aM + aC3;
+  const float some = static_cast<float>(aD > 0) + static_cast<float>(aI > 0) + static_cast<float>(aM > 0) + static_cast<float>(aC3 > 0);
+  const float invTotal = 0.9f / total, floor = 0.1f / some;
+  s.pd = selectF(aD > 0, aD * invTotal + floor, 0.0f), s.ps = selectF(aI > 0, aI * invTotal + floor, 0.0f);
+  s.pm = selectF(aM > 0, aM * invTotal + floor, 0.0f);
+  s.pd = selectF(total > 0, s.pd, 1.0f);
   return s;
+}
+
+/// setupClosure of a material with Lambert's lobe alone (MaterialTable::kMaterialLambert:
+/// no specular weight, conductor, transmission, coat or diffuse roughness): the base
+/// albedo, picked always. (setupClosure gives the same weights; its chances may differ
+/// in the last bit.)
+SPINDLE_LANE SurfaceLane lambertClosure(const MaterialLane& m, float rough[3]) {
+  SurfaceLane s;
+  for (int k = 0; k < 3; ++k) {
+    s.kd[k] = rough[k] = s.f0[k] = m.base[k], s.fb[k] = m.conductorB[k];
+    s.ks[k] = s.kt[k] = s.km[k] = 0;
+  }
+  s.kc = 0, s.sigma = 0, s.dE0 = 1, s.dMean = m.diffuseMeanE;
+  s.alpha = m.specularAlpha, s.eta = m.ior, s.alphaC = m.coatAlpha, s.etaC = m.coatIor;
+  s.pd = 1, s.ps = s.pm = 0;
+  s.thin = 0;
+  return s;
+}
+
+/// The value of curve `c` of a material's curves (MaterialTable::curves' layout) at a
+/// position on the cos θo axis.
+SPINDLE_LANE float curveAt(const float* curves, int c, TableCoord at) {
+  const float* t = curves + c * kTableMu;
+  return t[at.i] + at.f * (t[at.i + 1] - t[at.i]);
+}
+
+/// The MaterialLane of material `index` of a table at cos θo = co (scalar: the tests'
+/// reference, and the decoder's packets of more than one material).
+SPINDLE_LANE MaterialLane materialLane(const MaterialTable& t, int index, float co, bool inside) {
+  MaterialLane m;
+  float* c = &m.base[0];
+  for (int k = 0; k < MaterialTable::kConstants; ++k) c[k] = t.constants[static_cast<size_t>(k * t.count + index)];
+  const float* curves = t.curves.data() + static_cast<size_t>(index) * MaterialTable::kStride;
+  const TableCoord at = tableCoord(co, kTableMu);
+  const int side = inside ? 1 : 0;  // (each inside curve follows its outside one)
+  m.eSpecular = curveAt(curves, MaterialTable::kSpecularReflect + side, at);
+  m.compSpecular = curveAt(curves, MaterialTable::kSpecularComp + side, at);
+  m.eCoat = curveAt(curves, MaterialTable::kCoatReflect, at), m.compCoat = curveAt(curves, MaterialTable::kCoatComp, at);
+  m.eConductor = curveAt(curves, MaterialTable::kConductorE, at), m.eDiffuse = curveAt(curves, MaterialTable::kDiffuseE, at);
+  return m;
 }
 
 /// The chance that the dielectric interface reflects at a facet of Fresnel factor F
@@ -156,20 +248,6 @@ SPINDLE_LANE SurfaceLane setupClosure(const Material& m, float co, int side, boo
 SPINDLE_LANE float reflectChance(const SurfaceLane& s, float F) {
   const float r = (s.ks[0] + s.ks[1] + s.ks[2]) * F, t = (s.kt[0] + s.kt[1] + s.kt[2]) * (1 - F);
   return selectF(r + t > 0, r / (r + t), 1.0f);
-}
-
-/// The albedo of the lanes' non-delta lobes per channel, with the conductor's and the
-/// dielectric's as at μo: what light arriving evenly from all directions (`ambient`) gives
-/// back, and the path integrator's estimate of the sky. (The delta lobes' share is the
-/// direct integrator's chains'.)
-SPINDLE_LANE void roughAlbedo(const SurfaceLane& s, float out[3]) {
-  const float co = dot(s.n, s.wo);
-  const Fresnel fs = fresnelDielectric(co, s.eta);
-  const bool rs = s.alpha >= kSmoothAlpha, rc = s.alphaC >= kSmoothAlpha;
-  const float fc = fresnelDielectric(co, s.etaC).F;
-  for (int k = 0; k < 3; ++k)
-    out[k] = s.kd[k] + selectF(rs, s.ks[k] * fs.F + s.kt[k] * (1 - fs.F) + s.km[k] * conductorFresnel(co, s.f0[k], s.fb[k]), 0.0f) +
-             selectF(rc, s.kc * fc, 0.0f);
 }
 
 /// The BSDF towards wi: f·cosθi of the non-delta lobes, and the density with which
@@ -196,33 +274,45 @@ SPINDLE_LANE BsdfValue evalBsdf(const SurfaceLane& s, V3 wi) {
   const float pdfD = ci * kInvPiF;
   float pdf = 0;
   for (int k = 0; k < 3; ++k) {
-    const float rho = s.kd[k], ms = rho * (s.dMean / (1 - rho * (1 - s.dMean)));  // EON's ρ_ms / ρ
-    v.fcos[k] = selectF(above, rho * (dfac + ms * dms) * ci, 0.0f);
+    const float rho = s.kd[k];
+    float f = dfac;
+    if constexpr ((kLobes & kLobeRoughDiffuse) != 0) f += rho * (s.dMean / (1 - rho * (1 - s.dMean))) * dms;  // EON's ρ_ms / ρ
+    v.fcos[k] = selectF(above, rho * f * ci, 0.0f);
   }
   pdf = selectF(above, s.pd * pdfD, 0.0f);
-  if constexpr ((kLobes & kLobeSpecular) != 0) {
+  if constexpr ((kLobes & (kLobeSpecular | kLobeMetal | kLobeCoat)) != 0) {
     // Reflection lobes share the half vector.
     const V3 h = normalized(s.wo + wi);
-    const float nh = dot(s.n, h), oh = dot(s.wo, h), ciA = std::max(ci, 1e-6f);
+    const float nh = dot(s.n, h), oh = dot(s.wo, h), ciA = std::max(ci, 1e-6f), ohC = std::min(oh, 1.0f);
     const bool ok = above & (oh > 0);
-    const float a2 = s.alpha * s.alpha, g1 = smithG1(co, a2);
-    const float DG = ggxD(nh, a2) * smithG2(co, ciA, a2) / (4 * co);
-    const bool rough = s.alpha >= kSmoothAlpha;
-    const Fresnel fr = fresnelDielectric(std::min(oh, 1.0f), s.eta);
-    const float F = selectF(s.thin != 0, thinSheetReflectance(fr.F), fr.F);
-    const float pdfR = g1 * ggxD(nh, a2) / (4 * co);
-    const float c2 = s.alphaC * s.alphaC;
-    const bool roughC = s.alphaC >= kSmoothAlpha;
-    const float Fc = fresnelDielectric(std::min(oh, 1.0f), s.etaC).F;
-    const float coat = s.kc * Fc * ggxD(nh, c2) * smithG2(co, ciA, c2) / (4 * co);
-    const float pdfC = smithG1(co, c2) * ggxD(nh, c2) / (4 * co);
-    const float pc = std::max(0.0f, 1 - s.pd - s.ps - s.pm);
-    for (int k = 0; k < 3; ++k) {
-      const float fm = conductorFresnel(std::min(oh, 1.0f), s.f0[k], s.fb[k]);
-      const float lobes = selectF(rough, (s.ks[k] * F + s.km[k] * fm) * DG, 0.0f) + selectF(roughC, coat, 0.0f);
-      v.fcos[k] += selectF(ok, lobes, 0.0f);
+    float lobes[3] = {0, 0, 0}, lobePdf = 0;
+    if constexpr ((kLobes & (kLobeSpecular | kLobeMetal)) != 0) {
+      const float a2 = s.alpha * s.alpha, D = ggxD(nh, a2);
+      const float DG = D * smithG2(co, ciA, a2) / (4 * co), pdfR = smithG1(co, a2) * D / (4 * co);
+      const bool rough = s.alpha >= kSmoothAlpha;
+      float F = 0, chance = 0;
+      if constexpr ((kLobes & kLobeSpecular) != 0) {
+        const float fr = fresnelDielectric(ohC, s.eta).F;
+        F = selectF(s.thin != 0, thinSheetReflectance(fr), fr);
+        chance = s.ps * reflectChance(s, F);
+      }
+      for (int k = 0; k < 3; ++k) {
+        float f = s.ks[k] * F;
+        if constexpr ((kLobes & kLobeMetal) != 0) f += s.km[k] * conductorFresnel(ohC, s.f0[k], s.fb[k]);
+        lobes[k] = selectF(rough, f * DG, 0.0f);
+      }
+      lobePdf = selectF(rough, (chance + s.pm) * pdfR, 0.0f);
     }
-    pdf += selectF(ok, selectF(rough, (s.ps * reflectChance(s, F) + s.pm) * pdfR, 0.0f) + selectF(roughC, pc * pdfC, 0.0f), 0.0f);
+    if constexpr ((kLobes & kLobeCoat) != 0) {
+      const float c2 = s.alphaC * s.alphaC, D = ggxD(nh, c2);
+      const bool roughC = s.alphaC >= kSmoothAlpha;
+      const float coat = s.kc * fresnelDielectric(ohC, s.etaC).F * D * smithG2(co, ciA, c2) / (4 * co);
+      const float pc = std::max(0.0f, 1 - s.pd - s.ps - s.pm);
+      for (int k = 0; k < 3; ++k) lobes[k] += selectF(roughC, coat, 0.0f);
+      lobePdf += selectF(roughC, pc * smithG1(co, c2) * D / (4 * co), 0.0f);
+    }
+    for (int k = 0; k < 3; ++k) v.fcos[k] += selectF(ok, lobes[k], 0.0f);
+    pdf += selectF(ok, lobePdf, 0.0f);
   }
   if constexpr ((kLobes & kLobeTransmission) != 0) {
     // Solid: the generalised half vector of refraction; a sheet: the reflection lobe

@@ -120,9 +120,7 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
   const float amb[3] = {s_.ambient.x, s_.ambient.y, s_.ambient.z};
   for (int i = 0; i < N; ++i) {
     const bool hit = sp.hit[i] != 0;
-    float albedo[3];
-    roughAlbedo(laneOf(sp, i), albedo);
-    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * albedo[c], 0.0f);
+    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * sp.rough[c][i], 0.0f);
   }
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];

@@ -311,9 +311,7 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
     k.up[i] = a, k.low[i] = b;
     // Its light reflected: the albedo of the BSDF's non-delta lobes times the
     // irradiance / π of the halves the normal faces.
-    float rough[3];
-    roughAlbedo(laneOf(sp, i), rough);
-    const float albedo = (rough[0] + rough[1] + rough[2]) * (1.0f / 3);
+    const float albedo = (sp.rough[0][i] + sp.rough[1][i] + sp.rough[2][i]) * (1.0f / 3);
     k.estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
   if (s_.lightSampling == LightSampling::Bsdf)

@@ -173,6 +173,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.accel = m.accel.get();
   for (const MaterialDesc& d : scene.materials) t.materials.push_back(makeMaterial(d));
   t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
+  t.materialTable = makeMaterialTable(t.materials);
   for (const LightDesc& l : scene.lights) {
     t.lights.push_back(makeLight(l));
     t.randomLights |= l.type == LightType::Area;

@@ -1,6 +1,7 @@
 // Decoding Embree's hits into surfaces for shading (surface_packet.h). Compiled once per
 // instruction set, as the integrators are.
 #include <algorithm>
+#include <type_traits>
 
 #include "trace/surface_packet.h"
 
@@ -138,41 +139,136 @@ void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, c
   }
 }
 
-void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
-  // Lane by lane: each lane's closure depends on its cos θo and side (setupClosure).
-  std::int32_t hitBits = 0, missBits = 0;
-  for (int i = 0; i < N; ++i) hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
-  const Material* materials = s_.materials.data();
-  unsigned lobes = kLobeDiffuse;
-  bool anyDelta = false, anyAbsorb = false;
-  for (int i = 0; i < N; ++i) {
-    const Material& m = materials[mat[i]];
-    const float co = std::min(std::max(sp.nx[i] * sp.wx[i] + sp.ny[i] * sp.wy[i] + sp.nz[i] * sp.wz[i], 0.0f), 1.0f);
-    const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | m.thinWalled;
-    const SurfaceLane c = setupClosure(m, co, inside ? 1 : 0, thin);
-    for (int k = 0; k < 3; ++k) {
-      sp.kd[k][i] = c.kd[k], sp.ks[k][i] = c.ks[k], sp.kt[k][i] = c.kt[k];
-      sp.km[k][i] = c.km[k], sp.f0[k][i] = c.f0[k], sp.fb[k][i] = c.fb[k];
-      // Beer-Lambert: transmission_color after transmission_depth, for the way inside.
-      const bool absorbs = inside & (m.transmissionDepth > 0);
-      sp.absorb[k][i] = absorbs ? powPlain(m.transmissionColor[k], sp.t[i] / m.transmissionDepth) : 1.0f;
-      anyAbsorb |= absorbs;
-    }
-    sp.sigma[i] = c.sigma, sp.dE0[i] = c.dE0, sp.dMean[i] = c.dMean, sp.kc[i] = c.kc;
-    sp.alpha[i] = c.alpha, sp.eta[i] = c.eta, sp.alphaC[i] = c.alphaC, sp.etaC[i] = c.etaC;
-    sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm;
-    sp.thin[i] = c.thin;
-    sp.ar[i] = m.baseAlbedo.x, sp.ag[i] = m.baseAlbedo.y, sp.ab[i] = m.baseAlbedo.z;
-    sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
-    if (!sp.hit[i]) continue;
-    const bool reflects = m.specular | m.metal;
-    lobes |= ((reflects & m.roughSpecular) | (m.coat & m.roughCoat)) ? unsigned{kLobeSpecular} : 0u;
-    lobes |= (m.transmission & m.roughSpecular) ? unsigned{kLobeTransmission} : 0u;
-    lobes |= m.diffuseRoughness > 0 ? unsigned{kLobeRoughDiffuse} : 0u;
-    anyDelta |= ((reflects | m.transmission) & !m.roughSpecular) | (m.coat & !m.roughCoat);
+namespace {
+
+/// Lane i's closure (setupClosure) into the packet.
+SPINDLE_LANE void storeClosure(const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
+  for (int k = 0; k < 3; ++k) {
+    sp.kd[k][i] = c.kd[k], sp.ks[k][i] = c.ks[k], sp.kt[k][i] = c.kt[k];
+    sp.km[k][i] = c.km[k], sp.f0[k][i] = c.f0[k], sp.fb[k][i] = c.fb[k], sp.rough[k][i] = rough[k];
   }
-  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0, sp.anyDelta = anyDelta, sp.anyAbsorb = anyAbsorb;
-  sp.lobes = lobes;
+  sp.sigma[i] = c.sigma, sp.dE0[i] = c.dE0, sp.dMean[i] = c.dMean, sp.kc[i] = c.kc;
+  sp.alpha[i] = c.alpha, sp.eta[i] = c.eta, sp.alphaC[i] = c.alphaC, sp.etaC[i] = c.etaC;
+  sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm;
+  sp.thin[i] = c.thin;
+  sp.ar[i] = c.f0[0], sp.ag[i] = c.f0[1], sp.ab[i] = c.f0[2];
+}
+
+/// storeClosure where `sel`; elsewhere the lane keeps what it has.
+SPINDLE_LANE void storeClosureWhere(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
+  auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = selectF(sel, v, to); };
+  for (int k = 0; k < 3; ++k) {
+    put(sp.kd[k][i], c.kd[k]), put(sp.ks[k][i], c.ks[k]), put(sp.kt[k][i], c.kt[k]);
+    put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]), put(sp.rough[k][i], rough[k]);
+  }
+  put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
+  put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
+  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm);
+  sp.thin[i] = sel ? c.thin : sp.thin[i];
+  put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
+}
+
+SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
+  return std::min(std::max(sp.nx[i] * sp.wx[i] + sp.ny[i] * sp.wy[i] + sp.nz[i] * sp.wz[i], 0.0f), 1.0f);
+}
+
+}  // namespace
+
+void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
+  // Each lane's closure at its cos θo and side (setupClosure), material by material of
+  // the packet's (usually one or two; the lanes without a surface take the first's): per
+  // material its constants loaded once, the curves it needs gathered, the closure's
+  // arithmetic over all lanes, kept where the lane is the material's (separate loops:
+  // each vectorises).
+  const MaterialTable& table = s_.materialTable;
+  std::int32_t hitBits = 0, missBits = 0, flags = kLobeDiffuse, firstHit = -1;
+  for (int i = 0; i < N; ++i) {
+    hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
+    flags |= table.bits[static_cast<size_t>(mat[i])] & -sp.hit[i];
+    firstHit = (firstHit < 0) & (sp.hit[i] != 0) ? mat[i] : firstHit;
+  }
+  std::int32_t thinBits = 0;
+  for (int i = 0; i < N; ++i) thinBits |= sp.thin[i] & sp.hit[i];
+  const bool anyThin = thinBits != 0;  // (a sheet's rough interface takes the conductor's curve)
+  alignas(64) std::int32_t of[N];
+  for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : std::max(firstHit, 0);
+  alignas(64) float cosO[N], frac[N], value[MaterialTable::kCurves][N];
+  alignas(64) std::int32_t at[N];
+  for (int i = 0; i < N; ++i) {
+    cosO[i] = cosOut(sp, i);
+    const TableCoord c = tableCoord(cosO[i], kTableMu);
+    at[i] = c.i, frac[i] = c.f;
+  }
+  std::uint32_t left = 0xffffu;
+  while (left != 0) {
+    const std::int32_t k = of[__builtin_ctz(left)];
+    std::uint32_t mine = 0;
+    for (int i = 0; i < N; ++i) mine |= static_cast<std::uint32_t>(of[i] == k) << i;
+    left &= ~mine;
+    const bool all = mine == 0xffffu;
+    const MaterialLane constants = materialLane(table, k, 0, false);
+    if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
+      float rough[3];
+      const SurfaceLane c = lambertClosure(constants, rough);
+      for (int i = 0; i < N; ++i) {
+        SurfaceLane l = c;
+        l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
+        if (all) storeClosure(l, rough, i, sp);
+        else storeClosureWhere(((mine >> i) & 1u) != 0, l, rough, i, sp);
+      }
+      continue;
+    }
+    const float* curves = table.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
+    const bool thinMaterial = constants.thinWalled != 0;
+    const bool solid = constants.transmissionWeight > 0, coat = constants.coatWeight > 0;
+    const bool interface = (constants.specularWeight > 0) | solid;
+    const bool conductorE = constants.metalness > 0 || (interface && constants.roughSpecular != 0 && (anyThin || thinMaterial));
+    const bool needs[MaterialTable::kCurves] = {interface, solid, interface, solid, coat, coat, conductorE, constants.diffuseRoughness > 0};
+    for (int c = 0; c < MaterialTable::kCurves; ++c) {
+      float* __restrict v = value[c];
+      if (!needs[c]) {
+        for (int i = 0; i < N; ++i) v[i] = 1;
+        continue;
+      }
+      const float* t = curves + c * kTableMu;
+      for (int i = 0; i < N; ++i) v[i] = t[at[i]] + frac[i] * (t[at[i] + 1] - t[at[i]]);
+    }
+    auto closures = [&](auto parts) {
+      for (int i = 0; i < N; ++i) {
+        MaterialLane m = constants;
+        const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | thinMaterial;
+        m.eSpecular = selectF(inside, value[MaterialTable::kSpecularReflectInside][i], value[MaterialTable::kSpecularReflect][i]);
+        m.compSpecular = selectF(inside, value[MaterialTable::kSpecularCompInside][i], value[MaterialTable::kSpecularComp][i]);
+        m.eCoat = value[MaterialTable::kCoatReflect][i], m.compCoat = value[MaterialTable::kCoatComp][i];
+        m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
+        float rough[3];
+        const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
+        if (all) storeClosure(c, rough, i, sp);
+        else storeClosureWhere(((mine >> i) & 1u) != 0, c, rough, i, sp);
+      }
+    };
+    // (A dielectric over a diffuse base, the first materials' kind, without the parts it lacks.)
+    if (!solid && !coat && !(constants.metalness > 0)) closures(std::integral_constant<unsigned, 0>{});
+    else closures(std::integral_constant<unsigned, kAllLobes>{});
+  }
+  // Emission, and Beer-Lambert inside an absorbing solid: transmission_color after
+  // transmission_depth.
+  const bool absorb = (flags & MaterialTable::kMaterialAbsorbs) != 0;
+  for (int i = 0; i < N; ++i) {
+    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+    sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < N; ++i) sp.absorb[k][i] = 1;
+  if (absorb)
+    for (int i = 0; i < N; ++i) {
+      const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+      if (!sp.inside[i] || !(m.transmissionDepth > 0)) continue;
+      for (int k = 0; k < 3; ++k) sp.absorb[k][i] = powPlain(m.transmissionColor[k], sp.t[i] / m.transmissionDepth);
+    }
+  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0;
+  sp.lobes = static_cast<unsigned>(flags) & unsigned{kAllLobes};
+  sp.anyDelta = (flags & MaterialTable::kMaterialDelta) != 0, sp.anyAbsorb = absorb;
 }
 
 template <bool kObjects>
@@ -191,10 +287,7 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
     const float t = rays.tfar[i];  // the hit's distance, or the ray's end on a miss
     const float px = rays.ox[i] + t * dx, py = rays.oy[i] + t * dy, pz = rays.oz[i] + t * dz;
     float gx = 0, gy = 0, gz = 1, nx = 0, ny = 0, nz = 1;
-    bool inside = false;
     if constexpr (kObjects) {
-      // Inside its solid: the ray runs along the normal that faces out.
-      inside = static_cast<float>(objSolid[i]) * (nw[0][i] * dx + nw[1][i] * dy + nw[2][i] * dz) > 0;
       // glm's normalize, operation for operation.
       const float gl = 1.0f / std::sqrt(gw[0][i] * gw[0][i] + gw[1][i] * gw[1][i] + gw[2][i] * gw[2][i]);
       gx = gw[0][i] * gl, gy = gw[1][i] * gl, gz = gw[2][i] * gl;
@@ -228,9 +321,15 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
     sp.t[i] = t;
     sp.time[i] = rays.time[i];
     sp.id[i] = ground ? 0.0f : objId[i];
-    sp.inside[i] = hit & !ground & inside;
-    sp.thin[i] = ground | (objSolid[i] == 0);  // (a sheet; the material may make a solid's surface one too)
     mat[i] = hit ? material : 0;
+  }
+  // Inside its solid: the ray runs along the normal that faces out; a sheet (the ground,
+  // an open surface: objSolid 0) has no inside. (A loop of its own: in the one above,
+  // these stores kept it scalar.)
+  for (int i = 0; i < N; ++i) {
+    const float along = kObjects ? static_cast<float>(objSolid[i]) * (nw[0][i] * rays.dx[i] + nw[1][i] * rays.dy[i] + nw[2][i] * rays.dz[i]) : 0.0f;
+    sp.inside[i] = static_cast<std::int32_t>(along > 0) & sp.hit[i];
+    sp.thin[i] = static_cast<std::int32_t>(objSolid[i] == 0);  // (the material may make a solid's surface one too)
   }
 }
 

@@ -30,6 +30,7 @@ struct alignas(64) SurfacePacket {
   float alpha[N], eta[N], alphaC[N], etaC[N];
   float pd[N], ps[N], pm[N];
   std::int32_t thin[N];
+  float rough[3][N];   // the albedo of the non-delta lobes at μo (setupClosure)
   float absorb[3][N];  // what the medium let through on the way here (Beer-Lambert inside a solid; else 1)
   float t[N], id[N];
   float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too

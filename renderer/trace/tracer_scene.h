@@ -19,6 +19,7 @@ namespace spindle {
 struct TracerScene {
   const EmbreeAccel* accel = nullptr;
   std::vector<Material> materials;  // the scene's, then the default
+  MaterialTable materialTable;      // the same, as the decoder gathers them
   std::vector<Light> lights;
   Background background;
   glm::vec3 ambient{0};
