@@ -368,3 +368,62 @@ TEST(SceneLoader, MessagesPointAtTheKeysLine) {
   const std::string tab = errorOf(camera + "shapes:\n  s:\n\tprofile: [[1, 0], [1, 1]]\n");
   EXPECT_NE(tab.find("s.yaml:4:1: YAML syntax error: a tab in the indentation (YAML indents with spaces only)"), std::string::npos) << tab;
 }
+
+// Materials: OpenPBR Surface's keys, checked; the first materials' keys read onto them by
+// the documented rule; the two sets never mixed in one material.
+TEST(SceneLoaderMaterials, OpenPbrKeysAreReadAndChecked) {
+  const std::string head = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nmaterials:\n  m: ";
+  const SceneDesc s = loadSceneFromString(head +
+      "{base_weight: 0.5, base_color: [1, 0.5, 0.25], base_metalness: 0.3, base_diffuse_roughness: 0.2, specular_weight: 0.7,"
+      " specular_color: [1, 0.9, 0.8], specular_roughness: 0.1, specular_ior: 2.4, transmission_weight: 0.6,"
+      " transmission_color: [0.2, 0.4, 0.6], transmission_depth: 3, coat_weight: 0.9, coat_color: [0.9, 0.9, 0.7],"
+      " coat_roughness: 0.05, coat_ior: 1.4, emission_luminance: 5, emission_color: [1, 0.5, 0], geometry_thin_walled: true}\n", "m.yaml");
+  const MaterialDesc& m = s.materials[0];
+  EXPECT_EQ(m.baseWeight, 0.5);
+  EXPECT_EQ(m.baseColor, glm::dvec3(1, 0.5, 0.25));
+  EXPECT_EQ(m.baseMetalness, 0.3);
+  EXPECT_EQ(m.specularIor, 2.4);
+  EXPECT_EQ(m.transmissionDepth, 3);
+  EXPECT_EQ(m.coatIor, 1.4);
+  EXPECT_EQ(m.emission(), glm::dvec3(5, 2.5, 0));
+  EXPECT_TRUE(m.thinWalled);
+  // Defaults: OpenPBR's.
+  const MaterialDesc d = loadSceneFromString(head + "{}\n", "m.yaml").materials[0];
+  EXPECT_EQ(d.baseColor, glm::dvec3(0.8));
+  EXPECT_EQ(d.specularWeight, 1);
+  EXPECT_EQ(d.specularRoughness, 0.3);
+  EXPECT_EQ(d.specularIor, 1.5);
+  EXPECT_EQ(d.coatIor, 1.6);
+  // Bad values: file:line:col.
+  EXPECT_NE(errorOf(head + "{specular_ior: 0.9}\n").find("s.yaml:3:21: material 'm' specular_ior: 0.9 is out of range [1, 3]"),
+            std::string::npos) << errorOf(head + "{specular_ior: 0.9}\n");
+  EXPECT_NE(errorOf(head + "{coat_weight: 1.5}\n").find("coat_weight: 1.5 is out of range [0, 1]"), std::string::npos);
+  EXPECT_NE(errorOf(head + "{base_color: [1.2, 0, 0]}\n").find("base_color: components must be <= 1"), std::string::npos);
+  EXPECT_NE(errorOf(head + "{transmission_depth: -1}\n").find("transmission_depth: -1 is out of range"), std::string::npos);
+  const std::string typo = errorOf(head + "{specular_roughnes: 0.2}\n");
+  EXPECT_NE(typo.find("s.yaml:3:7: unknown key 'specular_roughnes' in material 'm' (did you mean 'specular_roughness'?)"),
+            std::string::npos) << typo;
+}
+
+TEST(SceneLoaderMaterials, FirstMaterialsKeysMapOntoOpenPbr) {
+  const std::string head = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\nmaterials:\n  m: ";
+  const MaterialDesc plain = loadSceneFromString(head + "{color: [0.5, 0.6, 0.7]}\n", "m.yaml").materials[0];
+  EXPECT_EQ(plain.baseColor, glm::dvec3(0.5, 0.6, 0.7));
+  EXPECT_EQ(plain.specularWeight, 0) << "no highlight unless `specular` asks for one";
+  const MaterialDesc gloss = loadSceneFromString(head + "{specular: 0.4, roughness: 0.2}\n", "m.yaml").materials[0];
+  EXPECT_EQ(gloss.specularWeight, 0.4);
+  EXPECT_EQ(gloss.specularRoughness, 0.2);
+  EXPECT_EQ(gloss.baseMetalness, 0);
+  const MaterialDesc mirror = loadSceneFromString(head + "{color: [0.9, 0.9, 0.9], specular: 0.2, roughness: 0.4, reflectivity: 0.7}\n",
+                                                  "m.yaml").materials[0];
+  EXPECT_EQ(mirror.baseMetalness, 0.7);
+  EXPECT_EQ(mirror.specularRoughness, 0) << "the mirror stays sharp";
+  EXPECT_EQ(mirror.specularWeight, 1);
+  const MaterialDesc lamp = loadSceneFromString(head + "{emission: [8, 4, 2]}\n", "m.yaml").materials[0];
+  EXPECT_EQ(lamp.emissionLuminance, 8);
+  EXPECT_EQ(lamp.emissionColor, glm::dvec3(1, 0.5, 0.25));
+  EXPECT_EQ(lamp.emission(), glm::dvec3(8, 4, 2));
+  const std::string mixed = errorOf(head + "{base_color: [1, 1, 1],\n      roughness: 0.3}\n");
+  EXPECT_NE(mixed.find("s.yaml:4:7: material 'm': 'roughness' is a key of the first materials and 'base_color' (line 3) an OpenPBR one"),
+            std::string::npos) << mixed;
+}

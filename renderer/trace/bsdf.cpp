@@ -1,6 +1,7 @@
 #include "trace/bsdf.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace spindle {
 
@@ -47,6 +48,12 @@ Material makeMaterial(const MaterialDesc& d) {
   m.transmission = baseShows && m.transmissionWeight > 0;
   m.diffuse = baseShows && m.transmissionWeight < 1 && (m.baseAlbedo.x > 0 || m.baseAlbedo.y > 0 || m.baseAlbedo.z > 0);
   m.coat = m.coatWeight > 0;
+  const float f0 = kernel_baseline::fresnelDielectric(1, m.ior).F, f0Coat = kernel_baseline::fresnelDielectric(1, m.coatIor).F;
+  const float through = (1 - m.metalness) * m.transmissionWeight * (1 - m.coatWeight * f0Coat);
+  for (int k = 0; k < 3; ++k) {
+    m.shadowSolid[k] = through * (1 - m.specularWeight * f0) * std::sqrt(m.transmissionColor[k]);
+    m.shadowSheet[k] = through * (1 - m.specularWeight * kernel_baseline::thinSheetReflectance(f0)) * m.transmissionColor[k];
+  }
   return m;
 }
 

@@ -74,6 +74,10 @@ struct Material {
   /// Which lobes it has at all, and which of them are rough (non-delta).
   bool diffuse = true, specular = true, transmission = false, metal = false, coat = false;
   bool roughSpecular = true, roughCoat = false;
+  /// What a shadow ray of the direct integrator keeps crossing this surface: its
+  /// transmission at normal incidence (1 - F0 of each interface), on a solid's surface
+  /// (transmission_color's square root: a solid is crossed twice) and on a sheet.
+  glm::vec3 shadowSolid{0}, shadowSheet{0};
 };
 
 Material makeMaterial(const MaterialDesc& desc);

@@ -20,7 +20,7 @@ namespace {
 
 class DirectIntegrator final : public Integrator {
  public:
-  DirectIntegrator(const TracerScene& s, const FrameData& f, FrameStats& st) : s_(s), stats_(st), decoder_(s, f) {}
+  DirectIntegrator(const TracerScene& s, const FrameData& f, FrameStats& st) : s_(s), f_(f), stats_(st), decoder_(s, f) {}
 
   void traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels, float radiance[3][N],
                    FilmBlock& film) override;
@@ -42,7 +42,12 @@ class DirectIntegrator final : public Integrator {
   void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
                     float radiance[3][N]);
 
+  /// addUnblocked for shadow rays that pass through transmissive surfaces, dimmed by
+  /// each one's transmission at normal incidence (Material::shadowSolid, shadowSheet).
+  void addThroughGlass(RayPacket& shadow, int cast, float contrib[3][N], float sum[3][N]);
+
   const TracerScene& s_;
+  const FrameData& f_;
   FrameStats& stats_;
   SurfaceDecoder decoder_;
 };
@@ -54,6 +59,9 @@ alignas(64) constexpr float kUnitWeight[3][N] = {{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 
                                                  {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
                                                  {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}};
 alignas(64) constexpr std::uint64_t kNoKeys[N] = {};
+
+/// The weight below which a chain of delta lobes is not followed (smoothChains).
+constexpr float kChainCutoff = 1e-4f;
 
 void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
                                    float radiance[3][N], FilmBlock& film) {
@@ -175,7 +183,47 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
     cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
-  addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
+  if (s_.shadowsThrough) addThroughGlass(shadow, cast, contrib, sum);
+  else addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
+}
+
+void DirectIntegrator::addThroughGlass(RayPacket& shadow, int cast, float contrib[3][N], float sum[3][N]) {
+  if (cast == 0) return;
+  stats_.shadowRays += static_cast<std::uint64_t>(cast);
+  // Closest hits, one surface after another: an opaque one (or the ground) blocks the
+  // lane; a transmissive one dims it, and the ray goes on from just past it.
+  RayHitPacket p;
+  p.ray = shadow;
+  std::int32_t open[N];
+  for (int i = 0; i < N; ++i) open[i] = shadow.valid[i] != 0;
+  constexpr int kMaxSurfaces = 16;  // (then the lane counts as blocked)
+  for (int k = 0; k < kMaxSurfaces; ++k) {
+    s_.accel->intersect(p, false);
+    bool more = false;
+    for (int i = 0; i < N; ++i) {
+      if (!open[i]) continue;
+      const unsigned inst = p.hit.instance[i];
+      if (inst == kNoHit) {  // reached the light
+        for (int ch = 0; ch < 3; ++ch) sum[ch][i] += contrib[ch][i];
+        open[i] = 0, p.ray.valid[i] = 0;
+        continue;
+      }
+      const FrameInstance* fi = inst == kGroundHit ? nullptr : &f_.instances[inst];
+      const Material* m = fi ? &s_.materials[static_cast<size_t>(fi->material)] : nullptr;
+      if (!m || !m->transmission || k + 1 == kMaxSurfaces) {
+        open[i] = 0, p.ray.valid[i] = 0;
+        continue;
+      }
+      const glm::vec3& through = fi->solid != 0 ? m->shadowSolid : m->shadowSheet;
+      for (int ch = 0; ch < 3; ++ch) contrib[ch][i] *= through[ch];
+      // On from just past the hit, to the light as before.
+      const float t = p.ray.tfar[i];
+      p.ray.tnear[i] = t + 1e-4f * std::max(1.0f, t);
+      p.ray.tfar[i] = shadow.tfar[i];
+      more = true;
+    }
+    if (!more) break;  // (a lane is one shadow ray, however many surfaces it passes)
+  }
 }
 
 void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
@@ -195,14 +243,19 @@ void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[
     const V3 r = mirrorDirection(s), t = sw.refracted;
     const bool mirrorOk = sw.anyMirror && r.x * sp.gx[i] + r.y * sp.gy[i] + r.z * sp.gz[i] > 0 && finite3(r.x, r.y, r.z);
     const bool refractOk = sw.anyRefract && t.x * sp.gx[i] + t.y * sp.gy[i] + t.z * sp.gz[i] < 0 && finite3(t.x, t.y, t.z);
-    if (mirrorOk) {
+    // A chain worth less than kChainCutoff of the camera ray's light is not followed: a
+    // glass object's reflections and refractions branch at every surface, and the tree
+    // would otherwise grow as 2^max_depth.
+    float mw[3], rw[3];
+    for (int c = 0; c < 3; ++c) mw[c] = weight[c][i] * sw.mirror[c], rw[c] = weight[c][i] * sw.refract[c];
+    if (mirrorOk && maxOf(mw) > kChainCutoff) {
       bounceLane(sp, i, r.x, r.y, r.z, mirrorPacket.ray);
-      for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = weight[c][i] * sw.mirror[c];
+      for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = mw[c];
       anyMirror = true;
     }
-    if (refractOk) {
+    if (refractOk && maxOf(rw) > kChainCutoff) {
       bounceLane(sp, i, t.x, t.y, t.z, refractPacket.ray);
-      for (int c = 0; c < 3; ++c) refractWeight[c][i] = weight[c][i] * sw.refract[c];
+      for (int c = 0; c < 3; ++c) refractWeight[c][i] = rw[c];
       anyRefract = true;
     }
   }

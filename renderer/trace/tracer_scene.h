@@ -37,6 +37,7 @@ struct TracerScene {
   int minSamples = 0;                   // ... the samples a pixel takes before it may stop
   bool emissive = false;                // a material emits: hits add its emission
   bool randomLights = false;            // an area light: shading draws random numbers
+  bool shadowsThrough = false;          // direct, with a transmissive material: shadow rays pass through it, dimmed
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
   std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel
 };
