@@ -43,7 +43,7 @@ shapes:
     smooth: true
     segments: 128
 objects:
-  - {name: wine_glass, shape: wine_glass, material: glass, translation: [-2.5, -0.4, 0]}
+  - {name: wine_glass, shape: wine_glass, material: glass, translation: [-2.5, -0.4, 0.002]}  # (a hair above the ground: scenes/README.md)
   - name: vase
     shape: vase
     material: gold

@@ -304,7 +304,7 @@ TEST(RenderPath, SceneKeys) {
   EXPECT_NE(error("{light_sampling: mis}").find("only with integrator: path"), std::string::npos);
   EXPECT_NE(error("{integrator: bidirectional}").find("direct"), std::string::npos);
   EXPECT_EQ(loadSceneFromString("render: {integrator: path}\n" + base, "k.yaml").render.maxDepth, 8);
-  EXPECT_EQ(loadSceneFromString(base, "k.yaml").render.maxDepth, 2);
+  EXPECT_EQ(loadSceneFromString(base, "k.yaml").render.maxDepth, 4) << "direct: a glass with walls is four surfaces deep";
   const SceneDesc warned = loadSceneFromString("render: {integrator: path}\nambient: [0.1, 0.1, 0.1]\n" + base, "k.yaml");
   ASSERT_EQ(warned.warnings.size(), 1u);
   EXPECT_NE(warned.warnings[0].find("k.yaml:2:10: ambient is ignored"), std::string::npos) << warned.warnings[0];

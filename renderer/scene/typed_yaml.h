@@ -39,7 +39,7 @@ class YamlReader {
         return n.comment.empty() ? "nothing"
                                  : "nothing: YAML read '" + n.comment + "' as a comment ('#' starts one); quote a value with a '#' in it, \"" +
                                        n.comment + "\"";
-      case YamlNode::Kind::Scalar: return "'" + n.text + "'";
+      case YamlNode::Kind::Scalar: return n.quoted ? "the quoted string \"" + n.text + "\" (a number or true/false is written without quotes)" : "'" + n.text + "'";
       case YamlNode::Kind::Sequence: return "a list";
       case YamlNode::Kind::Map: return "a map";
     }

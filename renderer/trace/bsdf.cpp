@@ -87,7 +87,7 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     if (m.coat && m.roughCoat) bits |= kLobeCoat;
     if (m.transmission && m.roughSpecular) bits |= kLobeTransmission;
     if (m.diffuseRoughness > 0) bits |= kLobeRoughDiffuse;
-    if (((reflects || m.transmission) && !m.roughSpecular) || (m.coat && !m.roughCoat)) bits |= MaterialTable::kMaterialDelta;
+    if ((reflects && !m.roughSpecular) || m.transmission || (m.coat && !m.roughCoat)) bits |= MaterialTable::kMaterialDelta;
     if (m.transmission && m.transmissionDepth > 0) bits |= MaterialTable::kMaterialAbsorbs;
     if (m.thinWalled) bits |= MaterialTable::kMaterialThin;
     if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0) bits |= MaterialTable::kMaterialLambert;

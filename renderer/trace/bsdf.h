@@ -90,6 +90,7 @@ struct MaterialTable {
                kDiffuseE, kCurves };
   static constexpr int kStride = kCurves * kTableMu;  // one material's curves
   static constexpr int kConstants = 29;               // MaterialLane's constants
+  // kMaterialDelta: a delta lobe, or a transmission (the direct integrator's chains follow both).
   static constexpr std::int32_t kMaterialDelta = 1 << 8, kMaterialAbsorbs = 1 << 9, kMaterialThin = 1 << 10;
   /// Lambert's lobe alone: its closure is its base albedo, at every angle (lambertClosure).
   static constexpr std::int32_t kMaterialLambert = 1 << 11;
@@ -352,7 +353,8 @@ SPINDLE_LANE BsdfValue evalLobes(unsigned lobes, const SurfaceLane& s, V3 wi) {
 
 /// The delta lobes' weights towards the mirror direction (the dielectric's, the
 /// conductor's and the coat's reflections) and straight through or refracted (the
-/// transmission's), at the viewer's μo: what the direct integrator's chains carry.
+/// transmission's, smooth or rough), at the viewer's μo: what the direct integrator's
+/// chains carry.
 struct SmoothWeights {
   float mirror[3], refract[3];
   V3 refracted;
@@ -371,7 +373,9 @@ SPINDLE_LANE SmoothWeights smoothWeights(const SurfaceLane& s) {
   for (int k = 0; k < 3; ++k) {
     const float fm = conductorFresnel(co, s.f0[k], s.fb[k]);
     w.mirror[k] = selectF(smooth, s.ks[k] * F + s.km[k] * fm, 0.0f) + selectF(smoothC, s.kc * Fc, 0.0f);
-    w.refract[k] = selectF(smooth & (F < 1), s.kt[k] * (1 - F) * tScale, 0.0f);
+    // (A rough transmission too, as if smooth: the direct integrator has no other way to
+    // see through it, and frosted glass would be black.)
+    w.refract[k] = selectF(F < 1, s.kt[k] * (1 - F) * tScale, 0.0f);
     m += w.mirror[k], r += w.refract[k];
   }
   const V3 thru = -1.0f * s.wo, bent = refractAbout(s.wo, s.n, s.eta, fr.cosT);

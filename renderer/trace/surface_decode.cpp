@@ -185,7 +185,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   for (int i = 0; i < N; ++i) {
     hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
     flags |= table.bits[static_cast<size_t>(mat[i])] & -sp.hit[i];
-    firstHit = (firstHit < 0) & (sp.hit[i] != 0) ? mat[i] : firstHit;
+    firstHit = ((firstHit < 0) & (sp.hit[i] != 0)) ? mat[i] : firstHit;
   }
   std::int32_t thinBits = 0;
   for (int i = 0; i < N; ++i) thinBits |= sp.thin[i] & sp.hit[i];

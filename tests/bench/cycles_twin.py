@@ -5,6 +5,10 @@
 #   blender --background --factory-startup --python cycles_twin.py -- \
 #     --obj-pattern DIR/frame_%d.obj --frames 1,2,3 --samples 16 --bounces 2 \
 #     --size 640 360 --threads 2 --out DIR/cycles_%04d.exr --json times.json [--seed N]
+#     [--materials twin|glass-gold|coated]
+# --materials: `twin` (the default) is the first materials' model as tests/bench/bench_path.sh
+# compares it; `glass-gold` and `coated` are tests/bench/bench_materials.sh's OpenPBR
+# scenes in Principled BSDF terms (OPENPBR below).
 import json
 import math
 import sys
@@ -33,6 +37,7 @@ threads = int(arg("--threads", default="2"))
 out_pattern = arg("--out")
 json_path = arg("--json")
 seed = int(arg("--seed", default="0"))
+materials_mode = arg("--materials", default="twin")
 
 # bench_scene.yaml, as Cycles sees it.
 CAMERA = {"position": (11, -15, 9), "look_at": (-1.2, 0, 2.6), "fov": 35}
@@ -134,6 +139,40 @@ def twin_material(material):
     tree.links.new(mix.outputs["Shader"], out.inputs["Surface"])
 
 
+# tests/bench/bench_materials.sh's OpenPBR materials as Blender 3.4's Principled BSDF has
+# them: base colour, metallic, roughness (both take α = roughness²), IOR, transmission,
+# clearcoat. Where the models differ: Principled's metal Fresnel is Schlick's from the
+# base colour with no F82 tint (the gold's specular_color is left out), its clearcoat is
+# a fixed IOR 1.5 white layer (OpenPBR's coat_ior 1.5 here), its dielectric specular 0.5
+# is F0 = 4% (IOR 1.5); Cycles' multiscatter GGX is a random walk, Spindle's compensation
+# Turquin's scaling.
+OPENPBR = {
+    "glass-gold": {
+        "clay": {"Base Color": (1, 1, 1, 1), "Transmission": 1.0, "Roughness": 0.0, "IOR": 1.5},
+        "glaze": {"Base Color": (1.0, 0.77, 0.34, 1), "Metallic": 1.0, "Roughness": 0.25},
+    },
+    "coated": {
+        "clay": {"Base Color": (0.8, 0.75, 0.7, 1), "Roughness": 0.5, "Clearcoat": 1.0, "Clearcoat Roughness": 0.05},
+        "glaze": {"Base Color": (0.2, 0.35, 0.7, 1), "Roughness": 0.4, "Clearcoat": 1.0, "Clearcoat Roughness": 0.05},
+    },
+}
+
+
+def openpbr_material(material, mode):
+    """The OpenPBR scene's material in Principled BSDF terms; the floor stays Lambert."""
+    tree = material.node_tree
+    name = material.name.split(".")[0]
+    if name not in OPENPBR[mode]:
+        return twin_material(material)
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    bsdf = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    bsdf.distribution = "MULTI_GGX"
+    for key, value in OPENPBR[mode][name].items():
+        bsdf.inputs[key].default_value = value
+    tree.links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
+
+
 times = []
 for frame in frames:
     before = set(bpy.data.objects)
@@ -142,7 +181,10 @@ for frame in frames:
     imported = [o for o in bpy.data.objects if o not in before]
     for o in imported:
         for slot in o.material_slots:
-            twin_material(slot.material)
+            if materials_mode == "twin":
+                twin_material(slot.material)
+            else:
+                openpbr_material(slot.material, materials_mode)
     scene.frame_set(frame)
     scene.render.filepath = out_pattern % frame
     start = time.perf_counter()

@@ -215,7 +215,7 @@ struct RenderSettings {
   std::uint64_t seed = 0;
   /// direct: mirror bounces (0-16, default 2); path: scattering events after the camera
   /// hit, as Cycles' max bounces (0-64, default 8; 0 is direct light only).
-  int maxDepth = 2;
+  int maxDepth = 4;
   Integrator integrator = Integrator::Direct;
   LightSampling lightSampling = LightSampling::Mis;
   /// render.clamp, under `path`: a sample's light from the second bounce on is scaled

@@ -40,7 +40,7 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
     if (const YamlNode* v = find(n, key)) {
       out = color(*v, what + " " + key);
       for (int i = 0; i < 3; ++i)
-        if (out[i] > 1) fail(*v, what + " " + key + ": components must be <= 1 (a reflectance; energy conservation)");
+        if (out[i] > 1) fail(*v, what + " " + key + ": components must be <= 1 (a share of the light: energy conservation)");
     }
   };
   if (oldKey) {

@@ -25,7 +25,7 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     pathOnly(*c, "clamp", "the direct integrator has no bounced light to clamp");
     r.clamp = number(*c, "render clamp (0: off)", 0, 1e9);
   }
-  r.maxDepth = path ? 8 : 2;
+  r.maxDepth = path ? 8 : 4;  // (direct: a glass with walls is four surfaces deep)
   if (const YamlNode* res = find(n, "resolution")) {
     if (!res->isSequence() || res->items.size() != 2) fail(*res, "render resolution: expected [width, height]");
     r.width = static_cast<int>(integer(*res->items[0], "render resolution width", 1, 16384));
