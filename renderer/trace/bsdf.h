@@ -21,6 +21,7 @@
 // A lane's closure (SurfaceLane) is fixed where the ray hits (surface_decode.cpp,
 // setupClosure): the layers' weights at μo, folded into each lobe's weight.
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -343,8 +344,18 @@ SPINDLE_LANE BsdfValue evalBsdf(const SurfaceLane& s, V3 wi) {
   return v;
 }
 
-/// evalBsdf and sampleBsdf with the lobes a packet has (`lobes`: LobeBits), for lane
-/// loops: the choice is the same for every lane.
+/// f(std::integral_constant<unsigned, L>{}) for L the set of lobes evalBsdf and sampleBsdf
+/// are compiled for that covers `lobes` (a packet's LobeBits): the dispatch outside a
+/// lane loop, whose body then has no branch on it (a branch inside kept loops scalar).
+template <class F>
+SPINDLE_LANE decltype(auto) withLobes(unsigned lobes, F&& f) {
+  if (lobes == kLobeDiffuse) return f(std::integral_constant<unsigned, kLobeDiffuse>{});
+  if ((lobes & ~unsigned{kClassicLobes}) == 0) return f(std::integral_constant<unsigned, kClassicLobes>{});
+  return f(std::integral_constant<unsigned, kAllLobes>{});
+}
+
+/// evalBsdf and sampleBsdf with the lobes a packet has (`lobes`: LobeBits), for a lane at a
+/// time (a lane loop calls withLobes outside the loop instead).
 SPINDLE_LANE BsdfValue evalLobes(unsigned lobes, const SurfaceLane& s, V3 wi) {
   if (lobes == kLobeDiffuse) return evalBsdf<kLobeDiffuse>(s, wi);
   if ((lobes & ~unsigned{kClassicLobes}) == 0) return evalBsdf<kClassicLobes>(s, wi);
@@ -445,7 +456,7 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
     out.weight[k] = selectF(smooth, lobe / pick, f.fcos[k] / f.pdf);
   }
   const float side = dot(out.wi, s.ng), shade = dot(out.wi, s.n);
-  const bool rightSide = selectF(isT, -1.0f, 1.0f) * side > 0 && selectF(isT, -1.0f, 1.0f) * shade > 0;
+  const bool rightSide = (selectF(isT, -1.0f, 1.0f) * side > 0) & (selectF(isT, -1.0f, 1.0f) * shade > 0);
   const bool finiteDir = finiteF(out.wi.x + out.wi.y + out.wi.z), finiteWeight = finiteF(out.weight[0] + out.weight[1] + out.weight[2]);
   const bool tirFail = isT & !thin & !(fr.F < 1);
   out.ok = rightSide & finiteDir & finiteWeight & !tirFail & (pick > 0) & (smooth | (f.pdf > 0));

@@ -68,12 +68,18 @@ class PathIntegrator final : public Integrator {
   // their lane loops vectorise: a write that could alias a read keeps a loop scalar.)
   void skyEstimate(const SurfacePacket& sp, Pick& __restrict k) const;
   void lightEstimate(const SurfacePacket& sp, const Light& l, float* __restrict out) const;
+  template <unsigned kLobes>
+  void lightEstimateWith(const SurfacePacket& sp, const Light& l, float* __restrict out) const;
   void pick(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, Pick& __restrict k) const;
   void skySample(const Pick& k, LightLanes& __restrict out) const;
   void pickedLightSamples(const SurfacePacket& sp, const Pick& k, LightLanes& __restrict out) const;
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
+  template <unsigned kLobes>
+  bool scatterWith(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
   template <class SampleLane>
   void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
+  template <unsigned kLobes, class SampleLane>
+  void nextEventWith(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane& sampleLane, float radiance[3][N]);
 
   const TracerScene& s_;
   const FrameData& f_;
@@ -209,6 +215,12 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
 template <class SampleLane>
 SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane,
                            float radiance[3][N]) {
+  withLobes(sp.lobes, [&](auto lobes) { nextEventWith<decltype(lobes)::value>(sp, p, indirect, n, sampleLane, radiance); });
+}
+
+template <unsigned kLobes, class SampleLane>
+SPINDLE_LANE void PathIntegrator::nextEventWith(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane& sampleLane,
+                                                float radiance[3][N]) {
   const bool lightOnly = s_.lightSampling == LightSampling::Light;
   const float clamp = s_.clamp;
   alignas(64) float contrib[3][N];
@@ -216,7 +228,7 @@ SPINDLE_LANE void PathIntegrator::nextEvent(const SurfacePacket& sp, const Paths
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
-    const BsdfValue f = evalLobes(sp.lobes, laneOf(sp, i), l.wi);
+    const BsdfValue f = evalBsdf<kLobes>(laneOf(sp, i), l.wi);
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     // Delta lights (pdf 0) and pure mirrors have no rival strategy.
     const float w = selectF(!(l.pdf > 0) | !(f.pdf > 0) | lightOnly, 1.0f, powerHeuristic(n * l.pdf, f.pdf));
@@ -321,8 +333,13 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
 /// A point or directional light's estimate at each lane: the light it reflects,
 /// unshadowed (its contribution, but for the path's throughput).
 void PathIntegrator::lightEstimate(const SurfacePacket& sp, const Light& l, float* __restrict out) const {
+  withLobes(sp.lobes, [&](auto lobes) { lightEstimateWith<decltype(lobes)::value>(sp, l, out); });
+}
+
+template <unsigned kLobes>
+void PathIntegrator::lightEstimateWith(const SurfacePacket& sp, const Light& l, float* __restrict out) const {
   auto reflected = [&](int i, V3 wi) SPINDLE_LANE_LAMBDA {
-    const BsdfValue f = evalLobes(sp.lobes, laneOf(sp, i), wi);
+    const BsdfValue f = evalBsdf<kLobes>(laneOf(sp, i), wi);
     return (f.fcos[0] * l.power.x + f.fcos[1] * l.power.y + f.fcos[2] * l.power.z) * (1.0f / 3);
   };
   switch (l.type) {  // (no default: a new type is a compile error here)
@@ -447,6 +464,12 @@ void PathIntegrator::pickedLightSamples(const SurfacePacket& sp, const Pick& k, 
 }
 
 bool PathIntegrator::scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const {
+  return withLobes(sp.lobes, [&](auto lobes) { return scatterWith<decltype(lobes)::value>(sp, depth, sample, p, next); });
+}
+
+template <unsigned kLobes>
+bool PathIntegrator::scatterWith(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p,
+                                 RayPacket& __restrict next) const {
   std::uint32_t seed[N];
   for (int i = 0; i < N; ++i) seed[i] = sobol::foldSeed(padSeed(p.key[i], kPadBsdf, depth));
   // Russian roulette before a path's third vertex and on: it goes on with the chance of
@@ -458,7 +481,7 @@ bool PathIntegrator::scatter(const SurfacePacket& sp, int depth, std::uint32_t s
   for (int i = 0; i < N; ++i) {
     const sobol::Pad u = sobol::padFolded(sample, seed[i]);
     const Basis frame{{p.tx[i], p.ty[i], p.tz[i]}, {p.bx[i], p.by[i], p.bz[i]}};
-    const BsdfSample b = sampleLobes(sp.lobes, laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
+    const BsdfSample b = sampleBsdf<kLobes>(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
     const V3 wi = b.wi;
     const float(&w)[3] = b.weight;
     float T[3];
