@@ -456,7 +456,8 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
     out.weight[k] = selectF(smooth, lobe / pick, f.fcos[k] / f.pdf);
   }
   const float side = dot(out.wi, s.ng), shade = dot(out.wi, s.n);
-  const bool rightSide = (selectF(isT, -1.0f, 1.0f) * side > 0) & (selectF(isT, -1.0f, 1.0f) * shade > 0);
+  const float away = selectF(isT, -1.0f, 1.0f);  // the side its lobe scatters to
+  const bool rightSide = (away * side > 0) & (away * shade > 0);
   const bool finiteDir = finiteF(out.wi.x + out.wi.y + out.wi.z), finiteWeight = finiteF(out.weight[0] + out.weight[1] + out.weight[2]);
   const bool tirFail = isT & !thin & !(fr.F < 1);
   out.ok = rightSide & finiteDir & finiteWeight & !tirFail & (pick > 0) & (smooth | (f.pdf > 0));
