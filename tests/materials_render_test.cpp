@@ -162,7 +162,7 @@ TEST(MaterialRender, SameBitsForThreadsTilesAndIsas) {
                              "lights: [{type: point, position: [3, -3, 6], intensity: 80}]\n"
                              "materials: {glass: {transmission_weight: 1, specular_roughness: 0.2, transmission_color: [0.8, 0.9, 1],"
                              " transmission_depth: 1}, gold: {base_metalness: 1, base_color: [1, 0.8, 0.4], specular_roughness: 0.3},"
-                             " lacquer: {base_color: [0.6, 0.1, 0.1], coat_weight: 1, coat_roughness: 0.1, base_diffuse_roughness: 0.5},"
+                             " lacquer: {base_color: [0.6, 0.1, 0.1], coat_weight: 1, coat_roughness: 0.1, base_diffuse_roughness: 0.5, geometry_opacity: 0.7},"
                              " floor: {base_color: [0.7, 0.7, 0.7], specular_roughness: 0.6}}\n"
                              "ground: {height: 0, material: floor}\n"
                              "shapes: {ball: {profile: " + sphereShape(24) + ", smooth: true, segments: 48}}\n"
@@ -174,5 +174,62 @@ TEST(MaterialRender, SameBitsForThreadsTilesAndIsas) {
     EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 1, 2, 8).rgba)) << integrator << ": tiles of 16 and 8";
     for (const std::string& isa : supportedShadingIsas())
       EXPECT_TRUE(sameBits(one.rgba, renderOne(yaml, 1, 2, 16, isa).rgba)) << integrator << ", " << isa;
+  }
+}
+
+// geometry_opacity: a cut-out is there with chance o, else light goes straight through;
+// shadows and coverage follow it.
+TEST(MaterialRender, CutOutOfOpacityZeroIsNotThere) {
+  for (const char* integrator : {"direct", "path"}) {
+    const std::string head = std::string("render: {resolution: [48, 32], samples: 16, integrator: ") + integrator +
+                             "}\nbackground: {top: [0.3, 0.4, 0.8], bottom: [0.7, 0.7, 0.7]}\n"
+                             "camera: {position: [0, -6, 2], look_at: [0, 0, 0.8], fov: 40}\n"
+                             "lights: [{type: directional, direction: [0.3, 0.5, -1], intensity: 2}]\n"
+                             "materials: {floor: {color: [0.6, 0.6, 0.6]}, ghost: {base_color: [0.9, 0.2, 0.1], geometry_opacity: 0}}\n"
+                             "ground: {height: 0, material: floor}\n"
+                             "shapes: {ball: {profile: " + sphereShape(24) + ", segments: 48}}\n";
+    const Framebuffer without = renderOne(head + "objects: [{name: away, shape: ball, material: ghost, translation: [0, 60, 1]}]\n");
+    const Framebuffer ghost = renderOne(head + "objects: [{name: ghost, shape: ball, material: ghost, translation: [0, 0, 1]}]\n");
+    double worst = 0, sum = 0, sumG = 0;
+    for (size_t i = 0; i < without.rgba.size(); i += 4)
+      for (int c = 0; c < 3; ++c) {
+        const double a = without.rgba[i + static_cast<size_t>(c)], b = ghost.rgba[i + static_cast<size_t>(c)];
+        worst = std::max(worst, std::abs(a - b)), sum += a, sumG += b;
+      }
+    EXPECT_NEAR(sumG, sum, 0.01 * sum) << integrator << ": the picture without it";
+    if (std::string(integrator) == "direct") {
+      EXPECT_LT(worst, 2e-3) << "direct: pixel by pixel, its shadow included";
+    }
+  }
+}
+
+TEST(MaterialRender, CutOutShadowAndCoverageAreItsOpacity) {
+  for (const char* integrator : {"direct", "path"}) {
+    // A pane of opacity 0.4 between a light straight above and a white floor; the camera
+    // under the pane looks down at the floor: (1 - 0.4) of the light comes through.
+    const std::string yaml = std::string("render: {resolution: [16, 16], samples: 4, integrator: ") + integrator +
+                             ", max_depth: 0}\nbackground: [0, 0, 0]\n"
+                             "camera: {position: [0, -3, 1], look_at: [0, 0, 0], fov: 20}\n"
+                             "lights: [{type: directional, direction: [0, 0, -1], intensity: 1}]\n"
+                             "materials: {floor: {color: [1, 1, 1]}, pane: {base_color: [0.5, 0.5, 0.5], geometry_opacity: 0.4}}\n"
+                             "ground: {height: 0, material: floor}\n"
+                             "shapes: {disc: {profile: [[0, 0], [40, 0]], segments: 64}}\n"
+                             "objects: [{name: pane, shape: disc, material: pane, translation: [0, 0, 2]}]\n";
+    const Framebuffer fb = renderOne(yaml);
+    EXPECT_NEAR(fb.rgba[4 * (8 * 16 + 8)], 0.6 / kPi, 1e-4) << integrator << ": the shadow lets 1 - opacity through";
+  }
+  // On a transparent film, a cut-out with nothing behind it covers its opacity, and the
+  // sky through it is the compositor's (not drawn).
+  for (const char* integrator : {"direct", "path"}) {
+    const std::string yaml = std::string("render: {resolution: [16, 16], samples: 4, integrator: ") + integrator +
+                             ", film: {transparent: true}}\nbackground: [1, 1, 1]\n"
+                             "camera: {position: [0, 0, 5], look_at: [0, 0, 0], up: [0, 1, 0], fov: 10}\n"
+                             "materials: {pane: {base_color: [0, 0, 0], specular_weight: 0, geometry_opacity: 0.3}}\n"
+                             "shapes: {disc: {profile: [[0, 0], [40, 0]], segments: 64}}\n"
+                             "objects: [{name: pane, shape: disc, material: pane}]\n";
+    const Framebuffer fb = renderOne(yaml);
+    const size_t centre = 4 * (8 * 16 + 8);
+    EXPECT_NEAR(fb.rgba[centre + 3], 0.3f, 1e-5) << integrator << ": alpha is the opacity";
+    EXPECT_NEAR(fb.rgba[centre], 0.0f, 1e-5) << integrator << ": a black cut-out, and no sky through it";
   }
 }

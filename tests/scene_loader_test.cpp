@@ -377,7 +377,8 @@ TEST(SceneLoaderMaterials, OpenPbrKeysAreReadAndChecked) {
       "{base_weight: 0.5, base_color: [1, 0.5, 0.25], base_metalness: 0.3, base_diffuse_roughness: 0.2, specular_weight: 0.7,"
       " specular_color: [1, 0.9, 0.8], specular_roughness: 0.1, specular_ior: 2.4, transmission_weight: 0.6,"
       " transmission_color: [0.2, 0.4, 0.6], transmission_depth: 3, coat_weight: 0.9, coat_color: [0.9, 0.9, 0.7],"
-      " coat_roughness: 0.05, coat_ior: 1.4, emission_luminance: 5, emission_color: [1, 0.5, 0], geometry_thin_walled: true}\n", "m.yaml");
+      " coat_roughness: 0.05, coat_ior: 1.4, emission_luminance: 5, emission_color: [1, 0.5, 0], geometry_thin_walled: true,"
+      " geometry_opacity: 0.25}\n", "m.yaml");
   const MaterialDesc& m = s.materials[0];
   EXPECT_EQ(m.baseWeight, 0.5);
   EXPECT_EQ(m.baseColor, glm::dvec3(1, 0.5, 0.25));
@@ -387,6 +388,7 @@ TEST(SceneLoaderMaterials, OpenPbrKeysAreReadAndChecked) {
   EXPECT_EQ(m.coatIor, 1.4);
   EXPECT_EQ(m.emission(), glm::dvec3(5, 2.5, 0));
   EXPECT_TRUE(m.thinWalled);
+  EXPECT_EQ(m.geometryOpacity, 0.25);
   // Defaults: OpenPBR's.
   const MaterialDesc d = loadSceneFromString(head + "{}\n", "m.yaml").materials[0];
   EXPECT_EQ(d.baseColor, glm::dvec3(0.8));

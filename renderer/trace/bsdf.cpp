@@ -23,6 +23,8 @@ Material makeMaterial(const MaterialDesc& d) {
   m.coatRoughness = toF(d.coatRoughness), m.coatIor = toF(d.coatIor);
   m.emission = glm::vec3(d.emission());
   m.thinWalled = d.thinWalled;
+  m.opacity = toF(d.geometryOpacity);
+  m.emission *= m.opacity;  // (a cut-out emits where it is)
   // OpenPBR's α = roughness².
   m.specularAlpha = m.specularRoughness * m.specularRoughness, m.coatAlpha = m.coatRoughness * m.coatRoughness;
   m.roughSpecular = m.specularAlpha >= kernel_baseline::kSmoothAlpha, m.roughCoat = m.coatAlpha >= kernel_baseline::kSmoothAlpha;
@@ -50,10 +52,12 @@ Material makeMaterial(const MaterialDesc& d) {
   m.coat = m.coatWeight > 0;
   const float f0 = kernel_baseline::fresnelDielectric(1, m.ior).F, f0Coat = kernel_baseline::fresnelDielectric(1, m.coatIor).F;
   const float through = (1 - m.metalness) * m.transmissionWeight * (1 - m.coatWeight * f0Coat);
+  const float cut = 1 - m.opacity;
   for (int k = 0; k < 3; ++k) {
-    m.shadowSolid[k] = through * (1 - m.specularWeight * f0) * std::sqrt(m.transmissionColor[k]);
-    m.shadowSheet[k] = through * (1 - m.specularWeight * kernel_baseline::thinSheetReflectance(f0)) * m.transmissionColor[k];
+    m.shadowSolid[k] = cut + m.opacity * through * (1 - m.specularWeight * f0) * std::sqrt(m.transmissionColor[k]);
+    m.shadowSheet[k] = cut + m.opacity * through * (1 - m.specularWeight * kernel_baseline::thinSheetReflectance(f0)) * m.transmissionColor[k];
   }
+  m.shadowCutout = cut;
   return m;
 }
 
@@ -73,7 +77,7 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     lane.coatWeight = m.coatWeight, lane.ior = m.ior, lane.coatIor = m.coatIor, lane.specularAlpha = m.specularAlpha;
     lane.coatAlpha = m.coatAlpha, lane.diffuseRoughness = m.diffuseRoughness, lane.diffuseMeanE = m.diffuseMeanE;
     lane.transmissionDepth = m.transmissionDepth, lane.roughSpecular = m.roughSpecular, lane.roughCoat = m.roughCoat;
-    lane.thinWalled = m.thinWalled;
+    lane.thinWalled = m.thinWalled, lane.opacity = m.opacity;
     const float* c = &lane.base[0];
     for (int k = 0; k < MaterialTable::kConstants; ++k) t.constants[static_cast<size_t>(k * n + i)] = c[k];
     // The curves, in MaterialTable::Curve's order.
@@ -87,10 +91,12 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     if (m.coat && m.roughCoat) bits |= kLobeCoat;
     if (m.transmission && m.roughSpecular) bits |= kLobeTransmission;
     if (m.diffuseRoughness > 0) bits |= kLobeRoughDiffuse;
-    if ((reflects && !m.roughSpecular) || m.transmission || (m.coat && !m.roughCoat)) bits |= MaterialTable::kMaterialDelta;
+    if ((reflects && !m.roughSpecular) || m.transmission || (m.coat && !m.roughCoat) || m.opacity < 1) bits |= MaterialTable::kMaterialDelta;
+    if (m.opacity < 1) bits |= MaterialTable::kMaterialCutout;
     if (m.transmission && m.transmissionDepth > 0) bits |= MaterialTable::kMaterialAbsorbs;
     if (m.thinWalled) bits |= MaterialTable::kMaterialThin;
-    if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0) bits |= MaterialTable::kMaterialLambert;
+    if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0 && m.opacity == 1)
+      bits |= MaterialTable::kMaterialLambert;
     t.bits.push_back(bits);
   }
   return t;

@@ -60,8 +60,9 @@ struct Material {
   float coatWeight = 0;
   glm::vec3 coatColor{1};
   float coatRoughness = 0, coatIor = 1.6f;
-  glm::vec3 emission{0};  // emission_luminance · emission_color
+  glm::vec3 emission{0};  // emission_luminance · emission_color · geometry_opacity
   bool thinWalled = false;
+  float opacity = 1;      // geometry_opacity: the surface is there with this chance
   /// Derived: α (roughness²) of the specular and coat lobes; the conductor's F82 term
   /// (conductorB); per cos θo node (kTableMu), each side (0 outside, 1 inside): the
   /// specular reflection's albedo and its compensation 1 / E (dielectric), the coat's,
@@ -75,10 +76,12 @@ struct Material {
   /// Which lobes it has at all, and which of them are rough (non-delta).
   bool diffuse = true, specular = true, transmission = false, metal = false, coat = false;
   bool roughSpecular = true, roughCoat = false;
-  /// What a shadow ray of the direct integrator keeps crossing this surface: its
-  /// transmission at normal incidence (1 - F0 of each interface), on a solid's surface
-  /// (transmission_color's square root: a solid is crossed twice) and on a sheet.
+  /// What a shadow ray of the direct integrator keeps crossing this surface: where it is
+  /// not (1 - opacity), and its transmission at normal incidence where it is (1 - F0 of
+  /// each interface), on a solid's surface (transmission_color's square root: a solid is
+  /// crossed twice) and on a sheet; the path integrator's: where it is not.
   glm::vec3 shadowSolid{0}, shadowSheet{0};
+  float shadowCutout = 0;
 };
 
 Material makeMaterial(const MaterialDesc& desc);
@@ -90,11 +93,13 @@ struct MaterialTable {
   enum Curve { kSpecularReflect, kSpecularReflectInside, kSpecularComp, kSpecularCompInside, kCoatReflect, kCoatComp, kConductorE,
                kDiffuseE, kCurves };
   static constexpr int kStride = kCurves * kTableMu;  // one material's curves
-  static constexpr int kConstants = 29;               // MaterialLane's constants
+  static constexpr int kConstants = 30;               // MaterialLane's constants
   // kMaterialDelta: a delta lobe, or a transmission (the direct integrator's chains follow both).
   static constexpr std::int32_t kMaterialDelta = 1 << 8, kMaterialAbsorbs = 1 << 9, kMaterialThin = 1 << 10;
   /// Lambert's lobe alone: its closure is its base albedo, at every angle (lambertClosure).
   static constexpr std::int32_t kMaterialLambert = 1 << 11;
+  /// geometry_opacity under 1: shadow rays pass it, rays go through it.
+  static constexpr std::int32_t kMaterialCutout = 1 << 12;
   std::vector<float> curves, constants;  // constants[c * count + material]
   std::vector<std::int32_t> bits;
   int count = 0;
@@ -106,7 +111,7 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials);
 struct MaterialLane {
   float base[3], specularColor[3], transmissionColor[3], coatColor[3], conductorB[3];
   float specularWeight, metalness, transmissionWeight, coatWeight, ior, coatIor, specularAlpha, coatAlpha;
-  float diffuseRoughness, diffuseMeanE, transmissionDepth, roughSpecular, roughCoat, thinWalled;
+  float diffuseRoughness, diffuseMeanE, transmissionDepth, roughSpecular, roughCoat, thinWalled, opacity;
   // (at cos θo)
   float eSpecular, compSpecular, eCoat, compCoat, eConductor, eDiffuse;
 };
@@ -131,8 +136,10 @@ struct SurfaceLane {
   float kc;                  // coat reflection
   float alpha, eta;          // specular: α, relative index of the far side (1 / ior leaving a solid)
   float alphaC, etaC;        // coat
-  float pd, ps, pm;          // the chance for sampling of the diffuse lobe, the dielectric interface (its
-                             // reflection and transmission, then one by reflectChance), the conductor; the coat's: the rest
+  float pd, ps, pm, pp;      // the chance for sampling of the diffuse lobe, the dielectric interface (its
+                             // reflection and transmission, then one by reflectChance), the conductor, the
+                             // cut-out's way through; the coat's: the rest
+  float pass;                // a cut-out (geometry_opacity o < 1): 1 - o goes straight through
   std::int32_t thin;         // a thin sheet: no refraction, both faces alike
 };
 
@@ -196,15 +203,21 @@ SPINDLE_LANE SurfaceLane setupClosure(const MaterialLane& m, float co, bool insi
   s.sigma = m.diffuseRoughness, s.dE0 = m.eDiffuse, s.dMean = m.diffuseMeanE;
   s.alpha = m.specularAlpha, s.eta = eta, s.alphaC = m.coatAlpha, s.etaC = m.coatIor;
   s.thin = thin;
+  // A cut-out: the surface is there with chance o, else the light goes straight through.
+  const float o = m.opacity;
+  for (int k = 0; k < 3; ++k) s.kd[k] *= o, s.ks[k] *= o, s.kt[k] *= o, s.km[k] *= o, rough[k] *= o;
+  s.kc *= o, s.pass = 1 - o;
   // Lobes by their albedo here, each that has one at least a tenth of its share (so a
   // lobe that is dim at μo but bright towards some wi is not a firefly); a black lobe is
   // never picked.
-  const float aC3 = 3 * aC;  // (the others are sums of 3 channels)
-  const float total = aD + aI + aM + aC3;
-  const float some = static_cast<float>(aD > 0) + static_cast<float>(aI > 0) + static_cast<float>(aM > 0) + static_cast<float>(aC3 > 0);
+  const float aC3 = 3 * aC * o, aP = 3 * s.pass;  // (the others are sums of 3 channels)
+  aD *= o, aI *= o, aM *= o;
+  const float total = aD + aI + aM + aC3 + aP;
+  const float some = static_cast<float>(aD > 0) + static_cast<float>(aI > 0) + static_cast<float>(aM > 0) + static_cast<float>(aC3 > 0) +
+                     static_cast<float>(aP > 0);
   const float invTotal = 0.9f / total, floor = 0.1f / some;
   s.pd = selectF(aD > 0, aD * invTotal + floor, 0.0f), s.ps = selectF(aI > 0, aI * invTotal + floor, 0.0f);
-  s.pm = selectF(aM > 0, aM * invTotal + floor, 0.0f);
+  s.pm = selectF(aM > 0, aM * invTotal + floor, 0.0f), s.pp = selectF(aP > 0, aP * invTotal + floor, 0.0f);
   s.pd = selectF(total > 0, s.pd, 1.0f);
   return s;
 }
@@ -221,7 +234,7 @@ SPINDLE_LANE SurfaceLane lambertClosure(const MaterialLane& m, float rough[3]) {
   }
   s.kc = 0, s.sigma = 0, s.dE0 = 1, s.dMean = m.diffuseMeanE;
   s.alpha = m.specularAlpha, s.eta = m.ior, s.alphaC = m.coatAlpha, s.etaC = m.coatIor;
-  s.pd = 1, s.ps = s.pm = 0;
+  s.pd = 1, s.ps = s.pm = s.pp = 0, s.pass = 0;
   s.thin = 0;
   return s;
 }
@@ -313,7 +326,7 @@ SPINDLE_LANE BsdfValue evalBsdf(const SurfaceLane& s, V3 wi) {
       const float c2 = s.alphaC * s.alphaC, D = ggxD(nh, c2);
       const bool roughC = s.alphaC >= kSmoothAlpha;
       const float coat = s.kc * fresnelDielectric(ohC, s.etaC).F * D * smithG2(co, ciA, c2) / (4 * co);
-      const float pc = std::max(0.0f, 1 - s.pd - s.ps - s.pm);
+      const float pc = std::max(0.0f, 1 - s.pd - s.ps - s.pm - s.pp);
       for (int k = 0; k < 3; ++k) lobes[k] += selectF(roughC, coat, 0.0f);
       lobePdf += selectF(roughC, pc * smithG1(co, c2) * D / (4 * co), 0.0f);
     }
@@ -367,7 +380,7 @@ SPINDLE_LANE BsdfValue evalLobes(unsigned lobes, const SurfaceLane& s, V3 wi) {
 /// transmission's, smooth or rough), at the viewer's μo: what the direct integrator's
 /// chains carry.
 struct SmoothWeights {
-  float mirror[3], refract[3];
+  float mirror[3], refract[3], pass;  // (pass: a cut-out's way straight through, towards -wo)
   V3 refracted;
   bool anyMirror, anyRefract;
 };
@@ -392,6 +405,7 @@ SPINDLE_LANE SmoothWeights smoothWeights(const SurfaceLane& s) {
   const V3 thru = -1.0f * s.wo, bent = refractAbout(s.wo, s.n, s.eta, fr.cosT);
   w.refracted = {selectF(thin, thru.x, bent.x), selectF(thin, thru.y, bent.y), selectF(thin, thru.z, bent.z)};
   w.anyMirror = m > 0, w.anyRefract = r > 0;
+  w.pass = s.pass;
   return w;
 }
 
@@ -411,18 +425,19 @@ struct BsdfSample {
   float pdf;
   float etaScale;  // η² through a solid's surface (the weight's 1/η² undone), else 1: what Russian roulette judges by
   bool delta, ok;
+  bool through;    // straight through a cut-out (the camera's ray goes on, for the film's background)
 };
 template <unsigned kLobes = kAllLobes>
 SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
   auto world = [&](V3 l) SPINDLE_LANE_LAMBDA { return l.x * frame.t + l.y * frame.b + l.z * s.n; };
   const V3 woL{dot(s.wo, frame.t), dot(s.wo, frame.b), std::max(dot(s.wo, s.n), 1e-6f)};
   const float co = woL.z;
-  // The lobe: diffuse, the dielectric interface, conductor, coat.
-  const float c1 = s.pd, c2 = c1 + s.ps, c3 = c2 + s.pm;
-  const bool isD = u2 < c1, isI = !isD & (u2 < c2), isM = !isD & !isI & (u2 < c3);
-  const bool isC = !isD & !isI & !isM;
+  // The lobe: diffuse, the dielectric interface, conductor, a cut-out's way through, coat.
+  const float c1 = s.pd, c2 = c1 + s.ps, c3 = c2 + s.pm, c4 = c3 + s.pp;
+  const bool isD = u2 < c1, isI = !isD & (u2 < c2), isM = !isD & !isI & (u2 < c3), isP = !isD & !isI & !isM & (u2 < c4);
+  const bool isC = !isD & !isI & !isM & !isP;
   const float alpha = selectF(isC, s.alphaC, s.alpha);
-  const bool smooth = !isD & (alpha < kSmoothAlpha);
+  const bool smooth = (!isD) & (isP | (alpha < kSmoothAlpha));
   // A visible normal (the shading normal itself for a delta lobe).
   const V3 hL = sampleVisibleNormal(woL, std::max(alpha, 1e-4f), u0, u1);
   const V3 h = smooth ? s.n : world(hL);
@@ -435,7 +450,7 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   // the interface's share of [0, 1)).
   const float pr = reflectChance(s, F);
   const bool isT = isI & !((u2 - c1) / s.ps < pr), isS = isI & !isT;
-  const float pick = selectF(isD, c1, selectF(isI, s.ps * selectF(isT, 1 - pr, pr), selectF(isM, s.pm, 1 - c3)));
+  const float pick = selectF(isD, c1, selectF(isI, s.ps * selectF(isT, 1 - pr, pr), selectF(isM, s.pm, selectF(isP, s.pp, 1 - c4))));
   const V3 refracted = refractAbout(s.wo, h, s.eta, fr.cosT);
   const V3 sheet = reflected - (2 * dot(reflected, s.n)) * s.n;
   const V3 tDir{selectF(thin, sheet.x, refracted.x), selectF(thin, sheet.y, refracted.y), selectF(thin, sheet.z, refracted.z)};
@@ -444,19 +459,22 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   const CosSin phi = cosSin2Pi(u1);
   const V3 diffuseDir = world(V3{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))});
   BsdfSample out;
-  out.wi = {selectF(isD, diffuseDir.x, selectF(isT, tDir.x, reflected.x)), selectF(isD, diffuseDir.y, selectF(isT, tDir.y, reflected.y)),
-            selectF(isD, diffuseDir.z, selectF(isT, tDir.z, reflected.z))};
+  const V3 thru = -1.0f * s.wo;
+  out.wi = {selectF(isD, diffuseDir.x, selectF(isT, tDir.x, selectF(isP, thru.x, reflected.x))),
+            selectF(isD, diffuseDir.y, selectF(isT, tDir.y, selectF(isP, thru.y, reflected.y))),
+            selectF(isD, diffuseDir.z, selectF(isT, tDir.z, selectF(isP, thru.z, reflected.z)))};
   // A delta lobe's weight: its own at μo over its chance; else the BSDF's over its density.
   const BsdfValue f = evalBsdf<kLobes>(s, out.wi);
   const float Fc = fresnelDielectric(oh, s.etaC).F;
   const float tScale = selectF(thin, 1.0f, 1 / (s.eta * s.eta));
   for (int k = 0; k < 3; ++k) {
     const float fm = conductorFresnel(oh, s.f0[k], s.fb[k]);
-    const float lobe = selectF(isS, s.ks[k] * F, selectF(isT, s.kt[k] * (1 - F) * tScale, selectF(isM, s.km[k] * fm, s.kc * Fc)));
+    const float lobe =
+        selectF(isS, s.ks[k] * F, selectF(isT, s.kt[k] * (1 - F) * tScale, selectF(isM, s.km[k] * fm, selectF(isP, s.pass, s.kc * Fc))));
     out.weight[k] = selectF(smooth, lobe / pick, f.fcos[k] / f.pdf);
   }
   const float side = dot(out.wi, s.ng), shade = dot(out.wi, s.n);
-  const float away = selectF(isT, -1.0f, 1.0f);  // the side its lobe scatters to
+  const float away = selectF(isT | isP, -1.0f, 1.0f);  // the side its lobe scatters to
   const bool rightSide = (away * side > 0) & (away * shade > 0);
   const bool finiteDir = finiteF(out.wi.x + out.wi.y + out.wi.z), finiteWeight = finiteF(out.weight[0] + out.weight[1] + out.weight[2]);
   const bool tirFail = isT & !thin & !(fr.F < 1);
@@ -464,6 +482,7 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   out.pdf = selectF(smooth, 0.0f, f.pdf);
   out.etaScale = selectF(isT & !thin, s.eta * s.eta, 1.0f);
   out.delta = smooth;
+  out.through = isP;
   (void)co;
   return out;
 }

@@ -28,8 +28,10 @@ class DirectIntegrator final : public Integrator {
  private:
   /// The light `packet` brings back, times `weight`, into radiance; its camera hits to
   /// `film` (depth 0).
+  /// `cameraSees`: the camera's own ray, or its way on through cut-outs (on a transparent
+  /// film the sky it meets is the compositor's background).
   void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
-             FilmBlock* film);
+             FilmBlock* film, bool cameraSees);
   /// Light that reaches the surfaces directly: ambient, then every light's samples.
   void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
   /// One shadow packet: each lane's light sample from sampleLane(i), its contribution
@@ -40,11 +42,7 @@ class DirectIntegrator final : public Integrator {
   void lightPackets(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
   /// The delta lobes' chains: the mirror bounce and the refracted rays, a packet each.
   void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
-                    float radiance[3][N]);
-
-  /// addUnblocked for shadow rays that pass through transmissive surfaces, dimmed by
-  /// each one's transmission at normal incidence (Material::shadowSolid, shadowSheet).
-  void addThroughGlass(RayPacket& shadow, int cast, float contrib[3][N], float sum[3][N]);
+                    float radiance[3][N], bool cameraSees);
 
   const TracerScene& s_;
   const FrameData& f_;
@@ -66,14 +64,14 @@ constexpr float kChainCutoff = 1e-4f;
 void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
                                    float radiance[3][N], FilmBlock& film) {
   // Keys for the sample's random numbers; only sampled (area) lights draw any.
-  if (!s_.randomLights) return trace(camera, kUnitWeight, 0, kNoKeys, radiance, &film);
+  if (!s_.randomLights) return trace(camera, kUnitWeight, 0, kNoKeys, radiance, &film, true);
   alignas(64) std::uint64_t key[N];
   for (int i = 0; i < N; ++i) key[i] = hashCoords(pixels.key[i], static_cast<std::uint64_t>(sample));
-  trace(camera, kUnitWeight, 0, key, radiance, &film);
+  trace(camera, kUnitWeight, 0, key, radiance, &film, true);
 }
 
 void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
-                             float radiance[3][N], FilmBlock* film) {
+                             float radiance[3][N], FilmBlock* film, bool cameraSees) {
   const RayPacket& rays = packet.ray;
   const HitPacket& hits = packet.hit;
   s_.accel->intersect(packet, depth == 0);
@@ -93,7 +91,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
 
   // Sky for the rays that hit nothing (not for camera rays on a transparent film: there
   // the sky is what a compositor puts behind the frame).
-  const bool skyVisible = depth > 0 || !s_.transparentFilm;
+  const bool skyVisible = !cameraSees || !s_.transparentFilm;
   if (sp.anyMiss)
     for (int i = 0; i < N; ++i) {
       const bool sky = skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0);
@@ -119,7 +117,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
     radiance[1][i] += w[1][i] * local[1][i];
     radiance[2][i] += w[2][i] * local[2][i];
   }
-  smoothChains(sp, w, depth, key, radiance);
+  smoothChains(sp, w, depth, key, radiance, cameraSees);
 }
 
 void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]) {
@@ -183,60 +181,21 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
     cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
-  if (s_.shadowsThrough) addThroughGlass(shadow, cast, contrib, sum);
+  if (s_.shadowsThrough) addThrough(s_, f_, true, shadow, cast, contrib, sum, stats_);
   else addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
 }
 
-void DirectIntegrator::addThroughGlass(RayPacket& shadow, int cast, float contrib[3][N], float sum[3][N]) {
-  if (cast == 0) return;
-  stats_.shadowRays += static_cast<std::uint64_t>(cast);
-  // Closest hits, one surface after another: an opaque one (or the ground) blocks the
-  // lane; a transmissive one dims it, and the ray goes on from just past it.
-  RayHitPacket p;
-  p.ray = shadow;
-  std::int32_t open[N];
-  for (int i = 0; i < N; ++i) open[i] = shadow.valid[i] != 0;
-  constexpr int kMaxSurfaces = 16;  // (then the lane counts as blocked)
-  for (int k = 0; k < kMaxSurfaces; ++k) {
-    s_.accel->intersect(p, false);
-    bool more = false;
-    for (int i = 0; i < N; ++i) {
-      if (!open[i]) continue;
-      const unsigned inst = p.hit.instance[i];
-      if (inst == kNoHit) {  // reached the light
-        for (int ch = 0; ch < 3; ++ch) sum[ch][i] += contrib[ch][i];
-        open[i] = 0, p.ray.valid[i] = 0;
-        continue;
-      }
-      const FrameInstance* fi = inst == kGroundHit ? nullptr : &f_.instances[inst];
-      const Material* m = fi ? &s_.materials[static_cast<size_t>(fi->material)] : nullptr;
-      if (!m || !m->transmission || k + 1 == kMaxSurfaces) {
-        open[i] = 0, p.ray.valid[i] = 0;
-        continue;
-      }
-      const glm::vec3& through = fi->solid != 0 ? m->shadowSolid : m->shadowSheet;
-      for (int ch = 0; ch < 3; ++ch) contrib[ch][i] *= through[ch];
-      // On from just past the hit, to the light as before.
-      const float t = p.ray.tfar[i];
-      p.ray.tnear[i] = t + 1e-4f * std::max(1.0f, t);
-      p.ray.tfar[i] = shadow.tfar[i];
-      more = true;
-    }
-    if (!more) break;  // (a lane is one shadow ray, however many surfaces it passes)
-  }
-}
-
 void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
-                                    float radiance[3][N]) {
+                                    float radiance[3][N], bool cameraSees) {
   if (!sp.anyDelta || depth >= s_.maxDepth) return;
-  RayHitPacket mirrorPacket, refractPacket;
-  alignas(64) float mirrorWeight[3][N], refractWeight[3][N];
-  bool anyMirror = false, anyRefract = false;
+  RayHitPacket mirrorPacket, refractPacket, passPacket;
+  alignas(64) float mirrorWeight[3][N], refractWeight[3][N], passWeight[3][N];
+  bool anyMirror = false, anyRefract = false, anyPass = false;
   for (int i = 0; i < N; ++i) {
-    mirrorPacket.ray.setInactive(i), refractPacket.ray.setInactive(i);
+    mirrorPacket.ray.setInactive(i), refractPacket.ray.setInactive(i), passPacket.ray.setInactive(i);
     // Inactive lanes carry weight 0: the next bounce multiplies every lane's weight (by a
     // zero where there is no surface), and stack garbage could be a NaN.
-    for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = refractWeight[c][i] = 0;
+    for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = refractWeight[c][i] = passWeight[c][i] = 0;
     if (!sp.hit[i]) continue;
     const SurfaceLane s = laneOf(sp, i);
     const SmoothWeights sw = smoothWeights(s);
@@ -258,9 +217,18 @@ void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[
       for (int c = 0; c < 3; ++c) refractWeight[c][i] = rw[c];
       anyRefract = true;
     }
+    // A cut-out's way straight through.
+    float pw[3];
+    for (int c = 0; c < 3; ++c) pw[c] = weight[c][i] * sw.pass;
+    if (maxOf(pw) > kChainCutoff) {
+      bounceLane(sp, i, -sp.wx[i], -sp.wy[i], -sp.wz[i], passPacket.ray);
+      for (int c = 0; c < 3; ++c) passWeight[c][i] = pw[c];
+      anyPass = true;
+    }
   }
-  if (anyMirror) trace(mirrorPacket, mirrorWeight, depth + 1, key, radiance, nullptr);
-  if (anyRefract) trace(refractPacket, refractWeight, depth + 1, key, radiance, nullptr);
+  if (anyMirror) trace(mirrorPacket, mirrorWeight, depth + 1, key, radiance, nullptr, false);
+  if (anyRefract) trace(refractPacket, refractWeight, depth + 1, key, radiance, nullptr, false);
+  if (anyPass) trace(passPacket, passWeight, depth + 1, key, radiance, nullptr, cameraSees);
 }
 
 }  // namespace

@@ -33,13 +33,13 @@ void FilmBlock::leaveOutDone(RayPacket& camera) const {
 
 void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
   if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
-    for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1.0f : 0.0f;
+    for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1 - sp.pass[i] : 0.0f;  // (a cut-out covers its opacity)
     return;
   }
   const glm::vec3 forward = f_.camForward;
   for (int i = 0; i < N; ++i) {
     if (!sp.hit[i]) continue;
-    coverage_[i] += 1;
+    coverage_[i] += 1 - sp.pass[i];
     const float z = sp.t[i] * -(sp.wx[i] * forward.x + sp.wy[i] * forward.y + sp.wz[i] * forward.z);
     float value[4] = {};
     for (const PassInfo& info : kPasses) {

@@ -98,6 +98,7 @@ struct PathIntegrator::Paths {
   std::int32_t side[N];    // the side of the ground the last vertex was on
   float skyPick[N];        // the chance that light sampling picked the sky there (pickedLight)
   float etaScale[N];       // the product of η² over the solids' surfaces passed: T · etaScale is the energy carried
+  std::int32_t camera[N];  // the camera's ray still, or its way on through cut-outs (the sky: the film's background)
   std::uint64_t key[N];    // the pixel's key: the seeds of its pads
   float tx[N], ty[N], tz[N], bx[N], by[N], bz[N];  // the tangent frame around the shading normal
 };
@@ -117,7 +118,7 @@ void PathIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, con
   for (int i = 0; i < N; ++i) {
     p.T[0][i] = p.T[1][i] = p.T[2][i] = 1;
     p.alive[i] = camera.ray.valid[i] != 0;
-    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1, p.etaScale[i] = 1;
+    p.pdf[i] = 0, p.delta[i] = 1, p.side[i] = kBoth, p.skyPick[i] = 1, p.etaScale[i] = 1, p.camera[i] = 1;
     p.key[i] = pixels.key[i];
   }
   RayHitPacket packets[2];
@@ -179,11 +180,11 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
       }
     }
   // The sky (not for camera rays on a transparent film: the compositor's background).
-  const bool skySeen = depth > 0 || !s_.transparentFilm;
+  const bool transparent = s_.transparentFilm;
   const Background sky = s_.background;
   alignas(64) float fromSky[3][N];  // then added: radiance may alias nothing it reads
   for (int i = 0; i < N; ++i) {
-    const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & skySeen;
+    const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
     const float dz = rays.dz[i];
     const glm::vec3 L = sky.at(dz);
     const float w = selectF(depth == 0, 1.0f, weight(i, p.skyPick[i] * skyPdf(sky_, dz, p.side[i])));
@@ -241,7 +242,8 @@ SPINDLE_LANE void PathIntegrator::nextEventWith(const SurfacePacket& sp, const P
     cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }
-  addUnblocked(*s_.accel, shadow, cast, contrib, radiance, stats_);
+  if (s_.shadowsThrough) addThrough(s_, f_, false, shadow, cast, contrib, radiance, stats_);
+  else addUnblocked(*s_.accel, shadow, cast, contrib, radiance, stats_);
 }
 
 void PathIntegrator::lightSamples(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& p, float radiance[3][N]) {
@@ -493,6 +495,7 @@ bool PathIntegrator::scatterWith(const SurfacePacket& sp, int depth, std::uint32
     for (int c = 0; c < 3; ++c) p.T[c][i] = selectF(rr, T[c] / m, T[c]);
     p.alive[i] = goesOn;
     p.pdf[i] = b.pdf, p.delta[i] = b.delta, p.etaScale[i] = etaScale;
+    p.camera[i] = p.camera[i] & static_cast<std::int32_t>(b.through);
     p.side[i] = sideOf(s_, sp, i);
     rayLane(sp, i, goesOn, wi.x, wi.y, wi.z, kInf, next);
     any |= goesOn;

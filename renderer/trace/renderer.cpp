@@ -199,7 +199,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.noiseThreshold = static_cast<float>(rs.noiseThreshold);
   t.minSamples = rs.minSamples > 0 ? rs.minSamples : std::min(rs.samples, std::max(4, rs.samples / 8));
   for (const Material& m : t.materials) t.emissive |= m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-  for (const Material& m : t.materials) t.shadowsThrough |= !t.path && m.transmission;
+  for (const Material& m : t.materials) t.shadowsThrough |= (!t.path && m.transmission) || m.opacity < 1;
   // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
   // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.
   const auto S = static_cast<std::uint32_t>(rs.samples);

@@ -149,7 +149,7 @@ SPINDLE_LANE void storeClosure(const SurfaceLane& c, const float rough[3], int i
   }
   sp.sigma[i] = c.sigma, sp.dE0[i] = c.dE0, sp.dMean[i] = c.dMean, sp.kc[i] = c.kc;
   sp.alpha[i] = c.alpha, sp.eta[i] = c.eta, sp.alphaC[i] = c.alphaC, sp.etaC[i] = c.etaC;
-  sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm;
+  sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm, sp.pp[i] = c.pp, sp.pass[i] = c.pass;
   sp.thin[i] = c.thin;
   sp.ar[i] = c.f0[0], sp.ag[i] = c.f0[1], sp.ab[i] = c.f0[2];
 }
@@ -163,7 +163,7 @@ SPINDLE_LANE void storeClosureWhere(bool sel, const SurfaceLane& c, const float 
   }
   put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
   put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
-  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm);
+  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp), put(sp.pass[i], c.pass);
   sp.thin[i] = sel ? c.thin : sp.thin[i];
   put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
 }

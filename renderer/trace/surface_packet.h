@@ -28,7 +28,7 @@ struct alignas(64) SurfacePacket {
   float kd[3][N], sigma[N], dE0[N], dMean[N];
   float ks[3][N], kt[3][N], km[3][N], f0[3][N], fb[3][N], kc[N];
   float alpha[N], eta[N], alphaC[N], etaC[N];
-  float pd[N], ps[N], pm[N];
+  float pd[N], ps[N], pm[N], pp[N], pass[N];
   std::int32_t thin[N];
   float rough[3][N];   // the albedo of the non-delta lobes at μo (setupClosure)
   float absorb[3][N];  // what the medium let through on the way here (Beer-Lambert inside a solid; else 1)
@@ -53,7 +53,7 @@ SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
   }
   s.sigma = sp.sigma[i], s.dE0 = sp.dE0[i], s.dMean = sp.dMean[i], s.kc = sp.kc[i];
   s.alpha = sp.alpha[i], s.eta = sp.eta[i], s.alphaC = sp.alphaC[i], s.etaC = sp.etaC[i];
-  s.pd = sp.pd[i], s.ps = sp.ps[i], s.pm = sp.pm[i];
+  s.pd = sp.pd[i], s.ps = sp.ps[i], s.pm = sp.pm[i], s.pp = sp.pp[i], s.pass = sp.pass[i];
   s.thin = sp.thin[i];
   return s;
 }
@@ -103,6 +103,48 @@ inline void addUnblocked(const EmbreeAccel& accel, RayPacket& shadow, int cast, 
     sum[0][i] += selectF(add, contrib[0][i], 0.0f);
     sum[1][i] += selectF(add, contrib[1][i], 0.0f);
     sum[2][i] += selectF(add, contrib[2][i], 0.0f);
+  }
+}
+
+/// addUnblocked for shadow rays that pass some surfaces (TracerScene::shadowsThrough):
+/// closest hits, one surface after another; a surface dims the lane by what its material
+/// lets through (under `direct`, Material::shadowSolid or shadowSheet: cut-outs and
+/// glass; under `path`, shadowCutout: cut-outs only), blocks it where that is nothing
+/// (and the ground always), and the ray goes on from just past it.
+inline void addThrough(const TracerScene& s, const FrameData& f, bool direct, RayPacket& shadow, int cast, float contrib[3][N],
+                       float sum[3][N], FrameStats& stats) {
+  if (cast == 0) return;
+  stats.shadowRays += static_cast<std::uint64_t>(cast);  // (a lane is one shadow ray, however many surfaces it passes)
+  RayHitPacket p;
+  p.ray = shadow;
+  std::int32_t open[N];
+  for (int i = 0; i < N; ++i) open[i] = shadow.valid[i] != 0;
+  constexpr int kMaxSurfaces = 16;  // (then the lane counts as blocked)
+  for (int k = 0; k < kMaxSurfaces; ++k) {
+    s.accel->intersect(p, false);
+    bool more = false;
+    for (int i = 0; i < N; ++i) {
+      if (!open[i]) continue;
+      const unsigned inst = p.hit.instance[i];
+      if (inst == kNoHit) {  // reached the light
+        for (int ch = 0; ch < 3; ++ch) sum[ch][i] += contrib[ch][i];
+        open[i] = 0, p.ray.valid[i] = 0;
+        continue;
+      }
+      const FrameInstance* fi = inst == kGroundHit ? nullptr : &f.instances[inst];
+      const Material* m = fi ? &s.materials[static_cast<size_t>(fi->material)] : nullptr;
+      const glm::vec3 through = !m ? glm::vec3(0) : !direct ? glm::vec3(m->shadowCutout) : fi->solid != 0 ? m->shadowSolid : m->shadowSheet;
+      if (!(through.x > 0 || through.y > 0 || through.z > 0) || k + 1 == kMaxSurfaces) {
+        open[i] = 0, p.ray.valid[i] = 0;
+        continue;
+      }
+      for (int ch = 0; ch < 3; ++ch) contrib[ch][i] *= through[ch];
+      const float t = p.ray.tfar[i];
+      p.ray.tnear[i] = t + 1e-4f * std::max(1.0f, t);
+      p.ray.tfar[i] = shadow.tfar[i];
+      more = true;
+    }
+    if (!more) break;
   }
 }
 

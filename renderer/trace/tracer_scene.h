@@ -37,7 +37,7 @@ struct TracerScene {
   int minSamples = 0;                   // ... the samples a pixel takes before it may stop
   bool emissive = false;                // a material emits: hits add its emission
   bool randomLights = false;            // an area light: shading draws random numbers
-  bool shadowsThrough = false;          // direct, with a transmissive material: shadow rays pass through it, dimmed
+  bool shadowsThrough = false;          // a cut-out, or glass under direct: shadow rays pass through, dimmed (addThrough)
   std::vector<glm::vec2> samplePattern;  // stratified offsets, shifted per pixel
   std::vector<float> timePattern;        // stratified shutter times in [0, 1), shifted per pixel
 };

@@ -139,6 +139,7 @@ struct MaterialDesc {
   double emissionLuminance = 0;  ///< emitted radiance = luminance · colour (scene radiance units)
   glm::dvec3 emissionColor{1};
   bool thinWalled = false;
+  double geometryOpacity = 1;  ///< the surface is there with this chance (a cut-out); 1: solid
   SourceLoc loc;
 
   glm::dvec3 emission() const { return emissionLuminance * emissionColor; }

@@ -18,7 +18,7 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
   map(n, what, {"base_weight", "base_color", "base_metalness", "base_diffuse_roughness", "specular_weight", "specular_color",
                 "specular_roughness", "specular_ior", "transmission_weight", "transmission_color", "transmission_depth",
                 "coat_weight", "coat_color", "coat_roughness", "coat_ior", "emission_luminance", "emission_color",
-                "geometry_thin_walled", "color", "specular", "roughness", "reflectivity", "emission"});
+                "geometry_thin_walled", "geometry_opacity", "color", "specular", "roughness", "reflectivity", "emission"});
   MaterialDesc m;
   m.name = name;
   m.loc = loc(n);
@@ -88,6 +88,7 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
       if (m.emissionColor[i] > 1) fail(*v, what + " emission_color: components must be <= 1 (emission_luminance scales it)");
   }
   if (const YamlNode* v = find(n, "geometry_thin_walled")) m.thinWalled = boolean(*v, what + " geometry_thin_walled");
+  unit("geometry_opacity", m.geometryOpacity);
   return m;
 }
 
