@@ -11,10 +11,11 @@
 #   what glass and metal cost a path-traced frame;
 # - with Debian's blender: that glass-and-gold scene and a coated one (a clear coat over
 #   both objects) in Cycles (tests/bench/cycles_twin.py --materials: Principled BSDF, the
-#   same meshes, camera, light, sky, samples and bounces): seconds per frame at 16
-#   samples each, and frame 24 at 160x90 and SAMPLES=1024 samples in both, their mean
-#   colour and the RMS and mean absolute difference between the two (the models differ
-#   in details: cycles_twin.py says where).
+#   same meshes, camera, light, sky, samples and bounces; the ground without its checker,
+#   which an OBJ cannot carry): seconds per frame at 16 samples each, and frame 24 at
+#   160x90 and SAMPLES=1024 samples in both, their mean colour and the RMS and mean
+#   absolute difference between the two (the models differ in details: cycles_twin.py
+#   says where).
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$SRC/build/release}
@@ -70,6 +71,12 @@ stats() { { "$SPINDLE" diff --channels R,G,B "$1" "$2" 2>/dev/null || true; } | 
 for mode in glass-gold coated; do
   scene=$TMP/glass.yaml
   [ "$mode" = coated ] && scene=$TMP/coated.yaml
+  # Without the ground's checker, which an OBJ cannot carry (export-mesh writes the ground
+  # in its first material): both renderers then see the same floor.
+  sed 's/^ground: {height: 0, material: floor_light, checker: {size: 1, material: floor_dark}}/ground: {height: 0, material: floor_light}/' \
+    "$scene" >"$TMP/plain.yaml"
+  grep -q 'checker' "$TMP/plain.yaml" && { echo "bench_materials.sh: the benchmark scene's ground changed" >&2; exit 1; }
+  scene=$TMP/plain.yaml
   "$SPINDLE" export-mesh "$scene" --frame 24 -o "$TMP/mesh_24.obj" --ground-size 400 >/dev/null 2>&1
   cycles() {  # cycles SAMPLES WIDTH HEIGHT OUT_PATTERN JSON
     blender --background --factory-startup --python "$SRC/tests/bench/cycles_twin.py" -- --obj-pattern "$TMP/mesh_%d.obj" \
