@@ -48,7 +48,6 @@ Material makeMaterial(const MaterialDesc& d) {
   m.metal = m.metalness > 0 && m.specularWeight > 0;
   m.specular = baseShows && m.specularWeight > 0;
   m.transmission = baseShows && m.transmissionWeight > 0;
-  m.diffuse = baseShows && m.transmissionWeight < 1 && (m.baseAlbedo.x > 0 || m.baseAlbedo.y > 0 || m.baseAlbedo.z > 0);
   m.coat = m.coatWeight > 0;
   const float f0 = kernel_baseline::fresnelDielectric(1, m.ior).F, f0Coat = kernel_baseline::fresnelDielectric(1, m.coatIor).F;
   const float through = (1 - m.metalness) * m.transmissionWeight * (1 - m.coatWeight * f0Coat);

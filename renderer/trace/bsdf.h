@@ -74,7 +74,7 @@ struct Material {
   float conductorE[kTableMu], diffuseE[kTableMu];
   float diffuseMeanE = 1;
   /// Which lobes it has at all, and which of them are rough (non-delta).
-  bool diffuse = true, specular = true, transmission = false, metal = false, coat = false;
+  bool specular = true, transmission = false, metal = false, coat = false;
   bool roughSpecular = true, roughCoat = false;
   /// What a shadow ray of the direct integrator keeps crossing this surface: where it is
   /// not (1 - opacity), and its transmission at normal incidence where it is (1 - F0 of
@@ -367,14 +367,6 @@ SPINDLE_LANE decltype(auto) withLobes(unsigned lobes, F&& f) {
   return f(std::integral_constant<unsigned, kAllLobes>{});
 }
 
-/// evalBsdf and sampleBsdf with the lobes a packet has (`lobes`: LobeBits), for a lane at a
-/// time (a lane loop calls withLobes outside the loop instead).
-SPINDLE_LANE BsdfValue evalLobes(unsigned lobes, const SurfaceLane& s, V3 wi) {
-  if (lobes == kLobeDiffuse) return evalBsdf<kLobeDiffuse>(s, wi);
-  if ((lobes & ~unsigned{kClassicLobes}) == 0) return evalBsdf<kClassicLobes>(s, wi);
-  return evalBsdf<kAllLobes>(s, wi);
-}
-
 /// The delta lobes' weights towards the mirror direction (the dielectric's, the
 /// conductor's and the coat's reflections) and straight through or refracted (the
 /// transmission's, smooth or rough), at the viewer's μo: what the direct integrator's
@@ -487,10 +479,5 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   return out;
 }
 
-SPINDLE_LANE BsdfSample sampleLobes(unsigned lobes, const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
-  if (lobes == kLobeDiffuse) return sampleBsdf<kLobeDiffuse>(s, frame, u0, u1, u2);
-  if ((lobes & ~unsigned{kClassicLobes}) == 0) return sampleBsdf<kClassicLobes>(s, frame, u0, u1, u2);
-  return sampleBsdf<kAllLobes>(s, frame, u0, u1, u2);
-}
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

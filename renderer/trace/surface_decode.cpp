@@ -141,22 +141,11 @@ void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, c
 
 namespace {
 
-/// Lane i's closure (setupClosure) into the packet.
-SPINDLE_LANE void storeClosure(const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
-  for (int k = 0; k < 3; ++k) {
-    sp.kd[k][i] = c.kd[k], sp.ks[k][i] = c.ks[k], sp.kt[k][i] = c.kt[k];
-    sp.km[k][i] = c.km[k], sp.f0[k][i] = c.f0[k], sp.fb[k][i] = c.fb[k], sp.rough[k][i] = rough[k];
-  }
-  sp.sigma[i] = c.sigma, sp.dE0[i] = c.dE0, sp.dMean[i] = c.dMean, sp.kc[i] = c.kc;
-  sp.alpha[i] = c.alpha, sp.eta[i] = c.eta, sp.alphaC[i] = c.alphaC, sp.etaC[i] = c.etaC;
-  sp.pd[i] = c.pd, sp.ps[i] = c.ps, sp.pm[i] = c.pm, sp.pp[i] = c.pp, sp.pass[i] = c.pass;
-  sp.thin[i] = c.thin;
-  sp.ar[i] = c.f0[0], sp.ag[i] = c.f0[1], sp.ab[i] = c.f0[2];
-}
-
-/// storeClosure where `sel`; elsewhere the lane keeps what it has.
-SPINDLE_LANE void storeClosureWhere(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
-  auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = selectF(sel, v, to); };
+/// Lane i's closure (setupClosure) into the packet where `sel` (always, kAll: a packet of
+/// one material); elsewhere the lane keeps what it has.
+template <bool kAll>
+SPINDLE_LANE void storeClosure(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
+  auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = kAll ? v : selectF(sel, v, to); };
   for (int k = 0; k < 3; ++k) {
     put(sp.kd[k][i], c.kd[k]), put(sp.ks[k][i], c.ks[k]), put(sp.kt[k][i], c.kt[k]);
     put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]), put(sp.rough[k][i], rough[k]);
@@ -164,7 +153,7 @@ SPINDLE_LANE void storeClosureWhere(bool sel, const SurfaceLane& c, const float 
   put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
   put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
   put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp), put(sp.pass[i], c.pass);
-  sp.thin[i] = sel ? c.thin : sp.thin[i];
+  sp.thin[i] = (kAll | sel) ? c.thin : sp.thin[i];
   put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
 }
 
@@ -213,8 +202,8 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       for (int i = 0; i < N; ++i) {
         SurfaceLane l = c;
         l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
-        if (all) storeClosure(l, rough, i, sp);
-        else storeClosureWhere(((mine >> i) & 1u) != 0, l, rough, i, sp);
+        if (all) storeClosure<true>(true, l, rough, i, sp);
+        else storeClosure<false>(((mine >> i) & 1u) != 0, l, rough, i, sp);
       }
       continue;
     }
@@ -243,23 +232,25 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
         m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
         float rough[3];
         const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
-        if (all) storeClosure(c, rough, i, sp);
-        else storeClosureWhere(((mine >> i) & 1u) != 0, c, rough, i, sp);
+        if (all) storeClosure<true>(true, c, rough, i, sp);
+        else storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
       }
     };
     // (A dielectric over a diffuse base, the first materials' kind, without the parts it lacks.)
     if (!solid && !coat && !(constants.metalness > 0)) closures(std::integral_constant<unsigned, 0>{});
     else closures(std::integral_constant<unsigned, kAllLobes>{});
   }
-  // Emission, and Beer-Lambert inside an absorbing solid: transmission_color after
-  // transmission_depth.
+  // Emission (read only where the scene has some), and Beer-Lambert inside an absorbing
+  // solid: transmission_color after transmission_depth (read only where anyAbsorb).
   const bool absorb = (flags & MaterialTable::kMaterialAbsorbs) != 0;
-  for (int i = 0; i < N; ++i) {
-    const Material& m = s_.materials[static_cast<size_t>(mat[i])];
-    sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
-  }
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < N; ++i) sp.absorb[k][i] = 1;
+  if (s_.emissive)
+    for (int i = 0; i < N; ++i) {
+      const Material& m = s_.materials[static_cast<size_t>(mat[i])];
+      sp.er[i] = m.emission.x, sp.eg[i] = m.emission.y, sp.eb[i] = m.emission.z;
+    }
+  if (absorb)
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < N; ++i) sp.absorb[k][i] = 1;
   if (absorb)
     for (int i = 0; i < N; ++i) {
       const Material& m = s_.materials[static_cast<size_t>(mat[i])];
