@@ -118,9 +118,11 @@ spindle_stage(scene LINKS yaml-cpp SOURCES
   renderer/scene/schema/shapes.cpp
   renderer/scene/schema/objects.cpp
   renderer/scene/schema/world.cpp
+  renderer/scene/schema/textures.cpp
   renderer/scene/schema/scene_reader.cpp
   renderer/scene/scene_loader.cpp
-  renderer/scene/path_map.cpp)
+  renderer/scene/path_map.cpp
+  renderer/scene/scene_assets.cpp)
 spindle_stage(animation SOURCES
   renderer/animation/interpolation.cpp
   renderer/animation/animation.cpp
@@ -152,6 +154,7 @@ set(SPINDLE_KERNEL_SOURCES
   renderer/trace/render_block.cpp
   renderer/trace/camera_rays.cpp
   renderer/trace/surface_decode.cpp
+  renderer/trace/surface_textures.cpp
   renderer/trace/direct_integrator.cpp
   renderer/trace/path_integrator.cpp
   renderer/trace/film.cpp
@@ -174,6 +177,8 @@ spindle_stage(trace LINKS embree TBB::tbb SOURCES
   renderer/trace/sampling.cpp
   renderer/trace/embree_accel.cpp
   renderer/trace/lights.cpp
+  renderer/trace/environment.cpp
+  renderer/trace/material_maps.cpp
   renderer/trace/bsdf.cpp
   renderer/trace/shading_isa.cpp
   renderer/trace/ray_capture.cpp
@@ -242,6 +247,7 @@ function(spindle_module target file)
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
 spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/image/oiio_preview.cpp
+               renderer/image/oiio_textures.cpp
                renderer/support/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)

@@ -7,6 +7,7 @@
 #include "spindle/animation/animation.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/scene/path_map.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/scene_check.h"
 #include "spindle/scene/scene_loader.h"
@@ -30,6 +31,7 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
     if (pattern && !pattern->empty()) *pattern = map.map(*pattern);
   }
   buildCameraRoll(scene.camera, scene.fps);  // once: every command evaluates frames
+  hashSceneAssets(scene);  // (after the mapping: the files it reads are the mapped ones)
   return scene;
 }
 

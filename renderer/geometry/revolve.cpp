@@ -105,9 +105,34 @@ TriangleMesh buildRevolvedMesh(const ShapeDesc& shape) {
                                                       static_cast<float>(v.normal.y))));
   auto normal = [&](size_t s, int j) { return static_cast<unsigned>(s) * normalRings + static_cast<unsigned>(ring(j)); };
 
+  // Texture coordinates' v: arc length along the profile from the scene's first point,
+  // over the profile's length, in the scene's direction (a closed profile's last segment
+  // ends at v = 1).
+  mesh.sweep = static_cast<float>(sweep);
+  std::vector<double> arcAt(profile.strip.size() / 2 + 1, 0.0);  // arc length at each segment's start
+  for (size_t s = 0; s + 1 < profile.strip.size(); s += 2)
+    arcAt[s / 2 + 1] = arcAt[s / 2] + glm::length(profile.strip[s + 1].p - profile.strip[s].p);
+  const double length = arcAt.back();
+  double arcFirst = 0;
+  for (size_t s = 0; s + 1 < profile.strip.size(); s += 2)
+    if (static_cast<size_t>(profile.strip[s].point) == profile.firstPoint) arcFirst = arcAt[s / 2];
+  auto wrapArc = [&](double a) {
+    const double r = std::fmod(a, length);
+    return r < 0 ? r + length : r;
+  };
+  mesh.triangleUv.reserve(2 * strips * static_cast<size_t>(n) + capTriangles);
   for (size_t s = 0; s + 1 < profile.strip.size(); s += 2) {
     const int ka = profile.strip[s].point, kb = profile.strip[s + 1].point;
     if (onAxis(ka) && onAxis(kb)) continue;  // a segment along the axis sweeps no area
+    TriangleUv uv;
+    const double run = arcAt[s / 2 + 1] - arcAt[s / 2];
+    double vA, vB;
+    if (!(length > 0)) vA = vB = 0;
+    else if (!profile.reversed) vA = wrapArc(arcAt[s / 2] - arcFirst) / length, vB = vA + run / length;
+    else vB = wrapArc(arcFirst - arcAt[s / 2 + 1]) / length, vA = vB + run / length;
+    uv.vA = static_cast<float>(vA), uv.vB = static_cast<float>(vB);
+    uv.dr = static_cast<float>(profile.strip[s + 1].p.x - profile.strip[s].p.x);
+    uv.dz = static_cast<float>(profile.strip[s + 1].p.y - profile.strip[s].p.y);
     for (int j = 0; j < n; ++j) {
       const unsigned a0 = position(ka, j), a1 = position(ka, j + 1), b0 = position(kb, j), b1 = position(kb, j + 1);
       const unsigned na0 = normal(s, j), na1 = normal(s, j + 1), nb0 = normal(s + 1, j), nb1 = normal(s + 1, j + 1);
@@ -115,10 +140,14 @@ TriangleMesh buildRevolvedMesh(const ShapeDesc& shape) {
       if (!onAxis(ka)) {
         mesh.triangles.push_back({a0, a1, b1});
         mesh.normalIndices.push_back({na0, na1, nb1});
+        uv.atB = 4;
+        mesh.triangleUv.push_back(uv);
       }
       if (!onAxis(kb)) {
         mesh.triangles.push_back({a0, b1, b0});
         mesh.normalIndices.push_back({na0, nb1, nb0});
+        uv.atB = 6;
+        mesh.triangleUv.push_back(uv);
       }
     }
   }
@@ -134,6 +163,9 @@ TriangleMesh buildRevolvedMesh(const ShapeDesc& shape) {
       mesh.normalIndices.push_back(glm::uvec3(startNormal));
       mesh.triangles.push_back({position(t.x, n), position(t.z, n), position(t.y, n)});
       mesh.normalIndices.push_back(glm::uvec3(startNormal + 1));
+      TriangleUv cap;
+      cap.cap = 1;
+      mesh.triangleUv.push_back(cap), mesh.triangleUv.push_back(cap);
     }
   }
   return mesh;

@@ -21,6 +21,7 @@
 namespace spindle {
 
 PreviewMade makePreview(const PreviewJob& job);  // oiio_preview.cpp
+std::unique_ptr<TextureSet> makeOiioTextureSet();  // oiio_textures.cpp
 
 namespace {
 
@@ -342,9 +343,13 @@ modules::ModuleStatus previewEntry(const PreviewJob& job, PreviewMade& out) {
   return modules::guarded([&] { out = makePreview(job); });
 }
 
+modules::ModuleStatus openTextureSetEntry(std::unique_ptr<TextureSet>& out) {
+  return modules::guarded([&] { out = makeOiioTextureSet(); });
+}
+
 const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion),
                                 sizeof(ImageData), sizeof(DiffOptions), sizeof(DiffReport), sizeof(PreviewJob), sizeof(PreviewMade),
-                                &readImageEntry, &diffImagesEntry, &previewEntry};
+                                &readImageEntry, &diffImagesEntry, &previewEntry, &openTextureSetEntry};
 
 }  // namespace
 

@@ -108,7 +108,15 @@ std::string PathMap::map(const std::string& path) const {
   return path;
 }
 
-void PathMap::mapScenePaths(SceneDesc& scene) const { scene.output = map(scene.output); }
+void PathMap::mapScenePaths(SceneDesc& scene) const {
+  scene.output = map(scene.output);
+  for (MaterialDesc& m : scene.materials) {
+    for (MaterialTexture& t : m.textures) t.texture.path = map(t.texture.path);
+    if (m.normalMap) m.normalMap->path = map(m.normalMap->path);
+    if (m.bumpMap) m.bumpMap->path = map(m.bumpMap->path);
+  }
+  if (scene.environment.enabled) scene.environment.path = map(scene.environment.path);
+}
 
 PathMap PathMap::fromFile(const std::string& file) {
   std::error_code ec;

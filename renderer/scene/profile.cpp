@@ -173,11 +173,13 @@ SampledProfile sampleProfile(const ShapeDesc& shape) {
   out.closed = shape.closed;
   std::vector<glm::dvec2> pts = shape.profile;
   // Closed profiles run counter-clockwise in (r, z), so the right-hand normal is outward.
-  if (shape.closed && signedArea(pts) < 0) std::reverse(pts.begin(), pts.end());
+  out.reversed = shape.closed && signedArea(pts) < 0;
+  if (out.reversed) std::reverse(pts.begin(), pts.end());
   const size_t n = pts.size();
 
   if (!shape.smooth) {
     out.points = pts;
+    out.firstPoint = out.reversed ? n - 1 : 0;
     const size_t segments = shape.closed ? n : n - 1;
     for (size_t i = 0; i < segments; ++i) {
       const size_t j = (i + 1) % n;
@@ -198,6 +200,7 @@ SampledProfile sampleProfile(const ShapeDesc& shape) {
   const long spans = shape.closed ? static_cast<long>(n) : static_cast<long>(n) - 1;
   std::vector<glm::dvec2> positions, normals;
   for (long i = 0; i < spans; ++i) {
+    if (out.reversed && i == static_cast<long>(n) - 1) out.firstPoint = positions.size();  // (span i starts at pts[i])
     const Span s = centripetalSpan(point(i - 1), point(i), point(i + 1), point(i + 2));
     std::vector<double> ts;
     subdivide(s, 0, 1, tol, 0, ts);

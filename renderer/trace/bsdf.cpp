@@ -14,6 +14,9 @@ float toF(double v) { return static_cast<float>(v); }
 Material makeMaterial(const MaterialDesc& d) {
   Material m;
   m.baseAlbedo = glm::vec3(d.baseWeight * d.baseColor);
+  m.baseWeight = toF(d.baseWeight), m.baseColor = glm::vec3(d.baseColor);
+  m.textured = !d.textures.empty();
+  m.surfaceMapped = d.normalMap || d.bumpMap;
   m.metalness = toF(d.baseMetalness), m.diffuseRoughness = toF(d.baseDiffuseRoughness);
   m.specularWeight = toF(d.specularWeight), m.specularColor = glm::vec3(d.specularColor);
   m.specularRoughness = toF(d.specularRoughness), m.ior = toF(d.specularIor);
@@ -96,6 +99,10 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     if (m.thinWalled) bits |= MaterialTable::kMaterialThin;
     if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0 && m.opacity == 1)
       bits |= MaterialTable::kMaterialLambert;
+    // A textured material's lanes may have any lobe, sharp or rough (a roughness map
+    // that reaches 0): the packet's flags say so.
+    if (m.textured) bits = (bits | kAllLobes | MaterialTable::kMaterialDelta | MaterialTable::kMaterialTextured) & ~MaterialTable::kMaterialLambert;
+    if (m.surfaceMapped) bits = (bits | MaterialTable::kMaterialSurfaceMap) & ~MaterialTable::kMaterialLambert;
     t.bits.push_back(bits);
   }
   return t;

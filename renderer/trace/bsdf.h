@@ -50,6 +50,10 @@ enum LobeBits : unsigned {
 /// material: the albedo curves over cos θo of its lobes (at its roughness and index).
 struct Material {
   glm::vec3 baseAlbedo{0.8f};  // base_weight · base_color: the albedo pass, the diffuse colour, a conductor's F0
+  float baseWeight = 1;        // ... its factors (a texture may replace one)
+  glm::vec3 baseColor{0.8f};
+  bool textured = false;       // a parameter has a texture (material_maps.h): the lanes look it up
+  bool surfaceMapped = false;  // a normal or bump map
   float metalness = 0, diffuseRoughness = 0;
   float specularWeight = 1;
   glm::vec3 specularColor{1};
@@ -100,6 +104,8 @@ struct MaterialTable {
   static constexpr std::int32_t kMaterialLambert = 1 << 11;
   /// geometry_opacity under 1: shadow rays pass it, rays go through it.
   static constexpr std::int32_t kMaterialCutout = 1 << 12;
+  /// A parameter from a texture (its lanes' closures from their lookups); a normal or bump map.
+  static constexpr std::int32_t kMaterialTextured = 1 << 13, kMaterialSurfaceMap = 1 << 14;
   std::vector<float> curves, constants;  // constants[c * count + material]
   std::vector<std::int32_t> bits;
   int count = 0;

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "trace/bsdf.h"
+#include "trace/environment.h"
 #include "trace/integrator.h"
 #include "trace/lights.h"
 #include "trace/sampling.h"
@@ -40,6 +41,10 @@ class DirectIntegrator final : public Integrator {
   void lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
   template <class SampleLane>
   void lightPackets(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
+  /// The environment map's light (environment.samples pairs of a map sample and a BSDF
+  /// sample, by multiple importance sampling).
+  template <unsigned kLobes>
+  void environmentLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float sum[3][N]);
   /// The delta lobes' chains: the mirror bounce and the refracted rays, a packet each.
   void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
                     float radiance[3][N], bool cameraSees);
@@ -92,7 +97,13 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
   // Sky for the rays that hit nothing (not for camera rays on a transparent film: there
   // the sky is what a compositor puts behind the frame).
   const bool skyVisible = !cameraSees || !s_.transparentFilm;
-  if (sp.anyMiss)
+  if (sp.anyMiss && s_.environment)
+    for (int i = 0; i < N; ++i) {
+      if (!(skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0))) continue;
+      const glm::vec3 L = environmentRadiance(*s_.environment, rays.dx[i], rays.dy[i], rays.dz[i]);
+      radiance[0][i] += weight[0][i] * L.x, radiance[1][i] += weight[1][i] * L.y, radiance[2][i] += weight[2][i] * L.z;
+    }
+  else if (sp.anyMiss)
     for (int i = 0; i < N; ++i) {
       const bool sky = skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0);
       const glm::vec3 L = s_.background.at(rays.dz[i]);
@@ -152,6 +163,55 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
         lightPackets(sp, area, local);
       }
         break;
+    }
+  }
+  // The environment map: `environment.samples` times, a direction by its luminance and
+  // one by the BSDF, each a shadow ray, weighted against each other by the power
+  // heuristic (a glossy lobe's highlight of a bright sky is the BSDF's to find).
+  if (s_.environment)
+    withLobes(sp.lobes, [&](auto lobes) { environmentLight<decltype(lobes)::value>(sp, depth, key, local); });
+}
+
+template <unsigned kLobes>
+void DirectIntegrator::environmentLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float sum[3][N]) {
+  const EnvironmentMap& env = *s_.environment;
+  const float share = 1.0f / static_cast<float>(s_.environmentSamples);
+  for (int k = 0; k < s_.environmentSamples; ++k) {
+    alignas(64) float contrib[3][N];
+    RayPacket shadow;
+    int cast = 0;
+    for (int pass = 0; pass < 2; ++pass) {  // the map's sample, then the BSDF's
+      cast = 0;
+      for (int i = 0; i < N; ++i) {
+        const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), 0x656e76 + static_cast<std::uint64_t>(pass),
+                                           static_cast<std::uint64_t>(k));
+        const float u0 = hashToFloat(h), u1 = hashToFloat(mix64(h)), u2 = hashToFloat(mix64(h + 1));
+        const SurfaceLane s = laneOf(sp, i);
+        V3 wi;
+        float c[3], w;
+        bool ok;
+        if (pass == 0) {
+          const LightSample l = environmentSample(env, u0, u1);
+          const BsdfValue f = evalBsdf<kLobes>(s, l.wi);
+          wi = l.wi, ok = l.ok;
+          w = powerHeuristic(l.pdf, f.pdf);
+          for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];
+        } else {
+          const BsdfSample b = sampleBsdf<kLobes>(s, basisAround(s.n), u0, u1, u2);
+          wi = b.wi, ok = b.ok & !b.delta;  // (the delta lobes' light is their chains')
+          const glm::vec3 L = environmentRadiance(env, wi.x, wi.y, wi.z);
+          w = powerHeuristic(b.pdf, environmentPdf(env, wi.x, wi.y, wi.z));
+          c[0] = b.weight[0] * L.x, c[1] = b.weight[1] * L.y, c[2] = b.weight[2] * L.z;
+        }
+        for (int ch = 0; ch < 3; ++ch) c[ch] *= w * share;
+        const bool some = (c[0] != 0) | (c[1] != 0) | (c[2] != 0);
+        const bool go = (sp.hit[i] != 0) & ok & some & finiteF(c[0] + c[1] + c[2]);
+        rayLane(sp, i, go, wi.x, wi.y, wi.z, 1e30f, shadow);
+        cast += go;
+        for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
+      }
+      if (s_.shadowsThrough) addThrough(s_, f_, true, shadow, cast, contrib, sum, stats_);
+      else addUnblocked(*s_.accel, shadow, cast, contrib, sum, stats_);
     }
   }
 }

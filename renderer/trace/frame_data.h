@@ -17,6 +17,7 @@ namespace spindle {
 /// Per Embree instance id: the objects' static instances, then the moving ones.
 struct FrameInstance {
   Mat3 normalFromObject;  // inverse transpose of the linear part
+  Mat3 worldFromObject;   // the linear part (textures' tangents; at the frame's time for a moving instance)
   const TriangleMesh* mesh;
   int material;
   float id;

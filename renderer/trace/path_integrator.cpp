@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "trace/bsdf.h"
+#include "trace/environment.h"
 #include "trace/integrator.h"
 #include "trace/lights.h"
 #include "trace/sampling.h"
@@ -183,6 +184,18 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
   const bool transparent = s_.transparentFilm;
   const Background sky = s_.background;
   alignas(64) float fromSky[3][N];  // then added: radiance may alias nothing it reads
+  if (const EnvironmentMap* env = s_.environment)  // the environment map in place of the sky
+    for (int i = 0; i < N; ++i) {
+      const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
+      for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = 0;
+      if (!miss) continue;
+      const glm::vec3 L = environmentRadiance(*env, rays.dx[i], rays.dy[i], rays.dz[i]);
+      const float w = depth == 0 ? 1.0f : weight(i, p.skyPick[i] * environmentPdf(*env, rays.dx[i], rays.dy[i], rays.dz[i]));
+      float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
+      clampIndirect(c, indirect, clamp);
+      for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = c[ch];
+    }
+  else
   for (int i = 0; i < N; ++i) {
     const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
     const float dz = rays.dz[i];
@@ -328,6 +341,11 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
     const float albedo = (sp.rough[0][i] + sp.rough[1][i] + sp.rough[2][i]) * (1.0f / 3);
     k.estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
+  if (const EnvironmentMap* env = s_.environment)  // the map's mean over the sphere (its samples are not kept to a side)
+    for (int i = 0; i < N; ++i) {
+      k.side[i] = kBoth;
+      k.estSky[i] = (sp.rough[0][i] + sp.rough[1][i] + sp.rough[2][i]) * (1.0f / 3) * env->meanLuminance;
+    }
   if (s_.lightSampling == LightSampling::Bsdf)
     for (int i = 0; i < N; ++i) k.estSky[i] = 0;
 }
@@ -418,8 +436,10 @@ void PathIntegrator::pick(const SurfacePacket& sp, int depth, std::uint32_t samp
 void PathIntegrator::skySample(const Pick& k, LightLanes& __restrict out) const {
   const SkyLuminance L = sky_;
   const Background sky = s_.background;
+  const EnvironmentMap* env = s_.environment;
   for (int i = 0; i < N; ++i) {
-    const LightSample l = spindle::SPINDLE_KERNEL_NS::skySample(sky, L, k.up[i], k.low[i], k.side[i], k.u[0][i], k.u[1][i]);
+    const LightSample l = env ? environmentSample(*env, k.u[0][i], k.u[1][i])
+                              : spindle::SPINDLE_KERNEL_NS::skySample(sky, L, k.up[i], k.low[i], k.side[i], k.u[0][i], k.u[1][i]);
     out.ok[i] = l.ok;
     out.wx[i] = l.wi.x, out.wy[i] = l.wi.y, out.wz[i] = l.wi.z, out.tfar[i] = l.tfar;
     out.Li[0][i] = l.Li[0], out.Li[1][i] = l.Li[1], out.Li[2][i] = l.Li[2], out.pl[i] = l.pdf;

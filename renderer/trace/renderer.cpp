@@ -18,7 +18,11 @@
 #include "trace/ray_capture.h"
 #include "trace/lights.h"
 #include "trace/bsdf.h"
+#include "trace/environment.h"
+#include "trace/material_maps.h"
 #include "trace/shading_isa.h"
+#include "image/image_module.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"
@@ -130,11 +134,17 @@ struct Renderer::Impl {
   std::vector<int> objectMesh;       // object → index into meshes
   std::vector<int> objectSolid;      // object → solidOrientation of its shape
   TracerScene tracer;
+  SceneMaps maps;               // the materials' textures (OpenImageIO's, when any)
+  EnvironmentMap environment;   // scene.environment's map, when enabled
+  double environmentSeconds = 0;
   ShadingKernel kernel;
   tbb::task_arena arena;
   double buildSeconds = 0;
 
   FrameData prepare(int frame);
+  /// scene.environment's map, read through the image module (OpenImageIO), and its
+  /// distribution: once per Renderer.
+  void loadEnvironment();
   /// Motion blur: the camera's steps over the shutter, and an Embree instance per
   /// stretch of each object that moves (its static instance then left out).
   void addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const;
@@ -143,6 +153,30 @@ struct Renderer::Impl {
   /// The motion pass: every object and the camera at this frame and the next.
   void addMotionPass(int frame, const FrameState& state, FrameData& fd) const;
 };
+
+void Renderer::Impl::loadEnvironment() {
+  Impl& m = *this;
+  const auto start = std::chrono::steady_clock::now();
+  const EnvironmentDesc& e = m.scene.environment;
+  const std::string path = resolveAssetPath(m.scene, e.path);
+  ImageData img;
+  const modules::ModuleStatus status = image_module::get().readImage(path, img);
+  if (status.kind != modules::ModuleStatus::Ok) throw SceneError(e.loc, "environment: " + status.message);
+  const size_t nc = img.channels.size();
+  if (nc == 2 || nc == 0) throw SceneError(e.loc, "environment: '" + path + "' has " + std::to_string(nc) + " channels; a map needs 1 (grey), 3 or 4");
+  // R, G, B by name where the file names them so, else the first three (or the one).
+  int ch[3] = {0, nc >= 3 ? 1 : 0, nc >= 3 ? 2 : 0};
+  if (img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0) ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
+  std::vector<float> rgb(3 * static_cast<size_t>(img.width) * static_cast<size_t>(img.height));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) rgb[3 * (static_cast<size_t>(y) * static_cast<size_t>(img.width) + static_cast<size_t>(x)) + static_cast<size_t>(c)] = img.at(x, y, ch[c]);
+  m.environment = makeEnvironmentMap(img.width, img.height, std::move(rgb), static_cast<float>(e.intensity), static_cast<float>(e.rotation));
+  m.tracer.environment = &m.environment;
+  m.tracer.environmentSamples = e.samples;
+  m.tracer.randomLights = true;  // (its samples under `direct` draw random numbers)
+  m.environmentSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -171,8 +205,13 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
 
   TracerScene& t = m.tracer;
   t.accel = m.accel.get();
-  for (const MaterialDesc& d : scene.materials) t.materials.push_back(makeMaterial(d));
+  // Textures first: a textured parameter's constant is its texture's mean.
+  m.maps = makeSceneMaps(scene);
+  for (size_t k = 0; k < scene.materials.size(); ++k) t.materials.push_back(makeMaterial(materialAtMeans(scene.materials[k], m.maps.materials[k])));
   t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
+  t.textures = m.maps.textures.get();
+  t.maps = m.maps.materials;
+  if (scene.environment.enabled) m.loadEnvironment();
   t.materialTable = makeMaterialTable(t.materials);
   for (const LightDesc& l : scene.lights) {
     t.lights.push_back(makeLight(l));
@@ -245,6 +284,7 @@ FrameData Renderer::Impl::prepare(int frame) {
     transforms.emplace_back(visible.back() ? glm::mat4(w) : glm::mat4(1));
     FrameInstance inst;
     inst.normalFromObject = toMat3(visible.back() ? glm::mat3(glm::transpose(glm::inverse(glm::dmat3(w)))) : glm::mat3(1));
+    inst.worldFromObject = toMat3(glm::mat3(glm::dmat3(w)));
     inst.mesh = &meshes[static_cast<size_t>(objectMesh[i])];
     inst.material = scene.objects[i].material >= 0 ? scene.objects[i].material : static_cast<int>(tracer.materials.size()) - 1;
     inst.id = static_cast<float>(i + 1);

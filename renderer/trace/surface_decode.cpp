@@ -141,29 +141,13 @@ void SurfaceDecoder::movingLanes(const RayPacket& rays, const HitPacket& hits, c
 
 namespace {
 
-/// Lane i's closure (setupClosure) into the packet where `sel` (always, kAll: a packet of
-/// one material); elsewhere the lane keeps what it has.
-template <bool kAll>
-SPINDLE_LANE void storeClosure(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
-  auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = kAll ? v : selectF(sel, v, to); };
-  for (int k = 0; k < 3; ++k) {
-    put(sp.kd[k][i], c.kd[k]), put(sp.ks[k][i], c.ks[k]), put(sp.kt[k][i], c.kt[k]);
-    put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]), put(sp.rough[k][i], rough[k]);
-  }
-  put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
-  put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
-  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp), put(sp.pass[i], c.pass);
-  sp.thin[i] = (kAll | sel) ? c.thin : sp.thin[i];
-  put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
-}
-
 SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
   return std::min(std::max(sp.nx[i] * sp.wx[i] + sp.ny[i] * sp.wy[i] + sp.nz[i] * sp.wz[i], 0.0f), 1.0f);
 }
 
 }  // namespace
 
-void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
+void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const {
   // Each lane's closure at its cos θo and side (setupClosure), material by material of
   // the packet's (usually one or two; the lanes without a surface take the first's): per
   // material its constants loaded once, the curves it needs gathered, the closure's
@@ -195,6 +179,10 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     for (int i = 0; i < N; ++i) mine |= static_cast<std::uint32_t>(of[i] == k) << i;
     left &= ~mine;
     const bool all = mine == 0xffffu;
+    if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
+      texturedClosures(*uv, k, mine, cosO, sp);
+      continue;
+    }
     const MaterialLane constants = materialLane(table, k, 0, false);
     if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
       float rough[3];
@@ -332,7 +320,17 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   alignas(64) std::int32_t mat[N];
   if (distinctCount > 0) surfaceLanes<true>(rays, hits, d, sp, mat);
   else surfaceLanes<false>(rays, hits, d, sp, mat);
-  materialLanes(rays, mat, sp);
+  // Texture coordinates, only where the packet hits a material with maps.
+  std::int32_t mapped = 0;
+  if (s_.textures)
+    for (int i = 0; i < N; ++i)
+      mapped |= s_.materialTable.bits[static_cast<size_t>(mat[i])] & -sp.hit[i] &
+                (MaterialTable::kMaterialTextured | MaterialTable::kMaterialSurfaceMap);
+  if (!mapped) return materialLanes(rays, mat, nullptr, sp);
+  UvLanes uv;
+  uvLanes(rays, hits, d, sp, uv);
+  if (mapped & MaterialTable::kMaterialSurfaceMap) surfaceMapLanes(uv, mat, sp);
+  materialLanes(rays, mat, &uv, sp);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

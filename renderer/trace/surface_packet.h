@@ -58,6 +58,22 @@ SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
   return s;
 }
 
+/// Lane i's closure (setupClosure) into the packet where `sel` (always, kAll: a packet of
+/// one material); elsewhere the lane keeps what it has.
+template <bool kAll>
+SPINDLE_LANE void storeClosure(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
+  auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = kAll ? v : selectF(sel, v, to); };
+  for (int k = 0; k < 3; ++k) {
+    put(sp.kd[k][i], c.kd[k]), put(sp.ks[k][i], c.ks[k]), put(sp.kt[k][i], c.kt[k]);
+    put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]), put(sp.rough[k][i], rough[k]);
+  }
+  put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
+  put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
+  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp), put(sp.pass[i], c.pass);
+  sp.thin[i] = (kAll | sel) ? c.thin : sp.thin[i];
+  put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
+}
+
 inline int activeLanes(const RayPacket& p) {
   int n = 0;
   for (int i = 0; i < N; ++i) n += p.valid[i] != 0;
@@ -174,8 +190,23 @@ class SurfaceDecoder {
   SPINDLE_LANE void objectLanes(const RayPacket& rays, const HitPacket& hits, int distinctCount, DecodeLanes& __restrict d) const;
   /// objectLanes for an instance that moves in the shutter: at each lane's time.
   void movingLanes(const RayPacket& rays, const HitPacket& hits, const FrameInstance& fi, std::int32_t id, DecodeLanes& __restrict d) const;
+  /// Texture coordinates where a packet hits a material with maps (surface_textures.cpp):
+  /// (u, v), the filter's footprint in each, the world-space tangents dP/du and dP/dv.
+  struct UvLanes {
+    alignas(64) float u[N], v[N], du[N], dv[N];
+    alignas(64) float tu[3][N], tv[3][N];
+  };
+  void uvLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, const SurfacePacket& sp, UvLanes& uv) const;
+  /// One texture's lookups at the lanes of `mask`: three channels (a grey image's one
+  /// repeated) into out, linear; with dhdu and dhdv, the first channel's derivatives in u, v.
+  void lookup(const TextureBinding& b, std::uint32_t mask, const UvLanes& uv, float (&out)[3][N], float* dhdu = nullptr,
+              float* dhdv = nullptr) const;
+  /// The normal or bump maps of the packet's materials: the shading normals perturbed.
+  void surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
+  /// The closures of material k's lanes (`mine`) from their textures' values.
+  void texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], SurfacePacket& __restrict sp) const;
   /// The materials' parameters, and the packet's flags.
-  SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
+  SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const;
   template <bool kObjects>
   void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
 

@@ -9,7 +9,9 @@
 
 #include "trace/embree_accel.h"
 #include "trace/bsdf.h"
+#include "trace/environment.h"
 #include "trace/lights.h"
+#include "trace/material_maps.h"
 #include "spindle/scene/passes.h"
 #include "spindle/scene/scene.h"
 
@@ -22,6 +24,10 @@ struct TracerScene {
   MaterialTable materialTable;      // the same, as the decoder gathers them
   std::vector<Light> lights;
   Background background;
+  const EnvironmentMap* environment = nullptr;  // in place of the background: a lat-long map, a light under both integrators
+  int environmentSamples = 0;                   // ... its light samples per shading point under `direct`
+  const TextureSet* textures = nullptr;         // the materials' textures (null: none)
+  std::vector<MaterialMaps> maps;               // per material (materials' order)
   glm::vec3 ambient{0};
   bool ground = false;
   float groundHeight = 0, checkerSize = 1;

@@ -10,12 +10,27 @@
 
 namespace spindle {
 
+/// What a triangle's texture coordinates come from (docs/conventions.md, "Texture
+/// coordinates"): u is the hit's sweep angle over the sweep; v runs along the profile
+/// segment the triangle spans, from vA at its first end to vB at its second, and the
+/// corners marked in `atB` (bit k: corner k) lie on the second end, so a hit's parameter
+/// along the segment is the sum of its barycentric weights there. (dr, dz): the
+/// segment's run in (r, z). An end cap of a partial sweep has planar coordinates (r, z).
+struct TriangleUv {
+  float vA = 0, vB = 0;
+  float dr = 0, dz = 0;
+  std::uint8_t atB = 0;
+  std::uint8_t cap = 0;
+};
+
 struct TriangleMesh {
   std::vector<glm::vec3> positions;
   std::vector<glm::uvec3> triangles;      ///< indices into positions; outward winding
   std::vector<glm::vec3> normals;         ///< shading normals, unit
   std::vector<glm::uvec3> normalIndices;  ///< per triangle corner, into normals
   bool twoSided = false;                  ///< open profiles are shaded on both sides
+  std::vector<TriangleUv> triangleUv;     ///< per triangle
+  float sweep = 6.2831853f;               ///< the sweep in radians: u = angle / sweep
 };
 
 TriangleMesh buildRevolvedMesh(const ShapeDesc& shape);

@@ -22,6 +22,11 @@ struct SampledProfile {
   std::vector<glm::dvec2> points;     ///< distinct positions in curve order
   std::vector<ProfileVertex> strip;   ///< consecutive pairs strip[2i], strip[2i+1] are segments
   bool closed = false;
+  /// The profile's first point as the scene gives it (points[firstPoint]), and whether
+  /// the points run the other way (a clockwise closed profile, turned): where texture
+  /// coordinates' v starts, and which way it runs.
+  size_t firstPoint = 0;
+  bool reversed = false;
 };
 
 /// Samples the profile (Catmull-Rom when `smooth`, with `tolerance` as the chordal error)

@@ -119,8 +119,46 @@ struct LightDesc {
 /// A material: OpenPBR Surface's parameters, by their names there (scenes/README.md,
 /// "Materials"). The keys of Spindle's first materials (color, specular, roughness,
 /// reflectivity, emission) are read onto these by the rule documented there.
+/// How a texture's (u, v) beyond [0, 1] reads it: repeats, its edge, black, mirrored.
+enum class TextureWrap { Periodic, Clamp, Black, Mirror };
+/// How a texture's values are read: `auto` takes 8- and 16-bit colour images as sRGB,
+/// float images and every scalar parameter as linear.
+enum class TextureColorspace { Auto, Srgb, Linear };
+
+/// An image map: `{texture: FILE, uv_scale, uv_offset, uv_rotation, wrap, colorspace}`
+/// (scenes/README.md, "Textures"). The lookup point is R(rotation) · (u·su, v·sv) +
+/// offset, with (u, v) the surface's coordinates (docs/conventions.md, "Texture
+/// coordinates").
+struct TextureDesc {
+  std::string path;  ///< as written (then through --path-map); relative: to the scene file's folder
+  glm::dvec2 uvScale{1, 1}, uvOffset{0, 0};
+  double uvRotation = 0;  ///< degrees, counter-clockwise
+  TextureWrap wrap = TextureWrap::Periodic;
+  TextureColorspace colorspace = TextureColorspace::Auto;
+  SourceLoc loc;  ///< the texture key's value (the file's name)
+};
+
+/// The material parameters a texture may drive (OpenPBR's names; the first materials'
+/// keys map onto them).
+enum class MaterialParam {
+  BaseWeight, BaseColor, BaseMetalness, BaseDiffuseRoughness, SpecularWeight, SpecularColor, SpecularRoughness, SpecularIor,
+  TransmissionWeight, TransmissionColor, CoatWeight, CoatColor, CoatRoughness, CoatIor, Count
+};
+/// Its scene key, and whether it is a colour (else a scalar).
+const char* materialParamKey(MaterialParam p);
+bool materialParamIsColor(MaterialParam p);
+
+struct MaterialTexture {
+  MaterialParam param = MaterialParam::BaseColor;
+  TextureDesc texture;
+};
+
 struct MaterialDesc {
   std::string name;
+  std::vector<MaterialTexture> textures;  ///< parameters given as `{texture: ...}`, in the file's order
+  /// normal_map: {texture, strength} (tangent space, OpenGL's +y up); bump: {texture, height}.
+  std::optional<TextureDesc> normalMap, bumpMap;
+  double normalStrength = 1, bumpHeight = 0.01;
   double baseWeight = 1;
   glm::dvec3 baseColor{0.8};
   double baseMetalness = 0;
@@ -181,6 +219,18 @@ struct GroundDesc {
 struct BackgroundDesc {
   glm::dvec3 top{0.60, 0.70, 0.85};     ///< colour looking straight up
   glm::dvec3 bottom{0.60, 0.70, 0.85};  ///< colour looking at the horizon and below
+};
+
+/// environment: a lat-long (equirectangular) map of the light from far away, z up: the
+/// centre column faces +x, the left edge is longitude +180°, the top row latitude +90°
+/// (as Blender reads one); radiance = map × intensity; turned by `rotation` about +z.
+struct EnvironmentDesc {
+  bool enabled = false;
+  std::string path;  ///< as TextureDesc::path
+  double rotation = 0;  ///< degrees, counter-clockwise about +z
+  double intensity = 1;
+  int samples = 4;      ///< under `direct`: light samples per shading point
+  SourceLoc loc;        ///< the file's
 };
 
 enum class ExrPixelType { Half, Float };
@@ -259,6 +309,7 @@ struct SceneDesc {
   std::vector<ObjectDesc> objects;
   GroundDesc ground;
   BackgroundDesc background;
+  EnvironmentDesc environment;  ///< in place of `background` when enabled
   glm::dvec3 ambient{0};  ///< constant light from everywhere, unshadowed (0: physically plain direct light)
   /// What the scene asks for that it will not get, "file:line:col: message" each (the
   /// commands print them as warnings; the scene is still valid).

@@ -8,7 +8,7 @@ namespace spindle {
 
 SceneDesc SceneReader::load(const YamlNode& root) {
   if (root.kind == YamlNode::Kind::Null) fail(root, "the scene file is empty");
-  map(root, "scene", {"fps", "frames", "output", "render", "camera", "lights", "materials", "shapes", "objects", "ground", "background", "ambient"});
+  map(root, "scene", {"fps", "frames", "output", "render", "camera", "lights", "materials", "shapes", "objects", "ground", "background", "environment", "ambient"});
   SceneDesc scene;
   scene.file = file_;
   if (const YamlNode* f = find(root, "fps")) scene.fps = fps_ = number(*f, "fps", 0, 1000, true);
@@ -51,6 +51,11 @@ SceneDesc SceneReader::load(const YamlNode& root) {
   }
   if (const YamlNode* g = find(root, "ground")) scene.ground = ground(*g, materialNames);
   if (const YamlNode* b = find(root, "background")) scene.background = background(*b);
+  if (const YamlNode* e = find(root, "environment")) {
+    if (const YamlNode* b = find(root, "background"))
+      fail(*e, "environment: the scene has a background too (line " + std::to_string(b->line) + "): give one or the other");
+    scene.environment = environment(*e);
+  }
   if (const YamlNode* a = find(root, "ambient")) {
     scene.ambient = color(*a, "ambient");
     if (scene.render.integrator == Integrator::Path && scene.ambient != glm::dvec3(0))

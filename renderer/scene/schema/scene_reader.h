@@ -38,6 +38,12 @@ class SceneReader : public YamlReader {
   CameraDesc camera(const YamlNode& n) const;
   LightDesc light(const YamlNode& n, const std::string& what) const;
   MaterialDesc material(const std::string& name, const YamlNode& n) const;
+  /// normal_map and bump, of a material's node `n`.
+  void surfaceMaps(const YamlNode& n, const std::string& what, MaterialDesc& m) const;
+  /// `{texture: FILE, ...}` (textures.cpp); `color`: of a colour parameter; `extraKey`: one
+  /// more key the map may hold (a normal map's strength), read by the caller.
+  TextureDesc texture(const YamlNode& n, const std::string& what, bool color, std::string_view extraKey = {}) const;
+  EnvironmentDesc environment(const YamlNode& n) const;
   ShapeDesc shape(const std::string& name, const YamlNode& n) const;
   ObjectDesc object(const YamlNode& n, const std::string& what, std::set<std::string>& names,
                     const std::vector<std::string>& shapeNames, const std::vector<std::string>& materialNames) const;

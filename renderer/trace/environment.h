@@ -1,0 +1,102 @@
+#pragma once
+// The environment light: a lat-long (equirectangular) map of the radiance from far away,
+// z up (docs/conventions.md, "Environment maps"), seen by rays that leave the scene and
+// sampled as a light by its luminance (pbrt-v4's image infinite light: a piecewise-
+// constant distribution over the map's pixels weighted by the solid angle each covers).
+// Made once per Renderer (makeEnvironmentMap); the lane functions are the one definition
+// of its radiance, density and sampling, for both integrators and the tests.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "trace/lane_math.h"
+#include "trace/lights.h"
+
+namespace spindle {
+
+struct EnvironmentMap {
+  int width = 0, height = 0;
+  std::vector<float> rgb;      // per pixel from the top row: the map × intensity (negative values 0)
+  std::vector<float> rowCdf;   // height + 1: the chance of the rows above each row's top edge
+  std::vector<float> colCdf;   // height × (width + 1): within each row, the columns'
+  std::vector<float> density;  // per pixel: its chance × width × height (the density over the unit square of (u, v))
+  float rotation = 0;          // radians about +z
+  float meanLuminance = 0;     // over the sphere, by solid angle: the path integrator's estimate
+  bool sampled = false;        // some pixel has light
+};
+
+/// The map of `rgb` (width × height pixels of 3 floats, top row first) × `intensity`,
+/// turned by `rotationDegrees`; its distribution. Throws RenderError on a map of no pixels.
+EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb, float intensity, float rotationDegrees);
+
+}  // namespace spindle
+
+namespace spindle::SPINDLE_KERNEL_NS {
+
+/// The pixel a unit direction falls in: its column x and row y (y = 0 the top row).
+struct EnvironmentPixel {
+  int x, y;
+};
+inline EnvironmentPixel environmentPixel(const EnvironmentMap& m, float dx, float dy, float dz) {
+  // Longitude about +z from +x towards +y, less the map's rotation; the map's centre
+  // column faces longitude 0, its left edge +180°: u = 0.5 - longitude / 2π.
+  float u = 0.5f - (std::atan2(dy, dx) - m.rotation) * (1 / kTwoPiF);
+  u -= std::floor(u);
+  const float v = std::acos(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
+  const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));
+  const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
+  return {x, y};
+}
+
+/// The radiance from a unit direction (the pixel it falls in: the distribution's own
+/// piecewise-constant function, so that light sampling and BSDF sampling see one light).
+inline glm::vec3 environmentRadiance(const EnvironmentMap& m, float dx, float dy, float dz) {
+  const EnvironmentPixel p = environmentPixel(m, dx, dy, dz);
+  const float* c = &m.rgb[3 * (static_cast<size_t>(p.y) * static_cast<size_t>(m.width) + static_cast<size_t>(p.x))];
+  return {c[0], c[1], c[2]};
+}
+
+/// The density (solid angle) with which environmentSample picks a unit direction.
+inline float environmentPdf(const EnvironmentMap& m, float dx, float dy, float dz) {
+  if (!m.sampled) return 0;
+  const EnvironmentPixel p = environmentPixel(m, dx, dy, dz);
+  const float sinTheta = std::sqrt(std::max(0.0f, 1 - dz * dz));
+  const float d = m.density[static_cast<size_t>(p.y) * static_cast<size_t>(m.width) + static_cast<size_t>(p.x)];
+  return sinTheta > 0 ? d / (2 * kPiF * kPiF * sinTheta) : 0.0f;
+}
+
+/// Index of the interval of the CDF cdf[0..n] (cdf[0] = 0, cdf[n] = 1) that holds u, and
+/// where in it (0 to 1).
+inline int cdfInterval(const float* cdf, int n, float u, float& within) {
+  int lo = 0, hi = n;  // cdf[lo] <= u < cdf[hi]
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    if (cdf[mid] <= u) lo = mid;
+    else hi = mid;
+  }
+  const float width = cdf[lo + 1] - cdf[lo];
+  within = width > 0 ? std::min(0x1.fffffep-1f, (u - cdf[lo]) / width) : 0.5f;
+  return lo;
+}
+
+/// A direction by the map's luminance from (u0, u1) in [0, 1)²: a row by u1, a column in
+/// it by u0, a point within the pixel.
+inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
+  const LightSample none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
+  if (!m.sampled) return none;
+  float fy, fx;
+  const int y = cdfInterval(m.rowCdf.data(), m.height, u1, fy);
+  const int x = cdfInterval(&m.colCdf[static_cast<size_t>(y) * static_cast<size_t>(m.width + 1)], m.width, u0, fx);
+  const float u = (static_cast<float>(x) + fx) / static_cast<float>(m.width);
+  const float v = (static_cast<float>(y) + fy) / static_cast<float>(m.height);
+  const float theta = v * kPiF, phi = (0.5f - u) * kTwoPiF + m.rotation;
+  const float sinTheta = std::sin(theta);
+  const V3 wi{sinTheta * std::cos(phi), sinTheta * std::sin(phi), std::cos(theta)};
+  const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
+  const float pdf = sinTheta > 0 ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
+  if (!(pdf > 0)) return none;
+  const float* c = &m.rgb[3 * at];
+  return {true, wi, 1e30f, {c[0] / pdf, c[1] / pdf, c[2] / pdf}, pdf};
+}
+
+}  // namespace spindle::SPINDLE_KERNEL_NS
