@@ -27,6 +27,7 @@ add_executable(spindle_tests
   light_agreement_test.cpp
   bsdf_test.cpp
   materials_render_test.cpp
+  textures_test.cpp
   output_path_test.cpp
   frame_metadata_test.cpp
   path_map_test.cpp

@@ -11,6 +11,8 @@
 #include "spindle/image/image_io.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/support/constants.h"
+#include "trace/environment.h"
+#include "trace/material_maps.h"
 
 namespace spindle {
 
@@ -52,6 +54,11 @@ void checkRenderable(const SceneDesc& scene) {
     throw SceneError(scene.outputLoc, e.what());
   }
   for (ImageFormat f : formats) prepareWriter(f, scene.render);
+  // The textures and the environment map, opened as render opens them (through
+  // OpenImageIO, loaded for a scene that has some): a file missing, unreadable or of
+  // channels its use cannot take is an error at its key here, not in the first frame.
+  makeSceneMaps(scene);
+  if (scene.environment.enabled) readEnvironmentMap(scene);
   // DWA is an EXR setting: its module is needed whenever EXR frames are written, -o too.
   prepareWriter(ImageFormat::Exr, scene.render);
 

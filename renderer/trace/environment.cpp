@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "image/image_module.h"
 #include "spindle/error.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/support/constants.h"
 
 namespace spindle {
@@ -60,6 +62,25 @@ EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb,
       m.density[y * w + x] = pRow * (col[x + 1] - col[x]) * static_cast<float>(w) * static_cast<float>(h);
   }
   return m;
+}
+
+EnvironmentMap readEnvironmentMap(const SceneDesc& scene) {
+  const EnvironmentDesc& e = scene.environment;
+  const std::string path = resolveAssetPath(scene, e.path);
+  ImageData img;
+  const modules::ModuleStatus status = image_module::get().readImage(path, img);
+  if (status.kind != modules::ModuleStatus::Ok) throw SceneError(e.loc, "environment: " + status.message);
+  const size_t nc = img.channels.size();
+  if (nc == 2 || nc == 0 || img.width <= 0 || img.height <= 0)
+    throw SceneError(e.loc, "environment: '" + path + "' has " + std::to_string(nc) + " channels; a map needs 1 (grey), 3 or 4");
+  int ch[3] = {0, nc >= 3 ? 1 : 0, nc >= 3 ? 2 : 0};
+  if (img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0) ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
+  const size_t w = static_cast<size_t>(img.width);
+  std::vector<float> rgb(3 * w * static_cast<size_t>(img.height));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) rgb[3 * (static_cast<size_t>(y) * w + static_cast<size_t>(x)) + static_cast<size_t>(c)] = img.at(x, y, ch[c]);
+  return makeEnvironmentMap(img.width, img.height, std::move(rgb), static_cast<float>(e.intensity), static_cast<float>(e.rotation));
 }
 
 }  // namespace spindle

@@ -11,6 +11,7 @@
 
 #include "trace/lane_math.h"
 #include "trace/lights.h"
+#include "spindle/scene/scene.h"
 
 namespace spindle {
 
@@ -28,6 +29,11 @@ struct EnvironmentMap {
 /// The map of `rgb` (width × height pixels of 3 floats, top row first) × `intensity`,
 /// turned by `rotationDegrees`; its distribution. Throws RenderError on a map of no pixels.
 EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb, float intensity, float rotationDegrees);
+
+/// scene.environment's map, read through the image module (OpenImageIO): R, G, B by name
+/// where the file names them so, else its first three channels (or its one, grey).
+/// Throws SceneError at the file's key when it cannot be read or has 2 channels.
+EnvironmentMap readEnvironmentMap(const SceneDesc& scene);
 
 }  // namespace spindle
 

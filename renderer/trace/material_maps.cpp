@@ -78,6 +78,13 @@ SceneMaps makeSceneMaps(const SceneDesc& scene) {
   return maps;
 }
 
+void lookupTexture(const TextureSet& set, const TextureBinding& b, std::uint32_t mask, const float* s, const float* t, const float* dsdx,
+                   const float* dtdx, const float* dsdy, const float* dtdy, float* out, float* dds, float* ddt) {
+  std::string error;
+  if (!set.lookup(b.texture, b.wrap, mask, s, t, dsdx, dtdx, dsdy, dtdy, b.channels, out, error, dds, ddt))
+    throw RenderError("texture lookup failed: " + error);
+}
+
 MaterialDesc materialAtMeans(const MaterialDesc& desc, const MaterialMaps& maps) {
   MaterialDesc d = desc;
   for (const MaterialMaps::Param& p : maps.params) {

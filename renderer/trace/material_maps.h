@@ -56,6 +56,12 @@ struct SceneMaps {
 /// when the module is missing.
 SceneMaps makeSceneMaps(const SceneDesc& scene);
 
+/// set.lookup of binding b's texture (TextureSet::lookup's arguments), throwing RenderError
+/// when it fails (a file changed or gone under a render: that frame fails). Out of the
+/// kernels, which hold no strings.
+void lookupTexture(const TextureSet& set, const TextureBinding& b, std::uint32_t mask, const float* s, const float* t, const float* dsdx,
+                   const float* dtdx, const float* dsdy, const float* dtdy, float* out, float* dds, float* ddt);
+
 /// `desc` with each textured parameter at its texture's mean: the material's constants
 /// (what the lanes' lookups then replace), its lobes, and its shadow under `direct`.
 MaterialDesc materialAtMeans(const MaterialDesc& desc, const MaterialMaps& maps);

@@ -21,8 +21,6 @@
 #include "trace/environment.h"
 #include "trace/material_maps.h"
 #include "trace/shading_isa.h"
-#include "image/image_module.h"
-#include "spindle/scene/scene_assets.h"
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"
@@ -155,27 +153,12 @@ struct Renderer::Impl {
 };
 
 void Renderer::Impl::loadEnvironment() {
-  Impl& m = *this;
   const auto start = std::chrono::steady_clock::now();
-  const EnvironmentDesc& e = m.scene.environment;
-  const std::string path = resolveAssetPath(m.scene, e.path);
-  ImageData img;
-  const modules::ModuleStatus status = image_module::get().readImage(path, img);
-  if (status.kind != modules::ModuleStatus::Ok) throw SceneError(e.loc, "environment: " + status.message);
-  const size_t nc = img.channels.size();
-  if (nc == 2 || nc == 0) throw SceneError(e.loc, "environment: '" + path + "' has " + std::to_string(nc) + " channels; a map needs 1 (grey), 3 or 4");
-  // R, G, B by name where the file names them so, else the first three (or the one).
-  int ch[3] = {0, nc >= 3 ? 1 : 0, nc >= 3 ? 2 : 0};
-  if (img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0) ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
-  std::vector<float> rgb(3 * static_cast<size_t>(img.width) * static_cast<size_t>(img.height));
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x)
-      for (int c = 0; c < 3; ++c) rgb[3 * (static_cast<size_t>(y) * static_cast<size_t>(img.width) + static_cast<size_t>(x)) + static_cast<size_t>(c)] = img.at(x, y, ch[c]);
-  m.environment = makeEnvironmentMap(img.width, img.height, std::move(rgb), static_cast<float>(e.intensity), static_cast<float>(e.rotation));
-  m.tracer.environment = &m.environment;
-  m.tracer.environmentSamples = e.samples;
-  m.tracer.randomLights = true;  // (its samples under `direct` draw random numbers)
-  m.environmentSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  environment = readEnvironmentMap(scene);
+  tracer.environment = &environment;
+  tracer.environmentSamples = scene.environment.samples;
+  tracer.randomLights = true;  // (its samples under `direct` draw random numbers)
+  environmentSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {

@@ -3,9 +3,6 @@
 // lookups, the closures of textured materials, normal and bump maps. Compiled once per
 // instruction set, as the decoder is; the lookups are the image module's (one build for
 // all), so every kernel gets the same values.
-#include <string>
-
-#include "spindle/error.h"
 #include "trace/surface_packet.h"
 
 namespace spindle::SPINDLE_KERNEL_NS {
@@ -96,11 +93,8 @@ void SurfaceDecoder::lookup(const TextureBinding& b, std::uint32_t mask, const U
     dsdy[i] = -(wv * b.sinR), dtdy[i] = -(wv * b.cosR);
   }
   for (int i = 0; i < 3 * N; ++i) res[i] = 0, dds[i] = 0, ddt[i] = 0;
-  std::string error;
   const bool derivatives = dhdu != nullptr;
-  if (!s_.textures->lookup(b.texture, b.wrap, mask, s, t, dsdx, dtdx, dsdy, dtdy, b.channels, res, error, derivatives ? dds : nullptr,
-                           derivatives ? ddt : nullptr))
-    throw RenderError("texture lookup failed: " + error);
+  lookupTexture(*s_.textures, b, mask, s, t, dsdx, dtdx, dsdy, dtdy, res, derivatives ? dds : nullptr, derivatives ? ddt : nullptr);
   for (int c = 0; c < 3; ++c) {
     const float* r = res + (b.channels == 3 ? c : 0) * N;
     for (int i = 0; i < N; ++i) out[c][i] = b.srgb ? srgbDecode(r[i]) : r[i];
