@@ -318,7 +318,7 @@ int renderWithArgs(const RenderArgs& args) {
   auto toldInStats = [&](const std::exception& e) {
     if (plan.statsPath.empty()) return;
     try {
-      writeStatsFile(plan.statsPath, {a.scene, threads, "", 0, exitCodeFor(e), plan.taskIndex, e.what()}, {});
+      writeStatsFile(plan.statsPath, {a.scene, threads, "", 0, exitCodeFor(e), {}, plan.taskIndex, e.what()}, {});
     } catch (const std::exception&) {
       // the run's own error is what it ends with
     }

@@ -266,7 +266,8 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
     };
     try {
       writeStatsFile(plan.statsPath,
-                     {plan.sceneName, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), result.exitCode, plan.taskIndex},
+                     {plan.sceneName, renderer.threads(), renderer.shadingIsa(), renderer.buildSeconds(), result.exitCode,
+                      renderer.assetStats(), plan.taskIndex},
                      result.records);
     } catch (const IoError& e) {
       observer.statsFailed(e.what());

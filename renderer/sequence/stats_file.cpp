@@ -62,7 +62,15 @@ void writeStatsFile(const std::string& path, const RunSummary& run, const std::v
                     ",\n  \"shading_isa\": " + json::string(run.shadingIsa) +
                     ",\n  \"build_seconds\": " + json::number(run.buildSeconds) + ",\n  \"exit_code\": " + std::to_string(run.exitCode) +
                     ",\n  \"peak_rss_kib\": " + std::to_string(peakRssKiB()) + ",\n  \"task\": " + taskObject(run) +
-                    (run.error.empty() ? "" : ",\n  \"error\": " + json::string(run.error)) + ",\n  \"frames\": [";
+                    (run.error.empty() ? "" : ",\n  \"error\": " + json::string(run.error));
+  const AssetStats& a = run.assets;
+  if (a.textures > 0)
+    out += ",\n  \"textures\": {\"files\": " + std::to_string(a.textures) + ", \"open_seconds\": " + json::number(a.textureSeconds) +
+           ", \"lookups\": " + std::to_string(a.textureLookups) + ", \"bytes_read\": " + std::to_string(a.textureBytesRead) + "}";
+  if (a.environment)
+    out += ",\n  \"environment\": {\"width\": " + std::to_string(a.environmentWidth) + ", \"height\": " +
+           std::to_string(a.environmentHeight) + ", \"build_seconds\": " + json::number(a.environmentSeconds) + "}";
+  out += ",\n  \"frames\": [";
   for (size_t i = 0; i < records.size(); ++i) {
     const FrameRecord& r = records[i];
     const bool rendered = r.status == FrameRecord::Status::Rendered;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "spindle/sequence/sequence.h"
+#include "spindle/trace/renderer.h"
 
 namespace spindle {
 
@@ -17,6 +18,7 @@ struct RunSummary {
   std::string shadingIsa;
   double buildSeconds = 0;
   int exitCode = 0;
+  AssetStats assets;  ///< the textures' and the environment's cost (written when the scene has them)
   std::optional<int> taskIndex;  ///< --task-index
   std::string error;             ///< why the run ended before its frames (exit 78, say); empty: it did not
 };

@@ -100,7 +100,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
   if (sp.anyMiss && s_.environment)
     for (int i = 0; i < N; ++i) {
       if (!(skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0))) continue;
-      const glm::vec3 L = environmentRadiance(*s_.environment, rays.dx[i], rays.dy[i], rays.dz[i]);
+      const glm::vec3 L = environmentSeen(*s_.environment, rays.dx[i], rays.dy[i], rays.dz[i]);
       radiance[0][i] += weight[0][i] * L.x, radiance[1][i] += weight[1][i] * L.y, radiance[2][i] += weight[2][i] * L.z;
     }
   else if (sp.anyMiss)

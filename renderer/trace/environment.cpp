@@ -22,11 +22,14 @@ EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb,
   const size_t w = static_cast<size_t>(width), h = static_cast<size_t>(height);
   std::vector<double> weight(w * h), rowSum(h, 0.0);
   double total = 0, luminanceBySolidAngle = 0;
+  auto luminance = [&](size_t x, size_t y) {
+    const float* c = &m.rgb[3 * (y * w + x)];
+    return (static_cast<double>(c[0]) + c[1] + c[2]) / 3;
+  };
   for (size_t y = 0; y < h; ++y) {
     const double sinTheta = std::sin(kPi * (static_cast<double>(y) + 0.5) / static_cast<double>(h));
     for (size_t x = 0; x < w; ++x) {
-      const float* c = &m.rgb[3 * (y * w + x)];
-      const double lum = (static_cast<double>(c[0]) + c[1] + c[2]) / 3;
+      const double lum = luminance(x, y);
       weight[y * w + x] = lum * sinTheta;
       rowSum[y] += weight[y * w + x];
       luminanceBySolidAngle += lum * sinTheta;

@@ -1,8 +1,9 @@
 #pragma once
 // The environment light: a lat-long (equirectangular) map of the radiance from far away,
-// z up (docs/conventions.md, "Environment maps"), seen by rays that leave the scene and
-// sampled as a light by its luminance (pbrt-v4's image infinite light: a piecewise-
-// constant distribution over the map's pixels weighted by the solid angle each covers).
+// z up (docs/conventions.md, "Environment maps"), seen by the camera (its pixels
+// interpolated bilinearly) and lighting the scene as its pixels, sampled by luminance: a
+// piecewise-constant distribution over the pixels weighted by the solid angle each
+// covers (pbrt-v4's image infinite light).
 // Made once per Renderer (makeEnvironmentMap); the lane functions are the one definition
 // of its radiance, density and sampling, for both integrators and the tests.
 #include <cstdint>
@@ -39,27 +40,66 @@ EnvironmentMap readEnvironmentMap(const SceneDesc& scene);
 
 namespace spindle::SPINDLE_KERNEL_NS {
 
-/// The pixel a unit direction falls in: its column x and row y (y = 0 the top row).
+/// The radiance at (u, v) of the map (u from its left edge, v from its top), by bilinear
+/// interpolation between its pixels' centres: periodic across the left and right edges,
+/// held at the poles.
+inline glm::vec3 environmentAt(const EnvironmentMap& m, float u, float v) {
+  const float fx = u * static_cast<float>(m.width) - 0.5f, fy = v * static_cast<float>(m.height) - 0.5f;
+  const float x0f = std::floor(fx), y0f = std::floor(fy);
+  const float ax = fx - x0f, ay = fy - y0f;
+  int x0 = static_cast<int>(x0f) % m.width;
+  x0 = x0 < 0 ? x0 + m.width : x0;
+  const int x1 = x0 + 1 == m.width ? 0 : x0 + 1;
+  const int y0 = std::min(m.height - 1, std::max(0, static_cast<int>(y0f))), y1 = std::min(m.height - 1, std::max(0, static_cast<int>(y0f) + 1));
+  const size_t w = static_cast<size_t>(m.width);
+  const float *a = &m.rgb[3 * (static_cast<size_t>(y0) * w + static_cast<size_t>(x0))], *b = &m.rgb[3 * (static_cast<size_t>(y0) * w + static_cast<size_t>(x1))];
+  const float *c = &m.rgb[3 * (static_cast<size_t>(y1) * w + static_cast<size_t>(x0))], *d = &m.rgb[3 * (static_cast<size_t>(y1) * w + static_cast<size_t>(x1))];
+  float out[3];
+  for (int k = 0; k < 3; ++k) {
+    const float top = a[k] + ax * (b[k] - a[k]), bottom = c[k] + ax * (d[k] - c[k]);
+    out[k] = top + ay * (bottom - top);
+  }
+  return {out[0], out[1], out[2]};
+}
+
+/// (u, v) on the map of a unit direction.
+inline void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz, float& u, float& v) {
+  // Longitude about +z from +x towards +y, less the map's rotation; the map's centre
+  // column faces longitude 0, its left edge +180°: u = 0.5 - longitude / 2π.
+  u = 0.5f - (std::atan2(dy, dx) - m.rotation) * (1 / kTwoPiF);
+  u -= std::floor(u);
+  v = std::acos(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
+}
+
+/// The pixel a unit direction falls in: its column x and row y (y = 0 the top row): the
+/// cell of the sampling distribution.
 struct EnvironmentPixel {
   int x, y;
 };
 inline EnvironmentPixel environmentPixel(const EnvironmentMap& m, float dx, float dy, float dz) {
-  // Longitude about +z from +x towards +y, less the map's rotation; the map's centre
-  // column faces longitude 0, its left edge +180°: u = 0.5 - longitude / 2π.
-  float u = 0.5f - (std::atan2(dy, dx) - m.rotation) * (1 / kTwoPiF);
-  u -= std::floor(u);
-  const float v = std::acos(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
+  float u, v;
+  environmentUv(m, dx, dy, dz, u, v);
   const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));
   const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
   return {x, y};
 }
 
-/// The radiance from a unit direction (the pixel it falls in: the distribution's own
-/// piecewise-constant function, so that light sampling and BSDF sampling see one light).
+/// The radiance from a unit direction as it lights a surface: the pixel it falls in (the
+/// distribution's own piecewise-constant function, so that light sampling draws exactly
+/// what it lights by, and a small bright patch lights without noise).
 inline glm::vec3 environmentRadiance(const EnvironmentMap& m, float dx, float dy, float dz) {
   const EnvironmentPixel p = environmentPixel(m, dx, dy, dz);
   const float* c = &m.rgb[3 * (static_cast<size_t>(p.y) * static_cast<size_t>(m.width) + static_cast<size_t>(p.x))];
   return {c[0], c[1], c[2]};
+}
+
+/// The radiance from a unit direction as the camera sees it, directly or in mirrors and
+/// through glass (a chain of delta lobes): interpolated between the pixels' centres, so
+/// that a map of a few hundred pixels across is no mosaic behind the scene.
+inline glm::vec3 environmentSeen(const EnvironmentMap& m, float dx, float dy, float dz) {
+  float u, v;
+  environmentUv(m, dx, dy, dz, u, v);
+  return environmentAt(m, u, v);
 }
 
 /// The density (solid angle) with which environmentSample picks a unit direction.

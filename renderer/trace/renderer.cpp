@@ -242,6 +242,20 @@ double Renderer::buildSeconds() const { return impl_->buildSeconds; }
 int Renderer::threads() const { return impl_->arena.max_concurrency(); }
 const std::string& Renderer::shadingIsa() const { return impl_->kernel.isa; }
 
+AssetStats Renderer::assetStats() const {
+  const Impl& m = *impl_;
+  AssetStats a;
+  if (m.maps.textures) {
+    const TextureStats t = m.maps.textures->stats();
+    a.textures = t.filesOpen, a.textureLookups = t.lookups, a.textureBytesRead = t.bytesRead;
+    a.textureSeconds = m.maps.openSeconds;
+  }
+  a.environment = m.tracer.environment != nullptr;
+  a.environmentWidth = m.environment.width, a.environmentHeight = m.environment.height;
+  a.environmentSeconds = m.environmentSeconds;
+  return a;
+}
+
 FrameData Renderer::Impl::prepare(int frame) {
   const FrameState state = evaluate(scene, frame);
   FrameData fd;

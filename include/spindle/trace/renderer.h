@@ -32,6 +32,18 @@ struct FrameStats {
   std::uint64_t rays() const { return cameraRays + shadowRays + secondaryRays; }
 };
 
+/// What a scene's images cost the process, once: its textures (OpenImageIO loaded and
+/// the files opened; the lookups and bytes read so far) and its environment map (read,
+/// and its distribution built).
+struct AssetStats {
+  int textures = 0;
+  double textureSeconds = 0;
+  std::uint64_t textureLookups = 0, textureBytesRead = 0;
+  bool environment = false;
+  int environmentWidth = 0, environmentHeight = 0;
+  double environmentSeconds = 0;
+};
+
 /// Thrown by render() when `cancel` was set while it ran.
 struct RenderCancelled {};
 
@@ -57,6 +69,7 @@ class Renderer {
   double buildSeconds() const;    ///< meshes and bottom-level Embree scenes
   int threads() const;            ///< the concurrency actually used
   const std::string& shadingIsa() const;  ///< the kernel build in use ("avx512", ...)
+  AssetStats assetStats() const;
 
  private:
   struct Impl;
