@@ -66,9 +66,10 @@ inline glm::vec3 environmentAt(const EnvironmentMap& m, float u, float v) {
 inline void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz, float& u, float& v) {
   // Longitude about +z from +x towards +y, less the map's rotation; the map's centre
   // column faces longitude 0, its left edge +180°: u = 0.5 - longitude / 2π.
-  u = 0.5f - (std::atan2(dy, dx) - m.rotation) * (1 / kTwoPiF);
+  // (In plain float arithmetic: libm's last bits depend on the CPU.)
+  u = 0.5f - (atan2Plain(dy, dx) - m.rotation) * (1 / kTwoPiF);
   u -= std::floor(u);
-  v = std::acos(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
+  v = acosPlain(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
 }
 
 /// The pixel a unit direction falls in: its column x and row y (y = 0 the top row): the
@@ -135,9 +136,12 @@ inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1
   const int x = cdfInterval(&m.colCdf[static_cast<size_t>(y) * static_cast<size_t>(m.width + 1)], m.width, u0, fx);
   const float u = (static_cast<float>(x) + fx) / static_cast<float>(m.width);
   const float v = (static_cast<float>(y) + fy) / static_cast<float>(m.height);
-  const float theta = v * kPiF, phi = (0.5f - u) * kTwoPiF + m.rotation;
-  const float sinTheta = std::sin(theta);
-  const V3 wi{sinTheta * std::cos(phi), sinTheta * std::sin(phi), std::cos(theta)};
+  // θ = v·π, φ = (0.5 - u)·2π + rotation, as fractions of a turn for cosSin2Pi.
+  float turn = (0.5f - u) + m.rotation * (1 / kTwoPiF);
+  turn -= std::floor(turn);
+  const CosSin phi = cosSin2Pi(turn), theta = cosSin2Pi(0.5f * v);
+  const float sinTheta = theta.s;
+  const V3 wi{sinTheta * phi.c, sinTheta * phi.s, theta.c};
   const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
   const float pdf = sinTheta > 0 ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
   if (!(pdf > 0)) return none;

@@ -133,6 +133,26 @@ SPINDLE_LANE CosSin cosSin2Pi(float u) {
   return {((q == 1) | (q == 2)) ? -cq : cq, q >= 2 ? -sq : sq};
 }
 
+/// atan2(y, x) in (-π, π], in plain float arithmetic (error under 1e-7 rad): the same
+/// bits on every CPU, as cosSin2Pi. atan on [0, 1] by one reduction (atan t = π/6 +
+/// atan((√3 t - 1)/(t + √3)) above tan 15°), then its series to the 11th power.
+SPINDLE_LANE float atan2Plain(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  float t = hi > 0 ? lo / hi : 0.0f;
+  const bool reduce = t > 0.267949192f;
+  t = reduce ? (1.73205081f * t - 1) / (t + 1.73205081f) : t;
+  const float t2 = t * t;
+  float r = t * (1 + t2 * (-1.0f / 3 + t2 * (1.0f / 5 + t2 * (-1.0f / 7 + t2 * (1.0f / 9 + t2 * (-1.0f / 11))))));
+  r = reduce ? r + 0.523598776f : r;
+  r = ay > ax ? 1.57079633f - r : r;
+  r = x < 0 ? 3.14159265f - r : r;
+  return y < 0 ? -r : r;
+}
+
+/// acos(z) for z in [-1, 1], as atan2Plain(√(1 - z²), z).
+SPINDLE_LANE float acosPlain(float z) { return atan2Plain(std::sqrt(std::max(0.0f, 1 - z * z)), z); }
+
 /// Duff et al.'s branch-free orthonormal basis (t, b) around the unit vector n.
 struct Basis {
   V3 t, b;

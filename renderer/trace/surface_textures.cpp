@@ -52,7 +52,7 @@ void SurfaceDecoder::uvLanes(const RayPacket&, const HitPacket& hits, const Deco
         } else {
           // The sweep angle in [0, sweep]: a partial sweep's hits just below 0 stay at 0.
           const float sweep = mesh.sweep;
-          float phi = std::atan2(py, px);
+          float phi = atan2Plain(py, px);  // (libm's last bits depend on the CPU)
           phi = phi < 0 ? phi + kTwoPiF : phi;
           if (sweep < kTwoPiF && phi > 0.5f * (sweep + kTwoPiF)) phi -= kTwoPiF;
           phi = std::min(std::max(phi, 0.0f), sweep);
@@ -62,8 +62,10 @@ void SurfaceDecoder::uvLanes(const RayPacket&, const HitPacket& hits, const Deco
           du = {-py * sweep, px * sweep, 0};
           const float run = t.vB - t.vA;
           if (run != 0) {
-            const float cp = std::cos(phi), sp_ = std::sin(phi);
-            dv = {t.dr * cp / run, t.dr * sp_ / run, t.dz / run};
+            float turn = phi * (1 / kTwoPiF);
+            turn = turn >= 1 ? turn - 1 : turn;
+            const CosSin a = cosSin2Pi(turn);
+            dv = {t.dr * a.c / run, t.dr * a.s / run, t.dz / run};
           }
         }
         tu = mul(fi.worldFromObject, du), tv = mul(fi.worldFromObject, dv);
