@@ -48,7 +48,7 @@ add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_sym
 set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render farm diff startup film report preview path docs)
+foreach(cli_test transforms render farm diff startup film report preview path docs textures)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()

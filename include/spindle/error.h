@@ -14,7 +14,7 @@ enum ExitCode : int {
   kExitOk = 0,            ///< every requested frame is on disk
   kExitFrameFailed = 1,   ///< a frame failed to render or write; the others were written
   kExitUsage = 2,         ///< bad arguments or an invalid scene; nothing rendered
-  kExitMissingInput = 3,  ///< the scene file (or an asset) does not exist or cannot be read
+  kExitMissingInput = 3,  ///< the scene file does not exist or cannot be read (a missing texture: the scene's error, 2)
   /// Spindle's installation is incomplete: a module (spindle-oiio.so, spindle-exr-dwa.so)
   /// is missing or from another build (EX_UNAVAILABLE). `spindle diff` too.
   kExitUnavailable = 69,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Start-up cost: only `spindle diff` loads OpenImageIO (through the image module,
+# Start-up cost: only `spindle diff` (and a scene with textures: textures_test.sh) loads OpenImageIO (through the image module,
 # spindle-oiio.so); --version, validate, transforms and render never map it. The dynamic
 # loader's own log (LD_DEBUG=libs, written to a file) lists every library a process
 # loaded, dlopen'ed ones included.

@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Textures and the environment from the command line: validate opens every image as
+# render does (a missing or wrong one is exit 2 at its key, naming the file); a textured
+# scene loads OpenImageIO and reports its cost in --stats, an untextured one does not;
+# the paths are relative to the scene file and go through --path-map; a texture's bytes
+# are in the frame's identity (spindle check calls the frame stale once it changes).
+source "$(dirname "$0")/lib.sh"
+TEX="$SRC/scenes/textures"
+mkdir -p "$WORK/shot/maps"
+cp "$TEX/glaze.png" "$TEX/studio.exr" "$WORK/shot/maps/"
+cat >"$WORK/shot/scene.yaml" <<'YAML'
+output: out/t_####.exr
+render: {resolution: [64, 36], samples: 2}
+camera: {position: [4, -6, 3], look_at: [0, 0, 1], fov: 40}
+environment: {file: maps/studio.exr, intensity: 0.5, samples: 1}
+materials:
+  glaze: {base_color: {texture: maps/glaze.png}, specular_roughness: 0.3}
+shapes: {vase: {profile: [[0, 0], [1, 0], [1.2, 1], [0.5, 2]], smooth: true}}
+objects: [{name: vase, shape: vase, material: glaze}]
+YAML
+cd "$WORK"  # (not the scene's folder: its paths are relative to the file, not to here)
+expect_exit 0 "validate of a textured scene" "$SPINDLE" validate shot/scene.yaml
+check "validate says ok" grep -q ": ok" "$WORK/out.txt"
+
+# A missing texture: exit 2, the key's file:line:col and the path, before anything renders.
+sed 's|maps/glaze.png|maps/nowhere.png|' shot/scene.yaml >shot/missing.yaml
+expect_exit 2 "validate of a missing texture" "$SPINDLE" validate shot/missing.yaml
+check "the error names the key and the file" grep -Eq "^ERROR: shot/missing.yaml:6:[0-9]+: .*'shot/maps/nowhere.png'" "$WORK/err.txt"
+expect_exit 2 "render of a missing texture" "$SPINDLE" render shot/missing.yaml -o "$WORK/m/t_####.exr"
+check "nothing rendered" [ ! -e "$WORK/m" ]
+# Not an image; a normal map of one channel.
+echo "not an image" >shot/maps/text.png
+sed 's|maps/glaze.png|maps/text.png|' shot/scene.yaml >shot/text.yaml
+expect_exit 2 "validate of a file that is not an image" "$SPINDLE" validate shot/text.yaml
+check "it says it cannot read the texture" grep -q "cannot read texture 'shot/maps/text.png'" "$WORK/err.txt"
+sed 's|specular_roughness: 0.3|specular_roughness: 0.3, normal_map: {texture: maps/grey.png}|' shot/scene.yaml >shot/normal.yaml
+printf 'P5\n2 2\n255\n\x80\x80\x80\x80' >shot/maps/grey.pgm
+sed -i 's|maps/grey.png|maps/grey.pgm|' shot/normal.yaml
+expect_exit 2 "a one-channel normal map" "$SPINDLE" validate shot/normal.yaml
+check "it says a normal map needs 3" grep -q "a normal map needs 3" "$WORK/err.txt"
+sed 's|maps/studio.exr|maps/none.exr|' shot/scene.yaml >shot/noenv.yaml
+expect_exit 2 "a missing environment map" "$SPINDLE" validate shot/noenv.yaml
+check "the environment's key" grep -Eq "^ERROR: shot/noenv.yaml:4:[0-9]+: .*none.exr" "$WORK/err.txt"
+
+# Render: OpenImageIO loaded, its cost in --stats; and an untextured scene loads none.
+rm -f ld.*
+LD_DEBUG=libs LD_DEBUG_OUTPUT="$WORK/ld" "$SPINDLE" render shot/scene.yaml -o "$WORK/r/t_####.exr" --stats "$WORK/stats.json" \
+  --progress none >/dev/null 2>"$WORK/err.txt" && rendered=0 || rendered=$?
+check "the textured render ran" [ "$rendered" -eq 0 ]
+check "it loaded OpenImageIO" bash -c "cat '$WORK'/ld.* | grep -q spindle-oiio"
+check "--stats has the textures' cost" grep -Eq '"textures": \{"files": 1, "open_seconds": [0-9.e-]+, "lookups": [1-9]' "$WORK/stats.json"
+check "--stats has the environment's" grep -Eq '"environment": \{"width": 512, "height": 256, "build_seconds"' "$WORK/stats.json"
+expect_exit 0 "the frame is ok" "$SPINDLE" check shot/scene.yaml -o "$WORK/r/t_####.exr"
+# The same bytes again; a changed texture makes the frame stale.
+"$SPINDLE" render shot/scene.yaml -o "$WORK/r2/t_####.exr" --progress none
+check "a second render, the same bytes" cmp -s "$WORK/r/t_0001.exr" "$WORK/r2/t_0001.exr"
+cp "$TEX/label.png" shot/maps/glaze.png
+expect_exit 1 "check after the texture changed" "$SPINDLE" check shot/scene.yaml -o "$WORK/r/t_####.exr"
+check "the frame is stale" grep -q "stale" "$WORK/out.txt"
+cp "$TEX/glaze.png" shot/maps/glaze.png
+expect_exit 0 "and ok again with the texture back" "$SPINDLE" check shot/scene.yaml -o "$WORK/r/t_####.exr"
+
+# --path-map: the scene written on Windows, its textures on a share.
+mkdir -p "$WORK/share/tex"
+cp "$TEX/glaze.png" "$TEX/studio.exr" "$WORK/share/tex/"
+sed -e 's|maps/glaze.png|"Z:\\\\tex\\\\glaze.png"|' -e 's|maps/studio.exr|"Z:\\\\tex\\\\studio.exr"|' shot/scene.yaml >shot/windows.yaml
+cat >"$WORK/map.json" <<JSON
+{"version": "pathmapping-1.0", "path_mapping_rules": [{"source_path_format": "WINDOWS", "source_path": "Z:\\\\", "destination_path": "$WORK/share"}]}
+JSON
+expect_exit 2 "without the map, the Windows path is missing" "$SPINDLE" validate shot/windows.yaml
+expect_exit 0 "with --path-map it validates" "$SPINDLE" validate shot/windows.yaml --path-map "$WORK/map.json"
+expect_exit 0 "and renders" "$SPINDLE" render shot/windows.yaml --path-map "$WORK/map.json" -o "$WORK/w/t_####.exr" --progress none
+# (the same pixels: the headers differ, the scene's text being another)
+expect_exit 0 "the same pixels as from the relative paths" "$SPINDLE" diff --fail 0 --warn 0 "$WORK/r/t_0001.exr" "$WORK/w/t_0001.exr"
+finish
