@@ -179,6 +179,7 @@ spindle_stage(trace LINKS embree TBB::tbb SOURCES
   renderer/trace/lights.cpp
   renderer/trace/environment.cpp
   renderer/trace/material_maps.cpp
+  renderer/trace/texture_image.cpp
   renderer/trace/bsdf.cpp
   renderer/trace/shading_isa.cpp
   renderer/trace/ray_capture.cpp
@@ -247,7 +248,6 @@ function(spindle_module target file)
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
 spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/image/oiio_preview.cpp
-               renderer/image/oiio_textures.cpp
                renderer/support/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)

@@ -5,7 +5,6 @@
 // textures or an environment map (and tests reading frames back) load it.
 #include "image/module_loader.h"
 #include "image/preview_job.h"
-#include "image/texture_set.h"
 #include "spindle/image/image_diff.h"
 #include "spindle/image/image_io.h"
 
@@ -13,7 +12,7 @@ namespace spindle::image_module {
 
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: textures
+inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: ImageData::floating
 
 struct Api {
   modules::ModuleHeader header;
@@ -22,8 +21,6 @@ struct Api {
   modules::ModuleStatus (*diffImages)(const std::string& pathA, const std::string& pathB, const DiffOptions& options,
                                       DiffReport& out);
   modules::ModuleStatus (*makePreview)(const PreviewJob& job, PreviewMade& out);
-  /// A texture system (texture_set.h) for a scene's textures.
-  modules::ModuleStatus (*openTextureSet)(std::unique_ptr<TextureSet>& out);
 };
 
 inline constexpr const char* kPurpose = "OpenImageIO, which reading images needs";

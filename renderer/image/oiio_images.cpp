@@ -21,7 +21,6 @@
 namespace spindle {
 
 PreviewMade makePreview(const PreviewJob& job);  // oiio_preview.cpp
-std::unique_ptr<TextureSet> makeOiioTextureSet();  // oiio_textures.cpp
 
 namespace {
 
@@ -36,6 +35,7 @@ ImageData readImageWithOiio(const std::string& path) {
   img.width = spec.width;
   img.height = spec.height;
   img.channels = spec.channelnames;
+  img.floating = spec.format.is_floating_point();
   img.pixels.resize(static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height) * static_cast<size_t>(spec.nchannels));
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
     throw InputError("cannot read image '" + path + "': " + in->geterror());
@@ -343,13 +343,9 @@ modules::ModuleStatus previewEntry(const PreviewJob& job, PreviewMade& out) {
   return modules::guarded([&] { out = makePreview(job); });
 }
 
-modules::ModuleStatus openTextureSetEntry(std::unique_ptr<TextureSet>& out) {
-  return modules::guarded([&] { out = makeOiioTextureSet(); });
-}
-
 const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion),
                                 sizeof(ImageData), sizeof(DiffOptions), sizeof(DiffReport), sizeof(PreviewJob), sizeof(PreviewMade),
-                                &readImageEntry, &diffImagesEntry, &previewEntry, &openTextureSetEntry};
+                                &readImageEntry, &diffImagesEntry, &previewEntry};
 
 }  // namespace
 

@@ -66,7 +66,7 @@ void writeStatsFile(const std::string& path, const RunSummary& run, const std::v
   const AssetStats& a = run.assets;
   if (a.textures > 0)
     out += ",\n  \"textures\": {\"files\": " + std::to_string(a.textures) + ", \"open_seconds\": " + json::number(a.textureSeconds) +
-           ", \"lookups\": " + std::to_string(a.textureLookups) + ", \"bytes_read\": " + std::to_string(a.textureBytesRead) + "}";
+           ", \"bytes\": " + std::to_string(a.textureBytes) + "}";
   if (a.environment)
     out += ",\n  \"environment\": {\"width\": " + std::to_string(a.environmentWidth) + ", \"height\": " +
            std::to_string(a.environmentHeight) + ", \"build_seconds\": " + json::number(a.environmentSeconds) + "}";

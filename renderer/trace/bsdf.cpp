@@ -16,6 +16,10 @@ Material makeMaterial(const MaterialDesc& d) {
   m.baseAlbedo = glm::vec3(d.baseWeight * d.baseColor);
   m.baseWeight = toF(d.baseWeight), m.baseColor = glm::vec3(d.baseColor);
   m.textured = !d.textures.empty();
+  for (const MaterialTexture& t : d.textures) {
+    m.texturedSpecularRoughness |= t.param == MaterialParam::SpecularRoughness;
+    m.texturedCoatRoughness |= t.param == MaterialParam::CoatRoughness;
+  }
   m.surfaceMapped = d.normalMap || d.bumpMap;
   m.metalness = toF(d.baseMetalness), m.diffuseRoughness = toF(d.baseDiffuseRoughness);
   m.specularWeight = toF(d.specularWeight), m.specularColor = glm::vec3(d.specularColor);
@@ -99,9 +103,18 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     if (m.thinWalled) bits |= MaterialTable::kMaterialThin;
     if (!m.specular && !m.metal && !m.transmission && !m.coat && m.diffuseRoughness == 0 && m.opacity == 1)
       bits |= MaterialTable::kMaterialLambert;
-    // A textured material's lanes may have any lobe, sharp or rough (a roughness map
-    // that reaches 0): the packet's flags say so.
-    if (m.textured) bits = (bits | kAllLobes | MaterialTable::kMaterialDelta | MaterialTable::kMaterialTextured) & ~MaterialTable::kMaterialLambert;
+    // A textured material's constants are its textures' means (materialAtMeans), so its
+    // lobes are those above; a roughness map may make them sharp or rough lane by lane.
+    if (m.textured) {
+      bits = (bits | MaterialTable::kMaterialTextured) & ~MaterialTable::kMaterialLambert;
+      if (m.texturedSpecularRoughness) {
+        bits |= MaterialTable::kMaterialDelta;
+        if (m.specular) bits |= kLobeSpecular;
+        if (m.metal) bits |= kLobeMetal;
+        if (m.transmission) bits |= kLobeTransmission;
+      }
+      if (m.texturedCoatRoughness && m.coat) bits |= MaterialTable::kMaterialDelta | kLobeCoat;
+    }
     if (m.surfaceMapped) bits = (bits | MaterialTable::kMaterialSurfaceMap) & ~MaterialTable::kMaterialLambert;
     t.bits.push_back(bits);
   }

@@ -53,6 +53,7 @@ struct Material {
   float baseWeight = 1;        // ... its factors (a texture may replace one)
   glm::vec3 baseColor{0.8f};
   bool textured = false;       // a parameter has a texture (material_maps.h): the lanes look it up
+  bool texturedSpecularRoughness = false, texturedCoatRoughness = false;  // ... sharp in some lanes, rough in others
   bool surfaceMapped = false;  // a normal or bump map
   float metalness = 0, diffuseRoughness = 0;
   float specularWeight = 1;

@@ -100,7 +100,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
   if (sp.anyMiss && s_.environment)
     for (int i = 0; i < N; ++i) {
       if (!(skyVisible & (rays.valid[i] != 0) & (sp.hit[i] == 0))) continue;
-      const glm::vec3 L = environmentSeen(*s_.environment, rays.dx[i], rays.dy[i], rays.dz[i]);
+      const glm::vec3 L = environmentHit(*s_.environment, rays.dx[i], rays.dy[i], rays.dz[i], true).L;
       radiance[0][i] += weight[0][i] * L.x, radiance[1][i] += weight[1][i] * L.y, radiance[2][i] += weight[2][i] * L.z;
     }
   else if (sp.anyMiss)
@@ -199,8 +199,9 @@ void DirectIntegrator::environmentLight(const SurfacePacket& sp, int depth, cons
         } else {
           const BsdfSample b = sampleBsdf<kLobes>(s, basisAround(s.n), u0, u1, u2);
           wi = b.wi, ok = b.ok & !b.delta;  // (the delta lobes' light is their chains')
-          const glm::vec3 L = environmentRadiance(env, wi.x, wi.y, wi.z);
-          w = powerHeuristic(b.pdf, environmentPdf(env, wi.x, wi.y, wi.z));
+          const EnvironmentHit e = environmentHit(env, wi.x, wi.y, wi.z, false);
+          const glm::vec3 L = e.L;
+          w = powerHeuristic(b.pdf, e.pdf);
           c[0] = b.weight[0] * L.x, c[1] = b.weight[1] * L.y, c[2] = b.weight[2] * L.z;
         }
         for (int ch = 0; ch < 3; ++ch) c[ch] *= w * share;

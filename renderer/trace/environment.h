@@ -19,8 +19,12 @@ namespace spindle {
 struct EnvironmentMap {
   int width = 0, height = 0;
   std::vector<float> rgb;      // per pixel from the top row: the map × intensity (negative values 0)
-  std::vector<float> rowCdf;   // height + 1: the chance of the rows above each row's top edge
-  std::vector<float> colCdf;   // height × (width + 1): within each row, the columns'
+  // Walker's alias table over the pixels by luminance × solid angle: slot k of
+  // width × height is picked with chance 1/n and keeps pixel k with chance keep[k], else
+  // gives alias[k] (O(1) per sample: a binary search over the rows and columns cost
+  // the path integrator 30% of a frame).
+  std::vector<float> keep;
+  std::vector<std::uint32_t> alias;
   std::vector<float> density;  // per pixel: its chance × width × height (the density over the unit square of (u, v))
   float rotation = 0;          // radians about +z
   float meanLuminance = 0;     // over the sphere, by solid angle: the path integrator's estimate
@@ -72,68 +76,18 @@ inline void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz,
   v = acosPlain(std::min(1.0f, std::max(-1.0f, dz))) * kInvPiF;
 }
 
-/// The pixel a unit direction falls in: its column x and row y (y = 0 the top row): the
-/// cell of the sampling distribution.
-struct EnvironmentPixel {
-  int x, y;
-};
-inline EnvironmentPixel environmentPixel(const EnvironmentMap& m, float dx, float dy, float dz) {
-  float u, v;
-  environmentUv(m, dx, dy, dz, u, v);
-  const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));
-  const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
-  return {x, y};
-}
-
-/// The radiance from a unit direction as it lights a surface: the pixel it falls in (the
-/// distribution's own piecewise-constant function, so that light sampling draws exactly
-/// what it lights by, and a small bright patch lights without noise).
-inline glm::vec3 environmentRadiance(const EnvironmentMap& m, float dx, float dy, float dz) {
-  const EnvironmentPixel p = environmentPixel(m, dx, dy, dz);
-  const float* c = &m.rgb[3 * (static_cast<size_t>(p.y) * static_cast<size_t>(m.width) + static_cast<size_t>(p.x))];
-  return {c[0], c[1], c[2]};
-}
-
-/// The radiance from a unit direction as the camera sees it, directly or in mirrors and
-/// through glass (a chain of delta lobes): interpolated between the pixels' centres, so
-/// that a map of a few hundred pixels across is no mosaic behind the scene.
-inline glm::vec3 environmentSeen(const EnvironmentMap& m, float dx, float dy, float dz) {
-  float u, v;
-  environmentUv(m, dx, dy, dz, u, v);
-  return environmentAt(m, u, v);
-}
-
-/// The density (solid angle) with which environmentSample picks a unit direction.
-inline float environmentPdf(const EnvironmentMap& m, float dx, float dy, float dz) {
-  if (!m.sampled) return 0;
-  const EnvironmentPixel p = environmentPixel(m, dx, dy, dz);
-  const float sinTheta = std::sqrt(std::max(0.0f, 1 - dz * dz));
-  const float d = m.density[static_cast<size_t>(p.y) * static_cast<size_t>(m.width) + static_cast<size_t>(p.x)];
-  return sinTheta > 0 ? d / (2 * kPiF * kPiF * sinTheta) : 0.0f;
-}
-
-/// Index of the interval of the CDF cdf[0..n] (cdf[0] = 0, cdf[n] = 1) that holds u, and
-/// where in it (0 to 1).
-inline int cdfInterval(const float* cdf, int n, float u, float& within) {
-  int lo = 0, hi = n;  // cdf[lo] <= u < cdf[hi]
-  while (hi - lo > 1) {
-    const int mid = (lo + hi) / 2;
-    if (cdf[mid] <= u) lo = mid;
-    else hi = mid;
-  }
-  const float width = cdf[lo + 1] - cdf[lo];
-  within = width > 0 ? std::min(0x1.fffffep-1f, (u - cdf[lo]) / width) : 0.5f;
-  return lo;
-}
-
-/// A direction by the map's luminance from (u0, u1) in [0, 1)²: a row by u1, a column in
-/// it by u0, a point within the pixel.
+/// A direction by the map's luminance from (u0, u1) in [0, 1)²: a pixel by u0 (the alias
+/// table's slot and coin), a point within it by u1 (its high bits across, its low bits
+/// down).
 inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
   const LightSample none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
   if (!m.sampled) return none;
-  float fy, fx;
-  const int y = cdfInterval(m.rowCdf.data(), m.height, u1, fy);
-  const int x = cdfInterval(&m.colCdf[static_cast<size_t>(y) * static_cast<size_t>(m.width + 1)], m.width, u0, fx);
+  const size_t n = m.keep.size();
+  const float slot = u0 * static_cast<float>(n);
+  const size_t k = std::min(n - 1, static_cast<size_t>(slot));
+  const size_t at = slot - static_cast<float>(k) < m.keep[k] ? k : m.alias[k];
+  const int x = static_cast<int>(at % static_cast<size_t>(m.width)), y = static_cast<int>(at / static_cast<size_t>(m.width));
+  const float fx = u1, fy = u1 * 4096.0f - std::floor(u1 * 4096.0f);
   const float u = (static_cast<float>(x) + fx) / static_cast<float>(m.width);
   const float v = (static_cast<float>(y) + fy) / static_cast<float>(m.height);
   // θ = v·π, φ = (0.5 - u)·2π + rotation, as fractions of a turn for cosSin2Pi.
@@ -142,11 +96,33 @@ inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1
   const CosSin phi = cosSin2Pi(turn), theta = cosSin2Pi(0.5f * v);
   const float sinTheta = theta.s;
   const V3 wi{sinTheta * phi.c, sinTheta * phi.s, theta.c};
-  const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
   const float pdf = sinTheta > 0 ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
   if (!(pdf > 0)) return none;
   const float* c = &m.rgb[3 * at];
   return {true, wi, 1e30f, {c[0] / pdf, c[1] / pdf, c[2] / pdf}, pdf};
+}
+
+/// What a ray that leaves the scene along a unit direction meets: the radiance as the
+/// camera sees it, directly or in mirrors and through glass (`seen`: interpolated between
+/// the pixels' centres, so that a map of a few hundred pixels across is no mosaic behind
+/// the scene), or as it lights a surface (the pixel it falls in: the distribution's own
+/// piecewise-constant function, so that light sampling draws exactly what it lights by,
+/// and a small bright patch lights without noise); and the density with which
+/// environmentSample picks the direction.
+struct EnvironmentHit {
+  glm::vec3 L;
+  float pdf;
+};
+inline EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, float dy, float dz, bool seen) {
+  float u, v;
+  environmentUv(m, dx, dy, dz, u, v);
+  const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));
+  const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
+  const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
+  const float sinTheta = std::sqrt(std::max(0.0f, 1 - dz * dz));
+  const float pdf = m.sampled & (sinTheta > 0) ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
+  const float* c = &m.rgb[3 * at];
+  return {seen ? environmentAt(m, u, v) : glm::vec3(c[0], c[1], c[2]), pdf};
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

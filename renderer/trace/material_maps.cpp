@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 #include "image/image_module.h"
 #include "image/srgb_curve.h"
@@ -13,41 +15,76 @@ namespace spindle {
 
 namespace {
 
-/// Opens `t` in `set` for a parameter that reads `need` channels (3: a colour, which a
-/// grey image gives too; 1: a scalar, the first channel; normals: 3).
-TextureBinding bind(TextureSet& set, const SceneDesc& scene, const TextureDesc& t, bool color, bool normals, const std::string& what) {
-  const std::string path = resolveAssetPath(scene, t.path);
-  TextureFileInfo info;
-  std::string error;
-  TextureBinding b;
-  b.texture = set.open(path, info, error);
-  if (b.texture < 0) throw SceneError(t.loc, what + ": cannot read texture '" + path + "': " + error);
-  if (normals && info.channels < 3)
-    throw SceneError(t.loc, what + ": texture '" + path + "' has " + std::to_string(info.channels) +
-                                " channel(s); a normal map needs 3 (x, y, z as red, green, blue)");
-  if (color && info.channels == 2)
-    throw SceneError(t.loc, what + ": texture '" + path + "' has 2 channels; a colour needs 1 (grey), 3 or 4 (RGB, RGBA)");
-  b.color = color;
-  b.channels = (color || normals) && info.channels >= 3 ? 3 : 1;
-  b.srgb = color && (t.colorspace == TextureColorspace::Srgb || (t.colorspace == TextureColorspace::Auto && !info.floating));
-  b.su = static_cast<float>(t.uvScale.x), b.sv = static_cast<float>(t.uvScale.y);
-  b.ou = static_cast<float>(t.uvOffset.x), b.ov = static_cast<float>(t.uvOffset.y);
-  const double r = t.uvRotation * kPi / 180;
-  b.cosR = static_cast<float>(std::cos(r)), b.sinR = static_cast<float>(std::sin(r));
-  b.wrap = t.wrap;
-  // Its mean: one lookup whose footprint is the whole image (the coarsest mip level).
-  alignas(64) float s[kTextureBatch], tt[kTextureBatch], one[kTextureBatch], zero[kTextureBatch], out[3 * kTextureBatch];
-  for (int i = 0; i < kTextureBatch; ++i) s[i] = tt[i] = 0.5f, one[i] = 1, zero[i] = 0;
-  if (!set.lookup(b.texture, TextureWrap::Periodic, 1u, s, tt, one, zero, zero, one, b.channels, out, error))
-    throw SceneError(t.loc, what + ": cannot read texture '" + path + "': " + error);
-  for (int c = 0; c < 3; ++c) {
-    const float v = out[(b.channels == 3 ? c : 0) * kTextureBatch];
-    b.mean[c] = b.srgb ? srgb::decode(v) : v;
+/// The images read so far: each (file, channels, sRGB) once.
+struct ImageReader {
+  const SceneDesc& scene;
+  SceneMaps& maps;
+  std::map<std::tuple<std::string, int, bool>, int> read;
+  std::map<std::string, ImageData> files;
+
+  /// The index in maps.images of `t`'s image for a parameter that reads a colour (3
+  /// channels, or a grey image's 1), normals (3), or a scalar (the first channel).
+  int image(const TextureDesc& t, bool color, bool normals, const std::string& what, bool& grey) {
+    const std::string path = resolveAssetPath(scene, t.path);
+    auto file = files.find(path);
+    if (file == files.end()) {
+      ImageData img;
+      const modules::ModuleStatus status = image_module::get().readImage(path, img);
+      if (status.kind != modules::ModuleStatus::Ok) throw SceneError(t.loc, what + ": cannot read texture '" + path + "': " + status.message);
+      file = files.emplace(path, std::move(img)).first;
+      ++maps.files;
+    }
+    const ImageData& img = file->second;
+    const int n = static_cast<int>(img.channels.size());
+    if (normals && n < 3)
+      throw SceneError(t.loc, what + ": texture '" + path + "' has " + std::to_string(n) + " channel(s); a normal map needs 3 (x, y, z as red, green, blue)");
+    if (color && n == 2) throw SceneError(t.loc, what + ": texture '" + path + "' has 2 channels; a colour needs 1 (grey), 3 or 4 (RGB, RGBA)");
+    if (n < 1 || img.width <= 0 || img.height <= 0) throw SceneError(t.loc, what + ": texture '" + path + "' has no pixels");
+    const int channels = (color || normals) && n >= 3 ? 3 : 1;
+    grey = color && channels == 1;
+    const bool srgb = color && (t.colorspace == TextureColorspace::Srgb || (t.colorspace == TextureColorspace::Auto && !img.floating));
+    const auto key = std::make_tuple(path, channels, srgb);
+    if (auto it = read.find(key); it != read.end()) return it->second;
+    // R, G, B by name where the file names them so, else its first channels.
+    int ch[3] = {0, channels == 3 ? 1 : 0, channels == 3 ? 2 : 0};
+    if (channels == 3 && img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0)
+      ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
+    const size_t w = static_cast<size_t>(img.width), h = static_cast<size_t>(img.height), c = static_cast<size_t>(channels);
+    std::vector<float> texels(w * h * c);
+    for (size_t y = 0; y < h; ++y)
+      for (size_t x = 0; x < w; ++x)
+        for (size_t k = 0; k < c; ++k) {
+          float v = img.at(static_cast<int>(x), static_cast<int>(y), ch[k]);
+          v = std::isfinite(v) ? v : 0.0f;
+          texels[(y * w + x) * c + k] = srgb ? srgb::decode(std::min(std::max(v, 0.0f), 1.0f)) : v;
+        }
+    maps.images.push_back(makeTextureImage(img.width, img.height, channels, std::move(texels)));
+    read.emplace(key, static_cast<int>(maps.images.size()) - 1);
+    return static_cast<int>(maps.images.size()) - 1;
   }
-  return b;
-}
+
+  TextureBinding bind(const TextureDesc& t, bool color, bool normals, const std::string& what) {
+    TextureBinding b;
+    bool grey = false;
+    b.image = image(t, color, normals, what, grey);
+    b.color = color;
+    b.su = static_cast<float>(t.uvScale.x), b.sv = static_cast<float>(t.uvScale.y);
+    b.ou = static_cast<float>(t.uvOffset.x), b.ov = static_cast<float>(t.uvOffset.y);
+    const double r = t.uvRotation * kPi / 180;
+    b.cosR = static_cast<float>(std::cos(r)), b.sinR = static_cast<float>(std::sin(r));
+    b.wrap = t.wrap;
+    b.mean = maps.images[static_cast<size_t>(b.image)].mean;
+    return b;
+  }
+};
 
 }  // namespace
+
+size_t SceneMaps::bytes() const {
+  size_t n = 0;
+  for (const TextureImage& i : images) n += i.bytes();
+  return n;
+}
 
 SceneMaps makeSceneMaps(const SceneDesc& scene) {
   SceneMaps maps;
@@ -56,33 +93,25 @@ SceneMaps makeSceneMaps(const SceneDesc& scene) {
   for (const MaterialDesc& m : scene.materials) any |= !m.textures.empty() || m.normalMap || m.bumpMap;
   if (!any) return maps;
   const auto start = std::chrono::steady_clock::now();
-  modules::rethrow(image_module::get().openTextureSet(maps.textures));
+  ImageReader reader{scene, maps, {}, {}};
   for (size_t k = 0; k < scene.materials.size(); ++k) {
     const MaterialDesc& m = scene.materials[k];
     MaterialMaps& out = maps.materials[k];
     const std::string what = "material '" + m.name + "'";
     for (const MaterialTexture& t : m.textures)
-      out.params.push_back({t.param, bind(*maps.textures, scene, t.texture, materialParamIsColor(t.param), false,
-                                          what + " " + materialParamKey(t.param))});
+      out.params.push_back({t.param, reader.bind(t.texture, materialParamIsColor(t.param), false, what + " " + materialParamKey(t.param))});
     if (m.normalMap) {
       out.normalMap = true;
-      out.surface = bind(*maps.textures, scene, *m.normalMap, false, true, what + " normal_map");
+      out.surface = reader.bind(*m.normalMap, false, true, what + " normal_map");
       out.strength = static_cast<float>(m.normalStrength);
     } else if (m.bumpMap) {
       out.bumpMap = true;
-      out.surface = bind(*maps.textures, scene, *m.bumpMap, false, false, what + " bump");
+      out.surface = reader.bind(*m.bumpMap, false, false, what + " bump");
       out.strength = static_cast<float>(m.bumpHeight);
     }
   }
   maps.openSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return maps;
-}
-
-void lookupTexture(const TextureSet& set, const TextureBinding& b, std::uint32_t mask, const float* s, const float* t, const float* dsdx,
-                   const float* dtdx, const float* dsdy, const float* dtdy, float* out, float* dds, float* ddt) {
-  std::string error;
-  if (!set.lookup(b.texture, b.wrap, mask, s, t, dsdx, dtdx, dsdy, dtdy, b.channels, out, error, dds, ddt))
-    throw RenderError("texture lookup failed: " + error);
 }
 
 MaterialDesc materialAtMeans(const MaterialDesc& desc, const MaterialMaps& maps) {

@@ -82,7 +82,7 @@ SPINDLE_LANE float conductorFresnel(float c, float f0, float b) {
   const float m = 1 - c, m5 = pow5(m);
   return std::min(1.0f, std::max(0.0f, f0 + (1 - f0) * m5 - b * c * m5 * m));
 }
-inline float conductorB(float f0, float tint) {
+SPINDLE_LANE float conductorB(float f0, float tint) {
   constexpr float cBar = 1.0f / 7, m = 1 - cBar;
   const float schlick = f0 + (1 - f0) * pow5(m);
   return schlick * (1 - tint) / (cBar * pow5(m) * m);

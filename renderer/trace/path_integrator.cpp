@@ -192,9 +192,9 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
       // Seen (the camera's ray, or a delta lobe's: light sampling cannot find it) the map is
       // interpolated; as light it is its pixels, as light sampling draws them.
       const bool seen = (depth == 0) | (p.delta[i] != 0);
-      const glm::vec3 L = seen ? environmentSeen(*env, rays.dx[i], rays.dy[i], rays.dz[i])
-                               : environmentRadiance(*env, rays.dx[i], rays.dy[i], rays.dz[i]);
-      const float w = seen ? 1.0f : weight(i, p.skyPick[i] * environmentPdf(*env, rays.dx[i], rays.dy[i], rays.dz[i]));
+      const EnvironmentHit e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], seen);
+      const glm::vec3 L = e.L;
+      const float w = seen ? 1.0f : weight(i, p.skyPick[i] * e.pdf);
       float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
       clampIndirect(c, indirect, clamp);
       for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = c[ch];

@@ -192,7 +192,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   m.maps = makeSceneMaps(scene);
   for (size_t k = 0; k < scene.materials.size(); ++k) t.materials.push_back(makeMaterial(materialAtMeans(scene.materials[k], m.maps.materials[k])));
   t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
-  t.textures = m.maps.textures.get();
+  t.textures = m.maps.images.empty() ? nullptr : &m.maps.images;
   t.maps = m.maps.materials;
   if (scene.environment.enabled) m.loadEnvironment();
   t.materialTable = makeMaterialTable(t.materials);
@@ -245,11 +245,7 @@ const std::string& Renderer::shadingIsa() const { return impl_->kernel.isa; }
 AssetStats Renderer::assetStats() const {
   const Impl& m = *impl_;
   AssetStats a;
-  if (m.maps.textures) {
-    const TextureStats t = m.maps.textures->stats();
-    a.textures = t.filesOpen, a.textureLookups = t.lookups, a.textureBytesRead = t.bytesRead;
-    a.textureSeconds = m.maps.openSeconds;
-  }
+  a.textures = m.maps.files, a.textureBytes = m.maps.bytes(), a.textureSeconds = m.maps.openSeconds;
   a.environment = m.tracer.environment != nullptr;
   a.environmentWidth = m.environment.width, a.environmentHeight = m.environment.height;
   a.environmentSeconds = m.environmentSeconds;
@@ -295,35 +291,6 @@ FrameData Renderer::Impl::prepare(int frame) {
   accel->setTransforms(transforms, visible, fd.motions);
   return fd;
 }
-
-namespace {
-/// Vose's alias table for the distribution weights / total: the same integer and float
-/// operations in the same order on every machine.
-void buildAliasTable(const std::vector<double>& weights, double total, std::vector<float>& keep, std::vector<std::uint32_t>& alias) {
-  const size_t n = weights.size();
-  std::vector<double> scaled(n);
-  std::vector<std::uint32_t> small, large;
-  for (size_t k = 0; k < n; ++k) {
-    scaled[k] = weights[k] * static_cast<double>(n) / total;
-    (scaled[k] < 1 ? small : large).push_back(static_cast<std::uint32_t>(k));
-  }
-  keep.assign(n, 1.0f);
-  alias.resize(n);
-  for (size_t k = 0; k < n; ++k) alias[k] = static_cast<std::uint32_t>(k);
-  while (!small.empty() && !large.empty()) {
-    const std::uint32_t s = small.back(), l = large.back();
-    small.pop_back();
-    keep[s] = static_cast<float>(scaled[s]);
-    alias[s] = l;
-    scaled[l] -= 1 - scaled[s];
-    if (scaled[l] < 1) {
-      large.pop_back();
-      small.push_back(l);
-    }
-  }
-  // What is left holds (within rounding) exactly one slot's worth: kept whole.
-}
-}  // namespace
 
 void Renderer::Impl::addEmitters(const FrameState& state, const std::vector<bool>& still, FrameData& fd) const {
   fd.emitterOfObject.assign(scene.objects.size(), -1);

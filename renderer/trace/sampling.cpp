@@ -1,4 +1,5 @@
 #include <cmath>
+#include <vector>
 
 #include "trace/sampling.h"
 
@@ -61,6 +62,33 @@ glm::vec2 correlatedMultiJitter(std::uint32_t s, std::uint32_t n, std::uint32_t 
   const float jy = randFloat(s, pattern * 0x368cc8b7);
   return {(static_cast<float>(s % m) + (static_cast<float>(sy) + jx) / static_cast<float>(rows)) / static_cast<float>(m),
           (static_cast<float>(s / m) + (static_cast<float>(sx) + jy) / static_cast<float>(m)) / static_cast<float>(rows)};
+}
+
+/// Vose's alias table for the distribution weights / total: the same integer and float
+/// operations in the same order on every machine.
+void buildAliasTable(const std::vector<double>& weights, double total, std::vector<float>& keep, std::vector<std::uint32_t>& alias) {
+  const size_t n = weights.size();
+  std::vector<double> scaled(n);
+  std::vector<std::uint32_t> small, large;
+  for (size_t k = 0; k < n; ++k) {
+    scaled[k] = weights[k] * static_cast<double>(n) / total;
+    (scaled[k] < 1 ? small : large).push_back(static_cast<std::uint32_t>(k));
+  }
+  keep.assign(n, 1.0f);
+  alias.resize(n);
+  for (size_t k = 0; k < n; ++k) alias[k] = static_cast<std::uint32_t>(k);
+  while (!small.empty() && !large.empty()) {
+    const std::uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    keep[s] = static_cast<float>(scaled[s]);
+    alias[s] = l;
+    scaled[l] -= 1 - scaled[s];
+    if (scaled[l] < 1) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // What is left holds (within rounding) exactly one slot's worth: kept whole.
 }
 
 }  // namespace spindle

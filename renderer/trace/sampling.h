@@ -3,6 +3,7 @@
 /// from a hash of (seed, frame, pixel, sample index, dimension), so no pixel depends on
 /// thread count, tile order or which other frames a process rendered.
 #include <cstdint>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -23,6 +24,11 @@ constexpr std::uint64_t hashCoords(std::uint64_t a, std::uint64_t b, std::uint64
 constexpr std::uint64_t hashCoords(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
   return hashCoords(hashCoords(a, b, c), d);
 }
+
+/// Vose's alias table for the distribution weights / total: slot k of n is picked with
+/// chance 1/n and keeps k with chance keep[k], else gives alias[k]. The same integer and
+/// float operations in the same order on every machine.
+void buildAliasTable(const std::vector<double>& weights, double total, std::vector<float>& keep, std::vector<std::uint32_t>& alias);
 
 /// A uniform float in [0, 1) from 24 bits of a hash.
 inline float hashToFloat(std::uint64_t h) { return static_cast<float>(h >> 40) * (1.0f / 16777216.0f); }

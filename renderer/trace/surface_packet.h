@@ -197,8 +197,9 @@ class SurfaceDecoder {
     alignas(64) float tu[3][N], tv[3][N];
   };
   void uvLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, const SurfacePacket& sp, UvLanes& uv) const;
-  /// One texture's lookups at the lanes of `mask`: three channels (a grey image's one
-  /// repeated) into out, linear; with dhdu and dhdv, the first channel's derivatives in u, v.
+  /// One texture's lookups at the lanes of `mask` (0 elsewhere): three channels (a grey
+  /// image's one repeated) into out, linear; with dhdu and dhdv, the first channel's
+  /// derivatives in u and v.
   void lookup(const TextureBinding& b, std::uint32_t mask, const UvLanes& uv, float (&out)[3][N], float* dhdu = nullptr,
               float* dhdv = nullptr) const;
   /// The normal or bump maps of the packet's materials: the shading normals perturbed.

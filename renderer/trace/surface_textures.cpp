@@ -1,8 +1,7 @@
 // The decoder's textures (surface_packet.h): texture coordinates on the revolved
 // surfaces, the caps and the ground (docs/conventions.md, "Texture coordinates"), the
-// lookups, the closures of textured materials, normal and bump maps. Compiled once per
-// instruction set, as the decoder is; the lookups are the image module's (one build for
-// all), so every kernel gets the same values.
+// lookups (texture_image.h), the closures of textured materials, normal and bump maps.
+// Compiled once per instruction set, as the decoder is.
 #include "trace/surface_packet.h"
 
 namespace spindle::SPINDLE_KERNEL_NS {
@@ -15,12 +14,6 @@ SPINDLE_LANE V3 mul(const Mat3& M, V3 v) {
 }
 SPINDLE_LANE V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 SPINDLE_LANE float clamp01(float x) { return std::min(std::max(x, 0.0f), 1.0f); }
-
-/// sRGB's curve to linear light, in the kernels' own pow (the same bits everywhere).
-SPINDLE_LANE float srgbDecode(float e) {
-  e = clamp01(e);
-  return e <= 0.04045f ? e * (1 / 12.92f) : powPlain((e + 0.055f) * (1 / 1.055f), 2.4f);
-}
 
 }  // namespace
 
@@ -84,29 +77,41 @@ void SurfaceDecoder::uvLanes(const RayPacket&, const HitPacket& hits, const Deco
 void SurfaceDecoder::lookup(const TextureBinding& b, std::uint32_t mask, const UvLanes& uv, float (&out)[3][N], float* dhdu,
                             float* dhdv) const {
   // (s, t) = R · (su u, sv v) + offset, t flipped: the texture's (0, 0) is its
-  // bottom-left corner, OpenImageIO's its top-left.
-  alignas(64) float s[N], t[N], dsdx[N], dtdx[N], dsdy[N], dtdy[N], res[3 * N], dds[3 * N], ddt[3 * N];
-  for (int i = 0; i < N; ++i) {
-    const float a = b.su * uv.u[i], c = b.sv * uv.v[i];
-    s[i] = b.cosR * a - b.sinR * c + b.ou;
-    t[i] = 1 - (b.sinR * a + b.cosR * c + b.ov);
-    const float wu = b.su * uv.du[i], wv = b.sv * uv.dv[i];
-    dsdx[i] = wu * b.cosR, dtdx[i] = -(wu * b.sinR);
-    dsdy[i] = -(wv * b.sinR), dtdy[i] = -(wv * b.cosR);
-  }
-  for (int i = 0; i < 3 * N; ++i) res[i] = 0, dds[i] = 0, ddt[i] = 0;
-  const bool derivatives = dhdu != nullptr;
-  lookupTexture(*s_.textures, b, mask, s, t, dsdx, dtdx, dsdy, dtdy, res, derivatives ? dds : nullptr, derivatives ? ddt : nullptr);
-  for (int c = 0; c < 3; ++c) {
-    const float* r = res + (b.channels == 3 ? c : 0) * N;
-    for (int i = 0; i < N; ++i) out[c][i] = b.srgb ? srgbDecode(r[i]) : r[i];
-  }
-  if (derivatives)
+  // bottom-left corner, the image's first row its top. Every lane looks up (the loop
+  // stays straight), the lanes outside `mask` keep 0.
+  const TextureLevels T = textureLevels((*s_.textures)[static_cast<size_t>(b.image)]);
+  auto lanes = [&](auto wrap, auto channels, auto derivatives) {
     for (int i = 0; i < N; ++i) {
-      // The chain rule through the placement: ∂s/∂u = su cos, ∂t/∂u = -su sin, ...
-      dhdu[i] = dds[i] * (b.su * b.cosR) - ddt[i] * (b.su * b.sinR);
-      dhdv[i] = -(dds[i] * (b.sv * b.sinR)) - ddt[i] * (b.sv * b.cosR);
+      const bool on = ((mask >> i) & 1u) != 0;
+      const float a = b.su * uv.u[i], c = b.sv * uv.v[i];
+      const float s = b.cosR * a - b.sinR * c + b.ou, t = 1 - (b.sinR * a + b.cosR * c + b.ov);
+      const float wu = b.su * uv.du[i], wv = b.sv * uv.dv[i];
+      float v[3] = {0, 0, 0}, dds = 0, ddt = 0;
+      trilinear<decltype(wrap)::value, decltype(channels)::value, decltype(derivatives)::value>(
+          T, s, t, wu * b.cosR, -(wu * b.sinR), -(wv * b.sinR), -(wv * b.cosR), v, dds, ddt);
+      out[0][i] = selectF(on, v[0], 0.0f), out[1][i] = selectF(on, v[1], 0.0f), out[2][i] = selectF(on, v[2], 0.0f);
+      if constexpr (decltype(derivatives)::value) {
+        // The chain rule through the placement: ∂s/∂u = su cos, ∂t/∂u = -su sin, ...
+        dhdu[i] = selectF(on, dds * (b.su * b.cosR) - ddt * (b.su * b.sinR), 0.0f);
+        dhdv[i] = selectF(on, -(dds * (b.sv * b.sinR)) - ddt * (b.sv * b.cosR), 0.0f);
+      }
     }
+  };
+  // One loop per wrap mode, channel count and need of derivatives (each vectorises alone).
+  auto withChannels = [&](auto wrap, auto derivatives) {
+    if (T.channels == 3) lanes(wrap, std::integral_constant<int, 3>{}, derivatives);
+    else lanes(wrap, std::integral_constant<int, 1>{}, derivatives);
+  };
+  auto withWrap = [&](auto derivatives) {
+    switch (b.wrap) {
+      case TextureWrap::Periodic: return withChannels(std::integral_constant<TextureWrap, TextureWrap::Periodic>{}, derivatives);
+      case TextureWrap::Clamp: return withChannels(std::integral_constant<TextureWrap, TextureWrap::Clamp>{}, derivatives);
+      case TextureWrap::Black: return withChannels(std::integral_constant<TextureWrap, TextureWrap::Black>{}, derivatives);
+      case TextureWrap::Mirror: return withChannels(std::integral_constant<TextureWrap, TextureWrap::Mirror>{}, derivatives);
+    }
+  };
+  if (dhdu) withWrap(std::true_type{});
+  else withWrap(std::false_type{});
 }
 
 void SurfaceDecoder::surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {
@@ -123,33 +128,32 @@ void SurfaceDecoder::surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N
     alignas(64) float value[3][N], dhdu[N], dhdv[N];
     if (maps.normalMap) lookup(maps.surface, mine, uv, value);
     else lookup(maps.surface, mine, uv, value, dhdu, dhdv);
+    // Every lane (a straight loop), kept where it is the material's and the tilted normal
+    // is sound.
+    const bool normalMap = maps.normalMap;
+    const float strength = maps.strength;
     for (int i = 0; i < N; ++i) {
-      if (((mine >> i) & 1u) == 0) continue;
       const V3 n{sp.nx[i], sp.ny[i], sp.nz[i]}, g{sp.gx[i], sp.gy[i], sp.gz[i]};
       const V3 tu{uv.tu[0][i], uv.tu[1][i], uv.tu[2][i]}, tv{uv.tv[0][i], uv.tv[1][i], uv.tv[2][i]};
-      V3 p = n;
-      if (maps.normalMap) {
+      V3 p;
+      if (normalMap) {
         // Tangent space, OpenGL's convention: red along +u, green along +v, blue the normal.
         const V3 T = tu - dot(n, tu) * n;
-        const float lt = std::sqrt(dot(T, T));
-        if (!(lt > 0)) continue;
-        const V3 Tn = (1 / lt) * T;
+        const V3 Tn = (1 / std::sqrt(dot(T, T))) * T;
         const V3 B = (tv - dot(n, tv) * n) - dot(Tn, tv) * Tn;
-        const float lb = std::sqrt(dot(B, B));
-        if (!(lb > 0)) continue;
-        const float x = (2 * value[0][i] - 1) * maps.strength, y = (2 * value[1][i] - 1) * maps.strength, z = 2 * value[2][i] - 1;
-        p = (x * Tn + (y / lb) * B) + std::max(z, 0.0f) * n;
+        const float x = (2 * value[0][i] - 1) * strength, y = (2 * value[1][i] - 1) * strength, z = 2 * value[2][i] - 1;
+        p = (x * Tn + (y / std::sqrt(dot(B, B))) * B) + std::max(z, 0.0f) * n;
       } else {
         // The surface displaced by height · h along n: its tangents gain n · height · ∂h.
-        const V3 pu = tu + (maps.strength * dhdu[i]) * n, pv = tv + (maps.strength * dhdv[i]) * n;
-        p = cross(pu, pv);
-        if (dot(cross(tu, tv), n) < 0) p = -1.0f * p;
+        const V3 pu = tu + (strength * dhdu[i]) * n, pv = tv + (strength * dhdv[i]) * n;
+        const V3 c = cross(pu, pv);
+        p = selectF(dot(cross(tu, tv), n) < 0, -1.0f, 1.0f) * c;
       }
-      const float lp = std::sqrt(dot(p, p));
-      if (!(lp > 0) || !finiteF(lp)) continue;
-      p = (1 / lp) * p;
-      if (dot(p, g) < 0.01f) continue;  // (a normal past the surface's own side: left unperturbed)
-      sp.nx[i] = p.x, sp.ny[i] = p.y, sp.nz[i] = p.z;
+      const float inv = 1 / std::sqrt(dot(p, p));
+      p = inv * p;
+      // (A degenerate tangent or a normal past the surface's own side: left untilted.)
+      const bool keep = (((mine >> i) & 1u) != 0) & finiteF(p.x + p.y + p.z) & (dot(p, g) >= 0.01f);
+      sp.nx[i] = selectF(keep, p.x, n.x), sp.ny[i] = selectF(keep, p.y, n.y), sp.nz[i] = selectF(keep, p.z, n.z);
     }
   }
 }
@@ -159,57 +163,106 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
   const Material& mat = s_.materials[static_cast<size_t>(k)];
   std::uint32_t hitMask = 0;
   for (int i = 0; i < N; ++i) hitMask |= static_cast<std::uint32_t>(sp.hit[i] != 0) << i;
+  // Every parameter's value per lane: the material's constant, or its texture's value
+  // held to the parameter's range.
+  const float constant[kParamSlots] = {mat.baseWeight, mat.baseColor.x, mat.baseColor.y, mat.baseColor.z, mat.metalness, mat.diffuseRoughness,
+                                       mat.specularWeight, mat.specularColor.x, mat.specularColor.y, mat.specularColor.z, mat.specularRoughness,
+                                       mat.ior, mat.transmissionWeight, mat.transmissionColor.x, mat.transmissionColor.y, mat.transmissionColor.z,
+                                       mat.coatWeight, mat.coatColor.x, mat.coatColor.y, mat.coatColor.z, mat.coatRoughness, mat.coatIor};
   alignas(64) float val[kParamSlots][N];
-  std::uint32_t has = 0;
+  for (int c = 0; c < kParamSlots; ++c)
+    for (int i = 0; i < N; ++i) val[c][i] = constant[c];
+  bool parts = mat.coat || mat.metal || mat.transmission;
   for (const MaterialMaps::Param& p : maps.params) {
     alignas(64) float out[3][N];
     lookup(p.binding, mine & hitMask, uv, out);
     const int slot = paramSlot(p.param), n = p.binding.color ? 3 : 1;
+    const bool ior = p.param == MaterialParam::SpecularIor || p.param == MaterialParam::CoatIor;
+    const float lo = ior ? 1.0f : 0.0f, hi = ior ? 3.0f : 1.0f;
     for (int c = 0; c < n; ++c)
-      for (int i = 0; i < N; ++i) val[slot + c][i] = out[c][i];
-    has |= 1u << static_cast<int>(p.param);
+      for (int i = 0; i < N; ++i) val[slot + c][i] = std::min(std::max(out[c][i], lo), hi);
+    parts |= p.param == MaterialParam::CoatWeight || p.param == MaterialParam::BaseMetalness || p.param == MaterialParam::TransmissionWeight;
   }
-  auto on = [&](MaterialParam p) { return ((has >> static_cast<int>(p)) & 1u) != 0; };
-  auto scalar = [&](MaterialParam p, float constant, int i) { return on(p) ? clamp01(val[paramSlot(p)][i]) : constant; };
-  auto color = [&](MaterialParam p, const glm::vec3& constant, int i, int c) { return on(p) ? clamp01(val[paramSlot(p) + c][i]) : constant[c]; };
-  auto ior = [&](MaterialParam p, float constant, int i) { return on(p) ? std::min(3.0f, std::max(1.0f, val[paramSlot(p)][i])) : constant; };
-  const MaterialLane constants = materialLane(s_.materialTable, k, 0, false);
-  for (int i = 0; i < N; ++i) {
-    if (((mine >> i) & 1u) == 0) continue;
-    MaterialLane m = constants;
-    const float bw = scalar(MaterialParam::BaseWeight, mat.baseWeight, i);
-    for (int c = 0; c < 3; ++c) {
-      m.base[c] = bw * color(MaterialParam::BaseColor, mat.baseColor, i, c);
-      m.specularColor[c] = color(MaterialParam::SpecularColor, mat.specularColor, i, c);
-      m.transmissionColor[c] = color(MaterialParam::TransmissionColor, mat.transmissionColor, i, c);
-      m.coatColor[c] = color(MaterialParam::CoatColor, mat.coatColor, i, c);
-      m.conductorB[c] = conductorB(m.base[c], m.specularColor[c]);
+  // The albedo curves: the material's at each lane's μo (as materialLanes reads them),
+  // computed again from the tables only where a texture drives what they depend on.
+  bool specularCurves = false, coatCurves = false, diffuseCurve = false;
+  for (const MaterialMaps::Param& p : maps.params) {
+    specularCurves |= p.param == MaterialParam::SpecularRoughness || p.param == MaterialParam::SpecularIor;
+    coatCurves |= p.param == MaterialParam::CoatRoughness || p.param == MaterialParam::CoatIor;
+    diffuseCurve |= p.param == MaterialParam::BaseDiffuseRoughness;
+  }
+  const float* curves = s_.materialTable.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
+  alignas(64) float curve[MaterialTable::kCurves][N];
+  for (int c = 0; c < MaterialTable::kCurves; ++c) {
+    const float* t = curves + c * kTableMu;
+    for (int i = 0; i < N; ++i) {
+      const TableCoord at = tableCoord(cosO[i], kTableMu);
+      curve[c][i] = t[at.i] + at.f * (t[at.i + 1] - t[at.i]);
     }
-    m.metalness = scalar(MaterialParam::BaseMetalness, mat.metalness, i);
-    m.diffuseRoughness = scalar(MaterialParam::BaseDiffuseRoughness, mat.diffuseRoughness, i);
-    m.specularWeight = scalar(MaterialParam::SpecularWeight, mat.specularWeight, i);
-    const float sr = scalar(MaterialParam::SpecularRoughness, mat.specularRoughness, i);
-    m.ior = ior(MaterialParam::SpecularIor, mat.ior, i);
-    m.transmissionWeight = scalar(MaterialParam::TransmissionWeight, mat.transmissionWeight, i);
-    m.coatWeight = scalar(MaterialParam::CoatWeight, mat.coatWeight, i);
-    const float cr = scalar(MaterialParam::CoatRoughness, mat.coatRoughness, i);
-    m.coatIor = ior(MaterialParam::CoatIor, mat.coatIor, i);
-    // What the values give: α, rough or sharp, the lobes' albedo curves at this lane's μo.
-    m.specularAlpha = sr * sr, m.coatAlpha = cr * cr;
-    m.roughSpecular = m.specularAlpha >= kSmoothAlpha ? 1.0f : 0.0f, m.roughCoat = m.coatAlpha >= kSmoothAlpha ? 1.0f : 0.0f;
-    m.diffuseMeanE = diffuseMeanAlbedo(m.diffuseRoughness);
-    const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | (m.thinWalled != 0);
-    const float mu = cosO[i];
-    const int side = inside ? 1 : 0;
-    const float rt = dielectricTable(kDielectricAlbedo, side, mu, sr, m.ior);
-    m.compSpecular = 1 / rt, m.eSpecular = dielectricTable(kDielectricReflectance, side, mu, sr, m.ior) / rt;
-    const float rc = dielectricTable(kDielectricAlbedo, 0, mu, cr, m.coatIor);
-    m.compCoat = 1 / rc, m.eCoat = dielectricTable(kDielectricReflectance, 0, mu, cr, m.coatIor) / rc;
-    m.eConductor = conductorAlbedo(mu, sr), m.eDiffuse = diffuseAlbedo(mu, m.diffuseRoughness);
-    float rough[3];
-    const SurfaceLane c = setupClosure<kAllLobes>(m, mu, inside, thin, rough);
-    storeClosure<true>(true, c, rough, i, sp);
   }
+  // (In loops of their own, so that the closures' loop below stays one straight line.)
+  if (specularCurves)
+    for (int i = 0; i < N; ++i) {
+      const float sr = val[paramSlot(MaterialParam::SpecularRoughness)][i], ior = val[paramSlot(MaterialParam::SpecularIor)][i];
+      const int side = sp.inside[i] != 0 ? 1 : 0;
+      const float rt = dielectricTable(kDielectricAlbedo, side, cosO[i], sr, ior);
+      const float e = dielectricTable(kDielectricReflectance, side, cosO[i], sr, ior) / rt;
+      curve[MaterialTable::kSpecularComp][i] = curve[MaterialTable::kSpecularCompInside][i] = 1 / rt;
+      curve[MaterialTable::kSpecularReflect][i] = curve[MaterialTable::kSpecularReflectInside][i] = e;
+      curve[MaterialTable::kConductorE][i] = conductorAlbedo(cosO[i], sr);
+    }
+  if (coatCurves)
+    for (int i = 0; i < N; ++i) {
+      const float cr = val[paramSlot(MaterialParam::CoatRoughness)][i], ior = val[paramSlot(MaterialParam::CoatIor)][i];
+      const float rc = dielectricTable(kDielectricAlbedo, 0, cosO[i], cr, ior);
+      curve[MaterialTable::kCoatComp][i] = 1 / rc, curve[MaterialTable::kCoatReflect][i] = dielectricTable(kDielectricReflectance, 0, cosO[i], cr, ior) / rc;
+    }
+  alignas(64) float diffuseMean[N];
+  for (int i = 0; i < N; ++i) diffuseMean[i] = mat.diffuseMeanE;
+  if (diffuseCurve)
+    for (int i = 0; i < N; ++i) {
+      const float dr = val[paramSlot(MaterialParam::BaseDiffuseRoughness)][i];
+      diffuseMean[i] = diffuseMeanAlbedo(dr), curve[MaterialTable::kDiffuseE][i] = diffuseAlbedo(cosO[i], dr);
+    }
+  const MaterialLane constants = materialLane(s_.materialTable, k, 0, false);
+  auto closures = [&](auto kParts) {
+    for (int i = 0; i < N; ++i) {
+      MaterialLane m = constants;
+      const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
+      for (int c = 0; c < 3; ++c) {
+        m.base[c] = bw * val[paramSlot(MaterialParam::BaseColor) + c][i];
+        m.specularColor[c] = val[paramSlot(MaterialParam::SpecularColor) + c][i];
+        m.transmissionColor[c] = val[paramSlot(MaterialParam::TransmissionColor) + c][i];
+        m.coatColor[c] = val[paramSlot(MaterialParam::CoatColor) + c][i];
+        m.conductorB[c] = conductorB(m.base[c], m.specularColor[c]);
+      }
+      m.metalness = val[paramSlot(MaterialParam::BaseMetalness)][i];
+      m.diffuseRoughness = val[paramSlot(MaterialParam::BaseDiffuseRoughness)][i];
+      m.specularWeight = val[paramSlot(MaterialParam::SpecularWeight)][i];
+      const float sr = val[paramSlot(MaterialParam::SpecularRoughness)][i];
+      m.ior = val[paramSlot(MaterialParam::SpecularIor)][i];
+      m.transmissionWeight = val[paramSlot(MaterialParam::TransmissionWeight)][i];
+      m.coatWeight = val[paramSlot(MaterialParam::CoatWeight)][i];
+      const float cr = val[paramSlot(MaterialParam::CoatRoughness)][i];
+      m.coatIor = val[paramSlot(MaterialParam::CoatIor)][i];
+      // What the values give: α, rough or sharp, the lobes' albedo curves at this lane's μo.
+      m.specularAlpha = sr * sr, m.coatAlpha = cr * cr;
+      m.roughSpecular = selectF(m.specularAlpha >= kSmoothAlpha, 1.0f, 0.0f), m.roughCoat = selectF(m.coatAlpha >= kSmoothAlpha, 1.0f, 0.0f);
+      const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | (m.thinWalled != 0);
+      const float mu = cosO[i];
+      m.eSpecular = selectF(inside, curve[MaterialTable::kSpecularReflectInside][i], curve[MaterialTable::kSpecularReflect][i]);
+      m.compSpecular = selectF(inside, curve[MaterialTable::kSpecularCompInside][i], curve[MaterialTable::kSpecularComp][i]);
+      m.eCoat = curve[MaterialTable::kCoatReflect][i], m.compCoat = curve[MaterialTable::kCoatComp][i];
+      m.eConductor = curve[MaterialTable::kConductorE][i], m.eDiffuse = curve[MaterialTable::kDiffuseE][i];
+      m.diffuseMeanE = diffuseMean[i];
+      float rough[3];
+      const SurfaceLane c = setupClosure<decltype(kParts)::value>(m, mu, inside, thin, rough);
+      storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+    }
+  };
+  // (Without the parts no value of the material can have: the cheaper closure.)
+  if (parts) closures(std::integral_constant<unsigned, kAllLobes>{});
+  else closures(std::integral_constant<unsigned, 0>{});
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

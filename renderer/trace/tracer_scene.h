@@ -26,7 +26,7 @@ struct TracerScene {
   Background background;
   const EnvironmentMap* environment = nullptr;  // in place of the background: a lat-long map, a light under both integrators
   int environmentSamples = 0;                   // ... its light samples per shading point under `direct`
-  const TextureSet* textures = nullptr;         // the materials' textures (null: none)
+  const std::vector<TextureImage>* textures = nullptr;  // the materials' images (null: none)
   std::vector<MaterialMaps> maps;               // per material (materials' order)
   glm::vec3 ambient{0};
   bool ground = false;

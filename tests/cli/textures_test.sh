@@ -48,7 +48,7 @@ LD_DEBUG=libs LD_DEBUG_OUTPUT="$WORK/ld" "$SPINDLE" render shot/scene.yaml -o "$
   --progress none >/dev/null 2>"$WORK/err.txt" && rendered=0 || rendered=$?
 check "the textured render ran" [ "$rendered" -eq 0 ]
 check "it loaded OpenImageIO" bash -c "cat '$WORK'/ld.* | grep -q spindle-oiio"
-check "--stats has the textures' cost" grep -Eq '"textures": \{"files": 1, "open_seconds": [0-9.e-]+, "lookups": [1-9]' "$WORK/stats.json"
+check "--stats has the textures' cost" grep -Eq '"textures": \{"files": 1, "open_seconds": [0-9.e-]+, "bytes": [1-9]' "$WORK/stats.json"
 check "--stats has the environment's" grep -Eq '"environment": \{"width": 512, "height": 256, "build_seconds"' "$WORK/stats.json"
 expect_exit 0 "the frame is ok" "$SPINDLE" check shot/scene.yaml -o "$WORK/r/t_####.exr"
 # The same bytes again; a changed texture makes the frame stale.

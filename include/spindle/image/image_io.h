@@ -55,6 +55,7 @@ float linearToSrgb(float linear);
 /// An image read back: every channel as float, interleaved, with its header attributes.
 struct ImageData {
   int width = 0, height = 0;
+  bool floating = false;  ///< the file stores half or float values (else integers: 8 or 16 bits)
   std::vector<std::string> channels;
   std::vector<float> pixels;
   std::map<std::string, std::string> attributes;

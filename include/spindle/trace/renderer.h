@@ -32,13 +32,13 @@ struct FrameStats {
   std::uint64_t rays() const { return cameraRays + shadowRays + secondaryRays; }
 };
 
-/// What a scene's images cost the process, once: its textures (OpenImageIO loaded and
-/// the files opened; the lookups and bytes read so far) and its environment map (read,
-/// and its distribution built).
+/// What a scene's images cost the process, once: its textures (OpenImageIO loaded, the
+/// files read, their mip pyramids made; the pyramids' bytes in memory) and its
+/// environment map (read, and its distribution built).
 struct AssetStats {
   int textures = 0;
   double textureSeconds = 0;
-  std::uint64_t textureLookups = 0, textureBytesRead = 0;
+  std::uint64_t textureBytes = 0;
   bool environment = false;
   int environmentWidth = 0, environmentHeight = 0;
   double environmentSeconds = 0;

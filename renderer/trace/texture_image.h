@@ -1,0 +1,149 @@
+#pragma once
+// A texture as the kernels filter it: its image (read by OpenImageIO through the image
+// module, any format it reads), linear, as a mip pyramid in memory (each level a 2x2 box
+// filter of the one above), made once per Renderer (makeTextureImage); and the lane
+// functions that look it up: trilinear (bilinear in the two levels around the pixel's
+// footprint, blended), in plain float arithmetic, so the same bits on every CPU.
+//
+// Spindle filters its textures itself rather than through OpenImageIO's TextureSystem:
+// the TextureSystem's lookups, point by point (its 2.4 batched call mixed lanes up),
+// cost about 0.3 µs each, 29 times the benchmark frame's time for colour, roughness and
+// normal maps (docs/performance.md, "Textures").
+#include <cstdint>
+#include <vector>
+
+#include "trace/lane_math.h"
+#include "spindle/scene/scene.h"
+
+namespace spindle {
+
+struct TextureLevel {
+  int width = 0, height = 0;
+  size_t offset = 0;  // of its first texel in TextureImage::texels
+};
+
+struct TextureImage {
+  int channels = 1;  // 1 or 3
+  std::vector<TextureLevel> levels;  // level 0 the image itself, the last 1x1
+  std::vector<float> texels;         // every level, rows from the top, channels interleaved
+  glm::vec3 mean{0};                 // the last level's texel (grey: its one channel thrice)
+  size_t bytes() const { return texels.size() * sizeof(float); }
+};
+
+/// The pyramid of an image of width × height pixels of `channels` (1 or 3) floats, rows
+/// from the top.
+TextureImage makeTextureImage(int width, int height, int channels, std::vector<float> texels);
+
+}  // namespace spindle
+
+namespace spindle::SPINDLE_KERNEL_NS {
+
+/// log2 x for x > 0, to about 0.005 (the level of detail: a blend weight), from the
+/// float's exponent and a quadratic in its mantissa; plain arithmetic.
+SPINDLE_LANE float log2Rough(float x) {
+  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
+  const float e = static_cast<float>(static_cast<int>((bits >> 23) & 255u) - 127);
+  const float m = std::bit_cast<float>((bits & 0x007fffffu) | 0x3f800000u) - 1;  // [0, 1)
+  return e + m * (1.3465557f - 0.3465557f * m);
+}
+
+/// A coordinate brought into the image's range as `kWrap` reads it: periodic into [0, 1),
+/// mirror into [0, 1] (reflected every other repeat); clamp and black as they are.
+template <TextureWrap kWrap>
+SPINDLE_LANE float wrapCoordinate(float s) {
+  if constexpr (kWrap == TextureWrap::Periodic) {
+    return s - std::floor(s);
+  } else if constexpr (kWrap == TextureWrap::Mirror) {
+    const float r = s - 2 * std::floor(0.5f * s);  // [0, 2)
+    return r < 1 ? r : 2 - r;
+  } else {
+    return s;
+  }
+}
+
+/// The texel index i (from a wrapped coordinate: -1 to n) in a row or column of n under
+/// `kWrap`, without a division; -1 where `black` leaves it out.
+template <TextureWrap kWrap>
+SPINDLE_LANE int wrapTexel(int i, int n) {
+  if constexpr (kWrap == TextureWrap::Periodic) {
+    return i < 0 ? i + n : i >= n ? i - n : i;
+  } else if constexpr (kWrap == TextureWrap::Black) {
+    return (i < 0) | (i >= n) ? -1 : i;
+  } else {  // clamp; mirror (its coordinate already in [0, 1]: the edge texel twice)
+    return std::min(std::max(i, 0), n - 1);
+  }
+}
+
+/// A texture's levels as the lane loops read them: 32-bit sizes and offsets in small
+/// arrays (a lane's level is an index into them), the texels' base pointer.
+struct TextureLevels {
+  static constexpr int kMax = 32;  // (a 2^31-texel side has 32 levels)
+  int width[kMax], height[kMax], offset[kMax];
+  float fw[kMax], fh[kMax];
+  int last, channels;
+  const float* texels;
+};
+inline TextureLevels textureLevels(const TextureImage& img) {
+  TextureLevels t{};
+  t.last = std::min(static_cast<int>(img.levels.size()), TextureLevels::kMax) - 1;
+  t.channels = img.channels;
+  t.texels = img.texels.data();
+  for (int l = 0; l <= t.last; ++l) {
+    const TextureLevel& v = img.levels[static_cast<size_t>(l)];
+    t.width[l] = v.width, t.height[l] = v.height, t.offset[l] = static_cast<int>(v.offset);
+    t.fw[l] = static_cast<float>(v.width), t.fh[l] = static_cast<float>(v.height);
+  }
+  return t;
+}
+
+/// Bilinear lookup of level `l` at (s, t) ((0, 0) the image's top-left corner) into
+/// out[0..kChannels-1]; kDerivatives: the first channel's derivatives in s and t too.
+template <TextureWrap kWrap, int kChannels, bool kDerivatives>
+SPINDLE_LANE void bilinear(const TextureLevels& T, int l, float s, float t, float* out, float& dds, float& ddt) {
+  s = wrapCoordinate<kWrap>(s), t = wrapCoordinate<kWrap>(t);
+  const int W = T.width[l], H = T.height[l];
+  const float x = s * T.fw[l] - 0.5f, y = t * T.fh[l] - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float ax = x - fx0, ay = y - fy0;
+  // (A coordinate far beyond the image, or a NaN: held where an int converts.)
+  const int x0 = static_cast<int>(std::min(std::max(fx0, -1e8f), 1e8f)), y0 = static_cast<int>(std::min(std::max(fy0, -1e8f), 1e8f));
+  const int xa = wrapTexel<kWrap>(x0, W), xb = wrapTexel<kWrap>(x0 + 1, W);
+  const int ya = wrapTexel<kWrap>(y0, H), yb = wrapTexel<kWrap>(y0 + 1, H);
+  const float* base = T.texels + T.offset[l];
+  auto at = [&](int xi, int yi, int k) SPINDLE_LANE_LAMBDA {
+    const bool none = (xi < 0) | (yi < 0);
+    const int index = ((none ? 0 : yi) * W + (none ? 0 : xi)) * kChannels + k;
+    return selectF(none, 0.0f, base[index]);
+  };
+  for (int k = 0; k < kChannels; ++k) {
+    const float p00 = at(xa, ya, k), p10 = at(xb, ya, k), p01 = at(xa, yb, k), p11 = at(xb, yb, k);
+    const float top = p00 + ax * (p10 - p00), bottom = p01 + ax * (p11 - p01);
+    out[k] = top + ay * (bottom - top);
+    if (kDerivatives && k == 0) {
+      dds = ((p10 - p00) + ay * ((p11 - p01) - (p10 - p00))) * T.fw[l];
+      ddt = (bottom - top) * T.fh[l];
+    }
+  }
+}
+
+/// A trilinear lookup at (s, t) whose footprint across a pixel is (dsdx, dtdx) and (dsdy,
+/// dtdy): the level where the footprint's longer axis is one texel, and the next,
+/// blended. out: 3 values (a one-channel image's thrice); kDerivatives: dds, ddt.
+template <TextureWrap kWrap, int kChannels, bool kDerivatives>
+SPINDLE_LANE void trilinear(const TextureLevels& T, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float out[3], float& dds,
+                            float& ddt) {
+  // The footprint's axes in texels of level 0; the longer one picks the level.
+  const float ax = dsdx * T.fw[0], ay = dtdx * T.fh[0], bx = dsdy * T.fw[0], by = dtdy * T.fh[0];
+  const float texels = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
+  float lod = texels > 1 ? log2Rough(texels) : 0.0f;
+  lod = std::min(lod, static_cast<float>(T.last));
+  const int l0 = static_cast<int>(lod), l1 = std::min(l0 + 1, T.last);
+  const float f = lod - static_cast<float>(l0);
+  float a[kChannels], b[kChannels], da = 0, ta = 0, db = 0, tb = 0;
+  bilinear<kWrap, kChannels, kDerivatives>(T, l0, s, t, a, da, ta);
+  bilinear<kWrap, kChannels, kDerivatives>(T, l1, s, t, b, db, tb);
+  for (int k = 0; k < 3; ++k) out[k] = a[kChannels == 3 ? k : 0] + f * (b[kChannels == 3 ? k : 0] - a[kChannels == 3 ? k : 0]);
+  if (kDerivatives) dds = da + f * (db - da), ddt = ta + f * (tb - ta);
+}
+
+}  // namespace spindle::SPINDLE_KERNEL_NS
