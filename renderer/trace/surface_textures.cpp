@@ -225,6 +225,23 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
       diffuseMean[i] = diffuseMeanAlbedo(dr), curve[MaterialTable::kDiffuseE][i] = diffuseAlbedo(cosO[i], dr);
     }
   const MaterialLane constants = materialLane(s_.materialTable, k, 0, false);
+  // A diffuse base alone (no specular, coat, metal or glass, Lambert, whatever the maps
+  // say): Lambert's closure of each lane's albedo, as an untextured one's.
+  bool lambert = !parts && !(mat.specularWeight > 0) && mat.diffuseRoughness == 0 && mat.opacity == 1;
+  for (const MaterialMaps::Param& p : maps.params)
+    lambert &= p.param != MaterialParam::SpecularWeight && p.param != MaterialParam::BaseDiffuseRoughness;
+  if (lambert) {
+    for (int i = 0; i < N; ++i) {
+      MaterialLane m = constants;
+      const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
+      for (int c = 0; c < 3; ++c) m.base[c] = bw * val[paramSlot(MaterialParam::BaseColor) + c][i];
+      float rough[3];
+      SurfaceLane c = lambertClosure(m, rough);
+      c.thin = (sp.thin[i] != 0) | (m.thinWalled != 0);
+      storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+    }
+    return;
+  }
   auto closures = [&](auto kParts) {
     for (int i = 0; i < N; ++i) {
       MaterialLane m = constants;

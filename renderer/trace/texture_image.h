@@ -139,8 +139,12 @@ SPINDLE_LANE void trilinear(const TextureLevels& T, float s, float t, float dsdx
   lod = std::min(lod, static_cast<float>(T.last));
   const int l0 = static_cast<int>(lod), l1 = std::min(l0 + 1, T.last);
   const float f = lod - static_cast<float>(l0);
-  float a[kChannels], b[kChannels], da = 0, ta = 0, db = 0, tb = 0;
+  float a[kChannels], da = 0, ta = 0;
   bilinear<kWrap, kChannels, kDerivatives>(T, l0, s, t, a, da, ta);
+  for (int k = 0; k < 3; ++k) out[k] = a[kChannels == 3 ? k : 0];
+  if (kDerivatives) dds = da, ddt = ta;
+  if (!(f > 0)) return;  // (magnified, or the last level: one level; the same values the blend would give)
+  float b[kChannels], db = 0, tb = 0;
   bilinear<kWrap, kChannels, kDerivatives>(T, l1, s, t, b, db, tb);
   for (int k = 0; k < 3; ++k) out[k] = a[kChannels == 3 ? k : 0] + f * (b[kChannels == 3 ? k : 0] - a[kChannels == 3 ? k : 0]);
   if (kDerivatives) dds = da + f * (db - da), ddt = ta + f * (tb - ta);
