@@ -80,24 +80,18 @@ void SurfaceDecoder::lookup(const TextureBinding& b, std::uint32_t mask, const U
   // bottom-left corner, the image's first row its top. Every lane looks up (the loop
   // stays straight), the lanes outside `mask` keep 0.
   const TextureLevels T = textureLevels((*s_.textures)[static_cast<size_t>(b.image)]);
+  alignas(64) float s[N], t[N], dsdx[N], dtdx[N], dsdy[N], dtdy[N], dds[N], ddt[N];
+  for (int i = 0; i < N; ++i) {
+    const float a = b.su * uv.u[i], c = b.sv * uv.v[i];
+    s[i] = b.cosR * a - b.sinR * c + b.ou, t[i] = 1 - (b.sinR * a + b.cosR * c + b.ov);
+    const float wu = b.su * uv.du[i], wv = b.sv * uv.dv[i];
+    dsdx[i] = wu * b.cosR, dtdx[i] = -(wu * b.sinR), dsdy[i] = -(wv * b.sinR), dtdy[i] = -(wv * b.cosR);
+  }
+  // One set of loops per wrap mode, channel count and need of derivatives (each
+  // vectorises alone). Every lane looks up; those outside `mask` keep 0.
   auto lanes = [&](auto wrap, auto channels, auto derivatives) {
-    for (int i = 0; i < N; ++i) {
-      const bool on = ((mask >> i) & 1u) != 0;
-      const float a = b.su * uv.u[i], c = b.sv * uv.v[i];
-      const float s = b.cosR * a - b.sinR * c + b.ou, t = 1 - (b.sinR * a + b.cosR * c + b.ov);
-      const float wu = b.su * uv.du[i], wv = b.sv * uv.dv[i];
-      float v[3] = {0, 0, 0}, dds = 0, ddt = 0;
-      trilinear<decltype(wrap)::value, decltype(channels)::value, decltype(derivatives)::value>(
-          T, s, t, wu * b.cosR, -(wu * b.sinR), -(wv * b.sinR), -(wv * b.cosR), v, dds, ddt);
-      out[0][i] = selectF(on, v[0], 0.0f), out[1][i] = selectF(on, v[1], 0.0f), out[2][i] = selectF(on, v[2], 0.0f);
-      if constexpr (decltype(derivatives)::value) {
-        // The chain rule through the placement: ∂s/∂u = su cos, ∂t/∂u = -su sin, ...
-        dhdu[i] = selectF(on, dds * (b.su * b.cosR) - ddt * (b.su * b.sinR), 0.0f);
-        dhdv[i] = selectF(on, -(dds * (b.sv * b.sinR)) - ddt * (b.sv * b.cosR), 0.0f);
-      }
-    }
+    trilinearLanes<decltype(wrap)::value, decltype(channels)::value, decltype(derivatives)::value>(T, s, t, dsdx, dtdx, dsdy, dtdy, out, dds, ddt);
   };
-  // One loop per wrap mode, channel count and need of derivatives (each vectorises alone).
   auto withChannels = [&](auto wrap, auto derivatives) {
     if (T.channels == 3) lanes(wrap, std::integral_constant<int, 3>{}, derivatives);
     else lanes(wrap, std::integral_constant<int, 1>{}, derivatives);
@@ -112,6 +106,17 @@ void SurfaceDecoder::lookup(const TextureBinding& b, std::uint32_t mask, const U
   };
   if (dhdu) withWrap(std::true_type{});
   else withWrap(std::false_type{});
+  for (int i = 0; i < N; ++i) {
+    const bool on = ((mask >> i) & 1u) != 0;
+    out[0][i] = selectF(on, out[0][i], 0.0f), out[1][i] = selectF(on, out[1][i], 0.0f), out[2][i] = selectF(on, out[2][i], 0.0f);
+  }
+  if (dhdu)
+    for (int i = 0; i < N; ++i) {
+      // The chain rule through the placement: ∂s/∂u = su cos, ∂t/∂u = -su sin, ...
+      const bool on = ((mask >> i) & 1u) != 0;
+      dhdu[i] = selectF(on, dds[i] * (b.su * b.cosR) - ddt[i] * (b.su * b.sinR), 0.0f);
+      dhdv[i] = selectF(on, -(dds[i] * (b.sv * b.sinR)) - ddt[i] * (b.sv * b.cosR), 0.0f);
+    }
 }
 
 void SurfaceDecoder::surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N], SurfacePacket& __restrict sp) const {

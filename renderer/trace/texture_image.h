@@ -96,58 +96,79 @@ inline TextureLevels textureLevels(const TextureImage& img) {
   return t;
 }
 
-/// Bilinear lookup of level `l` at (s, t) ((0, 0) the image's top-left corner) into
-/// out[0..kChannels-1]; kDerivatives: the first channel's derivatives in s and t too.
+/// Bilinear lookups of a packet's lanes, each at its own level (level[i]) and (s, t)
+/// ((0, 0) the image's top-left corner), into out[channel][lane]; kDerivatives: the first
+/// channel's derivatives in s and t too. Separate straight loops (the texels' indices,
+/// then one gather per corner and channel), so that they vectorise.
 template <TextureWrap kWrap, int kChannels, bool kDerivatives>
-SPINDLE_LANE void bilinear(const TextureLevels& T, int l, float s, float t, float* out, float& dds, float& ddt) {
-  s = wrapCoordinate<kWrap>(s), t = wrapCoordinate<kWrap>(t);
-  const int W = T.width[l], H = T.height[l];
-  const float x = s * T.fw[l] - 0.5f, y = t * T.fh[l] - 0.5f;
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float ax = x - fx0, ay = y - fy0;
-  // (A coordinate far beyond the image, or a NaN: held where an int converts.)
-  const int x0 = static_cast<int>(std::min(std::max(fx0, -1e8f), 1e8f)), y0 = static_cast<int>(std::min(std::max(fy0, -1e8f), 1e8f));
-  const int xa = wrapTexel<kWrap>(x0, W), xb = wrapTexel<kWrap>(x0 + 1, W);
-  const int ya = wrapTexel<kWrap>(y0, H), yb = wrapTexel<kWrap>(y0 + 1, H);
-  const float* base = T.texels + T.offset[l];
-  auto at = [&](int xi, int yi, int k) SPINDLE_LANE_LAMBDA {
-    const bool none = (xi < 0) | (yi < 0);
-    const int index = ((none ? 0 : yi) * W + (none ? 0 : xi)) * kChannels + k;
-    return selectF(none, 0.0f, base[index]);
-  };
-  for (int k = 0; k < kChannels; ++k) {
-    const float p00 = at(xa, ya, k), p10 = at(xb, ya, k), p01 = at(xa, yb, k), p11 = at(xb, yb, k);
-    const float top = p00 + ax * (p10 - p00), bottom = p01 + ax * (p11 - p01);
-    out[k] = top + ay * (bottom - top);
-    if (kDerivatives && k == 0) {
-      dds = ((p10 - p00) + ay * ((p11 - p01) - (p10 - p00))) * T.fw[l];
-      ddt = (bottom - top) * T.fh[l];
+SPINDLE_LANE void bilinearLanes(const TextureLevels& T, const std::int32_t* level, const float* s, const float* t, float (*out)[N],
+                                float* dds, float* ddt) {
+  alignas(64) std::int32_t corner[4][N];
+  alignas(64) float ax[N], ay[N], keep[4][N], fw[N], fh[N];
+  for (int i = 0; i < N; ++i) {
+    const int l = level[i], W = T.width[l], H = T.height[l];
+    fw[i] = T.fw[l], fh[i] = T.fh[l];
+    const float x = wrapCoordinate<kWrap>(s[i]) * fw[i] - 0.5f, y = wrapCoordinate<kWrap>(t[i]) * fh[i] - 0.5f;
+    const float fx0 = std::floor(x), fy0 = std::floor(y);
+    ax[i] = x - fx0, ay[i] = y - fy0;
+    // (A coordinate far beyond the image, or a NaN: held where an int converts.)
+    const int x0 = static_cast<int>(std::min(std::max(fx0, -1e8f), 1e8f)), y0 = static_cast<int>(std::min(std::max(fy0, -1e8f), 1e8f));
+    const int xa = wrapTexel<kWrap>(x0, W), xb = wrapTexel<kWrap>(x0 + 1, W);
+    const int ya = wrapTexel<kWrap>(y0, H), yb = wrapTexel<kWrap>(y0 + 1, H);
+    const int xs[4] = {xa, xb, xa, xb}, ys[4] = {ya, ya, yb, yb};
+    for (int c = 0; c < 4; ++c) {
+      const bool none = (xs[c] < 0) | (ys[c] < 0);  // (black's texels beyond the edge)
+      keep[c][i] = none ? 0.0f : 1.0f;
+      corner[c][i] = T.offset[l] + (std::max(ys[c], 0) * W + std::max(xs[c], 0)) * kChannels;
     }
   }
+  for (int k = 0; k < kChannels; ++k)
+    for (int i = 0; i < N; ++i) {
+      const float p00 = keep[0][i] * T.texels[corner[0][i] + k], p10 = keep[1][i] * T.texels[corner[1][i] + k];
+      const float p01 = keep[2][i] * T.texels[corner[2][i] + k], p11 = keep[3][i] * T.texels[corner[3][i] + k];
+      const float top = p00 + ax[i] * (p10 - p00), bottom = p01 + ax[i] * (p11 - p01);
+      out[k][i] = top + ay[i] * (bottom - top);
+      if (kDerivatives && k == 0) {
+        dds[i] = ((p10 - p00) + ay[i] * ((p11 - p01) - (p10 - p00))) * fw[i];
+        ddt[i] = (bottom - top) * fh[i];
+      }
+    }
 }
 
-/// A trilinear lookup at (s, t) whose footprint across a pixel is (dsdx, dtdx) and (dsdy,
-/// dtdy): the level where the footprint's longer axis is one texel, and the next,
-/// blended. out: 3 values (a one-channel image's thrice); kDerivatives: dds, ddt.
+/// Trilinear lookups of a packet's lanes at (s, t) whose footprints across a pixel are
+/// (dsdx, dtdx) and (dsdy, dtdy): the level where the footprint's longer axis is one
+/// texel and the next, blended. out: 3 channels (a one-channel image's thrice);
+/// kDerivatives: dds, ddt.
 template <TextureWrap kWrap, int kChannels, bool kDerivatives>
-SPINDLE_LANE void trilinear(const TextureLevels& T, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float out[3], float& dds,
-                            float& ddt) {
-  // The footprint's axes in texels of level 0; the longer one picks the level.
-  const float ax = dsdx * T.fw[0], ay = dtdx * T.fh[0], bx = dsdy * T.fw[0], by = dtdy * T.fh[0];
-  const float texels = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
-  float lod = texels > 1 ? log2Rough(texels) : 0.0f;
-  lod = std::min(lod, static_cast<float>(T.last));
-  const int l0 = static_cast<int>(lod), l1 = std::min(l0 + 1, T.last);
-  const float f = lod - static_cast<float>(l0);
-  float a[kChannels], da = 0, ta = 0;
-  bilinear<kWrap, kChannels, kDerivatives>(T, l0, s, t, a, da, ta);
-  for (int k = 0; k < 3; ++k) out[k] = a[kChannels == 3 ? k : 0];
-  if (kDerivatives) dds = da, ddt = ta;
-  if (!(f > 0)) return;  // (magnified, or the last level: one level; the same values the blend would give)
-  float b[kChannels], db = 0, tb = 0;
-  bilinear<kWrap, kChannels, kDerivatives>(T, l1, s, t, b, db, tb);
-  for (int k = 0; k < 3; ++k) out[k] = a[kChannels == 3 ? k : 0] + f * (b[kChannels == 3 ? k : 0] - a[kChannels == 3 ? k : 0]);
-  if (kDerivatives) dds = da + f * (db - da), ddt = ta + f * (tb - ta);
+SPINDLE_LANE void trilinearLanes(const TextureLevels& T, const float* s, const float* t, const float* dsdx, const float* dtdx, const float* dsdy,
+                                 const float* dtdy, float (*out)[N], float* dds, float* ddt) {
+  alignas(64) std::int32_t l0[N], l1[N];
+  alignas(64) float f[N];
+  std::int32_t blend = 0;
+  for (int i = 0; i < N; ++i) {
+    // The footprint's axes in texels of level 0; the longer one picks the level.
+    const float ax = dsdx[i] * T.fw[0], ay = dtdx[i] * T.fh[0], bx = dsdy[i] * T.fw[0], by = dtdy[i] * T.fh[0];
+    const float texels = std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by));
+    float lod = texels > 1 ? log2Rough(texels) : 0.0f;
+    lod = std::min(lod, static_cast<float>(T.last));  // (a NaN: level 0)
+    l0[i] = static_cast<std::int32_t>(lod > 0 ? lod : 0.0f);
+    l1[i] = std::min(l0[i] + 1, T.last);
+    f[i] = lod > 0 ? lod - static_cast<float>(l0[i]) : 0.0f;
+    blend |= f[i] > 0;
+  }
+  alignas(64) float a[kChannels][N], da[N], ta[N];
+  bilinearLanes<kWrap, kChannels, kDerivatives>(T, l0, s, t, a, da, ta);
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < N; ++i) out[c][i] = a[kChannels == 3 ? c : 0][i];
+  if (kDerivatives)
+    for (int i = 0; i < N; ++i) dds[i] = da[i], ddt[i] = ta[i];
+  if (!blend) return;  // (every lane magnified, or at the last level: the blend would give the same values)
+  alignas(64) float b[kChannels][N], db[N], tb[N];
+  bilinearLanes<kWrap, kChannels, kDerivatives>(T, l1, s, t, b, db, tb);
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < N; ++i) out[c][i] = out[c][i] + f[i] * (b[kChannels == 3 ? c : 0][i] - out[c][i]);
+  if (kDerivatives)
+    for (int i = 0; i < N; ++i) dds[i] = da[i] + f[i] * (db[i] - da[i]), ddt[i] = ta[i] + f[i] * (tb[i] - ta[i]);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS
