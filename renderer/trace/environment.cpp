@@ -15,6 +15,7 @@ EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb,
     throw RenderError("environment map of no pixels");
   EnvironmentMap m;
   m.width = width, m.height = height;
+  m.invWidth = 1.0 / width;
   m.rotation = static_cast<float>(rotationDegrees * kPi / 180);
   for (float& c : rgb) c = std::isfinite(c) && c > 0 ? c * intensity : 0.0f;
   m.rgb = std::move(rgb);

@@ -27,6 +27,7 @@ struct EnvironmentMap {
   std::vector<std::uint32_t> alias;
   std::vector<float> density;  // per pixel: its chance × width × height (the density over the unit square of (u, v))
   float rotation = 0;          // radians about +z
+  double invWidth = 1;         // 1 / width
   float meanLuminance = 0;     // over the sphere, by solid angle: the path integrator's estimate
   bool sampled = false;        // some pixel has light
 };
@@ -47,7 +48,7 @@ namespace spindle::SPINDLE_KERNEL_NS {
 /// The radiance at (u, v) of the map (u from its left edge, v from its top), by bilinear
 /// interpolation between its pixels' centres: periodic across the left and right edges,
 /// held at the poles.
-inline glm::vec3 environmentAt(const EnvironmentMap& m, float u, float v) {
+SPINDLE_LANE glm::vec3 environmentAt(const EnvironmentMap& m, float u, float v) {
   const float fx = u * static_cast<float>(m.width) - 0.5f, fy = v * static_cast<float>(m.height) - 0.5f;
   const float x0f = std::floor(fx), y0f = std::floor(fy);
   const float ax = fx - x0f, ay = fy - y0f;
@@ -67,7 +68,7 @@ inline glm::vec3 environmentAt(const EnvironmentMap& m, float u, float v) {
 }
 
 /// (u, v) on the map of a unit direction.
-inline void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz, float& u, float& v) {
+SPINDLE_LANE void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz, float& u, float& v) {
   // Longitude about +z from +x towards +y, less the map's rotation; the map's centre
   // column faces longitude 0, its left edge +180°: u = 0.5 - longitude / 2π.
   // (In plain float arithmetic: libm's last bits depend on the CPU.)
@@ -79,14 +80,15 @@ inline void environmentUv(const EnvironmentMap& m, float dx, float dy, float dz,
 /// A direction by the map's luminance from (u0, u1) in [0, 1)²: a pixel by u0 (the alias
 /// table's slot and coin), a point within it by u1 (its high bits across, its low bits
 /// down).
-inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
+SPINDLE_LANE LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
   const LightSample none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
   if (!m.sampled) return none;
-  const size_t n = m.keep.size();
+  const int n = static_cast<int>(m.keep.size());
   const float slot = u0 * static_cast<float>(n);
-  const size_t k = std::min(n - 1, static_cast<size_t>(slot));
-  const size_t at = slot - static_cast<float>(k) < m.keep[k] ? k : m.alias[k];
-  const int x = static_cast<int>(at % static_cast<size_t>(m.width)), y = static_cast<int>(at / static_cast<size_t>(m.width));
+  const int k = std::min(n - 1, static_cast<int>(slot));
+  const int at = slot - static_cast<float>(k) < m.keep[static_cast<size_t>(k)] ? k : static_cast<int>(m.alias[static_cast<size_t>(k)]);
+  // Its column and row, without an integer division (exact in double far beyond any map).
+  const int y = static_cast<int>((static_cast<double>(at) + 0.5) * m.invWidth), x = at - y * m.width;
   const float fx = u1, fy = u1 * 4096.0f - std::floor(u1 * 4096.0f);
   const float u = (static_cast<float>(x) + fx) / static_cast<float>(m.width);
   const float v = (static_cast<float>(y) + fy) / static_cast<float>(m.height);
@@ -96,10 +98,11 @@ inline LightSample environmentSample(const EnvironmentMap& m, float u0, float u1
   const CosSin phi = cosSin2Pi(turn), theta = cosSin2Pi(0.5f * v);
   const float sinTheta = theta.s;
   const V3 wi{sinTheta * phi.c, sinTheta * phi.s, theta.c};
-  const float pdf = sinTheta > 0 ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
-  if (!(pdf > 0)) return none;
-  const float* c = &m.rgb[3 * at];
-  return {true, wi, 1e30f, {c[0] / pdf, c[1] / pdf, c[2] / pdf}, pdf};
+  const float pdf = sinTheta > 0 ? m.density[static_cast<size_t>(at)] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
+  const float* c = &m.rgb[3 * static_cast<size_t>(at)];
+  const bool ok = pdf > 0;
+  const float inv = ok ? 1 / pdf : 0.0f;
+  return {ok, wi, 1e30f, {c[0] * inv, c[1] * inv, c[2] * inv}, pdf};
 }
 
 /// What a ray that leaves the scene along a unit direction meets: the radiance as the
@@ -113,7 +116,7 @@ struct EnvironmentHit {
   glm::vec3 L;
   float pdf;
 };
-inline EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, float dy, float dz, bool seen) {
+SPINDLE_LANE EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, float dy, float dz, bool seen) {
   float u, v;
   environmentUv(m, dx, dy, dz, u, v);
   const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));

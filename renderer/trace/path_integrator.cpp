@@ -184,22 +184,35 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
   const bool transparent = s_.transparentFilm;
   const Background sky = s_.background;
   alignas(64) float fromSky[3][N];  // then added: radiance may alias nothing it reads
-  if (const EnvironmentMap* env = s_.environment)  // the environment map in place of the sky
+  if (const EnvironmentMap* env = s_.environment) {  // the environment map in place of the sky
+    // Seen (the camera's ray, or a delta lobe's: light sampling cannot find it) the map is
+    // interpolated; as light it is its pixels, as light sampling draws them. (Straight
+    // loops over every lane: the map's pixel and density, then where any lane sees it,
+    // the interpolation.)
+    std::int32_t anySeen = 0, anyMiss = 0;
+    alignas(64) float L[3][N], pdf[N];
+    for (int i = 0; i < N; ++i) {
+      const EnvironmentHit e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], false);
+      L[0][i] = e.L.x, L[1][i] = e.L.y, L[2][i] = e.L.z, pdf[i] = e.pdf;
+      const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
+      anyMiss |= miss;
+      anySeen |= miss & ((depth == 0) | (p.delta[i] != 0));
+    }
+    if (anySeen)
+      for (int i = 0; i < N; ++i) {
+        if (!((depth == 0) | (p.delta[i] != 0))) continue;
+        const glm::vec3 e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], true).L;
+        L[0][i] = e.x, L[1][i] = e.y, L[2][i] = e.z;
+      }
     for (int i = 0; i < N; ++i) {
       const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
-      for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = 0;
-      if (!miss) continue;
-      // Seen (the camera's ray, or a delta lobe's: light sampling cannot find it) the map is
-      // interpolated; as light it is its pixels, as light sampling draws them.
       const bool seen = (depth == 0) | (p.delta[i] != 0);
-      const EnvironmentHit e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], seen);
-      const glm::vec3 L = e.L;
-      const float w = seen ? 1.0f : weight(i, p.skyPick[i] * e.pdf);
-      float c[3] = {p.T[0][i] * L.x * w, p.T[1][i] * L.y * w, p.T[2][i] * L.z * w};
+      const float w = seen ? 1.0f : weight(i, p.skyPick[i] * pdf[i]);
+      float c[3] = {p.T[0][i] * L[0][i] * w, p.T[1][i] * L[1][i] * w, p.T[2][i] * L[2][i] * w};
       clampIndirect(c, indirect, clamp);
-      for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = c[ch];
+      for (int ch = 0; ch < 3; ++ch) fromSky[ch][i] = selectF(miss & anyMiss, c[ch], 0.0f);
     }
-  else
+  } else
   for (int i = 0; i < N; ++i) {
     const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
     const float dz = rays.dz[i];

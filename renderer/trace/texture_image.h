@@ -83,7 +83,7 @@ struct TextureLevels {
   int last, channels;
   const float* texels;
 };
-inline TextureLevels textureLevels(const TextureImage& img) {
+SPINDLE_LANE TextureLevels textureLevels(const TextureImage& img) {
   TextureLevels t{};
   t.last = std::min(static_cast<int>(img.levels.size()), TextureLevels::kMax) - 1;
   t.channels = img.channels;
