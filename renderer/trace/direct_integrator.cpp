@@ -206,7 +206,8 @@ void DirectIntegrator::environmentLight(const SurfacePacket& sp, int depth, cons
         }
         for (int ch = 0; ch < 3; ++ch) c[ch] *= w * share;
         const bool some = (c[0] != 0) | (c[1] != 0) | (c[2] != 0);
-        const bool go = (sp.hit[i] != 0) & ok & some & finiteF(c[0] + c[1] + c[2]);
+        const bool finite = finiteF(c[0] + c[1] + c[2]);
+        const bool go = (sp.hit[i] != 0) & ok & some & finite;
         rayLane(sp, i, go, wi.x, wi.y, wi.z, 1e30f, shadow);
         cast += go;
         for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];

@@ -123,7 +123,7 @@ SPINDLE_LANE EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, fl
   const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
   const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
   const float sinTheta = std::sqrt(std::max(0.0f, 1 - dz * dz));
-  const float pdf = m.sampled & (sinTheta > 0) ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
+  const float pdf = (m.sampled & (sinTheta > 0)) ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
   const float* c = &m.rgb[3 * at];
   return {seen ? environmentAt(m, u, v) : glm::vec3(c[0], c[1], c[2]), pdf};
 }

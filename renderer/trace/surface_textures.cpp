@@ -13,7 +13,6 @@ SPINDLE_LANE V3 mul(const Mat3& M, V3 v) {
           M.m[0][2] * v.x + M.m[1][2] * v.y + M.m[2][2] * v.z};
 }
 SPINDLE_LANE V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-SPINDLE_LANE float clamp01(float x) { return std::min(std::max(x, 0.0f), 1.0f); }
 
 }  // namespace
 
@@ -157,7 +156,8 @@ void SurfaceDecoder::surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N
       const float inv = 1 / std::sqrt(dot(p, p));
       p = inv * p;
       // (A degenerate tangent or a normal past the surface's own side: left untilted.)
-      const bool keep = (((mine >> i) & 1u) != 0) & finiteF(p.x + p.y + p.z) & (dot(p, g) >= 0.01f);
+      const bool finite = finiteF(p.x + p.y + p.z), side = dot(p, g) >= 0.01f;
+      const bool keep = (((mine >> i) & 1u) != 0) & finite & side;
       sp.nx[i] = selectF(keep, p.x, n.x), sp.ny[i] = selectF(keep, p.y, n.y), sp.nz[i] = selectF(keep, p.z, n.z);
     }
   }

@@ -68,7 +68,7 @@ SPINDLE_LANE int wrapTexel(int i, int n) {
   if constexpr (kWrap == TextureWrap::Periodic) {
     return i < 0 ? i + n : i >= n ? i - n : i;
   } else if constexpr (kWrap == TextureWrap::Black) {
-    return (i < 0) | (i >= n) ? -1 : i;
+    return ((i < 0) | (i >= n)) ? -1 : i;
   } else {  // clamp; mirror (its coordinate already in [0, 1]: the edge texel twice)
     return std::min(std::max(i, 0), n - 1);
   }
