@@ -396,3 +396,31 @@ TEST(Textures, MissingOrWrongTexturesAreSceneErrorsAndBytesCount) {
   hashSceneAssets(s);
   EXPECT_NE(s.contentHash, before);
 }
+
+// The memory estimate reads images' sizes from their headers, without OpenImageIO.
+TEST(Textures, ImageSizesFromHeaders) {
+  ImageSize s;
+  ASSERT_TRUE(readImageSize(std::string(SPINDLE_SOURCE_DIR) + "/scenes/textures/glaze.png", s));
+  EXPECT_EQ(s.width, 512);
+  EXPECT_EQ(s.height, 256);
+  EXPECT_EQ(s.channels, 3);
+  ASSERT_TRUE(readImageSize(std::string(SPINDLE_SOURCE_DIR) + "/scenes/textures/glaze_roughness.png", s));
+  EXPECT_EQ(s.channels, 1);
+  ASSERT_TRUE(readImageSize(std::string(SPINDLE_SOURCE_DIR) + "/scenes/textures/studio.exr", s));
+  EXPECT_EQ(s.width, 512);
+  EXPECT_EQ(s.height, 256);
+  EXPECT_EQ(s.channels, 3);
+  TempDir dir;
+  writePfm(dir.path / "a.pfm", 7, 5, [](int, int) { return glm::vec3(0); });
+  ASSERT_TRUE(readImageSize((dir.path / "a.pfm").string(), s));
+  EXPECT_EQ(s.width, 7);
+  EXPECT_EQ(s.height, 5);
+  EXPECT_EQ(s.channels, 3);
+  writePgm(dir.path / "b.pgm", 3, 2, [](int, int) { return 0; });
+  ASSERT_TRUE(readImageSize((dir.path / "b.pgm").string(), s));
+  EXPECT_EQ(s.width, 3);
+  EXPECT_EQ(s.channels, 1);
+  std::ofstream(dir.path / "c.jpg") << "not a header this reads";
+  EXPECT_FALSE(readImageSize((dir.path / "c.jpg").string(), s));
+  EXPECT_FALSE(readImageSize((dir.path / "missing.png").string(), s));
+}

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "spindle/scene/scene_assets.h"
 #include "cli/progress.h"
 #include "cli/signals.h"
 #include "sequence/stats_file.h"
@@ -292,8 +293,9 @@ int renderWithArgs(const RenderArgs& args) {
     // compares it with --mem); under a limit it does not fit, the run would end 78.
     const MemoryEstimate need = estimateMemory(scene);
     if (progressMode != ProgressMode::Json && progressMode != ProgressMode::None)
-      std::fprintf(stderr, "memory: about %s at peak (buffers %s a frame, meshes and BVH %s)\n", memorySizeText(need.resident).c_str(),
-                   memorySizeText(need.buffers).c_str(), memorySizeText(need.meshes).c_str());
+      std::fprintf(stderr, "memory: about %s at peak (buffers %s a frame, meshes and BVH %s%s)\n", memorySizeText(need.resident).c_str(),
+                   memorySizeText(need.buffers).c_str(), memorySizeText(need.meshes).c_str(),
+                   sceneAssets(scene).empty() ? "" : (", textures " + memorySizeText(need.images) + " and OpenImageIO to read them").c_str());
     int exitCode = dry.exitCode;
     if (dry.render > 0) {
       try {

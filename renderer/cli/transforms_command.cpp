@@ -41,8 +41,8 @@ int runValidate(const std::string& scenePath, const std::string& pathMap, std::u
   // The warnings render prints for the scene's own output and frames.
   for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames))
     std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("%s: ok (%zu objects, %zu shapes, %zu lights, frames %s)\n", scenePath.c_str(),
-              scene.objects.size(), scene.shapes.size(), scene.lights.size(), scene.frames.spec.c_str());
+  std::printf("%s: ok (%zu objects, %zu shapes, %zu lights%s, frames %s)\n", scenePath.c_str(), scene.objects.size(), scene.shapes.size(),
+              scene.lights.size(), scene.environment.enabled ? ", an environment map" : "", scene.frames.spec.c_str());
   return kExitOk;
 }
 

@@ -25,6 +25,11 @@ PreviewMade makePreview(const PreviewJob& job);  // oiio_preview.cpp
 namespace {
 
 ImageData readImageWithOiio(const std::string& path) {
+  // No thread pool of OpenImageIO's own (nor OpenEXR's) for reading: the caller reads
+  // images before it renders, and a pool's threads, started under a memory limit that
+  // cannot map their stacks, ended the process (std::terminate) instead of failing.
+  static const bool serial = [] { return OIIO::attribute("threads", 1) && OIIO::attribute("exr_threads", 1); }();
+  (void)serial;
   // Read the stored values as they are: no premultiplication of PNG colour by alpha.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);

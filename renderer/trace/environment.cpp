@@ -1,8 +1,10 @@
 #include "trace/environment.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "image/image_module.h"
+#include "image/srgb_curve.h"
 #include "trace/sampling.h"
 #include "spindle/error.h"
 #include "spindle/scene/scene_assets.h"
@@ -59,11 +61,16 @@ EnvironmentMap readEnvironmentMap(const SceneDesc& scene) {
     throw SceneError(e.loc, "environment: '" + path + "' has " + std::to_string(nc) + " channels; a map needs 1 (grey), 3 or 4");
   int ch[3] = {0, nc >= 3 ? 1 : 0, nc >= 3 ? 2 : 0};
   if (img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0) ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
+  // An 8- or 16-bit map (a PNG, a JPEG) is sRGB unless the scene says otherwise.
+  const bool srgb = e.colorspace == TextureColorspace::Srgb || (e.colorspace == TextureColorspace::Auto && !img.floating);
   const size_t w = static_cast<size_t>(img.width);
   std::vector<float> rgb(3 * w * static_cast<size_t>(img.height));
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
-      for (int c = 0; c < 3; ++c) rgb[3 * (static_cast<size_t>(y) * w + static_cast<size_t>(x)) + static_cast<size_t>(c)] = img.at(x, y, ch[c]);
+      for (int c = 0; c < 3; ++c) {
+        const float v = img.at(x, y, ch[c]);
+        rgb[3 * (static_cast<size_t>(y) * w + static_cast<size_t>(x)) + static_cast<size_t>(c)] = srgb ? srgb::decode(std::min(std::max(v, 0.0f), 1.0f)) : v;
+      }
   return makeEnvironmentMap(img.width, img.height, std::move(rgb), static_cast<float>(e.intensity), static_cast<float>(e.rotation));
 }
 

@@ -50,7 +50,9 @@ struct ImageReader {
     if (channels == 3 && img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0)
       ch[0] = img.channel("R"), ch[1] = img.channel("G"), ch[2] = img.channel("B");
     const size_t w = static_cast<size_t>(img.width), h = static_cast<size_t>(img.height), c = static_cast<size_t>(channels);
-    std::vector<float> texels(w * h * c);
+    std::vector<float> texels;
+    texels.reserve(pyramidFloats(img.width, img.height, channels));  // (its levels grow in place)
+    texels.resize(w * h * c);
     for (size_t y = 0; y < h; ++y)
       for (size_t x = 0; x < w; ++x)
         for (size_t k = 0; k < c; ++k) {

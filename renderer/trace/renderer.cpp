@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <set>
 #include <new>
 
 #include <tbb/blocked_range.h>
@@ -21,6 +22,8 @@
 #include "trace/environment.h"
 #include "trace/material_maps.h"
 #include "trace/shading_isa.h"
+#include "image/image_module.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"
@@ -74,8 +77,25 @@ MemoryEstimate estimateMemory(const SceneDesc& scene) {
       const ShapeDesc& shape = scene.shapes[i];
       e.meshes += (shape.triangles ? shape.triangles : meshTriangles(shape, sampleProfile(shape))) * kBytesPerTriangle;
     }
-  e.resident = kProcessResident + e.buffers * 5 / 2 + e.meshes;
-  e.addressSpace = kDeviceAddressSpace + e.buffers * 3 / 2 + e.meshes;
+  // Images: a texture's pyramid is 4/3 of its texels in float, 1 or 3 channels (while it
+  // is read, the file's every channel in float besides); an environment map's pixels,
+  // density and alias table 24 bytes a pixel (and the file read likewise).
+  // (Each file is read once, each way it is read made into a pyramid once.)
+  std::uint64_t moduleResident = 0, moduleAddressSpace = 0;
+  std::set<std::pair<std::string, int>> seen;
+  std::set<std::string> read;
+  for (const SceneAsset& a : sceneAssets(scene)) {
+    moduleResident = image_module::kResidentNeeded, moduleAddressSpace = image_module::kAddressSpaceNeeded;
+    ImageSize size;
+    if (!readImageSize(a.path, size)) continue;
+    const std::uint64_t pixels = static_cast<std::uint64_t>(size.width) * static_cast<std::uint64_t>(size.height);
+    const int kind = a.environment ? 2 : a.color && size.channels >= 3 ? 1 : 0;
+    if (read.insert(a.path).second) e.images += pixels * static_cast<std::uint64_t>(size.channels) * sizeof(float);
+    if (seen.insert({a.path, kind}).second) e.images += kind == 2 ? pixels * 24 : pixels * (kind == 1 ? 3 : 1) * sizeof(float) * 4 / 3;
+  }
+  e.images += e.images / 4;  // (OpenImageIO's own buffers while it decodes: measured 790 MB for a 4096² PNG's 637 MiB)
+  e.resident = kProcessResident + e.buffers * 5 / 2 + e.meshes + e.images + moduleResident;
+  e.addressSpace = kDeviceAddressSpace + e.buffers * 3 / 2 + e.meshes + e.images + moduleAddressSpace;
   return e;
 }
 
@@ -91,7 +111,9 @@ void checkMemoryFits(const MemoryEstimate& need) {
   const std::uint64_t ask = ((limit->used + more) * 5 / 4 + (1 << 20) - 1) >> 20;  // a quarter more, in MiB
   throw ResourcesTooSmall("the task's resources are too small: it needs about " + memorySizeText(limit->used + more) +
                           (addressSpace ? " of address space" : "") + " (buffers " + memorySizeText(need.buffers) +
-                          " a frame, meshes and BVH " + memorySizeText(need.meshes) + "), and " + limit->what + " allows " +
+                          " a frame, meshes and BVH " + memorySizeText(need.meshes) +
+                          (need.images ? ", textures " + memorySizeText(need.images) + " and OpenImageIO to read them" : "") + "), and " +
+                          limit->what + " allows " +
                           memorySizeText(limit->bytes) +
                           (addressSpace ? ": give it an address-space limit (ulimit -v) of at least " + std::to_string(ask << 10) + " KiB"
                                         : ": give the task at least " + std::to_string(ask) + " MiB (Slurm: --mem=" + std::to_string(ask) + "M)") +

@@ -6,12 +6,21 @@
 
 namespace spindle {
 
+size_t pyramidFloats(int width, int height, int channels) {
+  size_t n = 0;
+  for (int w = width, h = height;; w = std::max(1, (w + 1) / 2), h = std::max(1, (h + 1) / 2)) {
+    n += static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels);
+    if (w == 1 && h == 1) return n;
+  }
+}
+
 TextureImage makeTextureImage(int width, int height, int channels, std::vector<float> texels) {
   if (width <= 0 || height <= 0 || (channels != 1 && channels != 3) ||
       texels.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * static_cast<size_t>(channels))
     throw RenderError("a texture of no pixels");
   TextureImage img;
   img.channels = channels;
+  texels.reserve(pyramidFloats(width, height, channels));  // (a no-op when the caller reserved it: no copy at the peak)
   img.texels = std::move(texels);
   img.levels.push_back({width, height, 0});
   const size_t c = static_cast<size_t>(channels);

@@ -31,8 +31,10 @@ struct TextureImage {
 };
 
 /// The pyramid of an image of width × height pixels of `channels` (1 or 3) floats, rows
-/// from the top.
+/// from the top (`texels` reserved for pyramidFloats, it grows in place).
 TextureImage makeTextureImage(int width, int height, int channels, std::vector<float> texels);
+/// The floats of the whole pyramid of such an image.
+size_t pyramidFloats(int width, int height, int channels);
 
 }  // namespace spindle
 

@@ -60,6 +60,30 @@ check "the frame is stale" grep -q "stale" "$WORK/out.txt"
 cp "$TEX/glaze.png" shot/maps/glaze.png
 expect_exit 0 "and ok again with the texture back" "$SPINDLE" check shot/scene.yaml -o "$WORK/r/t_####.exr"
 
+# Memory: the dry run's estimate counts the textures and OpenImageIO; under a limit that
+# leaves no room to load OpenImageIO, exit 78 before it loads (its libraries would end or
+# hang the process), naming what to ask for.
+"$SPINDLE" render shot/scene.yaml --dry-run >/dev/null 2>"$WORK/err.txt"
+check "the estimate names the textures" grep -q "textures .* and OpenImageIO to read them" "$WORK/err.txt"
+set +e
+(ulimit -v 400000; "$SPINDLE" render shot/scene.yaml -o "$WORK/u/t_####.exr" --progress none) >/dev/null 2>"$WORK/err.txt"
+code=$?
+set -e
+check "no room to load OpenImageIO: exit 78" [ "$code" -eq 78 ]
+check "it says what to ask for" grep -q "ulimit -v" "$WORK/err.txt"
+check "no frame written" [ ! -e "$WORK/u/t_0001.exr" ]
+
+# An 8-bit environment map is sRGB (auto), a float one linear; `colorspace` says otherwise.
+printf 'P5\n4 2\n255\n' >shot/maps/grey8.pgm
+head -c 8 /dev/zero | tr '\0' '\200' >>shot/maps/grey8.pgm
+sed 's|maps/studio.exr, intensity: 0.5, samples: 1|maps/grey8.pgm|' shot/scene.yaml >shot/env8.yaml
+expect_exit 0 "an 8-bit environment map" "$SPINDLE" render shot/env8.yaml -o "$WORK/e8/t_####.exr" --progress none
+sed 's|maps/studio.exr, intensity: 0.5, samples: 1|maps/grey8.pgm, colorspace: linear|' shot/scene.yaml >shot/env8l.yaml
+expect_exit 0 "... read as linear" "$SPINDLE" render shot/env8l.yaml -o "$WORK/e8l/t_####.exr" --progress none
+# The sky seen in the top corner: sRGB 128 is 0.2158 linear, as linear 0.502.
+"$SPINDLE" diff --fail 0.01 --warn 0.01 "$WORK/e8/t_0001.exr" "$WORK/e8l/t_0001.exr" >/dev/null 2>&1 && same=1 || same=0
+check "the two differ (sRGB decoded)" [ "$same" -eq 0 ]
+
 # --path-map: the scene written on Windows, its textures on a share.
 mkdir -p "$WORK/share/tex"
 cp "$TEX/glaze.png" "$TEX/studio.exr" "$WORK/share/tex/"

@@ -230,6 +230,7 @@ struct EnvironmentDesc {
   double rotation = 0;  ///< degrees, counter-clockwise about +z
   double intensity = 1;
   int samples = 4;      ///< under `direct`: light samples per shading point
+  TextureColorspace colorspace = TextureColorspace::Auto;  ///< auto: an 8- or 16-bit image is sRGB, a float one linear
   SourceLoc loc;        ///< the file's
 };
 

@@ -92,6 +92,9 @@ std::uint64_t framebufferBytes(const RenderSettings& settings);
 struct MemoryEstimate {
   std::uint64_t buffers = 0;   ///< one frame's (framebufferBytes)
   std::uint64_t meshes = 0;    ///< meshes and BVHs
+  /// The textures' mip pyramids and the environment map's tables (for the images whose
+  /// size readImageSize reads), and what loading OpenImageIO for them costs.
+  std::uint64_t images = 0;
   std::uint64_t resident = 0;  ///< the peak resident size of the whole process (a cgroup's, Slurm --mem's measure)
   /// What the run adds, at the least, to the address space it maps now (ulimit -v's
   /// measure): one frame, the meshes, and Embree's device and the threads' stacks.

@@ -55,7 +55,7 @@ TextureDesc SceneReader::texture(const YamlNode& n, const std::string& what, boo
 }
 
 EnvironmentDesc SceneReader::environment(const YamlNode& n) const {
-  map(n, "environment", {"file", "rotation", "intensity", "samples"});
+  map(n, "environment", {"file", "rotation", "intensity", "samples", "colorspace"});
   EnvironmentDesc e;
   e.enabled = true;
   const YamlNode& file = required(n, "file", "environment");
@@ -64,6 +64,9 @@ EnvironmentDesc SceneReader::environment(const YamlNode& n) const {
   if (const YamlNode* r = find(n, "rotation")) e.rotation = number(*r, "environment rotation", -36000, 36000);
   if (const YamlNode* i = find(n, "intensity")) e.intensity = number(*i, "environment intensity", 0, 1e6);
   if (const YamlNode* s = find(n, "samples")) e.samples = static_cast<int>(integer(*s, "environment samples", 1, 256));
+  if (const YamlNode* c = find(n, "colorspace"))
+    e.colorspace = choice<TextureColorspace>(*c, "environment colorspace",
+                                             {{"auto", TextureColorspace::Auto}, {"srgb", TextureColorspace::Srgb}, {"linear", TextureColorspace::Linear}});
   return e;
 }
 
