@@ -143,6 +143,7 @@ spindle_stage(image LINKS OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE TBB::
   renderer/image/srgb8.cpp
   renderer/image/png_file.cpp
   renderer/image/image_io.cpp
+  renderer/image/image_size.cpp
   renderer/image/module_loader.cpp
   renderer/image/image_diff.cpp)
 target_include_directories(spindle_image PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>)

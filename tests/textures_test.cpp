@@ -16,6 +16,7 @@
 
 #include "spindle/error.h"
 #include "spindle/scene/scene_assets.h"
+#include "spindle/image/image_size.h"
 #include "spindle/scene/scene_loader.h"
 #include "spindle/sequence/scene_check.h"
 #include "spindle/trace/renderer.h"

@@ -24,6 +24,7 @@
 #include "trace/shading_isa.h"
 #include "image/image_module.h"
 #include "spindle/scene/scene_assets.h"
+#include "spindle/image/image_size.h"
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
 #include "spindle/animation/motion.h"

@@ -29,14 +29,6 @@ std::string resolveAssetPath(const SceneDesc& scene, const std::string& path);
 /// parameters', then its normal or bump map), then the environment's.
 std::vector<SceneAsset> sceneAssets(const SceneDesc& scene);
 
-/// An image file's size as its header says, without decoding it: PNG, OpenEXR (its data
-/// window, its channels), PNM and PFM, Radiance HDR. False for another format or a
-/// header that does not read (the memory estimate then leaves the file out).
-struct ImageSize {
-  int width = 0, height = 0, channels = 0;
-};
-bool readImageSize(const std::string& path, ImageSize& size);
-
 /// Folds each asset's bytes into scene.contentHash (FNV-1a, in sceneAssets' order).
 /// Throws SceneError at the asset's key when a file is missing or unreadable (exit 2).
 void hashSceneAssets(SceneDesc& scene);
