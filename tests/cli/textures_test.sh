@@ -65,13 +65,16 @@ expect_exit 0 "and ok again with the texture back" "$SPINDLE" check shot/scene.y
 # hang the process), naming what to ask for.
 "$SPINDLE" render shot/scene.yaml --dry-run >/dev/null 2>"$WORK/err.txt"
 check "the estimate names the textures" grep -q "textures .* and OpenImageIO to read them" "$WORK/err.txt"
-set +e
-(ulimit -v 400000; "$SPINDLE" render shot/scene.yaml -o "$WORK/u/t_####.exr" --progress none) >/dev/null 2>"$WORK/err.txt"
-code=$?
-set -e
-check "no room to load OpenImageIO: exit 78" [ "$code" -eq 78 ]
-check "it says what to ask for" grep -q "ulimit -v" "$WORK/err.txt"
-check "no frame written" [ ! -e "$WORK/u/t_0001.exr" ]
+# (Not under AddressSanitizer, whose shadow memory no address-space limit leaves room for.)
+if ! ldd "$SPINDLE" | grep -q libasan && ! { nm "$SPINDLE" 2>/dev/null | grep " __asan_init$" >/dev/null; }; then
+  set +e
+  (ulimit -v 400000; "$SPINDLE" render shot/scene.yaml -o "$WORK/u/t_####.exr" --progress none) >/dev/null 2>"$WORK/err.txt"
+  code=$?
+  set -e
+  check "no room to load OpenImageIO: exit 78" [ "$code" -eq 78 ]
+  check "it says what to ask for" grep -q "ulimit -v" "$WORK/err.txt"
+  check "no frame written" [ ! -e "$WORK/u/t_0001.exr" ]
+fi
 
 # An 8-bit environment map is sRGB (auto), a float one linear; `colorspace` says otherwise.
 printf 'P5\n4 2\n255\n' >shot/maps/grey8.pgm
