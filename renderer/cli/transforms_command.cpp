@@ -38,6 +38,7 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
 int runValidate(const std::string& scenePath, const std::string& pathMap, std::uint64_t maxTriangles) {
   const SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
   checkRenderable(scene);
+  checkSceneImages(scene);
   // The warnings render prints for the scene's own output and frames.
   for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames))
     std::fprintf(stderr, "warning: %s\n", w.c_str());

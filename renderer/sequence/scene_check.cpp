@@ -44,6 +44,12 @@ std::string frameText(double f) {
 }
 }  // namespace
 
+void checkSceneImages(const SceneDesc& scene) {
+  // Read as render reads them (through OpenImageIO, loaded for a scene that has some).
+  makeSceneMaps(scene);
+  if (scene.environment.enabled) readEnvironmentMap(scene);
+}
+
 void checkRenderable(const SceneDesc& scene) {
   std::vector<ImageFormat> formats;
   try {
@@ -54,11 +60,7 @@ void checkRenderable(const SceneDesc& scene) {
     throw SceneError(scene.outputLoc, e.what());
   }
   for (ImageFormat f : formats) prepareWriter(f, scene.render);
-  // The textures and the environment map, opened as render opens them (through
-  // OpenImageIO, loaded for a scene that has some): a file missing, unreadable or of
-  // channels its use cannot take is an error at its key here, not in the first frame.
-  makeSceneMaps(scene);
-  if (scene.environment.enabled) readEnvironmentMap(scene);
+
   // DWA is an EXR setting: its module is needed whenever EXR frames are written, -o too.
   prepareWriter(ImageFormat::Exr, scene.render);
 

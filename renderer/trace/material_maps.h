@@ -36,7 +36,6 @@ struct MaterialMaps {
   bool normalMap = false, bumpMap = false;
   TextureBinding surface;  // the normal or bump map
   float strength = 1;      // normal_map strength, or bump height (scene units per unit of the map)
-  bool any() const { return !params.empty() || normalMap || bumpMap; }
 };
 
 /// A scene's maps: its images (each file once per way it is read), per material (the

@@ -18,6 +18,12 @@ inline constexpr size_t kMaxCheckedFrames = 100000;
 /// Throws SceneError (at the key at fault) or ModuleError.
 void checkRenderable(const SceneDesc& scene);
 
+/// The scene's textures and environment map, read as render reads them: a file missing,
+/// unreadable or of channels its use cannot take is a SceneError at its key (validate's
+/// check; `render` finds the same before its first frame, `export-mesh` never reads them).
+/// Throws ModuleError or ResourcesTooSmall when OpenImageIO cannot be loaded.
+void checkSceneImages(const SceneDesc& scene);
+
 /// The frames a run renders, each at its time and (with motion blur) its shutter's ends:
 /// the checks each frame would fail in the renderer (a camera or a transform that is
 /// not finite, an object beyond ±1e15), made before anything renders. Throws
