@@ -26,3 +26,24 @@ TEST(OutputPath, AnotherPlatformsPathIsRefused) {
   EXPECT_NO_THROW(checkNativePath("out/C:x_####.png"));
   EXPECT_NO_THROW(checkNativePath("b\\####.png"));  // odd, but a POSIX file name
 }
+
+TEST(OutputPath, PrintfTokens) {
+  EXPECT_EQ(expandOutputPattern("shot.%04d.exr", 12), "shot.0012.exr");
+  EXPECT_EQ(expandOutputPattern("shot.%04d.exr", -3), "shot.-003.exr");
+  EXPECT_EQ(expandOutputPattern("shot.%d.exr", 7), "shot.7.exr");
+  EXPECT_EQ(expandOutputPattern("s%02d/f_%03d.png", 7), "s07/f_007.png");
+  EXPECT_EQ(expandOutputPattern("shot.%012d.exr", 5), "shot.000000000005.exr");
+  // A '%' that starts no frame token stays as it is.
+  EXPECT_EQ(expandOutputPattern("100%_%4d_%x_%0d_%.exr", 5), "100%_%4d_%x_%0d_%.exr");
+  EXPECT_FALSE(hasFramePlaceholder("100%_%4d_%x_%0d_%.exr"));
+  EXPECT_TRUE(hasFramePlaceholder("a%da"));
+  EXPECT_EQ(expandOutputPattern("a%%04d", 3), "a%0003");
+  EXPECT_EQ(firstFrameToken("ab%03d#"), 2u);
+  EXPECT_EQ(firstFrameToken("abc.exr"), std::string::npos);
+  EXPECT_TRUE(framePatternProblem("f_%04d.exr").empty());
+  EXPECT_FALSE(framePatternProblem("s##/f_%04d.exr").empty());
+  EXPECT_THROW(checkFramesFit("s##/f_%04d.exr", 1), UsageError);
+  EXPECT_NO_THROW(checkFramesFit("f_%04d.exr", 10));
+  EXPECT_NO_THROW(checkFramesFit("f.exr", 1));
+  EXPECT_THROW(checkFramesFit("f.exr", 2), UsageError);
+}

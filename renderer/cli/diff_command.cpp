@@ -162,13 +162,15 @@ int diff(const DiffArgs& a) {
 
   const bool sequence = a.frames.has_value();
   if (!sequence && (hasFramePlaceholder(a.a) || hasFramePlaceholder(a.b)))
-    throw UsageError("'#' in a diff path names a sequence: give --frames");
+    throw UsageError("a frame token ('#' or %04d) in a diff path names a sequence: give --frames");
   if (sequence && (!hasFramePlaceholder(a.a) || !hasFramePlaceholder(a.b)))
-    throw UsageError("--frames compares sequences: both paths need a run of '#' (e.g. 'out/f_####.exr')");
+    throw UsageError("--frames compares sequences: both paths need a run of '#' or a %04d (e.g. 'out/f_####.exr')");
+  for (const std::string* path : {&a.a, &a.b, &a.diffImage})
+    if (const std::string problem = framePatternProblem(*path); !problem.empty()) throw UsageError(problem);
   if (sequence && !a.diffImage.empty() && !hasFramePlaceholder(a.diffImage))
-    throw UsageError("--diff-image: with --frames the path needs a run of '#' for the frame number (e.g. 'diff/d_####.png'): "
+    throw UsageError("--diff-image: with --frames the path needs a run of '#' (or %04d) for the frame number (e.g. 'diff/d_####.png'): "
                      "one file would be overwritten by every frame");
-  if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: '#' names a sequence: give --frames");
+  if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: a frame token ('#' or %04d) names a sequence: give --frames");
   if (!a.report.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(std::filesystem::path(a.report) / "images", ec);

@@ -45,8 +45,9 @@ int gifDelayFor(double fps) { return std::max(1, static_cast<int>(std::lround(10
 std::vector<int> framesOnDisk(const std::string& pattern) {
   const fs::path p(pattern);
   const std::string name = p.filename().string();
-  if (!hasFramePlaceholder(name)) throw UsageError("'" + pattern + "': the frame number's run of '#' must be in the file name");
-  const size_t first = name.find('#');
+  if (!hasFramePlaceholder(name)) throw UsageError("'" + pattern + "': the frame number's '#' run (or %04d) must be in the file name");
+  if (const std::string problem = framePatternProblem(name); !problem.empty()) throw UsageError(problem);
+  const size_t first = firstFrameToken(name);
   const std::string prefix = name.substr(0, first);
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::set<int> found;
@@ -68,8 +69,9 @@ void checkPreview(const PreviewOptions& o, bool create) {
   const Kind kind = kindOf(o.output);
   const bool oneFile = o.frames && o.frames->size() == 1;  // a one-frame run's output needs no '#'
   if (!hasFramePlaceholder(o.pattern) && !oneFile)
-    throw UsageError("preview: '" + o.pattern + "' needs a run of '#' for the frame number");
-  if (hasFramePlaceholder(o.output)) throw UsageError("preview output '" + o.output + "': one file, no '#'");
+    throw UsageError("preview: '" + o.pattern + "' needs a run of '#' (or %04d) for the frame number");
+  if (const std::string problem = framePatternProblem(o.pattern); !problem.empty()) throw UsageError("preview: " + problem);
+  if (hasFramePlaceholder(o.output)) throw UsageError("preview output '" + o.output + "': one file, no '#' or %d");
   if (!(o.fps > 0) || !std::isfinite(o.fps)) throw UsageError("preview fps must be > 0 (got " + std::to_string(o.fps) + ")");
   // The output's folder: made now (or, for a dry run, only checked), so that a render
   // learns before its first frame that the preview could not be written.

@@ -122,7 +122,7 @@ check "text report like idiff" bash -c "'$SPINDLE' diff a.exr b.exr | grep -q '^
 # 0-3 are verdicts; 4 is "no comparison was made" (a missing file, bad arguments) or an
 # output that could not be written (after the verdict, which stands).
 expect_exit 4 "'#' without --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr"
-check "usage error message" grep -q "^ERROR: '#' in a diff path names a sequence" "$WORK/err.txt"
+check "usage error message" grep -q "^ERROR: a frame token ('#' or %04d) in a diff path names a sequence" "$WORK/err.txt"
 expect_exit 4 "a negative threshold" "$SPINDLE" diff a.exr a.exr --fail -1
 expect_exit 4 "a negative --allowfailures" "$SPINDLE" diff a.exr a.exr --allowfailures -1
 expect_exit 4 "an empty --channels" "$SPINDLE" diff a.exr a.exr --channels ""

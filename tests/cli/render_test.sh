@@ -53,7 +53,18 @@ check "dry run writes nothing" [ ! -e "$WORK/a/s_0004.png" ]
 # Usage errors: exit 2, nothing rendered.
 expect_exit 2 "bad extension" "$SPINDLE" render "$SCENE" -o "$WORK/c/x_####.tif"
 expect_exit 2 "no # with several frames" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/c/x.png"
-check "no # message" grep -q "has no '#' for the frame number" "$WORK/err.txt"
+check "no # message" grep -q "has no '#' (or %04d) for the frame number" "$WORK/err.txt"
+# printf frame tokens, as Nuke writes them: two one-frame farm tasks land side by side
+# (a literal name would be overwritten by the second), and the frame check reads them.
+expect_exit 0 "%04d, task 1" "$SPINDLE" render "$SCENE" --frames 1-2 --chunk-size 1 --task-index 1 -o "$WORK/p/shot.%04d.png" "${SMALL[@]}"
+expect_exit 0 "%04d, task 2" "$SPINDLE" render "$SCENE" --frames 1-2 --chunk-size 1 --task-index 2 -o "$WORK/p/shot.%04d.png" "${SMALL[@]}"
+check "both frames, side by side" [ -s "$WORK/p/shot.0001.png" -a -s "$WORK/p/shot.0002.png" -a ! -e "$WORK/p/shot.%04d.png" ]
+expect_exit 0 "%d in spindle check" "$SPINDLE" check "$SCENE" --frames 1-2 -o "$WORK/p/shot.%04d.png" "${SMALL[@]}"
+expect_exit 0 "%d in diff --frames" "$SPINDLE" diff "$WORK/p/shot.%04d.png" "$WORK/p/shot.####.png" --frames 1-2
+expect_exit 2 "mixed # and %04d" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WORK/c/s##_%04d.png"
+check "mixed tokens message" grep -q "mixes '#' and %d frame tokens" "$WORK/err.txt"
+expect_exit 0 "a % that is no token is literal" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/p/100%.png" "${SMALL[@]}"
+check "literal %" [ -s "$WORK/p/100%.png" ]
 expect_exit 2 "bad resolution" "$SPINDLE" render "$SCENE" --resolution 160by90
 expect_exit 2 "bad progress" "$SPINDLE" render "$SCENE" --progress loud
 expect_exit 2 "unknown kernel build" "$SPINDLE" render "$SCENE" --shading-isa avx9000
