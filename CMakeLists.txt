@@ -122,7 +122,8 @@ spindle_stage(scene LINKS yaml-cpp SOURCES
   renderer/scene/schema/scene_reader.cpp
   renderer/scene/scene_loader.cpp
   renderer/scene/path_map.cpp
-  renderer/scene/scene_assets.cpp)
+  renderer/scene/scene_assets.cpp
+  renderer/scene/cryptomatte.cpp)
 spindle_stage(animation SOURCES
   renderer/animation/interpolation.cpp
   renderer/animation/animation.cpp

@@ -76,19 +76,18 @@ void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_modu
   header.compression() = dwab ? Imf::DWAB_COMPRESSION : Imf::DWAA_COMPRESSION;
   header.dwaCompressionLevel() = 45.0f;
   header.insert("dwaCompressionLevel", Imf::FloatAttribute(45.0f));  // as OpenImageIO wrote it
-  header.insert("capDate", Imf::StringAttribute(kFixedDateTime));
-  for (const FrameAttribute& a : frameAttributes(meta)) {
-    if (a.kind == FrameAttribute::Kind::Int) header.insert(a.name, Imf::IntAttribute(a.intValue));
-    else if (a.kind == FrameAttribute::Kind::Float) header.insert(a.name, Imf::FloatAttribute(a.floatValue));
-    else header.insert(a.name, Imf::StringAttribute(a.text));
-  }
-  if (meta.hasCamera) {
-    auto m44 = [](const std::array<float, 16>& v) {
-      return Imath::M44f(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15]);
-    };
-    header.insert("worldToCamera", Imf::M44fAttribute(m44(meta.worldToCamera)));
-    header.insert("worldToNDC", Imf::M44fAttribute(m44(meta.worldToNDC)));
-    header.insert("spindle:shutter", Imf::V2fAttribute(Imath::V2f(meta.shutterOpen, meta.shutterClose)));
+  for (const FrameAttribute& a : exrAttributes(meta)) {
+    const std::array<float, 16>& v = a.floats;
+    switch (a.kind) {
+      case FrameAttribute::Kind::Int: header.insert(a.name, Imf::IntAttribute(a.intValue)); break;
+      case FrameAttribute::Kind::Float: header.insert(a.name, Imf::FloatAttribute(a.floatValue)); break;
+      case FrameAttribute::Kind::String: header.insert(a.name, Imf::StringAttribute(a.text)); break;
+      case FrameAttribute::Kind::M44f:
+        header.insert(a.name, Imf::M44fAttribute(Imath::M44f(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10],
+                                                             v[11], v[12], v[13], v[14], v[15])));
+        break;
+      case FrameAttribute::Kind::V2f: header.insert(a.name, Imf::V2fAttribute(Imath::V2f(v[0], v[1]))); break;
+    }
   }
   Imf::FrameBuffer slices;
   std::vector<std::vector<half>> halves;

@@ -10,7 +10,7 @@ namespace spindle::exr_dwa_module {
 
 inline constexpr const char* kFileName = "spindle-exr-dwa.so";
 inline constexpr const char* kEntryPoint = "spindle_exr_dwa_module";
-inline constexpr int kAbiVersion = 3;  // 2: ModuleStatus carries an error number; 3: FrameMetadata the camera
+inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: FrameMetadata the camera; 4: Cryptomatte
 
 /// One channel of the file: float `offset` of each pixel's `components` in `buffer`.
 struct Channel {

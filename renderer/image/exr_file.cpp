@@ -287,6 +287,21 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
     for (int k = 0; k < info.components; ++k)
       channels.push_back({info.channels[static_cast<size_t>(k)].data(), type, plane.data(), info.components, k});
   }
+  // Cryptomatte: <layer>00.R G B A = rank 0's id and coverage, rank 1's, ...; always float.
+  std::vector<std::string> cryptoNames;
+  for (CryptomatteKind kind : {CryptomatteKind::Object, CryptomatteKind::Material})
+    if (!fb.crypto(kind).empty())
+      for (int r = 0; r < 2 * fb.cryptomatteRanks; ++r) {
+        char set[16];
+        std::snprintf(set, sizeof set, "%02d.", r / 4);
+        cryptoNames.push_back(std::string(cryptomatteLayerName(kind)) + set + kRgba[r % 4]);
+      }
+  for (size_t k = 0, c = 0; k < static_cast<size_t>(kCryptomatteKinds); ++k) {
+    const PixelPlane& plane = fb.cryptomatte[k];
+    if (plane.empty()) continue;
+    for (int r = 0; r < 2 * fb.cryptomatteRanks; ++r, ++c)
+      channels.push_back({cryptoNames[c].c_str(), EXR_PIXEL_FLOAT, plane.data(), 2 * fb.cryptomatteRanks, r});
+  }
 
   const exr_compression_t compression = compressionOf(settings.exrCompression);
   if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {
@@ -321,23 +336,27 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   check(exr_initialize_required_attr_simple(ctx, part, fb.width, fb.height, compression), "cannot set the EXR header");
   for (const ChannelSource& c : channels)
     check(exr_add_channel(ctx, part, c.name, c.type, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1), "cannot add an EXR channel");
-  check(exr_attr_set_string(ctx, part, "capDate", kFixedDateTime), "cannot set capDate");
-  for (const FrameAttribute& a : frameAttributes(meta)) {
+  for (const FrameAttribute& a : exrAttributes(meta)) {
     const char* n = a.name.c_str();
-    const exr_result_t rv = a.kind == FrameAttribute::Kind::Int     ? exr_attr_set_int(ctx, part, n, a.intValue)
-                            : a.kind == FrameAttribute::Kind::Float ? exr_attr_set_float(ctx, part, n, a.floatValue)
-                                                                    : exr_attr_set_string(ctx, part, n, a.text.c_str());
-    check(rv, "cannot set an EXR attribute");
-  }
-  if (meta.hasCamera) {
-    exr_attr_m44f_t m;
-    std::copy(meta.worldToCamera.begin(), meta.worldToCamera.end(), m.m);
-    check(exr_attr_set_m44f(ctx, part, "worldToCamera", &m), "cannot set worldToCamera");
-    std::copy(meta.worldToNDC.begin(), meta.worldToNDC.end(), m.m);
-    check(exr_attr_set_m44f(ctx, part, "worldToNDC", &m), "cannot set worldToNDC");
-    exr_attr_v2f_t shutter;
-    shutter.arr[0] = meta.shutterOpen, shutter.arr[1] = meta.shutterClose;
-    check(exr_attr_set_v2f(ctx, part, "spindle:shutter", &shutter), "cannot set spindle:shutter");
+    exr_result_t rv = EXR_ERR_SUCCESS;
+    switch (a.kind) {
+      case FrameAttribute::Kind::Int: rv = exr_attr_set_int(ctx, part, n, a.intValue); break;
+      case FrameAttribute::Kind::Float: rv = exr_attr_set_float(ctx, part, n, a.floatValue); break;
+      case FrameAttribute::Kind::String: rv = exr_attr_set_string(ctx, part, n, a.text.c_str()); break;
+      case FrameAttribute::Kind::M44f: {
+        exr_attr_m44f_t m;
+        std::copy(a.floats.begin(), a.floats.end(), m.m);
+        rv = exr_attr_set_m44f(ctx, part, n, &m);
+        break;
+      }
+      case FrameAttribute::Kind::V2f: {
+        exr_attr_v2f_t v;
+        v.arr[0] = a.floats[0], v.arr[1] = a.floats[1];
+        rv = exr_attr_set_v2f(ctx, part, n, &v);
+        break;
+      }
+    }
+    if (rv != EXR_ERR_SUCCESS) check(rv, ("cannot set the EXR attribute " + a.name).c_str());
   }
 
   // Chunks hold the channels in the file's (sorted) order: line the sources up.

@@ -41,4 +41,25 @@ std::vector<FrameAttribute> frameAttributes(const FrameMetadata& meta) {
   return attrs;
 }
 
+std::vector<FrameAttribute> exrAttributes(const FrameMetadata& meta) {
+  std::vector<FrameAttribute> attrs;
+  attrs.push_back(text("capDate", kFixedDateTime));
+  for (FrameAttribute& a : frameAttributes(meta)) attrs.push_back(std::move(a));
+  if (meta.hasCamera) {
+    FrameAttribute toCamera{FrameAttribute::Kind::M44f, "worldToCamera"}, toNdc{FrameAttribute::Kind::M44f, "worldToNDC"};
+    toCamera.floats = meta.worldToCamera, toNdc.floats = meta.worldToNDC;
+    FrameAttribute shutter{FrameAttribute::Kind::V2f, "spindle:shutter"};
+    shutter.floats[0] = meta.shutterOpen, shutter.floats[1] = meta.shutterClose;
+    attrs.push_back(toCamera), attrs.push_back(toNdc), attrs.push_back(shutter);
+  }
+  for (const CryptomatteLayerMeta& layer : meta.cryptomatte) {
+    const std::string prefix = "cryptomatte/" + layer.key + "/";
+    attrs.push_back(text((prefix + "name").c_str(), layer.name));
+    attrs.push_back(text((prefix + "hash").c_str(), "MurmurHash3_32"));
+    attrs.push_back(text((prefix + "conversion").c_str(), "uint32_to_float32"));
+    attrs.push_back(text((prefix + "manifest").c_str(), layer.manifest));
+  }
+  return attrs;
+}
+
 }  // namespace spindle

@@ -22,6 +22,11 @@ FrameMetadata frameMetadata(const SceneDesc& scene, int frame) {
   const auto& blur = scene.render.motionBlur;
   meta.shutterOpen = static_cast<float>(blur ? blur->openAt(frame) : frame);
   meta.shutterClose = static_cast<float>(blur ? blur->closeAt(frame) : frame);
+  for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
+    if (scene.render.cryptomatte.has(k)) {
+      const std::string name(cryptomatteLayerName(k));
+      meta.cryptomatte.push_back({name, cryptomatteKey(name), cryptomatteManifest(scene, k)});
+    }
   return meta;
 }
 

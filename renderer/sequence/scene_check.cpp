@@ -262,6 +262,13 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
   for (const ObjectDesc& o : scene.objects) longTurns(o.rotation, "object '" + o.name + "' rotation", scene.fps, warnings);
   if (scene.render.passes.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
     warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
+  if (scene.render.cryptomatte.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
+    warnings.push_back("render cryptomatte is written to EXR only, and this run writes PNG only: it is not written");
+  for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
+    if (scene.render.cryptomatte.has(k))
+      for (const auto& [a, b] : cryptomatteCollisions(scene, k))
+        warnings.push_back(std::string("render cryptomatte: in ") + std::string(cryptomatteLayerName(k)) + " '" + a + "' and '" + b +
+                           "' hash to one id (" + cryptomatteHex(cryptomatteId(a)) + "): their mattes are one; rename one of them");
   if (frames.empty()) return warnings;
   if (auto w = upAlongTheView(scene, frames)) warnings.push_back(*w);
   if (auto w = missedKeys(scene, frames)) warnings.push_back(*w);

@@ -1,12 +1,17 @@
 #include "trace/film.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 
 // Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
 namespace spindle::SPINDLE_KERNEL_NS {
 
 FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
-    : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0) {
+    : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0), cryptomatte_(s.cryptomatteRanks > 0) {
+  if (cryptomatte_)
+    for (auto& layer : crypto_)
+      for (CryptomattePixel& c : layer) c.count = 0;
   for (int i = 0; i < N; ++i) {
     nearest_[i] = kInf;
     taken_[i] = 0;
@@ -32,6 +37,7 @@ void FilmBlock::leaveOutDone(RayPacket& camera) const {
 }
 
 void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
+  if (cryptomatte_) addCryptomatte(sp);
   if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
     for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1 - sp.pass[i] : 0.0f;  // (a cut-out covers its opacity)
     return;
@@ -53,6 +59,50 @@ void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePac
       if (info.rule != PassRule::Nearest || !s_.passes.has(info.pass)) continue;
       produce(info.pass, hits, sp, i, z, value);
       for (int c = 0; c < info.components; ++c) pass_[kPassOffsets[static_cast<size_t>(info.pass)] + c][i] = value[c];
+    }
+  }
+}
+
+/// Each hit's coverage (its opacity, as the alpha counts it) to its object's and
+/// material's ids.
+void FilmBlock::addCryptomatte(const SurfacePacket& sp) {
+  for (int k = 0; k < kCryptomatteKinds; ++k) {
+    const std::vector<float>& ids = s_.cryptomatteIds[static_cast<size_t>(k)];
+    if (ids.empty()) continue;
+    const bool byObject = k == static_cast<int>(CryptomatteKind::Object);
+    for (int i = 0; i < N; ++i) {
+      if (!sp.hit[i]) continue;
+      const float id = ids[static_cast<size_t>(byObject ? static_cast<int>(sp.id[i]) : sp.material[i])];
+      const float coverage = 1 - sp.pass[i];
+      CryptomattePixel& c = crypto_[k][i];
+      int j = 0;
+      while (j < c.count && c.id[j] != id) ++j;  // (ids are never NaN: cryptomatte.h)
+      if (j < c.count) c.coverage[j] += coverage;
+      else if (j < kCryptomatteSlots) c.id[j] = id, c.coverage[j] = coverage, c.count = j + 1;
+    }
+  }
+}
+
+/// Lane i's ranks into pixel p of each layer: ids by decreasing coverage (ties: the
+/// smaller id's bits first, so the order never depends on the samples' order), coverage
+/// as a fraction of the pixel's samples; (0, 0) past the ids it saw.
+void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) const {
+  const auto ranks = static_cast<size_t>(s_.cryptomatteRanks);
+  for (int k = 0; k < kCryptomatteKinds; ++k) {
+    PixelPlane& plane = fb.cryptomatte[static_cast<size_t>(k)];
+    if (plane.empty()) continue;
+    const CryptomattePixel& c = crypto_[k][i];
+    int order[kCryptomatteSlots];
+    for (int j = 0; j < c.count; ++j) order[j] = j;
+    std::sort(order, order + c.count, [&](int a, int b) {
+      if (c.coverage[a] != c.coverage[b]) return c.coverage[a] > c.coverage[b];
+      return std::bit_cast<std::uint32_t>(c.id[a]) < std::bit_cast<std::uint32_t>(c.id[b]);
+    });
+    float* out = &plane[2 * ranks * p];
+    for (size_t r = 0; r < ranks; ++r) {
+      const bool seen = r < static_cast<size_t>(c.count);
+      out[2 * r] = seen ? c.id[order[r]] : 0.0f;
+      out[2 * r + 1] = seen ? c.coverage[order[r]] * inv : 0.0f;
     }
   }
 }
@@ -123,6 +173,7 @@ void FilmBlock::writeTo(Framebuffer& fb) const {
     fb.rgba[4 * p + 1] = g_[i] * inv;
     fb.rgba[4 * p + 2] = b_[i] * inv;
     fb.rgba[4 * p + 3] = s_.transparentFilm ? coverage_[i] * inv : 1.0f;
+    if (cryptomatte_) writeCryptomatte(fb, i, p, inv);
     if (!s_.passes.any()) continue;
     for (const PassInfo& info : kPasses) {
       PixelPlane& plane = fb.pass(info.pass);

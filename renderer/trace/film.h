@@ -43,6 +43,8 @@ class FilmBlock {
   /// Pass `p`'s value at lane i's camera hit (z: its camera depth) into out.
   void produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, int i, float z, float* out) const;
   void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
+  void addCryptomatte(const SurfacePacket& sp);
+  void writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) const;
 
   const TracerScene& s_;
   const FrameData& f_;
@@ -55,6 +57,17 @@ class FilmBlock {
   int taken_[N];
   bool converged_[N];
   alignas(64) float oddR_[N] = {}, oddG_[N] = {}, oddB_[N] = {};
+  // render.cryptomatte: per layer and pixel, the ids its camera samples hit and their
+  // summed coverage, in the order first seen. Room for more than the 16 ranks a file may
+  // have, so that ranking only drops ids past them; a pixel's ids beyond the room are
+  // not counted (and its mattes sum to less than its alpha).
+  static constexpr int kCryptomatteSlots = 24;
+  struct CryptomattePixel {
+    float id[kCryptomatteSlots], coverage[kCryptomatteSlots];
+    int count;
+  };
+  const bool cryptomatte_;
+  CryptomattePixel crypto_[kCryptomatteKinds][N];
 };
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -59,6 +59,7 @@ void checkRenderOptions(const RenderOptions& o) {
 std::uint64_t framebufferBytes(const RenderSettings& rs) {
   int floatsPerPixel = 4;
   for (const PassInfo& info : kPasses) floatsPerPixel += rs.passes.has(info.pass) ? info.components : 0;
+  floatsPerPixel += 2 * rs.cryptomatte.levels * (int{rs.cryptomatte.object} + int{rs.cryptomatte.material});
   return static_cast<std::uint64_t>(rs.width) * static_cast<std::uint64_t>(rs.height) * static_cast<std::uint64_t>(floatsPerPixel) *
          sizeof(float);
 }
@@ -237,6 +238,14 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.maxDepth = rs.maxDepth;
   t.seed = rs.seed;
   t.passes = rs.passes;
+  if (rs.cryptomatte.any()) {
+    // The ids the film records, by object id (0: the ground) and by material index.
+    const CryptomatteNames names = cryptomatteNames(scene);
+    t.cryptomatteRanks = rs.cryptomatte.levels;
+    for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
+      if (rs.cryptomatte.has(k))
+        for (const std::string& name : names.of(k)) t.cryptomatteIds[static_cast<size_t>(k)].push_back(cryptomatteId(name));
+  }
   t.transparentFilm = rs.filmTransparent;
   t.path = rs.integrator == Integrator::Path;
   t.lightSampling = rs.lightSampling;
@@ -426,6 +435,9 @@ Framebuffer Renderer::newFramebuffer() const {
     fb.rgba.assign(4 * n, 0.0f);
     for (const PassInfo& info : kPasses)
       if (rs.passes.has(info.pass)) fb.pass(info.pass).assign(static_cast<size_t>(info.components) * n, 0.0f);
+    if (rs.cryptomatte.any()) fb.cryptomatteRanks = rs.cryptomatte.levels;
+    for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
+      if (rs.cryptomatte.has(k)) fb.crypto(k).assign(2 * static_cast<size_t>(fb.cryptomatteRanks) * n, 0.0f);
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
@@ -454,6 +466,8 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   bool fits = fb.width == rs.width && fb.height == rs.height && fb.rgba.size() == 4 * n;
   for (const PassInfo& info : kPasses)
     fits &= fb.pass(info.pass).size() == (rs.passes.has(info.pass) ? static_cast<size_t>(info.components) * n : 0);
+  for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
+    fits &= fb.crypto(k).size() == (rs.cryptomatte.has(k) ? 2 * static_cast<size_t>(rs.cryptomatte.levels) * n : 0);
   if (!fits)
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   const FrameData fd = m.prepare(frame);

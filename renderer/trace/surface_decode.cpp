@@ -1,6 +1,7 @@
 // Decoding Embree's hits into surfaces for shading (surface_packet.h). Compiled once per
 // instruction set, as the integrators are.
 #include <algorithm>
+#include <cstring>
 #include <type_traits>
 
 #include "trace/surface_packet.h"
@@ -320,6 +321,7 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
   alignas(64) std::int32_t mat[N];
   if (distinctCount > 0) surfaceLanes<true>(rays, hits, d, sp, mat);
   else surfaceLanes<false>(rays, hits, d, sp, mat);
+  std::memcpy(sp.material, mat, sizeof mat);
   // Texture coordinates, only where the packet hits a material with maps.
   std::int32_t mapped = 0;
   if (s_.textures)

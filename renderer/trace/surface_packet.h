@@ -33,6 +33,7 @@ struct alignas(64) SurfacePacket {
   float rough[3][N];   // the albedo of the non-delta lobes at μo (setupClosure)
   float absorb[3][N];  // what the medium let through on the way here (Beer-Lambert inside a solid; else 1); set only where anyAbsorb
   float t[N], id[N];
+  std::int32_t material[N];  // the material index (0 where nothing was hit)
   float time[N];  // the ray's shutter time: shadow and mirror rays see the scene then too
   std::int32_t hit[N];  // 1: a surface, 0: sky or an inactive lane
   std::int32_t inside[N];  // the ray reached the surface from inside its solid

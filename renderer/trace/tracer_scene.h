@@ -2,6 +2,7 @@
 // The scene as the kernels read it, fixed for the life of a Renderer: the accelerator,
 // render-ready materials and lights, the ground, the film's settings and the sample
 // patterns. Made once by the Renderer.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct TracerScene {
   int width = 1, height = 1, samples = 1, maxDepth = 0;
   std::uint64_t seed = 0;
   PassSet passes;                       // render.passes
+  // render.cryptomatte: per layer (CryptomatteKind), the id of each object id (0: the
+  // ground) or material index; empty for a layer not asked for. The ranks per pixel.
+  std::array<std::vector<float>, kCryptomatteKinds> cryptomatteIds;
+  int cryptomatteRanks = 0;
   bool transparentFilm = false;         // camera rays add no sky; A = coverage (else 1)
   bool path = false;                    // render.integrator: path (path_integrator.cpp), else direct
   LightSampling lightSampling = LightSampling::Mis;

@@ -20,6 +20,12 @@ enum class ImageFormat { Exr, Png };
 /// The format an output path's extension names (.exr, .png; any case), if any.
 std::optional<ImageFormat> formatForPath(const std::string& path);
 
+/// A Cryptomatte layer's header (EXR): its name (CryptoObject), key (cryptomatteKey)
+/// and manifest (JSON).
+struct CryptomatteLayerMeta {
+  std::string name, key, manifest;
+};
+
 /// What goes into a frame's header so that a file tells where it came from.
 struct FrameMetadata {
   int frame = 0;
@@ -33,6 +39,7 @@ struct FrameMetadata {
   bool hasCamera = false;
   std::array<float, 16> worldToCamera{}, worldToNDC{};
   float shutterOpen = 0, shutterClose = 0;
+  std::vector<CryptomatteLayerMeta> cryptomatte;  ///< EXR only: the layers the frame's channels hold
 };
 
 /// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on

@@ -11,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "spindle/error.h"
+#include "spindle/scene/cryptomatte.h"
 #include "spindle/scene/passes.h"
 #include "spindle/scene/rotation.h"
 
@@ -251,6 +252,15 @@ struct MotionBlurSettings {
   double closeAt(double frame) const { return openAt(frame) + shutter; }
 };
 
+/// render.cryptomatte: ID mattes by name (cryptomatte.h), `levels` ranks per pixel
+/// (levels / 2 RGBA channel sets per layer), in every EXR the run writes.
+struct CryptomatteSettings {
+  bool object = false, material = false;  ///< the layers: CryptoObject, CryptoMaterial
+  int levels = 6;
+  bool any() const { return object || material; }
+  bool has(CryptomatteKind k) const { return k == CryptomatteKind::Object ? object : material; }
+};
+
 /// render.integrator: `direct` (lights, shadows and mirrors; `ambient` stands in for
 /// bounced light) or `path` (unidirectional path tracing: light bounces between surfaces).
 enum class Integrator { Direct, Path };
@@ -274,6 +284,7 @@ struct RenderSettings {
   /// down so that its largest channel is at most this (Cycles' "clamp indirect"); 0: off.
   double clamp = 0;
   PassSet passes;  ///< render.passes: the extra channels (passes.h)
+  CryptomatteSettings cryptomatte;
   /// render.noise_threshold: adaptive sampling, a pixel stops once its error estimate is
   /// under this (Cycles' convention); 0: every pixel takes `samples`.
   double noiseThreshold = 0;

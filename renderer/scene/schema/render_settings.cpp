@@ -7,7 +7,7 @@ namespace spindle {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "noise_threshold",
-                    "min_samples", "passes", "motion_blur",
+                    "min_samples", "passes", "cryptomatte", "motion_blur",
                     "film", "exr", "png"});
   if (const YamlNode* i = find(n, "integrator"))
     r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
@@ -51,6 +51,31 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     }
     if (!p->isSequence()) fail(*p, "render passes: expected a list of " + list);
     for (const auto& item : p->items) r.passes.add(choice<Pass>(*item, "render passes", names));
+  }
+  if (const YamlNode* c = find(n, "cryptomatte")) {
+    CryptomatteSettings& crypto = r.cryptomatte;
+    // `cryptomatte: {}`, `cryptomatte:` or `true`: both layers; `false`: none.
+    crypto.object = crypto.material = c->isScalar() ? boolean(*c, "render cryptomatte (true, false or {layers, levels})") : true;
+    if (c->isSequence()) fail(*c, "render cryptomatte: expected a map {layers: [object, material], levels: 6}");
+    if (c->isMap()) {
+      map(*c, "render cryptomatte", {"layers", "levels"});
+      if (const YamlNode* l = find(*c, "layers")) {
+        if (!l->isSequence() || l->items.empty()) fail(*l, "render cryptomatte layers: expected a list of object, material");
+        crypto.object = crypto.material = false;
+        for (const auto& item : l->items) {
+          const auto kind = choice<CryptomatteKind>(*item, "render cryptomatte layers",
+                                                    {{"object", CryptomatteKind::Object}, {"material", CryptomatteKind::Material}});
+          bool& on = kind == CryptomatteKind::Object ? crypto.object : crypto.material;
+          if (on) fail(*item, "render cryptomatte layers: '" + item->text + "' is listed twice");
+          on = true;
+        }
+      }
+      if (const YamlNode* v = find(*c, "levels")) {
+        crypto.levels = static_cast<int>(integer(*v, "render cryptomatte levels (ranks per pixel, even)", 2, 16));
+        if (crypto.levels % 2 != 0)
+          fail(*v, "render cryptomatte levels: " + std::to_string(crypto.levels) + " is odd (each RGBA channel set holds two ranks: 2, 4, ... 16)");
+      }
+    }
   }
   if (const YamlNode* m = find(n, "motion_blur")) {
     map(*m, "render motion_blur", {"shutter", "position"});
