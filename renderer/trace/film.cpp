@@ -10,8 +10,8 @@ namespace spindle::SPINDLE_KERNEL_NS {
 FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
     : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0), cryptomatte_(s.cryptomatteRanks > 0) {
   if (cryptomatte_)
-    for (auto& layer : crypto_)
-      for (CryptomattePixel& c : layer) c.count = 0;
+    for (int k = 0; k < kCryptomatteKinds; ++k)
+      for (int i = 0; i < N; ++i) cryptoCount_[k][i] = 0, cryptoId_[k][0][i] = 0;
   for (int i = 0; i < N; ++i) {
     nearest_[i] = kInf;
     taken_[i] = 0;
@@ -65,21 +65,41 @@ void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePac
 
 /// Each hit's coverage (its opacity, as the alpha counts it) to its object's and
 /// material's ids.
-void FilmBlock::addCryptomatte(const SurfacePacket& sp) {
-  for (int k = 0; k < kCryptomatteKinds; ++k) {
-    const std::vector<float>& ids = s_.cryptomatteIds[static_cast<size_t>(k)];
-    if (ids.empty()) continue;
-    const bool byObject = k == static_cast<int>(CryptomatteKind::Object);
-    for (int i = 0; i < N; ++i) {
-      if (!sp.hit[i]) continue;
-      const float id = ids[static_cast<size_t>(byObject ? static_cast<int>(sp.id[i]) : sp.material[i])];
-      const float coverage = 1 - sp.pass[i];
-      CryptomattePixel& c = crypto_[k][i];
-      int j = 0;
-      while (j < c.count && c.id[j] != id) ++j;  // (ids are never NaN: cryptomatte.h)
-      if (j < c.count) c.coverage[j] += coverage;
-      else if (j < kCryptomatteSlots) c.id[j] = id, c.coverage[j] = coverage, c.count = j + 1;
+void FilmBlock::addCryptomatte(const SurfacePacket& __restrict sp) {
+  if (!s_.cryptomatteIds[0].empty()) addCryptomatteLayer<true>(0, sp);
+  if (!s_.cryptomatteIds[1].empty()) addCryptomatteLayer<false>(1, sp);
+}
+
+template <bool kByObject>
+void FilmBlock::addCryptomatteLayer(int k, const SurfacePacket& __restrict sp) {
+  const std::uint32_t* __restrict ids = s_.cryptomatteIds[static_cast<size_t>(k)].data();
+  std::uint32_t(&__restrict id0)[N] = cryptoId_[k][0];
+  float(&__restrict coverage0)[N] = cryptoCoverage_[k][0];
+  alignas(64) std::int32_t index[N];
+  alignas(64) std::uint32_t id[N];
+  // (A lane that hit nothing reads id 0 or material 0: always in the tables.)
+  for (int i = 0; i < N; ++i) index[i] = kByObject ? static_cast<std::int32_t>(sp.id[i]) : sp.material[i];
+  for (int i = 0; i < N; ++i) id[i] = ids[index[i]];
+  // The common case in one vector loop: the id the pixel saw first (an empty slot's 0 is
+  // no id's: cryptomatte.h).
+  std::int32_t others = 0;
+  for (int i = 0; i < N; ++i) {
+    const std::int32_t first = static_cast<std::int32_t>(id0[i] == id[i]) & sp.hit[i];
+    coverage0[i] += first ? 1 - sp.pass[i] : 0.0f;
+    others |= sp.hit[i] & (first ^ 1);
+  }
+  if (!others) return;
+  for (int i = 0; i < N; ++i) {
+    if (!sp.hit[i] || id0[i] == id[i]) continue;
+    std::int32_t& n = cryptoCount_[k][i];
+    if (n == 0) {
+      cryptoId_[k][0][i] = id[i], cryptoCoverage_[k][0][i] = 1 - sp.pass[i], n = 1;
+      continue;
     }
+    int j = 1;
+    while (j < n && cryptoId_[k][j][i] != id[i]) ++j;
+    if (j < n) cryptoCoverage_[k][j][i] += 1 - sp.pass[i];
+    else if (j < kCryptomatteSlots) cryptoId_[k][j][i] = id[i], cryptoCoverage_[k][j][i] = 1 - sp.pass[i], n = j + 1;
   }
 }
 
@@ -91,18 +111,20 @@ void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) co
   for (int k = 0; k < kCryptomatteKinds; ++k) {
     PixelPlane& plane = fb.cryptomatte[static_cast<size_t>(k)];
     if (plane.empty()) continue;
-    const CryptomattePixel& c = crypto_[k][i];
+    const int n = cryptoCount_[k][i];
     int order[kCryptomatteSlots];
-    for (int j = 0; j < c.count; ++j) order[j] = j;
-    std::sort(order, order + c.count, [&](int a, int b) {
-      if (c.coverage[a] != c.coverage[b]) return c.coverage[a] > c.coverage[b];
-      return std::bit_cast<std::uint32_t>(c.id[a]) < std::bit_cast<std::uint32_t>(c.id[b]);
-    });
+    for (int j = 0; j < n; ++j) order[j] = j;
+    if (n > 1)
+      std::sort(order, order + n, [&](int a, int b) {
+        const float ca = cryptoCoverage_[k][a][i], cb = cryptoCoverage_[k][b][i];
+        if (ca != cb) return ca > cb;
+        return cryptoId_[k][a][i] < cryptoId_[k][b][i];
+      });
     float* out = &plane[2 * ranks * p];
     for (size_t r = 0; r < ranks; ++r) {
-      const bool seen = r < static_cast<size_t>(c.count);
-      out[2 * r] = seen ? c.id[order[r]] : 0.0f;
-      out[2 * r + 1] = seen ? c.coverage[order[r]] * inv : 0.0f;
+      const bool seen = r < static_cast<size_t>(n);
+      out[2 * r] = seen ? std::bit_cast<float>(cryptoId_[k][order[r]][i]) : 0.0f;
+      out[2 * r + 1] = seen ? cryptoCoverage_[k][order[r]][i] * inv : 0.0f;
     }
   }
 }

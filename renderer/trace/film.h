@@ -43,7 +43,9 @@ class FilmBlock {
   /// Pass `p`'s value at lane i's camera hit (z: its camera depth) into out.
   void produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, int i, float z, float* out) const;
   void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
-  void addCryptomatte(const SurfacePacket& sp);
+  void addCryptomatte(const SurfacePacket& __restrict sp);
+  template <bool kByObject>
+  void addCryptomatteLayer(int k, const SurfacePacket& __restrict sp);
   void writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) const;
 
   const TracerScene& s_;
@@ -57,17 +59,16 @@ class FilmBlock {
   int taken_[N];
   bool converged_[N];
   alignas(64) float oddR_[N] = {}, oddG_[N] = {}, oddB_[N] = {};
-  // render.cryptomatte: per layer and pixel, the ids its camera samples hit and their
-  // summed coverage, in the order first seen. Room for more than the 16 ranks a file may
-  // have, so that ranking only drops ids past them; a pixel's ids beyond the room are
-  // not counted (and its mattes sum to less than its alpha).
+  // render.cryptomatte: per layer, slot and pixel (lanes innermost, so that the common
+  // case, a sample hitting the id its pixel saw first, is one vector loop), the ids its
+  // camera samples hit and their summed coverage, in the order first seen. Room for more
+  // than the 16 ranks a file may have, so that ranking only drops ids past them; a
+  // pixel's ids beyond the room are not counted (its mattes then sum to less than alpha).
   static constexpr int kCryptomatteSlots = 24;
-  struct CryptomattePixel {
-    float id[kCryptomatteSlots], coverage[kCryptomatteSlots];
-    int count;
-  };
   const bool cryptomatte_;
-  CryptomattePixel crypto_[kCryptomatteKinds][N];
+  alignas(64) std::uint32_t cryptoId_[kCryptomatteKinds][kCryptomatteSlots][N];  // the ids' bits; 0 (no id's) in an empty slot
+  alignas(64) float cryptoCoverage_[kCryptomatteKinds][kCryptomatteSlots][N];
+  alignas(64) std::int32_t cryptoCount_[kCryptomatteKinds][N];
 };
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -244,7 +244,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
     t.cryptomatteRanks = rs.cryptomatte.levels;
     for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
       if (rs.cryptomatte.has(k))
-        for (const std::string& name : names.of(k)) t.cryptomatteIds[static_cast<size_t>(k)].push_back(cryptomatteId(name));
+        for (const std::string& name : names.of(k)) t.cryptomatteIds[static_cast<size_t>(k)].push_back(std::bit_cast<std::uint32_t>(cryptomatteId(name)));
   }
   t.transparentFilm = rs.filmTransparent;
   t.path = rs.integrator == Integrator::Path;

@@ -36,9 +36,10 @@ struct TracerScene {
   int width = 1, height = 1, samples = 1, maxDepth = 0;
   std::uint64_t seed = 0;
   PassSet passes;                       // render.passes
-  // render.cryptomatte: per layer (CryptomatteKind), the id of each object id (0: the
-  // ground) or material index; empty for a layer not asked for. The ranks per pixel.
-  std::array<std::vector<float>, kCryptomatteKinds> cryptomatteIds;
+  // render.cryptomatte: per layer (CryptomatteKind), the id (its float's bits) of each
+  // object id (0: the ground) or material index; empty for a layer not asked for. The
+  // ranks per pixel.
+  std::array<std::vector<std::uint32_t>, kCryptomatteKinds> cryptomatteIds;
   int cryptomatteRanks = 0;
   bool transparentFilm = false;         // camera rays add no sky; A = coverage (else 1)
   bool path = false;                    // render.integrator: path (path_integrator.cpp), else direct

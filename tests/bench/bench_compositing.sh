@@ -6,7 +6,8 @@
 #   tests/bench/bench_compositing.sh [BUILD_DIR]   (RUNS=5, FRAMES=1-4)
 # Prints the benchmark scene (tests/bench/bench_scene.yaml) as it is and with
 # `cryptomatte: {layers: [object, material], levels: 6}`: seconds per frame and their
-# ratio (target <= 1.15).
+# ratio (target <= 1.15); and both again with `exr: {compression: none}`, which leaves
+# the film's and the channels' own cost without the deflating of 24 more float channels.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$SRC/build/release}
@@ -28,13 +29,16 @@ one_run() {
 cp "$SRC/tests/bench/bench_scene.yaml" "$TMP/plain.yaml"
 sed -e 's|^render: {|render: {cryptomatte: {layers: [object, material], levels: 6}, |' "$TMP/plain.yaml" >"$TMP/crypto.yaml"
 grep -q "cryptomatte:" "$TMP/crypto.yaml" || { echo "bench_compositing.sh: the benchmark scene's render: line changed" >&2; exit 1; }
-variants=(plain crypto)
+sed -e 's|^render: {|render: {exr: {compression: none}, |' "$TMP/plain.yaml" >"$TMP/plain_raw.yaml"
+sed -e 's|^render: {|render: {exr: {compression: none}, |' "$TMP/crypto.yaml" >"$TMP/crypto_raw.yaml"
+variants=(plain crypto plain_raw crypto_raw)
 for v in "${variants[@]}"; do : >"$TMP/$v.times"; done
 for _ in $(seq "$RUNS"); do
   for v in "${variants[@]}"; do one_run "$TMP/$v.yaml" >>"$TMP/$v.times"; done
 done
-plain=$(median <"$TMP/plain.times")
-crypto=$(median <"$TMP/crypto.times")
+m() { median <"$TMP/$1.times"; }
 printf 'benchmark scene, seconds per frame (median of %s runs, frames %s):\n' "$RUNS" "$FRAMES"
-printf '  plain        %.4f\n' "$plain"
-printf '  cryptomatte  %.4f   ratio %.3f (target <= 1.15)\n' "$crypto" "$(calc "$crypto / $plain")"
+printf '  plain                       %.4f\n' "$(m plain)"
+printf '  cryptomatte                 %.4f   ratio %.3f (target <= 1.15)\n' "$(m crypto)" "$(calc "$(m crypto) / $(m plain)")"
+printf '  plain, no compression       %.4f\n' "$(m plain_raw)"
+printf '  cryptomatte, no compression %.4f   ratio %.3f\n' "$(m crypto_raw)" "$(calc "$(m crypto_raw) / $(m plain_raw)")"
