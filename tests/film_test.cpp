@@ -1,5 +1,6 @@
 // The film (renderer/trace/film.h): the passes it writes, each by its rule in the passes
 // table (spindle/scene/passes.h), checked on renders whose answer is known.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -70,6 +71,64 @@ objects:
       EXPECT_EQ(fb.pass(Pass::Motion)[2 * p], 0) << "pixel " << p;
       EXPECT_EQ(fb.pass(Pass::Motion)[2 * p + 1], 0) << "pixel " << p;
     }
+}
+
+// The vectors pass, checked by finite differences as a compositor would: a ball on a
+// three-key path, seen by a camera that moves too, at the middle key (vectors both ways),
+// at the last key (forward 0: the track holds; backward the way it came) and at a handle
+// frame past the keys (both 0); each against its centre's projections through the
+// worldToNDC of consecutive frames' headers.
+TEST(RenderPasses, VectorsAreTheMotionToTheNextAndPreviousFrames) {
+  const std::string yaml = R"(render: {resolution: [200, 100], samples: 4, passes: [vectors, motion, id]}
+camera: {position: {keys: [{frame: 1, value: [0, -10, 0]}, {frame: 3, value: [0.4, -10, 0.2]}]}, look_at: [0, 0, 0], fov: 40}
+shapes: {ball: {profile: [[0, -0.5], [0.35, -0.35], [0.5, 0], [0.35, 0.35], [0, 0.5]], segments: 24}}
+objects:
+  - name: slides
+    shape: ball
+    translation: {keys: [{frame: 1, value: [-1.2, 0, 0]}, {frame: 2, value: [-0.8, 0, 0.2]}, {frame: 3, value: [-0.2, 0, 0.3]}]}
+)";
+  const SceneDesc scene = loadSceneFromString(yaml, "vectors.yaml");
+  Renderer renderer(scene, RenderOptions{});
+  auto pixel = [](const FrameMetadata& m, const glm::dvec3& p) {
+    double r[4];
+    for (int j = 0; j < 4; ++j) r[j] = p.x * m.worldToNDC[j] + p.y * m.worldToNDC[4 + j] + p.z * m.worldToNDC[8 + j] + m.worldToNDC[12 + j];
+    return glm::dvec2(r[0] / r[3] * 200, r[1] / r[3] * 100);
+  };
+  auto centreAt = [](int frame) {  // the ball's nearest point to the camera, by its track (held past the keys)
+    const glm::dvec3 keys[] = {{-1.2, -0.5, 0}, {-0.8, -0.5, 0.2}, {-0.2, -0.5, 0.3}};
+    return keys[std::clamp(frame, 1, 3) - 1];
+  };
+  for (int frame : {2, 3, 5}) {
+    const Framebuffer fb = renderer.render(frame);
+    ASSERT_EQ(fb.pass(Pass::Vectors).size(), 4 * fb.pixelCount());
+    const glm::dvec2 now = pixel(frameMetadata(scene, frame), centreAt(frame));
+    const glm::dvec2 next = pixel(frameMetadata(scene, frame + 1), centreAt(frame + 1));
+    const glm::dvec2 previous = pixel(frameMetadata(scene, frame - 1), centreAt(frame - 1));
+    const size_t c = static_cast<size_t>(std::floor(now.y)) * 200 + static_cast<size_t>(std::floor(now.x));
+    ASSERT_EQ(fb.pass(Pass::Id)[c], 1) << "frame " << frame;
+    const float* v = &fb.pass(Pass::Vectors)[4 * c];
+    const glm::dvec2 forward(next.x - now.x, now.y - next.y), backward(previous.x - now.x, now.y - previous.y);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(v[k], forward[k], 0.03 * std::abs(forward[k]) + 1e-3) << "frame " << frame << " forward " << "uv"[k];
+      EXPECT_NEAR(v[2 + k], backward[k], 0.03 * std::abs(backward[k]) + 1e-3) << "frame " << frame << " backward " << "uv"[k];
+    }
+    EXPECT_EQ(v[0], fb.pass(Pass::Motion)[2 * c]) << "forward is the motion pass";
+    EXPECT_EQ(v[1], fb.pass(Pass::Motion)[2 * c + 1]);
+    if (frame == 2) {
+      EXPECT_GT(v[0], 1);
+      EXPECT_LT(v[2], -1);
+      EXPECT_GT(v[1], 0.5);
+      EXPECT_LT(v[3], -0.5);
+    }
+    if (frame == 3) {
+      EXPECT_EQ(v[0], 0.0f);
+      EXPECT_LT(v[2], -1);
+    }
+    if (frame == 5) {
+      EXPECT_EQ(v[0], 0.0f);
+      EXPECT_EQ(v[2], 0.0f);
+    }
+  }
 }
 
 // render.film: opaque by default (A = 1, the sky in RGB); transparent, the sky adds

@@ -49,7 +49,7 @@ TEST(Passes, TheTableIsConsistent) {
     EXPECT_EQ(passByKey(info.key), info.pass);
     offset += info.components;
   }
-  EXPECT_EQ(offset, 11) << "a pass was added: check the docs and the film's producer";
+  EXPECT_EQ(offset, 15) << "a pass was added: check the docs and the film's producer";
 }
 
 TEST(Passes, TheLoaderTakesEveryKeyAndNoOther) {

@@ -135,14 +135,19 @@ void FilmBlock::produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, 
     case Pass::Normal: out[0] = sp.nx[i], out[1] = sp.ny[i], out[2] = sp.nz[i]; return;
     case Pass::Albedo: out[0] = sp.ar[i], out[1] = sp.ag[i], out[2] = sp.ab[i]; return;
     case Pass::Id: out[0] = sp.id[i]; return;
-    case Pass::Motion: screenMotion(hits, sp, i, out[0], out[1]); return;
+    case Pass::Motion: screenMotion(hits, sp, i, f_.objectNext, f_.ndcNext, out[0], out[1]); return;
     case Pass::Samples: return;  // counted, not produced
+    case Pass::Vectors:
+      screenMotion(hits, sp, i, f_.objectNext, f_.ndcNext, out[0], out[1]);
+      screenMotion(hits, sp, i, f_.objectPrevious, f_.ndcPrevious, out[2], out[3]);
+      return;
   }
 }
 
-/// Where lane i's surface point is on screen at this frame's time and at the next
+/// Where lane i's surface point is on screen at this frame's time and at the other
 /// frame's, the difference in pixels (+u right, +v up); 0 where either is behind the camera.
-void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const {
+void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, const std::vector<Mat4>& objectThen,
+                             const Mat4& ndcThen, float& u, float& v) const {
   float now[4] = {sp.px[i], sp.py[i], sp.pz[i], 1}, next[4] = {now[0], now[1], now[2], 1};  // the ground stays put
   if (sp.id[i] != 0) {
     // The hit on the object's own mesh, carried by its transforms at both frames.
@@ -152,11 +157,11 @@ void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int
     const glm::vec3 &p0 = fi.mesh->positions[t.x], &p1 = fi.mesh->positions[t.y], &p2 = fi.mesh->positions[t.z];
     const float px = bw * p0.x + bu * p1.x + bv * p2.x, py = bw * p0.y + bu * p1.y + bv * p2.y, pz = bw * p0.z + bu * p1.z + bv * p2.z;
     transformPoint(f_.objectNow[static_cast<size_t>(fi.object)], px, py, pz, now);
-    transformPoint(f_.objectNext[static_cast<size_t>(fi.object)], px, py, pz, next);
+    transformPoint(objectThen[static_cast<size_t>(fi.object)], px, py, pz, next);
   }
   float a[4], b[4];
   transformPoint(f_.ndcNow, now[0], now[1], now[2], a);
-  transformPoint(f_.ndcNext, next[0], next[1], next[2], b);
+  transformPoint(ndcThen, next[0], next[1], next[2], b);
   const bool ok = a[3] > 0 && b[3] > 0;
   u = ok ? (b[0] / b[3] - a[0] / a[3]) * static_cast<float>(s_.width) : 0.0f;
   v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;

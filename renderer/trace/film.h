@@ -42,7 +42,10 @@ class FilmBlock {
  private:
   /// Pass `p`'s value at lane i's camera hit (z: its camera depth) into out.
   void produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, int i, float z, float* out) const;
-  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, float& u, float& v) const;
+  /// Where lane i's surface point moves on screen from this frame's time to the frame
+  /// whose transforms are `objectThen` and `ndcThen`, in pixels (+u right, +v up).
+  void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, const std::vector<Mat4>& objectThen, const Mat4& ndcThen,
+                    float& u, float& v) const;
   void addCryptomatte(const SurfacePacket& __restrict sp);
   template <bool kByObject>
   void addCryptomatteLayer(int k, const SurfacePacket& __restrict sp);

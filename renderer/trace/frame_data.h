@@ -43,10 +43,11 @@ struct FrameData {
   bool shutterOpen = false;
   std::vector<CameraStep> cameraSteps;  // two or more: the camera moves, interpolated per sample
   std::vector<MovingInstance> motions;
-  /// The motion pass: world-from-object per object and the camera's world-to-NDC (glm's
-  /// column vectors: ndc = M · p, then / w) at this frame's time and the next's.
-  std::vector<Mat4> objectNow, objectNext;
-  Mat4 ndcNow{}, ndcNext{};
+  /// The motion and vectors passes: world-from-object per object and the camera's
+  /// world-to-NDC (glm's column vectors: ndc = M · p, then / w) at this frame's time, the
+  /// next frame's and (vectors) the previous one's.
+  std::vector<Mat4> objectNow, objectNext, objectPrevious;
+  Mat4 ndcNow{}, ndcNext{}, ndcPrevious{};
   /// render.integrator: path: the emitting objects, and per object its emitter or -1.
   std::vector<Emitter> emitters;
   std::vector<int> emitterOfObject;

@@ -317,7 +317,7 @@ FrameData Renderer::Impl::prepare(int frame) {
     inst.object = static_cast<int>(i);
     fd.instances.push_back(inst);
   }
-  if (scene.render.passes.has(Pass::Motion)) addMotionPass(frame, state, fd);
+  if (scene.render.passes.has(Pass::Motion) || scene.render.passes.has(Pass::Vectors)) addMotionPass(frame, state, fd);
   if (scene.render.motionBlur) addShutterMotion(frame, fd, visible);
   if (tracer.path && tracer.emissive) addEmitters(state, visible, fd);
   accel->setTransforms(transforms, visible, fd.motions);
@@ -356,6 +356,9 @@ void Renderer::Impl::addEmitters(const FrameState& state, const std::vector<bool
 }
 
 void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData& fd) const {
+  // The neighbours' frames, wherever they lie: a track holds its first and last keys'
+  // values beyond them, and a frame outside the scene's range (a handle) is evaluated
+  // like any other.
   const FrameState next = evaluate(scene, frame + 1);
   const double aspect = static_cast<double>(scene.render.width) / scene.render.height;
   // Imath's row-vector matrices, transposed into glm's column-vector ones.
@@ -378,6 +381,10 @@ void Renderer::Impl::addMotionPass(int frame, const FrameState& state, FrameData
     fd.objectNow.push_back(mat(state.objects[i].worldFromObject));
     fd.objectNext.push_back(mat(next.objects[i].worldFromObject));
   }
+  if (!scene.render.passes.has(Pass::Vectors)) return;
+  const FrameState previous = evaluate(scene, frame - 1);
+  fd.ndcPrevious = ndc(previous.camera);
+  for (size_t i = 0; i < scene.objects.size(); ++i) fd.objectPrevious.push_back(mat(previous.objects[i].worldFromObject));
 }
 
 void Renderer::Impl::addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const {

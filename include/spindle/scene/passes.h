@@ -12,8 +12,8 @@
 
 namespace spindle {
 
-enum class Pass : std::uint8_t { Depth, Normal, Albedo, Id, Motion, Samples };
-inline constexpr int kPassCount = 6;
+enum class Pass : std::uint8_t { Depth, Normal, Albedo, Id, Motion, Samples, Vectors };
+inline constexpr int kPassCount = 7;
 
 /// How a pixel's camera samples make its value.
 enum class PassRule : std::uint8_t {
@@ -52,6 +52,8 @@ inline constexpr std::array<PassInfo, kPassCount> kPasses = {{
      "screen-space motion of the nearest hit's surface point to the next frame, in pixels, +u right, +v up"},
     {Pass::Samples, "samples", 1, {"samples"}, PassPixelType::Float, PassRule::Count, 0, true,
      "the camera samples the pixel took"},
+    {Pass::Vectors, "vectors", 4, {"forward.u", "forward.v", "backward.u", "backward.v"}, PassPixelType::Float, PassRule::Nearest, 0, true,
+     "Nuke's motion layer: screen-space motion of the nearest hit's surface point to the next frame (forward) and to the previous one (backward), in pixels, +u right, +v up"},
 }};
 
 constexpr const PassInfo& passInfo(Pass p) { return kPasses[static_cast<size_t>(p)]; }
