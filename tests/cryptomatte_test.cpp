@@ -219,3 +219,51 @@ TEST(Cryptomatte, WarningsForPngOnlyAndForNamesThatShareAnId) {
   const std::vector<std::string> w = runWarnings(loadSceneFromString(yaml, "x.yaml"), {ImageFormat::Exr}, {1});
   EXPECT_TRUE(has(w, "'obj13556' and 'obj5041' hash to one id (77d5d751)")) << (w.empty() ? "" : w.back());
 }
+
+// render.exr.parts: under a lossy compression the data (passes, Cryptomatte) goes to a
+// ZIP part of its own and equals a lossless render's bit for bit; the colour part is the
+// lossy one. The frame check walks both parts' chunks.
+TEST(ExrParts, DataStaysLosslessUnderLossyCompression) {
+  test::TempDir dir;
+  const std::string base = cryptoScene();
+  auto withExr = [&](const std::string& exr) {
+    std::string yaml = base;
+    yaml.replace(yaml.find("  motion_blur:"), 0, "  passes: [depth, normal, albedo, id, vectors]\n  exr: " + exr + "\n");
+    return yaml;
+  };
+  const ImageData lossless = writeAndRead(withExr("{compression: zip}"), 1, dir, "zip.exr");
+  EXPECT_EQ(lossless.attributes.count("oiio:subimages") ? lossless.attributes.at("oiio:subimages") : "1", "1");
+  for (const std::string compression : {"dwaa", "dwab", "pxr24", "b44"}) {
+    const ImageData lossy = writeAndRead(withExr("{compression: " + compression + "}"), 1, dir, compression + ".exr");
+    ASSERT_EQ(lossy.attributes.at("oiio:subimages"), "2") << compression;
+    ASSERT_EQ(lossy.channels.size(), lossless.channels.size()) << compression;
+    int compared = 0;
+    for (size_t c = 0; c < lossless.channels.size(); ++c) {
+      const std::string& name = lossless.channels[c];
+      if (name == "R" || name == "G" || name == "B" || name == "A") continue;
+      const int k = lossy.channel(name);
+      ASSERT_GE(k, 0) << compression << ": " << name;
+      for (int y = 0; y < lossless.height; ++y)
+        for (int x = 0; x < lossless.width; ++x)
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(lossy.at(x, y, k)), std::bit_cast<std::uint32_t>(lossless.at(x, y, static_cast<int>(c))))
+              << compression << ": " << name << " at " << x << "," << y;
+      ++compared;
+    }
+    EXPECT_EQ(compared, 1 + 3 + 3 + 1 + 4 + 24) << compression;
+    EXPECT_TRUE(inspectFrameFile((dir.path / (compression + ".exr")).string(), ImageFormat::Exr).damage.empty()) << compression;
+    // Cut inside the second part: told as damage of that part.
+    const std::string cut = (dir.path / (compression + "_cut.exr")).string();
+    std::filesystem::copy_file(dir.path / (compression + ".exr"), cut);
+    std::filesystem::resize_file(cut, std::filesystem::file_size(cut) - 200);
+    const std::string damage = inspectFrameFile(cut, ImageFormat::Exr).damage;
+    EXPECT_NE(damage.find("part 2 of 2"), std::string::npos) << compression << ": " << damage;
+  }
+  // parts: single keeps one part (and a lossy compression then reaches the data, with a warning).
+  const std::string single = withExr("{compression: dwaa, parts: single}");
+  const ImageData one = writeAndRead(single, 1, dir, "single.exr");
+  EXPECT_EQ(one.attributes.count("oiio:subimages") ? one.attributes.at("oiio:subimages") : std::string("1"), "1");
+  const std::vector<std::string> w = runWarnings(loadSceneFromString(single, "x.yaml"), {ImageFormat::Exr}, {1});
+  EXPECT_TRUE(std::any_of(w.begin(), w.end(), [](const std::string& s) { return s.find("parts: single") != std::string::npos; }));
+  // parts: multi under a lossless compression: two parts too.
+  EXPECT_EQ(writeAndRead(withExr("{compression: piz, parts: multi}"), 1, dir, "piz.exr").attributes.at("oiio:subimages"), "2");
+}

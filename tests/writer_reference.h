@@ -70,6 +70,7 @@ inline std::vector<WriterVariant> writerVariants() {
   for (const char* c : {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"}) {
     RenderSettings s;
     s.exrCompression = c;
+    s.exrParts = ExrParts::Single;  // as the references were written (a lossy one now defaults to two parts)
     v.push_back({std::string("half_") + c + ".exr", ImageFormat::Exr, s});
   }
   RenderSettings f;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <vector>
@@ -16,7 +17,10 @@
 #include <OpenEXR/ImfVecAttribute.h>
 #include <OpenEXR/ImfIntAttribute.h>
 #include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfMultiPartOutputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfOutputPart.h>
+#include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStringAttribute.h>
 
 #include "image/exr_dwa_module.h"
@@ -68,14 +72,9 @@ class FdStream : public Imf::OStream {
   uint64_t pos_ = 0;
 };
 
-/// Imf's writer takes each channel in the file's own type: half channels are converted
-/// first, with Imath's rounding (as the Core path's); float ones are read in place.
-void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_module::Channel* channels, int count, bool dwab,
-              const FrameMetadata& meta) {
-  Imf::Header header(fb.width, fb.height);
-  header.compression() = dwab ? Imf::DWAB_COMPRESSION : Imf::DWAA_COMPRESSION;
-  header.dwaCompressionLevel() = 45.0f;
-  header.insert("dwaCompressionLevel", Imf::FloatAttribute(45.0f));  // as OpenImageIO wrote it
+/// The frame's attributes (exrAttributes) into `header`.
+void insertAttributes(Imf::Header& header, const FrameMetadata& meta, bool dwa) {
+  if (dwa) header.insert("dwaCompressionLevel", Imf::FloatAttribute(45.0f));  // as OpenImageIO wrote it
   for (const FrameAttribute& a : exrAttributes(meta)) {
     const std::array<float, 16>& v = a.floats;
     switch (a.kind) {
@@ -89,31 +88,59 @@ void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_modu
       case FrameAttribute::Kind::V2f: header.insert(a.name, Imf::V2fAttribute(Imath::V2f(v[0], v[1]))); break;
     }
   }
-  Imf::FrameBuffer slices;
+}
+
+/// Imf's writer takes each channel in the file's own type: half channels are converted
+/// first, with Imath's rounding (as the Core path's); float ones are read in place. With
+/// channels in part 1, two parts: `rgba` (DWA) and `data` (ZIP, lossless).
+void writeDwa(const std::string& path, const Framebuffer& fb, const exr_dwa_module::Channel* channels, int count, bool dwab,
+              const FrameMetadata& meta) {
+  bool multi = false;
+  for (int k = 0; k < count; ++k) multi |= channels[k].part == 1;
+  std::vector<Imf::Header> headers(multi ? 2 : 1, Imf::Header(fb.width, fb.height));
+  std::vector<Imf::FrameBuffer> slices(headers.size());
+  for (size_t p = 0; p < headers.size(); ++p) {
+    Imf::Header& header = headers[p];
+    header.compression() = p == 0 ? (dwab ? Imf::DWAB_COMPRESSION : Imf::DWAA_COMPRESSION) : Imf::ZIP_COMPRESSION;
+    if (p == 0) header.dwaCompressionLevel() = 45.0f;
+    insertAttributes(header, meta, p == 0);
+    if (multi) {
+      header.setName(p == 0 ? "rgba" : "data");
+      header.setType(Imf::SCANLINEIMAGE);
+    }
+  }
   std::vector<std::vector<half>> halves;
   halves.reserve(static_cast<size_t>(count));
   const size_t n = fb.pixelCount(), w = static_cast<size_t>(fb.width);
   for (int k = 0; k < count; ++k) {
     const exr_dwa_module::Channel& c = channels[k];
     const auto components = static_cast<size_t>(c.components);
+    const auto p = static_cast<size_t>(multi ? c.part : 0);
     if (c.half) {
-      header.channels().insert(c.name, Imf::Channel(Imf::HALF));
+      headers[p].channels().insert(c.name, Imf::Channel(Imf::HALF));
       std::vector<half>& h = halves.emplace_back(n);
       for (size_t i = 0; i < n; ++i) h[i] = half(c.buffer[i * components + static_cast<size_t>(c.offset)]);
-      slices.insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data()), sizeof(half), sizeof(half) * w));
+      slices[p].insert(c.name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data()), sizeof(half), sizeof(half) * w));
     } else {
-      header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
+      headers[p].channels().insert(c.name, Imf::Channel(Imf::FLOAT));
       const size_t xStride = sizeof(float) * components;
-      slices.insert(c.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.buffer + c.offset)), xStride,
-                                       xStride * w));
+      slices[p].insert(c.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.buffer + c.offset)), xStride,
+                                          xStride * w));
     }
   }
   FdStream file(path);
-  {
-    Imf::OutputFile out(file, header, 1);
-    out.setFrameBuffer(slices);
+  if (!multi) {
+    Imf::OutputFile out(file, headers[0], 1);
+    out.setFrameBuffer(slices[0]);
     out.writePixels(fb.height);
-  }  // the line offset table is written here
+  } else {
+    Imf::MultiPartOutputFile out(file, headers.data(), static_cast<int>(headers.size()), false, 1);
+    for (int p = 0; p < static_cast<int>(headers.size()); ++p) {
+      Imf::OutputPart part(out, p);
+      part.setFrameBuffer(slices[static_cast<size_t>(p)]);
+      part.writePixels(fb.height);
+    }
+  }  // the line offset tables are written here
   file.close();
 }
 

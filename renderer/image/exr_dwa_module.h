@@ -10,14 +10,17 @@ namespace spindle::exr_dwa_module {
 
 inline constexpr const char* kFileName = "spindle-exr-dwa.so";
 inline constexpr const char* kEntryPoint = "spindle_exr_dwa_module";
-inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: FrameMetadata the camera; 4: Cryptomatte
+inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: FrameMetadata the camera; 4: Cryptomatte, parts
 
-/// One channel of the file: float `offset` of each pixel's `components` in `buffer`.
+/// One channel of the file: float `offset` of each pixel's `components` in `buffer`, in
+/// part `part` (0; with channels in part 1, the file has parts `rgba` at DWA and `data`
+/// at ZIP).
 struct Channel {
   const char* name;
   bool half;  ///< stored as half (else float)
   const float* buffer;
   int components, offset;
+  int part;
 };
 
 struct Api {

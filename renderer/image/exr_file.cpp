@@ -57,12 +57,21 @@ struct ChannelSource {
   int components, offset;
 };
 
-struct Job {
-  std::vector<ChannelSource> sources;  // in the file's channel order
-  int width = 0;
+/// The file being written, and the first write error.
+struct FileSink {
   int fd = -1;
   std::string ioError;  // the system's words for a failed write, and its number
   int ioErrno = 0;
+  void rethrow() const {
+    if (!ioError.empty()) throw IoError(ioError, ioErrno);
+  }
+};
+
+/// One part of the file: its channels' sources.
+struct Job {
+  std::vector<ChannelSource> sources;  // in the file's channel order
+  int width = 0;
+  FileSink* sink = nullptr;
   std::vector<std::uint16_t> halves;  // packChunk's scratch
 };
 
@@ -74,15 +83,15 @@ void check(exr_result_t rv, const char* what) {
 
 int64_t writeToFd(exr_const_context_t, void* userData, const void* buffer, uint64_t size, uint64_t offset,
                   exr_stream_error_func_ptr_t) {
-  Job& job = *static_cast<Job*>(userData);
+  FileSink& sink = *static_cast<FileSink*>(userData);
   const auto* p = static_cast<const char*>(buffer);
   uint64_t done = 0;
   while (done < size) {
-    const ssize_t n = ::pwrite(job.fd, p + done, size - done, static_cast<off_t>(offset + done));
+    const ssize_t n = ::pwrite(sink.fd, p + done, size - done, static_cast<off_t>(offset + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      job.ioErrno = n < 0 ? errno : ENOSPC;
-      job.ioError = std::strerror(job.ioErrno);
+      sink.ioErrno = n < 0 ? errno : ENOSPC;
+      sink.ioError = std::strerror(sink.ioErrno);
       return -1;
     }
     done += static_cast<uint64_t>(n);
@@ -183,7 +192,7 @@ void writeZipChunks(exr_context_t ctx, int part, const Job& job, int height, int
   };
   auto write = [&](int c, const std::vector<std::uint8_t>& data) {
     const exr_result_t rv = exr_write_scanline_chunk(ctx, part, c * linesPerChunk, data.data(), data.size());
-    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+    job.sink->rethrow();
     check(rv, "cannot write an EXR chunk");
   };
   auto linesOf = [&](int c) { return std::min(linesPerChunk, height - c * linesPerChunk); };
@@ -245,7 +254,7 @@ void writePipelineChunks(exr_context_t ctx, int part, Job& job, int height, int 
       encode.encoding_user_data = &job;
     }
     const exr_result_t rv = exr_encoding_run(ctx, part, &encode);
-    if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+    job.sink->rethrow();
     check(rv, "cannot encode an EXR chunk");
   }
   guard.live = false;
@@ -273,19 +282,34 @@ struct ContextGuard {
 
 }  // namespace
 
+namespace {
+
+/// A part of the file as planned: its name (null: a single-part file), compression, and
+/// channels.
+struct PartPlan {
+  const char* name;
+  exr_compression_t compression;
+  int zipLevel;
+  std::vector<ChannelSource> channels;
+};
+
+bool isDwa(exr_compression_t c) { return c == EXR_COMPRESSION_DWAA || c == EXR_COMPRESSION_DWAB; }
+
+}  // namespace
+
 void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
               int threads, RowProgress* rows) {
   const exr_pixel_type_t colour = settings.exrPixelType == ExrPixelType::Float ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   // The passes' channels as the table says (passes.h): Z and id, say, always float, as
   // half cannot hold large depths or ids exactly.
-  std::vector<ChannelSource> channels;
-  for (int k = 0; k < 4; ++k) channels.push_back({kRgba[k], colour, fb.rgba.data(), 4, k});
+  std::vector<ChannelSource> beauty, data;
+  for (int k = 0; k < 4; ++k) beauty.push_back({kRgba[k], colour, fb.rgba.data(), 4, k});
   for (const PassInfo& info : kPasses) {
     const PixelPlane& plane = fb.pass(info.pass);
     if (plane.empty()) continue;
     const exr_pixel_type_t type = info.pixelType == PassPixelType::Colour ? colour : EXR_PIXEL_FLOAT;
     for (int k = 0; k < info.components; ++k)
-      channels.push_back({info.channels[static_cast<size_t>(k)].data(), type, plane.data(), info.components, k});
+      data.push_back({info.channels[static_cast<size_t>(k)].data(), type, plane.data(), info.components, k});
   }
   // Cryptomatte: <layer>00.R G B A = rank 0's id and coverage, rank 1's, ...; always float.
   std::vector<std::string> cryptoNames;
@@ -300,89 +324,110 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
     const PixelPlane& plane = fb.cryptomatte[k];
     if (plane.empty()) continue;
     for (int r = 0; r < 2 * fb.cryptomatteRanks; ++r, ++c)
-      channels.push_back({cryptoNames[c].c_str(), EXR_PIXEL_FLOAT, plane.data(), 2 * fb.cryptomatteRanks, r});
+      data.push_back({cryptoNames[c].c_str(), EXR_PIXEL_FLOAT, plane.data(), 2 * fb.cryptomatteRanks, r});
   }
 
+  // One part, or (render.exr.parts) the colour at its compression and the data in ZIP.
   const exr_compression_t compression = compressionOf(settings.exrCompression);
-  if (compression == EXR_COMPRESSION_DWAA || compression == EXR_COMPRESSION_DWAB) {
+  const int zipLevel = settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel;
+  std::vector<PartPlan> parts;
+  if (settings.exrMultiPart() && !data.empty()) {
+    parts.push_back({"rgba", compression, zipLevel, beauty});
+    parts.push_back({"data", EXR_COMPRESSION_ZIP, compression == EXR_COMPRESSION_ZIP ? zipLevel : kDefaultZipLevel, data});
+  } else {
+    parts.push_back({nullptr, compression, zipLevel, beauty});
+    parts.back().channels.insert(parts.back().channels.end(), data.begin(), data.end());
+  }
+
+  if (isDwa(compression)) {
     const exr_dwa_module::Api& dwa = exr_dwa_module::get();
     waitForRows(rows, fb.height);
     std::vector<exr_dwa_module::Channel> list;
-    for (const ChannelSource& c : channels) list.push_back({c.name, c.type == EXR_PIXEL_HALF, c.buffer, c.components, c.offset});
+    for (size_t p = 0; p < parts.size(); ++p)
+      for (const ChannelSource& c : parts[p].channels)
+        list.push_back({c.name, c.type == EXR_PIXEL_HALF, c.buffer, c.components, c.offset, static_cast<int>(p)});
     modules::rethrow(dwa.write(path, fb, list.data(), static_cast<int>(list.size()), compression == EXR_COMPRESSION_DWAB, meta));
     return;
   }
-  Job job;
-  job.width = fb.width;
-  job.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (job.fd < 0) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
+  FileSink sink;
+  sink.fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (sink.fd < 0) throw IoError(std::string("cannot open for writing: ") + std::strerror(errno), errno);
   struct FdGuard {
     int& fd;
     ~FdGuard() {
       if (fd >= 0) ::close(fd);
     }
-  } fdGuard{job.fd};
+  } fdGuard{sink.fd};
 
   lastExrError.clear();
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
   init.error_handler_fn = &recordError;
-  init.user_data = &job;
+  init.user_data = &sink;
   init.write_fn = &writeToFd;
   ContextGuard guard;
   check(exr_start_write(&guard.ctx, path.c_str(), EXR_WRITE_FILE_DIRECTLY, &init), "cannot start the EXR file");
   exr_context_t ctx = guard.ctx;
-  int part = 0;
-  check(exr_add_part(ctx, nullptr, EXR_STORAGE_SCANLINE, &part), "cannot add the EXR part");
-  check(exr_initialize_required_attr_simple(ctx, part, fb.width, fb.height, compression), "cannot set the EXR header");
-  for (const ChannelSource& c : channels)
-    check(exr_add_channel(ctx, part, c.name, c.type, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1), "cannot add an EXR channel");
-  for (const FrameAttribute& a : exrAttributes(meta)) {
-    const char* n = a.name.c_str();
-    exr_result_t rv = EXR_ERR_SUCCESS;
-    switch (a.kind) {
-      case FrameAttribute::Kind::Int: rv = exr_attr_set_int(ctx, part, n, a.intValue); break;
-      case FrameAttribute::Kind::Float: rv = exr_attr_set_float(ctx, part, n, a.floatValue); break;
-      case FrameAttribute::Kind::String: rv = exr_attr_set_string(ctx, part, n, a.text.c_str()); break;
-      case FrameAttribute::Kind::M44f: {
-        exr_attr_m44f_t m;
-        std::copy(a.floats.begin(), a.floats.end(), m.m);
-        rv = exr_attr_set_m44f(ctx, part, n, &m);
-        break;
+  const std::vector<FrameAttribute> attributes = exrAttributes(meta);
+  std::vector<Job> jobs(parts.size());
+  for (size_t p = 0; p < parts.size(); ++p) {
+    int part = 0;
+    check(exr_add_part(ctx, parts[p].name, EXR_STORAGE_SCANLINE, &part), "cannot add the EXR part");
+    check(exr_initialize_required_attr_simple(ctx, part, fb.width, fb.height, parts[p].compression), "cannot set the EXR header");
+    for (const ChannelSource& c : parts[p].channels)
+      check(exr_add_channel(ctx, part, c.name, c.type, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1), "cannot add an EXR channel");
+    // Every part carries the frame's attributes: a reader of either part learns them.
+    for (const FrameAttribute& a : attributes) {
+      const char* n = a.name.c_str();
+      exr_result_t rv = EXR_ERR_SUCCESS;
+      switch (a.kind) {
+        case FrameAttribute::Kind::Int: rv = exr_attr_set_int(ctx, part, n, a.intValue); break;
+        case FrameAttribute::Kind::Float: rv = exr_attr_set_float(ctx, part, n, a.floatValue); break;
+        case FrameAttribute::Kind::String: rv = exr_attr_set_string(ctx, part, n, a.text.c_str()); break;
+        case FrameAttribute::Kind::M44f: {
+          exr_attr_m44f_t m;
+          std::copy(a.floats.begin(), a.floats.end(), m.m);
+          rv = exr_attr_set_m44f(ctx, part, n, &m);
+          break;
+        }
+        case FrameAttribute::Kind::V2f: {
+          exr_attr_v2f_t v;
+          v.arr[0] = a.floats[0], v.arr[1] = a.floats[1];
+          rv = exr_attr_set_v2f(ctx, part, n, &v);
+          break;
+        }
       }
-      case FrameAttribute::Kind::V2f: {
-        exr_attr_v2f_t v;
-        v.arr[0] = a.floats[0], v.arr[1] = a.floats[1];
-        rv = exr_attr_set_v2f(ctx, part, n, &v);
-        break;
-      }
+      if (rv != EXR_ERR_SUCCESS) check(rv, ("cannot set the EXR attribute " + a.name).c_str());
     }
-    if (rv != EXR_ERR_SUCCESS) check(rv, ("cannot set the EXR attribute " + a.name).c_str());
+    // Chunks hold the channels in the file's (sorted) order: line the sources up.
+    const exr_attr_chlist_t* fileChannels = nullptr;
+    check(exr_get_channels(ctx, part, &fileChannels), "cannot list the EXR channels");
+    Job& job = jobs[p];
+    job.width = fb.width;
+    job.sink = &sink;
+    for (int i = 0; i < fileChannels->num_channels; ++i)
+      for (const ChannelSource& c : parts[p].channels)
+        if (std::strcmp(c.name, fileChannels->entries[i].name.str) == 0) job.sources.push_back(c);
   }
-
-  // Chunks hold the channels in the file's (sorted) order: line the sources up.
-  const exr_attr_chlist_t* fileChannels = nullptr;
-  check(exr_get_channels(ctx, part, &fileChannels), "cannot list the EXR channels");
-  for (int i = 0; i < fileChannels->num_channels; ++i)
-    for (const ChannelSource& c : channels)
-      if (std::strcmp(c.name, fileChannels->entries[i].name.str) == 0) job.sources.push_back(c);
   const exr_result_t header = exr_write_header(ctx);
-  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);  // a full disk is told as such
+  sink.rethrow();  // a full disk is told as such
   check(header, "cannot write the EXR header");
-  int chunks = 0, linesPerChunk = 0;
-  check(exr_get_chunk_count(ctx, part, &chunks), "cannot count the EXR chunks");
-  check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");
-  if (compression == EXR_COMPRESSION_ZIP || compression == EXR_COMPRESSION_ZIPS) {
-    writeZipChunks(ctx, part, job, fb.height, linesPerChunk, chunks,
-                   settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel, threads, rows);
-  } else {
-    writePipelineChunks(ctx, part, job, fb.height, chunks, linesPerChunk, rows);
+  // Part after part: the first streams while the frame renders, the rest follow.
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const int part = static_cast<int>(p);
+    int chunks = 0, linesPerChunk = 0;
+    check(exr_get_chunk_count(ctx, part, &chunks), "cannot count the EXR chunks");
+    check(exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk), "cannot size the EXR chunks");
+    if (parts[p].compression == EXR_COMPRESSION_ZIP || parts[p].compression == EXR_COMPRESSION_ZIPS)
+      writeZipChunks(ctx, part, jobs[p], fb.height, linesPerChunk, chunks, parts[p].zipLevel, threads, rows);
+    else
+      writePipelineChunks(ctx, part, jobs[p], fb.height, chunks, linesPerChunk, rows);
   }
   guard.ctx = nullptr;
   const exr_result_t finished = exr_finish(&ctx);
-  if (!job.ioError.empty()) throw IoError(job.ioError, job.ioErrno);
+  sink.rethrow();
   check(finished, "cannot finish the EXR file");
-  const int fd = job.fd;
-  job.fd = -1;
+  const int fd = sink.fd;
+  sink.fd = -1;
   if (::close(fd) != 0) throw IoError(std::strerror(errno), errno);
 }
 
@@ -421,34 +466,45 @@ FrameFileHeader inspectExr(const std::string& path) {
     return out;
   }
   exr_context_t ctx = guard.ctx;
-  exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
-  exr_attr_box2i_t window = {};
-  int32_t chunks = 0, linesPerChunk = 0, count = 0;
-  if (exr_get_storage(ctx, 0, &storage) != EXR_ERR_SUCCESS || storage != EXR_STORAGE_SCANLINE) {
-    out.damage = "not a scanline EXR, as Spindle writes";
+  int32_t parts = 0, count = 0;
+  if (exr_get_count(ctx, &parts) != EXR_ERR_SUCCESS || parts < 1) {
+    out.damage = "its header lists no part";
     return out;
   }
-  if (exr_get_data_window(ctx, 0, &window) != EXR_ERR_SUCCESS || exr_get_chunk_count(ctx, 0, &chunks) != EXR_ERR_SUCCESS ||
-      exr_get_scanlines_per_chunk(ctx, 0, &linesPerChunk) != EXR_ERR_SUCCESS || linesPerChunk < 1) {
-    out.damage = "its header has no data window or chunk layout";
-    return out;
-  }
-  out.width = window.max.x - window.min.x + 1;
-  out.height = window.max.y - window.min.y + 1;
-  // Every chunk: its entry in the table, its leader, its data inside the file. A file cut
-  // anywhere after the header fails one of these.
-  for (int32_t c = 0; c < chunks; ++c) {
-    exr_chunk_info_t info = {};
-    lastExrError.clear();
-    const exr_result_t rv = exr_read_scanline_chunk_info(ctx, 0, window.min.y + c * linesPerChunk, &info);
-    if (rv != EXR_ERR_SUCCESS) {
-      out.damage = "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " is cut off or damaged: " + why(rv);
+  // Every part (a multi-part frame: rgba and data) is checked alike.
+  for (int32_t part = 0; part < parts; ++part) {
+    const std::string which = parts > 1 ? "part " + std::to_string(part + 1) + " of " + std::to_string(parts) + ": " : "";
+    exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
+    exr_attr_box2i_t window = {};
+    int32_t chunks = 0, linesPerChunk = 0;
+    if (exr_get_storage(ctx, part, &storage) != EXR_ERR_SUCCESS || storage != EXR_STORAGE_SCANLINE) {
+      out.damage = which + "not a scanline EXR, as Spindle writes";
       return out;
     }
-    if (info.data_offset + info.packed_size > fileSize) {
-      out.damage = "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " ends at byte " +
-                   std::to_string(info.data_offset + info.packed_size) + " of a " + std::to_string(fileSize) + "-byte file (cut off)";
+    if (exr_get_data_window(ctx, part, &window) != EXR_ERR_SUCCESS || exr_get_chunk_count(ctx, part, &chunks) != EXR_ERR_SUCCESS ||
+        exr_get_scanlines_per_chunk(ctx, part, &linesPerChunk) != EXR_ERR_SUCCESS || linesPerChunk < 1) {
+      out.damage = which + "its header has no data window or chunk layout";
       return out;
+    }
+    if (part == 0) {
+      out.width = window.max.x - window.min.x + 1;
+      out.height = window.max.y - window.min.y + 1;
+    }
+    // Every chunk: its entry in the table, its leader, its data inside the file. A file cut
+    // anywhere after the header fails one of these.
+    for (int32_t c = 0; c < chunks; ++c) {
+      exr_chunk_info_t info = {};
+      lastExrError.clear();
+      const exr_result_t rv = exr_read_scanline_chunk_info(ctx, part, window.min.y + c * linesPerChunk, &info);
+      if (rv != EXR_ERR_SUCCESS) {
+        out.damage = which + "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " is cut off or damaged: " + why(rv);
+        return out;
+      }
+      if (info.data_offset + info.packed_size > fileSize) {
+        out.damage = which + "chunk " + std::to_string(c + 1) + " of " + std::to_string(chunks) + " ends at byte " +
+                     std::to_string(info.data_offset + info.packed_size) + " of a " + std::to_string(fileSize) + "-byte file (cut off)";
+        return out;
+      }
     }
   }
   if (exr_get_attribute_count(ctx, 0, &count) != EXR_ERR_SUCCESS) count = 0;

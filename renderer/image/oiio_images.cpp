@@ -45,17 +45,46 @@ ImageData readImageWithOiio(const std::string& path) {
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
     throw InputError("cannot read image '" + path + "': " + in->geterror());
   for (const auto& attr : spec.extra_attribs) img.attributes[attr.name().string()] = attr.get_string();
+  // A multi-part EXR (Spindle's rgba and data parts): the parts of the same size are one
+  // image, their channels side by side in the parts' order.
+  for (int sub = 1; in->seek_subimage(sub, 0); ++sub) {
+    const OIIO::ImageSpec& more = in->spec();
+    if (more.width != img.width || more.height != img.height) continue;
+    std::vector<float> extra(static_cast<size_t>(more.width) * static_cast<size_t>(more.height) * static_cast<size_t>(more.nchannels));
+    if (!in->read_image(sub, 0, 0, more.nchannels, OIIO::TypeDesc::FLOAT, extra.data()))
+      throw InputError("cannot read image '" + path + "' (part " + std::to_string(sub + 1) + "): " + in->geterror());
+    const size_t before = img.channels.size(), added = static_cast<size_t>(more.nchannels), n = img.pixels.size() / before;
+    std::vector<float> merged(n * (before + added));
+    for (size_t i = 0; i < n; ++i) {
+      std::copy_n(&img.pixels[i * before], before, &merged[i * (before + added)]);
+      std::copy_n(&extra[i * added], added, &merged[i * (before + added) + before]);
+    }
+    img.pixels = std::move(merged);
+    img.channels.insert(img.channels.end(), more.channelnames.begin(), more.channelnames.end());
+    for (const auto& attr : more.extra_attribs) img.attributes.emplace(attr.name().string(), attr.get_string());
+  }
   in->close();
   return img;
 }
 
 bool load(const std::string& path, OIIO::ImageBuf& buf, DiffReport& report) {
   buf.reset(path);
-  if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
+  auto failed = [&](const OIIO::ImageBuf& b) {
     report.verdict = DiffVerdict::Unreadable;
-    std::string e = buf.geterror();
+    std::string e = b.geterror();
     report.message = "cannot read '" + path + "'" + (e.empty() ? "" : ": " + e);
     return false;
+  };
+  if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) return failed(buf);
+  // A multi-part EXR (Spindle's rgba and data parts): the parts of the same size are
+  // compared as one image, their channels side by side in the parts' order.
+  for (int sub = 1; sub < buf.nsubimages(); ++sub) {
+    OIIO::ImageBuf part(path, sub, 0);
+    if (!part.read(sub, 0, true, OIIO::TypeDesc::FLOAT)) return failed(part);
+    if (part.spec().width != buf.spec().width || part.spec().height != buf.spec().height) continue;
+    OIIO::ImageBuf both = OIIO::ImageBufAlgo::channel_append(buf, part);
+    if (both.has_error()) return failed(both);
+    buf = std::move(both);
   }
   return true;
 }

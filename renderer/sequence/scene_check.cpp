@@ -264,6 +264,12 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
     warnings.push_back("render passes are written to EXR only, and this run writes PNG only: they are not written");
   if (scene.render.cryptomatte.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
     warnings.push_back("render cryptomatte is written to EXR only, and this run writes PNG only: it is not written");
+  const RenderSettings& rs = scene.render;
+  if (rs.exrParts == ExrParts::Single && !exrLossless(rs.exrCompression) && (rs.passes.any() || rs.cryptomatte.any()) &&
+      std::find(formats.begin(), formats.end(), ImageFormat::Exr) != formats.end())
+    warnings.push_back("render exr parts: single with compression " + rs.exrCompression +
+                       ": the passes and Cryptomatte are compressed lossily too (depths, normals and ids change); "
+                       "parts: multi (the default for a lossy compression) keeps them lossless in a ZIP part of their own");
   for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
     if (scene.render.cryptomatte.has(k))
       for (const auto& [a, b] : cryptomatteCollisions(scene, k))

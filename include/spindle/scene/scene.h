@@ -237,6 +237,17 @@ struct EnvironmentDesc {
 
 enum class ExrPixelType { Half, Float };
 
+/// render.exr.parts: one part for every channel, or the colour (part `rgba`, at the
+/// file's compression) and the data (part `data`: passes, Cryptomatte, always ZIP, so
+/// lossless whatever the colour's compression). Auto: single while the compression is
+/// lossless, multi otherwise (exrLossless).
+enum class ExrParts { Auto, Single, Multi };
+
+/// Whether OpenEXR's compression `name` keeps every value (none, rle, zips, zip, piz).
+inline bool exrLossless(const std::string& name) {
+  return name == "none" || name == "rle" || name == "zips" || name == "zip" || name == "piz";
+}
+
 /// Where the shutter of frame f opens: centred on f, from f, or ending at f.
 enum class ShutterPosition { Center, Start, End };
 
@@ -293,6 +304,9 @@ struct RenderSettings {
   ExrPixelType exrPixelType = ExrPixelType::Half;
   std::string exrCompression = "zip";
   int exrZipLevel = 0;  ///< zlib level 1-9 for zip/zips; 0 = the library's default (4)
+  ExrParts exrParts = ExrParts::Auto;
+  /// Whether a frame with data channels is written as two parts (ExrParts).
+  bool exrMultiPart() const { return exrParts == ExrParts::Multi || (exrParts == ExrParts::Auto && !exrLossless(exrCompression)); }
   int pngBitDepth = 8;
   bool pngAlpha = true;  ///< false: RGB only (a transparent film's RGB is then over black)
   /// render.film.transparent: false (default), every pixel opaque (A = 1) with the sky in

@@ -92,7 +92,7 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     if (const YamlNode* t = find(*f, "transparent")) r.filmTransparent = boolean(*t, "render film transparent");
   }
   if (const YamlNode* e = find(n, "exr")) {
-    map(*e, "render exr", {"pixel_type", "compression", "zip_level"});
+    map(*e, "render exr", {"pixel_type", "compression", "zip_level", "parts"});
     if (const YamlNode* t = find(*e, "pixel_type"))
       r.exrPixelType = choice<ExrPixelType>(*t, "render exr pixel_type", {{"half", ExrPixelType::Half}, {"float", ExrPixelType::Float}});
     if (const YamlNode* c = find(*e, "compression"))
@@ -105,6 +105,8 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
       if (r.exrCompression != "zip" && r.exrCompression != "zips")
         fail(*z, "render exr zip_level: only for compression zip or zips (here " + r.exrCompression + ")");
     }
+    if (const YamlNode* p = find(*e, "parts"))
+      r.exrParts = choice<ExrParts>(*p, "render exr parts", {{"single", ExrParts::Single}, {"multi", ExrParts::Multi}});
   }
   if (const YamlNode* p = find(n, "png")) {
     map(*p, "render png", {"bit_depth", "alpha"});
