@@ -207,6 +207,11 @@ TEST_P(WriterReference, SameChannelsValuesAndAttributesAsOpenImageIOWrote) {
   for (const auto& [name, value] : theirs.attributes) {
     const auto it = ours.attributes.find(name);
     ASSERT_NE(it, ours.attributes.end()) << "attribute " << name << " is missing";
+    // OpenImageIO called every EXR's space "Linear"; Spindle names its working space.
+    if (name == "oiio:ColorSpace" && v.format == ImageFormat::Exr) {
+      EXPECT_EQ(it->second, "lin_rec709_scene");
+      continue;
+    }
     EXPECT_EQ(it->second, value) << name;
   }
   EXPECT_EQ(ours.attributes.at("spindle:frame"), "12");

@@ -40,7 +40,7 @@ struct RenderArgs {
   /// --skip-existing: "ok" (a frame that is this frame, whole, is done) or "any" (any
   /// file there is); empty: not given.
   std::string skipExisting;
-  bool noOverwrite = false, dryRun = false;
+  bool noOverwrite = false, dryRun = false, realDate = false;
   std::string progress = "auto";
   std::string progressFile;    // --progress-file: the progress stream goes there (appended); empty = stdout
   std::optional<int> chunkSize, taskIndex;

@@ -96,6 +96,9 @@ int main(int argc, char** argv) {
   renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");
   auto* skip = renderCmd->add_flag("--skip-existing{ok}", render.skipExisting,
                                    "A frame on disk that checks ok (this scene's, whole) is done; =any: any file there is");
+  renderCmd->add_flag("--real-date", render.realDate,
+                      "Date each frame's header (EXR capDate, PNG tIME) when it is written, not the fixed 2000:01:01 that makes "
+                      "identical frames identical files");
   renderCmd->add_flag("--no-overwrite", render.noOverwrite, "A frame already on disk is an error (exit 1); it is left untouched")
       ->excludes(skip);
   renderCmd->add_option("--progress", render.progress, "auto, bar, plain, json, openjd or none");

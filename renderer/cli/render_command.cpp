@@ -226,6 +226,7 @@ PreparedRun prepareRun(const RenderArgs& args) {
                                                : ExistingFiles::Overwrite;
   request.statsFile = a.statsFile;
   request.sceneName = a.scene;
+  request.realDate = a.realDate;
   run.plan = planSequence(request);
   // What each frame would fail on in the renderer, refused before any frame renders (a
   // dry run too): exit 2, as validate, rather than exit 1 after every frame has failed.

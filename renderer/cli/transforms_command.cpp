@@ -38,10 +38,10 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
 int runValidate(const std::string& scenePath, const std::string& pathMap, std::uint64_t maxTriangles) {
   const SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
   checkRenderable(scene);
-  checkSceneImages(scene);
+  std::vector<std::string> warnings = checkSceneImages(scene);
   // The warnings render prints for the scene's own output and frames.
-  for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames))
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames)) warnings.push_back(w);
+  for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::printf("%s: ok (%zu objects, %zu shapes, %zu lights%s, frames %s)\n", scenePath.c_str(), scene.objects.size(), scene.shapes.size(),
               scene.lights.size(), scene.environment.enabled ? ", an environment map" : "", scene.frames.spec.c_str());
   return kExitOk;

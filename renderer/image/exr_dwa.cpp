@@ -10,6 +10,8 @@
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfChromaticitiesAttribute.h>
+#include <OpenEXR/ImfRationalAttribute.h>
 #include <OpenEXR/ImfFloatAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -86,6 +88,13 @@ void insertAttributes(Imf::Header& header, const FrameMetadata& meta, bool dwa) 
                                                              v[11], v[12], v[13], v[14], v[15])));
         break;
       case FrameAttribute::Kind::V2f: header.insert(a.name, Imf::V2fAttribute(Imath::V2f(v[0], v[1]))); break;
+      case FrameAttribute::Kind::Chromaticities:
+        header.insert(a.name, Imf::ChromaticitiesAttribute(Imf::Chromaticities(Imath::V2f(v[0], v[1]), Imath::V2f(v[2], v[3]),
+                                                                               Imath::V2f(v[4], v[5]), Imath::V2f(v[6], v[7]))));
+        break;
+      case FrameAttribute::Kind::Rational:
+        header.insert(a.name, Imf::RationalAttribute(Imf::Rational(a.intValue, a.denominator)));
+        break;
     }
   }
 }

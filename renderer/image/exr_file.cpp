@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cstdio>
@@ -393,6 +394,17 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
           exr_attr_v2f_t v;
           v.arr[0] = a.floats[0], v.arr[1] = a.floats[1];
           rv = exr_attr_set_v2f(ctx, part, n, &v);
+          break;
+        }
+        case FrameAttribute::Kind::Chromaticities: {
+          const std::array<float, 16>& f = a.floats;
+          const exr_attr_chromaticities_t c = {f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]};
+          rv = exr_attr_set_chromaticities(ctx, part, n, &c);
+          break;
+        }
+        case FrameAttribute::Kind::Rational: {
+          const exr_attr_rational_t r = {a.intValue, a.denominator};
+          rv = exr_attr_set_rational(ctx, part, n, &r);
           break;
         }
       }

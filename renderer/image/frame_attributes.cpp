@@ -1,6 +1,9 @@
 #include "image/frame_attributes.h"
 
 #include <charconv>
+#include <cmath>
+#include <ctime>
+#include <numeric>
 #include <cstdio>
 
 namespace spindle {
@@ -41,10 +44,50 @@ std::vector<FrameAttribute> frameAttributes(const FrameMetadata& meta) {
   return attrs;
 }
 
+namespace {
+
+FrameAttribute number(const char* name, float value) {
+  FrameAttribute a{FrameAttribute::Kind::Float, name};
+  a.floatValue = value;
+  return a;
+}
+
+/// `fps` as OpenEXR's rational: the NTSC rates as n·1000/1001 (23.976 as typed is
+/// 24000/1001), others over 1000 at most (24 → 24/1, 12.5 → 25/2), reduced.
+FrameAttribute framesPerSecond(double fps) {
+  FrameAttribute a{FrameAttribute::Kind::Rational, "framesPerSecond"};
+  const double ntsc = fps * 1001.0 / 1000.0;
+  long long num = 0, den = 1;
+  if (std::abs(ntsc - std::round(ntsc)) < 1e-3 && std::abs(fps - std::round(fps)) > 1e-3) num = std::llround(ntsc) * 1000, den = 1001;
+  else num = std::llround(fps * 1000), den = 1000;
+  const long long g = std::gcd(num, den);
+  a.intValue = static_cast<int>(num / g);
+  a.denominator = static_cast<unsigned>(den / g);
+  return a;
+}
+
+}  // namespace
+
 std::vector<FrameAttribute> exrAttributes(const FrameMetadata& meta) {
   std::vector<FrameAttribute> attrs;
-  attrs.push_back(text("capDate", kFixedDateTime));
+  if (meta.writtenAt == 0) {
+    attrs.push_back(text("capDate", kFixedDateTime));
+  } else {
+    // Local time, and OpenEXR's utcOffset: UTC minus local time, in seconds.
+    const std::time_t t = static_cast<std::time_t>(meta.writtenAt);
+    std::tm local{};
+    localtime_r(&t, &local);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &local);
+    attrs.push_back(text("capDate", buf));
+    attrs.push_back(number("utcOffset", static_cast<float>(-local.tm_gmtoff)));
+  }
   for (FrameAttribute& a : frameAttributes(meta)) attrs.push_back(std::move(a));
+  FrameAttribute primaries{FrameAttribute::Kind::Chromaticities, "chromaticities"};
+  primaries.floats = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};  // Rec.709 / sRGB, D65
+  attrs.push_back(primaries);
+  attrs.push_back(text("colorInteropID", kWorkingSpace));
+  attrs.push_back(text("oiio:ColorSpace", kWorkingSpace));
   if (meta.hasCamera) {
     FrameAttribute toCamera{FrameAttribute::Kind::M44f, "worldToCamera"}, toNdc{FrameAttribute::Kind::M44f, "worldToNDC"};
     toCamera.floats = meta.worldToCamera, toNdc.floats = meta.worldToNDC;
@@ -52,12 +95,28 @@ std::vector<FrameAttribute> exrAttributes(const FrameMetadata& meta) {
     shutter.floats[0] = meta.shutterOpen, shutter.floats[1] = meta.shutterClose;
     attrs.push_back(toCamera), attrs.push_back(toNdc), attrs.push_back(shutter);
   }
+  if (meta.fps > 0) attrs.push_back(framesPerSecond(meta.fps));
+  if (meta.hasLens) {
+    attrs.push_back(number("focus", meta.focus));
+    if (meta.hasAperture) attrs.push_back(number("aperture", meta.fStop));
+    attrs.push_back(number("spindle:focalLength", meta.focalLength));
+    FrameAttribute filmback{FrameAttribute::Kind::V2f, "spindle:filmback"};
+    filmback.floats[0] = meta.filmback[0], filmback.floats[1] = meta.filmback[1];
+    attrs.push_back(filmback);
+  }
   for (const CryptomatteLayerMeta& layer : meta.cryptomatte) {
     const std::string prefix = "cryptomatte/" + layer.key + "/";
     attrs.push_back(text((prefix + "name").c_str(), layer.name));
     attrs.push_back(text((prefix + "hash").c_str(), "MurmurHash3_32"));
     attrs.push_back(text((prefix + "conversion").c_str(), "uint32_to_float32"));
     attrs.push_back(text((prefix + "manifest").c_str(), layer.manifest));
+  }
+  for (const ExrUserAttribute& u : meta.userAttributes) {
+    FrameAttribute a{FrameAttribute::Kind::String, u.name};
+    if (u.kind == ExrUserAttribute::Kind::Int) a.kind = FrameAttribute::Kind::Int, a.intValue = static_cast<int>(u.number);
+    else if (u.kind == ExrUserAttribute::Kind::Float) a.kind = FrameAttribute::Kind::Float, a.floatValue = static_cast<float>(u.number);
+    else a.text = u.text;
+    attrs.push_back(std::move(a));
   }
   return attrs;
 }

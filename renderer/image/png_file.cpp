@@ -12,6 +12,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <vector>
 
 #include "image/deflate.h"
@@ -32,6 +33,7 @@ struct PngJob {
   png_text* texts;
   int textCount;
   std::uint8_t* row;  // one row of output samples
+  png_time when;      // tIME
   char error[256];
 };
 
@@ -94,8 +96,7 @@ bool encode(PngJob& job) {
                PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
   png_set_oFFs(png, info, 0, 0, PNG_OFFSET_PIXEL);
-  png_time when = {2000, 1, 1, 0, 0, 0};  // kFixedDateTime
-  png_set_tIME(png, info, &when);
+  png_set_tIME(png, info, &job.when);
   png_set_text(png, info, job.texts, job.textCount);
   png_write_info(png, info);
   int ready = job.rows ? job.rows->ready() : job.fb->height;
@@ -135,6 +136,14 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   PngJob job = {};
   job.fb = &fb;
   job.rows = rows;
+  job.when = {2000, 1, 1, 0, 0, 0};  // kFixedDateTime
+  if (meta.writtenAt != 0) {
+    const std::time_t t = static_cast<std::time_t>(meta.writtenAt);
+    std::tm utc{};
+    gmtime_r(&t, &utc);  // (tIME is UTC)
+    job.when = {static_cast<png_uint_16>(utc.tm_year + 1900), static_cast<png_byte>(utc.tm_mon + 1), static_cast<png_byte>(utc.tm_mday),
+                static_cast<png_byte>(utc.tm_hour), static_cast<png_byte>(utc.tm_min), static_cast<png_byte>(utc.tm_sec)};
+  }
   job.wide = settings.pngBitDepth == 16;
   job.alpha = settings.pngAlpha;
   std::vector<std::uint8_t> row(static_cast<size_t>(fb.width) * (job.alpha ? 4 : 3) * (job.wide ? 2 : 1));

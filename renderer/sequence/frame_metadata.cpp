@@ -1,7 +1,10 @@
 #include "sequence/frame_metadata.h"
 
+#include <cmath>
+
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
+#include "spindle/support/constants.h"
 
 namespace spindle {
 
@@ -22,6 +25,20 @@ FrameMetadata frameMetadata(const SceneDesc& scene, int frame) {
   const auto& blur = scene.render.motionBlur;
   meta.shutterOpen = static_cast<float>(blur ? blur->openAt(frame) : frame);
   meta.shutterClose = static_cast<float>(blur ? blur->closeAt(frame) : frame);
+  meta.fps = scene.fps;
+  // The lens as a 36 mm-wide filmback (Blender's default sensor, fitted to the width)
+  // would have it: the focal length that gives this vertical fov, and the f-stop of the
+  // aperture's diameter with a scene unit read as a metre.
+  const double aspect = static_cast<double>(scene.render.width) / scene.render.height;
+  const double filmWidth = 36, filmHeight = filmWidth / aspect;
+  const double focal = filmHeight / 2 / std::tan(camera.fovDegrees * kPi / 360);
+  meta.hasLens = true;
+  meta.focus = static_cast<float>(camera.focusDistance);
+  meta.hasAperture = camera.apertureRadius > 0;
+  meta.fStop = meta.hasAperture ? static_cast<float>(focal / (2 * camera.apertureRadius * 1000)) : 0.0f;
+  meta.focalLength = static_cast<float>(focal);
+  meta.filmback = {static_cast<float>(filmWidth), static_cast<float>(filmHeight)};
+  meta.userAttributes = scene.render.exrAttributes;
   for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
     if (scene.render.cryptomatte.has(k)) {
       const std::string name(cryptomatteLayerName(k));

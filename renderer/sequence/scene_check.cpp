@@ -17,6 +17,8 @@
 namespace spindle {
 
 namespace {
+
+constexpr double kHalfMax = 65504;  // the largest finite half
 /// `scene` if its camera's roll is built, else a copy in `storage` with it built.
 const SceneDesc& withCameraRoll(const SceneDesc& scene, SceneDesc& storage) {
   if (cameraRollBuilt(scene.camera, scene.fps)) return scene;
@@ -44,10 +46,19 @@ std::string frameText(double f) {
 }
 }  // namespace
 
-void checkSceneImages(const SceneDesc& scene) {
+std::vector<std::string> checkSceneImages(const SceneDesc& scene) {
   // Read as render reads them (through OpenImageIO, loaded for a scene that has some).
   makeSceneMaps(scene);
-  if (scene.environment.enabled) readEnvironmentMap(scene);
+  std::vector<std::string> warnings;
+  if (scene.environment.enabled) {
+    const EnvironmentMap env = readEnvironmentMap(scene);
+    const float peak = env.rgb.empty() ? 0.0f : *std::max_element(env.rgb.begin(), env.rgb.end());
+    if (scene.render.exrPixelType == ExrPixelType::Half && peak > kHalfMax)
+      warnings.push_back(scene.environment.loc.str() + ": the environment reaches " + std::to_string(peak) +
+                         " (map x intensity): a half channel holds at most 65504, so where it is seen directly the EXR's colour is +inf "
+                         "(render.exr.pixel_type: float keeps it)");
+  }
+  return warnings;
 }
 
 void checkRenderable(const SceneDesc& scene) {
@@ -265,6 +276,17 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
   if (scene.render.cryptomatte.any() && std::find(formats.begin(), formats.end(), ImageFormat::Exr) == formats.end())
     warnings.push_back("render cryptomatte is written to EXR only, and this run writes PNG only: it is not written");
   const RenderSettings& rs = scene.render;
+  const bool exr = std::find(formats.begin(), formats.end(), ImageFormat::Exr) != formats.end();
+  if (exr && rs.exrPixelType == ExrPixelType::Half) {
+    // What a camera ray can meet directly beyond half's largest value: it would be +inf.
+    const std::string why = ": a half channel holds at most 65504, so where it is seen directly the EXR's colour is +inf "
+                            "(render.exr.pixel_type: float keeps it)";
+    auto peak = [](const glm::dvec3& c) { return std::max(c.x, std::max(c.y, c.z)); };
+    for (const MaterialDesc& m : scene.materials)
+      if (peak(m.emission()) > kHalfMax) warnings.push_back(m.loc.str() + ": material '" + m.name + "' emits up to " + std::to_string(peak(m.emission())) + why);
+    if (!scene.environment.enabled && std::max(peak(scene.background.top), peak(scene.background.bottom)) > kHalfMax)
+      warnings.push_back("background: the sky reaches " + std::to_string(std::max(peak(scene.background.top), peak(scene.background.bottom))) + why);
+  }
   if (rs.exrParts == ExrParts::Single && !exrLossless(rs.exrCompression) && (rs.passes.any() || rs.cryptomatte.any()) &&
       std::find(formats.begin(), formats.end(), ImageFormat::Exr) != formats.end())
     warnings.push_back("render exr parts: single with compression " + rs.exrCompression +

@@ -41,6 +41,7 @@ SequencePlan planSequence(const SequenceRequest& request) {
   SequencePlan plan;
   plan.existing = request.existing;
   plan.sceneName = request.sceneName;
+  plan.realDate = request.realDate;
   if (request.chunk) plan.taskIndex = request.chunk->index;
   // --format's own mistakes are the command line's: named by the flag, not the scene.
   if (!request.formatList.empty()) parseFormatList(request.formatList);

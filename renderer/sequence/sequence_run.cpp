@@ -1,6 +1,7 @@
 // Running a sequence (sequence.h): the frame loop of a workstation or a farm task. Each
 // frame is rendered, written under a temporary name and renamed; failures are told and
 // the other frames still written; the exit code says whether every frame is on disk.
+#include <ctime>
 #include <filesystem>
 #include <future>
 #include <memory>
@@ -172,7 +173,8 @@ SequenceResult runSequence(const SequencePlan& plan, const SceneDesc& scene, Ren
       }
       auto rows = std::make_shared<RowProgress>(fb->height);
       auto stats = std::make_shared<std::promise<FrameStats>>();
-      const FrameMetadata meta = frameMetadata(scene, planned.frame);
+      FrameMetadata meta = frameMetadata(scene, planned.frame);
+      if (plan.realDate) meta.writtenAt = static_cast<std::int64_t>(std::time(nullptr));
       const RenderSettings settings = scene.render;
       const int encodeThreads = renderer.threads();
       std::shared_future<FrameStats> statsKnown = stats->get_future().share();

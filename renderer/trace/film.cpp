@@ -20,7 +20,8 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
   if (s.passes.any())  // (read by addCameraHits and writeTo only where there are passes)
     for (const PassInfo& info : kPasses)
       for (int k = kPassOffsets[static_cast<size_t>(info.pass)]; k < kPassOffsets[static_cast<size_t>(info.pass) + 1]; ++k)
-        for (int i = 0; i < N; ++i) pass_[k][i] = info.rule == PassRule::Nearest ? info.none : 0.0f;
+        for (int i = 0; i < N; ++i)
+          pass_[k][i] = info.rule != PassRule::Nearest ? 0.0f : info.pass == Pass::Depth ? s.depthSky : info.none;
 }
 
 bool FilmBlock::done() const {

@@ -238,6 +238,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
   t.maxDepth = rs.maxDepth;
   t.seed = rs.seed;
   t.passes = rs.passes;
+  t.depthSky = static_cast<float>(rs.depthSky);
   if (rs.cryptomatte.any()) {
     // The ids the film records, by object id (0: the ground) and by material index.
     const CryptomatteNames names = cryptomatteNames(scene);

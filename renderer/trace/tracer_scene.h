@@ -36,6 +36,7 @@ struct TracerScene {
   int width = 1, height = 1, samples = 1, maxDepth = 0;
   std::uint64_t seed = 0;
   PassSet passes;                       // render.passes
+  float depthSky = kNoDepth;            // render.depth.sky: the depth pass where no surface is
   // render.cryptomatte: per layer (CryptomatteKind), the id (its float's bits) of each
   // object id (0: the ground) or material index; empty for a layer not asked for. The
   // ranks per pixel.

@@ -65,6 +65,12 @@ expect_exit 2 "mixed # and %04d" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WO
 check "mixed tokens message" grep -q "mixes '#' and %d frame tokens" "$WORK/err.txt"
 expect_exit 0 "a % that is no token is literal" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/p/100%.png" "${SMALL[@]}"
 check "literal %" [ -s "$WORK/p/100%.png" ]
+# --real-date dates the header when written; without it, the fixed date (identical bytes).
+expect_exit 0 "--real-date" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/d/real.exr" --real-date "${SMALL[@]}"
+expect_exit 0 "fixed date" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/d/fixed.exr" "${SMALL[@]}"
+check "real date in capDate" grep -qa "$(date +%Y):" "$WORK/d/real.exr"
+check "no fixed date with --real-date" sh -c "! grep -qa '2000:01:01 00:00:00' '$WORK/d/real.exr'"
+check "fixed date without it" grep -qa '2000:01:01 00:00:00' "$WORK/d/fixed.exr"
 expect_exit 2 "bad resolution" "$SPINDLE" render "$SCENE" --resolution 160by90
 expect_exit 2 "bad progress" "$SPINDLE" render "$SCENE" --progress loud
 expect_exit 2 "unknown kernel build" "$SPINDLE" render "$SCENE" --shading-isa avx9000

@@ -40,6 +40,18 @@ struct FrameMetadata {
   std::array<float, 16> worldToCamera{}, worldToNDC{};
   float shutterOpen = 0, shutterClose = 0;
   std::vector<CryptomatteLayerMeta> cryptomatte;  ///< EXR only: the layers the frame's channels hold
+  /// EXR only: the scene's frame rate (`framesPerSecond`, as a rational), and the lens at
+  /// the frame's time: `focus` (scene units, read as metres) always, `aperture` (the
+  /// f-stop) when the lens has one, and `spindle:focalLength`, `spindle:filmback` (mm).
+  double fps = 0;  ///< 0: none
+  bool hasLens = false, hasAperture = false;
+  float focus = 0, fStop = 0, focalLength = 0;
+  std::array<float, 2> filmback{};
+  std::vector<ExrUserAttribute> userAttributes;  ///< render.exr.attributes, last in the header
+  /// When the frame was made, seconds since 1970 (UTC), for the header's date (EXR
+  /// capDate in local time with utcOffset, PNG tIME in UTC): 0 gives the fixed date
+  /// (identical bytes for identical frames); `--real-date` sets it.
+  std::int64_t writtenAt = 0;
 };
 
 /// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on

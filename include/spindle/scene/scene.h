@@ -2,6 +2,7 @@
 /// SceneDesc: the scene file as plain data, every value with its source position.
 /// Made by the loader (scene_loader.h); render-ready objects are built from it elsewhere.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <map>
@@ -263,6 +264,15 @@ struct MotionBlurSettings {
   double closeAt(double frame) const { return openAt(frame) + shutter; }
 };
 
+/// One of render.exr.attributes: the user's own header attribute (EXR only).
+struct ExrUserAttribute {
+  enum class Kind { Int, Float, String };
+  std::string name;
+  Kind kind = Kind::String;
+  double number = 0;  ///< Int, Float
+  std::string text;   ///< String
+};
+
 /// render.cryptomatte: ID mattes by name (cryptomatte.h), `levels` ranks per pixel
 /// (levels / 2 RGBA channel sets per layer), in every EXR the run writes.
 struct CryptomatteSettings {
@@ -305,6 +315,9 @@ struct RenderSettings {
   std::string exrCompression = "zip";
   int exrZipLevel = 0;  ///< zlib level 1-9 for zip/zips; 0 = the library's default (4)
   ExrParts exrParts = ExrParts::Auto;
+  std::vector<ExrUserAttribute> exrAttributes;  ///< render.exr.attributes, in the file's order
+  /// render.depth.sky: the depth pass's value where no surface is (default +inf).
+  double depthSky = std::numeric_limits<double>::infinity();
   /// Whether a frame with data channels is written as two parts (ExrParts).
   bool exrMultiPart() const { return exrParts == ExrParts::Multi || (exrParts == ExrParts::Auto && !exrLossless(exrCompression)); }
   int pngBitDepth = 8;

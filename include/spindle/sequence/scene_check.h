@@ -21,8 +21,9 @@ void checkRenderable(const SceneDesc& scene);
 /// The scene's textures and environment map, read as render reads them: a file missing,
 /// unreadable or of channels its use cannot take is a SceneError at its key (validate's
 /// check; `render` finds the same before its first frame, `export-mesh` never reads them).
-/// Throws ModuleError or ResourcesTooSmall when OpenImageIO cannot be loaded.
-void checkSceneImages(const SceneDesc& scene);
+/// Throws ModuleError or ResourcesTooSmall when OpenImageIO cannot be loaded. Returns
+/// warnings about what the images hold (an environment brighter than a half channel).
+std::vector<std::string> checkSceneImages(const SceneDesc& scene);
 
 /// The frames a run renders, each at its time and (with motion blur) its shutter's ends:
 /// the checks each frame would fail in the renderer (a camera or a transform that is

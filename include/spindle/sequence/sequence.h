@@ -43,6 +43,7 @@ struct SequenceRequest {
   ExistingFiles existing = ExistingFiles::Overwrite;
   std::string statsFile;     ///< empty: none
   std::string sceneName;     ///< the scene's path, for the stats file
+  bool realDate = false;     ///< --real-date: headers carry the time of writing (FrameMetadata::writtenAt)
 };
 
 /// One output file as the plan sees it now: what the run would do with it.
@@ -63,6 +64,7 @@ struct SequencePlan {
   std::string statsPath;             ///< absolute; empty: none
   std::string sceneName;
   std::optional<int> taskIndex;      ///< the chunk's task index (--task-index), for the stats file
+  bool realDate = false;
 };
 
 /// Plans `request`: every frame's paths, decided before anything renders. Touches

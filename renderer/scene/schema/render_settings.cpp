@@ -1,13 +1,34 @@
 // render: resolution, samples, seed, depth, passes and the file formats' options.
 #include "scene/schema/scene_reader.h"
 
+#include <charconv>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace spindle {
 
+namespace {
+
+/// The header attributes a frame's EXR has without the user's (frame_attributes.cpp),
+/// and those OpenEXR requires or reserves.
+bool isSpindleExrAttribute(const std::string& name) {
+  if (name.rfind("spindle:", 0) == 0 || name.rfind("cryptomatte/", 0) == 0) return true;
+  static const char* const kNames[] = {"capDate", "utcOffset", "Software", "worldToCamera", "worldToNDC", "chromaticities",
+                                       "framesPerSecond", "focus", "aperture", "oiio:ColorSpace", "colorInteropID",
+                                       "dwaCompressionLevel", "channels", "compression", "dataWindow", "displayWindow", "lineOrder",
+                                       "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "name", "type", "chunkCount",
+                                       "version", "tiles", "view", "multiView"};
+  for (const char* n : kNames)
+    if (name == n) return true;
+  return false;
+}
+
+}  // namespace
+
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "noise_threshold",
-                    "min_samples", "passes", "cryptomatte", "motion_blur",
+                    "min_samples", "passes", "cryptomatte", "depth", "motion_blur",
                     "film", "exr", "png"});
   if (const YamlNode* i = find(n, "integrator"))
     r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
@@ -77,6 +98,13 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
       }
     }
   }
+  if (const YamlNode* d = find(n, "depth")) {
+    map(*d, "render depth", {"sky"});
+    if (const YamlNode* sky = find(*d, "sky")) {
+      if (sky->isScalar() && !sky->quoted && (sky->text == "inf" || sky->text == ".inf")) r.depthSky = std::numeric_limits<double>::infinity();
+      else r.depthSky = number(*sky, "render depth sky (inf, or the depth where no surface is, e.g. 1e6)", 0, 3.0e38, true);
+    }
+  }
   if (const YamlNode* m = find(n, "motion_blur")) {
     map(*m, "render motion_blur", {"shutter", "position"});
     MotionBlurSettings blur;
@@ -92,7 +120,7 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     if (const YamlNode* t = find(*f, "transparent")) r.filmTransparent = boolean(*t, "render film transparent");
   }
   if (const YamlNode* e = find(n, "exr")) {
-    map(*e, "render exr", {"pixel_type", "compression", "zip_level", "parts"});
+    map(*e, "render exr", {"pixel_type", "compression", "zip_level", "parts", "attributes"});
     if (const YamlNode* t = find(*e, "pixel_type"))
       r.exrPixelType = choice<ExrPixelType>(*t, "render exr pixel_type", {{"half", ExrPixelType::Half}, {"float", ExrPixelType::Float}});
     if (const YamlNode* c = find(*e, "compression"))
@@ -104,6 +132,33 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
       r.exrZipLevel = static_cast<int>(integer(*z, "render exr zip_level", 1, 9));
       if (r.exrCompression != "zip" && r.exrCompression != "zips")
         fail(*z, "render exr zip_level: only for compression zip or zips (here " + r.exrCompression + ")");
+    }
+    if (const YamlNode* a = find(*e, "attributes")) {
+      if (!a->isMap()) fail(*a, "render exr attributes: expected a map of names to strings or numbers ({shot: sq010_0040, take: 3})");
+      for (size_t k = 0; k < a->keys.size(); ++k) {
+        const YamlNode& key = *a->keys[k];
+        const YamlNode& value = *a->items[k];
+        if (key.text.empty()) fail(key, "render exr attributes: an attribute needs a name");
+        if (isSpindleExrAttribute(key.text))
+          fail(key, "render exr attributes: '" + key.text + "' is an attribute Spindle writes itself (or OpenEXR requires): name yours otherwise");
+        if (!value.isScalar()) fail(value, "render exr attributes '" + key.text + "': expected a string or a number");
+        ExrUserAttribute attr;
+        attr.name = key.text;
+        attr.text = value.text;
+        if (!value.quoted && !value.text.empty()) {
+          // A plain scalar that reads whole as a number is one: an integer that fits int
+          // an int attribute, else a float.
+          const char* b = value.text.data();
+          const char* end = b + value.text.size();
+          long long i = 0;
+          double d = 0;
+          if (auto [ptr, ec] = std::from_chars(b, end, i); ec == std::errc() && ptr == end && i >= INT32_MIN && i <= INT32_MAX)
+            attr.kind = ExrUserAttribute::Kind::Int, attr.number = static_cast<double>(i);
+          else if (auto [ptr2, ec2] = std::from_chars(b, end, d); ec2 == std::errc() && ptr2 == end && std::isfinite(d))
+            attr.kind = ExrUserAttribute::Kind::Float, attr.number = d;
+        }
+        r.exrAttributes.push_back(std::move(attr));
+      }
     }
     if (const YamlNode* p = find(*e, "parts"))
       r.exrParts = choice<ExrParts>(*p, "render exr parts", {{"single", ExrParts::Single}, {"multi", ExrParts::Multi}});
