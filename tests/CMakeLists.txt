@@ -29,6 +29,7 @@ add_executable(spindle_tests
   materials_render_test.cpp
   textures_test.cpp
   cryptomatte_test.cpp
+  color_management_test.cpp
   output_path_test.cpp
   frame_metadata_test.cpp
   path_map_test.cpp

@@ -5,6 +5,7 @@
 #include "cli/commands.h"
 #include "support/json.h"
 #include "spindle/animation/animation.h"
+#include "spindle/image/image_io.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/scene/path_map.h"
 #include "spindle/scene/scene_assets.h"
@@ -36,9 +37,10 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
 }
 
 int runValidate(const std::string& scenePath, const std::string& pathMap, std::uint64_t maxTriangles) {
-  const SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
+  SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
   checkRenderable(scene);
   std::vector<std::string> warnings = checkSceneImages(scene);
+  checkColorSettings(scene);
   // The warnings render prints for the scene's own output and frames.
   for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames)) warnings.push_back(w);
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -1,5 +1,6 @@
 #include "image/frame_attributes.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <ctime>
@@ -83,11 +84,29 @@ std::vector<FrameAttribute> exrAttributes(const FrameMetadata& meta) {
     attrs.push_back(number("utcOffset", static_cast<float>(-local.tm_gmtoff)));
   }
   for (FrameAttribute& a : frameAttributes(meta)) attrs.push_back(std::move(a));
-  FrameAttribute primaries{FrameAttribute::Kind::Chromaticities, "chromaticities"};
-  primaries.floats = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};  // Rec.709 / sRGB, D65
-  attrs.push_back(primaries);
-  attrs.push_back(text("colorInteropID", kWorkingSpace));
-  attrs.push_back(text("oiio:ColorSpace", kWorkingSpace));
+  // The working space's primaries and white where its name says them (the Color Interop
+  // Forum's ids, and the ACES names of OpenColorIO's configs); a config's own name is
+  // only named.
+  struct Known {
+    const char* names[4];
+    std::array<float, 8> primaries;
+  };
+  static const Known kKnown[] = {
+      {{"lin_rec709_scene", "Linear Rec.709 (sRGB)", "Utility - Linear - sRGB", "lin_srgb"}, {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f}},
+      {{"lin_ap1_scene", "ACEScg", "ACES - ACEScg", "acescg"}, {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f}},
+      {{"lin_ap0_scene", "ACES2065-1", "ACES - ACES2065-1", "aces2065-1"}, {0.7347f, 0.2653f, 0.0f, 1.0f, 0.0001f, -0.077f, 0.32168f, 0.33767f}},
+      {{"lin_p3d65_scene", "Linear P3-D65", "Utility - Linear - P3-D65", "lin_p3d65"}, {0.680f, 0.320f, 0.265f, 0.690f, 0.150f, 0.060f, 0.3127f, 0.3290f}},
+  };
+  for (const Known& k : kKnown)
+    if (std::find_if(std::begin(k.names), std::end(k.names), [&](const char* n) { return meta.workingSpace == n; }) != std::end(k.names)) {
+      FrameAttribute primaries{FrameAttribute::Kind::Chromaticities, "chromaticities"};
+      std::copy(k.primaries.begin(), k.primaries.end(), primaries.floats.begin());
+      attrs.push_back(primaries);
+    }
+  if (meta.workingSpace.rfind("lin_", 0) == 0 && meta.workingSpace.size() > 10 &&
+      meta.workingSpace.compare(meta.workingSpace.size() - 6, 6, "_scene") == 0)
+    attrs.push_back(text("colorInteropID", meta.workingSpace));
+  attrs.push_back(text("oiio:ColorSpace", meta.workingSpace));
   if (meta.hasCamera) {
     FrameAttribute toCamera{FrameAttribute::Kind::M44f, "worldToCamera"}, toNdc{FrameAttribute::Kind::M44f, "worldToNDC"};
     toCamera.floats = meta.worldToCamera, toNdc.floats = meta.worldToNDC;

@@ -29,13 +29,9 @@ struct FrameAttribute {
 /// spindle:scene_hash, in that order.
 std::vector<FrameAttribute> frameAttributes(const FrameMetadata& meta);
 
-/// The working colour space every frame is in: scene-linear Rec.709 primaries, D65 (the
-/// Color Interop Forum's id), as `chromaticities`, `colorInteropID` and OpenImageIO's
-/// `oiio:ColorSpace`.
-inline constexpr const char* kWorkingSpace = "lin_rec709_scene";
-
 /// What an EXR's header holds besides its layout, in order: capDate (utcOffset),
-/// frameAttributes, chromaticities and the colour space's name, the camera
+/// frameAttributes, the working space (chromaticities where its name gives them,
+/// colorInteropID for an interop id, oiio:ColorSpace), the camera
 /// (worldToCamera, worldToNDC, spindle:shutter), framesPerSecond, the lens (focus,
 /// aperture, spindle:focalLength, spindle:filmback), each Cryptomatte layer's
 /// cryptomatte/<key>/name, hash, conversion, manifest, and the user's attributes. Both

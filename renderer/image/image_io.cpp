@@ -4,8 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <new>
 
+#include "image/display_transform.h"
 #include "image/exr_dwa_module.h"
 #include "image/exr_file.h"
 #include "image/frame_attributes.h"
@@ -42,6 +46,55 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
 
 void prepareWriter(ImageFormat format, const RenderSettings& settings) {
   if (format == ImageFormat::Exr && (settings.exrCompression == "dwaa" || settings.exrCompression == "dwab")) exr_dwa_module::get();
+  if (format == ImageFormat::Png && settings.color.any()) displayTransformFor(settings.color);
+}
+
+namespace {
+
+std::shared_ptr<const DisplayTransform> makeDisplay(const ColorSettings& color, ColorProblem& problem) {
+  std::shared_ptr<const DisplayTransform> made;
+  modules::rethrow(image_module::get().makeDisplayTransform(color, made, problem));
+  return made;
+}
+
+}  // namespace
+
+const DisplayTransform& displayTransformFor(const ColorSettings& color) {
+  // One per settings for the process (frames are written on their own threads).
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const DisplayTransform>> made;
+  const std::string key = color.configPath + '\n' + color.workingSpace + '\n' + color.display + '\n' + color.view + '\n' + color.look;
+  std::lock_guard lock(mutex);
+  std::shared_ptr<const DisplayTransform>& t = made[key];
+  if (!t) {
+    ColorProblem problem;
+    t = makeDisplay(color, problem);
+    if (!t) throw InputError("render color: " + problem.message);
+  }
+  return *t;
+}
+
+void checkColorSettings(SceneDesc& scene) {
+  ColorSettings& c = scene.render.color;
+  if (!c.any()) return;
+  ColorProblem problem;
+  if (makeDisplay(c, problem)) {
+    c.workingSpace = problem.workingSpace;
+    return;
+  }
+  using Key = ColorProblem::Key;
+  const auto at = [&](int line, int col) { return SourceLoc{scene.file, line, col}; };
+  const SourceLoc loc = problem.key == Key::WorkingSpace && c.spaceLine ? at(c.spaceLine, c.spaceCol)
+                        : problem.key == Key::Display && c.displayLine ? at(c.displayLine, c.displayCol)
+                        : problem.key == Key::View && c.viewLine       ? at(c.viewLine, c.viewCol)
+                        : problem.key == Key::Look && c.lookLine       ? at(c.lookLine, c.lookCol)
+                                                                       : at(c.configLine, c.configCol);
+  const char* key = problem.key == Key::WorkingSpace ? "working_space"
+                    : problem.key == Key::Display    ? "display"
+                    : problem.key == Key::View       ? "view"
+                    : problem.key == Key::Look       ? "look"
+                                                     : "config";
+  throw SceneError(loc, std::string("render color ") + key + ": " + problem.message);
 }
 
 std::map<std::string, std::string> frameIdentity(const FrameMetadata& meta) {

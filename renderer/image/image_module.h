@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 
+#include <memory>
+
+#include "image/display_transform.h"
 #include "image/module_loader.h"
 #include "spindle/support/process_limits.h"
 #include "image/preview_job.h"
@@ -17,7 +20,7 @@ namespace spindle::image_module {
 
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-inline constexpr int kAbiVersion = 4;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: ImageData::floating
+inline constexpr int kAbiVersion = 5;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: ImageData::floating; 5: display transforms
 
 struct Api {
   modules::ModuleHeader header;
@@ -26,6 +29,10 @@ struct Api {
   modules::ModuleStatus (*diffImages)(const std::string& pathA, const std::string& pathB, const DiffOptions& options,
                                       DiffReport& out);
   modules::ModuleStatus (*makePreview)(const PreviewJob& job, PreviewMade& out);
+  size_t colorSettingsSize;
+  /// render.color's display transform, or in `problem` why it cannot be made.
+  modules::ModuleStatus (*makeDisplayTransform)(const ColorSettings& color, std::shared_ptr<const DisplayTransform>& out,
+                                                ColorProblem& problem);
 };
 
 inline constexpr const char* kPurpose = "OpenImageIO, which reading images needs";
@@ -61,7 +68,8 @@ inline const Api& get() {
   const auto& api = *static_cast<const Api*>(
       modules::load(kFileName, kEntryPoint, kAbiVersion, sizeof(Api), kPurpose));
   if (api.imageDataSize != sizeof(ImageData) || api.diffOptionsSize != sizeof(DiffOptions) ||
-      api.diffReportSize != sizeof(DiffReport) || api.previewJobSize != sizeof(PreviewJob) || api.previewMadeSize != sizeof(PreviewMade))
+      api.diffReportSize != sizeof(DiffReport) || api.previewJobSize != sizeof(PreviewJob) || api.previewMadeSize != sizeof(PreviewMade) ||
+      api.colorSettingsSize != sizeof(ColorSettings))
     throw ModuleError(std::string(kFileName) + " was built from other Spindle sources (rebuild both)");
   return api;
 }

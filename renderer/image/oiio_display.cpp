@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include <OpenImageIO/color.h>
 
 #include "image/srgb_curve.h"
 
@@ -50,6 +53,75 @@ OIIO::ImageBuf displayImage(const OIIO::ImageBuf& src, bool keepAlpha) {
   OIIO::ImageBuf buf(out);
   buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, pixels.data());
   return buf;
+}
+
+namespace {
+
+struct OcioDisplay final : DisplayTransform {
+  OIIO::ColorProcessorHandle look, processor;  // the look (none: null), then the display's view
+  void apply(float* rgb, int pixels) const override {
+    constexpr OIIO::stride_t px = 3 * sizeof(float);
+    if (look) look->apply(rgb, pixels, 1, 3, sizeof(float), px, px * pixels);
+    processor->apply(rgb, pixels, 1, 3, sizeof(float), px, px * pixels);
+  }
+};
+
+/// The names as a list for a message: "a, b, c".
+std::string listed(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+bool has(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+}  // namespace
+
+std::shared_ptr<const DisplayTransform> makeOcioDisplay(const ColorSettings& color, ColorProblem& problem) {
+  using Key = ColorProblem::Key;
+  auto fail = [&](Key key, std::string message) {
+    problem.key = key, problem.message = std::move(message);
+    return nullptr;
+  };
+  if (!OIIO::ColorConfig::supportsOpenColorIO())
+    return fail(Key::Config, "this OpenImageIO was built without OpenColorIO: no config can be read");
+  OIIO::ColorConfig config(color.configPath);
+  if (config.has_error()) return fail(Key::Config, "cannot read the OpenColorIO config '" + color.configPath + "': " + config.geterror());
+  const std::vector<std::string> spaces = config.getColorSpaceNames();
+  const char* sceneLinear = config.getColorSpaceNameByRole("scene_linear");
+  problem.workingSpace = !color.workingSpace.empty() ? color.workingSpace : sceneLinear ? sceneLinear : "";
+  if (problem.workingSpace.empty())
+    return fail(Key::WorkingSpace, "'" + color.configPath + "' has no scene_linear role: name the working space (render color working_space)");
+  if (!has(spaces, problem.workingSpace))
+    return fail(Key::WorkingSpace, "'" + problem.workingSpace + "' is not a colour space of '" + color.configPath + "' (it has " + listed(spaces) + ")");
+  const std::vector<std::string> displays = config.getDisplayNames();
+  const char* defaultDisplay = config.getDefaultDisplayName();
+  const std::string display = !color.display.empty() ? color.display : defaultDisplay ? defaultDisplay : "";
+  if (!has(displays, display))
+    return fail(Key::Display, "'" + display + "' is not a display of '" + color.configPath + "' (it has " + listed(displays) + ")");
+  const std::vector<std::string> views = config.getViewNames(display);
+  const char* defaultView = config.getDefaultViewName(display);
+  const std::string view = !color.view.empty() ? color.view : defaultView ? defaultView : "";
+  if (!has(views, view))
+    return fail(Key::View, "'" + view + "' is not a view of display '" + display + "' (it has " + listed(views) + ")");
+  if (!color.look.empty() && !has(config.getLookNames(), color.look))
+    return fail(Key::Look, "'" + color.look + "' is not a look of '" + color.configPath + "' (it has " + listed(config.getLookNames()) + ")");
+  auto made = std::make_shared<OcioDisplay>();
+  // The look on its own, working space to working space: OpenImageIO 2.4's display
+  // transform leaves a look it is given out.
+  if (!color.look.empty()) {
+    made->look = config.createLookTransform(color.look, problem.workingSpace, problem.workingSpace);
+    if (!made->look) return fail(Key::Look, "OpenColorIO cannot make the look '" + color.look + "': " + config.geterror());
+  }
+  made->processor = config.createDisplayTransform(display, view, problem.workingSpace);
+  if (!made->processor) {
+    const std::string why = config.geterror();
+    return fail(Key::View, "OpenColorIO cannot make the transform from '" + problem.workingSpace + "' to '" + display + "' / '" + view + "'" +
+                               (why.empty() ? "" : ": " + why));
+  }
+  return made;
 }
 
 }  // namespace spindle

@@ -365,6 +365,10 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   return r;
 }
 
+modules::ModuleStatus displayEntry(const ColorSettings& color, std::shared_ptr<const DisplayTransform>& out, ColorProblem& problem) {
+  return modules::guarded([&] { out = makeOcioDisplay(color, problem); });
+}
+
 modules::ModuleStatus readImageEntry(const std::string& path, ImageData& out) {
   return modules::guarded([&] { out = readImageWithOiio(path); });
 }
@@ -379,7 +383,7 @@ modules::ModuleStatus previewEntry(const PreviewJob& job, PreviewMade& out) {
 
 const image_module::Api kApi = {modules::headerFor<image_module::Api>(image_module::kAbiVersion),
                                 sizeof(ImageData), sizeof(DiffOptions), sizeof(DiffReport), sizeof(PreviewJob), sizeof(PreviewMade),
-                                &readImageEntry, &diffImagesEntry, &previewEntry};
+                                &readImageEntry, &diffImagesEntry, &previewEntry, sizeof(ColorSettings), &displayEntry};
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "image/deflate.h"
+#include "image/display_transform.h"
 #include "image/frame_attributes.h"
 #include "image/srgb8.h"
 #include "spindle/error.h"
@@ -34,6 +35,8 @@ struct PngJob {
   int textCount;
   std::uint8_t* row;  // one row of output samples
   png_time when;      // tIME
+  const DisplayTransform* display;  // render.color's, in place of the sRGB curve; null: none
+  float* displayRow;                // its row of RGB
   char error[256];
 };
 
@@ -53,6 +56,25 @@ void encodeRow(const PngJob& job, int y) {
   const int nc = job.alpha ? 4 : 3;
   const float* in = fb.rgba.data() + static_cast<size_t>(y) * static_cast<size_t>(fb.width) * 4;
   std::uint8_t* out = job.row;
+  if (job.display) {
+    // OpenColorIO's display and view: code values, quantised as they are.
+    float* rgb = job.displayRow;
+    for (int x = 0; x < fb.width; ++x) {
+      const float a = std::clamp(in[4 * x + 3], 0.0f, 1.0f);
+      const float unassociate = job.alpha && a > 0 && a < 1 ? 1 / a : 1;
+      for (int c = 0; c < 3; ++c) rgb[3 * x + c] = in[4 * x + c] * unassociate;
+    }
+    job.display->apply(rgb, fb.width);
+    const float scale = job.wide ? 65535.0f : 255.0f;
+    for (int x = 0; x < fb.width; ++x)
+      for (int c = 0; c < nc; ++c) {
+        const float v = c == 3 ? in[4 * x + 3] : rgb[3 * x + c];
+        const auto q = static_cast<unsigned>(std::floor(std::clamp(std::isnan(v) ? 0.0f : v, 0.0f, 1.0f) * scale + 0.5f));
+        if (job.wide) *out++ = static_cast<std::uint8_t>(q >> 8);
+        *out++ = static_cast<std::uint8_t>(q & 0xff);
+      }
+    return;
+  }
   for (int x = 0; x < fb.width; ++x, in += 4) {
     const float a = std::clamp(in[3], 0.0f, 1.0f);
     const float unassociate = job.alpha && a > 0 && a < 1 ? 1 / a : 1;
@@ -94,7 +116,9 @@ bool encode(PngJob& job) {
   png_set_IHDR(png, info, static_cast<png_uint_32>(job.fb->width), static_cast<png_uint_32>(job.fb->height), job.wide ? 16 : 8,
                job.alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
-  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
+  // (Through an OpenColorIO display the file holds that display's code values, which
+  // PNG's chunks cannot name: none is claimed.)
+  if (!job.display) png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
   png_set_oFFs(png, info, 0, 0, PNG_OFFSET_PIXEL);
   png_set_tIME(png, info, &job.when);
   png_set_text(png, info, job.texts, job.textCount);
@@ -146,6 +170,12 @@ void writePng(const std::string& path, const Framebuffer& fb, const RenderSettin
   }
   job.wide = settings.pngBitDepth == 16;
   job.alpha = settings.pngAlpha;
+  std::vector<float> displayRow;
+  if (settings.color.any()) {
+    job.display = &displayTransformFor(settings.color);
+    displayRow.resize(3 * static_cast<size_t>(fb.width));
+    job.displayRow = displayRow.data();
+  }
   std::vector<std::uint8_t> row(static_cast<size_t>(fb.width) * (job.alpha ? 4 : 3) * (job.wide ? 2 : 1));
   job.row = row.data();
   job.texts = texts.data();

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "spindle/error.h"
+#include "spindle/scene/scene_assets.h"
 #include "scene/typed_yaml.h"
 #include "scene/yaml_document.h"
 
@@ -116,6 +117,10 @@ void PathMap::mapScenePaths(SceneDesc& scene) const {
     if (m.bumpMap) m.bumpMap->path = map(m.bumpMap->path);
   }
   if (scene.environment.enabled) scene.environment.path = map(scene.environment.path);
+  if (scene.render.color.any()) {
+    scene.render.color.config = map(scene.render.color.config);
+    scene.render.color.configPath = resolveAssetPath(scene, scene.render.color.config);
+  }
 }
 
 PathMap PathMap::fromFile(const std::string& file) {

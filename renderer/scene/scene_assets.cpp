@@ -47,6 +47,23 @@ void hashSceneAssets(SceneDesc& scene) {
     }
     if (in.bad()) throw SceneError(a.loc, a.what + ": cannot read image '" + a.path + "'");
   }
+  // The OpenColorIO config too: another view or look changes every PNG. (Not the LUT
+  // files it may name.)
+  if (scene.render.color.any()) {
+    const ColorSettings& c = scene.render.color;
+    const SourceLoc loc{scene.file, c.configLine, c.configCol};
+    const std::string& path = c.configPath;
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw SceneError(loc, "render color config: '" + path + "' is a directory, not an OpenColorIO config");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw SceneError(loc, "render color config: cannot open '" + path + "': " + std::strerror(errno));
+    while (in) {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      const std::streamsize got = in.gcount();
+      for (std::streamsize i = 0; i < got; ++i) h = (h ^ static_cast<unsigned char>(buffer[static_cast<size_t>(i)])) * 1099511628211ull;
+    }
+    if (in.bad()) throw SceneError(loc, "render color config: cannot read '" + path + "'");
+  }
   scene.contentHash = h;
 }
 

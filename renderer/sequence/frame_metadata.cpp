@@ -39,6 +39,7 @@ FrameMetadata frameMetadata(const SceneDesc& scene, int frame) {
   meta.focalLength = static_cast<float>(focal);
   meta.filmback = {static_cast<float>(filmWidth), static_cast<float>(filmHeight)};
   meta.userAttributes = scene.render.exrAttributes;
+  meta.workingSpace = scene.render.color.workingSpace;
   for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
     if (scene.render.cryptomatte.has(k)) {
       const std::string name(cryptomatteLayerName(k));

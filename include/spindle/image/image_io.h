@@ -52,6 +52,8 @@ struct FrameMetadata {
   /// capDate in local time with utcOffset, PNG tIME in UTC): 0 gives the fixed date
   /// (identical bytes for identical frames); `--real-date` sets it.
   std::int64_t writtenAt = 0;
+  /// EXR only: the working colour space's name (render.color.working_space).
+  std::string workingSpace = "lin_rec709_scene";
 };
 
 /// Writes `fb` to `path` (the exact name; see atomic_file.h for the rename), encoding on
@@ -67,6 +69,13 @@ void writeImage(const std::string& path, ImageFormat format, const Framebuffer& 
 /// module for dwaa/dwab), so that a missing piece stops a run before anything renders.
 /// Throws ModuleError.
 void prepareWriter(ImageFormat format, const RenderSettings& settings);
+
+/// render.color with a config: reads it through the image module (OpenImageIO, which
+/// wraps OpenColorIO) and checks the working space, display, view and look named, as
+/// every PNG will use them; names the working space (the config's scene_linear role)
+/// when the scene names none. Throws SceneError at the key at fault (exit 2),
+/// ModuleError when OpenImageIO cannot be loaded. Nothing without a config.
+void checkColorSettings(SceneDesc& scene);
 
 /// The sRGB transfer curve (IEC 61966-2-1) from linear [0, 1].
 float linearToSrgb(float linear);

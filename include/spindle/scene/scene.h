@@ -264,6 +264,19 @@ struct MotionBlurSettings {
   double closeAt(double frame) const { return openAt(frame) + shutter; }
 };
 
+/// render.color: the working colour space the scene's colours and the EXR's are in, and
+/// (with an OpenColorIO config) the display, view and look a PNG is shown through.
+/// Without a config: the built-in lin_rec709_scene, and PNG by the sRGB curve.
+struct ColorSettings {
+  std::string config;      ///< the .ocio file as written (--path-map maps it); empty: none
+  std::string configPath;  ///< ... as read: relative to the scene file's folder unless absolute
+  std::string workingSpace = "lin_rec709_scene";  ///< with a config and none given: empty until checkColorSettings names its scene_linear role
+  std::string display, view, look;  ///< empty: the config's default display, its default view; no look
+  int configLine = 0, configCol = 0;  ///< where `config` is written (0: not)
+  int spaceLine = 0, spaceCol = 0, displayLine = 0, displayCol = 0, viewLine = 0, viewCol = 0, lookLine = 0, lookCol = 0;
+  bool any() const { return !config.empty(); }
+};
+
 /// One of render.exr.attributes: the user's own header attribute (EXR only).
 struct ExrUserAttribute {
   enum class Kind { Int, Float, String };
@@ -306,6 +319,7 @@ struct RenderSettings {
   double clamp = 0;
   PassSet passes;  ///< render.passes: the extra channels (passes.h)
   CryptomatteSettings cryptomatte;
+  ColorSettings color;
   /// render.noise_threshold: adaptive sampling, a pixel stops once its error estimate is
   /// under this (Cycles' convention); 0: every pixel takes `samples`.
   double noiseThreshold = 0;

@@ -28,7 +28,7 @@ bool isSpindleExrAttribute(const std::string& name) {
 
 void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   map(n, "render", {"resolution", "samples", "seed", "max_depth", "integrator", "light_sampling", "clamp", "noise_threshold",
-                    "min_samples", "passes", "cryptomatte", "depth", "motion_blur",
+                    "min_samples", "passes", "cryptomatte", "depth", "color", "motion_blur",
                     "film", "exr", "png"});
   if (const YamlNode* i = find(n, "integrator"))
     r.integrator = choice<Integrator>(*i, "render integrator", {{"direct", Integrator::Direct}, {"path", Integrator::Path}});
@@ -96,6 +96,32 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
         if (crypto.levels % 2 != 0)
           fail(*v, "render cryptomatte levels: " + std::to_string(crypto.levels) + " is odd (each RGBA channel set holds two ranks: 2, 4, ... 16)");
       }
+    }
+  }
+  if (const YamlNode* c = find(n, "color")) {
+    map(*c, "render color", {"config", "working_space", "display", "view", "look"});
+    ColorSettings& color = r.color;
+    auto text = [&](const char* key, std::string& to, int& line, int& col) {
+      if (const YamlNode* v = find(*c, key)) {
+        to = string(*v, std::string("render color ") + key);
+        if (to.empty()) fail(*v, std::string("render color ") + key + ": empty");
+        line = v->line, col = v->col;
+      }
+    };
+    text("config", color.config, color.configLine, color.configCol);
+    if (!color.config.empty()) color.workingSpace.clear();  // unless given: the config's scene_linear role
+    text("working_space", color.workingSpace, color.spaceLine, color.spaceCol);
+    text("display", color.display, color.displayLine, color.displayCol);
+    text("view", color.view, color.viewLine, color.viewCol);
+    text("look", color.look, color.lookLine, color.lookCol);
+    if (color.config.empty()) {
+      // Without a config only the built-in space is known, and PNG takes the sRGB curve.
+      for (const char* key : {"display", "view", "look"})
+        if (const YamlNode* v = find(*c, key)) fail(*v, std::string("render color ") + key + ": needs an OpenColorIO config (render color config: FILE.ocio)");
+      if (color.workingSpace != "lin_rec709_scene")
+        fail(*find(*c, "working_space"), "render color working_space: '" + color.workingSpace +
+                                             "' needs an OpenColorIO config that defines it (render color config: FILE.ocio); without one "
+                                             "the working space is lin_rec709_scene");
     }
   }
   if (const YamlNode* d = find(n, "depth")) {

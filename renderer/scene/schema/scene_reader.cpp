@@ -3,6 +3,7 @@
 #include "scene/schema/scene_reader.h"
 
 #include "spindle/scene/frame_spec.h"
+#include "spindle/scene/scene_assets.h"
 
 namespace spindle {
 
@@ -27,6 +28,7 @@ SceneDesc SceneReader::load(const YamlNode& root) {
   scene.outputLoc = SourceLoc{file_, 0, 0};
   if (const YamlNode* o = find(root, "output")) scene.output = string(*o, "output"), scene.outputLoc = loc(*o);
   if (const YamlNode* r = find(root, "render")) renderSettings(*r, scene.render);
+  if (scene.render.color.any()) scene.render.color.configPath = resolveAssetPath(scene, scene.render.color.config);
   scene.camera = camera(required(root, "camera", "scene"));
 
   if (const YamlNode* lights = find(root, "lights")) {
