@@ -129,6 +129,11 @@ TEST(FrameAttributes, BadSettingsAreErrorsAtTheirKey) {
   EXPECT_NE(error(", depth: {sky: -1}").find("depth sky"), std::string::npos);
   EXPECT_NE(error(", depth: {far: 1}").find("far"), std::string::npos);
   EXPECT_EQ(error(", depth: {sky: inf}"), "no error");
+  EXPECT_EQ(error(", depth: {sky: infinity}"), "no error");
+  EXPECT_NE(error(", exr: {attributes: {aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa: 1}}").find("at most 31"), std::string::npos);
+  EXPECT_EQ(error(", exr: {attributes: {aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa: 1}}"), "no error");
+  EXPECT_NE(error(", exr: {attributes: {big: 99999999999}}").find("32-bit int"), std::string::npos);
+  EXPECT_EQ(error(", exr: {attributes: {big: \"99999999999\"}}"), "no error");
 }
 
 // A half channel overflows above 65504: an emitter or a sky that bright, written to a

@@ -38,9 +38,9 @@ SceneDesc loadMappedScene(const std::string& scenePath, const std::string& pathM
 
 int runValidate(const std::string& scenePath, const std::string& pathMap, std::uint64_t maxTriangles) {
   SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
+  checkColorSettings(scene);  // (first: its errors are at their keys, exit 2)
   checkRenderable(scene);
   std::vector<std::string> warnings = checkSceneImages(scene);
-  checkColorSettings(scene);
   // The warnings render prints for the scene's own output and frames.
   for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames)) warnings.push_back(w);
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

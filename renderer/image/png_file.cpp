@@ -145,10 +145,10 @@ bool encode(PngJob& job) {
 
 void writePng(const std::string& path, const Framebuffer& fb, const RenderSettings& settings, const FrameMetadata& meta,
               RowProgress* rows) {
-  // Text chunks: OpenImageIO's colour-space key (it reads the file back as sRGB), then
-  // the frame's attributes.
+  // Text chunks: OpenImageIO's colour-space key (it reads the file back as sRGB; not
+  // through an OpenColorIO view, whose output it cannot name), then the frame's attributes.
   std::vector<FrameAttribute> attrs = frameAttributes(meta);
-  attrs.insert(attrs.begin(), FrameAttribute{FrameAttribute::Kind::String, "oiio:ColorSpace", 0, 0, "sRGB"});
+  if (!settings.color.any()) attrs.insert(attrs.begin(), FrameAttribute{FrameAttribute::Kind::String, "oiio:ColorSpace", 0, 0, "sRGB"});
   std::vector<png_text> texts(attrs.size());
   for (size_t i = 0; i < attrs.size(); ++i) {
     texts[i] = {};

@@ -65,6 +65,15 @@ expect_exit 2 "mixed # and %04d" "$SPINDLE" render "$SCENE" --frames 1-2 -o "$WO
 check "mixed tokens message" grep -q "mixes '#' and %d frame tokens" "$WORK/err.txt"
 expect_exit 0 "a % that is no token is literal" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/p/100%.png" "${SMALL[@]}"
 check "literal %" [ -s "$WORK/p/100%.png" ]
+# render.color: a file that is no OpenColorIO config is an error at its key, exit 2, in
+# validate and render alike.
+sed "s|^render: {|render: {color: {config: /etc/hostname}, |" "$SCENE" >"$WORK/ocio_bad.yaml"
+if grep -q "color: {config" "$WORK/ocio_bad.yaml"; then
+  expect_exit 2 "validate: not an OCIO config" "$SPINDLE" validate "$WORK/ocio_bad.yaml"
+  check "... at its key" grep -q "ocio_bad.yaml:[0-9]*:[0-9]*: render color config" "$WORK/err.txt"
+  expect_exit 2 "render: not an OCIO config" "$SPINDLE" render "$WORK/ocio_bad.yaml" --frames 1 -o "$WORK/ocio/x.png" "${SMALL[@]}"
+  check "... nothing written" [ ! -e "$WORK/ocio/x.png" ]
+fi
 # --real-date dates the header when written; without it, the fixed date (identical bytes).
 expect_exit 0 "--real-date" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/d/real.exr" --real-date "${SMALL[@]}"
 expect_exit 0 "fixed date" "$SPINDLE" render "$SCENE" --frames 1 -o "$WORK/d/fixed.exr" "${SMALL[@]}"

@@ -127,7 +127,8 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
   if (const YamlNode* d = find(n, "depth")) {
     map(*d, "render depth", {"sky"});
     if (const YamlNode* sky = find(*d, "sky")) {
-      if (sky->isScalar() && !sky->quoted && (sky->text == "inf" || sky->text == ".inf")) r.depthSky = std::numeric_limits<double>::infinity();
+      const std::string& t = sky->text;
+      if (sky->isScalar() && !sky->quoted && (t == "inf" || t == ".inf" || t == ".Inf" || t == "infinity" || t == "Infinity")) r.depthSky = std::numeric_limits<double>::infinity();
       else r.depthSky = number(*sky, "render depth sky (inf, or the depth where no surface is, e.g. 1e6)", 0, 3.0e38, true);
     }
   }
@@ -165,6 +166,9 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
         const YamlNode& key = *a->keys[k];
         const YamlNode& value = *a->items[k];
         if (key.text.empty()) fail(key, "render exr attributes: an attribute needs a name");
+        if (key.text.size() > 31)
+          fail(key, "render exr attributes: '" + key.text + "' is " + std::to_string(key.text.size()) +
+                        " characters long; OpenEXR's names (without long-name support, which older readers lack) are at most 31");
         if (isSpindleExrAttribute(key.text))
           fail(key, "render exr attributes: '" + key.text + "' is an attribute Spindle writes itself (or OpenEXR requires): name yours otherwise");
         if (!value.isScalar()) fail(value, "render exr attributes '" + key.text + "': expected a string or a number");
@@ -178,7 +182,12 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
           const char* end = b + value.text.size();
           long long i = 0;
           double d = 0;
-          if (auto [ptr, ec] = std::from_chars(b, end, i); ec == std::errc() && ptr == end && i >= INT32_MIN && i <= INT32_MAX)
+          const auto [ptr, ec] = std::from_chars(b, end, i);
+          const bool integer = ptr == end && (ec == std::errc() || ec == std::errc::result_out_of_range);
+          if (integer && (ec != std::errc() || i < INT32_MIN || i > INT32_MAX))
+            fail(value, "render exr attributes '" + key.text + "': " + value.text +
+                            " does not fit a 32-bit int attribute; quote it to write it as a string");
+          if (integer)
             attr.kind = ExrUserAttribute::Kind::Int, attr.number = static_cast<double>(i);
           else if (auto [ptr2, ec2] = std::from_chars(b, end, d); ec2 == std::errc() && ptr2 == end && std::isfinite(d))
             attr.kind = ExrUserAttribute::Kind::Float, attr.number = d;
