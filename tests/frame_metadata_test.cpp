@@ -133,6 +133,15 @@ TEST(FrameAttributes, BadSettingsAreErrorsAtTheirKey) {
   EXPECT_NE(error(", exr: {attributes: {aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa: 1}}").find("at most 31"), std::string::npos);
   EXPECT_EQ(error(", exr: {attributes: {aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa: 1}}"), "no error");
   EXPECT_NE(error(", exr: {attributes: {big: 99999999999}}").find("32-bit int"), std::string::npos);
+  EXPECT_NE(error(", exr: {attributes: {gain: .nan}}").find("not a finite number"), std::string::npos);
+  std::string twice = lensScene("24", "", "");
+  twice.replace(twice.find("passes: [depth]"), 15, "passes: [depth, normal, depth]");
+  try {
+    loadSceneFromString(twice, "twice.yaml");
+    ADD_FAILURE() << "a pass listed twice is taken";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("twice.yaml:2:68: render passes: 'depth' is listed twice"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(error(", exr: {attributes: {big: \"99999999999\"}}"), "no error");
 }
 

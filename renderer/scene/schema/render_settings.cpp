@@ -1,6 +1,7 @@
 // render: resolution, samples, seed, depth, passes and the file formats' options.
 #include "scene/schema/scene_reader.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -71,7 +72,11 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
       list += (list.empty() ? "" : ", ") + std::string(info.key);
     }
     if (!p->isSequence()) fail(*p, "render passes: expected a list of " + list);
-    for (const auto& item : p->items) r.passes.add(choice<Pass>(*item, "render passes", names));
+    for (const auto& item : p->items) {
+      const Pass pass = choice<Pass>(*item, "render passes", names);
+      if (r.passes.has(pass)) fail(*item, "render passes: '" + item->text + "' is listed twice");
+      r.passes.add(pass);
+    }
   }
   if (const YamlNode* c = find(n, "cryptomatte")) {
     CryptomatteSettings& crypto = r.cryptomatte;
@@ -175,6 +180,12 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
         ExrUserAttribute attr;
         attr.name = key.text;
         attr.text = value.text;
+        if (!value.quoted) {
+          std::string lower = value.text;
+          for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+          for (const char* bad : {".nan", "nan", ".inf", "-.inf", "+.inf", "inf", "-inf", "infinity", "-infinity"})
+            if (lower == bad) fail(value, "render exr attributes '" + key.text + "': " + value.text + " is not a finite number (quote it to write it as a string)");
+        }
         if (!value.quoted && !value.text.empty()) {
           // A plain scalar that reads whole as a number is one: an integer that fits int
           // an int attribute, else a float.
