@@ -7,7 +7,8 @@
 # Prints the benchmark scene (tests/bench/bench_scene.yaml) as it is and with
 # `cryptomatte: {layers: [object, material], levels: 6}`: seconds per frame and their
 # ratio (target <= 1.15); and both again with `exr: {compression: none}`, which leaves
-# the film's and the channels' own cost without the deflating of 24 more float channels.
+# the film's and the channels' own cost without the deflating of 24 more float channels;
+# and both under `integrator: path` (a frame of the cost artists render).
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$SRC/build/release}
@@ -31,7 +32,9 @@ sed -e 's|^render: {|render: {cryptomatte: {layers: [object, material], levels: 
 grep -q "cryptomatte:" "$TMP/crypto.yaml" || { echo "bench_compositing.sh: the benchmark scene's render: line changed" >&2; exit 1; }
 sed -e 's|^render: {|render: {exr: {compression: none}, |' "$TMP/plain.yaml" >"$TMP/plain_raw.yaml"
 sed -e 's|^render: {|render: {exr: {compression: none}, |' "$TMP/crypto.yaml" >"$TMP/crypto_raw.yaml"
-variants=(plain crypto plain_raw crypto_raw)
+sed -e 's|^render: {|render: {integrator: path, |' "$TMP/plain.yaml" >"$TMP/plain_path.yaml"
+sed -e 's|^render: {|render: {integrator: path, |' "$TMP/crypto.yaml" >"$TMP/crypto_path.yaml"
+variants=(plain crypto plain_raw crypto_raw plain_path crypto_path)
 for v in "${variants[@]}"; do : >"$TMP/$v.times"; done
 for _ in $(seq "$RUNS"); do
   for v in "${variants[@]}"; do one_run "$TMP/$v.yaml" >>"$TMP/$v.times"; done
@@ -42,3 +45,5 @@ printf '  plain                       %.4f\n' "$(m plain)"
 printf '  cryptomatte                 %.4f   ratio %.3f (target <= 1.15)\n' "$(m crypto)" "$(calc "$(m crypto) / $(m plain)")"
 printf '  plain, no compression       %.4f\n' "$(m plain_raw)"
 printf '  cryptomatte, no compression %.4f   ratio %.3f\n' "$(m crypto_raw)" "$(calc "$(m crypto_raw) / $(m plain_raw)")"
+printf '  plain, path                 %.4f\n' "$(m plain_path)"
+printf '  cryptomatte, path           %.4f   ratio %.3f\n' "$(m crypto_path)" "$(calc "$(m crypto_path) / $(m plain_path)")"
