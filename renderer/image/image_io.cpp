@@ -59,13 +59,29 @@ std::shared_ptr<const DisplayTransform> makeDisplay(const ColorSettings& color, 
 
 }  // namespace
 
+namespace {
+
+/// The transforms made in this process, one per settings (frames are written on their
+/// own threads); the check's is kept for the writer.
+struct DisplayCache {
+  std::mutex mutex;
+  std::map<std::string, std::shared_ptr<const DisplayTransform>> made;
+  static std::string key(const ColorSettings& c) {
+    return c.configPath + '\n' + c.workingSpace + '\n' + c.display + '\n' + c.view + '\n' + c.look;
+  }
+};
+
+DisplayCache& displayCache() {
+  static DisplayCache cache;
+  return cache;
+}
+
+}  // namespace
+
 const DisplayTransform& displayTransformFor(const ColorSettings& color) {
-  // One per settings for the process (frames are written on their own threads).
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const DisplayTransform>> made;
-  const std::string key = color.configPath + '\n' + color.workingSpace + '\n' + color.display + '\n' + color.view + '\n' + color.look;
-  std::lock_guard lock(mutex);
-  std::shared_ptr<const DisplayTransform>& t = made[key];
+  DisplayCache& cache = displayCache();
+  std::lock_guard lock(cache.mutex);
+  std::shared_ptr<const DisplayTransform>& t = cache.made[DisplayCache::key(color)];
   if (!t) {
     ColorProblem problem;
     t = makeDisplay(color, problem);
@@ -78,8 +94,11 @@ void checkColorSettings(SceneDesc& scene) {
   ColorSettings& c = scene.render.color;
   if (!c.any()) return;
   ColorProblem problem;
-  if (makeDisplay(c, problem)) {
+  if (std::shared_ptr<const DisplayTransform> made = makeDisplay(c, problem)) {
     c.workingSpace = problem.workingSpace;
+    DisplayCache& cache = displayCache();
+    std::lock_guard lock(cache.mutex);
+    cache.made.emplace(DisplayCache::key(c), std::move(made));
     return;
   }
   using Key = ColorProblem::Key;

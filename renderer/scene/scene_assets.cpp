@@ -28,42 +28,40 @@ std::vector<SceneAsset> sceneAssets(const SceneDesc& scene) {
   return assets;
 }
 
+namespace {
+
+/// Folds `path`'s bytes into the FNV-1a hash `h`; a SceneError at `loc` ("<what>: ...")
+/// when it is a folder or cannot be read. `kind` names what the file should be.
+void foldFile(std::uint64_t& h, const std::string& path, const SourceLoc& loc, const std::string& what, const char* kind,
+              std::vector<char>& buffer) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw SceneError(loc, what + ": '" + path + "' is a directory, not " + kind);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(loc, what + ": cannot open '" + path + "': " + std::strerror(errno));
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const std::streamsize got = in.gcount();
+    for (std::streamsize i = 0; i < got; ++i) h = (h ^ static_cast<unsigned char>(buffer[static_cast<size_t>(i)])) * 1099511628211ull;
+  }
+  if (in.bad()) throw SceneError(loc, what + ": cannot read '" + path + "'");
+}
+
+}  // namespace
+
 void hashSceneAssets(SceneDesc& scene) {
   std::uint64_t h = scene.contentHash;
   std::vector<char> buffer(1 << 20);
   for (const SceneAsset& a : sceneAssets(scene)) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(a.path, ec)) throw SceneError(a.loc, a.what + ": '" + a.path + "' is a directory, not an image");
-    std::ifstream in(a.path, std::ios::binary);
-    if (!in) throw SceneError(a.loc, a.what + ": cannot open image '" + a.path + "': " + std::strerror(errno));
     // FNV-1a over the file's name as the scene gives it and its bytes: a texture
     // swapped for another changes the hash, and so does the same bytes moved to another
     // parameter's file.
     for (unsigned char c : a.path.substr(a.path.find_last_of('/') + 1)) h = (h ^ c) * 1099511628211ull;
-    while (in) {
-      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-      const std::streamsize got = in.gcount();
-      for (std::streamsize i = 0; i < got; ++i) h = (h ^ static_cast<unsigned char>(buffer[static_cast<size_t>(i)])) * 1099511628211ull;
-    }
-    if (in.bad()) throw SceneError(a.loc, a.what + ": cannot read image '" + a.path + "'");
+    foldFile(h, a.path, a.loc, a.what, "an image", buffer);
   }
   // The OpenColorIO config too: another view or look changes every PNG. (Not the LUT
   // files it may name.)
-  if (scene.render.color.any()) {
-    const ColorSettings& c = scene.render.color;
-    const SourceLoc loc{scene.file, c.configLine, c.configCol};
-    const std::string& path = c.configPath;
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw SceneError(loc, "render color config: '" + path + "' is a directory, not an OpenColorIO config");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw SceneError(loc, "render color config: cannot open '" + path + "': " + std::strerror(errno));
-    while (in) {
-      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-      const std::streamsize got = in.gcount();
-      for (std::streamsize i = 0; i < got; ++i) h = (h ^ static_cast<unsigned char>(buffer[static_cast<size_t>(i)])) * 1099511628211ull;
-    }
-    if (in.bad()) throw SceneError(loc, "render color config: cannot read '" + path + "'");
-  }
+  if (const ColorSettings& c = scene.render.color; c.any())
+    foldFile(h, c.configPath, SourceLoc{scene.file, c.configLine, c.configCol}, "render color config", "an OpenColorIO config", buffer);
   scene.contentHash = h;
 }
 
