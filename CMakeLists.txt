@@ -146,6 +146,7 @@ spindle_stage(image LINKS OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE TBB::
   renderer/image/image_io.cpp
   renderer/image/image_size.cpp
   renderer/image/module_loader.cpp
+  renderer/image/image_statistics.cpp
   renderer/image/image_diff.cpp)
 target_include_directories(spindle_image PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>)
 target_include_directories(spindle_image_headers PRIVATE $<TARGET_PROPERTY:Imath::Imath,INTERFACE_INCLUDE_DIRECTORIES>
@@ -250,7 +251,7 @@ function(spindle_module target file)
   target_link_libraries(${target} PRIVATE spindle_flags glm::glm)
 endfunction()
 spindle_module(spindle_oiio spindle-oiio renderer/image/oiio_images.cpp renderer/image/oiio_display.cpp renderer/image/oiio_preview.cpp
-               renderer/support/atomic_file.cpp)
+               renderer/image/image_statistics.cpp renderer/support/atomic_file.cpp)
 target_link_libraries(spindle_oiio PRIVATE PkgConfig::OIIO)
 spindle_module(spindle_exr_dwa spindle-exr-dwa renderer/image/exr_dwa.cpp renderer/image/frame_attributes.cpp)
 target_link_libraries(spindle_exr_dwa PRIVATE OpenEXR::OpenEXR)
@@ -265,6 +266,10 @@ add_executable(spindle
   renderer/cli/diff_command.cpp
   renderer/cli/diff_json.cpp
   renderer/cli/diff_report.cpp
+  renderer/cli/diff_thresholds.cpp
+  renderer/cli/ci_report.cpp
+  renderer/cli/suite_command.cpp
+  renderer/cli/suite_file.cpp
   renderer/cli/preview_command.cpp
   renderer/cli/export_mesh_command.cpp)
 spindle_stage_view(cli cli_view)

@@ -49,7 +49,7 @@ TEST(Passes, TheTableIsConsistent) {
     EXPECT_EQ(passByKey(info.key), info.pass);
     offset += info.components;
   }
-  EXPECT_EQ(offset, 15) << "a pass was added: check the docs and the film's producer";
+  EXPECT_EQ(offset, 18) << "a pass was added: check the docs and the film's producer";
 }
 
 TEST(Passes, TheLoaderTakesEveryKeyAndNoOther) {
@@ -85,7 +85,7 @@ TEST(Passes, TheSceneFormatReferenceListsTheTable) {
     for (int c = 0; c < info.components; ++c) channels += (c ? " " : "") + std::string(info.channels[static_cast<size_t>(c)]);
     EXPECT_EQ(unquoted(rows[k][1]), channels) << info.key;
     EXPECT_EQ(rows[k][2], info.pixelType == PassPixelType::Float ? "float" : "colour") << info.key;
-    EXPECT_EQ(rows[k][3], info.rule == PassRule::Mean ? "mean" : info.rule == PassRule::Nearest ? "nearest" : "count") << info.key;
+    EXPECT_EQ(rows[k][3], info.rule == PassRule::Mean ? "mean" : info.rule == PassRule::Nearest ? "nearest" : info.rule == PassRule::Variance ? "variance" : "count") << info.key;
     EXPECT_EQ(rows[k][4], info.meaning) << info.key;
   }
 }

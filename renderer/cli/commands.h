@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/diff_thresholds.h"
 #include "spindle/preview/preview.h"
 #include "spindle/scene/scene.h"
 #include "spindle/scene/scene_loader.h"
@@ -51,6 +52,10 @@ struct RenderArgs {
   int tileSize = 16;
   std::string preview;         // --preview OUT: a contact sheet, GIF or movie of the run's frames; empty = none
   std::uint64_t maxTriangles = kDefaultMaxTriangles;
+  std::string integrator;      // --integrator direct|path; empty = the scene's
+  /// A suite's test with a z-test: the variance pass, and the colour as 32-bit float (half
+  /// storage underflows the variance of a smooth sky).
+  bool variancePass = false;
 };
 
 int runRender(const RenderArgs& args);
@@ -82,20 +87,30 @@ int runCheck(const CheckArgs& args);
 void printCheckError(const std::string& message, int exitCode);
 
 struct DiffArgs {
-  std::string a, b;        // files, or patterns with # when frames is given
-  std::optional<std::string> frames;  // compare a sequence frame by frame
+  std::string a, b;        // files, or patterns with a frame token (--frames, or the frames on disk)
+  std::optional<std::string> frames;  // compare these frames of two sequences
   std::optional<std::string> channels;  // comma list; none = all
   bool json = false;
-  double fail = 1e-6, failRelative = 0, failPercent = 0, hardFail = -1;
-  double warn = 1e-6, warnRelative = 0, warnPercent = 0, hardWarn = -1;
-  long long allowFailures = 0;
-  bool nanMatch = false, perceptual = false;
+  Thresholds thresholds;   // every criterion as given (diff_thresholds.h)
+  std::string nanMatch;    // --nan-match: "*" (all channels), a channel list; empty = not given
   std::string diffImage;   // with # for sequences
   double scale = 1;
   std::string report;      // folder for the HTML report; empty = none
+  std::string junit;       // --junit FILE: JUnit XML; empty = none
+  std::string annotations; // --annotations github; empty = none
 };
 
 int runDiff(const DiffArgs& args);
+
+struct SuiteArgs {
+  std::string suite;        // the suite file
+  bool update = false, json = false;
+  std::string report, junit, annotations, output;
+  int jobs = 1;
+};
+int runSuite(const SuiteArgs& args);
+/// runSuite with its errors as diff's: a suite that cannot run is exit 4 (0-3 are verdicts).
+int runSuiteCommand(const SuiteArgs& args);
 /// diff --json's document for a command line it refused (exit 4).
 void printDiffUsageJson(const std::string& message);
 

@@ -1,12 +1,15 @@
 // `spindle diff A B`: idiff's comparison and exit codes, for single images or, with
 // --frames, for two sequences frame by frame; a text report, one JSON document, and an
 // HTML report for people (diff_report.h).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <filesystem>
 #include <limits>
 
 #include "cli/commands.h"
+#include "cli/ci_report.h"
 #include "cli/diff_report.h"
 #include "cli/diff_results.h"
 #include "support/json.h"
@@ -14,6 +17,7 @@
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
 #include "spindle/scene/passes.h"
+#include "spindle/preview/preview.h"
 #include "spindle/sequence/output_path.h"
 
 namespace spindle::cli {
@@ -31,22 +35,6 @@ std::string nonFiniteByDesign(const std::string& channel) {
   return "";
 }
 
-/// A comma list, each name trimmed of spaces ("R, G" is R and G).
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= s.size()) {
-    size_t comma = s.find(',', start);
-    if (comma == std::string::npos) comma = s.size();
-    std::string item = s.substr(start, comma - start);
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    if (!item.empty()) out.push_back(item);
-    start = comma + 1;
-  }
-  return out;
-}
-
 std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -62,7 +50,7 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
   // A sequence's frame ends with "frame N: VERDICT", as it did when passing frames printed
   // only that line.
   const std::string verdict = (e.frame != kNoFrame ? "frame " + std::to_string(e.frame) + ": " : std::string()) + verdictName(r.verdict);
-  if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) {
+  if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable || r.pixels == 0) {
     std::printf("  %s\n%s\n", r.message.c_str(), verdict.c_str());
     return;
   }
@@ -80,10 +68,22 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
     std::printf("  Max error  = 0 (the compared values are identical)\n");
   std::printf("  95th percentile error = %s\n", fmt(r.p95Error).c_str());
   const double n = static_cast<double>(r.pixels);
-  std::printf("  %llu pixels (%s%%) over %s (warn)\n", static_cast<unsigned long long>(r.warnPixels),
-              fmt(100.0 * static_cast<double>(r.warnPixels) / n).c_str(), fmt(o.warn).c_str());
-  std::printf("  %llu pixels (%s%%) over %s (fail)\n", static_cast<unsigned long long>(r.failPixels),
-              fmt(100.0 * static_cast<double>(r.failPixels) / n).c_str(), fmt(o.fail).c_str());
+  std::printf("  %llu pixels (%s%%) over %s (warn%s)\n", static_cast<unsigned long long>(r.warnPixels),
+              fmt(100.0 * static_cast<double>(r.warnPixels) / n).c_str(), fmt(o.warn).c_str(), o.perPixelWarn ? "" : "; not a criterion here");
+  std::printf("  %llu pixels (%s%%) over %s (fail%s)\n", static_cast<unsigned long long>(r.failPixels),
+              fmt(100.0 * static_cast<double>(r.failPixels) / n).c_str(), fmt(o.fail).c_str(), o.perPixelFail ? "" : "; not a criterion here");
+  if (r.imageMeasured)
+    std::printf("  Image (colour%s, %dx%d): mean error %s, RMS %s, PSNR %s, bias %s%%\n",
+                o.downsample > 1 ? (", " + std::to_string(o.downsample) + "x" + std::to_string(o.downsample) + " means").c_str()
+                : o.blur > 0     ? (", blurred by " + fmt(o.blur)).c_str()
+                                 : "",
+                r.filteredWidth, r.filteredHeight, fmt(r.imageMeanError).c_str(), fmt(r.imageRmsError).c_str(), fmt(r.imagePsnr).c_str(),
+                fmt(100 * r.imageBias).c_str());
+  if (r.ztestMade)
+    std::printf("  z-test at alpha %s: bias %s (p = %s), %llu of %llu values outliers (level %s; smallest p %s at (%d, %d, %s))\n",
+                fmt(o.ztest).c_str(), fmt(r.ztestBias).c_str(), fmt(r.ztestBiasP).c_str(), static_cast<unsigned long long>(r.ztestOutliers),
+                static_cast<unsigned long long>(r.ztestValues), fmt(r.ztestOutlierLevel).c_str(), fmt(r.ztestSmallestP).c_str(), r.ztestWorstX,
+                r.ztestWorstY, r.ztestWorstChannel.c_str());
   if (r.failPixels > 0 && r.failPixels <= o.allowFailures)
     std::printf("  %llu failing pixels allowed (--allowfailures %llu)\n", static_cast<unsigned long long>(r.failPixels),
                 static_cast<unsigned long long>(o.allowFailures));
@@ -95,11 +95,15 @@ void printText(const DiffEntry& e, const DiffOptions& o) {
   if (r.nonFiniteMismatches)
     std::printf("  %llu values are NaN or infinite in one image only, or another infinity (first at %s)\n",
                 static_cast<unsigned long long>(r.nonFiniteMismatches), at(mis.x, mis.y, mis.channel).c_str());
-  if (r.nonFiniteMatches)
-    std::printf("  %llu values are NaN or infinite at the same place in both images (first at %s)%s\n",
-                static_cast<unsigned long long>(r.nonFiniteMatches), at(same.x, same.y, same.channel).c_str(),
-                (o.nanMatch ? std::string(": matched (--nan-match)") : ": a failure unless --nan-match" + nonFiniteByDesign(same.channel)).c_str());
+  if (r.infMatches)
+    std::printf("  %llu values are the same infinity in both images: equal values%s\n", static_cast<unsigned long long>(r.infMatches),
+                nonFiniteByDesign(same.channel).c_str());
+  if (r.nonFiniteMatches > r.infMatches)
+    std::printf("  %llu values are NaN in both images (first at %s)%s\n", static_cast<unsigned long long>(r.nonFiniteMatches - r.infMatches),
+                at(same.x, same.y, same.channel).c_str(),
+                r.nanFailures ? ": a failure unless --nan-match covers their channel" : ": matched (--nan-match)");
   if (r.nonFiniteMismatches || r.nonFiniteMatches) std::printf("  (mean, RMS and PSNR are of the finite values)\n");
+  for (const DiffReport::Reason& why : r.reasons) std::printf("  %s: %s\n", &why == &r.reasons.front() ? "because" : "and", reasonText(why).c_str());
   std::printf("%s\n", verdict.c_str());
 }
 
@@ -114,8 +118,8 @@ int runDiff(const DiffArgs& a) {
     // A broken installation, not a missing image (4): a check job must tell them apart.
     printError(e.what());
     return kExitUnavailable;
-  } catch (const UsageError& e) {
-    // 0-3 are verdicts: no comparison was made.
+  } catch (const std::exception& e) {
+    // 0-3 are verdicts: no comparison was made (bad arguments, no frames to compare).
     printError(e.what());
     if (a.json) printDiffUsageJson(e.what());
     return static_cast<int>(DiffVerdict::Unreadable);
@@ -134,19 +138,16 @@ int diff(const DiffArgs& a) {
   DiffRun run;
   run.a = a.a;
   run.b = a.b;
+  Thresholds t = a.thresholds;
+  if (!a.nanMatch.empty()) {
+    if (a.nanMatch == "*" || a.nanMatch == "true") t.nanMatchAll = true;
+    else if (a.nanMatch != "false") {
+      t.nanMatchChannels = splitList(a.nanMatch);
+      if (t.nanMatchChannels.empty()) throw UsageError("--nan-match=CHANNELS: no channel named in '" + a.nanMatch + "'");
+    }
+  }
+  run.options = diffOptions(t, false);
   DiffOptions& o = run.options;
-  o.fail = a.fail;
-  o.failRelative = a.failRelative;
-  o.failPercent = a.failPercent;
-  o.hardFail = a.hardFail >= 0 ? a.hardFail : std::numeric_limits<double>::infinity();
-  o.warn = a.warn;
-  o.warnRelative = a.warnRelative;
-  o.warnPercent = a.warnPercent;
-  o.hardWarn = a.hardWarn >= 0 ? a.hardWarn : std::numeric_limits<double>::infinity();
-  if (a.allowFailures < 0) throw UsageError("--allowfailures must be >= 0 (got " + std::to_string(a.allowFailures) + ")");
-  o.allowFailures = static_cast<std::uint64_t>(a.allowFailures);
-  o.nanMatch = a.nanMatch;
-  o.perceptual = a.perceptual;
   if (a.channels) {
     o.channels = run.channels = splitList(*a.channels);
     if (o.channels.empty()) throw UsageError("--channels: no channel named in '" + *a.channels + "'");
@@ -156,63 +157,94 @@ int diff(const DiffArgs& a) {
   }
   o.diffScale = a.scale;
   if (!(a.scale > 0) || !std::isfinite(a.scale)) throw UsageError("--scale must be > 0 (the diff image is |A - B| times it)");
-  for (double v : {a.fail, a.failRelative, a.failPercent, a.warn, a.warnRelative, a.warnPercent})
-    if (!(v >= 0) || !std::isfinite(v)) throw UsageError("diff thresholds must be finite and >= 0");
   if (a.scale != 1 && a.diffImage.empty()) throw UsageError("--scale is the diff image's: give --diff-image OUT with it");
+  if (!a.annotations.empty() && a.annotations != "github") throw UsageError("--annotations: expected 'github', got '" + a.annotations + "'");
 
-  const bool sequence = a.frames.has_value();
-  if (!sequence && (hasFramePlaceholder(a.a) || hasFramePlaceholder(a.b)))
-    throw UsageError("a frame token ('#' or %04d) in a diff path names a sequence: give --frames");
-  if (sequence && (!hasFramePlaceholder(a.a) || !hasFramePlaceholder(a.b)))
-    throw UsageError("--frames compares sequences: both paths need a run of '#' or a %04d (e.g. 'out/f_####.exr')");
   for (const std::string* path : {&a.a, &a.b, &a.diffImage})
     if (const std::string problem = framePatternProblem(*path); !problem.empty()) throw UsageError(problem);
+  const bool tokenA = hasFramePlaceholder(a.a), tokenB = hasFramePlaceholder(a.b);
+  const bool sequence = a.frames.has_value() || tokenA || tokenB;
+  if (sequence && (!tokenA || !tokenB))
+    throw UsageError(std::string(a.frames ? "--frames compares sequences" : "a frame token in one path names a sequence") +
+                     ": both paths need a run of '#' or a %04d (e.g. 'out/f_####.exr')");
   if (sequence && !a.diffImage.empty() && !hasFramePlaceholder(a.diffImage))
-    throw UsageError("--diff-image: with --frames the path needs a run of '#' (or %04d) for the frame number (e.g. 'diff/d_####.png'): "
+    throw UsageError("--diff-image: for a sequence the path needs a run of '#' (or %04d) for the frame number (e.g. 'diff/d_####.png'): "
                      "one file would be overwritten by every frame");
-  if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: a frame token ('#' or %04d) names a sequence: give --frames");
-  if (!a.report.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(a.report) / "images", ec);
-    if (ec) throw UsageError("--report: cannot make the folder '" + a.report + "/images': " + ec.message());
-  }
+  if (!sequence && hasFramePlaceholder(a.diffImage)) throw UsageError("--diff-image: a frame token ('#' or %04d) names a sequence: compare two");
 
+  // Which frames: those asked for, else those on disk on either side (a frame on one side
+  // only is a failure of its own: a missing or an extra frame).
   std::vector<int> frames = {kNoFrame};
-  if (sequence) run.frames = *a.frames, frames = parseFrameSpec(*a.frames);
+  std::vector<int> onlyA, onlyB;
+  if (a.frames) {
+    run.frames = *a.frames;
+    frames = parseFrameSpec(*a.frames);
+  } else if (sequence) {
+    run.frames = "found";
+    const std::vector<int> inA = framesOnDisk(a.a), inB = framesOnDisk(a.b);
+    frames.clear();
+    std::set_union(inA.begin(), inA.end(), inB.begin(), inB.end(), std::back_inserter(frames));
+    std::set_difference(inA.begin(), inA.end(), inB.begin(), inB.end(), std::back_inserter(onlyA));
+    std::set_difference(inB.begin(), inB.end(), inA.begin(), inA.end(), std::back_inserter(onlyB));
+    if (frames.empty()) throw InputError("no frames on disk match '" + a.a + "' or '" + a.b + "'");
+  }
   bool outputFailed = false;
+  std::string reportProblem;
+  if (!a.report.empty()) reportProblem = prepareReportFolder(a.report);
+  const bool report = !a.report.empty() && reportProblem.empty();
+  if (!reportProblem.empty()) printError("--report: " + reportProblem + " (the comparison goes on without it)"), outputFailed = true;
+  const bool thumbnails = frames.size() > kReportFullSizeFrames;
   for (int f : frames) {
+    const std::string fa = sequence ? expandOutputPattern(a.a, f) : a.a, fb = sequence ? expandOutputPattern(a.b, f) : a.b;
+    const std::string where = sequence ? "frame " + std::to_string(f) + ": " : "";
+    const bool missingA = std::binary_search(onlyB.begin(), onlyB.end(), f), missingB = std::binary_search(onlyA.begin(), onlyA.end(), f);
     DiffEntry e;
-    e.frame = f;
-    e.a = sequence ? expandOutputPattern(a.a, f) : a.a;
-    e.b = sequence ? expandOutputPattern(a.b, f) : a.b;
-    o.diffImage = a.diffImage.empty() ? "" : sequence ? expandOutputPattern(a.diffImage, f) : a.diffImage;
-    if (!a.report.empty()) {
-      e.images = sequence ? "images/f" + std::to_string(f) + "_" : "images/";
-      o.reportImages = (std::filesystem::path(a.report) / e.images).string();
+    if (missingA || missingB) {
+      e = missingEntry(f, fa, fb, missingA);
+    } else {
+      e.frame = f;
+      e.a = fa;
+      e.b = fb;
+      o.diffImage = a.diffImage.empty() ? "" : sequence ? expandOutputPattern(a.diffImage, f) : a.diffImage;
+      if (report) {
+        e.images = sequence ? "images/f" + std::to_string(f) + "_" : "images/";
+        e.thumbnails = thumbnails;
+        o.reportImages = (std::filesystem::path(a.report) / e.images).string();
+        o.reportThumbnail = thumbnails ? kReportThumbnail : 0;
+      }
+      e.report = diffImages(e.a, e.b, o);
     }
-    e.report = diffImages(e.a, e.b, o);
     if (!a.json) printText(e, o);
     std::fflush(stdout);
-    if (e.report.verdict == DiffVerdict::Unreadable) printError((sequence ? "frame " + std::to_string(f) + ": " : std::string()) + e.report.message);
-    const std::string where = sequence ? "frame " + std::to_string(f) + ": " : "";
+    if (e.report.verdict == DiffVerdict::Unreadable) printError(where + e.report.message);
     if (!e.report.diffImageError.empty()) printError(where + "--diff-image: " + e.report.diffImageError), outputFailed = true;
     if (!e.report.reportImagesError.empty()) printError(where + "--report: " + e.report.reportImagesError), outputFailed = true;
     run.entries.push_back(std::move(e));
   }
   o.diffImage.clear();
   o.reportImages.clear();
+  o.reportThumbnail = 0;
   if (a.json) std::printf("%s\n", runJson(run).c_str());
   else if (sequence)
     std::printf("%zu frames: %d pass, %d warn, %d fail, %d mismatch, %d unreadable; max error %s\n%s\n", run.entries.size(),
                 run.count(DiffVerdict::Pass), run.count(DiffVerdict::Warn), run.count(DiffVerdict::Fail), run.count(DiffVerdict::Mismatch),
                 run.count(DiffVerdict::Unreadable), fmt(run.maxError()).c_str(), verdictName(static_cast<DiffVerdict>(run.worst())));
   std::fflush(stdout);
-  if (!a.report.empty()) {
+  const std::vector<const DiffRun*> runs = {&run};
+  if (!a.annotations.empty()) printAnnotations(a.json ? stderr : stdout, runs);
+  if (report) {
     try {
-      writeDiffReport(a.report, run);
+      writeDiffReport(a.report, runs, "Spindle diff", runJson(run));
       if (!a.json) std::printf("report: %s\n", (std::filesystem::path(a.report) / "index.html").c_str());
     } catch (const std::exception& e) {
       printError(std::string("--report: ") + e.what()), outputFailed = true;
+    }
+  }
+  if (!a.junit.empty()) {
+    try {
+      writeJUnit(a.junit, "spindle diff", runs);
+    } catch (const std::exception& e) {
+      printError(std::string("--junit: ") + e.what()), outputFailed = true;
     }
   }
   // The verdict above stands; an output asked for is missing: 4, as for an unreadable file.

@@ -1,6 +1,8 @@
-// The HTML report (diff_report.h): failed frames first, each with A, B (a button flips A
-// to B in place), the heat map of the colour difference and the alpha difference, the
-// metrics of the text report, and for sequences an SVG plot of the error over the frames.
+// The HTML report (diff_report.h): a section per run (a suite's test), the worst frames
+// first (by verdict, then by how far past its limit), each with what failed, A, B (a
+// button flips A to B in place), the heat map of the colour difference (rings mark NaN
+// and infinities) and the alpha difference, the metrics of the text report, and for
+// sequences an SVG plot of the error over the frames.
 // Opened with #selftest the page checks itself and writes what it found into the DOM
 // (tests/cli/report_test.sh reads it with a headless browser).
 #include "cli/diff_report.h"
@@ -9,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <set>
 
 #include "spindle/error.h"
 #include "spindle/support/atomic_file.h"
@@ -16,6 +20,8 @@
 namespace spindle::cli {
 
 namespace {
+
+constexpr const char* kManifest = ".spindle-report";
 
 std::string html(const std::string& s) {
   std::string out;
@@ -48,7 +54,11 @@ std::string verdictClass(DiffVerdict v) {
 }
 
 std::string entryTitle(const DiffEntry& e) { return e.frame == kNoFrame ? std::string("Images") : "Frame " + std::to_string(e.frame); }
-std::string entryId(const DiffEntry& e) { return e.frame == kNoFrame ? std::string("image") : "frame-" + std::to_string(e.frame); }
+/// The card's id: unique over the page (`section` numbers a suite's tests).
+std::string entryId(const DiffEntry& e, const std::string& section) {
+  return section + (e.frame == kNoFrame ? std::string("image") : "frame-" + std::to_string(e.frame));
+}
+bool compared(const DiffReport& r) { return r.verdict != DiffVerdict::Mismatch && r.verdict != DiffVerdict::Unreadable && r.pixels > 0; }
 
 const char* kStyle = R"(
 body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #1e1f22; color: #ddd; }
@@ -59,15 +69,16 @@ a { color: #8cf; } code { color: #eee; }
 .card { background: #2b2d31; border-left: 6px solid #6c6; margin: 1em 0; padding: .8em 1em; border-radius: 4px; }
 .card.warn { border-color: #eb5; } .card.fail { border-color: #e66; }
 .panels { display: flex; flex-wrap: wrap; gap: 10px; }
-figure { margin: 0; } figcaption { font-size: 12px; color: #aaa; }
-figure img { display: block; max-width: 420px; width: 100%; image-rendering: pixelated; background:
+figure { margin: 0; flex: 0 0 420px; max-width: 420px; } figcaption { font-size: 12px; color: #aaa; }
+figure img { display: block; width: 100%; height: auto; image-rendering: pixelated; background:
   repeating-conic-gradient(#555 0 25%, #444 0 50%) 0 0 / 16px 16px; }
 table.metrics { border-collapse: collapse; margin: .5em 0; font-size: 13px; }
 table.metrics td { padding: 1px 10px 1px 0; } table.metrics td:first-child { color: #aaa; }
 .controls { margin: .8em 0; } .hidden { display: none; }
 button { background: #444; color: #eee; border: 1px solid #666; border-radius: 3px; padding: 2px 10px; cursor: pointer; }
 #plot svg { background: #26272b; }
-.note { color: #eb5; }
+.note { color: #eb5; } .why { color: #f99; font-weight: 600; } .why.warn { color: #eb5; }
+h2.test { font-size: 18px; margin-top: 1.5em; border-bottom: 1px solid #444; }
 )";
 
 // The page's own code: flipping A and B, the failed-only view, and the self-test.
@@ -116,7 +127,7 @@ window.addEventListener('load', () => { if (location.hash === '#selftest') selfT
 )";
 
 /// The error over the frames: mean, 95th percentile and max per frame, log scale.
-std::string plot(const DiffRun& run) {
+std::string plot(const DiffRun& run, const std::string& section) {
   const double W = 760, H = 220, left = 56, right = 12, top = 12, bottom = 34;
   double hi = 1e-6;  // the largest finite error sets the scale; infinite ones are drawn at the top
   for (const auto& e : run.entries)
@@ -142,7 +153,7 @@ std::string plot(const DiffRun& run) {
     std::string pts;
     for (size_t i = 0; i < n; ++i) {
       const DiffReport& r = run.entries[i].report;
-      if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) continue;
+      if (!compared(r)) continue;
       const double v = k == 0 ? r.meanError : k == 1 ? r.p95Error : r.maxError;
       pts += num(xOf(i)) + "," + num(yOf(v)) + " ";
     }
@@ -152,13 +163,13 @@ std::string plot(const DiffRun& run) {
     const DiffEntry& e = run.entries[i];
     const std::string c = verdictClass(e.report.verdict);
     // Frames that were not compared (unreadable, mismatched) sit at the top, as squares.
-    const bool compared = e.report.verdict != DiffVerdict::Mismatch && e.report.verdict != DiffVerdict::Unreadable;
-    const double y = compared ? yOf(e.report.maxError) : top;
+    const bool wasCompared = compared(e.report);
+    const double y = wasCompared ? yOf(e.report.maxError) : top;
     const std::string fill = c == "pass" ? "#6c6" : c == "warn" ? "#eb5" : "#e66";
     const std::string title = "<title>frame " + std::to_string(e.frame) + ": " + verdictName(e.report.verdict) +
-                              (compared ? ", max " + num(e.report.maxError) : ": " + html(e.report.message)) + "</title>";
-    s += "<a href=\"#" + entryId(e) + "\">" +
-         (compared ? "<circle cx=\"" + num(xOf(i)) + "\" cy=\"" + num(y) + "\" r=\"4\" fill=\"" + fill + "\">" + title + "</circle>"
+                              (wasCompared ? ", max " + num(e.report.maxError) : ": " + html(e.report.message)) + "</title>";
+    s += "<a href=\"#" + entryId(e, section) + "\">" +
+         (wasCompared ? "<circle cx=\"" + num(xOf(i)) + "\" cy=\"" + num(y) + "\" r=\"4\" fill=\"" + fill + "\">" + title + "</circle>"
                    : "<rect x=\"" + num(xOf(i) - 4) + "\" y=\"" + num(y - 4) + "\" width=\"8\" height=\"8\" fill=\"" + fill + "\">" + title + "</rect>") +
          "</a>";
     if (n <= 24 || i % ((n + 23) / 24) == 0)
@@ -191,7 +202,7 @@ std::string metricsTable(const DiffEntry& e, const DiffOptions& o) {
   auto row = [](const std::string& k, const std::string& v) { return "<tr><td>" + k + "</td><td>" + v + "</td></tr>"; };
   std::string s = "<table class=\"metrics\">";
   s += row("A", "<code>" + html(e.a) + "</code>") + row("B", "<code>" + html(e.b) + "</code>");
-  if (r.verdict == DiffVerdict::Mismatch || r.verdict == DiffVerdict::Unreadable) return s + row("why", html(r.message)) + "</table>";
+  if (!compared(r)) return s + row("why", html(r.message)) + "</table>";
   std::string channels;
   for (const auto& c : r.channels) channels += (channels.empty() ? "" : ", ") + c;
   const double n = static_cast<double>(r.pixels);
@@ -209,55 +220,111 @@ std::string metricsTable(const DiffEntry& e, const DiffOptions& o) {
   s += row("over --warn " + num(o.warn), std::to_string(r.warnPixels) + " pixels (" + num(100 * static_cast<double>(r.warnPixels) / n) + "%)");
   s += row("over --fail " + num(o.fail), std::to_string(r.failPixels) + " pixels (" + num(100 * static_cast<double>(r.failPixels) / n) + "%)");
   if (o.perceptual) s += row("perceptual test", std::to_string(r.perceptualFailures) + " pixels failed");
+  if (r.imageMeasured)
+    s += row("image (colour" + (o.downsample > 1 ? ", " + std::to_string(o.downsample) + "&times;" + std::to_string(o.downsample) + " means" : o.blur > 0 ? ", blur " + num(o.blur) : std::string()) + ")",
+             "mean " + num(r.imageMeanError) + ", RMS " + num(r.imageRmsError) + ", PSNR " + num(r.imagePsnr) + " dB, bias " + num(100 * r.imageBias) + "%");
+  if (r.ztestMade)
+    s += row("z-test (alpha " + num(o.ztest) + ")", "bias " + num(r.ztestBias) + " (p " + num(r.ztestBiasP) + "), " + std::to_string(r.ztestOutliers) +
+                                                     " outliers of " + std::to_string(r.ztestValues) + " values (level " + num(r.ztestOutlierLevel) + ")");
   auto place = [](const DiffReport::Place& p) {
     return " (first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + html(p.channel) + "))";
   };
   if (r.nonFiniteMismatches)
     s += row("NaN / infinity", std::to_string(r.nonFiniteMismatches) + " values in one image only" + place(r.firstNonFiniteMismatch));
-  if (r.nonFiniteMatches)
-    s += row("NaN / infinity", std::to_string(r.nonFiniteMatches) + " values the same in both" + place(r.firstNonFiniteMatch) +
-                                   (o.nanMatch ? ": matched (--nan-match)" : ": a failure unless --nan-match"));
+  if (r.infMatches) s += row("infinity", std::to_string(r.infMatches) + " values the same infinity in both: equal");
+  if (r.nonFiniteMatches > r.infMatches)
+    s += row("NaN", std::to_string(r.nonFiniteMatches - r.infMatches) + " values NaN in both" + place(r.firstNonFiniteMatch) +
+                        (r.nanFailures ? ": a failure unless --nan-match covers their channel" : ": matched (--nan-match)"));
+  if (!r.nonFiniteFailures.empty()) {
+    std::string at;
+    for (size_t i = 0; i < r.nonFiniteFailures.size() && i < 8; ++i)
+      at += (i ? ", " : "") + std::string("(") + std::to_string(r.nonFiniteFailures[i].first) + ", " + std::to_string(r.nonFiniteFailures[i].second) + ")";
+    s += row("failing NaN / inf at", at + (r.nonFiniteFailures.size() > 8 ? ", ..." : "") + " (ringed on the heat map)");
+  }
   if (!r.conversion.empty()) s += row("note", "<span class=\"note\">" + html(r.conversion) + "</span>");
   return s + "</table>";
 }
 
-std::string card(const DiffEntry& e, const DiffOptions& o) {
-  const std::string id = entryId(e), c = verdictClass(e.report.verdict);
-  std::string s = "<section class=\"card " + c + "\" id=\"" + id + "\"><h2>" + entryTitle(e) + " <span class=\"badge " + c + "\">" +
-                  verdictName(e.report.verdict) + "</span></h2>" + metricsTable(e, o);
+std::string card(const DiffEntry& e, const DiffOptions& o, const std::string& section) {
+  const std::string id = entryId(e, section), c = verdictClass(e.report.verdict);
   const DiffReport& r = e.report;
-  if (r.verdict != DiffVerdict::Mismatch && r.verdict != DiffVerdict::Unreadable && r.reportImagesError.empty()) {
+  std::string s = "<section class=\"card " + c + "\" id=\"" + id + "\"><h2>" + entryTitle(e) + " <span class=\"badge " + c + "\">" +
+                  verdictName(r.verdict) + "</span></h2>";
+  // What decided the verdict, first: the criterion, by how much.
+  for (const DiffReport::Reason& why : r.reasons)
+    s += "<p class=\"why" + std::string(r.verdict == DiffVerdict::Warn ? " warn" : "") + "\">" + html(reasonText(why)) + "</p>";
+  s += metricsTable(e, o);
+  if (compared(r) && r.reportImagesError.empty() && !e.images.empty()) {
     const std::string p = html(e.images);
+    // Many frames: the page shows the downsized images; each links to its full size.
+    auto shown = [&](const std::string& name) { return p + name + (e.thumbnails ? "_small.png" : ".png"); };
+    auto full = [&](const std::string& name) { return p + name + ".png"; };
+    auto link = [&](const std::string& name, const std::string& img) {
+      return e.thumbnails ? "<a href=\"" + full(name) + "\">" + img + "</a>" : img;
+    };
     s += "<div class=\"panels\">";
-    s += "<figure><img class=\"ab\" id=\"" + id + "-ab\" src=\"" + p + "a.png\" data-a=\"" + p + "a.png\" data-b=\"" + p +
-         "b.png\" data-shown=\"a\" alt=\"A or B\" onclick=\"flip('" + id + "')\"><figcaption><button onclick=\"flip('" + id +
+    s += "<figure><img class=\"ab\" id=\"" + id + "-ab\" src=\"" + shown("a") + "\" data-a=\"" + shown("a") + "\" data-b=\"" + shown("b") +
+         "\" data-shown=\"a\" alt=\"A or B\" loading=\"lazy\" onclick=\"flip('" + id + "')\"><figcaption><button onclick=\"flip('" + id +
          "')\">flip A/B</button> showing <b id=\"" + id + "-ablabel\">A</b> (click the image to flip)" +
+         (e.thumbnails ? " <a href=\"" + full("a") + "\">A</a>/<a href=\"" + full("b") + "\">B</a> at full size" : std::string()) +
          (r.hasColour ? std::string() : std::string("; the images' colour, for orientation")) + "</figcaption></figure>";
-    s += "<figure><img src=\"" + p + "b.png\" alt=\"B\"><figcaption>B</figcaption></figure>";
-    std::string compared;  // what the heat map shows (oiio_images.cpp, heatMap): colour, else all but alpha
-    for (const auto& c : r.channels)
-      if (c != "A" || r.channels.size() == 1) compared += (compared.empty() ? "" : ", ") + html(c);
-    s += "<figure><img src=\"" + p + "heat.png\" alt=\"difference\"><figcaption>" +
-         (r.hasColour ? std::string("colour difference, max |&Delta;| of R, G, B") : "difference, max |&Delta;| of " + compared) +
-         " (scale above)</figcaption></figure>";
+    s += "<figure>" + link("b", "<img src=\"" + shown("b") + "\" alt=\"B\" loading=\"lazy\">") + "<figcaption>B</figcaption></figure>";
+    std::string comparedChannels;  // what the heat map shows (oiio_images.cpp, heatMap): colour, else all but alpha
+    for (const auto& ch : r.channels)
+      if (ch != "A" || r.channels.size() == 1) comparedChannels += (comparedChannels.empty() ? "" : ", ") + html(ch);
+    s += "<figure>" + link("heat", "<img src=\"" + shown("heat") + "\" alt=\"difference\" loading=\"lazy\">") + "<figcaption>" +
+         (r.hasColour ? std::string("colour difference, max |&Delta;| of R, G, B") : "difference, max |&Delta;| of " + comparedChannels) +
+         " (scale above" + (r.nonFiniteFailures.empty() ? "" : "; cyan rings: NaN or infinity") + ")</figcaption></figure>";
     if (r.hasAlpha && r.alphaMaxError > 0)
-      s += "<figure><img src=\"" + p + "alpha.png\" alt=\"alpha difference\"><figcaption>alpha difference |&Delta;A| (white = 1)</figcaption></figure>";
+      s += "<figure>" + link("alpha", "<img src=\"" + shown("alpha") + "\" alt=\"alpha difference\" loading=\"lazy\">") +
+           "<figcaption>alpha difference |&Delta;A| (white = 1)</figcaption></figure>";
     else if (r.hasAlpha) s += "<figure><figcaption>alpha (A): identical</figcaption></figure>";
     s += "</div>";
   }
   return s + "</section>\n";
 }
 
-}  // namespace
+/// How far past its limit the deciding criterion is, for the order of the cards (worst first).
+double severity(const DiffReport& r) {
+  const DiffReport::Reason& why = r.reason;
+  if (why.criterion.empty() || std::isnan(why.value)) return std::numeric_limits<double>::infinity();
+  if (why.criterion == "min_psnr" || why.criterion == "warn_psnr") return why.limit - why.value;
+  if (why.criterion == "ztest" || why.criterion == "ztest_outlier") return -std::log10(std::max(why.value, 1e-300));
+  return why.limit > 0 ? why.value / why.limit : why.value;
+}
 
-void writeDiffReport(const std::string& dir, const DiffRun& run) {
-  const DiffVerdict worst = static_cast<DiffVerdict>(run.worst());
-  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Spindle diff: " +
-                     std::string(verdictName(worst)) + "</title><style>" + kStyle + "</style></head><body>\n";
-  page += "<h1>Spindle diff <span class=\"badge " + verdictClass(worst) + "\" id=\"verdict\">" + verdictName(worst) + "</span></h1>\n";
+std::string thresholdsText(const DiffOptions& o) {
+  std::string s = "Thresholds (in the images' own values: linear light for EXR, code value / 255 for PNG): ";
+  if (o.perPixelFail)
+    s += "a value fails past " + num(o.fail) + (o.failRelative > 0 ? " and " + num(o.failRelative) + " relative" : std::string()) +
+         ", an image when more than " + num(o.failPercent) + "% of its pixels fail" +
+         (o.allowFailures ? " (" + std::to_string(o.allowFailures) + " failing pixels allowed)" : std::string()) + "; ";
+  if (std::isfinite(o.hardFail)) s += "fails if any error passes " + num(o.hardFail) + "; ";
+  if (o.perPixelWarn) s += "warnings past " + num(o.warn) + " on more than " + num(o.warnPercent) + "%; ";
+  if (std::isfinite(o.hardWarn)) s += "warns if any error passes " + num(o.hardWarn) + "; ";
+  const std::pair<const char*, double> image[] = {{"fail_mean", o.failMean}, {"warn_mean", o.warnMean}, {"fail_rms", o.failRms},
+                                                  {"warn_rms", o.warnRms},   {"min_psnr", o.minPsnr},   {"warn_psnr", o.warnPsnr}};
+  for (const auto& [key, v] : image)
+    if (!std::isnan(v)) s += std::string(key) + " " + num(v) + "; ";
+  if (o.downsample > 1) s += "image criteria after " + std::to_string(o.downsample) + "&times;" + std::to_string(o.downsample) + " means; ";
+  if (o.blur > 0) s += "image criteria after a blur of " + num(o.blur) + "; ";
+  if (o.ztest > 0) s += "z-test at alpha " + num(o.ztest) + "; ";
+  if (s.size() >= 2 && s.compare(s.size() - 2, 2, "; ") == 0) s.resize(s.size() - 2);
+  return s + ".";
+}
+
+std::string section(const DiffRun& run, size_t index, bool many) {
+  const std::string prefix = many ? "t" + std::to_string(index) + "-" : "";
+  std::string page;
+  if (many) {
+    const DiffVerdict worst = static_cast<DiffVerdict>(run.worst());
+    page += "<h2 class=\"test\" id=\"test-" + std::to_string(index) + "\">" + html(run.name) + " <span class=\"badge " + verdictClass(worst) + "\">" +
+            verdictName(worst) + "</span></h2>\n";
+  }
+  if (!run.error.empty()) page += "<p class=\"why\">" + html(run.error) + "</p>\n";
   page += "<p><code>" + html(run.a) + "</code> against <code>" + html(run.b) + "</code>";
-  if (run.sequence()) page += ", frames " + html(run.frames);
-  page += "</p>\n<p id=\"summary\">";
+  if (run.sequence()) page += run.frames == "found" ? std::string(", the frames on disk") : ", frames " + html(run.frames);
+  page += "</p>\n<p class=\"summary\"" + std::string(many ? "" : " id=\"summary\"") + ">";
   const int pass = run.count(DiffVerdict::Pass), n = static_cast<int>(run.entries.size());
   if (pass == n) {
     bool identical = true;
@@ -268,33 +335,100 @@ void writeDiffReport(const std::string& dir, const DiffRun& run) {
     page += std::to_string(n - pass) + " of " + std::to_string(n) + (run.sequence() ? " frames" : " comparison") + " did not pass: " +
             std::to_string(run.count(DiffVerdict::Fail)) + " fail, " + std::to_string(run.count(DiffVerdict::Warn)) + " warn, " +
             std::to_string(run.count(DiffVerdict::Mismatch)) + " mismatch, " + std::to_string(run.count(DiffVerdict::Unreadable)) +
-            " unreadable." + (run.sequence() ? " Failed frames come first." : "");
+            " unreadable." + (run.sequence() ? " The worst come first." : "");
   }
-  const DiffOptions& o = run.options;
-  page += "</p>\n<p>Thresholds (in the images' own values: linear light for EXR, code value / 255 for PNG): a value fails past " +
-          num(o.fail) + (o.failRelative > 0 ? " and " + num(o.failRelative) + " relative" : std::string()) + ", an image when more than " +
-          num(o.failPercent) + "% of its pixels fail" + (std::isfinite(o.hardFail) ? " or any error passes " + num(o.hardFail) : std::string()) +
-          (o.allowFailures ? " (" + std::to_string(o.allowFailures) + " failing pixels allowed)" : std::string()) + "; warnings past " +
-          num(o.warn) + " on more than " + num(o.warnPercent) + "%" + (std::isfinite(o.hardWarn) ? " or any error past " + num(o.hardWarn) : std::string()) +
-          ". Metrics in <a href=\"report.json\">report.json</a>.</p>\n";
-  page += "<p>Heat map of the colour difference: " + legend() + "</p>\n";
-  if (run.sequence()) page += "<div id=\"plot\">" + plot(run) + "</div>\n";
-  if (run.sequence())
-    page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
-            "failed only (hide passing frames)</label></div>\n";
+  page += "</p>\n<p>" + thresholdsText(run.options) + "</p>\n";
+  if (run.sequence() && !run.entries.empty()) page += "<div class=\"plot\"" + std::string(many ? "" : " id=\"plot\"") + ">" + plot(run, prefix) + "</div>\n";
   std::vector<const DiffEntry*> order;
   for (const auto& e : run.entries) order.push_back(&e);
   std::stable_sort(order.begin(), order.end(), [](const DiffEntry* x, const DiffEntry* y) {
-    return static_cast<int>(x->report.verdict) > static_cast<int>(y->report.verdict);
+    if (x->report.verdict != y->report.verdict) return static_cast<int>(x->report.verdict) > static_cast<int>(y->report.verdict);
+    return severity(x->report) > severity(y->report);
   });
-  for (const DiffEntry* e : order) page += card(*e, o);
+  for (const DiffEntry* e : order) page += card(*e, run.options, prefix);
+  return page;
+}
+
+}  // namespace
+
+std::string prepareReportFolder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path d(dir), manifest = d / kManifest;
+  if (fs::exists(d, ec)) {
+    if (!fs::is_directory(d, ec)) return "'" + dir + "' is a file, not a folder";
+    std::set<std::string> listed;
+    if (std::FILE* f = std::fopen(manifest.c_str(), "re")) {
+      char line[4096];
+      while (std::fgets(line, sizeof line, f)) {
+        std::string name(line);
+        while (!name.empty() && (name.back() == '\n' || name.back() == '\r')) name.pop_back();
+        if (!name.empty() && name.find("..") == std::string::npos && name[0] != '/') listed.insert(name);
+      }
+      std::fclose(f);
+    }
+    // Every file there must be the earlier report's: nothing else is removed, or kept
+    // beside a new report as if it were part of it.
+    for (fs::recursive_directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+      if (it->is_directory(ec)) continue;
+      const std::string rel = fs::relative(it->path(), d, ec).generic_string();
+      if (rel != kManifest && !listed.count(rel))
+        return "'" + dir + "' holds files no earlier report wrote (such as '" + rel + "'): give a new or empty folder";
+    }
+    if (ec) return "cannot list '" + dir + "': " + ec.message();
+    for (const std::string& rel : listed) fs::remove(d / rel, ec);
+    fs::remove(manifest, ec);
+  }
+  fs::create_directories(d / "images", ec);
+  if (ec) return "cannot make the folder '" + dir + "/images': " + ec.message();
+  return "";
+}
+
+void writeDiffReport(const std::string& dir, const std::vector<const DiffRun*>& runs, const std::string& title, const std::string& json) {
+  int worstCode = 0;
+  for (const DiffRun* run : runs) worstCode = std::max(worstCode, run->worst());
+  const DiffVerdict worst = static_cast<DiffVerdict>(worstCode);
+  std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html(title) + ": " +
+                     std::string(verdictName(worst)) + "</title><style>" + kStyle + "</style></head><body>\n";
+  page += "<h1>" + html(title) + " <span class=\"badge " + verdictClass(worst) + "\" id=\"verdict\">" + verdictName(worst) + "</span></h1>\n";
+  const bool many = runs.size() > 1 || (runs.size() == 1 && !runs[0]->name.empty());
+  bool anySequence = false;
+  for (const DiffRun* run : runs) anySequence |= run->sequence();
+  if (many) {
+    // The tests, the worst first, each linked to its section.
+    std::vector<size_t> order(runs.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return runs[x]->worst() > runs[y]->worst(); });
+    page += "<ul id=\"tests\">";
+    for (size_t i : order) {
+      const DiffVerdict v = static_cast<DiffVerdict>(runs[i]->worst());
+      page += "<li><a href=\"#test-" + std::to_string(i) + "\">" + html(runs[i]->name) + "</a> <span class=\"badge " + verdictClass(v) + "\">" +
+              verdictName(v) + "</span> " + std::to_string(runs[i]->entries.size()) + " frames, " +
+              std::to_string(runs[i]->entries.size() - static_cast<size_t>(runs[i]->count(DiffVerdict::Pass))) + " not passing</li>";
+    }
+    page += "</ul>\n";
+  }
+  page += "<p>Heat map of the colour difference: " + legend() + ". Metrics in <a href=\"report.json\">report.json</a>.</p>\n";
+  if (anySequence || many)
+    page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
+            "failed only (hide passing frames)</label></div>\n";
+  for (size_t i = 0; i < runs.size(); ++i) page += section(*runs[i], i, many);
   page += "<pre id=\"selftest\"></pre>\n<script>" + std::string(kScript) + "</script>\n</body></html>\n";
 
-  const std::filesystem::path d(dir);
-  for (const auto& file : {std::pair<std::string, std::string>{"report.json", runJson(run) + "\n"}, {"index.html", page}}) {
-    const std::string path = (d / file.first).string();
-    writeTextAtomically(path, file.second);
+  namespace fs = std::filesystem;
+  const fs::path d(dir);
+  writeTextAtomically((d / "report.json").string(), json + "\n");
+  writeTextAtomically((d / "index.html").string(), page);
+  // The manifest: every file the report holds, so that the next report in this folder
+  // removes exactly these.
+  std::string listed;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->is_directory(ec)) continue;
+    const std::string rel = fs::relative(it->path(), d, ec).generic_string();
+    if (rel != kManifest) listed += rel + "\n";
   }
+  writeTextAtomically((d / kManifest).string(), listed);
 }
 
 }  // namespace spindle::cli

@@ -45,6 +45,32 @@ const CLI::Validator kDecimal(
     },
     "INTEGER");
 
+/// diff's criteria (the keys of a suite's `thresholds:` map, diff_thresholds.h).
+void addThresholdFlags(CLI::App* cmd, cli::Thresholds& t, std::string& nanMatch) {
+  cmd->add_option("--fail", t.fail, "A value fails when |a-b| exceeds this (default 1e-6)");
+  cmd->add_option("--failrelative", t.failRelative, "... and |a-b| / mean(|a|,|b|) exceeds this (default 0)");
+  cmd->add_option("--failpercent", t.failPercent, "The image fails when more than this % of pixels fail (default 0)");
+  cmd->add_option("--hardfail", t.hardFail, "The image fails when any error exceeds this (default inf)");
+  cmd->add_option("--warn", t.warn, "A value warns when |a-b| exceeds this (default 1e-6)");
+  cmd->add_option("--warnrelative", t.warnRelative, "... and its relative difference exceeds this (default 0)");
+  cmd->add_option("--warnpercent", t.warnPercent, "The image warns when more than this % of pixels warn (default 0)");
+  cmd->add_option("--hardwarn", t.hardWarn, "The image warns when any error exceeds this (default inf)");
+  cmd->add_option("--allowfailures", t.allowFailures, "Up to this many pixels may fail by any amount (default 0)")->transform(kDecimal);
+  cmd->add_option("--fail-mean", t.failMean, "Fail when the colour's mean |a-b| (after --downsample/--blur) exceeds this");
+  cmd->add_option("--warn-mean", t.warnMean, "Warn when the colour's mean |a-b| exceeds this");
+  cmd->add_option("--fail-rms", t.failRms, "Fail when the colour's RMS error exceeds this");
+  cmd->add_option("--warn-rms", t.warnRms, "Warn when the colour's RMS error exceeds this");
+  cmd->add_option("--min-psnr", t.minPsnr, "Fail when the colour's PSNR (dB, peak 1) is below this");
+  cmd->add_option("--warn-psnr", t.warnPsnr, "Warn when the colour's PSNR is below this");
+  cmd->add_option("--downsample", t.downsample, "Image criteria after N x N box means")->transform(kDecimal);
+  cmd->add_option("--blur", t.blur, "Image criteria after a Gaussian blur of this sigma (pixels)");
+  cmd->add_option("--ztest", t.ztest, "Test the difference against both images' variance passes at this alpha (e.g. 0.01)");
+  cmd->add_flag("--same-format", t.sameFormat, "A comparison that needs a conversion (PNG against EXR) is a mismatch (exit 3)");
+  cmd->add_flag("--nan-match{*}", nanMatch,
+                "NaN at the same pixel and channel of both images matches; --nan-match=CHANNELS only in those (default: fails)");
+  cmd->add_flag("--perceptual,-p", t.perceptual, "Also Yee's perceptual test (idiff -p); fails past --failpercent");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,6 +119,7 @@ int main(int argc, char** argv) {
                              "", "not empty"));
   renderCmd->add_option("-t,--threads", render.threads, "Threads; 0 = the CPUs this process may use (or SLURM_CPUS_PER_TASK)")->transform(kDecimal);
   renderCmd->add_option("--samples", render.samples, "Samples per pixel (overrides the scene)")->transform(kDecimal);
+  renderCmd->add_option("--integrator", render.integrator, "direct or path (overrides the scene's render.integrator)");
   renderCmd->add_option("--resolution", render.resolution, "WIDTHxHEIGHT (overrides the scene)");
   auto* skip = renderCmd->add_flag("--skip-existing{ok}", render.skipExisting,
                                    "A frame on disk that checks ok (this scene's, whole) is done; =any: any file there is");
@@ -154,25 +181,29 @@ int main(int argc, char** argv) {
   diffCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   diffCmd->add_option("a", diff.a, "First image (or pattern with # and --frames)")->required();
   diffCmd->add_option("b", diff.b, "Second image (or pattern)")->required();
-  diffCmd->add_option("--frames", diff.frames, "Compare two sequences frame by frame");
-  diffCmd->add_option("--fail", diff.fail, "A value fails when |a-b| exceeds this (default 1e-6)");
-  diffCmd->add_option("--failrelative", diff.failRelative, "... and |a-b| / mean(|a|,|b|) exceeds this (default 0)");
-  diffCmd->add_option("--failpercent", diff.failPercent, "The image fails when more than this % of pixels fail (default 0)");
-  diffCmd->add_option("--hardfail", diff.hardFail, "The image fails when any error exceeds this (default inf)");
-  diffCmd->add_option("--warn", diff.warn, "A value warns when |a-b| exceeds this (default 1e-6)");
-  diffCmd->add_option("--warnrelative", diff.warnRelative, "... and its relative difference exceeds this (default 0)");
-  diffCmd->add_option("--warnpercent", diff.warnPercent, "The image warns when more than this % of pixels warn (default 0)");
-  diffCmd->add_option("--hardwarn", diff.hardWarn, "The image warns when any error exceeds this (default inf)");
+  diffCmd->add_option("--frames", diff.frames, "Compare these frames of two sequences (default: the frames on disk on either side)");
+  addThresholdFlags(diffCmd, diff.thresholds, diff.nanMatch);
   diffCmd->add_option("--channels", diff.channels, "Compare only these channels, e.g. R,G,B or Z");
   diffCmd->add_option("--diff-image", diff.diffImage, "Write |A-B| (times --scale) here");
   diffCmd->add_option("--scale", diff.scale, "Scale of the diff image (default 1)");
-  diffCmd->add_option("--allowfailures", diff.allowFailures, "Up to this many pixels may fail by any amount (default 0)")->transform(kDecimal);
-  diffCmd->add_flag("--nan-match", diff.nanMatch, "NaN or infinity at the same pixel and channel of both images matches (default: fails)");
-  diffCmd->add_flag("--perceptual,-p", diff.perceptual, "Also Yee's perceptual test (idiff -p); fails past --failpercent");
   diffCmd->add_option("--report", diff.report, "Write an HTML report (index.html, report.json, images) into this folder");
+  diffCmd->add_option("--junit", diff.junit, "Write JUnit XML here (a testcase per frame)");
+  diffCmd->add_option("--annotations", diff.annotations, "github: a ::error/::warning line per failing or warning frame");
   diffCmd->add_flag("--json", diff.json, "Machine-readable report: one JSON document");
 
   cli::ExportMeshArgs exportMesh;
+  cli::SuiteArgs suite;
+  auto* suiteCmd = app.add_subcommand("suite", "Render a regression suite's scenes and compare each frame with its reference; exit codes as diff's");
+  suiteCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  suiteCmd->add_option("suite", suite.suite, "The suite file (YAML: tests, references, output, thresholds)")->required();
+  suiteCmd->add_flag("--update", suite.update, "Rewrite the references that fail, warn or are missing; remove those with no frame");
+  suiteCmd->add_option("--report", suite.report, "Write one HTML report (a section per test) into this folder");
+  suiteCmd->add_option("--junit", suite.junit, "Write JUnit XML here (a testsuite per test, a testcase per frame)");
+  suiteCmd->add_option("--annotations", suite.annotations, "github: a ::error/::warning line per failing or warning frame");
+  suiteCmd->add_flag("--json", suite.json, "One JSON document: {suite, summary, tests: [{name, scene, thresholds, summary, frames}]}");
+  suiteCmd->add_option("--jobs,-j", suite.jobs, "Render and compare up to N tests at once (default 1)")->transform(kDecimal);
+  suiteCmd->add_option("--output", suite.output, "Where the renders go (replaces the suite file's output)");
+
   auto* exportCmd = app.add_subcommand("export-mesh", "Write a frame's meshes, placed, as Wavefront OBJ (+ MTL of the diffuse colours)");
   exportCmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   exportCmd->add_option("scene", exportMesh.scene, "Scene file (YAML)")->required();
@@ -211,10 +242,10 @@ int main(int argc, char** argv) {
     // One line, the last: it says why (the farm's contract), and where help is.
     const char* sub = diffCmd->parsed() ? "diff" : renderCmd->parsed() ? "render" : validate->parsed() ? "validate"
                       : transformsCmd->parsed() ? "transforms" : previewCmd->parsed() ? "preview"
-                      : exportCmd->parsed() ? "export-mesh" : checkCmd->parsed() ? "check" : nullptr;
+                      : exportCmd->parsed() ? "export-mesh" : checkCmd->parsed() ? "check" : suiteCmd->parsed() ? "suite" : nullptr;
     cli::printError(std::string(e.what()) + " (see 'spindle " + (sub ? std::string(sub) + " " : "") + "--help')");
     // diff's 0-3 are verdicts (2 is "the images differ"): no comparison was made.
-    if (diffCmd->parsed()) {
+    if (diffCmd->parsed() || suiteCmd->parsed()) {
       bool json = false;
       for (int i = 1; i < argc; ++i) json |= std::string(argv[i]) == "--json";
       if (json) cli::printDiffUsageJson(e.what());
@@ -230,6 +261,7 @@ int main(int argc, char** argv) {
     if (*renderCmd) return cli::runRender(render);
     if (*checkCmd) return cli::runCheck(check);
     if (*diffCmd) return cli::runDiff(diff);
+    if (*suiteCmd) return cli::runSuiteCommand(suite);
     if (*transformsCmd) return cli::runTransforms(transforms);
     if (*previewCmd) return cli::runPreview(preview);
     if (*exportCmd) return cli::runExportMesh(exportMesh);

@@ -202,6 +202,14 @@ PreparedRun prepareRun(const RenderArgs& args) {
                          std::to_string(scene.render.minSamples) + "): every pixel takes " + std::to_string(*a.samples));
   }
   if (!a.resolution.empty()) applyResolution(a.resolution, scene.render);
+  if (!a.integrator.empty()) {
+    if (a.integrator != "direct" && a.integrator != "path") throw UsageError("--integrator: expected direct or path, got '" + a.integrator + "'");
+    scene.render.integrator = a.integrator == "path" ? Integrator::Path : Integrator::Direct;
+  }
+  if (a.variancePass) {
+    scene.render.passes.add(Pass::Variance);
+    scene.render.exrPixelType = ExrPixelType::Float;
+  }
   if (!a.skipExisting.empty() && a.noOverwrite) throw UsageError("--skip-existing and --no-overwrite exclude each other");
   if (!a.skipExisting.empty() && a.skipExisting != "ok" && a.skipExisting != "any")
     throw UsageError("--skip-existing=" + a.skipExisting + ": expected --skip-existing (frames that check ok) or --skip-existing=any");

@@ -20,7 +20,7 @@ namespace spindle::image_module {
 
 inline constexpr const char* kFileName = "spindle-oiio.so";
 inline constexpr const char* kEntryPoint = "spindle_image_module";
-inline constexpr int kAbiVersion = 5;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: ImageData::floating; 5: display transforms
+inline constexpr int kAbiVersion = 6;  // 2: ModuleStatus carries an error number; 3: reports, previews; 4: ImageData::floating; 5: display transforms; 6: image criteria, z-test
 
 struct Api {
   modules::ModuleHeader header;

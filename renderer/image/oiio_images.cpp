@@ -12,6 +12,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "image/image_module.h"
+#include "image/image_statistics.h"
 #include "image/oiio_display.h"
 #include "image/srgb_curve.h"
 #include "image/module_entry.h"
@@ -68,9 +69,18 @@ ImageData readImageWithOiio(const std::string& path) {
 }
 
 bool load(const std::string& path, OIIO::ImageBuf& buf, DiffReport& report) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    // Told apart from a file that is there and damaged: a missing frame is a different fix.
+    report.verdict = DiffVerdict::Unreadable;
+    report.message = "no such file: '" + path + "'";
+    report.reason = {"unreadable"};
+    return false;
+  }
   buf.reset(path);
   auto failed = [&](const OIIO::ImageBuf& b) {
     report.verdict = DiffVerdict::Unreadable;
+    report.reason = {"unreadable"};
     std::string e = b.geterror();
     report.message = "cannot read '" + path + "'" + (e.empty() ? "" : ": " + e);
     return false;
@@ -96,6 +106,7 @@ bool selectChannels(OIIO::ImageBuf& buf, const std::vector<std::string>& names, 
     const int c = buf.spec().channelindex(n);
     if (c < 0) {
       report.verdict = DiffVerdict::Mismatch;
+      report.reason = {"channels"};
       report.message = "'" + path + "' has no channel '" + n + "'";
       return false;
     }
@@ -107,8 +118,9 @@ bool selectChannels(OIIO::ImageBuf& buf, const std::vector<std::string>& names, 
 }
 
 /// Where NaN or infinity meets something else, and where it meets itself (compare()
-/// skips them: |NaN - x| > t is false). Equal infinities match like NaN with NaN.
-void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& r) {
+/// skips them: |NaN - x| > t is false). Equal infinities are equal values; NaN meeting
+/// NaN fails unless nan_match covers its channel.
+void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffOptions& o, DiffReport& r) {
   const auto sa = OIIO::ImageBufAlgo::computePixelStats(a);
   const auto sb = OIIO::ImageBufAlgo::computePixelStats(b);
   bool any = false;
@@ -122,12 +134,19 @@ void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, DiffReport& r) 
     for (int c = 0; c < nc; ++c) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) continue;
-      const bool same = (std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y);
+      const bool nans = std::isnan(x) && std::isnan(y), infinities = std::isinf(x) && x == y;
+      const bool same = nans || infinities;
       const DiffReport::Place here{ia.x(), ia.y(), r.channels[static_cast<size_t>(c)]};
       if (!r.firstNonFinite.found()) r.firstNonFinite = here;
       DiffReport::Place& first = same ? r.firstNonFiniteMatch : r.firstNonFiniteMismatch;
       if (!first.found()) first = here;
       ++(same ? r.nonFiniteMatches : r.nonFiniteMismatches);
+      if (infinities) ++r.infMatches;
+      const bool fails = !same || (nans && !o.nanMatches(here.channel));
+      if (nans && fails) ++r.nanFailures;
+      if (fails && r.nonFiniteFailures.size() < 64 &&
+          (r.nonFiniteFailures.empty() || r.nonFiniteFailures.back() != std::make_pair(here.x, here.y)))
+        r.nonFiniteFailures.emplace_back(here.x, here.y);
     }
 }
 
@@ -219,9 +238,21 @@ void writeBuffer(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeD
   });
 }
 
+/// One of the report's images: `path`, and with a thumbnail size (its longest side),
+/// a downsized copy beside it (`a.png` → `a_small.png`) for pages of many frames.
+void writeReportImage(const OIIO::ImageBuf& buf, const std::string& path, int thumbnail) {
+  writeBuffer(buf, path, OIIO::TypeDesc::UINT8);
+  const int w = buf.spec().width, h = buf.spec().height;
+  if (thumbnail <= 0) return;
+  const double k = std::min(1.0, static_cast<double>(thumbnail) / std::max(w, h));
+  const int tw = std::max(1, static_cast<int>(std::lround(w * k))), th = std::max(1, static_cast<int>(std::lround(h * k)));
+  OIIO::ImageBuf small = k < 1 ? OIIO::ImageBufAlgo::resize(buf, "box", 0, OIIO::ROI(0, tw, 0, th, 0, 1, 0, buf.nchannels())) : buf;
+  writeBuffer(small, path.substr(0, path.size() - 4) + "_small.png", OIIO::TypeDesc::UINT8);
+}
+
 /// The heat map of the report (image_diff.h, heatLevel): black, purple, red, orange,
 /// yellow, white.
-OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r, bool nanMatch) {
+OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffReport& r, const DiffOptions& o) {
   static const float ramp[6][3] = {{0, 0, 0}, {0.23f, 0.05f, 0.45f}, {0.75f, 0.1f, 0.35f}, {0.98f, 0.45f, 0.05f}, {0.99f, 0.9f, 0.2f}, {1, 1, 1}};
   std::vector<int> use;
   for (const char* n : {"R", "G", "B"})
@@ -238,7 +269,7 @@ OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const D
     for (int c : use) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) e = std::max(e, static_cast<double>(std::abs(x - y)));
-      else bad |= !nanMatch || !((std::isnan(x) && std::isnan(y)) || (std::isinf(x) && x == y));
+      else if (!(std::isinf(x) && x == y)) bad |= !(std::isnan(x) && std::isnan(y)) || !o.nanMatches(r.channels[static_cast<size_t>(c)]);
     }
     float rgb[3];
     if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite values that fail: cyan
@@ -252,6 +283,15 @@ OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const D
     }
     for (int c = 0; c < 3; ++c) io[c] = rgb[c];
   }
+  // A ring around each failing NaN or infinity: one cyan pixel is easy to miss.
+  for (const auto& [px, py] : r.nonFiniteFailures)
+    for (int y = py - 6; y <= py + 6; ++y)
+      for (int x = px - 6; x <= px + 6; ++x) {
+        const int d2 = (x - px) * (x - px) + (y - py) * (y - py);
+        if (x < 0 || y < 0 || x >= r.width || y >= r.height || d2 < 16 || d2 > 36) continue;
+        const float cyan[3] = {0, 1, 1};
+        out.setpixel(x, y, cyan, 3);
+      }
   return out;
 }
 
@@ -269,6 +309,92 @@ OIIO::ImageBuf alphaDifference(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b)
   return out;
 }
 
+/// One channel of `buf` as a plane.
+std::vector<float> plane(const OIIO::ImageBuf& buf, int channel) {
+  const OIIO::ImageSpec& s = buf.spec();
+  std::vector<float> out(static_cast<size_t>(s.width) * static_cast<size_t>(s.height));
+  buf.get_pixels(OIIO::ROI(0, s.width, 0, s.height, 0, 1, channel, channel + 1), OIIO::TypeDesc::FLOAT, out.data());
+  return out;
+}
+
+/// The channels the image criteria measure: R, G, B where compared, else every compared one.
+std::vector<std::string> colourChannels(const OIIO::ImageBuf& buf, const DiffOptions& o) {
+  const std::vector<std::string>& compared = o.channels.empty() ? buf.spec().channelnames : o.channels;
+  std::vector<std::string> rgb;
+  for (const char* n : {"R", "G", "B"})
+    if (std::find(compared.begin(), compared.end(), n) != compared.end()) rgb.push_back(n);
+  return rgb.size() == 3 ? rgb : compared;
+}
+
+/// What the image criteria and the z-test read of one image: its colour channels and,
+/// for the z-test, their variance pass and the samples per pixel. False (unreadable)
+/// when the z-test needs a variance pass the image lacks.
+bool statImage(const OIIO::ImageBuf& buf, const std::vector<std::string>& names, bool variance, const std::string& path,
+               StatImage& out, DiffReport& r) {
+  const OIIO::ImageSpec& s = buf.spec();
+  out.width = s.width;
+  out.height = s.height;
+  out.names = names;
+  for (const std::string& n : names) out.values.push_back(plane(buf, s.channelindex(n)));
+  if (!variance) return true;
+  for (const std::string& n : names) {
+    const int c = s.channelindex("variance." + n);
+    if (c < 0) {
+      r.verdict = DiffVerdict::Unreadable;
+      r.reason = {"variance"};
+      r.message = "'" + path + "' has no channel 'variance." + n + "': --ztest weighs differences against the variance pass "
+                  "(render.passes: [variance]; a suite's --update writes its references with it)";
+      return false;
+    }
+    out.variance.push_back(plane(buf, c));
+  }
+  if (const int c = s.channelindex("samples"); c >= 0) out.samples = plane(buf, c);
+  else if (const int n = s.get_int_attribute("spindle:samples", 0); n > 0)
+    out.samples.assign(static_cast<size_t>(s.width) * static_cast<size_t>(s.height), static_cast<float>(n));
+  return true;
+}
+
+/// The verdict from everything measured, with every criterion crossed (failures first).
+void judge(const DiffOptions& o, DiffReport& r) {
+  using Reason = DiffReport::Reason;
+  std::vector<Reason> fails, warns;
+  const double n = static_cast<double>(r.pixels);
+  auto percent = [&](std::uint64_t k) { return 100.0 * static_cast<double>(k) / n; };
+  if (r.nonFiniteMismatches > 0) fails.push_back({"nonfinite", static_cast<double>(r.nonFiniteMismatches), 0});
+  if (r.nanFailures > 0) fails.push_back({"nan_match", static_cast<double>(r.nanFailures), 0});
+  // idiff's rules. Failing pixels up to allowFailures are let through: they neither fail
+  // nor warn, and the largest error (theirs) is not held against the hard limits.
+  const bool excused = o.perPixelFail && r.failPixels > 0 && r.failPixels <= o.allowFailures;
+  if (!excused) {
+    if (o.perPixelFail && static_cast<double>(r.failPixels) > o.failPercent / 100 * n)
+      fails.push_back({"failpercent", percent(r.failPixels), o.failPercent});
+    if (r.maxError > o.hardFail) fails.push_back({"hardfail", r.maxError, o.hardFail});
+  }
+  if (o.perceptual && static_cast<double>(r.perceptualFailures) > o.failPercent / 100 * n)
+    fails.push_back({"perceptual", percent(r.perceptualFailures), o.failPercent});
+  if (r.imageMeasured) {
+    if (r.imageMeanError > o.failMean) fails.push_back({"fail_mean", r.imageMeanError, o.failMean});
+    if (r.imageRmsError > o.failRms) fails.push_back({"fail_rms", r.imageRmsError, o.failRms});
+    if (r.imagePsnr < o.minPsnr) fails.push_back({"min_psnr", r.imagePsnr, o.minPsnr});
+  }
+  if (r.ztestMade) {
+    if (r.ztestBiasP < o.ztest) fails.push_back({"ztest", r.ztestBiasP, o.ztest});
+    if (r.ztestOutliers > 0) fails.push_back({"ztest_outlier", r.ztestSmallestP, r.ztestOutlierLevel});
+  }
+  const double warnPixels = static_cast<double>(excused ? r.warnPixels - r.failPixels : r.warnPixels);
+  if (o.perPixelWarn && warnPixels > o.warnPercent / 100 * n) warns.push_back({"warnpercent", 100.0 * warnPixels / n, o.warnPercent});
+  if (!excused && r.maxError > o.hardWarn) warns.push_back({"hardwarn", r.maxError, o.hardWarn});
+  if (r.imageMeasured) {
+    if (r.imageMeanError > o.warnMean) warns.push_back({"warn_mean", r.imageMeanError, o.warnMean});
+    if (r.imageRmsError > o.warnRms) warns.push_back({"warn_rms", r.imageRmsError, o.warnRms});
+    if (r.imagePsnr < o.warnPsnr) warns.push_back({"warn_psnr", r.imagePsnr, o.warnPsnr});
+  }
+  r.verdict = !fails.empty() ? DiffVerdict::Fail : !warns.empty() ? DiffVerdict::Warn : DiffVerdict::Pass;
+  r.reasons = fails;
+  r.reasons.insert(r.reasons.end(), warns.begin(), warns.end());
+  if (!r.reasons.empty()) r.reason = r.reasons.front();
+}
+
 DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, const DiffOptions& o) {
   DiffReport r;
   OIIO::ImageBuf a, b;
@@ -276,6 +402,7 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   const OIIO::ImageSpec &sa = a.spec(), &sb = b.spec();
   if (sa.width != sb.width || sa.height != sb.height) {
     r.verdict = DiffVerdict::Mismatch;
+    r.reason = {"size"};
     r.message = "sizes differ: " + std::to_string(sa.width) + "x" + std::to_string(sa.height) + " vs " +
                 std::to_string(sb.width) + "x" + std::to_string(sb.height);
     return r;
@@ -285,12 +412,32 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   if (!o.reportImages.empty()) shownA = displayImage(a, true), shownB = displayImage(b, true);
   // sRGB code values (a PNG) against linear light (an EXR): compare in linear light.
   if (holdsSrgb(a) != holdsSrgb(b)) {
-    OIIO::ImageBuf& png = holdsSrgb(a) ? a : b;
+    const bool aIsPng = holdsSrgb(a);
+    if (o.sameFormat) {
+      r.verdict = DiffVerdict::Mismatch;
+      r.reason = {"format"};
+      r.message = "formats differ: '" + (aIsPng ? pathA : pathB) + "' holds sRGB code values (8 or 16 bit), '" + (aIsPng ? pathB : pathA) +
+                  "' linear light: comparing them needs a conversion, which --same-format refuses";
+      return r;
+    }
+    OIIO::ImageBuf& png = aIsPng ? a : b;
     const bool alpha = png.spec().channelindex("A") >= 0 || png.spec().alpha_channel >= 0;
     linearise(png);
     r.conversion = "'" + (&png == &a ? pathA : pathB) + "' holds sRGB code values: converted to linear light" +
                    (alpha ? " and premultiplied by its alpha" : "") + " to compare with '" + (&png == &a ? pathB : pathA) +
                    "' (a PNG holds nothing above 1: brighter values differ)";
+  }
+  // The image criteria read the colour (and its variance) before --channels narrows the images.
+  const bool measure = o.imageCriteria() || o.downsample > 1 || o.blur > 0;
+  StatImage statA, statB;
+  std::vector<std::string> colour;
+  if (measure) {
+    colour = colourChannels(a, o);
+    for (const std::string& c : colour)
+      if (a.spec().channelindex(c) < 0 || b.spec().channelindex(c) < 0) colour.clear();  // (the channel check below says so)
+    if (!colour.empty() &&
+        (!statImage(a, colour, o.ztest > 0, pathA, statA, r) || !statImage(b, colour, o.ztest > 0, pathB, statB, r)))
+      return r;
   }
   if (!o.channels.empty()) {
     if (!selectChannels(a, o.channels, pathA, r) || !selectChannels(b, o.channels, pathB, r)) return r;
@@ -299,6 +446,7 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
     for (const auto& n : sa.channelnames) na += (na.empty() ? "" : ",") + n;
     for (const auto& n : sb.channelnames) nb += (nb.empty() ? "" : ",") + n;
     r.verdict = DiffVerdict::Mismatch;
+    r.reason = {"channels"};
     r.message = "channels differ: " + na + " vs " + nb;
     return r;
   }
@@ -324,24 +472,29 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   b.getpixel(cr.maxx, cr.maxy, r.maxValuesB.data(), static_cast<int>(r.channels.size()));
   r.warnPixels = cr.nwarn;
   r.failPixels = cr.nfail;
-  nonFinite(a, b, r);
+  nonFinite(a, b, o, r);
   extraMetrics(a, b, r);
   if (o.perceptual) {
     OIIO::ImageBufAlgo::CompareResults yee;
     r.perceptualFailures = static_cast<std::uint64_t>(std::max(0, OIIO::ImageBufAlgo::compare_Yee(a, b, yee)));
   }
-
-  // idiff's rules. Failing pixels up to allowFailures are let through: they neither fail
-  // nor warn, and the largest error (theirs) is not held against the hard limits.
-  const double n = static_cast<double>(r.pixels);
-  const bool excused = r.failPixels > 0 && r.failPixels <= o.allowFailures;
-  const double warnPixels = static_cast<double>(excused ? r.warnPixels - r.failPixels : r.warnPixels);
-  const bool failedValues = !excused && (static_cast<double>(r.failPixels) > o.failPercent / 100 * n || r.maxError > o.hardFail);
-  if (failedValues || r.nonFiniteMismatches > 0 || (r.nonFiniteMatches > 0 && !o.nanMatch) ||
-      static_cast<double>(r.perceptualFailures) > o.failPercent / 100 * n)
-    r.verdict = DiffVerdict::Fail;
-  else if (warnPixels > o.warnPercent / 100 * n || (!excused && r.maxError > o.hardWarn))
-    r.verdict = DiffVerdict::Warn;
+  if (measure && !colour.empty()) {
+    // The filter, then the image criteria (the z-test's filter is the downsample alone:
+    // a blur makes neighbours' statistics depend on each other).
+    const StatImage fa = blurImage(downsampleImage(statA, o.downsample), o.blur), fb = blurImage(downsampleImage(statB, o.downsample), o.blur);
+    const ImageErrors e = imageErrors(fa, fb);
+    r.imageMeasured = true;
+    r.imageMeanError = e.mean, r.imageRmsError = e.rms, r.imagePsnr = e.psnr, r.imageBias = e.bias;
+    r.filteredWidth = fa.width, r.filteredHeight = fa.height;
+    if (o.ztest > 0) {
+      const ZTestResult z = zTest(fa, fb, o.ztest);
+      r.ztestMade = true;
+      r.ztestBias = z.bias, r.ztestBiasP = z.biasP, r.ztestOutlierLevel = z.outlierLevel, r.ztestSmallestP = z.smallestP;
+      r.ztestOutliers = z.outliers, r.ztestValues = z.values;
+      r.ztestWorstX = z.worstX, r.ztestWorstY = z.worstY, r.ztestWorstChannel = z.worstChannel;
+    }
+  }
+  judge(o, r);
 
   if (!o.diffImage.empty()) {
     OIIO::ImageBuf d = differenceImage(a, b, r);
@@ -354,10 +507,10 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
   }
   if (!o.reportImages.empty()) {
     try {
-      writeBuffer(shownA, o.reportImages + "a.png");
-      writeBuffer(shownB, o.reportImages + "b.png");
-      writeBuffer(heatMap(a, b, r, o.nanMatch), o.reportImages + "heat.png", OIIO::TypeDesc::UINT8);
-      if (r.alphaMaxError > 0) writeBuffer(alphaDifference(a, b), o.reportImages + "alpha.png", OIIO::TypeDesc::UINT8);
+      writeReportImage(shownA, o.reportImages + "a.png", o.reportThumbnail);
+      writeReportImage(shownB, o.reportImages + "b.png", o.reportThumbnail);
+      writeReportImage(heatMap(a, b, r, o), o.reportImages + "heat.png", o.reportThumbnail);
+      if (r.alphaMaxError > 0) writeReportImage(alphaDifference(a, b), o.reportImages + "alpha.png", o.reportThumbnail);
     } catch (const std::exception& e) {
       r.reportImagesError = e.what();
     }

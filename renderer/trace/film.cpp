@@ -137,7 +137,8 @@ void FilmBlock::produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, 
     case Pass::Albedo: out[0] = sp.ar[i], out[1] = sp.ag[i], out[2] = sp.ab[i]; return;
     case Pass::Id: out[0] = sp.id[i]; return;
     case Pass::Motion: screenMotion(hits, sp, i, f_.objectNext, f_.ndcNext, out[0], out[1]); return;
-    case Pass::Samples: return;  // counted, not produced
+    case Pass::Samples: return;   // counted, not produced
+    case Pass::Variance: return;  // from the samples' radiance (addSample)
     case Pass::Vectors:
       screenMotion(hits, sp, i, f_.objectNext, f_.ndcNext, out[0], out[1]);
       screenMotion(hits, sp, i, f_.objectPrevious, f_.ndcPrevious, out[2], out[3]);
@@ -174,6 +175,17 @@ void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
     g_[i] += radiance[1][i];
     b_[i] += radiance[2][i];
   }
+  if (s_.passes.has(Pass::Variance)) {  // the squares, for the variance of the mean
+    const int first = kPassOffsets[static_cast<size_t>(Pass::Variance)];
+    float* __restrict sr = pass_[first];
+    float* __restrict sg = pass_[first + 1];
+    float* __restrict sb = pass_[first + 2];
+    for (int i = 0; i < N; ++i) {
+      sr[i] += radiance[0][i] * radiance[0][i];
+      sg[i] += radiance[1][i] * radiance[1][i];
+      sb[i] += radiance[2][i] * radiance[2][i];
+    }
+  }
   if (!adaptive_) return;
   // A pixel stops taking samples once its error estimate is under the threshold (Cycles'
   // estimate: the mean of all samples against twice the mean of the odd ones), checked
@@ -207,6 +219,14 @@ void FilmBlock::writeTo(Framebuffer& fb) const {
       PixelPlane& plane = fb.pass(info.pass);
       if (plane.empty()) continue;
       const int first = kPassOffsets[static_cast<size_t>(info.pass)];
+      if (info.rule == PassRule::Variance) {
+        const float sums[3] = {r_[i], g_[i], b_[i]};
+        for (int c = 0; c < 3; ++c)
+          plane[3 * p + static_cast<size_t>(c)] =
+              samples < 2 ? kInf
+                          : std::max(0.0f, pass_[first + c][i] - sums[c] * sums[c] * inv) / (static_cast<float>(samples) * static_cast<float>(samples - 1));
+        continue;
+      }
       for (int c = 0; c < info.components; ++c) {
         const float value = info.rule == PassRule::Count  ? static_cast<float>(samples)
                             : info.rule == PassRule::Mean ? pass_[first + c][i] * inv

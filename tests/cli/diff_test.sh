@@ -60,15 +60,23 @@ expect_exit 2 "NaN against finite fails" "$SPINDLE" diff a.exr nan.exr
 check "NaN reported" grep -q "1 values are NaN or infinite in one image only" "$WORK/out.txt"
 expect_exit 2 "inf against finite fails" "$SPINDLE" diff a.exr inf.exr
 check "the first non-finite value located" grep -q "1 values are NaN or infinite in one image only, or another infinity (first at (3, 3, G))" "$WORK/out.txt"
-# The same NaN or infinity in both images: reported as such, a failure unless --nan-match.
+# The same NaN in both images: reported as such, a failure unless --nan-match covers its
+# channel. The same infinity in both is an equal value (IEEE): a pass.
 expect_exit 2 "NaN against the same NaN fails by default" "$SPINDLE" diff nan.exr nan.exr
-check "reported as matching, located" grep -q "1 values are NaN or infinite at the same place in both images (first at (3, 3, G)): a failure unless --nan-match" "$WORK/out.txt"
+check "reported as matching, located" grep -q "1 values are NaN in both images (first at (3, 3, G)): a failure unless --nan-match covers their channel" "$WORK/out.txt"
+check "its reason" grep -q "^  because: nan_match: 1 NaN values in both (not matched)" "$WORK/out.txt"
+expect_exit 0 "the same infinity in both passes without --nan-match" "$SPINDLE" diff inf.exr inf.exr
+check "said so" grep -q "1 values are the same infinity in both images: equal values" "$WORK/out.txt"
+expect_exit 0 "--nan-match=G covers the NaN's channel" "$SPINDLE" diff --nan-match=G nan.exr nan.exr
+expect_exit 2 "--nan-match=R,B does not" "$SPINDLE" diff --nan-match=R,B nan.exr nan.exr
+expect_exit 2 "--json: nan_match as a list" "$SPINDLE" diff --json --nan-match=R,B nan.exr nan.exr
+check "in the thresholds" grep -q '"nan_match": \["R", "B"\]' "$WORK/out.txt"
 check "not as a one-image NaN" bash -c "! grep -q 'in one image only' '$WORK/out.txt'"
 expect_exit 0 "--nan-match accepts the same NaN" "$SPINDLE" diff --nan-match nan.exr nan.exr
 expect_exit 0 "--nan-match accepts the same inf" "$SPINDLE" diff --nan-match inf.exr inf.exr
 expect_exit 2 "--nan-match: NaN against inf still fails" "$SPINDLE" diff --nan-match nan.exr inf.exr
 expect_exit 2 "NaN json" "$SPINDLE" diff --json a.exr nan.exr
-check "json: first_nonfinite" grep -q '"nonfinite_mismatches": 1, "nonfinite_matches": 0, "first_nonfinite": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_mismatch": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_match": null' "$WORK/out.txt"
+check "json: first_nonfinite" grep -q '"nonfinite_mismatches": 1, "nonfinite_matches": 0, "inf_matches": 0, "nan_failures": 0, "first_nonfinite": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_mismatch": {"x": 3, "y": 3, "channel": "G"}, "first_nonfinite_match": null' "$WORK/out.txt"
 # A depth pass: +inf where no surface is, in both; a moved camera makes some inf meet a
 # finite depth. The mismatch is located where it is, not at the first shared +inf, and
 # the metrics are of the finite values; a sequence report with an infinite error works.
@@ -88,12 +96,13 @@ check "the mismatch located at a one-image infinity" python3 -c "
 import re, subprocess
 t = open('$WORK/out.txt').read()
 m = re.search(r'in one image only, or another infinity \(first at \((\d+), (\d+), Z\)\)', t)
-s = re.search(r'same place in both images \(first at \((\d+), (\d+), Z\)\): a failure unless --nan-match \(a depth pass', t)
-assert m and s and m.groups() != s.groups(), t"
+s = re.search(r'values are the same infinity in both images: equal values \(a depth pass holds \+inf where no surface is\)', t)
+assert m and s, t"
 expect_exit 2 "a sequence report with an infinite error" "$SPINDLE" diff --channels Z "$WORK/z/f_####.exr" "$WORK/z/g_####.exr" --frames 1-2 --report "$WORK/zrep"
 check "its page and JSON written" [ -s "$WORK/zrep/index.html" ] && [ -s "$WORK/zrep/report.json" ]
 check "the heat map says what it shows" grep -q "difference, max |&Delta;| of Z" "$WORK/zrep/index.html"
 expect_exit 0 "a depth pass matches itself with --nan-match" "$SPINDLE" diff --nan-match "$WORK/z/f_0001.exr" "$WORK/z/f_0001.exr"
+expect_exit 0 "and without: identical frames with a depth pass pass" "$SPINDLE" diff "$WORK/z/f_0001.exr" "$WORK/z/f_0001.exr"
 
 # --allowfailures N: up to N pixels may fail by any amount (idiff's).
 same_as_idiff 0 --allowfailures 2 a.exr b.exr
@@ -115,21 +124,21 @@ expect_exit 2 "B compared" "$SPINDLE" diff --channels B a.exr blue.exr
 expect_exit 3 "missing channel" "$SPINDLE" diff --channels Z a.exr blue.exr
 check "missing channel message" grep -q "has no channel 'Z'" "$WORK/out.txt"
 expect_exit 2 "json report" "$SPINDLE" diff --json a.exr b.exr --diff-image "$WORK/d/diff.exr" --scale 10
-check "json fields" grep -q '"verdict": "FAILURE", "exit_code": 2, "width": 10, "height": 10, "channels": \["R", "G", "B"\], "mean_error": .*"max_pixel": \[0, 0\], "max_channel": "R", "max_values_a": \[0.5, 0.5, 0.5\], "max_values_b": \[0.6, 0.5, 0.5\], "pixels": 100, "warn_pixels": 2, "fail_pixels": 2' "$WORK/out.txt"
+check "json fields" grep -q '"verdict": "FAILURE", "exit_code": 2, "message": null, "reason": {"criterion": "failpercent", "value": 2, "limit": 0}, .*"width": 10, "height": 10, "channels": \["R", "G", "B"\], "mean_error": .*"max_pixel": \[0, 0\], "max_channel": "R", "max_values_a": \[0.5, 0.5, 0.5\], "max_values_b": \[0.6, 0.5, 0.5\], "pixels": 100, "warn_pixels": 2, "fail_pixels": 2' "$WORK/out.txt"
 check "json: the thresholds" grep -q '"thresholds": {"fail": 1e-06, .*"hardfail": null' "$WORK/out.txt"
 expect_exit 0 "diff image is |A-B| x scale" bash -c "oiiotool '$WORK/d/diff.exr' --printstats | grep -q 'Max: 1.0000'"
 check "text report like idiff" bash -c "'$SPINDLE' diff a.exr b.exr | grep -q '^  Max error  = 0.1 @ (0, 0, R)  values are 0.5, 0.5, 0.5 vs 0.6, 0.5, 0.5$'"
 # 0-3 are verdicts; 4 is "no comparison was made" (a missing file, bad arguments) or an
 # output that could not be written (after the verdict, which stands).
-expect_exit 4 "'#' without --frames" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr"
-check "usage error message" grep -q "^ERROR: a frame token ('#' or %04d) in a diff path names a sequence" "$WORK/err.txt"
+expect_exit 4 "a frame token in one path only" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_0001.exr"
+check "usage error message" grep -q "^ERROR: a frame token in one path names a sequence: both paths need" "$WORK/err.txt"
 expect_exit 4 "a negative threshold" "$SPINDLE" diff a.exr a.exr --fail -1
 expect_exit 4 "a negative --allowfailures" "$SPINDLE" diff a.exr a.exr --allowfailures -1
 expect_exit 4 "an empty --channels" "$SPINDLE" diff a.exr a.exr --channels ""
 expect_exit 4 "a channel named twice" "$SPINDLE" diff a.exr a.exr --channels R,R
 expect_exit 4 "a scale of 0 or less" "$SPINDLE" diff a.exr b.exr --diff-image "$WORK/neg.png" --scale -3
 expect_exit 4 "a missing file" "$SPINDLE" diff a.exr "$WORK/nope.exr"
-check "says why on stderr" grep -q "^ERROR: cannot read '$WORK/nope.exr'" "$WORK/err.txt"
+check "says why on stderr" grep -q "^ERROR: no such file: '$WORK/nope.exr'" "$WORK/err.txt"
 expect_exit 4 "--json with bad arguments" "$SPINDLE" diff a.exr a.exr --json --bogus
 check "still one JSON document" python3 -c "import json; d = json.load(open('$WORK/out.txt')); assert d['exit_code'] == 4 and 'bogus' in d['message']"
 expect_exit 4 "--json with a bad frame spec" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames "" --json
@@ -165,7 +174,7 @@ check "a passing frame's metrics" grep -q "^frame 1: Comparing" "$WORK/out.txt"
 check "each frame ends with its verdict" bash -c "grep -qx 'frame 1: PASS' '$WORK/out.txt' && grep -qx 'frame 2: FAILURE' '$WORK/out.txt'"
 # A --diff-image without '#' would be overwritten by every frame: refused.
 expect_exit 4 "sequence --diff-image without #" "$SPINDLE" diff "$WORK/r1/f_####.exr" "$WORK/r2/f_####.exr" --frames 1-3 --diff-image "$WORK/one.png"
-check "names the flag" grep -q "^ERROR: --diff-image: with --frames the path needs a run of '#'" "$WORK/err.txt"
+check "names the flag" grep -q "^ERROR: --diff-image: for a sequence the path needs a run of '#'" "$WORK/err.txt"
 check "nothing written" [ ! -e "$WORK/one.png" ]
 # The diff image of RGBA frames shows the colour difference, opaque.
 expect_exit 2 "RGBA diff image" "$SPINDLE" diff "$WORK/r1/f_0002.exr" "$WORK/r3/f_0002.exr" --diff-image "$WORK/rgba_diff.png" --scale 20

@@ -44,7 +44,7 @@ assert f[1]['max_error'] == 0 and f[1]['p95_error'] == 0"
 
 # Identical sequences: the report says so.
 expect_exit 0 "identical sequences" "$SPINDLE" diff "$WORK/a/f_####.exr" "$WORK/a/f_####.exr" --frames 1-4 --report "$WORK/same"
-check "says identical" grep -q '<p id="summary">All 4 frames are identical.</p>' "$WORK/same/index.html"
+check "says identical" grep -q 'id="summary">All 4 frames are identical.</p>' "$WORK/same/index.html"
 check "verdict PASS" grep -q 'id="verdict">PASS<' "$WORK/same/index.html"
 selftest "$WORK/same" >"$WORK/selftest2.txt"
 check "identical: self-test passes" grep -q "SELFTEST PASS" "$WORK/selftest2.txt"
@@ -57,7 +57,7 @@ selftest "$WORK/one" >"$WORK/selftest3.txt"
 check "single: self-test passes" grep -q "SELFTEST PASS" "$WORK/selftest3.txt"
 rm "$WORK/b/f_0002.exr"
 expect_exit 4 "a missing frame" "$SPINDLE" diff "$WORK/a/f_####.exr" "$WORK/b/f_####.exr" --frames 1-4 --report "$WORK/gap"
-check "missing frame: its reason in the page" grep -q "cannot read" "$WORK/gap/index.html"
+check "missing frame: its reason in the page" grep -q "no such file" "$WORK/gap/index.html"
 selftest "$WORK/gap" >"$WORK/selftest4.txt"
 check "missing frame: self-test passes" grep -q "SELFTEST PASS" "$WORK/selftest4.txt"
 finish

@@ -12,14 +12,17 @@
 
 namespace spindle {
 
-enum class Pass : std::uint8_t { Depth, Normal, Albedo, Id, Motion, Samples, Vectors };
-inline constexpr int kPassCount = 7;
+enum class Pass : std::uint8_t { Depth, Normal, Albedo, Id, Motion, Samples, Vectors, Variance };
+inline constexpr int kPassCount = 8;
 
 /// How a pixel's camera samples make its value.
 enum class PassRule : std::uint8_t {
   Mean,     ///< the mean over the samples the pixel took (a sample that hits nothing adds 0)
   Nearest,  ///< the value at the nearest surface any sample hit (by camera depth)
   Count,    ///< the number of samples the pixel took
+  /// the variance of the pixel's mean colour, from its samples' spread: (Σx² − (Σx)²/n) /
+  /// (n(n − 1)) per channel; +inf for a pixel of one sample (no spread to measure)
+  Variance,
 };
 
 /// A channel's pixel type in EXR: the colour's (render.exr.pixel_type) or always 32-bit.
@@ -54,6 +57,8 @@ inline constexpr std::array<PassInfo, kPassCount> kPasses = {{
      "the camera samples the pixel took"},
     {Pass::Vectors, "vectors", 4, {"forward.u", "forward.v", "backward.u", "backward.v"}, PassPixelType::Float, PassRule::Nearest, 0, true,
      "Nuke's motion layer: screen-space motion of the nearest hit's surface point to the next frame (forward) and to the previous one (backward), in pixels, +u right, +v up"},
+    {Pass::Variance, "variance", 3, {"variance.R", "variance.G", "variance.B"}, PassPixelType::Float, PassRule::Variance, 0, true,
+     "the variance of the pixel's mean colour (R, G, B) estimated from its own samples: what `spindle diff --ztest` weighs a difference against"},
 }};
 
 constexpr const PassInfo& passInfo(Pass p) { return kPasses[static_cast<size_t>(p)]; }
@@ -73,10 +78,10 @@ class PassSet {
   [[gnu::always_inline]] constexpr bool has(Pass p) const { return (bits_ >> static_cast<unsigned>(p)) & 1u; }
   [[gnu::always_inline]] constexpr void add(Pass p) { bits_ |= 1u << static_cast<unsigned>(p); }
   [[gnu::always_inline]] constexpr bool any() const { return bits_ != 0; }
-  /// Any pass whose values come from the surfaces the camera hit (all but Count ones).
+  /// Any pass whose values come from the surfaces the camera hit (Mean and Nearest ones).
   [[gnu::always_inline]] constexpr bool anyOfSurfaces() const {
     for (const PassInfo& info : kPasses)
-      if (has(info.pass) && info.rule != PassRule::Count) return true;
+      if (has(info.pass) && (info.rule == PassRule::Mean || info.rule == PassRule::Nearest)) return true;
     return false;
   }
   constexpr bool operator==(const PassSet&) const = default;
