@@ -17,7 +17,6 @@
 #include "spindle/scene/frame_spec.h"
 #include "spindle/image/image_diff.h"
 #include "spindle/scene/passes.h"
-#include "spindle/preview/preview.h"
 #include "spindle/sequence/output_path.h"
 
 namespace spindle::cli {

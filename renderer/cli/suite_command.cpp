@@ -20,7 +20,6 @@
 #include "spindle/error.h"
 #include "spindle/image/image_diff.h"
 #include "spindle/image/image_io.h"
-#include "spindle/preview/preview.h"
 #include "spindle/scene/frame_spec.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/sequence/sequence.h"
@@ -116,9 +115,10 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
   const std::vector<int> frames = parseFrameSpec(t.frames);
   std::vector<int> referenced;
   try {
-    referenced = framesOnDisk(t.reference);
-  } catch (const std::exception&) {
-    // no folder of references yet: every frame lacks one
+    referenced = framesOnDisk(t.reference);  // (none when the folder is not there yet)
+  } catch (const std::exception& e) {
+    run.error = std::string("reference: ") + e.what();
+    return;
   }
   DiffOptions o = run.options;
   for (int f : frames) {

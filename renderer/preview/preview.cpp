@@ -42,29 +42,6 @@ std::string labelFont() {
 
 int gifDelayFor(double fps) { return std::max(1, static_cast<int>(std::lround(100.0 / fps))); }
 
-std::vector<int> framesOnDisk(const std::string& pattern) {
-  const fs::path p(pattern);
-  const std::string name = p.filename().string();
-  if (!hasFramePlaceholder(name)) throw UsageError("'" + pattern + "': the frame number's '#' run (or %04d) must be in the file name");
-  if (const std::string problem = framePatternProblem(name); !problem.empty()) throw UsageError(problem);
-  const size_t first = firstFrameToken(name);
-  const std::string prefix = name.substr(0, first);
-  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  std::set<int> found;
-  std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string n = it->path().filename().string();
-    if (n.compare(0, prefix.size(), prefix) != 0) continue;
-    size_t i = prefix.size(), j = i + (i < n.size() && n[i] == '-');
-    while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
-    if (j == i || j - i > 9) continue;
-    const int frame = std::stoi(n.substr(i, j - i));
-    if (expandOutputPattern(name, frame) == n && it->is_regular_file(ec)) found.insert(frame);
-  }
-  if (ec) throw InputError("cannot list '" + dir.string() + "': " + ec.message());
-  return {found.begin(), found.end()};
-}
-
 void checkPreview(const PreviewOptions& o, bool create) {
   const Kind kind = kindOf(o.output);
   const bool oneFile = o.frames && o.frames->size() == 1;  // a one-frame run's output needs no '#'

@@ -2,7 +2,9 @@
 
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
+#include <set>
 
 #include "spindle/error.h"
 
@@ -131,5 +133,30 @@ void checkNativePath(const std::string& pattern) {
     throw UsageError("output '" + pattern + "' is a Windows path, which would name a file in the working folder here: give " +
                      "--path-map rules that map it (README.md, \"Path mapping\")");
 }
+
+std::vector<int> framesOnDisk(const std::string& pattern) {
+  const std::filesystem::path p(pattern);
+  const std::string name = p.filename().string();
+  if (!hasFramePlaceholder(name)) throw UsageError("'" + pattern + "': the frame number's '#' run (or %04d) must be in the file name");
+  if (const std::string problem = framePatternProblem(name); !problem.empty()) throw UsageError(problem);
+  const size_t first = firstFrameToken(name);
+  const std::string prefix = name.substr(0, first);
+  const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  std::set<int> found;
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec)) return {};
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.compare(0, prefix.size(), prefix) != 0) continue;
+    size_t i = prefix.size(), j = i + (i < n.size() && n[i] == '-');
+    while (j < n.size() && std::isdigit(static_cast<unsigned char>(n[j]))) ++j;
+    if (j == i || j - i > 9) continue;
+    const int frame = std::stoi(n.substr(i, j - i));
+    if (expandOutputPattern(name, frame) == n && it->is_regular_file(ec)) found.insert(frame);
+  }
+  if (ec) throw InputError("cannot list '" + dir.string() + "': " + ec.message());
+  return {found.begin(), found.end()};
+}
+
 
 }  // namespace spindle

@@ -17,6 +17,9 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
     taken_[i] = 0;
     converged_[i] = pixels.pixel[i] < 0;
   }
+  if (s.passes.has(Pass::Variance))
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < N; ++i) welfordMean_[c][i] = welfordM2_[c][i] = 0;
   if (s.passes.any())  // (read by addCameraHits and writeTo only where there are passes)
     for (const PassInfo& info : kPasses)
       for (int k = kPassOffsets[static_cast<size_t>(info.pass)]; k < kPassOffsets[static_cast<size_t>(info.pass) + 1]; ++k)
@@ -175,15 +178,23 @@ void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
     g_[i] += radiance[1][i];
     b_[i] += radiance[2][i];
   }
-  if (s_.passes.has(Pass::Variance)) {  // the squares, for the variance of the mean
-    const int first = kPassOffsets[static_cast<size_t>(Pass::Variance)];
-    float* __restrict sr = pass_[first];
-    float* __restrict sg = pass_[first + 1];
-    float* __restrict sb = pass_[first + 2];
-    for (int i = 0; i < N; ++i) {
-      sr[i] += radiance[0][i] * radiance[0][i];
-      sg[i] += radiance[1][i] * radiance[1][i];
-      sb[i] += radiance[2][i] * radiance[2][i];
+  if (s_.passes.has(Pass::Variance)) {
+    // Welford's running mean and sum of squared deviations, per channel: the plain
+    // Σx² − (Σx)²/n cancels to 0 (or less) for a pixel whose samples differ by little,
+    // such as a sky's gradient, whose variance the z-test must not take for none.
+    // (A pixel that stopped under adaptive sampling takes no sample: it is left out.)
+    for (int c = 0; c < 3; ++c) {
+      float* __restrict mean = welfordMean_[c];
+      float* __restrict m2 = welfordM2_[c];
+      const float* __restrict x = radiance[c];
+      for (int i = 0; i < N; ++i) {
+        const int n = adaptive_ ? taken_[i] + (converged_[i] ? 0 : 1) : sample + 1;
+        const bool takes = !adaptive_ || !converged_[i];
+        const float delta = x[i] - mean[i];
+        const float updated = mean[i] + delta / static_cast<float>(n > 0 ? n : 1);
+        m2[i] += takes ? delta * (x[i] - updated) : 0.0f;
+        mean[i] = takes ? updated : mean[i];
+      }
     }
   }
   if (!adaptive_) return;
@@ -219,12 +230,10 @@ void FilmBlock::writeTo(Framebuffer& fb) const {
       PixelPlane& plane = fb.pass(info.pass);
       if (plane.empty()) continue;
       const int first = kPassOffsets[static_cast<size_t>(info.pass)];
-      if (info.rule == PassRule::Variance) {
-        const float sums[3] = {r_[i], g_[i], b_[i]};
+      if (info.rule == PassRule::Variance) {  // of the mean: the samples' variance / n
         for (int c = 0; c < 3; ++c)
           plane[3 * p + static_cast<size_t>(c)] =
-              samples < 2 ? kInf
-                          : std::max(0.0f, pass_[first + c][i] - sums[c] * sums[c] * inv) / (static_cast<float>(samples) * static_cast<float>(samples - 1));
+              samples < 2 ? kInf : welfordM2_[c][i] / (static_cast<float>(samples) * static_cast<float>(samples - 1));
         continue;
       }
       for (int c = 0; c < info.components; ++c) {

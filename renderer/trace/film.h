@@ -62,6 +62,8 @@ class FilmBlock {
   int taken_[N];
   bool converged_[N];
   alignas(64) float oddR_[N] = {}, oddG_[N] = {}, oddB_[N] = {};
+  // render.passes variance: per channel, the running mean and sum of squared deviations.
+  alignas(64) float welfordMean_[3][N], welfordM2_[3][N];
   // render.cryptomatte: per layer, slot and pixel (lanes innermost, so that the common
   // case, a sample hitting the id its pixel saw first, is one vector loop), the ids its
   // camera samples hit and their summed coverage, in the order first seen. Room for more

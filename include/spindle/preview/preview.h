@@ -30,9 +30,6 @@ struct PreviewSummary {
 /// and plays at 25.
 int gifDelayFor(double fps);
 
-/// The frames on disk that `pattern` names, in order (its folder listed once).
-std::vector<int> framesOnDisk(const std::string& pattern);
-
 /// Checks what can be checked before anything renders (the output's type and folder,
 /// made when `create`; the fps; the ffmpeg executable for .mp4; the labels' font):
 /// UsageError, or ModuleError when a piece is missing.

@@ -20,7 +20,7 @@ enum class PassRule : std::uint8_t {
   Mean,     ///< the mean over the samples the pixel took (a sample that hits nothing adds 0)
   Nearest,  ///< the value at the nearest surface any sample hit (by camera depth)
   Count,    ///< the number of samples the pixel took
-  /// the variance of the pixel's mean colour, from its samples' spread: (Σx² − (Σx)²/n) /
+  /// the variance of the pixel's mean colour, from its samples' spread: Σ(x − x̄)² /
   /// (n(n − 1)) per channel; +inf for a pixel of one sample (no spread to measure)
   Variance,
 };

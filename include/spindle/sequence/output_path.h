@@ -19,6 +19,10 @@ std::string framePatternProblem(const std::string& pattern);
 /// Where `pattern`'s first frame token starts (npos: it has none).
 size_t firstFrameToken(const std::string& pattern);
 std::string expandOutputPattern(const std::string& pattern, int frame);
+/// The frames on disk that `pattern` names, in order (its folder listed once; a missing
+/// folder holds none). Throws UsageError for a pattern whose token is not in the file
+/// name, InputError for a folder that cannot be listed.
+std::vector<int> framesOnDisk(const std::string& pattern);
 
 /// The pattern with its extension replaced for `format` (for `--format exr,png`).
 std::string patternForFormat(const std::string& pattern, ImageFormat format);
