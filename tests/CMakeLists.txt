@@ -7,6 +7,7 @@ add_executable(spindle_tests
   frame_spec_test.cpp
   scene_loader_test.cpp
   passes_test.cpp
+  image_statistics_test.cpp
   animation_test.cpp
   motion_test.cpp
   geometry_test.cpp
