@@ -51,26 +51,23 @@ add_test(NAME kernel_symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kernel_sym
 set_tests_properties(kernel_symbols PROPERTIES SKIP_RETURN_CODE 77)
 
 # Command-line tests: bash scripts that drive the built binary.
-foreach(cli_test transforms render farm diff startup film report preview path docs textures)
+foreach(cli_test transforms render farm diff startup film report preview path docs textures suite)
   add_test(NAME cli_${cli_test}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${cli_test}_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 endforeach()
 set_tests_properties(cli_farm PROPERTIES TIMEOUT 300)
-set_tests_properties(cli_diff cli_film cli_report cli_preview PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(cli_diff cli_film cli_report cli_preview cli_suite PROPERTIES SKIP_RETURN_CODE 77)
 
 # A real one-node Slurm cluster (root only; skipped where Slurm can't be installed).
 add_test(NAME farm_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
 set_tests_properties(farm_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 
-# Golden images of every scene (SPINDLE_UPDATE_GOLDEN=1 ctest -R golden rewrites them).
+# Golden images of every scene: tests/golden/suite.yaml through `spindle suite`
+# (SPINDLE_UPDATE_GOLDEN=1 ctest -R golden rewrites them). cli_suite tests the command.
 add_test(NAME golden_images
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_BINARY_DIR}/golden-failures)
-
-# The golden test's own behaviour on a tree with a broken scene, a change and an orphan.
-add_test(NAME golden_selftest
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_selftest.sh $<TARGET_FILE:spindle> ${PROJECT_SOURCE_DIR})
+                 ${CMAKE_BINARY_DIR})
 
 # Benchmarks (not tests): tests/bench/bench.sh runs them.
 add_executable(spindle_embree_floor bench/embree_floor.cpp)

@@ -3,8 +3,8 @@
 # `spindle suite` (README.md, "Regression suites"). A warning fails the test (ctest sees
 # exit 1). `spindle suite tests/golden/suite.yaml --update` (or SPINDLE_UPDATE_GOLDEN=1
 # ctest -R golden) rewrites the references that differ and removes those no test has:
-# review the new images in the commit. tests/golden/golden_selftest.sh checks that every
-# scene in scenes/ has a test here.
+# review the new images in the commit. golden_test.sh checks that every scene in scenes/
+# has a test here; tests/cli/suite_test.sh tests the command itself.
 #
 # On the machine that made the references the frames are bit-identical; elsewhere
 # (another ISA, compiler or library build) a few edge pixels may move. A value fails
