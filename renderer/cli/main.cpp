@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
   checkCmd->add_option("--format", check.render.formats, "exr, png or exr,png (default: the output's extension)");
   checkCmd->add_option("--samples", check.render.samples, "Samples per pixel the frames were rendered with (overrides the scene)")->transform(kDecimal);
   checkCmd->add_option("--resolution", check.render.resolution, "WIDTHxHEIGHT the frames were rendered at (overrides the scene)");
+  checkCmd->add_option("--integrator", check.render.integrator, "direct or path, as the frames were rendered (overrides the scene)");
   checkCmd->add_option("--path-map", check.render.pathMap, "OpenJD pathmapping-1.0 rules, as render's");
   checkCmd->add_option("--chunk-size", check.render.chunkSize, "Frames per farm task: reports name each frame's task")->transform(kDecimal);
   checkCmd->add_option("--task-index", check.render.taskIndex, "Check only this task's chunk (with --chunk-size)")->transform(kDecimal);

@@ -6,7 +6,7 @@
 #   golden_test.sh SPINDLE SOURCE_DIR BUILD_DIR
 #
 # The renders go to BUILD_DIR/golden-output; a run that does not pass leaves its HTML
-# report in BUILD_DIR/golden-report (index.html; JUnit XML beside it). Every scene in
+# report in BUILD_DIR/golden-report (index.html) and JUnit XML in BUILD_DIR/golden-junit.xml. Every scene in
 # scenes/ must have a test in the suite. SPINDLE_UPDATE_GOLDEN=1 rewrites the references
 # that differ or are missing and removes those no test has (review them in the commit).
 set -uo pipefail
@@ -26,7 +26,7 @@ if [ "${SPINDLE_UPDATE_GOLDEN:-0}" = 1 ]; then
   rc=$?
   echo "review the new references in tests/golden before committing"
 else
-  "$SPINDLE" suite "$SUITE" --output "$BUILD/golden-output" --report "$BUILD/golden-report" --junit "$BUILD/golden-report/junit.xml"
+  "$SPINDLE" suite "$SUITE" --output "$BUILD/golden-output" --report "$BUILD/golden-report" --junit "$BUILD/golden-junit.xml"
   rc=$?
   [ $rc -ne 0 ] && echo "HTML report: $BUILD/golden-report/index.html"
 fi
