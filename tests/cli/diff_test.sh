@@ -183,6 +183,52 @@ check "visible" bash -c "[ \"\$(oiiotool '$WORK/rgba_diff.png' --printstats | se
 # An sRGB PNG against a linear EXR: the PNG is converted to linear first, and it says so.
 expect_exit 0 "PNG against EXR" "$SPINDLE" diff --fail 0.01 --failpercent 5 --warn 0.01 --warnpercent 5 "$WORK/r1/f_0001.png" "$WORK/r1/f_0001.exr"
 check "conversion said" grep -q "note: '$WORK/r1/f_0001.png' holds sRGB code values: converted to linear light and premultiplied by its alpha" "$WORK/out.txt"
+
+# --same-format: a comparison that needs a conversion is a mismatch.
+expect_exit 3 "--same-format: PNG against EXR" "$SPINDLE" diff --same-format "$WORK/r1/f_0001.png" "$WORK/r1/f_0001.exr"
+check "says why" grep -q "formats differ: '$WORK/r1/f_0001.png' holds sRGB code values" "$WORK/out.txt"
+expect_exit 0 "--same-format: EXR against EXR" "$SPINDLE" diff --same-format "$WORK/r1/f_0001.exr" "$WORK/r2/f_0001.exr"
+
+# Image criteria: once one is given, the per-pixel criteria apply only if given too.
+expect_exit 0 "--fail-mean alone: 2 pixels off by 0.1 of 100 (mean 0.00067)" "$SPINDLE" diff --fail-mean 0.001 a.exr b.exr
+check "the measure" grep -q "^  Image (colour, 10x10): mean error 0.000666667, RMS 0.00816497, PSNR 41.7609" "$WORK/out.txt"
+expect_exit 2 "--fail-mean under it" "$SPINDLE" diff --fail-mean 0.0005 a.exr b.exr
+check "because" grep -q "^  because: fail_mean 0.0006667 > 0.0005" "$WORK/out.txt"
+expect_exit 2 "--fail-mean with --fail: both apply" "$SPINDLE" diff --fail-mean 0.001 --fail 0.05 a.exr b.exr
+expect_exit 2 "--min-psnr" "$SPINDLE" diff --min-psnr 45 a.exr b.exr
+expect_exit 1 "--warn-rms" "$SPINDLE" diff --warn-rms 0.005 a.exr b.exr
+expect_exit 2 "--fail-rms" "$SPINDLE" diff --fail-rms 0.002 a.exr b.exr
+expect_exit 0 "the same after a 10x10 downsample (RMS 0.00115)" "$SPINDLE" diff --fail-rms 0.002 --downsample 10 a.exr b.exr
+expect_exit 0 "or a blur" "$SPINDLE" diff --fail-rms 0.002 --blur 3 a.exr b.exr
+expect_exit 4 "--ztest without variance passes" "$SPINDLE" diff --ztest 0.01 a.exr b.exr
+check "says which channel" grep -q "has no channel 'variance.R'" "$WORK/err.txt"
+expect_exit 4 "--ztest with --blur" "$SPINDLE" diff --ztest 0.01 --blur 2 a.exr b.exr
+expect_exit 4 "--ztest out of (0, 1)" "$SPINDLE" diff --ztest 1 a.exr b.exr
+expect_exit 4 "--downsample 0" "$SPINDLE" diff --downsample 0 --fail-mean 1 a.exr b.exr
+
+# Sequences without --frames: the frames on disk on either side; one side only fails.
+mkdir -p "$WORK/q1" "$WORK/q2"
+cp "$WORK"/r1/f_000[123].exr "$WORK/q1/"; cp "$WORK"/r1/f_000[12].exr "$WORK/q2/"; cp "$WORK/r1/f_0001.exr" "$WORK/q2/f_0007.exr"
+expect_exit 2 "the frames found" "$SPINDLE" diff "$WORK/q1/f_####.exr" "$WORK/q2/f_####.exr" --json --junit "$WORK/d.xml" --annotations github
+check "a missing and an extra frame, per frame" python3 -c "
+import json
+d = json.load(open('$WORK/out.txt'))
+f = {x['frame']: x for x in d['frames']}
+assert sorted(f) == [1, 2, 3, 7] and d['frames_spec'] == 'found', sorted(f)
+assert f[3]['reason']['criterion'] == 'no frame' and f[7]['reason']['criterion'] == 'no reference', (f[3]['reason'], f[7]['reason'])
+assert f[1]['verdict'] == 'PASS' and set(f[1]) == set(f[3])"
+check "annotations on stderr with --json" [ "$(grep -c '^::error file=.*q2/f_000[37].exr,title=spindle diff::frame [37]: FAILURE: no ' "$WORK/err.txt")" -eq 2 ]
+check "JUnit XML" python3 -c "
+import xml.etree.ElementTree as ET
+r = ET.parse('$WORK/d.xml').getroot()
+assert (r.get('tests'), r.get('failures'), r.get('errors')) == ('4', '2', '0'), r.attrib"
+expect_exit 4 "no frames on either side" "$SPINDLE" diff "$WORK/q1/g_####.exr" "$WORK/q2/g_####.exr"
+check "said so" grep -q "^ERROR: no frames on disk match" "$WORK/err.txt"
+
+# An unwritable --report keeps the verdict (text and JSON) and exits 4 after it.
+expect_exit 4 "unwritable --report" "$SPINDLE" diff a.exr b.exr --report "$WORK/dblock/rep" --json
+check "the verdict kept" python3 -c "import json; d = json.load(open('$WORK/out.txt')); assert d['verdict'] == 'FAILURE' and d['exit_code'] == 2, d['verdict']"
+check "then the error" grep -q "^ERROR: --report: cannot make the folder" "$WORK/err.txt"
 expect_exit 4 "--scale without --diff-image" "$SPINDLE" diff a.exr a.exr --scale 10
 check "scale message" grep -q "give --diff-image OUT with it" "$WORK/err.txt"
 finish

@@ -60,4 +60,26 @@ expect_exit 4 "a missing frame" "$SPINDLE" diff "$WORK/a/f_####.exr" "$WORK/b/f_
 check "missing frame: its reason in the page" grep -q "no such file" "$WORK/gap/index.html"
 selftest "$WORK/gap" >"$WORK/selftest4.txt"
 check "missing frame: self-test passes" grep -q "SELFTEST PASS" "$WORK/selftest4.txt"
+# Many frames: downsized images on the page, each linked to its full size; a reused
+# folder then holds only the new report's files; a NaN is ringed and listed.
+mkdir -p "$WORK/ma" "$WORK/mb"
+for f in $(seq 1 20); do
+  cp "$WORK/a/f_0001.exr" "$(printf '%s/ma/f_%04d.exr' "$WORK" "$f")"; cp "$WORK/b/f_0003.exr" "$(printf '%s/mb/f_%04d.exr' "$WORK" "$f")"
+done
+expect_exit 2 "20 failing frames" "$SPINDLE" diff "$WORK/ma/f_####.exr" "$WORK/mb/f_####.exr" --report "$WORK/many"
+check "downsized copies" [ -s "$WORK/many/images/f7_heat_small.png" ] && [ -s "$WORK/many/images/f7_heat.png" ]
+check "shown downsized, linked full size" bash -c "grep -q 'src=\"images/f7_heat_small.png\"' '$WORK/many/index.html' && grep -q 'href=\"images/f7_heat.png\"' '$WORK/many/index.html'"
+check "at most 256 pixels (these are smaller: as they are)" bash -c "oiiotool --info '$WORK/many/images/f7_a_small.png' | grep -q ' 96 x *54,'"
+selftest "$WORK/many" >"$WORK/selftest5.txt"
+check "many: self-test passes" grep -q "SELFTEST PASS" "$WORK/selftest5.txt"
+expect_exit 2 "the folder reused by a 4-frame report" "$SPINDLE" diff "$WORK/a/f_####.exr" "$WORK/b/f_####.exr" --frames 1,3,4 --report "$WORK/many"
+check "only the new report's files" [ "$(find "$WORK/many" -type f ! -name .spindle-report | wc -l)" -eq "$(wc -l <"$WORK/many/.spindle-report")" ]
+check "the old ones gone" bash -c "! ls '$WORK/many/images' | grep -q 'f7_\|small'"
+expect_exit 0 "and by a single pair" "$SPINDLE" diff "$WORK/a/f_0001.exr" "$WORK/a/f_0001.exr" --report "$WORK/many"
+check "its own images only" [ "$(ls "$WORK/many/images" | wc -l)" -eq 3 ]
+oiiotool "$WORK/a/f_0001.exr" --fill:color=0.5,nan,0.5,1 1x1+30+20 -o "$WORK/nan.exr"
+expect_exit 2 "a NaN" "$SPINDLE" diff "$WORK/a/f_0001.exr" "$WORK/nan.exr" --report "$WORK/nanrep"
+check "listed on the card" grep -q "failing NaN / inf at</td><td>(30, 20) (ringed on the heat map)" "$WORK/nanrep/index.html"
+check "the criterion on the card" grep -q '<p class="why">nonfinite: 1 NaN or infinite values' "$WORK/nanrep/index.html"
+check "ringed: cyan 5 pixels from it" bash -c "oiiotool '$WORK/nanrep/images/heat.png' --cut 1x1+35+20 --printstats | grep -q 'Max: 0.000000 1.000000 1.000000'"
 finish
