@@ -217,8 +217,11 @@ std::string metricsTable(const DiffEntry& e, const DiffOptions& o) {
                                        : std::string("0: identical"));
   if (r.hasColour) s += row("colour (RGB) mean / max", num(r.colourMeanError) + " / " + num(r.colourMaxError));
   if (r.hasAlpha) s += row("alpha (A) mean / max", num(r.alphaMeanError) + " / " + num(r.alphaMaxError));
-  s += row("over --warn " + num(o.warn), std::to_string(r.warnPixels) + " pixels (" + num(100 * static_cast<double>(r.warnPixels) / n) + "%)");
-  s += row("over --fail " + num(o.fail), std::to_string(r.failPixels) + " pixels (" + num(100 * static_cast<double>(r.failPixels) / n) + "%)");
+  const std::string off = " <span class=\"note\">(not a criterion here)</span>";
+  s += row("over --warn " + num(o.warn), std::to_string(r.warnPixels) + " pixels (" + num(100 * static_cast<double>(r.warnPixels) / n) + "%)" +
+                                             (o.perPixelWarn ? "" : off));
+  s += row("over --fail " + num(o.fail), std::to_string(r.failPixels) + " pixels (" + num(100 * static_cast<double>(r.failPixels) / n) + "%)" +
+                                             (o.perPixelFail ? "" : off));
   if (o.perceptual) s += row("perceptual test", std::to_string(r.perceptualFailures) + " pixels failed");
   if (r.imageMeasured)
     s += row("image (colour" + (o.downsample > 1 ? ", " + std::to_string(o.downsample) + "&times;" + std::to_string(o.downsample) + " means" : o.blur > 0 ? ", blur " + num(o.blur) : std::string()) + ")",
@@ -412,7 +415,11 @@ void writeDiffReport(const std::string& dir, const std::vector<const DiffRun*>& 
   if (anySequence || many)
     page += "<div class=\"controls\"><label><input type=\"checkbox\" id=\"failed-only\" onchange=\"failedOnly(this.checked)\"> "
             "failed only (hide passing frames)</label></div>\n";
-  for (size_t i = 0; i < runs.size(); ++i) page += section(*runs[i], i, many);
+  // The worst tests first, as listed above (each keeps its index: its anchors and ids).
+  std::vector<size_t> sections(runs.size());
+  for (size_t i = 0; i < sections.size(); ++i) sections[i] = i;
+  std::stable_sort(sections.begin(), sections.end(), [&](size_t x, size_t y) { return runs[x]->worst() > runs[y]->worst(); });
+  for (size_t i : sections) page += section(*runs[i], i, many);
   page += "<pre id=\"selftest\"></pre>\n<script>" + std::string(kScript) + "</script>\n</body></html>\n";
 
   namespace fs = std::filesystem;
