@@ -260,7 +260,7 @@ std::string card(const DiffEntry& e, const DiffOptions& o, const std::string& se
   if (compared(r) && r.reportImagesError.empty() && !e.images.empty()) {
     const std::string p = html(e.images);
     // Many frames: the page shows the downsized images; each links to its full size.
-    auto shown = [&](const std::string& name) { return p + name + (e.thumbnails ? "_small.png" : ".png"); };
+    auto shown = [&](const std::string& name) { return p + name + (e.thumbnails ? "_small.jpg" : ".png"); };
     auto full = [&](const std::string& name) { return p + name + ".png"; };
     auto link = [&](const std::string& name, const std::string& img) {
       return e.thumbnails ? "<a href=\"" + full(name) + "\">" + img + "</a>" : img;

@@ -16,7 +16,7 @@ struct DiffEntry {
   int frame = kNoFrame;
   std::string a, b;      ///< the files compared (a: the reference)
   std::string images;    ///< the report's images for it, relative to the report's folder (prefix)
-  bool thumbnails = false;  ///< the report's images have downsized copies (`a_small.png`...)
+  bool thumbnails = false;  ///< the report's images have downsized copies (`a_small.jpg`...)
   DiffReport report;
 };
 

@@ -29,12 +29,14 @@ OIIO::ImageBuf displayImage(const OIIO::ImageBuf& src, bool keepAlpha) {
   const int nc = keepAlpha && a >= 0 ? 4 : 3;
   OIIO::ImageSpec out(s.width, s.height, nc, OIIO::TypeDesc::UINT8);
   std::vector<std::uint8_t> pixels(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * static_cast<size_t>(nc));
-  std::vector<float> px(static_cast<size_t>(s.nchannels));
+  // The whole image as floats at once (getpixel per pixel took longer than the mapping).
+  std::vector<float> all(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * static_cast<size_t>(s.nchannels));
+  src.get_pixels(src.roi(), OIIO::TypeDesc::FLOAT, all.data());
   auto code = [](float v) { return static_cast<std::uint8_t>(std::floor(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f)); };
   size_t o = 0;
   for (int y = 0; y < s.height; ++y)
     for (int x = 0; x < s.width; ++x) {
-      src.getpixel(s.x + x, s.y + y, px.data(), s.nchannels);
+      const float* px = &all[(static_cast<size_t>(y) * static_cast<size_t>(s.width) + static_cast<size_t>(x)) * static_cast<size_t>(s.nchannels)];
       const float alpha = a >= 0 ? std::clamp(px[static_cast<size_t>(a)], 0.0f, 1.0f) : 1.0f;
       for (int c = 0; c < 3; ++c) {
         float v = px[static_cast<size_t>(grey ? 0 : rgb[c])];

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <limits>
 
 #include <OpenImageIO/imagebuf.h>
@@ -231,15 +232,28 @@ OIIO::ImageBuf differenceImage(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b,
   return d;
 }
 
+/// Writes `buf` (as `type`, else its own) in the format its extension names. A PNG is
+/// deflated at level 1: a report's images are read once, and zlib's default level took
+/// most of a report's time for a few per cent of its size. A JPEG (the report's
+/// downsized images) takes the colour alone.
 void writeBuffer(const OIIO::ImageBuf& buf, const std::string& path, OIIO::TypeDesc type = OIIO::TypeUnknown) {
   writeAtomically(path, [&](const std::string& tmp) {
-    if (!buf.write(tmp, type, std::filesystem::path(path).extension().string().substr(1)))
-      throw RenderError(buf.geterror());
+    const std::string ext = std::filesystem::path(path).extension().string().substr(1);
+    auto out = OIIO::ImageOutput::create(ext);
+    if (!out) throw RenderError("no writer for ." + ext + ": " + OIIO::geterror());
+    const bool jpeg = ext == "jpg";
+    const OIIO::ImageBuf rgb = jpeg && buf.nchannels() > 3 ? OIIO::ImageBufAlgo::channels(buf, 3, {0, 1, 2}) : OIIO::ImageBuf();
+    const OIIO::ImageBuf& src = jpeg && buf.nchannels() > 3 ? rgb : buf;
+    OIIO::ImageSpec spec = src.spec();
+    if (type != OIIO::TypeUnknown) spec.set_format(type);
+    spec.attribute("png:compressionLevel", 1);
+    if (jpeg) spec.attribute("CompressionQuality", 85);
+    if (!out->open(tmp, spec) || !src.write(out.get()) || !out->close()) throw RenderError(out->geterror());
   });
 }
 
 /// One of the report's images: `path`, and with a thumbnail size (its longest side),
-/// a downsized copy beside it (`a.png` → `a_small.png`) for pages of many frames.
+/// a downsized JPEG copy beside it (`a.png` → `a_small.jpg`) for pages of many frames.
 void writeReportImage(const OIIO::ImageBuf& buf, const std::string& path, int thumbnail) {
   writeBuffer(buf, path, OIIO::TypeDesc::UINT8);
   const int w = buf.spec().width, h = buf.spec().height;
@@ -247,7 +261,7 @@ void writeReportImage(const OIIO::ImageBuf& buf, const std::string& path, int th
   const double k = std::min(1.0, static_cast<double>(thumbnail) / std::max(w, h));
   const int tw = std::max(1, static_cast<int>(std::lround(w * k))), th = std::max(1, static_cast<int>(std::lround(h * k)));
   OIIO::ImageBuf small = k < 1 ? OIIO::ImageBufAlgo::resize(buf, "box", 0, OIIO::ROI(0, tw, 0, th, 0, 1, 0, buf.nchannels())) : buf;
-  writeBuffer(small, path.substr(0, path.size() - 4) + "_small.png", OIIO::TypeDesc::UINT8);
+  writeBuffer(small, path.substr(0, path.size() - 4) + "_small.jpg", OIIO::TypeDesc::UINT8);
 }
 
 /// The heat map of the report (image_diff.h, heatLevel): black, purple, red, orange,
@@ -506,13 +520,20 @@ DiffReport diffWithOiio(const std::string& pathA, const std::string& pathB, cons
     }
   }
   if (!o.reportImages.empty()) {
-    try {
-      writeReportImage(shownA, o.reportImages + "a.png", o.reportThumbnail);
-      writeReportImage(shownB, o.reportImages + "b.png", o.reportThumbnail);
-      writeReportImage(heatMap(a, b, r, o), o.reportImages + "heat.png", o.reportThumbnail);
-      if (r.alphaMaxError > 0) writeReportImage(alphaDifference(a, b), o.reportImages + "alpha.png", o.reportThumbnail);
-    } catch (const std::exception& e) {
-      r.reportImagesError = e.what();
+    // The images are encoded side by side: deflating them is most of a report's cost.
+    std::vector<std::future<void>> writes;
+    const OIIO::ImageBuf heat = heatMap(a, b, r, o);
+    const OIIO::ImageBuf alpha = r.alphaMaxError > 0 ? alphaDifference(a, b) : OIIO::ImageBuf();
+    const std::pair<const OIIO::ImageBuf*, const char*> images[] = {{&shownA, "a.png"}, {&shownB, "b.png"}, {&heat, "heat.png"}, {&alpha, "alpha.png"}};
+    for (const auto& [image, name] : images)
+      if (image->initialized())
+        writes.push_back(std::async(std::launch::async, [&, image = image, name = name] { writeReportImage(*image, o.reportImages + name, o.reportThumbnail); }));
+    for (auto& w : writes) {
+      try {
+        w.get();
+      } catch (const std::exception& e) {
+        if (r.reportImagesError.empty()) r.reportImagesError = e.what();
+      }
     }
   }
   return r;

@@ -79,7 +79,7 @@ struct DiffOptions {
   /// alpha channels differ, "alpha.png" (|ΔA| as grey). Empty: none.
   std::string reportImages;
   /// With reportImages: a copy of each at most this many pixels on its longest side too
-  /// (`a_small.png`...), for pages of many frames; 0: none.
+  /// (`a_small.jpg`...), for pages of many frames; 0: none.
   int reportThumbnail = 0;
 };
 
