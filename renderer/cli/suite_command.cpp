@@ -198,7 +198,6 @@ void printTest(const TestRun& t) {
 int runSuite(const SuiteArgs& a) {
   if (a.jobs < 1 || a.jobs > 64) throw UsageError("--jobs must be in [1, 64] (got " + std::to_string(a.jobs) + ")");
   if (!a.annotations.empty() && a.annotations != "github") throw UsageError("--annotations: expected 'github', got '" + a.annotations + "'");
-  if (a.update && !a.report.empty()) throw UsageError("--update rewrites the references; --report is for a run that compares (give one)");
   installSignalHandlers();
   const SuiteFile suite = readSuiteFile(a.suite, a.output);
   bool outputFailed = false;

@@ -88,6 +88,16 @@ class SuiteReader : public YamlReader {
         }
       }
     }
+    // A map of modifiers alone (downsample, nan_match...) turns every criterion off: every
+    // frame would pass, which is never what was meant.
+    bool criterion = false;
+    for (const auto& key : n.keys)
+      for (const char* c : {"fail", "failrelative", "failpercent", "hardfail", "warn", "warnrelative", "warnpercent", "hardwarn",
+                            "fail_mean", "warn_mean", "fail_rms", "warn_rms", "min_psnr", "warn_psnr", "ztest", "perceptual"})
+        criterion |= key->text == c;
+    if (!criterion)
+      fail(n, what + ": names no criterion (fail, failpercent, hardfail, warn..., fail_mean, fail_rms, min_psnr, ztest...): every frame "
+                     "would pass; leave `thresholds` out for diff's defaults");
     try {
       (void)diffOptions(t, true, true);  // ranges and combinations, at the map
     } catch (const UsageError& e) {

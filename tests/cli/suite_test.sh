@@ -136,6 +136,9 @@ check "did you mean" grep -q "bad2.yaml:2:.*unknown key 'fail_maen' in tests\[0\
 printf 'tests:\n  - {scene: scenes/seed_torus.yaml, frames: 1, thresholds: {ztest: 0.01, blur: 2}}\n' >"$WORK/s/bad3.yaml"
 expect_exit 4 "a z-test with a blur" "$SPINDLE" suite "$WORK/s/bad3.yaml"
 check "why" grep -q "thresholds.ztest takes thresholds.downsample, not thresholds.blur" "$WORK/err.txt"
+printf 'tests:\n  - {scene: scenes/seed_torus.yaml, frames: 1, thresholds: {downsample: 4}}\n' >"$WORK/s/bad4.yaml"
+expect_exit 4 "thresholds that name no criterion" "$SPINDLE" suite "$WORK/s/bad4.yaml"
+check "refused: every frame would pass" grep -q "bad4.yaml:2:.*tests\[0\].thresholds: names no criterion" "$WORK/err.txt"
 expect_exit 4 "no suite file" "$SPINDLE" suite "$WORK/s/none.yaml"
 check "says so" grep -q "no such file" "$WORK/err.txt"
 cat >"$WORK/s/broken.yaml" <<'YAML'
