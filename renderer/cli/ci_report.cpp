@@ -2,29 +2,14 @@
 
 #include <cmath>
 
+#include "cli/markup.h"
 #include "spindle/support/atomic_file.h"
 
 namespace spindle::cli {
 
 namespace {
 
-std::string xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default:
-        // XML 1.0 has no place for other control characters.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') out += ' ';
-        else out += c;
-    }
-  }
-  return out;
-}
+std::string xml(const std::string& s) { return escapeMarkup(s); }
 
 std::string caseName(const DiffEntry& e) { return e.frame == kNoFrame ? e.b : "frame " + std::to_string(e.frame); }
 

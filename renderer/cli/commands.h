@@ -1,6 +1,7 @@
 #pragma once
 // The subcommands of `spindle`; main.cpp only parses arguments and dispatches.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,6 +102,9 @@ struct DiffArgs {
 };
 
 int runDiff(const DiffArgs& args);
+/// Runs a comparing command (diff, suite) with their exit codes for what it throws: 69
+/// for a missing module, else 4 (0-3 are verdicts), with a JSON document when `json`.
+int withComparisonExitCodes(bool json, const std::function<int()>& command);
 
 struct SuiteArgs {
   std::string suite;        // the suite file

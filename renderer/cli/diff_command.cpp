@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iterator>
 #include <filesystem>
+#include <functional>
 #include <limits>
 
 #include "cli/commands.h"
@@ -110,9 +111,9 @@ int diff(const DiffArgs& a);
 
 }  // namespace
 
-int runDiff(const DiffArgs& a) {
+int withComparisonExitCodes(bool json, const std::function<int()>& command) {
   try {
-    return diff(a);
+    return command();
   } catch (const ModuleError& e) {
     // A broken installation, not a missing image (4): a check job must tell them apart.
     printError(e.what());
@@ -120,9 +121,13 @@ int runDiff(const DiffArgs& a) {
   } catch (const std::exception& e) {
     // 0-3 are verdicts: no comparison was made (bad arguments, no frames to compare).
     printError(e.what());
-    if (a.json) printDiffUsageJson(e.what());
+    if (json) printDiffUsageJson(e.what());
     return static_cast<int>(DiffVerdict::Unreadable);
   }
+}
+
+int runDiff(const DiffArgs& a) {
+  return withComparisonExitCodes(a.json, [&] { return diff(a); });
 }
 
 void printDiffUsageJson(const std::string& message) {

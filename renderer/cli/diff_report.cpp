@@ -14,6 +14,7 @@
 #include <limits>
 #include <set>
 
+#include "cli/markup.h"
 #include "spindle/error.h"
 #include "spindle/support/atomic_file.h"
 
@@ -23,19 +24,7 @@ namespace {
 
 constexpr const char* kManifest = ".spindle-report";
 
-std::string html(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string html(const std::string& s) { return escapeMarkup(s); }
 
 std::string num(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";

@@ -283,16 +283,7 @@ int runSuite(const SuiteArgs& a) {
 }
 
 int runSuiteCommand(const SuiteArgs& a) {
-  try {
-    return runSuite(a);
-  } catch (const ModuleError& e) {
-    printError(e.what());
-    return kExitUnavailable;
-  } catch (const std::exception& e) {
-    printError(e.what());
-    if (a.json) printDiffUsageJson(e.what());
-    return static_cast<int>(DiffVerdict::Unreadable);
-  }
+  return withComparisonExitCodes(a.json, [&] { return runSuite(a); });
 }
 
 }  // namespace spindle::cli
