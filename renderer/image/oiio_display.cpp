@@ -29,28 +29,26 @@ OIIO::ImageBuf displayImage(const OIIO::ImageBuf& src, bool keepAlpha) {
   const int nc = keepAlpha && a >= 0 ? 4 : 3;
   OIIO::ImageSpec out(s.width, s.height, nc, OIIO::TypeDesc::UINT8);
   std::vector<std::uint8_t> pixels(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * static_cast<size_t>(nc));
-  // The whole image as floats at once (getpixel per pixel took longer than the mapping).
-  std::vector<float> all(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * static_cast<size_t>(s.nchannels));
-  src.get_pixels(src.roi(), OIIO::TypeDesc::FLOAT, all.data());
+  // An iterator in scan order: getpixel per pixel took longer than the mapping itself.
+  std::vector<float> px(static_cast<size_t>(s.nchannels));
   auto code = [](float v) { return static_cast<std::uint8_t>(std::floor(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f)); };
   size_t o = 0;
-  for (int y = 0; y < s.height; ++y)
-    for (int x = 0; x < s.width; ++x) {
-      const float* px = &all[(static_cast<size_t>(y) * static_cast<size_t>(s.width) + static_cast<size_t>(x)) * static_cast<size_t>(s.nchannels)];
-      const float alpha = a >= 0 ? std::clamp(px[static_cast<size_t>(a)], 0.0f, 1.0f) : 1.0f;
-      for (int c = 0; c < 3; ++c) {
-        float v = px[static_cast<size_t>(grey ? 0 : rgb[c])];
-        if (!std::isfinite(v)) v = 0;
-        if (encoded) {
-          // Straight sRGB colour: over black it is linear · alpha, encoded again.
-          pixels[o++] = nc == 4 || alpha == 1 ? code(v) : code(srgb::encode(srgb::decode(std::clamp(v, 0.0f, 1.0f)) * alpha));
-        } else {
-          // Premultiplied linear colour: straight for RGBA, as it is over black.
-          const float straight = nc == 4 && alpha > 0 && alpha < 1 ? v * (1 / alpha) : v;
-          pixels[o++] = code(srgb::encode(straight));
-        }
+  for (OIIO::ImageBuf::ConstIterator<float> it(src); !it.done(); ++it) {
+    for (int c = 0; c < s.nchannels; ++c) px[static_cast<size_t>(c)] = it[c];
+    const float alpha = a >= 0 ? std::clamp(px[static_cast<size_t>(a)], 0.0f, 1.0f) : 1.0f;
+    for (int c = 0; c < 3; ++c) {
+      float v = px[static_cast<size_t>(grey ? 0 : rgb[c])];
+      if (!std::isfinite(v)) v = 0;
+      if (encoded) {
+        // Straight sRGB colour: over black it is linear · alpha, encoded again.
+        pixels[o++] = nc == 4 || alpha == 1 ? code(v) : code(srgb::encode(srgb::decode(std::clamp(v, 0.0f, 1.0f)) * alpha));
+      } else {
+        // Premultiplied linear colour: straight for RGBA, as it is over black.
+        const float straight = nc == 4 && alpha > 0 && alpha < 1 ? v * (1 / alpha) : v;
+        pixels[o++] = code(srgb::encode(straight));
       }
-      if (nc == 4) pixels[o++] = code(alpha);
+    }
+    if (nc == 4) pixels[o++] = code(alpha);
     }
   OIIO::ImageBuf buf(out);
   buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::UINT8, pixels.data());
