@@ -13,11 +13,12 @@ std::string xml(const std::string& s) { return escapeMarkup(s); }
 
 std::string caseName(const DiffEntry& e) { return e.frame == kNoFrame ? e.b : "frame " + std::to_string(e.frame); }
 
-/// Why, in one line: the reason and the message.
+/// Why, in one line: the reason and the message (which may start with it already).
 std::string why(const DiffEntry& e) {
-  std::string s = reasonText(e.report.reason);
-  if (!e.report.message.empty()) s += (s.empty() ? "" : ": ") + e.report.message;
-  return s;
+  const std::string reason = reasonText(e.report.reason), &message = e.report.message;
+  if (message.empty()) return reason;
+  if (reason.empty() || message.compare(0, reason.size(), reason) == 0) return message;
+  return reason + ": " + message;
 }
 
 /// GitHub's workflow commands: '%', CR and LF escaped in the message; also ',' and ':'
@@ -77,14 +78,16 @@ void writeJUnit(const std::string& path, const std::string& title, const std::ve
 void printAnnotations(std::FILE* out, const std::vector<const DiffRun*>& runs) {
   for (const DiffRun* run : runs) {
     const std::string title = "spindle " + std::string(run->name.empty() ? "diff" : "suite: " + run->name);
+    // A suite's test points at its scene (in the repository; its frames are not).
     if (!run->error.empty())
-      std::fprintf(out, "::error file=%s,title=%s::%s\n", escapeData(run->name, true).c_str(), escapeData(title, true).c_str(),
-                   escapeData(run->error, false).c_str());
+      std::fprintf(out, "::error file=%s,title=%s::%s\n", escapeData(run->source.empty() ? run->name : run->source, true).c_str(),
+                   escapeData(title, true).c_str(), escapeData(run->error, false).c_str());
     for (const DiffEntry& e : run->entries) {
       const DiffVerdict v = e.report.verdict;
       if (v == DiffVerdict::Pass) continue;
       const std::string message = (e.frame == kNoFrame ? std::string() : "frame " + std::to_string(e.frame) + ": ") + verdictName(v) + ": " + why(e);
-      std::fprintf(out, "::%s file=%s,title=%s::%s\n", v == DiffVerdict::Warn ? "warning" : "error", escapeData(e.b, true).c_str(),
+      std::fprintf(out, "::%s file=%s,title=%s::%s\n", v == DiffVerdict::Warn ? "warning" : "error",
+                   escapeData(run->source.empty() ? e.b : run->source, true).c_str(),
                    escapeData(title, true).c_str(), escapeData(message, false).c_str());
     }
   }

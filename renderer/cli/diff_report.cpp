@@ -134,9 +134,11 @@ std::string plot(const DiffRun& run, const std::string& section) {
     s += "<line x1=\"" + num(left) + "\" x2=\"" + num(W - right) + "\" y1=\"" + num(y) + "\" y2=\"" + num(y) + "\" stroke=\"#3a3b40\"/>";
     s += "<text x=\"" + num(left - 6) + "\" y=\"" + num(y + 4) + "\" fill=\"#999\" font-size=\"11\" text-anchor=\"end\">1e" + std::to_string(static_cast<int>(std::lround(d))) + "</text>";
   }
-  const double fy = yOf(run.options.fail);
-  s += "<line x1=\"" + num(left) + "\" x2=\"" + num(W - right) + "\" y1=\"" + num(fy) + "\" y2=\"" + num(fy) + "\" stroke=\"#e66\" stroke-dasharray=\"4 3\"/>";
-  s += "<text x=\"" + num(W - right) + "\" y=\"" + num(fy - 3) + "\" fill=\"#e66\" font-size=\"11\" text-anchor=\"end\">--fail " + num(run.options.fail) + "</text>";
+  if (run.options.perPixelFail) {  // (the line of a criterion that is on)
+    const double fy = yOf(run.options.fail);
+    s += "<line x1=\"" + num(left) + "\" x2=\"" + num(W - right) + "\" y1=\"" + num(fy) + "\" y2=\"" + num(fy) + "\" stroke=\"#e66\" stroke-dasharray=\"4 3\"/>";
+    s += "<text x=\"" + num(W - right) + "\" y=\"" + num(fy - 3) + "\" fill=\"#e66\" font-size=\"11\" text-anchor=\"end\">--fail " + num(run.options.fail) + "</text>";
+  }
   const char* colours[3] = {"#8cf", "#c9f", "#fc6"};
   for (int k = 0; k < 3; ++k) {
     std::string pts;
@@ -318,7 +320,9 @@ std::string section(const DiffRun& run, size_t index, bool many) {
   if (run.sequence()) page += run.frames == "found" ? std::string(", the frames on disk") : ", frames " + html(run.frames);
   page += "</p>\n<p class=\"summary\"" + std::string(many ? "" : " id=\"summary\"") + ">";
   const int pass = run.count(DiffVerdict::Pass), n = static_cast<int>(run.entries.size());
-  if (pass == n) {
+  if (n == 0) {
+    page += run.error.empty() ? "No frames." : "Nothing compared: the test did not render.";
+  } else if (pass == n) {
     bool identical = true;
     for (const auto& e : run.entries) identical &= e.report.maxError == 0 && e.report.nonFiniteMismatches == 0;
     page += identical ? (run.sequence() ? "All " + std::to_string(n) + " frames are identical." : std::string("The images are identical."))

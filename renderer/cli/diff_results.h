@@ -31,6 +31,7 @@ struct DiffRun {
   DiffOptions options;
   std::vector<DiffEntry> entries;
   std::string name;                 ///< a suite's test: its name (the scene file); "" for diff
+  std::string source;               ///< a suite's test: its scene file, what CI annotations point at ("": the frames)
   std::string error;                ///< a suite's test that could not render or compare: why (exit 4)
   bool sequence() const { return !frames.empty(); }
   int worst() const;                ///< the exit code: the worst verdict (4 with an error)

@@ -23,8 +23,8 @@ std::vector<std::string> splitList(const std::string& s) {
   return out;
 }
 
-DiffOptions diffOptions(const Thresholds& t, bool named, bool keyNames) {
-  auto name = [&](const char* flag, const char* key) { return keyNames ? std::string("thresholds.") + key : std::string(flag); };
+DiffOptions diffOptions(const Thresholds& t, bool named, const std::string& keyPrefix) {
+  auto name = [&](const char* flag, const char* key) { return keyPrefix.empty() ? std::string(flag) : keyPrefix + key; };
   auto nonNegative = [&](const std::optional<double>& v, const char* flag, const char* key) {
     if (v && (!(*v >= 0) || !std::isfinite(*v))) throw UsageError(name(flag, key) + " must be a finite number >= 0");
   };
@@ -45,6 +45,8 @@ DiffOptions diffOptions(const Thresholds& t, bool named, bool keyNames) {
     throw UsageError(name("--allowfailures", "allowfailures") + " must be >= 0 (got " + std::to_string(*t.allowFailures) + ")");
   if (t.downsample && (*t.downsample < 1 || *t.downsample > 4096)) throw UsageError(name("--downsample", "downsample") + " must be in [1, 4096]");
   if (t.ztest && !(*t.ztest > 0 && *t.ztest < 1)) throw UsageError(name("--ztest", "ztest") + " is a significance level in (0, 1), such as 0.01");
+  if (t.downsample && *t.downsample > 1 && t.blur && *t.blur > 0)
+    throw UsageError(name("--downsample", "downsample") + " and " + name("--blur", "blur") + " are two filters for the image criteria: give one");
   if (t.ztest && t.blur && *t.blur > 0)
     throw UsageError(name("--ztest", "ztest") + " takes " + name("--downsample", "downsample") + ", not " + name("--blur", "blur") +
                      ": a blur makes neighbouring pixels' statistics depend on each other, which the test assumes they do not");

@@ -28,8 +28,9 @@ struct Thresholds {
 /// The options for `t`. `named` (a suite's map): a criterion the map does not name is
 /// off. Otherwise (the command line) diff's defaults apply, except that once an image
 /// criterion or the z-test is given the per-pixel ones apply only if given too. Throws
-/// UsageError naming the flag (or key, with `keyNames`) at fault.
-DiffOptions diffOptions(const Thresholds& t, bool named, bool keyNames = false);
+/// UsageError naming the flag at fault, or with a `keyPrefix` ("tests[2].thresholds.")
+/// the key.
+DiffOptions diffOptions(const Thresholds& t, bool named, const std::string& keyPrefix = "");
 
 /// The thresholds as diff's JSON writes them (every key; null where off).
 std::string thresholdsJson(const DiffOptions& o);

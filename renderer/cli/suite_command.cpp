@@ -102,9 +102,10 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
   run.a = t.reference;
   run.b = outputPattern(suite, t);
   run.frames = t.frames;
+  run.source = t.scene;
   out.scene = t.scene;
   try {
-    run.options = t.thresholds ? diffOptions(*t.thresholds, true, true) : diffOptions(Thresholds{}, false);
+    run.options = t.thresholds ? diffOptions(*t.thresholds, true, "thresholds.") : diffOptions(Thresholds{}, false);
   } catch (const std::exception& e) {
     run.error = e.what();
     return;
@@ -141,8 +142,12 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
     run.entries.push_back(std::move(e));
   }
   for (int f : referenced)
-    if (std::find(frames.begin(), frames.end(), f) == frames.end())
-      run.entries.push_back(missingEntry(f, expandOutputPattern(t.reference, f), expandOutputPattern(run.b, f), false));
+    if (std::find(frames.begin(), frames.end(), f) == frames.end()) {
+      DiffEntry e = missingEntry(f, expandOutputPattern(t.reference, f), expandOutputPattern(run.b, f), false);
+      e.report.message = "no frame: the test renders no frame " + std::to_string(f) + " (frames: " + t.frames + ") for the reference '" + e.a +
+                         "' (--update removes it)";
+      run.entries.push_back(std::move(e));
+    }
   std::sort(run.entries.begin(), run.entries.end(), [](const DiffEntry& x, const DiffEntry& y) { return x.frame < y.frame; });
   if (!update) return;
   for (const DiffEntry& e : run.entries) {

@@ -99,7 +99,7 @@ class SuiteReader : public YamlReader {
       fail(n, what + ": names no criterion (fail, failpercent, hardfail, warn..., fail_mean, fail_rms, min_psnr, ztest...): every frame "
                      "would pass; leave `thresholds` out for diff's defaults");
     try {
-      (void)diffOptions(t, true, true);  // ranges and combinations, at the map
+      (void)diffOptions(t, true, what + ".");  // ranges and combinations, at the map
     } catch (const UsageError& e) {
       fail(n, e.what());
     }
@@ -151,7 +151,8 @@ SuiteFile readSuiteFile(const std::string& path, const std::string& outputOverri
   if (const YamlNode* n = YamlReader::find(*root, "integrator")) integrator = integratorOf(*n, "integrator");
 
   const YamlNode& tests = r.required(*root, "tests", "the suite");
-  if (!tests.isSequence() || tests.items.empty()) r.fail(tests, "tests: expected a list of {scene, frames}, got " + YamlReader::kindName(tests));
+  if (!tests.isSequence() || tests.items.empty())
+    r.fail(tests, "tests: expected a list of {scene, frames}, got " + (tests.isSequence() ? std::string("an empty list") : YamlReader::kindName(tests)));
   std::set<std::string> names;
   for (size_t i = 0; i < tests.items.size(); ++i) {
     const YamlNode& n = *tests.items[i];

@@ -204,6 +204,8 @@ expect_exit 4 "--ztest without variance passes" "$SPINDLE" diff --ztest 0.01 a.e
 check "says which channel" grep -q "has no channel 'variance.R'" "$WORK/err.txt"
 expect_exit 4 "--ztest with --blur" "$SPINDLE" diff --ztest 0.01 --blur 2 a.exr b.exr
 expect_exit 4 "--ztest out of (0, 1)" "$SPINDLE" diff --ztest 1 a.exr b.exr
+expect_exit 4 "--downsample with --blur" "$SPINDLE" diff --fail-mean 1 --downsample 4 --blur 2 a.exr b.exr
+check "one filter" grep -q "^ERROR: --downsample and --blur are two filters for the image criteria: give one" "$WORK/err.txt"
 expect_exit 4 "--downsample 0" "$SPINDLE" diff --downsample 0 --fail-mean 1 a.exr b.exr
 
 # Sequences without --frames: the frames on disk on either side; one side only fails.

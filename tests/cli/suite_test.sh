@@ -64,8 +64,9 @@ assert f is not None and 'failpercent' in f.get('message'), f.attrib"
 expect_exit 2 "text" "$SPINDLE" suite "$S" --annotations github
 check "the moved light's reason" grep -q "^  frame 24: FAILURE: failpercent .*% > 0.2%" "$WORK/out.txt"
 check "the extra frame" grep -q "^  frame 30: FAILURE: no reference: no such file '.*refs/gimbal_lock_0030.exr'" "$WORK/out.txt"
-check "the reference with no frame" grep -q "^  frame 48: FAILURE: no frame: no such file '.*out/seed_torus_0048.exr'" "$WORK/out.txt"
-check "annotations: one per failing frame" [ "$(grep -c '^::error file=.*out/.*_00[0-9]*.exr,title=spindle suite%3A .*::frame [0-9]*: FAILURE: ' "$WORK/out.txt")" -eq 6 ]
+check "the reference with no frame" grep -q "^  frame 48: FAILURE: no frame: the test renders no frame 48 (frames: 1,24,30) for the reference '.*refs/seed_torus_0048.exr'" "$WORK/out.txt"
+check "annotations: one per failing frame, at its scene" [ "$(grep -c '^::error file=.*scenes/[a-z_]*.yaml,title=spindle suite%3A .*::frame [0-9]*: FAILURE: ' "$WORK/out.txt")" -eq 6 ]
+check "the reason once" bash -c "grep -q '::frame 30: FAILURE: no reference: no such file' '$WORK/out.txt' && ! grep -q 'no reference: no reference' '$WORK/out.txt'"
 expect_exit 0 "--update repairs all of it" "$SPINDLE" suite "$S" --update
 check "removed the reference with no frame" bash -c "grep -q '^  removed .*refs/seed_torus_0048.exr' '$WORK/out.txt' && [ ! -e '$WORK/s/refs/seed_torus_0048.exr' ]"
 check "passing references untouched" bash -c "! grep -q 'wrote .*seed_torus_0001' '$WORK/out.txt'"
@@ -135,7 +136,7 @@ expect_exit 4 "a misspelt threshold" "$SPINDLE" suite "$WORK/s/bad2.yaml"
 check "did you mean" grep -q "bad2.yaml:2:.*unknown key 'fail_maen' in tests\[0\].thresholds (did you mean 'fail_mean'?)" "$WORK/err.txt"
 printf 'tests:\n  - {scene: scenes/seed_torus.yaml, frames: 1, thresholds: {ztest: 0.01, blur: 2}}\n' >"$WORK/s/bad3.yaml"
 expect_exit 4 "a z-test with a blur" "$SPINDLE" suite "$WORK/s/bad3.yaml"
-check "why" grep -q "thresholds.ztest takes thresholds.downsample, not thresholds.blur" "$WORK/err.txt"
+check "why" grep -q "bad3.yaml:2:.*: tests\[0\].thresholds.ztest takes tests\[0\].thresholds.downsample, not tests\[0\].thresholds.blur" "$WORK/err.txt"
 printf 'tests:\n  - {scene: scenes/seed_torus.yaml, frames: 1, thresholds: {downsample: 4}}\n' >"$WORK/s/bad4.yaml"
 expect_exit 4 "thresholds that name no criterion" "$SPINDLE" suite "$WORK/s/bad4.yaml"
 check "refused: every frame would pass" grep -q "bad4.yaml:2:.*tests\[0\].thresholds: names no criterion" "$WORK/err.txt"
@@ -154,6 +155,8 @@ YAML
 expect_exit 4 "a scene that does not load" "$SPINDLE" suite "$WORK/s/broken.yaml" --junit "$WORK/junit2.xml"
 check "the other test still ran and passed" grep -q "^test seed_torus (.*): PASS, 3 frames" "$WORK/out.txt"
 check "the error named" grep -q "^ERROR: test missing: .*missing.yaml" "$WORK/err.txt"
+expect_exit 4 "annotations" "$SPINDLE" suite "$WORK/s/broken.yaml" --annotations github
+check "the test that could not render, at its scene file" grep -q "^::error file=.*scenes/missing.yaml,title=spindle suite%3A missing::" "$WORK/out.txt"
 check "JUnit: an error" python3 -c "
 import xml.etree.ElementTree as ET
 r = ET.parse('$WORK/junit2.xml').getroot()
