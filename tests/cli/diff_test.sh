@@ -99,7 +99,7 @@ m = re.search(r'in one image only, or another infinity \(first at \((\d+), (\d+)
 s = re.search(r'values are the same infinity in both images: equal values \(a depth pass holds \+inf where no surface is\)', t)
 assert m and s, t"
 expect_exit 2 "a sequence report with an infinite error" "$SPINDLE" diff --channels Z "$WORK/z/f_####.exr" "$WORK/z/g_####.exr" --frames 1-2 --report "$WORK/zrep"
-check "its page and JSON written" [ -s "$WORK/zrep/index.html" ] && [ -s "$WORK/zrep/report.json" ]
+check "its page and JSON written" bash -c "[ -s '$WORK/zrep/index.html' ] && [ -s '$WORK/zrep/report.json' ]"
 check "the heat map says what it shows" grep -q "difference, max |&Delta;| of Z" "$WORK/zrep/index.html"
 expect_exit 0 "a depth pass matches itself with --nan-match" "$SPINDLE" diff --nan-match "$WORK/z/f_0001.exr" "$WORK/z/f_0001.exr"
 expect_exit 0 "and without: identical frames with a depth pass pass" "$SPINDLE" diff "$WORK/z/f_0001.exr" "$WORK/z/f_0001.exr"

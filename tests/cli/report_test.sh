@@ -67,7 +67,7 @@ for f in $(seq 1 20); do
   cp "$WORK/a/f_0001.exr" "$(printf '%s/ma/f_%04d.exr' "$WORK" "$f")"; cp "$WORK/b/f_0003.exr" "$(printf '%s/mb/f_%04d.exr' "$WORK" "$f")"
 done
 expect_exit 2 "20 failing frames" "$SPINDLE" diff "$WORK/ma/f_####.exr" "$WORK/mb/f_####.exr" --report "$WORK/many"
-check "downsized copies" [ -s "$WORK/many/images/f7_heat_small.jpg" ] && [ -s "$WORK/many/images/f7_heat.png" ]
+check "downsized copies" bash -c "[ -s '$WORK/many/images/f7_heat_small.jpg' ] && [ -s '$WORK/many/images/f7_heat.png' ]"
 check "shown downsized, linked full size" bash -c "grep -q 'src=\"images/f7_heat_small.jpg\"' '$WORK/many/index.html' && grep -q 'href=\"images/f7_heat.png\"' '$WORK/many/index.html'"
 check "at most 256 pixels (these are smaller: as they are)" bash -c "oiiotool --info '$WORK/many/images/f7_a_small.jpg' | grep -q ' 96 x *54,'"
 selftest "$WORK/many" >"$WORK/selftest5.txt"

@@ -23,7 +23,7 @@ expect_exit 2 "no references yet: every frame fails" "$SPINDLE" suite "$S"
 check "each said so" [ "$(grep -c 'FAILURE: no reference: no such file' "$WORK/out.txt")" -eq 4 ]
 expect_exit 0 "--update writes the references" "$SPINDLE" suite "$S" --update
 check "lists each file" [ "$(grep -c '^  wrote .*refs/.*_00[0-9]*.exr (FAILURE: no reference' "$WORK/out.txt")" -eq 4 ]
-check "the references are there" [ -f "$WORK/s/refs/seed_torus_0001.exr" ] && [ -f "$WORK/s/refs/gimbal_lock_0024.exr" ]
+check "the references are there" bash -c "[ -f '$WORK/s/refs/seed_torus_0001.exr' ] && [ -f '$WORK/s/refs/gimbal_lock_0024.exr' ]"
 expect_exit 0 "a rerun passes" "$SPINDLE" suite "$S"
 check "summary" grep -q "^2 tests, 4 frames: 4 pass, 0 warn, 0 fail" "$WORK/out.txt"
 expect_exit 0 "--jobs 2 gives the same" "$SPINDLE" suite "$S" --jobs 2
@@ -103,7 +103,25 @@ tests:
 YAML
 N="$WORK/s/noise.yaml"
 expect_exit 0 "noise: references" "$SPINDLE" suite "$N" --update
-check "the z-test's reference has the variance pass, in float" bash -c "iinfo -v '$WORK/s/noise_refs/gi_ztest_0002.exr' | grep -q 'variance.R' && iinfo -v '$WORK/s/noise_refs/gi_ztest_0002.exr' | grep -q 'float'"
+# Each channel of an EXR's headers as "NAME TYPE" (0 uint, 1 half, 2 float), read from the
+# file's chlist attributes (no image tool needed).
+cat >"$WORK/channels.py" <<'PY'
+import struct, sys
+d = open(sys.argv[1], 'rb').read()
+tag = b'channels\0chlist\0'
+i = d.find(tag)
+while i >= 0:
+    j = i + len(tag) + 4
+    while d[j] != 0:
+        e = d.index(b'\0', j)
+        print(d[j:e].decode(), struct.unpack('<i', d[e + 1:e + 5])[0])
+        j = e + 17
+    i = d.find(tag, j)
+PY
+python3 "$WORK/channels.py" "$WORK/s/noise_refs/gi_ztest_0002.exr" >"$WORK/ztest_channels.txt"
+python3 "$WORK/channels.py" "$WORK/s/noise_refs/gi_mean_0002.exr" >"$WORK/mean_channels.txt"
+check "the z-test's reference has the variance pass, its colour in float" bash -c "grep -qx 'variance.R 2' '$WORK/ztest_channels.txt' && grep -qx 'R 2' '$WORK/ztest_channels.txt'"
+check "the others' colour in half, without it" bash -c "grep -qx 'R 1' '$WORK/mean_channels.txt' && ! grep -q variance '$WORK/mean_channels.txt'"
 sed -i 's/seed: 0,/seed: 1,/' "$WORK/s/scenes/global_illumination.yaml"
 expect_exit 2 "another seed" "$SPINDLE" suite "$N" --json
 check "passes fail_mean and the z-test, fails per-pixel thresholds" python3 -c "
