@@ -5,6 +5,7 @@
 source "$(dirname "$0")/lib.sh"
 BROWSER=$(command -v chromium || command -v chromium-browser || true)
 [ -n "$BROWSER" ] || { echo "SKIP: chromium not installed"; exit 77; }
+command -v oiiotool >/dev/null || { echo "SKIP: openimageio-tools (oiiotool) not installed"; exit 77; }
 SCENE="$SRC/scenes/seed_torus.yaml"
 
 selftest() {  # selftest REPORT_DIR: the page's self-test output
