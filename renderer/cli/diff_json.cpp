@@ -25,7 +25,7 @@ double DiffRun::maxError() const {
   return m;
 }
 
-DiffEntry missingEntry(int frame, const std::string& a, const std::string& b, bool referenceMissing) {
+DiffEntry missingEntry(int frame, const std::string& a, const std::string& b, bool referenceMissing, const std::string& message) {
   DiffEntry e;
   e.frame = frame;
   e.a = a;
@@ -33,8 +33,9 @@ DiffEntry missingEntry(int frame, const std::string& a, const std::string& b, bo
   e.report.verdict = DiffVerdict::Fail;
   e.report.reason = {referenceMissing ? "no reference" : "no frame"};
   e.report.reasons = {e.report.reason};
-  e.report.message = referenceMissing ? "no reference: no such file '" + a + "' for the frame '" + b + "'"
-                                      : "no frame: no such file '" + b + "' for the reference '" + a + "'";
+  e.report.message = !message.empty()   ? message
+                     : referenceMissing ? "no reference: no such file '" + a + "' for the frame '" + b + "'"
+                                        : "no frame: no such file '" + b + "' for the reference '" + a + "'";
   return e;
 }
 

@@ -21,8 +21,8 @@ struct DiffEntry {
 };
 
 /// An entry for a frame on one side only: a FAILURE, reason "no reference" (A lacks it)
-/// or "no frame" (B does).
-DiffEntry missingEntry(int frame, const std::string& a, const std::string& b, bool referenceMissing);
+/// or "no frame" (B does); `message` says why ("": that the file is not there).
+DiffEntry missingEntry(int frame, const std::string& a, const std::string& b, bool referenceMissing, const std::string& message = "");
 
 struct DiffRun {
   std::string a, b;                 ///< as given (patterns for sequences)

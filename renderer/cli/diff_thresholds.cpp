@@ -23,6 +23,36 @@ std::vector<std::string> splitList(const std::string& s) {
   return out;
 }
 
+namespace {
+
+struct ThresholdKey {
+  const char* key;
+  bool criterion;
+};
+constexpr ThresholdKey kThresholdKeys[] = {
+    {"fail", true},       {"failrelative", true}, {"failpercent", true}, {"hardfail", true},   {"warn", true},
+    {"warnrelative", true}, {"warnpercent", true}, {"hardwarn", true},   {"allowfailures", false}, {"nan_match", false},
+    {"perceptual", true},  {"fail_mean", true},   {"warn_mean", true},   {"fail_rms", true},   {"warn_rms", true},
+    {"min_psnr", true},    {"warn_psnr", true},   {"downsample", false}, {"blur", false},      {"ztest", true},
+    {"same_format", false}};
+
+}  // namespace
+
+const std::vector<std::string>& thresholdKeys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const ThresholdKey& t : kThresholdKeys) k.push_back(t.key);
+    return k;
+  }();
+  return keys;
+}
+
+bool isCriterion(const std::string& key) {
+  for (const ThresholdKey& t : kThresholdKeys)
+    if (key == t.key) return t.criterion;
+  return false;
+}
+
 DiffOptions diffOptions(const Thresholds& t, bool named, const std::string& keyPrefix) {
   auto name = [&](const char* flag, const char* key) { return keyPrefix.empty() ? std::string(flag) : keyPrefix + key; };
   auto nonNegative = [&](const std::optional<double>& v, const char* flag, const char* key) {

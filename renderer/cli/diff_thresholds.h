@@ -32,6 +32,12 @@ struct Thresholds {
 /// the key.
 DiffOptions diffOptions(const Thresholds& t, bool named, const std::string& keyPrefix = "");
 
+/// The keys of a suite's `thresholds:` map: those of diff's JSON "thresholds".
+const std::vector<std::string>& thresholdKeys();
+/// Whether `key` is a criterion (a limit a frame can cross), not a modifier of one
+/// (downsample, blur, nan_match, same_format, allowfailures).
+bool isCriterion(const std::string& key);
+
 /// The thresholds as diff's JSON writes them (every key; null where off).
 std::string thresholdsJson(const DiffOptions& o);
 

@@ -2,7 +2,6 @@
 // checked and turned into a plan, a dry run printed, or the run with progress on the
 // console and the exit code the sequence ends with.
 #include <algorithm>
-#include <csignal>
 #include <functional>
 #include <memory>
 #include <cstdio>
@@ -354,11 +353,7 @@ int renderWithArgs(const RenderArgs& args) {
   Progress progress(progressMode, static_cast<int>(plan.frames.size()), progressOut);
   Renderer& renderer = *built;
   ConsoleObserver console(progress, progressMode, a.scene);
-  StopRequests requests;
-  requests.stop = &stopRequested();
-  requests.finish = &finishRequested();
-  requests.stopExitCode = [] { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; };
-  requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
+  const StopRequests requests = signalRequests(true);
   // OpenImageIO is loaded only after the frames, for the preview; a run that did not end
   // with every frame on disk writes none (its last line says why it ended).
   if (!a.preview.empty()) console.afterFrames([&] { return previewLine(writePreview(preview), preview.output); });

@@ -35,4 +35,15 @@ const std::atomic<bool>& stopRequested() { return gStop; }
 int stopSignal() { return gStopSignal; }
 const std::atomic<bool>& finishRequested() { return gFinish; }
 
+int stopExitCode() { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; }
+
+StopRequests signalRequests(bool finish) {
+  StopRequests requests;
+  requests.stop = &stopRequested();
+  if (finish) requests.finish = &finishRequested();
+  requests.stopExitCode = [] { return stopExitCode(); };
+  requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
+  return requests;
+}
+
 }  // namespace spindle::cli

@@ -4,6 +4,7 @@
 #include <atomic>
 
 #include "spindle/error.h"
+#include "spindle/sequence/sequence.h"
 
 namespace spindle::cli {
 
@@ -14,5 +15,9 @@ const std::atomic<bool>& stopRequested();
 int stopSignal();
 /// Set when SIGUSR1 arrived.
 const std::atomic<bool>& finishRequested();
+/// The exit code of a stop: 130 for SIGINT, 143 for SIGTERM.
+int stopExitCode();
+/// What a run polls: the stop signals, and SIGUSR1's finish request when `finish`.
+StopRequests signalRequests(bool finish);
 
 }  // namespace spindle::cli

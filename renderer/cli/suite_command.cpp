@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -37,7 +36,6 @@ namespace {
 /// One test's run: what it rendered, what it compared, what --update did, what to print.
 struct TestRun {
   DiffRun diff;
-  std::string scene;
   double renderSeconds = 0;
   std::vector<std::string> warnings;
   std::vector<std::string> updated;  ///< "wrote PATH (why)" / "removed PATH (why)"
@@ -77,11 +75,7 @@ std::string renderTest(const SuiteFile& suite, const SuiteTest& t, int threads, 
     checkRenderOptions(options);
     Renderer renderer(run.scene, options);
     QuietObserver observer;
-    StopRequests requests;
-    requests.stop = &stopRequested();
-    requests.stopExitCode = [] { return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated; };
-    requests.stopName = [] { return std::string(stopSignal() == SIGINT ? "SIGINT" : "SIGTERM"); };
-    const SequenceResult result = runSequence(run.plan, run.scene, renderer, observer, requests);
+    const SequenceResult result = runSequence(run.plan, run.scene, renderer, observer, signalRequests(false));
     out.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (result.exitCode != kExitOk) return !observer.firstError.empty() ? observer.firstError : result.why;
   } catch (const std::exception& e) {
@@ -103,7 +97,6 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
   run.b = outputPattern(suite, t);
   run.frames = t.frames;
   run.source = t.scene;
-  out.scene = t.scene;
   try {
     run.options = t.thresholds ? diffOptions(*t.thresholds, true, "thresholds.") : diffOptions(Thresholds{}, false);
   } catch (const std::exception& e) {
@@ -143,10 +136,10 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
   }
   for (int f : referenced)
     if (std::find(frames.begin(), frames.end(), f) == frames.end()) {
-      DiffEntry e = missingEntry(f, expandOutputPattern(t.reference, f), expandOutputPattern(run.b, f), false);
-      e.report.message = "no frame: the test renders no frame " + std::to_string(f) + " (frames: " + t.frames + ") for the reference '" + e.a +
-                         "' (--update removes it)";
-      run.entries.push_back(std::move(e));
+      const std::string ref = expandOutputPattern(t.reference, f);
+      run.entries.push_back(missingEntry(f, ref, expandOutputPattern(run.b, f), false,
+                                         "no frame: the test renders no frame " + std::to_string(f) + " (frames: " + t.frames +
+                                             ") for the reference '" + ref + "' (--update removes it)"));
     }
   std::sort(run.entries.begin(), run.entries.end(), [](const DiffEntry& x, const DiffEntry& y) { return x.frame < y.frame; });
   if (!update) return;
@@ -171,7 +164,7 @@ void runTest(const SuiteFile& suite, size_t index, const std::string& reportDir,
 
 std::string testJson(const TestRun& t) {
   const DiffRun& r = t.diff;
-  std::string s = "{\"name\": " + json::string(r.name) + ", \"scene\": " + json::string(t.scene) + ", \"reference\": " + json::string(r.a) +
+  std::string s = "{\"name\": " + json::string(r.name) + ", \"scene\": " + json::string(r.source) + ", \"reference\": " + json::string(r.a) +
                   ", \"output\": " + json::string(r.b) + ", \"frames_spec\": " + json::string(r.frames) +
                   ", \"thresholds\": " + thresholdsJson(r.options) + ", \"render_seconds\": " + json::number(t.renderSeconds) +
                   ", \"summary\": " + summaryJson(r) + ", \"updated\": [";
@@ -184,7 +177,7 @@ std::string testJson(const TestRun& t) {
 void printTest(const TestRun& t) {
   const DiffRun& r = t.diff;
   const DiffVerdict worst = static_cast<DiffVerdict>(r.worst());
-  std::printf("test %s (%s): %s", r.name.c_str(), t.scene.c_str(), verdictName(worst));
+  std::printf("test %s (%s): %s", r.name.c_str(), r.source.c_str(), verdictName(worst));
   if (!r.error.empty()) std::printf("\n  ERROR: %s\n", r.error.c_str());
   else std::printf(", %zu frames, rendered in %.2f s\n", r.entries.size(), t.renderSeconds);
   for (const std::string& w : t.warnings) std::printf("  warning: %s\n", w.c_str());
@@ -283,7 +276,7 @@ int runSuite(const SuiteArgs& a) {
       printError(std::string("--junit: ") + e.what()), outputFailed = true;
     }
   }
-  if (stopRequested()) return stopSignal() == SIGINT ? kExitInterrupted : kExitTerminated;
+  if (stopRequested()) return stopExitCode();
   return outputFailed ? static_cast<int>(DiffVerdict::Unreadable) : exitCode;
 }
 

@@ -14,14 +14,6 @@ namespace spindle::cli {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string>& thresholdKeys() {
-  static const std::vector<std::string> keys = {"fail",     "failrelative", "failpercent", "hardfail",  "warn",     "warnrelative",
-                                                "warnpercent", "hardwarn",  "allowfailures", "nan_match", "perceptual", "fail_mean",
-                                                "warn_mean", "fail_rms",    "warn_rms",    "min_psnr",  "warn_psnr", "downsample",
-                                                "blur",     "ztest",        "same_format"};
-  return keys;
-}
-
 namespace {
 
 class SuiteReader : public YamlReader {
@@ -34,25 +26,8 @@ class SuiteReader : public YamlReader {
     return fs::path(p).is_absolute() ? p : (folder_ / p).lexically_normal().string();
   }
 
-  /// The map's keys checked against `keys` (with "did you mean").
-  void knownKeys(const YamlNode& n, const std::string& what, const std::vector<std::string>& keys) const {
-    if (!n.isMap()) fail(n, what + ": expected a map, got " + kindName(n));
-    for (const auto& key : n.keys) {
-      bool known = false;
-      for (const auto& k : keys) known |= key->text == k;
-      if (known) continue;
-      std::string best;
-      size_t bestDistance = 3;
-      for (const auto& k : keys)
-        if (const size_t d = editDistance(key->text, k); d < bestDistance) bestDistance = d, best = k;
-      std::string msg = "unknown key '" + key->text + "' in " + what + (best.empty() ? "" : " (did you mean '" + best + "'?)") + "; expected one of:";
-      for (const auto& k : keys) msg += " " + k;
-      fail(*key, msg);
-    }
-  }
-
   Thresholds thresholds(const YamlNode& n, const std::string& what) const {
-    knownKeys(n, what, thresholdKeys());
+    map(n, what, thresholdKeys());
     Thresholds t;
     for (size_t i = 0; i < n.keys.size(); ++i) {
       const std::string& key = n.keys[i]->text;
@@ -91,10 +66,7 @@ class SuiteReader : public YamlReader {
     // A map of modifiers alone (downsample, nan_match...) turns every criterion off: every
     // frame would pass, which is never what was meant.
     bool criterion = false;
-    for (const auto& key : n.keys)
-      for (const char* c : {"fail", "failrelative", "failpercent", "hardfail", "warn", "warnrelative", "warnpercent", "hardwarn",
-                            "fail_mean", "warn_mean", "fail_rms", "warn_rms", "min_psnr", "warn_psnr", "ztest", "perceptual"})
-        criterion |= key->text == c;
+    for (const auto& key : n.keys) criterion |= isCriterion(key->text);
     if (!criterion)
       fail(n, what + ": names no criterion (fail, failpercent, hardfail, warn..., fail_mean, fail_rms, min_psnr, ztest...): every frame "
                      "would pass; leave `thresholds` out for diff's defaults");

@@ -34,7 +34,4 @@ struct SuiteFile {
 /// `outputOverride` (--output) replaces the file's `output`.
 SuiteFile readSuiteFile(const std::string& path, const std::string& outputOverride = "");
 
-/// The keys of a `thresholds:` map: those of diff's JSON "thresholds".
-const std::vector<std::string>& thresholdKeys();
-
 }  // namespace spindle::cli

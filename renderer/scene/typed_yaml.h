@@ -47,30 +47,9 @@ class YamlReader {
   }
 
   /// Checks that `n` is a map whose keys are all in `allowed`.
-  const YamlNode& map(const YamlNode& n, const std::string& what, Keys allowed) const {
-    if (!n.isMap()) fail(n, what + ": expected a map, got " + kindName(n));
-    for (const auto& key : n.keys) {
-      bool known = false;
-      for (auto a : allowed) known |= key->text == a;
-      if (known) continue;
-      std::string msg = "unknown key '" + key->text + "' in " + what;
-      std::string best;
-      size_t bestDistance = 3;
-      for (auto a : allowed) {
-        const size_t d = editDistance(key->text, a);
-        if (d < bestDistance) bestDistance = d, best = std::string(a);
-      }
-      // `shape diamond` as a key: a ':' left out (in a flow map, or on a map's last line).
-      const size_t space = key->text.find(' ');
-      bool spaced = false;
-      for (auto a : allowed) spaced |= space != std::string::npos && key->text.substr(0, space) == a;
-      if (spaced) msg += " (a ':' missing after '" + key->text.substr(0, space) + "'?)";
-      else if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-      msg += "; expected one of:";
-      for (auto a : allowed) msg += " " + std::string(a);
-      fail(*key, msg);
-    }
-    return n;
+  const YamlNode& map(const YamlNode& n, const std::string& what, Keys allowed) const { return knownKeys(n, what, allowed); }
+  const YamlNode& map(const YamlNode& n, const std::string& what, const std::vector<std::string>& allowed) const {
+    return knownKeys(n, what, allowed);
   }
 
   static const YamlNode* find(const YamlNode& m, std::string_view key) {
@@ -168,6 +147,33 @@ class YamlReader {
   int lookup(const YamlNode& n, const std::string& what, const std::vector<std::string>& names) const;
 
  protected:
+  template <class Names>
+  const YamlNode& knownKeys(const YamlNode& n, const std::string& what, const Names& allowed) const {
+    if (!n.isMap()) fail(n, what + ": expected a map, got " + kindName(n));
+    for (const auto& key : n.keys) {
+      bool known = false;
+      for (const auto& a : allowed) known |= key->text == a;
+      if (known) continue;
+      std::string msg = "unknown key '" + key->text + "' in " + what;
+      std::string best;
+      size_t bestDistance = 3;
+      for (const auto& a : allowed) {
+        const size_t d = editDistance(key->text, a);
+        if (d < bestDistance) bestDistance = d, best = std::string(a);
+      }
+      // `shape diamond` as a key: a ':' left out (in a flow map, or on a map's last line).
+      const size_t space = key->text.find(' ');
+      bool spaced = false;
+      for (const auto& a : allowed) spaced |= space != std::string::npos && key->text.substr(0, space) == a;
+      if (spaced) msg += " (a ':' missing after '" + key->text.substr(0, space) + "'?)";
+      else if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+      msg += "; expected one of:";
+      for (const auto& a : allowed) msg += " " + std::string(a);
+      fail(*key, msg);
+    }
+    return n;
+  }
+
   std::string file_;
 };
 

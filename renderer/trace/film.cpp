@@ -183,17 +183,20 @@ void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
     // Σx² − (Σx)²/n cancels to 0 (or less) for a pixel whose samples differ by little,
     // such as a sky's gradient, whose variance the z-test must not take for none.
     // (A pixel that stopped under adaptive sampling takes no sample: it is left out.)
+    alignas(64) float weight[N];  // 1 / the pixel's samples so far; 0 for one that took none
+    for (int i = 0; i < N; ++i) {
+      const bool takes = !adaptive_ || !converged_[i];
+      weight[i] = takes ? 1.0f / static_cast<float>(adaptive_ ? taken_[i] + 1 : sample + 1) : 0.0f;
+    }
     for (int c = 0; c < 3; ++c) {
       float* __restrict mean = welfordMean_[c];
       float* __restrict m2 = welfordM2_[c];
       const float* __restrict x = radiance[c];
       for (int i = 0; i < N; ++i) {
-        const int n = adaptive_ ? taken_[i] + (converged_[i] ? 0 : 1) : sample + 1;
-        const bool takes = !adaptive_ || !converged_[i];
         const float delta = x[i] - mean[i];
-        const float updated = mean[i] + delta / static_cast<float>(n > 0 ? n : 1);
-        m2[i] += takes ? delta * (x[i] - updated) : 0.0f;
-        mean[i] = takes ? updated : mean[i];
+        const float updated = mean[i] + delta * weight[i];
+        m2[i] += weight[i] > 0 ? delta * (x[i] - updated) : 0.0f;
+        mean[i] = updated;
       }
     }
   }

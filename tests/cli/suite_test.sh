@@ -160,13 +160,7 @@ expect_exit 4 "thresholds that name no criterion" "$SPINDLE" suite "$WORK/s/bad4
 check "refused: every frame would pass" grep -q "bad4.yaml:2:.*tests\[0\].thresholds: names no criterion" "$WORK/err.txt"
 expect_exit 4 "no suite file" "$SPINDLE" suite "$WORK/s/none.yaml"
 check "says so" grep -q "no such file" "$WORK/err.txt"
-cat >"$WORK/s/broken.yaml" <<'YAML'
-references: refs
-output: out
-resolution: [80, 45]
-samples: 2
-thresholds: {fail: 0.05, failpercent: 0.2, hardfail: 0.5}
-tests:
+{ sed -n '1,/^tests:/p' "$S"; cat <<'YAML'; } >"$WORK/s/broken.yaml"  # the first suite's settings, other tests
   - {scene: scenes/missing.yaml, frames: "1"}
   - {scene: scenes/seed_torus.yaml, frames: "1,24,30"}
 YAML
