@@ -118,6 +118,13 @@ bool selectChannels(OIIO::ImageBuf& buf, const std::vector<std::string>& names, 
   return true;
 }
 
+/// Whether a pair of values of `channel`, one of them NaN or infinite, fails: the same
+/// infinity in both is an equal value; NaN in both fails unless nan_match covers the channel.
+bool nonFiniteFails(float x, float y, const std::string& channel, const DiffOptions& o) {
+  if (std::isinf(x) && x == y) return false;
+  return !(std::isnan(x) && std::isnan(y)) || !o.nanMatches(channel);
+}
+
 /// Where NaN or infinity meets something else, and where it meets itself (compare()
 /// skips them: |NaN - x| > t is false). Equal infinities are equal values; NaN meeting
 /// NaN fails unless nan_match covers its channel.
@@ -143,7 +150,7 @@ void nonFinite(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const DiffOptio
       if (!first.found()) first = here;
       ++(same ? r.nonFiniteMatches : r.nonFiniteMismatches);
       if (infinities) ++r.infMatches;
-      const bool fails = !same || (nans && !o.nanMatches(here.channel));
+      const bool fails = nonFiniteFails(x, y, here.channel, o);
       if (nans && fails) ++r.nanFailures;
       if (fails && r.nonFiniteFailures.size() < 64 &&
           (r.nonFiniteFailures.empty() || r.nonFiniteFailures.back() != std::make_pair(here.x, here.y)))
@@ -283,7 +290,7 @@ OIIO::ImageBuf heatMap(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, const D
     for (int c : use) {
       const float x = ia[c], y = ib[c];
       if (std::isfinite(x) && std::isfinite(y)) e = std::max(e, static_cast<double>(std::abs(x - y)));
-      else if (!(std::isinf(x) && x == y)) bad |= !(std::isnan(x) && std::isnan(y)) || !o.nanMatches(r.channels[static_cast<size_t>(c)]);
+      else bad |= nonFiniteFails(x, y, r.channels[static_cast<size_t>(c)], o);
     }
     float rgb[3];
     if (bad) rgb[0] = 0, rgb[1] = 1, rgb[2] = 1;  // non-finite values that fail: cyan
