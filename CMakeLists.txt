@@ -137,8 +137,10 @@ spindle_stage(geometry SOURCES
 spindle_stage(image LINKS OpenEXR::OpenEXRCore PNG::PNG PkgConfig::DEFLATE TBB::tbb ${CMAKE_DL_LIBS} SOURCES
   renderer/image/row_progress.cpp
   renderer/image/pixel_plane.cpp
+  renderer/image/cryptomatte_planes.cpp
   renderer/image/frame_attributes.cpp
   renderer/image/deflate.cpp
+  renderer/image/run_deflate.cpp
   renderer/image/half_float.cpp
   renderer/image/exr_file.cpp
   renderer/image/srgb8.cpp

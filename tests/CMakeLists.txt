@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(ZLIB REQUIRED)  # the reference inflater, for run_deflate_test
 include(GoogleTest)
 
 add_executable(spindle_tests
@@ -18,6 +19,7 @@ add_executable(spindle_tests
   pixel_plane_test.cpp
   row_progress_test.cpp
   half_float_test.cpp
+  run_deflate_test.cpp
   srgb8_test.cpp
   image_io_test.cpp
   streaming_test.cpp
@@ -38,7 +40,7 @@ add_executable(spindle_tests
   frame_check_test.cpp
 )
 target_include_directories(spindle_tests PRIVATE ${PROJECT_SOURCE_DIR}/renderer)
-target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main)
+target_link_libraries(spindle_tests PRIVATE spindle_core spindle_flags GTest::gtest_main ZLIB::ZLIB)
 target_compile_definitions(spindle_tests PRIVATE SPINDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The tests read images back through the image module (OpenImageIO) and write DWA
 # through its module: both are built beside spindle.

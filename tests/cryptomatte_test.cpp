@@ -168,10 +168,10 @@ TEST(Cryptomatte, MattesMatchExactCoverageUnderMotionBlurAndDepthOfField) {
 TEST(Cryptomatte, RanksComeInDecreasingCoverageAndTheSameBitsForAnyThreads) {
   const std::string yaml = cryptoScene("", "{layers: [object], levels: 4}");
   const Framebuffer a = test::renderOne(yaml, 1, 1, 8), b = test::renderOne(yaml, 1, 2, 16);
-  EXPECT_TRUE(test::sameBits(a.crypto(CryptomatteKind::Object), b.crypto(CryptomatteKind::Object)));
+  EXPECT_TRUE(test::sameBits(a.crypto(CryptomatteKind::Object).interleaved(), b.crypto(CryptomatteKind::Object).interleaved()));
   EXPECT_TRUE(a.crypto(CryptomatteKind::Material).empty());
-  ASSERT_EQ(a.cryptomatteRanks, 4);
-  const PixelPlane& c = a.crypto(CryptomatteKind::Object);
+  ASSERT_EQ(a.crypto(CryptomatteKind::Object).ranks(), 4);
+  const PixelPlane c = a.crypto(CryptomatteKind::Object).interleaved();
   int twoIds = 0;
   for (size_t p = 0; p < a.pixelCount(); ++p) {
     const float* r = &c[8 * p];
@@ -218,6 +218,34 @@ TEST(Cryptomatte, WarningsForPngOnlyAndForNamesThatShareAnId) {
   yaml.insert(at, "  - {name: obj5041, shape: ball, translation: [5, 9, 0]}\n  - {name: obj13556, shape: ball, translation: [-5, 9, 0]}\n");
   const std::vector<std::string> w = runWarnings(loadSceneFromString(yaml, "x.yaml"), {ImageFormat::Exr}, {1});
   EXPECT_TRUE(has(w, "'obj13556' and 'obj5041' hash to one id (77d5d751)")) << (w.empty() ? "" : w.back());
+}
+
+// At the default ZIP level a frame with Cryptomatte is deflated by Spindle's run encoder
+// (image/run_deflate.h), a set zip_level by libdeflate: the same values either way,
+// through OpenImageIO's reader (OpenEXR's zlib inflater), in ZIP's and ZIPS's chunks.
+TEST(Cryptomatte, TheRunEncodersChunksHoldTheSameValuesAsLibdeflates) {
+  test::TempDir dir;
+  for (const std::string compression : {"zip", "zips"}) {
+    auto withExr = [&](const std::string& level) {
+      std::string yaml = cryptoScene();
+      yaml.replace(yaml.find("  motion_blur:"), 0, "  passes: [depth]\n  exr: {compression: " + compression + level + "}\n");
+      return yaml;
+    };
+    const ImageData runs = writeAndRead(withExr(""), 1, dir, compression + "_runs.exr");
+    const ImageData level = writeAndRead(withExr(", zip_level: 4"), 1, dir, compression + "_level.exr");
+    ASSERT_EQ(runs.channels, level.channels);
+    ASSERT_EQ(runs.channels.size(), 4u + 1 + 24);
+    for (size_t c = 0; c < runs.channels.size(); ++c)
+      for (int y = 0; y < runs.height; ++y)
+        for (int x = 0; x < runs.width; ++x)
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(runs.at(x, y, static_cast<int>(c))),
+                    std::bit_cast<std::uint32_t>(level.at(x, y, static_cast<int>(c))))
+              << compression << ": " << runs.channels[c] << " at " << x << "," << y;
+    const auto runBytes = std::filesystem::file_size(dir.path / (compression + "_runs.exr"));
+    const auto levelBytes = std::filesystem::file_size(dir.path / (compression + "_level.exr"));
+    EXPECT_NE(runBytes, levelBytes) << compression << ": the two encoders wrote the same file";
+    EXPECT_LT(runBytes, 2 * levelBytes) << compression;
+  }
 }
 
 // render.exr.parts: under a lossy compression the data (passes, Cryptomatte) goes to a

@@ -19,6 +19,8 @@ size_t ZlibCompressor::compress(const std::uint8_t* in, size_t size, std::uint8_
   return libdeflate_zlib_compress(compressor_, in, size, out, capacity);
 }
 
+std::uint32_t adler32Of(const std::uint8_t* data, size_t size) { return libdeflate_adler32(1, data, size); }
+
 std::uint32_t crc32Of(std::uint32_t crc, const std::uint8_t* data, size_t size) { return libdeflate_crc32(crc, data, size); }
 
 }  // namespace spindle

@@ -27,6 +27,9 @@ class ZlibCompressor {
   libdeflate_compressor* compressor_;
 };
 
+/// Adler-32 as a zlib stream ends with it (libdeflate's), of `data` alone.
+std::uint32_t adler32Of(const std::uint8_t* data, size_t size);
+
 /// CRC-32 as zlib and PNG compute it (libdeflate's), continuing from `crc` (0 to start).
 std::uint32_t crc32Of(std::uint32_t crc, const std::uint8_t* data, size_t size);
 

@@ -30,6 +30,7 @@
 #include "image/exr_dwa_module.h"
 #include "image/frame_attributes.h"
 #include "image/half_float.h"
+#include "image/run_deflate.h"
 #include "spindle/error.h"
 
 namespace spindle {
@@ -50,12 +51,16 @@ thread_local std::string lastExrError;
 void recordError(exr_const_context_t, exr_result_t, const char* message) { lastExrError = message ? message : ""; }
 
 /// Where a file channel's values come from: float `offset` of each pixel's `components`
-/// in `buffer`.
+/// in `buffer`; or, for a Cryptomatte channel, of rank `rank`'s pairs in `crypto`, looked
+/// up as its rows are packed (a rank is made when the film first reaches it; until then,
+/// and in a rank no pixel reached, zeros).
 struct ChannelSource {
   const char* name;
   exr_pixel_type_t type;
   const float* buffer;
   int components, offset;
+  const CryptomattePlanes* crypto = nullptr;
+  int rank = 0;
 };
 
 /// The file being written, and the first write error.
@@ -72,6 +77,7 @@ struct FileSink {
 struct Job {
   std::vector<ChannelSource> sources;  // in the file's channel order
   int width = 0;
+  bool cryptomatte = false;  // it carries Cryptomatte's channels (run_deflate.h)
   FileSink* sink = nullptr;
   std::vector<std::uint16_t> halves;  // packChunk's scratch
 };
@@ -111,17 +117,24 @@ size_t packRows(const Job& job, int y0, int lines, std::uint8_t* out, std::vecto
     const float* converted = nullptr;  // the buffer whose row `halves` holds
     for (const ChannelSource& src : job.sources) {
       const auto n = static_cast<size_t>(src.components);
-      const float* row = src.buffer + static_cast<size_t>(y) * w * n;
+      const size_t rowStart = static_cast<size_t>(y) * w * n;
       if (src.type == EXR_PIXEL_HALF) {
+        const float* row = src.buffer + rowStart;
         if (converted != src.buffer) {
           floatsToHalves(row, w * n, halves.data());
           converted = src.buffer;
         }
         const std::uint16_t* h = halves.data() + src.offset;
         for (size_t x = 0; x < w; ++x, out += 2) std::memcpy(out, &h[x * n], 2);
-      } else {
-        const float* in = row + src.offset;
+      } else if (!src.crypto) {
+        const float* in = src.buffer + rowStart + static_cast<size_t>(src.offset);
         for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &in[x * n], 4);
+      } else if (const float* pairs = src.crypto->find(src.rank)) {
+        const float* in = pairs + rowStart + static_cast<size_t>(src.offset);
+        for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &in[2 * x], 4);
+      } else {
+        std::memset(out, 0, 4 * w);
+        out += 4 * w;
       }
     }
   }
@@ -146,12 +159,16 @@ exr_result_t packChunk(exr_encode_pipeline_t* e) {
 /// each byte replaced by its difference to the one before (+128), then a zlib stream;
 /// a chunk that would not shrink is stored as it is (a reader takes a chunk of the
 /// unpacked size as uncompressed).
+/// At the default level (`level` 0) a chunk with Cryptomatte's channels, nearly all
+/// runs, goes through RunDeflater: a fifth of libdeflate's time there, for files about
+/// 1.5 times the size; a level the scene sets is libdeflate's at that level.
 struct ZipChunkEncoder {
   int level;
   ZlibCompressor zlib;
+  RunDeflater runs;
   std::vector<std::uint8_t> packed, predicted;
   std::vector<std::uint16_t> halves;
-  explicit ZipChunkEncoder(int zlibLevel) : level(zlibLevel), zlib(zlibLevel) {}
+  explicit ZipChunkEncoder(int zlibLevel) : level(zlibLevel), zlib(zlibLevel > 0 ? zlibLevel : kDefaultZipLevel) {}
 
   void encode(const Job& job, int y0, int lines, std::vector<std::uint8_t>& out) {
     packed.resize(bytesPerRow(job) * static_cast<size_t>(lines));
@@ -165,8 +182,9 @@ struct ZipChunkEncoder {
     for (size_t i = 1; i < half; ++i) t[i] = static_cast<std::uint8_t>(raw[2 * i] - raw[2 * i - 2] + 128);
     if (half < n) t[half] = static_cast<std::uint8_t>(raw[1] - raw[2 * half - 2] + 128);
     for (size_t j = 1; half + j < n; ++j) t[half + j] = static_cast<std::uint8_t>(raw[2 * j + 1] - raw[2 * j - 1] + 128);
-    out.resize(zlib.bound(n));
-    size_t size = zlib.compress(t, n, out.data(), out.size());
+    const bool byRuns = level == 0 && job.cryptomatte;
+    out.resize(byRuns ? RunDeflater::bound(n) : zlib.bound(n));
+    size_t size = byRuns ? runs.compress(t, n, out.data(), out.size()) : zlib.compress(t, n, out.data(), out.size());
     if (size == 0 || size >= n) {
       std::memcpy(out.data(), raw, n);
       size = n;
@@ -290,8 +308,9 @@ namespace {
 struct PartPlan {
   const char* name;
   exr_compression_t compression;
-  int zipLevel;
+  int zipLevel;  // 0: the default (ZipChunkEncoder)
   std::vector<ChannelSource> channels;
+  bool cryptomatte = false;
 };
 
 bool isDwa(exr_compression_t c) { return c == EXR_COMPRESSION_DWAA || c == EXR_COMPRESSION_DWAB; }
@@ -316,37 +335,45 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   std::vector<std::string> cryptoNames;
   for (CryptomatteKind kind : {CryptomatteKind::Object, CryptomatteKind::Material})
     if (!fb.crypto(kind).empty())
-      for (int r = 0; r < 2 * fb.cryptomatteRanks; ++r) {
+      for (int r = 0; r < 2 * fb.crypto(kind).ranks(); ++r) {
         char set[16];
         std::snprintf(set, sizeof set, "%02d.", r / 4);
         cryptoNames.push_back(std::string(cryptomatteLayerName(kind)) + set + kRgba[r % 4]);
       }
   for (size_t k = 0, c = 0; k < static_cast<size_t>(kCryptomatteKinds); ++k) {
-    const PixelPlane& plane = fb.cryptomatte[k];
-    if (plane.empty()) continue;
-    for (int r = 0; r < 2 * fb.cryptomatteRanks; ++r, ++c)
-      data.push_back({cryptoNames[c].c_str(), EXR_PIXEL_FLOAT, plane.data(), 2 * fb.cryptomatteRanks, r});
+    const CryptomattePlanes& planes = fb.cryptomatte[k];
+    if (planes.empty()) continue;
+    for (int r = 0; r < 2 * planes.ranks(); ++r, ++c)
+      data.push_back({cryptoNames[c].c_str(), EXR_PIXEL_FLOAT, nullptr, 2, r % 2, &planes, r / 2});
   }
 
   // One part, or (render.exr.parts) the colour at its compression and the data in ZIP.
   const exr_compression_t compression = compressionOf(settings.exrCompression);
-  const int zipLevel = settings.exrZipLevel > 0 ? settings.exrZipLevel : kDefaultZipLevel;
+  const int zipLevel = settings.exrZipLevel;
+  const bool cryptomatte = !cryptoNames.empty();
   std::vector<PartPlan> parts;
   if (settings.exrMultiPart() && !data.empty()) {
     parts.push_back({"rgba", compression, zipLevel, beauty});
-    parts.push_back({"data", EXR_COMPRESSION_ZIP, compression == EXR_COMPRESSION_ZIP ? zipLevel : kDefaultZipLevel, data});
+    parts.push_back({"data", EXR_COMPRESSION_ZIP, compression == EXR_COMPRESSION_ZIP ? zipLevel : 0, data, cryptomatte});
   } else {
-    parts.push_back({nullptr, compression, zipLevel, beauty});
+    parts.push_back({nullptr, compression, zipLevel, beauty, cryptomatte});
     parts.back().channels.insert(parts.back().channels.end(), data.begin(), data.end());
   }
 
   if (isDwa(compression)) {
     const exr_dwa_module::Api& dwa = exr_dwa_module::get();
     waitForRows(rows, fb.height);
+    PixelPlane zeros;  // the pairs of a Cryptomatte rank no pixel reached
     std::vector<exr_dwa_module::Channel> list;
     for (size_t p = 0; p < parts.size(); ++p)
-      for (const ChannelSource& c : parts[p].channels)
-        list.push_back({c.name, c.type == EXR_PIXEL_HALF, c.buffer, c.components, c.offset, static_cast<int>(p)});
+      for (const ChannelSource& c : parts[p].channels) {
+        const float* buffer = c.crypto ? c.crypto->find(c.rank) : c.buffer;
+        if (!buffer) {
+          if (zeros.empty()) zeros.assign(2 * fb.pixelCount(), 0.0f);
+          buffer = zeros.data();
+        }
+        list.push_back({c.name, c.type == EXR_PIXEL_HALF, buffer, c.components, c.offset, static_cast<int>(p)});
+      }
     modules::rethrow(dwa.write(path, fb, list.data(), static_cast<int>(list.size()), compression == EXR_COMPRESSION_DWAB, meta));
     return;
   }
@@ -415,6 +442,7 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
     check(exr_get_channels(ctx, part, &fileChannels), "cannot list the EXR channels");
     Job& job = jobs[p];
     job.width = fb.width;
+    job.cryptomatte = parts[p].cryptomatte;
     job.sink = &sink;
     for (int i = 0; i < fileChannels->num_channels; ++i)
       for (const ChannelSource& c : parts[p].channels)

@@ -6,13 +6,20 @@
 #include <mutex>
 #include <utility>
 
+#include "spindle/image/cryptomatte_planes.h"
+#include "spindle/scene/cryptomatte.h"
+#include "spindle/scene/passes.h"
+
 namespace spindle {
 namespace {
 
 constexpr size_t kHugePage = size_t{2} << 20;
+// Planes from half a huge page up are mapped (a 640x360 Cryptomatte rank, 1.8 MB, is one
+// huge page, not 450 faults); smaller ones come from the heap.
+constexpr size_t kMappedFrom = kHugePage / 2;
 // Planes kept for reuse: a sequence holds two frames at a time (one rendering, one being
-// written), each of up to seven planes (RGBA and six passes).
-constexpr size_t kMaxKept = 16;
+// written), each of up to 1 + kPassCount planes and 16 Cryptomatte ranks per layer.
+constexpr size_t kMaxKept = 2 * (1 + kPassCount + kCryptomatteKinds * CryptomattePlanes::kMaxRanks);
 
 size_t mappedLength(size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
 
@@ -67,7 +74,7 @@ KeptPlanes& kept() {
 }  // namespace
 
 void* allocatePixels(size_t bytes) {
-  if (bytes < kHugePage) return ::operator new(bytes);
+  if (bytes < kMappedFrom) return ::operator new(bytes);
   const size_t length = mappedLength(bytes);
   if (void* p = kept().take(length)) return p;
   void* p = mapAligned(length);
@@ -82,7 +89,7 @@ void* allocatePixels(size_t bytes) {
 
 void freePixels(void* pixels, size_t bytes) noexcept {
   if (!pixels) return;
-  if (bytes < kHugePage) {
+  if (bytes < kMappedFrom) {
     ::operator delete(pixels);
     return;
   }

@@ -11,7 +11,7 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
     : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0), cryptomatte_(s.cryptomatteRanks > 0) {
   if (cryptomatte_)
     for (int k = 0; k < kCryptomatteKinds; ++k)
-      for (int i = 0; i < N; ++i) cryptoCount_[k][i] = 0, cryptoId_[k][0][i] = 0;
+      for (int i = 0; i < N; ++i) cryptoCount_[k][i] = 0, cryptoSurface_[k][0][i] = -1, cryptoCoverage_[k][0][i] = 0;
   for (int i = 0; i < N; ++i) {
     nearest_[i] = kInf;
     taken_[i] = 0;
@@ -76,59 +76,78 @@ void FilmBlock::addCryptomatte(const SurfacePacket& __restrict sp) {
 
 template <bool kByObject>
 void FilmBlock::addCryptomatteLayer(int k, const SurfacePacket& __restrict sp) {
-  const std::uint32_t* __restrict ids = s_.cryptomatteIds[static_cast<size_t>(k)].data();
-  std::uint32_t(&__restrict id0)[N] = cryptoId_[k][0];
+  // Slots hold the surfaces' indices (the object's, or the material's), which the packet
+  // has: their ids (hashes) are looked up once per pixel, in writeCryptomatte.
+  std::int32_t(&__restrict surface0)[N] = cryptoSurface_[k][0];
   float(&__restrict coverage0)[N] = cryptoCoverage_[k][0];
-  alignas(64) std::int32_t index[N];
-  alignas(64) std::uint32_t id[N];
-  // (A lane that hit nothing reads id 0 or material 0: always in the tables.)
-  for (int i = 0; i < N; ++i) index[i] = kByObject ? static_cast<std::int32_t>(sp.id[i]) : sp.material[i];
-  for (int i = 0; i < N; ++i) id[i] = ids[index[i]];
-  // The common case in one vector loop: the id the pixel saw first (an empty slot's 0 is
-  // no id's: cryptomatte.h).
+  std::int32_t(&__restrict count)[N] = cryptoCount_[k];
+  alignas(64) std::int32_t surface[N];
+  // (A lane that hit nothing reads object 0 or material 0: it is not counted.)
+  for (int i = 0; i < N; ++i) surface[i] = kByObject ? static_cast<std::int32_t>(sp.id[i]) : sp.material[i];
+  // The common cases in one vector loop: the surface the pixel saw first, or the pixel's
+  // first surface.
   std::int32_t others = 0;
   for (int i = 0; i < N; ++i) {
-    const std::int32_t first = static_cast<std::int32_t>(id0[i] == id[i]) & sp.hit[i];
+    const std::int32_t empty = static_cast<std::int32_t>(count[i] == 0) & sp.hit[i];
+    const std::int32_t first = (static_cast<std::int32_t>(surface0[i] == surface[i]) & sp.hit[i]) | empty;
+    surface0[i] = empty ? surface[i] : surface0[i];
+    count[i] = empty ? 1 : count[i];
     coverage0[i] += first ? 1 - sp.pass[i] : 0.0f;
     others |= sp.hit[i] & (first ^ 1);
   }
   if (!others) return;
-  for (int i = 0; i < N; ++i) {
-    if (!sp.hit[i] || id0[i] == id[i]) continue;
-    std::int32_t& n = cryptoCount_[k][i];
-    if (n == 0) {
-      cryptoId_[k][0][i] = id[i], cryptoCoverage_[k][0][i] = 1 - sp.pass[i], n = 1;
-      continue;
-    }
+  // The rest (a pixel's second surface, at an edge) lane by lane, only where there are any.
+  static_assert(N <= 64);
+  std::uint64_t lanes = 0;
+  for (int i = 0; i < N; ++i)
+    lanes |= static_cast<std::uint64_t>(sp.hit[i] & static_cast<std::int32_t>(surface0[i] != surface[i])) << i;
+  for (; lanes; lanes &= lanes - 1) {
+    const int i = std::countr_zero(lanes);
+    std::int32_t& n = count[i];
     int j = 1;
-    while (j < n && cryptoId_[k][j][i] != id[i]) ++j;
+    while (j < n && cryptoSurface_[k][j][i] != surface[i]) ++j;
     if (j < n) cryptoCoverage_[k][j][i] += 1 - sp.pass[i];
-    else if (j < kCryptomatteSlots) cryptoId_[k][j][i] = id[i], cryptoCoverage_[k][j][i] = 1 - sp.pass[i], n = j + 1;
+    else if (j < kCryptomatteSlots) cryptoSurface_[k][j][i] = surface[i], cryptoCoverage_[k][j][i] = 1 - sp.pass[i], n = j + 1;
   }
 }
 
 /// Lane i's ranks into pixel p of each layer: ids by decreasing coverage (ties: the
 /// smaller id's bits first, so the order never depends on the samples' order), coverage
-/// as a fraction of the pixel's samples; (0, 0) past the ids it saw.
+/// as a fraction of the pixel's samples. Past the ids it saw the ranks keep their zeros
+/// (a rank's plane is made when a pixel first reaches it: cryptomatte_planes.h).
 void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) const {
-  const auto ranks = static_cast<size_t>(s_.cryptomatteRanks);
   for (int k = 0; k < kCryptomatteKinds; ++k) {
-    PixelPlane& plane = fb.cryptomatte[static_cast<size_t>(k)];
-    if (plane.empty()) continue;
-    const int n = cryptoCount_[k][i];
+    CryptomattePlanes& planes = fb.cryptomatte[static_cast<size_t>(k)];
+    if (planes.empty()) continue;
+    const std::uint32_t* ids = s_.cryptomatteIds[static_cast<size_t>(k)].data();
+    // The surfaces' ids; surfaces of one name (one id) count as one.
+    std::uint32_t id[kCryptomatteSlots];
+    float coverage[kCryptomatteSlots];
+    int n = 0;
+    for (int j = 0; j < cryptoCount_[k][i]; ++j) {
+      const std::uint32_t h = ids[cryptoSurface_[k][j][i]];
+      int m = 0;
+      while (m < n && id[m] != h) ++m;
+      if (m < n) coverage[m] += cryptoCoverage_[k][j][i];
+      else id[n] = h, coverage[n++] = cryptoCoverage_[k][j][i];
+    }
+    // Insertion sort: n is 1 or 2 but where three surfaces meet in a pixel (std::sort's
+    // set-up cost more than the sorting: a stalled store per pixel).
     int order[kCryptomatteSlots];
-    for (int j = 0; j < n; ++j) order[j] = j;
-    if (n > 1)
-      std::sort(order, order + n, [&](int a, int b) {
-        const float ca = cryptoCoverage_[k][a][i], cb = cryptoCoverage_[k][b][i];
-        if (ca != cb) return ca > cb;
-        return cryptoId_[k][a][i] < cryptoId_[k][b][i];
-      });
-    float* out = &plane[2 * ranks * p];
-    for (size_t r = 0; r < ranks; ++r) {
-      const bool seen = r < static_cast<size_t>(n);
-      out[2 * r] = seen ? std::bit_cast<float>(cryptoId_[k][order[r]][i]) : 0.0f;
-      out[2 * r + 1] = seen ? cryptoCoverage_[k][order[r]][i] * inv : 0.0f;
+    for (int j = 0; j < n; ++j) {
+      int m = j;
+      for (; m > 0; --m) {
+        const int o = order[m - 1];
+        if (!(coverage[j] > coverage[o] || (coverage[j] == coverage[o] && id[j] < id[o]))) break;
+        order[m] = o;
+      }
+      order[m] = j;
+    }
+    const int ranks = std::min(n, planes.ranks());
+    for (int r = 0; r < ranks; ++r) {
+      float* out = planes.rank(r) + 2 * p;
+      out[0] = std::bit_cast<float>(id[order[r]]);
+      out[1] = coverage[order[r]] * inv;
     }
   }
 }

@@ -65,13 +65,14 @@ class FilmBlock {
   // render.passes variance: per channel, the running mean and sum of squared deviations.
   alignas(64) float welfordMean_[3][N], welfordM2_[3][N];
   // render.cryptomatte: per layer, slot and pixel (lanes innermost, so that the common
-  // case, a sample hitting the id its pixel saw first, is one vector loop), the ids its
-  // camera samples hit and their summed coverage, in the order first seen. Room for more
-  // than the 16 ranks a file may have, so that ranking only drops ids past them; a
-  // pixel's ids beyond the room are not counted (its mattes then sum to less than alpha).
+  // case, a sample hitting the surface its pixel saw first, is one vector loop), the
+  // surfaces (object or material indices) its camera samples hit and their summed
+  // coverage, in the order first seen. Room for more than the 16 ranks a file may have,
+  // so that ranking only drops ids past them; a pixel's surfaces beyond the room are not
+  // counted (its mattes then sum to less than alpha).
   static constexpr int kCryptomatteSlots = 24;
   const bool cryptomatte_;
-  alignas(64) std::uint32_t cryptoId_[kCryptomatteKinds][kCryptomatteSlots][N];  // the ids' bits; 0 (no id's) in an empty slot
+  alignas(64) std::int32_t cryptoSurface_[kCryptomatteKinds][kCryptomatteSlots][N];
   alignas(64) float cryptoCoverage_[kCryptomatteKinds][kCryptomatteSlots][N];
   alignas(64) std::int32_t cryptoCount_[kCryptomatteKinds][N];
 };

@@ -443,9 +443,8 @@ Framebuffer Renderer::newFramebuffer() const {
     fb.rgba.assign(4 * n, 0.0f);
     for (const PassInfo& info : kPasses)
       if (rs.passes.has(info.pass)) fb.pass(info.pass).assign(static_cast<size_t>(info.components) * n, 0.0f);
-    if (rs.cryptomatte.any()) fb.cryptomatteRanks = rs.cryptomatte.levels;
     for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
-      if (rs.cryptomatte.has(k)) fb.crypto(k).assign(2 * static_cast<size_t>(fb.cryptomatteRanks) * n, 0.0f);
+      if (rs.cryptomatte.has(k)) fb.crypto(k).reset(rs.cryptomatte.levels, n);  // ranks made as pixels reach them
   } catch (const std::bad_alloc&) {
     throw ResourceError(outOfMemoryMessage(rs));
   }
@@ -475,9 +474,13 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   for (const PassInfo& info : kPasses)
     fits &= fb.pass(info.pass).size() == (rs.passes.has(info.pass) ? static_cast<size_t>(info.components) * n : 0);
   for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
-    fits &= fb.crypto(k).size() == (rs.cryptomatte.has(k) ? 2 * static_cast<size_t>(rs.cryptomatte.levels) * n : 0);
+    fits &= fb.crypto(k).ranks() == (rs.cryptomatte.has(k) ? rs.cryptomatte.levels : 0) &&
+            (fb.crypto(k).empty() || fb.crypto(k).pixels() == n);
   if (!fits)
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
+  // The film writes only the ranks a pixel reached: a framebuffer rendered into before
+  // starts again without ranks.
+  for (CryptomattePlanes& planes : fb.cryptomatte) planes.reset(planes.ranks(), planes.pixels());
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
   const int tilesX = (rs.width + tile - 1) / tile, tilesY = (rs.height + tile - 1) / tile;

@@ -2,6 +2,7 @@
 /// The pixels of one rendered frame, linear light, rows top to bottom.
 #include <array>
 
+#include "spindle/image/cryptomatte_planes.h"
 #include "spindle/image/pixel_plane.h"
 #include "spindle/scene/cryptomatte.h"
 #include "spindle/scene/passes.h"
@@ -14,18 +15,16 @@ struct Framebuffer {
   /// One plane per pass (passes.h: its components per pixel, interleaved); empty unless
   /// the scene asks for that pass.
   std::array<PixelPlane, kPassCount> passes;
-  /// Cryptomatte (render.cryptomatte), per layer (CryptomatteKind): `cryptomatteRanks`
-  /// (id, coverage) pairs per pixel, in decreasing coverage, as the layer's channels hold
-  /// them (<layer>00.R G B A = rank 0's id and coverage, rank 1's; <layer>01 ...); empty
+  /// Cryptomatte (render.cryptomatte), per layer (CryptomatteKind): each pixel's (id,
+  /// coverage) pairs in decreasing coverage, rank by rank (cryptomatte_planes.h); empty
   /// for a layer the scene does not ask for.
-  std::array<PixelPlane, kCryptomatteKinds> cryptomatte;
-  int cryptomatteRanks = 0;
+  std::array<CryptomattePlanes, kCryptomatteKinds> cryptomatte;
 
   // (Always inlined: the kernels call them; see PassSet.)
   [[gnu::always_inline]] PixelPlane& pass(Pass p) { return passes[static_cast<size_t>(p)]; }
   [[gnu::always_inline]] const PixelPlane& pass(Pass p) const { return passes[static_cast<size_t>(p)]; }
-  [[gnu::always_inline]] PixelPlane& crypto(CryptomatteKind k) { return cryptomatte[static_cast<size_t>(k)]; }
-  [[gnu::always_inline]] const PixelPlane& crypto(CryptomatteKind k) const { return cryptomatte[static_cast<size_t>(k)]; }
+  [[gnu::always_inline]] CryptomattePlanes& crypto(CryptomatteKind k) { return cryptomatte[static_cast<size_t>(k)]; }
+  [[gnu::always_inline]] const CryptomattePlanes& crypto(CryptomatteKind k) const { return cryptomatte[static_cast<size_t>(k)]; }
   size_t pixelCount() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 /// Storage for a frame's pixel planes. A plane of a 640x360 RGBA frame is 3.7 MB: taken
 /// from the heap, its first touch costs some 900 page faults, 11 ms on the farm's virtual
-/// machines, which a one-frame task pays in full. Planes of 2 MiB and more are therefore
+/// machines, which a one-frame task pays in full. Planes of 1 MiB and more are therefore
 /// mapped on 2 MiB boundaries with MADV_HUGEPAGE (two faults where the kernel has huge
 /// pages to give), and a freed plane is kept for the next frame's, as the heap would.
 #include <cstddef>
