@@ -248,6 +248,36 @@ TEST(Cryptomatte, TheRunEncodersChunksHoldTheSameValuesAsLibdeflates) {
   }
 }
 
+// Every lossless compression that keeps the mattes in the frame's one part (OpenEXR's
+// own pipeline) writes the same ids and coverage as ZIP: the ranks no pixel reached are
+// written as zeros there too. (B44 is lossy for halves only; DWA in one part reaches the
+// mattes, which render warns of: the multi-part test below.)
+TEST(Cryptomatte, EveryCompressionOfOnePartHoldsTheSameMattes) {
+  test::TempDir dir;
+  auto withExr = [&](const std::string& exr) {
+    std::string yaml = cryptoScene();
+    yaml.replace(yaml.find("  motion_blur:"), 0, "  exr: " + exr + "\n");
+    return yaml;
+  };
+  const ImageData zip = writeAndRead(withExr("{compression: zip}"), 1, dir, "zip.exr");
+  for (const std::string exr : {"{compression: none}", "{compression: rle}", "{compression: piz}",
+                                "{compression: b44, parts: single}"}) {
+    const ImageData other = writeAndRead(withExr(exr), 1, dir, "other.exr");
+    int compared = 0;
+    for (size_t c = 0; c < zip.channels.size(); ++c) {
+      if (zip.channels[c].rfind("Crypto", 0) != 0) continue;
+      const int k = other.channel(zip.channels[c]);
+      ASSERT_GE(k, 0) << exr << ": " << zip.channels[c];
+      for (int y = 0; y < zip.height; ++y)
+        for (int x = 0; x < zip.width; ++x)
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(other.at(x, y, k)), std::bit_cast<std::uint32_t>(zip.at(x, y, static_cast<int>(c))))
+              << exr << ": " << zip.channels[c] << " at " << x << "," << y;
+      ++compared;
+    }
+    EXPECT_EQ(compared, 24) << exr;
+  }
+}
+
 // render.exr.parts: under a lossy compression the data (passes, Cryptomatte) goes to a
 // ZIP part of its own and equals a lossless render's bit for bit; the colour part is the
 // lossy one. The frame check walks both parts' chunks.

@@ -258,10 +258,12 @@ void writePipelineChunks(exr_context_t ctx, int part, Job& job, int height, int 
       check(exr_encoding_update(ctx, part, &chunk, &encode), "cannot encode an EXR chunk");
     }
     // packChunk reads the framebuffer itself; the pipeline only checks that each
-    // channel names a source and an element size.
+    // channel names a source (not null: a Cryptomatte channel names its planes) and an
+    // element size.
     for (int k = 0; k < encode.channel_count; ++k) {
       exr_coding_channel_info_t& ch = encode.channels[k];
-      ch.encode_from_ptr = reinterpret_cast<const std::uint8_t*>(job.sources[static_cast<size_t>(k)].buffer);
+      const ChannelSource& src = job.sources[static_cast<size_t>(k)];
+      ch.encode_from_ptr = src.crypto ? reinterpret_cast<const std::uint8_t*>(src.crypto) : reinterpret_cast<const std::uint8_t*>(src.buffer);
       ch.user_bytes_per_element = ch.bytes_per_element;
       ch.user_data_type = ch.data_type;
       ch.user_pixel_stride = ch.bytes_per_element;
