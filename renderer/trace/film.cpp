@@ -11,7 +11,8 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
     : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0), cryptomatte_(s.cryptomatteRanks > 0) {
   if (cryptomatte_)
     for (int k = 0; k < kCryptomatteKinds; ++k)
-      for (int i = 0; i < N; ++i) cryptoCount_[k][i] = 0, cryptoSurface_[k][0][i] = -1, cryptoCoverage_[k][0][i] = 0;
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < N; ++i) cryptoCount_[k][i] = 0, cryptoSurface_[k][j][i] = -1, cryptoCoverage_[k][j][i] = 0;
   for (int i = 0; i < N; ++i) {
     nearest_[i] = kInf;
     taken_[i] = 0;
@@ -79,32 +80,41 @@ void FilmBlock::addCryptomatteLayer(int k, const SurfacePacket& __restrict sp) {
   // Slots hold the surfaces' indices (the object's, or the material's), which the packet
   // has: their ids (hashes) are looked up once per pixel, in writeCryptomatte.
   std::int32_t(&__restrict surface0)[N] = cryptoSurface_[k][0];
+  std::int32_t(&__restrict surface1)[N] = cryptoSurface_[k][1];
   float(&__restrict coverage0)[N] = cryptoCoverage_[k][0];
+  float(&__restrict coverage1)[N] = cryptoCoverage_[k][1];
   std::int32_t(&__restrict count)[N] = cryptoCount_[k];
-  alignas(64) std::int32_t surface[N];
+  alignas(64) std::int32_t surface[N], rest[N];
   // (A lane that hit nothing reads object 0 or material 0: it is not counted.)
   for (int i = 0; i < N; ++i) surface[i] = kByObject ? static_cast<std::int32_t>(sp.id[i]) : sp.material[i];
-  // The common cases in one vector loop: the surface the pixel saw first, or the pixel's
-  // first surface.
+  // The common cases in one vector loop: a pixel's first or second surface (inside a
+  // surface, and on the edge between two), seen again or for the first time.
   std::int32_t others = 0;
   for (int i = 0; i < N; ++i) {
-    const std::int32_t empty = static_cast<std::int32_t>(count[i] == 0) & sp.hit[i];
-    const std::int32_t first = (static_cast<std::int32_t>(surface0[i] == surface[i]) & sp.hit[i]) | empty;
-    surface0[i] = empty ? surface[i] : surface0[i];
-    count[i] = empty ? 1 : count[i];
-    coverage0[i] += first ? 1 - sp.pass[i] : 0.0f;
-    others |= sp.hit[i] & (first ^ 1);
+    const float w = 1 - sp.pass[i];
+    const std::int32_t empty0 = static_cast<std::int32_t>(count[i] == 0) & sp.hit[i];
+    const std::int32_t in0 = (static_cast<std::int32_t>(surface0[i] == surface[i]) & sp.hit[i]) | empty0;
+    surface0[i] = empty0 ? surface[i] : surface0[i];
+    count[i] = empty0 ? 1 : count[i];
+    coverage0[i] += in0 ? w : 0.0f;
+    const std::int32_t notIn0 = sp.hit[i] & (in0 ^ 1);
+    const std::int32_t empty1 = notIn0 & static_cast<std::int32_t>(count[i] == 1);
+    const std::int32_t in1 = (notIn0 & static_cast<std::int32_t>(surface1[i] == surface[i]) & static_cast<std::int32_t>(count[i] >= 2)) | empty1;
+    surface1[i] = empty1 ? surface[i] : surface1[i];
+    count[i] = empty1 ? 2 : count[i];
+    coverage1[i] += in1 ? w : 0.0f;
+    rest[i] = notIn0 & (in1 ^ 1);
+    others |= rest[i];
   }
   if (!others) return;
-  // The rest (a pixel's second surface, at an edge) lane by lane, only where there are any.
+  // The rest (a pixel's third surface and on, where three meet) lane by lane.
   static_assert(N <= 64);
   std::uint64_t lanes = 0;
-  for (int i = 0; i < N; ++i)
-    lanes |= static_cast<std::uint64_t>(sp.hit[i] & static_cast<std::int32_t>(surface0[i] != surface[i])) << i;
+  for (int i = 0; i < N; ++i) lanes |= static_cast<std::uint64_t>(rest[i]) << i;
   for (; lanes; lanes &= lanes - 1) {
     const int i = std::countr_zero(lanes);
     std::int32_t& n = count[i];
-    int j = 1;
+    int j = 2;
     while (j < n && cryptoSurface_[k][j][i] != surface[i]) ++j;
     if (j < n) cryptoCoverage_[k][j][i] += 1 - sp.pass[i];
     else if (j < kCryptomatteSlots) cryptoSurface_[k][j][i] = surface[i], cryptoCoverage_[k][j][i] = 1 - sp.pass[i], n = j + 1;
@@ -120,6 +130,12 @@ void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) co
     CryptomattePlanes& planes = fb.cryptomatte[static_cast<size_t>(k)];
     if (planes.empty()) continue;
     const std::uint32_t* ids = s_.cryptomatteIds[static_cast<size_t>(k)].data();
+    if (cryptoCount_[k][i] == 1) {  // inside a surface: most pixels
+      float* out = planes.rank(0) + 2 * p;
+      out[0] = std::bit_cast<float>(ids[cryptoSurface_[k][0][i]]);
+      out[1] = cryptoCoverage_[k][0][i] * inv;
+      continue;
+    }
     // The surfaces' ids; surfaces of one name (one id) count as one.
     std::uint32_t id[kCryptomatteSlots];
     float coverage[kCryptomatteSlots];
