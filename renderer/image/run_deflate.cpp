@@ -361,9 +361,10 @@ size_t RunDeflater::compress(const std::uint8_t* in, size_t size, std::uint8_t* 
       }
       size_t best = 0, bestIndex = 0;
       const std::uint64_t here = load64(in + pos);
-      for (size_t k = 0; k < kDistances.size(); ++k)
+      const size_t limit = std::min(kMaxMatch, size - pos);
+      for (size_t k = 0; k < kDistances.size() && best < limit; ++k)  // (a run of one byte repeats at every distance)
         if ((starts >> k & 1) && here == load64(in + pos - kDistances[k])) {
-          const size_t len = commonLength(in + pos, in + pos - kDistances[k], std::min(kMaxMatch, size - pos));
+          const size_t len = commonLength(in + pos, in + pos - kDistances[k], limit);
           if (len > best) best = len, bestIndex = k;
         }
       if (best < 8) {
