@@ -160,13 +160,15 @@ exr_result_t packChunk(exr_encode_pipeline_t* e) {
 /// a chunk that would not shrink is stored as it is (a reader takes a chunk of the
 /// unpacked size as uncompressed).
 /// At the default level (`level` 0) a chunk with Cryptomatte's channels, nearly all
-/// runs, goes through RunDeflater: a fifth of libdeflate's time there, for files about
-/// 1.5 times the size; a level the scene sets is libdeflate's at that level.
+/// runs, goes through RunDeflater: a third of libdeflate's time there, for files about
+/// 1.3 times the size; a level the scene sets is libdeflate's at that level.
 struct ZipChunkEncoder {
   int level;
   ZlibCompressor zlib;
   RunDeflater runs;
-  std::vector<std::uint8_t> packed, predicted;
+  // A Cryptomatte frame's chunk is a megabyte: its rooms come in huge pages, and go
+  // back to the planes kept for the next frame (pixel_plane.h), as a frame's planes do.
+  std::vector<std::uint8_t, PixelAllocator<std::uint8_t>> packed, predicted, deflated;
   std::vector<std::uint16_t> halves;
   explicit ZipChunkEncoder(int zlibLevel) : level(zlibLevel), zlib(zlibLevel > 0 ? zlibLevel : kDefaultZipLevel) {}
 
@@ -182,14 +184,15 @@ struct ZipChunkEncoder {
     for (size_t i = 1; i < half; ++i) t[i] = static_cast<std::uint8_t>(raw[2 * i] - raw[2 * i - 2] + 128);
     if (half < n) t[half] = static_cast<std::uint8_t>(raw[1] - raw[2 * half - 2] + 128);
     for (size_t j = 1; half + j < n; ++j) t[half + j] = static_cast<std::uint8_t>(raw[2 * j + 1] - raw[2 * j - 1] + 128);
+    // Deflated into the thread's own room, then only the stream's bytes to `out`: a
+    // chunk's room is the size of its raw bytes (1 MB with Cryptomatte), and giving each
+    // chunk of a frame one would zero, and on a first frame fault in, 24 MB.
     const bool byRuns = level == 0 && job.cryptomatte;
-    out.resize(byRuns ? RunDeflater::bound(n) : zlib.bound(n));
-    size_t size = byRuns ? runs.compress(t, n, out.data(), out.size()) : zlib.compress(t, n, out.data(), out.size());
-    if (size == 0 || size >= n) {
-      std::memcpy(out.data(), raw, n);
-      size = n;
-    }
-    out.resize(size);
+    const size_t room = byRuns ? RunDeflater::bound(n) : zlib.bound(n);
+    if (deflated.size() < room) deflated.resize(room);
+    const size_t size = byRuns ? runs.compress(t, n, deflated.data(), room) : zlib.compress(t, n, deflated.data(), room);
+    if (size == 0 || size >= n) out.assign(raw, raw + n);
+    else out.assign(deflated.data(), deflated.data() + size);
   }
 };
 
