@@ -34,6 +34,7 @@ namespace {
 /// when it is a folder or cannot be read. `kind` names what the file should be.
 void foldFile(std::uint64_t& h, const std::string& path, const SourceLoc& loc, const std::string& what, const char* kind,
               std::vector<char>& buffer) {
+  if (buffer.empty()) buffer.resize(64 << 10);  // only for scenes with files: a task's fresh pages are slow
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(loc, what + ": '" + path + "' is a directory, not " + kind);
   std::ifstream in(path, std::ios::binary);
@@ -50,7 +51,7 @@ void foldFile(std::uint64_t& h, const std::string& path, const SourceLoc& loc, c
 
 void hashSceneAssets(SceneDesc& scene) {
   std::uint64_t h = scene.contentHash;
-  std::vector<char> buffer(1 << 20);
+  std::vector<char> buffer;
   for (const SceneAsset& a : sceneAssets(scene)) {
     // FNV-1a over the file's name as the scene gives it and its bytes: a texture
     // swapped for another changes the hash, and so does the same bytes moved to another
