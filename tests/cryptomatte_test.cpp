@@ -179,6 +179,17 @@ TEST(Cryptomatte, RanksComeInDecreasingCoverageAndTheSameBitsForAnyThreads) {
     twoIds += r[3] > 0;
   }
   EXPECT_GT(twoIds, 20);  // edges against the ground hold two ids
+  // A framebuffer rendered into again holds that frame's ranks only (the film writes
+  // the ranks a pixel reached, not zeros past them).
+  const SceneDesc scene = loadSceneFromString(yaml, "test.yaml");
+  RenderOptions options;
+  options.threads = 1;
+  Renderer renderer(scene, options);
+  Framebuffer again = renderer.newFramebuffer();
+  renderer.renderInto(1, again, nullptr, nullptr, nullptr);
+  renderer.renderInto(2, again, nullptr, nullptr, nullptr);
+  EXPECT_TRUE(test::sameBits(again.crypto(CryptomatteKind::Object).interleaved(),
+                             renderer.render(2).crypto(CryptomatteKind::Object).interleaved()));
   // The mattes take nothing from the beauty: the same pixels without them.
   EXPECT_TRUE(test::sameBits(a.rgba, test::renderOne(cryptoScene("", "false"), 1, 1, 8).rgba));
 }

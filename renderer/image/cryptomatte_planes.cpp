@@ -23,6 +23,17 @@ void CryptomattePlanes::reset(int ranks, size_t pixels) {
   state_ = ranks > 0 ? std::make_unique<State>() : nullptr;
 }
 
+void CryptomattePlanes::clear() {
+  if (!state_) return;
+  for (int r = 0; r < ranks_; ++r) {
+    std::atomic<float*>& made = state_->made[static_cast<size_t>(r)];
+    if (!made.load(std::memory_order_acquire)) continue;
+    std::lock_guard lock(state_->making);
+    made.store(nullptr, std::memory_order_release);
+    PixelPlane().swap(state_->planes[static_cast<size_t>(r)]);
+  }
+}
+
 float* CryptomattePlanes::make(int r) {
   std::lock_guard lock(state_->making);
   std::atomic<float*>& made = state_->made[static_cast<size_t>(r)];

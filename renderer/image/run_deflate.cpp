@@ -191,6 +191,7 @@ class BitWriter {
     count_ = 0, buffer_ = 0;
   }
   void bytes(const std::uint8_t* data, size_t n) {  // after alignToByte
+    if (n == 0) return;  // (an empty input's data may be null)
     std::memcpy(out_, data, n);
     out_ += n;
   }

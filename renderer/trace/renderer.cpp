@@ -479,8 +479,8 @@ void Renderer::renderInto(int frame, Framebuffer& fb, FrameStats* stats, const s
   if (!fits)
     throw RenderError("renderInto: the framebuffer does not have this scene's size and passes (use newFramebuffer)");
   // The film writes only the ranks a pixel reached: a framebuffer rendered into before
-  // starts again without ranks.
-  for (CryptomattePlanes& planes : fb.cryptomatte) planes.reset(planes.ranks(), planes.pixels());
+  // starts again without ranks (a fresh one is left alone: its writer may be reading it).
+  for (CryptomattePlanes& planes : fb.cryptomatte) planes.clear();
   const FrameData fd = m.prepare(frame);
   const int tile = std::max(kBlock, (m.options.tileSize / kBlock) * kBlock);
   const int tilesX = (rs.width + tile - 1) / tile, tilesY = (rs.height + tile - 1) / tile;

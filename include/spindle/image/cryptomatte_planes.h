@@ -29,6 +29,9 @@ class CryptomattePlanes {
 
   /// `ranks` ranks of `pixels` pixels, none made yet; 0 ranks: the layer is off.
   void reset(int ranks, size_t pixels);
+  /// Every rank unmade again (for another render into the same framebuffer); touches
+  /// nothing where none was made, so a writer may already hold a fresh layer.
+  void clear();
   bool empty() const { return ranks_ == 0; }
   int ranks() const { return ranks_; }
   size_t pixels() const { return pixels_; }
