@@ -32,13 +32,15 @@ class CryptomattePlanes {
   /// Every rank unmade again (for another render into the same framebuffer); touches
   /// nothing where none was made, so a writer may already hold a fresh layer.
   void clear();
-  bool empty() const { return ranks_ == 0; }
-  int ranks() const { return ranks_; }
+  // (Always inlined where the kernels call them: a copy of their own, built for a wider
+  // instruction set, must not stand in for the baseline's: tests/kernel_symbols.sh.)
+  [[gnu::always_inline]] bool empty() const { return ranks_ == 0; }
+  [[gnu::always_inline]] int ranks() const { return ranks_; }
   size_t pixels() const { return pixels_; }
 
   /// Rank r's pairs (2 floats a pixel), made (zeros) the first time; safe from several
   /// threads at once, each writing its own pixels.
-  float* rank(int r) {
+  [[gnu::always_inline]] float* rank(int r) {
     float* p = state_->made[static_cast<size_t>(r)].load(std::memory_order_acquire);
     return p ? p : make(r);
   }
