@@ -80,13 +80,18 @@ SPINDLE_LANE void environmentUv(const EnvironmentMap& m, float dx, float dy, flo
 /// A direction by the map's luminance from (u0, u1) in [0, 1)²: a pixel by u0 (the alias
 /// table's slot and coin), a point within it by u1 (its high bits across, its low bits
 /// down).
-SPINDLE_LANE LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
-  const LightSample none{false, {0, 0, 1}, 0, {0, 0, 0}, 0};
-  if (!m.sampled) return none;
+/// The pixel environmentSample draws by u0 (a map with light: m.sampled).
+SPINDLE_LANE int environmentPixel(const EnvironmentMap& m, float u0) {
   const int n = static_cast<int>(m.keep.size());
   const float slot = u0 * static_cast<float>(n);
   const int k = std::min(n - 1, static_cast<int>(slot));
-  const int at = slot - static_cast<float>(k) < m.keep[static_cast<size_t>(k)] ? k : static_cast<int>(m.alias[static_cast<size_t>(k)]);
+  return slot - static_cast<float>(k) < m.keep[static_cast<size_t>(k)] ? k : static_cast<int>(m.alias[static_cast<size_t>(k)]);
+}
+
+/// environmentSample's direction within pixel `at`, whose density and radiance are
+/// m.density[at] and m.rgb[3 at ...] (given: a lane loop gathers them first, so that
+/// this arithmetic vectorises).
+SPINDLE_LANE LightSample environmentSampleIn(const EnvironmentMap& m, int at, float density, float r, float g, float b, float u1) {
   // Its column and row, without an integer division (exact in double far beyond any map).
   const int y = static_cast<int>((static_cast<double>(at) + 0.5) * m.invWidth), x = at - y * m.width;
   const float fx = u1, fy = u1 * 4096.0f - std::floor(u1 * 4096.0f);
@@ -98,11 +103,17 @@ SPINDLE_LANE LightSample environmentSample(const EnvironmentMap& m, float u0, fl
   const CosSin phi = cosSin2Pi(turn), theta = cosSin2Pi(0.5f * v);
   const float sinTheta = theta.s;
   const V3 wi{sinTheta * phi.c, sinTheta * phi.s, theta.c};
-  const float pdf = sinTheta > 0 ? m.density[static_cast<size_t>(at)] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
-  const float* c = &m.rgb[3 * static_cast<size_t>(at)];
+  const float pdf = sinTheta > 0 ? density / (2 * kPiF * kPiF * sinTheta) : 0.0f;
   const bool ok = pdf > 0;
   const float inv = ok ? 1 / pdf : 0.0f;
-  return {ok, wi, 1e30f, {c[0] * inv, c[1] * inv, c[2] * inv}, pdf};
+  return {ok, wi, 1e30f, {r * inv, g * inv, b * inv}, pdf};
+}
+
+SPINDLE_LANE LightSample environmentSample(const EnvironmentMap& m, float u0, float u1) {
+  if (!m.sampled) return {false, {0, 0, 1}, 0, {0, 0, 0}, 0};
+  const int at = environmentPixel(m, u0);
+  const float* c = &m.rgb[3 * static_cast<size_t>(at)];
+  return environmentSampleIn(m, at, m.density[static_cast<size_t>(at)], c[0], c[1], c[2], u1);
 }
 
 /// What a ray that leaves the scene along a unit direction meets: the radiance as the
@@ -116,9 +127,9 @@ struct EnvironmentHit {
   glm::vec3 L;
   float pdf;
 };
-SPINDLE_LANE EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, float dy, float dz, bool seen) {
-  float u, v;
-  environmentUv(m, dx, dy, dz, u, v);
+/// environmentHit at the map's (u, v) of a direction of height dz: the part after the
+/// trigonometry, for a caller that has (u, v) already.
+SPINDLE_LANE EnvironmentHit environmentHitAt(const EnvironmentMap& m, float u, float v, float dz, bool seen) {
   const int x = std::min(m.width - 1, std::max(0, static_cast<int>(u * static_cast<float>(m.width))));
   const int y = std::min(m.height - 1, std::max(0, static_cast<int>(v * static_cast<float>(m.height))));
   const size_t at = static_cast<size_t>(y) * static_cast<size_t>(m.width) + static_cast<size_t>(x);
@@ -126,6 +137,11 @@ SPINDLE_LANE EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, fl
   const float pdf = (m.sampled & (sinTheta > 0)) ? m.density[at] / (2 * kPiF * kPiF * sinTheta) : 0.0f;
   const float* c = &m.rgb[3 * at];
   return {seen ? environmentAt(m, u, v) : glm::vec3(c[0], c[1], c[2]), pdf};
+}
+SPINDLE_LANE EnvironmentHit environmentHit(const EnvironmentMap& m, float dx, float dy, float dz, bool seen) {
+  float u, v;
+  environmentUv(m, dx, dy, dz, u, v);
+  return environmentHitAt(m, u, v, dz, seen);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -186,22 +186,30 @@ void PathIntegrator::emitted(const RayPacket& rays, const SurfacePacket& sp, int
   alignas(64) float fromSky[3][N];  // then added: radiance may alias nothing it reads
   if (const EnvironmentMap* env = s_.environment) {  // the environment map in place of the sky
     // Seen (the camera's ray, or a delta lobe's: light sampling cannot find it) the map is
-    // interpolated; as light it is its pixels, as light sampling draws them. (Straight
-    // loops over every lane: the map's pixel and density, then where any lane sees it,
-    // the interpolation.)
-    std::int32_t anySeen = 0, anyMiss = 0;
-    alignas(64) float L[3][N], pdf[N];
+    // interpolated; as light it is its pixels, as light sampling draws them. Nothing where
+    // no lane left the scene (a packet of surfaces); else straight loops over every lane:
+    // the map's (u, v) once, its pixel and density where some lane is lit by it, then
+    // where some lane sees it, the interpolation.
+    std::int32_t anySeen = 0, anyLit = 0, anyMiss = 0;
     for (int i = 0; i < N; ++i) {
-      const EnvironmentHit e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], false);
-      L[0][i] = e.L.x, L[1][i] = e.L.y, L[2][i] = e.L.z, pdf[i] = e.pdf;
       const bool miss = (p.alive[i] != 0) & (sp.hit[i] == 0) & !(transparent & (p.camera[i] != 0));
+      const bool seen = (depth == 0) | (p.delta[i] != 0);
       anyMiss |= miss;
-      anySeen |= miss & ((depth == 0) | (p.delta[i] != 0));
+      anySeen |= miss & seen;
+      anyLit |= miss & !seen;
     }
+    alignas(64) float L[3][N] = {}, pdf[N] = {}, u[N], v[N];
+    if (anyMiss)
+      for (int i = 0; i < N; ++i) environmentUv(*env, rays.dx[i], rays.dy[i], rays.dz[i], u[i], v[i]);
+    if (anyLit)
+      for (int i = 0; i < N; ++i) {
+        const EnvironmentHit e = environmentHitAt(*env, u[i], v[i], rays.dz[i], false);
+        L[0][i] = e.L.x, L[1][i] = e.L.y, L[2][i] = e.L.z, pdf[i] = e.pdf;
+      }
     if (anySeen)
       for (int i = 0; i < N; ++i) {
         if (!((depth == 0) | (p.delta[i] != 0))) continue;
-        const glm::vec3 e = environmentHit(*env, rays.dx[i], rays.dy[i], rays.dz[i], true).L;
+        const glm::vec3 e = environmentAt(*env, u[i], v[i]);
         L[0][i] = e.x, L[1][i] = e.y, L[2][i] = e.z;
       }
     for (int i = 0; i < N; ++i) {
@@ -454,13 +462,26 @@ void PathIntegrator::skySample(const Pick& k, LightLanes& __restrict out) const 
   const SkyLuminance L = sky_;
   const Background sky = s_.background;
   const EnvironmentMap* env = s_.environment;
-  for (int i = 0; i < N; ++i) {
-    const LightSample l = env ? environmentSample(*env, k.u[0][i], k.u[1][i])
-                              : spindle::SPINDLE_KERNEL_NS::skySample(sky, L, k.up[i], k.low[i], k.side[i], k.u[0][i], k.u[1][i]);
+  auto store = [&](int i, const LightSample& l) SPINDLE_LANE_LAMBDA {
     out.ok[i] = l.ok;
     out.wx[i] = l.wi.x, out.wy[i] = l.wi.y, out.wz[i] = l.wi.z, out.tfar[i] = l.tfar;
     out.Li[0][i] = l.Li[0], out.Li[1][i] = l.Li[1], out.Li[2][i] = l.Li[2], out.pl[i] = l.pdf;
-  }
+  };
+  // (One loop per kind of sky: a choice per lane between the two kept both scalar.)
+  if (env && env->sampled) {
+    // The pixels and what they hold first (gathers), then the arithmetic in a vector loop.
+    alignas(64) std::int32_t at[N];
+    alignas(64) float density[N], r[N], g[N], b[N];
+    for (int i = 0; i < N; ++i) {
+      at[i] = environmentPixel(*env, k.u[0][i]);
+      const float* c = &env->rgb[3 * static_cast<size_t>(at[i])];
+      density[i] = env->density[static_cast<size_t>(at[i])], r[i] = c[0], g[i] = c[1], b[i] = c[2];
+    }
+    for (int i = 0; i < N; ++i) store(i, environmentSampleIn(*env, at[i], density[i], r[i], g[i], b[i], k.u[1][i]));
+  } else if (env)
+    for (int i = 0; i < N; ++i) store(i, environmentSample(*env, k.u[0][i], k.u[1][i]));
+  else
+    for (int i = 0; i < N; ++i) store(i, spindle::SPINDLE_KERNEL_NS::skySample(sky, L, k.up[i], k.low[i], k.side[i], k.u[0][i], k.u[1][i]));
 }
 
 /// Where a lane picked a point or directional light: that light's sample in place of the sky's.
