@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 # farm test, clang and its sanitizer and libFuzzer runtimes for the second build,
 # chromium to open the diff report headless, ffmpeg for .mp4 previews).
 BUILD_PACKAGES=(cmake g++ make pkg-config libembree-dev libtbb-dev libopenimageio-dev libopenexr-dev libpng-dev libdeflate-dev
-                libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev fonts-dejavu-core)
+                zlib1g-dev libglm-dev libyaml-cpp-dev libcli11-dev libgtest-dev fonts-dejavu-core)
 TEST_PACKAGES=(openimageio-tools slurmctld slurmd slurm-client munge procps clang-14 libclang-rt-14-dev chromium ffmpeg)
 
 install_missing() {
