@@ -229,6 +229,27 @@ TEST(Cryptomatte, WarningsForPngOnlyAndForNamesThatShareAnId) {
   yaml.insert(at, "  - {name: obj5041, shape: ball, translation: [5, 9, 0]}\n  - {name: obj13556, shape: ball, translation: [-5, 9, 0]}\n");
   const std::vector<std::string> w = runWarnings(loadSceneFromString(yaml, "x.yaml"), {ImageFormat::Exr}, {1});
   EXPECT_TRUE(has(w, "'obj13556' and 'obj5041' hash to one id (77d5d751)")) << (w.empty() ? "" : w.back());
+  // One name for two surfaces: an object called ground beside the ground plane; a
+  // material called default beside the default one.
+  std::string shared = cryptoScene();
+  shared.replace(shared.find("  - name: left"), 0, "  - {name: ground, shape: ball, translation: [5, 9, 0]}\n  - {name: bare, shape: ball, translation: [-5, 9, 0]}\n");
+  shared.replace(shared.find("materials: {"), 12, "materials: {default: {color: [1, 1, 1]}, ");
+  shared.replace(shared.find("material: red"), 13, "material: default");
+  const std::vector<std::string> s = runWarnings(loadSceneFromString(shared, "x.yaml"), {ImageFormat::Exr}, {1});
+  EXPECT_TRUE(has(s, "in CryptoObject 'ground' is an object's name and the ground plane's"));
+  EXPECT_TRUE(has(s, "in CryptoMaterial 'default' is a material's name and the default material's"));
+  EXPECT_FALSE(has(w, "is an object's name"));
+}
+
+// A surface seen only where it is fully cut out (geometry_opacity 0) covers nothing, and
+// gets no id: the ranks hold (0, 0) there, not its id at coverage 0.
+TEST(Cryptomatte, AFullyCutOutSurfaceGetsNoId) {
+  std::string yaml = cryptoScene("left");
+  yaml.replace(yaml.find("materials: {red: {color: [0.8, 0.1, 0.1]}"), 41, "materials: {red: {base_color: [0.8, 0.1, 0.1], geometry_opacity: 0}");
+  const Framebuffer fb = test::renderOne(yaml, 1, 1, 8);
+  const PixelPlane c = fb.crypto(CryptomatteKind::Object).interleaved();
+  for (size_t p = 0; p < fb.pixelCount(); ++p) ASSERT_EQ(c[12 * p], 0.0f) << "pixel " << p;
+  EXPECT_EQ(fb.crypto(CryptomatteKind::Object).find(0), nullptr);  // no rank made at all
 }
 
 // At the default ZIP level a frame with Cryptomatte is deflated by Spindle's run encoder
@@ -257,6 +278,22 @@ TEST(Cryptomatte, TheRunEncodersChunksHoldTheSameValuesAsLibdeflates) {
     EXPECT_NE(runBytes, levelBytes) << compression << ": the two encoders wrote the same file";
     EXPECT_LT(runBytes, 2 * levelBytes) << compression;
   }
+  // Under a lossy compression zip_level sets the data part's level: libdeflate's there too.
+  auto pxr24 = [&](const std::string& level) {
+    std::string yaml = cryptoScene();
+    yaml.replace(yaml.find("  motion_blur:"), 0, "  exr: {compression: pxr24" + level + "}\n");
+    return yaml;
+  };
+  const ImageData runs = writeAndRead(pxr24(""), 1, dir, "pxr24_runs.exr");
+  const ImageData level = writeAndRead(pxr24(", zip_level: 4"), 1, dir, "pxr24_level.exr");
+  for (size_t c = 0; c < runs.channels.size(); ++c) {
+    if (runs.channels[c].rfind("Crypto", 0) != 0) continue;
+    for (int y = 0; y < runs.height; ++y)
+      for (int x = 0; x < runs.width; ++x)
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(runs.at(x, y, static_cast<int>(c))),
+                  std::bit_cast<std::uint32_t>(level.at(x, y, level.channel(runs.channels[c]))));
+  }
+  EXPECT_NE(std::filesystem::file_size(dir.path / "pxr24_runs.exr"), std::filesystem::file_size(dir.path / "pxr24_level.exr"));
 }
 
 // Every lossless compression that keeps the mattes in the frame's one part (OpenEXR's

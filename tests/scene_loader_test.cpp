@@ -275,7 +275,9 @@ TEST(SceneLoader, RenderOutputSettings) {
   const std::string camera = "camera: {position: [0, -5, 0], look_at: [0, 0, 0]}\n";
   EXPECT_EQ(loadSceneFromString("render: {exr: {compression: zips, zip_level: 1}}\n" + camera, "z.yaml").render.exrZipLevel, 1);
   EXPECT_NE(errorOf("render: {exr: {zip_level: 0}}\n" + camera).find("1:27: render exr zip_level"), std::string::npos);
-  EXPECT_NE(errorOf("render: {exr: {compression: piz, zip_level: 3}}\n" + camera).find("only for compression zip or zips (here piz)"),
+  EXPECT_NE(errorOf("render: {exr: {compression: dwab, zip_level: 3}}\n" + camera).find("not for dwab"), std::string::npos);
+  EXPECT_EQ(loadSceneFromString("render: {exr: {compression: pxr24, zip_level: 3}}\n" + camera, "x.yaml").render.exrZipLevel, 3);
+  EXPECT_NE(errorOf("render: {exr: {compression: piz, zip_level: 3}}\n" + camera).find("or the data part of parts: multi (here compression piz in one part)"),
             std::string::npos);
 }
 

@@ -359,7 +359,7 @@ void writeExr(const std::string& path, const Framebuffer& fb, const RenderSettin
   std::vector<PartPlan> parts;
   if (settings.exrMultiPart() && !data.empty()) {
     parts.push_back({"rgba", compression, zipLevel, beauty});
-    parts.push_back({"data", EXR_COMPRESSION_ZIP, compression == EXR_COMPRESSION_ZIP ? zipLevel : 0, data, cryptomatte});
+    parts.push_back({"data", EXR_COMPRESSION_ZIP, zipLevel, data, cryptomatte});
   } else {
     parts.push_back({nullptr, compression, zipLevel, beauty, cryptomatte});
     parts.back().channels.insert(parts.back().channels.end(), data.begin(), data.end());

@@ -121,6 +121,26 @@ std::string cryptomatteManifest(const SceneDesc& scene, CryptomatteKind kind) {
   return json + "}";
 }
 
+std::vector<std::string> cryptomatteSharedNames(const SceneDesc& scene, CryptomatteKind kind) {
+  std::vector<std::string> shared;
+  if (kind == CryptomatteKind::Object) {
+    if (scene.ground.enabled && std::any_of(scene.objects.begin(), scene.objects.end(), [](const ObjectDesc& o) { return o.name == "ground"; }))
+      shared.emplace_back("ground");
+    return shared;
+  }
+  bool defaultUsed = false, namedDefault = false;
+  for (const ObjectDesc& o : scene.objects) {
+    defaultUsed |= o.material < 0;
+    namedDefault |= o.material >= 0 && scene.materials[static_cast<size_t>(o.material)].name == "default";
+  }
+  if (scene.ground.enabled) {
+    defaultUsed |= scene.ground.material < 0;
+    for (int m : {scene.ground.material, scene.ground.checkerMaterial}) namedDefault |= m >= 0 && scene.materials[static_cast<size_t>(m)].name == "default";
+  }
+  if (defaultUsed && namedDefault) shared.emplace_back("default");
+  return shared;
+}
+
 std::vector<std::pair<std::string, std::string>> cryptomatteCollisions(const SceneDesc& scene, CryptomatteKind kind) {
   std::map<std::uint32_t, std::string> seen;
   std::vector<std::pair<std::string, std::string>> collisions;

@@ -289,14 +289,24 @@ std::vector<std::string> runWarnings(const SceneDesc& scene, const std::vector<I
   }
   if (rs.exrParts == ExrParts::Single && !exrLossless(rs.exrCompression) && (rs.passes.any() || rs.cryptomatte.any()) &&
       std::find(formats.begin(), formats.end(), ImageFormat::Exr) != formats.end())
-    warnings.push_back("render exr parts: single with compression " + rs.exrCompression +
-                       ": the passes and Cryptomatte are compressed lossily too (depths, normals and ids change); "
-                       "parts: multi (the default for a lossy compression) keeps them lossless in a ZIP part of their own");
+    // What each lossy compression does to the data channels (float: Z, id, Cryptomatte...;
+    // half: the colour-like passes when pixel_type is half).
+    warnings.push_back("render exr parts: single with compression " + rs.exrCompression + ": " +
+                       (rs.exrCompression == "pxr24" ? "float channels keep 24 of their 32 bits, so depths and ids change and Cryptomatte's ids no longer match its manifest"
+                        : rs.exrCompression.rfind("b44", 0) == 0
+                            ? "the passes written in half are compressed lossily too (Z, id and Cryptomatte, in float, stay exact)"
+                            : "the passes and Cryptomatte are compressed lossily too (depths, normals and Cryptomatte's ids change)") +
+                       "; parts: multi (the default for a lossy compression) keeps them lossless in a ZIP part of their own");
   for (CryptomatteKind k : {CryptomatteKind::Object, CryptomatteKind::Material})
-    if (scene.render.cryptomatte.has(k))
+    if (scene.render.cryptomatte.has(k)) {
       for (const auto& [a, b] : cryptomatteCollisions(scene, k))
         warnings.push_back(std::string("render cryptomatte: in ") + std::string(cryptomatteLayerName(k)) + " '" + a + "' and '" + b +
                            "' hash to one id (" + cryptomatteHex(cryptomatteId(a)) + "): their mattes are one; rename one of them");
+      for (const std::string& name : cryptomatteSharedNames(scene, k))
+        warnings.push_back(std::string("render cryptomatte: in ") + std::string(cryptomatteLayerName(k)) + " '" + name + "' is " +
+                           (k == CryptomatteKind::Object ? "an object's name and the ground plane's" : "a material's name and the default material's (objects that name none)") +
+                           ": their mattes are one; rename the " + (k == CryptomatteKind::Object ? "object" : "material"));
+    }
   if (frames.empty()) return warnings;
   if (auto w = upAlongTheView(scene, frames)) warnings.push_back(*w);
   if (auto w = missedKeys(scene, frames)) warnings.push_back(*w);

@@ -131,6 +131,7 @@ void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) co
     if (planes.empty()) continue;
     const std::uint32_t* ids = s_.cryptomatteIds[static_cast<size_t>(k)].data();
     if (cryptoCount_[k][i] == 1) {  // inside a surface: most pixels
+      if (!(cryptoCoverage_[k][0][i] > 0)) continue;  // a fully cut-out surface covers nothing: no id
       float* out = planes.rank(0) + 2 * p;
       out[0] = std::bit_cast<float>(ids[cryptoSurface_[k][0][i]]);
       out[1] = cryptoCoverage_[k][0][i] * inv;
@@ -141,6 +142,7 @@ void FilmBlock::writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) co
     float coverage[kCryptomatteSlots];
     int n = 0;
     for (int j = 0; j < cryptoCount_[k][i]; ++j) {
+      if (!(cryptoCoverage_[k][j][i] > 0)) continue;  // seen only where fully cut out: no id
       const std::uint32_t h = ids[cryptoSurface_[k][j][i]];
       int m = 0;
       while (m < n && id[m] != h) ++m;

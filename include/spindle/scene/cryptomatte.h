@@ -50,5 +50,8 @@ std::string cryptomatteManifest(const SceneDesc& scene, CryptomatteKind kind);
 
 /// Pairs of distinct names of a layer that hash to one id (their mattes would merge).
 std::vector<std::pair<std::string, std::string>> cryptomatteCollisions(const SceneDesc& scene, CryptomatteKind kind);
+/// The names two surfaces of a layer go by: an object named `ground` beside the ground
+/// plane, a material named `default` beside the default one (object names are unique).
+std::vector<std::string> cryptomatteSharedNames(const SceneDesc& scene, CryptomatteKind kind);
 
 }  // namespace spindle

@@ -160,11 +160,7 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
           *c, "render exr compression",
           {{"none", "none"}, {"zip", "zip"}, {"zips", "zips"}, {"piz", "piz"}, {"rle", "rle"},
            {"pxr24", "pxr24"}, {"b44", "b44"}, {"b44a", "b44a"}, {"dwaa", "dwaa"}, {"dwab", "dwab"}});
-    if (const YamlNode* z = find(*e, "zip_level")) {
-      r.exrZipLevel = static_cast<int>(integer(*z, "render exr zip_level", 1, 9));
-      if (r.exrCompression != "zip" && r.exrCompression != "zips")
-        fail(*z, "render exr zip_level: only for compression zip or zips (here " + r.exrCompression + ")");
-    }
+    if (const YamlNode* z = find(*e, "zip_level")) r.exrZipLevel = static_cast<int>(integer(*z, "render exr zip_level", 1, 9));
     if (const YamlNode* a = find(*e, "attributes")) {
       if (!a->isMap()) fail(*a, "render exr attributes: expected a map of names to strings or numbers ({shot: sq010_0040, take: 3})");
       for (size_t k = 0; k < a->keys.size(); ++k) {
@@ -208,6 +204,16 @@ void SceneReader::renderSettings(const YamlNode& n, RenderSettings& r) const {
     }
     if (const YamlNode* p = find(*e, "parts"))
       r.exrParts = choice<ExrParts>(*p, "render exr parts", {{"single", ExrParts::Single}, {"multi", ExrParts::Multi}});
+    // zip_level sets ZIP's level: the frame's under zip or zips, else the data part's
+    // (always ZIP) of a multi-part file; not under DWA, whose files OpenEXR's C++ library
+    // writes whole, at its own level.
+    if (const YamlNode* z = find(*e, "zip_level")) {
+      if (r.exrCompression == "dwaa" || r.exrCompression == "dwab")
+        fail(*z, "render exr zip_level: not for " + r.exrCompression + " (OpenEXR's library writes its data part at its own level)");
+      if (r.exrCompression != "zip" && r.exrCompression != "zips" && !r.exrMultiPart())
+        fail(*z, "render exr zip_level: for compression zip or zips, or the data part of parts: multi (here compression " + r.exrCompression +
+                     " in one part)");
+    }
   }
   if (const YamlNode* p = find(n, "png")) {
     map(*p, "render png", {"bit_depth", "alpha"});
