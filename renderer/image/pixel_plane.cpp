@@ -18,8 +18,9 @@ constexpr size_t kHugePage = size_t{2} << 20;
 // huge page, not 450 faults); smaller ones come from the heap.
 constexpr size_t kMappedFrom = kHugePage / 2;
 // Planes kept for reuse: a sequence holds two frames at a time (one rendering, one being
-// written), each of up to 1 + kPassCount planes and 16 Cryptomatte ranks per layer.
-constexpr size_t kMaxKept = 2 * (1 + kPassCount + kCryptomatteKinds * CryptomattePlanes::kMaxRanks);
+// written), each of up to 1 + kPassCount planes and 16 Cryptomatte ranks per layer; and
+// the EXR encoders' three rooms a thread (exr_file.cpp), for up to 16 threads.
+constexpr size_t kMaxKept = 2 * (1 + kPassCount + kCryptomatteKinds * CryptomattePlanes::kMaxRanks) + 3 * 16;
 
 size_t mappedLength(size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
 

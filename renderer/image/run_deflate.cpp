@@ -313,10 +313,24 @@ size_t RunDeflater::compress(const std::uint8_t* in, size_t size, std::uint8_t* 
       for (; i < pos; ++i) ++literalFreq[0][in[i]];
       if (pos > literalsFrom) symbols_[count++] = static_cast<std::uint32_t>(pos - literalsFrom);
     };
+    // The literals since the last match end; a match of `len` bytes `d` back starts here.
+    auto addMatch = [&](std::uint32_t d, size_t len) {
+      endLiterals();
+      const DistanceCode dc = distanceCode(d);
+      symbols_[count++] = kMatch | (d << 9) | static_cast<std::uint32_t>(len);
+      ++litLenFreq[kLengthCodes[len].symbol];
+      lengthExtraBits += kLengthCodes[len].extraBits + dc.extraBits;
+      ++distFreq[dc.code];
+      pos += len;
+      literalsFrom = pos;
+    };
     while (pos < size && count + 4 < kBlockSymbols) {  // room for a match and two literal runs
       if (pos - literalsFrom >= kMaxLiteralRun) endLiterals(), literalsFrom = pos;
-      std::uint32_t starts = 0;  // for the distances in turn: may a match start here?
-      if (pos >= kDistances.back() && pos + 16 <= size) {
+      if (pos < kDistances.back() || pos + 8 > size) {  // the first bytes and the last few: literals
+        ++pos;
+        continue;
+      }
+      if (pos + 16 <= size) {
         // 8 positions at a time: bit j of run8 says bytes j..j+7 repeat at that distance.
         std::uint32_t any = 0;
         for (size_t k = 0; k < kDistances.size(); ++k) any |= runsOfEight(equalBytes16(in + pos, in + pos - kDistances[k]));
@@ -340,31 +354,16 @@ size_t RunDeflater::compress(const std::uint8_t* in, size_t size, std::uint8_t* 
             continue;
           }
           pos = found;
-          const size_t len = commonLength(in + pos, in + from, std::min(kMaxMatch, size - pos));
-          endLiterals();
-          const std::uint32_t d = static_cast<std::uint32_t>(pos - from);
-          const DistanceCode dc = distanceCode(d);
-          symbols_[count++] = kMatch | (d << 9) | static_cast<std::uint32_t>(len);
-          ++litLenFreq[kLengthCodes[len].symbol];
-          lengthExtraBits += kLengthCodes[len].extraBits + dc.extraBits;
-          ++distFreq[dc.code];
-          pos += len;
-          literalsFrom = pos;
+          addMatch(static_cast<std::uint32_t>(pos - from), commonLength(in + pos, in + from, std::min(kMaxMatch, size - pos)));
           continue;
         }
-        pos += static_cast<size_t>(std::countr_zero(any));
-        starts = 0b111;
-      } else if (pos >= kDistances.back() && pos + 8 <= size) {
-        starts = 0b111;
-      } else {
-        ++pos;
-        continue;
+        pos += static_cast<size_t>(std::countr_zero(any));  // where the first run starts
       }
       size_t best = 0, bestIndex = 0;
       const std::uint64_t here = load64(in + pos);
       const size_t limit = std::min(kMaxMatch, size - pos);
       for (size_t k = 0; k < kDistances.size() && best < limit; ++k)  // (a run of one byte repeats at every distance)
-        if ((starts >> k & 1) && here == load64(in + pos - kDistances[k])) {
+        if (here == load64(in + pos - kDistances[k])) {
           const size_t len = commonLength(in + pos, in + pos - kDistances[k], limit);
           if (len > best) best = len, bestIndex = k;
         }
@@ -372,14 +371,7 @@ size_t RunDeflater::compress(const std::uint8_t* in, size_t size, std::uint8_t* 
         ++pos;
         continue;
       }
-      endLiterals();
-      const DistanceCode dc = distanceCode(static_cast<std::uint32_t>(kDistances[bestIndex]));
-      symbols_[count++] = kMatch | (static_cast<std::uint32_t>(kDistances[bestIndex]) << 9) | static_cast<std::uint32_t>(best);
-      ++litLenFreq[kLengthCodes[best].symbol];
-      lengthExtraBits += kLengthCodes[best].extraBits;
-      ++distFreq[dc.code];
-      pos += best;
-      literalsFrom = pos;
+      addMatch(static_cast<std::uint32_t>(kDistances[bestIndex]), best);
     }
     endLiterals();
     for (size_t b = 0; b < 256; ++b)

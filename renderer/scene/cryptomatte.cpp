@@ -14,6 +14,17 @@ namespace {
 
 constexpr std::uint32_t rotl(std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); }
 
+/// Which of cryptomatteNames' materials some surface is made of (the last: the default).
+std::vector<bool> usedMaterials(const SceneDesc& scene) {
+  std::vector<bool> used(scene.materials.size() + 1, false);
+  for (const ObjectDesc& o : scene.objects) used[o.material >= 0 ? static_cast<size_t>(o.material) : scene.materials.size()] = true;
+  if (scene.ground.enabled) {
+    used[scene.ground.material >= 0 ? static_cast<size_t>(scene.ground.material) : scene.materials.size()] = true;
+    if (scene.ground.checkerMaterial >= 0) used[static_cast<size_t>(scene.ground.checkerMaterial)] = true;
+  }
+  return used;
+}
+
 /// The names the layer can show, each once, sorted.
 std::vector<std::string> shownNames(const SceneDesc& scene, CryptomatteKind kind) {
   std::vector<std::string> names;
@@ -22,12 +33,7 @@ std::vector<std::string> shownNames(const SceneDesc& scene, CryptomatteKind kind
     for (const ObjectDesc& o : scene.objects) names.push_back(o.name);
   } else {
     const CryptomatteNames all = cryptomatteNames(scene);
-    std::vector<bool> used(all.materials.size(), false);
-    for (const ObjectDesc& o : scene.objects) used[o.material >= 0 ? static_cast<size_t>(o.material) : scene.materials.size()] = true;
-    if (scene.ground.enabled) {
-      used[scene.ground.material >= 0 ? static_cast<size_t>(scene.ground.material) : scene.materials.size()] = true;
-      if (scene.ground.checkerMaterial >= 0) used[static_cast<size_t>(scene.ground.checkerMaterial)] = true;
-    }
+    const std::vector<bool> used = usedMaterials(scene);
     for (size_t k = 0; k < used.size(); ++k)
       if (used[k]) names.push_back(all.materials[k]);
   }
@@ -128,16 +134,10 @@ std::vector<std::string> cryptomatteSharedNames(const SceneDesc& scene, Cryptoma
       shared.emplace_back("ground");
     return shared;
   }
-  bool defaultUsed = false, namedDefault = false;
-  for (const ObjectDesc& o : scene.objects) {
-    defaultUsed |= o.material < 0;
-    namedDefault |= o.material >= 0 && scene.materials[static_cast<size_t>(o.material)].name == "default";
-  }
-  if (scene.ground.enabled) {
-    defaultUsed |= scene.ground.material < 0;
-    for (int m : {scene.ground.material, scene.ground.checkerMaterial}) namedDefault |= m >= 0 && scene.materials[static_cast<size_t>(m)].name == "default";
-  }
-  if (defaultUsed && namedDefault) shared.emplace_back("default");
+  const std::vector<bool> used = usedMaterials(scene);
+  bool namedDefault = false;
+  for (size_t k = 0; k < scene.materials.size(); ++k) namedDefault |= used[k] && scene.materials[k].name == "default";
+  if (used.back() && namedDefault) shared.emplace_back("default");
   return shared;
 }
 
