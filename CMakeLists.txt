@@ -101,6 +101,7 @@ endfunction()
 spindle_stage(support SOURCES
   renderer/support/atomic_file.cpp
   renderer/support/cpu_features.cpp
+  renderer/support/frame_pattern.cpp
   renderer/support/json.cpp
   renderer/support/process_heap.cpp
   renderer/support/process_limits.cpp)

@@ -31,6 +31,7 @@ add_executable(spindle_tests
   bsdf_test.cpp
   materials_render_test.cpp
   textures_test.cpp
+  animated_textures_test.cpp
   cryptomatte_test.cpp
   color_management_test.cpp
   output_path_test.cpp

@@ -158,7 +158,7 @@ TEST(FrameCheck, AnotherScenesOrSettingsFramesAreStale) {
     FrameVerdict v = fx.verdict(plan, 0, &changed);
     EXPECT_EQ(v.state, FrameState::Stale) << ext;
     EXPECT_NE(v.why.find("scene hash"), std::string::npos) << v.why;
-    EXPECT_NE(v.why.find("the scene file changed"), std::string::npos) << v.why;
+    EXPECT_NE(v.why.find("the scene file, or an image it reads, changed"), std::string::npos) << v.why;
 
     SceneDesc samples = fx.scene;
     samples.render.samples = 8;

@@ -376,7 +376,7 @@ TEST(Textures, MissingOrWrongTexturesAreSceneErrorsAndBytesCount) {
   s = sceneWith("m: {normal_map: {texture: grey.pgm}}");
   hashSceneAssets(s);
   try {
-    checkSceneImages(s);
+    checkSceneImages(s, s.frames.frames);
     FAIL() << "no error";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("a normal map needs 3"), std::string::npos) << e.what();
@@ -385,12 +385,12 @@ TEST(Textures, MissingOrWrongTexturesAreSceneErrorsAndBytesCount) {
   std::ofstream(dir.path / "text.png") << "not a png";
   s = sceneWith("m: {base_color: {texture: text.png}}");
   hashSceneAssets(s);
-  EXPECT_THROW(checkSceneImages(s), SceneError);
+  EXPECT_THROW(checkSceneImages(s, s.frames.frames), SceneError);
   // The bytes count: the same scene text, another texture, another hash.
   writePgm(dir.path / "a.pgm", 4, 4, [](int, int) { return 10; });
   s = sceneWith("m: {base_color: {texture: a.pgm}}");
   hashSceneAssets(s);
-  checkSceneImages(s);
+  checkSceneImages(s, s.frames.frames);
   const std::uint64_t before = s.contentHash;
   writePgm(dir.path / "a.pgm", 4, 4, [](int, int) { return 11; });
   s = sceneWith("m: {base_color: {texture: a.pgm}}");

@@ -240,6 +240,7 @@ PreparedRun prepareRun(const RenderArgs& args) {
   std::vector<int> planned;
   for (const PlannedFrame& f : run.plan.frames) planned.push_back(f.frame);
   checkFrames(scene, planned);
+  checkAnimatedAssets(scene, planned);  // (the still images: when the Renderer reads them)
   checkColorSettings(scene);  // (a name the config lacks: exit 2 at its key, before any frame)
   const std::vector<std::string> sceneWarnings = runWarnings(scene, run.plan.formats, run.frames);
   warnings.insert(warnings.begin(), sceneWarnings.begin(), sceneWarnings.end());

@@ -40,7 +40,7 @@ int runValidate(const std::string& scenePath, const std::string& pathMap, std::u
   SceneDesc scene = loadMappedScene(scenePath, pathMap, nullptr, LoadLimits{maxTriangles});
   checkColorSettings(scene);  // (first: its errors are at their keys, exit 2)
   checkRenderable(scene);
-  std::vector<std::string> warnings = checkSceneImages(scene);
+  std::vector<std::string> warnings = checkSceneImages(scene, scene.frames.frames);
   // The warnings render prints for the scene's own output and frames.
   for (const std::string& w : runWarnings(scene, outputFormats(scene.output, ""), scene.frames.frames)) warnings.push_back(w);
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

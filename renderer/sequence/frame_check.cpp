@@ -31,7 +31,7 @@ std::string staleness(const FrameFileHeader& header, const std::map<std::string,
     if (found == header.attributes.end()) add("no " + name + " in its header (not written by this version of Spindle)");
     else if (found->second != value)
       add(described(name) + " " + found->second + ", this run's " + value +
-          (name == "spindle:scene_hash" ? " (the scene file changed since the frame was rendered)" : ""));
+          (name == "spindle:scene_hash" ? " (the scene file, or an image it reads, changed since the frame was rendered)" : ""));
   }
   return out;
 }

@@ -4,12 +4,14 @@
 
 #include "spindle/animation/animation.h"
 #include "spindle/animation/camera_projection.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/support/constants.h"
 
 namespace spindle {
 
 FrameMetadata frameStamp(const SceneDesc& scene, int frame) {
-  return FrameMetadata{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, scene.contentHash};
+  // (An animated texture's file of this frame is this frame's own input.)
+  return FrameMetadata{frame, scene.timeOfFrame(frame), scene.render.samples, scene.render.seed, frameContentHash(scene, frame)};
 }
 
 FrameMetadata frameMetadata(const SceneDesc& scene, int frame) {

@@ -1,6 +1,10 @@
 #include "spindle/sequence/scene_check.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -9,6 +13,8 @@
 #include "spindle/animation/animation.h"
 #include "spindle/error.h"
 #include "spindle/image/image_io.h"
+#include "spindle/image/image_size.h"
+#include "spindle/scene/scene_assets.h"
 #include "spindle/sequence/output_path.h"
 #include "spindle/support/constants.h"
 #include "trace/environment.h"
@@ -46,19 +52,55 @@ std::string frameText(double f) {
 }
 }  // namespace
 
-std::vector<std::string> checkSceneImages(const SceneDesc& scene) {
-  // Read as render reads them (through OpenImageIO, loaded for a scene that has some).
-  makeSceneMaps(scene);
+std::vector<std::string> checkSceneImages(const SceneDesc& scene, const std::vector<int>& frames) {
+  // Read as render reads them (through OpenImageIO, loaded for a scene that has some):
+  // the first frame's files, then each further frame's animated ones (the still images
+  // taken over, not read again).
+  const bool animated = hasAnimatedAssets(scene);
+  const std::vector<int> first{frames.empty() ? 1 : frames.front()};
+  const std::vector<int>& read = animated ? frames : first;
+  SceneMaps maps;
+  for (size_t k = 0; k < read.size(); ++k) {
+    SceneMaps next = makeSceneMaps(scene, read[k], k ? &maps : nullptr);
+    maps = std::move(next);
+  }
   std::vector<std::string> warnings;
   if (scene.environment.enabled) {
-    const EnvironmentMap env = readEnvironmentMap(scene);
-    const float peak = env.rgb.empty() ? 0.0f : *std::max_element(env.rgb.begin(), env.rgb.end());
+    float peak = 0;
+    for (int f : scene.environment.animated ? read : first) {
+      const EnvironmentMap env = readEnvironmentMap(scene, f);
+      if (!env.rgb.empty()) peak = std::max(peak, *std::max_element(env.rgb.begin(), env.rgb.end()));
+    }
     if (scene.render.exrPixelType == ExrPixelType::Half && peak > kHalfMax)
       warnings.push_back(scene.environment.loc.str() + ": the environment reaches " + std::to_string(peak) +
                          " (map x intensity): a half channel holds at most 65504, so where it is seen directly the EXR's colour is +inf "
                          "(render.exr.pixel_type: float keeps it)");
   }
   return warnings;
+}
+
+void checkAnimatedAssets(const SceneDesc& scene, const std::vector<int>& frames) {
+  for (const SceneAsset& a : sceneAssets(scene)) {
+    if (!a.animated) continue;
+    for (int f : frames) {
+      const std::string file = a.fileAt(f);
+      std::error_code ec;
+      const bool folder = std::filesystem::is_directory(file, ec);
+      std::ifstream in(file, std::ios::binary);
+      if (folder || !in)
+        throw SceneError(a.loc, a.what + ": frame " + std::to_string(f) + " reads '" + file + "', which " +
+                                    (folder ? "is a folder" : errno == ENOENT ? "does not exist" : std::string("cannot be opened: ") + std::strerror(errno)));
+      // What its header says (PNG, EXR, PNM/PFM, HDR; other formats are read at the frame).
+      ImageSize size;
+      if (!readImageSize(file, size)) continue;
+      const bool normals = a.what.ends_with("normal_map");
+      if (normals && size.channels < 3)
+        throw SceneError(a.loc, a.what + ": frame " + std::to_string(f) + "'s texture '" + file + "' has " + std::to_string(size.channels) +
+                                    " channel(s); a normal map needs 3 (x, y, z as red, green, blue)");
+      if (a.color && !normals && size.channels == 2)
+        throw SceneError(a.loc, a.what + ": frame " + std::to_string(f) + "'s image '" + file + "' has 2 channels; a colour needs 1 (grey), 3 or 4");
+    }
+  }
 }
 
 void checkRenderable(const SceneDesc& scene) {

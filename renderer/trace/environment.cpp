@@ -50,9 +50,9 @@ EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb,
   return m;
 }
 
-EnvironmentMap readEnvironmentMap(const SceneDesc& scene) {
+EnvironmentMap readEnvironmentMap(const SceneDesc& scene, int frame) {
   const EnvironmentDesc& e = scene.environment;
-  const std::string path = resolveAssetPath(scene, e.path);
+  const std::string path = assetFileAt(scene, e.path, e.animated, e.frameOffset, frame, e.loc);
   ImageData img;
   const modules::ModuleStatus status = image_module::get().readImage(path, img);
   if (status.kind != modules::ModuleStatus::Ok) throw SceneError(e.loc, "environment: " + status.message);

@@ -38,8 +38,9 @@ EnvironmentMap makeEnvironmentMap(int width, int height, std::vector<float> rgb,
 
 /// scene.environment's map, read through the image module (OpenImageIO): R, G, B by name
 /// where the file names them so, else its first three channels (or its one, grey).
-/// Throws SceneError at the file's key when it cannot be read or has 2 channels.
-EnvironmentMap readEnvironmentMap(const SceneDesc& scene);
+/// Throws SceneError at the file's key when it cannot be read or has 2 channels. `frame`
+/// picks an animated map's file (its frame token); a still map reads the same at any.
+EnvironmentMap readEnvironmentMap(const SceneDesc& scene, int frame);
 
 }  // namespace spindle
 

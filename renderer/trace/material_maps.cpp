@@ -15,36 +15,63 @@ namespace spindle {
 
 namespace {
 
-/// The images read so far: each (file, channels, sRGB) once.
+/// The images read so far: each (file, channels, sRGB) once. An image that `reuse` (the
+/// maps of the frame before) holds is taken from it, not read again: every still one,
+/// and an animated file that the frame before read too (another texture's, offset).
 struct ImageReader {
   const SceneDesc& scene;
   SceneMaps& maps;
+  int frame;
+  SceneMaps* reuse;
   std::map<std::tuple<std::string, int, bool>, int> read;
   std::map<std::string, ImageData> files;
+
+  const ImageData& file(const std::string& path, const TextureDesc& t, const std::string& what) {
+    auto it = files.find(path);
+    if (it != files.end()) return it->second;
+    ImageData img;
+    const modules::ModuleStatus status = image_module::get().readImage(path, img);
+    if (status.kind != modules::ModuleStatus::Ok) throw SceneError(t.loc, what + ": cannot read texture '" + path + "': " + status.message);
+    ++maps.files;
+    return files.emplace(path, std::move(img)).first->second;
+  }
 
   /// The index in maps.images of `t`'s image for a parameter that reads a colour (3
   /// channels, or a grey image's 1), normals (3), or a scalar (the first channel).
   int image(const TextureDesc& t, bool color, bool normals, const std::string& what, bool& grey) {
-    const std::string path = resolveAssetPath(scene, t.path);
-    auto file = files.find(path);
-    if (file == files.end()) {
-      ImageData img;
-      const modules::ModuleStatus status = image_module::get().readImage(path, img);
-      if (status.kind != modules::ModuleStatus::Ok) throw SceneError(t.loc, what + ": cannot read texture '" + path + "': " + status.message);
-      file = files.emplace(path, std::move(img)).first;
-      ++maps.files;
+    const std::string path = assetFileAt(scene, t.path, t.animated, t.frameOffset, frame, t.loc);
+    // What the file holds: from the frame before when it read the file, else the file's.
+    SceneMaps::FileShape shape;
+    const auto known = reuse ? reuse->fileShapes.find(path) : maps.fileShapes.end();
+    if (reuse && known != reuse->fileShapes.end()) {
+      shape = known->second;
+    } else {
+      const ImageData& img = file(path, t, what);
+      shape = {static_cast<int>(img.channels.size()), img.width, img.height, img.floating};
     }
-    const ImageData& img = file->second;
-    const int n = static_cast<int>(img.channels.size());
+    maps.fileShapes[path] = shape;
+    const int n = shape.channels;
     if (normals && n < 3)
       throw SceneError(t.loc, what + ": texture '" + path + "' has " + std::to_string(n) + " channel(s); a normal map needs 3 (x, y, z as red, green, blue)");
     if (color && n == 2) throw SceneError(t.loc, what + ": texture '" + path + "' has 2 channels; a colour needs 1 (grey), 3 or 4 (RGB, RGBA)");
-    if (n < 1 || img.width <= 0 || img.height <= 0) throw SceneError(t.loc, what + ": texture '" + path + "' has no pixels");
+    if (n < 1 || shape.width <= 0 || shape.height <= 0) throw SceneError(t.loc, what + ": texture '" + path + "' has no pixels");
     const int channels = (color || normals) && n >= 3 ? 3 : 1;
     grey = color && channels == 1;
-    const bool srgb = color && (t.colorspace == TextureColorspace::Srgb || (t.colorspace == TextureColorspace::Auto && !img.floating));
+    const bool srgb = color && (t.colorspace == TextureColorspace::Srgb || (t.colorspace == TextureColorspace::Auto && !shape.floating));
     const auto key = std::make_tuple(path, channels, srgb);
     if (auto it = read.find(key); it != read.end()) return it->second;
+    const int index = static_cast<int>(maps.images.size());
+    read.emplace(key, index);
+    maps.sources.push_back({path, channels, srgb});
+    if (reuse)
+      for (size_t j = 0; j < reuse->sources.size(); ++j) {
+        const SceneMaps::Source& s = reuse->sources[j];
+        if (s.file == path && s.channels == channels && s.srgb == srgb && !reuse->images[j].levels.empty()) {
+          maps.images.push_back(std::move(reuse->images[j]));
+          return index;
+        }
+      }
+    const ImageData& img = file(path, t, what);
     // R, G, B by name where the file names them so, else its first channels.
     int ch[3] = {0, channels == 3 ? 1 : 0, channels == 3 ? 2 : 0};
     if (channels == 3 && img.channel("R") >= 0 && img.channel("G") >= 0 && img.channel("B") >= 0)
@@ -61,8 +88,7 @@ struct ImageReader {
           texels[(y * w + x) * c + k] = srgb ? srgb::decode(std::min(std::max(v, 0.0f), 1.0f)) : v;
         }
     maps.images.push_back(makeTextureImage(img.width, img.height, channels, std::move(texels)));
-    read.emplace(key, static_cast<int>(maps.images.size()) - 1);
-    return static_cast<int>(maps.images.size()) - 1;
+    return index;
   }
 
   TextureBinding bind(const TextureDesc& t, bool color, bool normals, const std::string& what) {
@@ -88,14 +114,14 @@ size_t SceneMaps::bytes() const {
   return n;
 }
 
-SceneMaps makeSceneMaps(const SceneDesc& scene) {
+SceneMaps makeSceneMaps(const SceneDesc& scene, int frame, SceneMaps* reuse) {
   SceneMaps maps;
   maps.materials.resize(scene.materials.size() + 1);  // (the default material has none)
   bool any = false;
   for (const MaterialDesc& m : scene.materials) any |= !m.textures.empty() || m.normalMap || m.bumpMap;
   if (!any) return maps;
   const auto start = std::chrono::steady_clock::now();
-  ImageReader reader{scene, maps, {}, {}};
+  ImageReader reader{scene, maps, frame, reuse, {}, {}};
   for (size_t k = 0; k < scene.materials.size(); ++k) {
     const MaterialDesc& m = scene.materials[k];
     MaterialMaps& out = maps.materials[k];

@@ -86,14 +86,24 @@ MemoryEstimate estimateMemory(const SceneDesc& scene) {
   std::uint64_t moduleResident = 0, moduleAddressSpace = 0;
   std::set<std::pair<std::string, int>> seen;
   std::set<std::string> read;
+  // An animated one's by the first frame's file, twice: the next frame's images are made
+  // while this frame's are held.
+  const int firstFrame = scene.frames.frames.empty() ? 1 : scene.frames.frames.front();
   for (const SceneAsset& a : sceneAssets(scene)) {
     moduleResident = image_module::kResidentNeeded, moduleAddressSpace = image_module::kAddressSpaceNeeded;
     ImageSize size;
-    if (!readImageSize(a.path, size)) continue;
+    std::string file;
+    try {
+      file = a.fileAt(firstFrame);
+    } catch (const SceneError&) {
+      continue;  // (past an int: render refuses it)
+    }
+    if (!readImageSize(file, size)) continue;
     const std::uint64_t pixels = static_cast<std::uint64_t>(size.width) * static_cast<std::uint64_t>(size.height);
     const int kind = a.environment ? 2 : a.color && size.channels >= 3 ? 1 : 0;
-    if (read.insert(a.path).second) e.images += pixels * static_cast<std::uint64_t>(size.channels) * sizeof(float);
-    if (seen.insert({a.path, kind}).second) e.images += kind == 2 ? pixels * 24 : pixels * (kind == 1 ? 3 : 1) * sizeof(float) * 4 / 3;
+    const std::uint64_t copies = a.animated ? 2 : 1;
+    if (read.insert(file).second) e.images += pixels * static_cast<std::uint64_t>(size.channels) * sizeof(float);
+    if (seen.insert({file, kind}).second) e.images += copies * (kind == 2 ? pixels * 24 : pixels * (kind == 1 ? 3 : 1) * sizeof(float) * 4 / 3);
   }
   e.images += e.images / 4;  // (OpenImageIO's own buffers while it decodes: measured 790 MB for a 4096² PNG's 637 MiB)
   e.resident = kProcessResident + e.buffers * 5 / 2 + e.meshes + e.images + moduleResident;
@@ -159,14 +169,26 @@ struct Renderer::Impl {
   SceneMaps maps;               // the materials' textures (OpenImageIO's, when any)
   EnvironmentMap environment;   // scene.environment's map, when enabled
   double environmentSeconds = 0;
+  // Animated textures (a frame token in the file's name) are read for each frame they
+  // change in; the still ones once. Counted over every frame for assetStats.
+  bool animatedMaps = false, animatedEnvironment = false;
+  std::optional<int> mapsFrame, environmentFrame;
+  int textureFiles = 0;
+  double textureSeconds = 0;
   ShadingKernel kernel;
   tbb::task_arena arena;
   double buildSeconds = 0;
 
   FrameData prepare(int frame);
+  /// The materials' maps for `frame`, and the constants they set: each textured
+  /// parameter's at its texture's mean (so the materials, their table, the shadow flags).
+  void bindMaps(int frame);
   /// scene.environment's map, read through the image module (OpenImageIO), and its
-  /// distribution: once per Renderer.
-  void loadEnvironment();
+  /// distribution: once per Renderer, or once per frame for an animated one.
+  void loadEnvironment(int frame);
+  /// prepare()'s textures and environment for `frame`: read again where they follow the
+  /// frame and it is another. A file that no longer reads fails the frame (RenderError).
+  void followFrame(int frame);
   /// Motion blur: the camera's steps over the shutter, and an Embree instance per
   /// stretch of each object that moves (its static instance then left out).
   void addShutterMotion(int frame, FrameData& fd, std::vector<bool>& visible) const;
@@ -176,13 +198,50 @@ struct Renderer::Impl {
   void addMotionPass(int frame, const FrameState& state, FrameData& fd) const;
 };
 
-void Renderer::Impl::loadEnvironment() {
+void Renderer::Impl::loadEnvironment(int frame) {
   const auto start = std::chrono::steady_clock::now();
-  environment = readEnvironmentMap(scene);
+  environment = readEnvironmentMap(scene, frame);
+  environmentFrame = frame;
   tracer.environment = &environment;
   tracer.environmentSamples = scene.environment.samples;
   tracer.randomLights = true;  // (its samples under `direct` draw random numbers)
-  environmentSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  environmentSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Renderer::Impl::bindMaps(int frame) {
+  TracerScene& t = tracer;
+  // A failure part way leaves `maps` with images moved out: drop them all, so that the
+  // next frame reads every file afresh.
+  SceneMaps next;
+  try {
+    next = makeSceneMaps(scene, frame, mapsFrame ? &maps : nullptr);
+  } catch (...) {
+    maps = SceneMaps{};
+    mapsFrame.reset();
+    throw;
+  }
+  maps = std::move(next);
+  mapsFrame = frame;
+  textureFiles += maps.files, textureSeconds += maps.openSeconds;
+  t.materials.clear();
+  for (size_t k = 0; k < scene.materials.size(); ++k) t.materials.push_back(makeMaterial(materialAtMeans(scene.materials[k], maps.materials[k])));
+  t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
+  t.textures = maps.images.empty() ? nullptr : &maps.images;
+  t.maps = maps.materials;
+  t.materialTable = makeMaterialTable(t.materials);
+  t.emissive = t.shadowsThrough = false;
+  for (const Material& m : t.materials) t.emissive |= m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
+  for (const Material& m : t.materials) t.shadowsThrough |= (!t.path && m.transmission) || m.opacity < 1;
+}
+
+void Renderer::Impl::followFrame(int frame) {
+  try {
+    if (animatedMaps && mapsFrame != frame) bindMaps(frame);
+    if (animatedEnvironment && environmentFrame != frame) loadEnvironment(frame);
+  } catch (const SceneError& e) {
+    // validate and render's start read every frame's files: this one changed since.
+    throw RenderError(std::string(e.what()) + " (the file of frame " + std::to_string(frame) + ")");
+  }
 }
 
 Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -212,14 +271,18 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
 
   TracerScene& t = m.tracer;
   t.accel = m.accel.get();
-  // Textures first: a textured parameter's constant is its texture's mean.
-  m.maps = makeSceneMaps(scene);
-  for (size_t k = 0; k < scene.materials.size(); ++k) t.materials.push_back(makeMaterial(materialAtMeans(scene.materials[k], m.maps.materials[k])));
-  t.materials.push_back(makeMaterial(MaterialDesc{}));  // for objects that name none
-  t.textures = m.maps.images.empty() ? nullptr : &m.maps.images;
-  t.maps = m.maps.materials;
-  if (scene.environment.enabled) m.loadEnvironment();
-  t.materialTable = makeMaterialTable(t.materials);
+  t.path = scene.render.integrator == Integrator::Path;  // (bindMaps' shadow flag reads it)
+  // Textures first: a textured parameter's constant is its texture's mean. Animated ones
+  // wait for their frame (prepare), the still ones among them too: the first frame reads
+  // them, and the frames after take them over.
+  for (const SceneAsset& a : sceneAssets(scene)) (a.environment ? m.animatedEnvironment : m.animatedMaps) |= a.animated;
+  if (!m.animatedMaps) {
+    m.bindMaps(scene.frames.frames.empty() ? 1 : scene.frames.frames.front());
+  } else {
+    for (const MaterialDesc& d : scene.materials) t.materials.push_back(makeMaterial(d));
+    t.materials.push_back(makeMaterial(MaterialDesc{}));
+  }
+  if (scene.environment.enabled && !m.animatedEnvironment) m.loadEnvironment(0);
   for (const LightDesc& l : scene.lights) {
     t.lights.push_back(makeLight(l));
     t.randomLights |= l.type == LightType::Area;
@@ -248,13 +311,10 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
         for (const std::string& name : names.of(k)) t.cryptomatteIds[static_cast<size_t>(k)].push_back(std::bit_cast<std::uint32_t>(cryptomatteId(name)));
   }
   t.transparentFilm = rs.filmTransparent;
-  t.path = rs.integrator == Integrator::Path;
   t.lightSampling = rs.lightSampling;
   t.clamp = static_cast<float>(rs.clamp);
   t.noiseThreshold = static_cast<float>(rs.noiseThreshold);
   t.minSamples = rs.minSamples > 0 ? rs.minSamples : std::min(rs.samples, std::max(4, rs.samples / 8));
-  for (const Material& m : t.materials) t.emissive |= m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-  for (const Material& m : t.materials) t.shadowsThrough |= (!t.path && m.transmission) || m.opacity < 1;
   // One stratified pattern (correlated multi-jitter) for all pixels, shifted per pixel
   // by a hash (Cranley-Patterson rotation): the strata stay, at two hashes per pixel.
   const auto S = static_cast<std::uint32_t>(rs.samples);
@@ -278,7 +338,7 @@ const std::string& Renderer::shadingIsa() const { return impl_->kernel.isa; }
 AssetStats Renderer::assetStats() const {
   const Impl& m = *impl_;
   AssetStats a;
-  a.textures = m.maps.files, a.textureBytes = m.maps.bytes(), a.textureSeconds = m.maps.openSeconds;
+  a.textures = m.textureFiles, a.textureBytes = m.maps.bytes(), a.textureSeconds = m.textureSeconds;
   a.environment = m.tracer.environment != nullptr;
   a.environmentWidth = m.environment.width, a.environmentHeight = m.environment.height;
   a.environmentSeconds = m.environmentSeconds;
@@ -286,6 +346,7 @@ AssetStats Renderer::assetStats() const {
 }
 
 FrameData Renderer::Impl::prepare(int frame) {
+  followFrame(frame);
   const FrameState state = evaluate(scene, frame);
   FrameData fd;
   fd.frame = frame;

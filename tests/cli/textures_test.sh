@@ -99,4 +99,44 @@ expect_exit 0 "with --path-map it validates" "$SPINDLE" validate shot/windows.ya
 expect_exit 0 "and renders" "$SPINDLE" render shot/windows.yaml --path-map "$WORK/map.json" -o "$WORK/w/t_####.exr" --progress none
 # (the same pixels: the headers differ, the scene's text being another)
 expect_exit 0 "the same pixels as from the relative paths" "$SPINDLE" diff --fail 0 --warn 0 "$WORK/r/t_0001.exr" "$WORK/w/t_0001.exr"
+# Animated textures: a frame token in the texture's name reads one file per frame
+# (frame + frame_offset); each frame's file is in that frame's identity alone; a frame
+# whose file is missing stops render (exit 2, before any frame) and validate.
+mkdir -p shot/seq
+cp "$TEX/glaze.png" shot/seq/glaze_0001.png
+cp "$TEX/label.png" shot/seq/glaze_0002.png
+cp "$TEX/glaze.png" shot/seq/glaze_0003.png
+cp "$TEX/label.png" shot/seq/glaze_0004.png
+sed -e 's|maps/glaze.png|seq/glaze_####.png|' -e 's|^output: .*|output: out/a_####.exr\nframes: 1-3|' shot/scene.yaml >shot/animated.yaml
+expect_exit 0 "validate of an animated texture" "$SPINDLE" validate shot/animated.yaml
+expect_exit 0 "render of an animated texture" "$SPINDLE" render shot/animated.yaml --progress none --stats "$WORK/astats.json"
+check "each file read once" grep -Eq '"textures": \{"files": 3,' "$WORK/astats.json"
+expect_exit 0 "frame 1 is the still texture's frame 1 (the same image)" "$SPINDLE" diff --fail 0 --warn 0 out/a_0001.exr "$WORK/r/t_0001.exr"
+# Frame 2 as the still scenes render it (one frame number: one sample pattern).
+sed 's|maps/glaze.png|seq/glaze_0002.png|' shot/scene.yaml >shot/label.yaml
+"$SPINDLE" render shot/label.yaml -f 2 -o "$WORK/sl/t_####.exr" --progress none
+"$SPINDLE" render shot/scene.yaml -f 2 -o "$WORK/sg/t_####.exr" --progress none
+expect_exit 0 "frame 2 is the label's frame 2" "$SPINDLE" diff --fail 0 --warn 0 out/a_0002.exr "$WORK/sl/t_0002.exr"
+expect_exit 2 "and not the glaze's" "$SPINDLE" diff --fail 0 --warn 0 out/a_0002.exr "$WORK/sg/t_0002.exr"
+expect_exit 0 "the frames check ok" "$SPINDLE" check shot/animated.yaml
+# frame_offset: -1 reads file N - 1 at frame N (file 0 is file 1's image).
+cp "$TEX/glaze.png" shot/seq/glaze_0000.png
+sed 's|seq/glaze_####.png|seq/glaze_####.png, frame_offset: -1|' shot/animated.yaml >shot/offset.yaml
+expect_exit 0 "frame_offset: -1 renders" "$SPINDLE" render shot/offset.yaml -o "$WORK/o/a_####.exr" -f 1-2 --progress none
+expect_exit 0 "its frame 1 reads file 0: frame 1's image" "$SPINDLE" diff --fail 0 --warn 0 "$WORK/o/a_0001.exr" out/a_0001.exr
+expect_exit 0 "its frame 2 reads file 1: the glaze's frame 2" "$SPINDLE" diff --fail 0 --warn 0 "$WORK/o/a_0002.exr" "$WORK/sg/t_0002.exr"
+cp "$TEX/glaze.png" shot/seq/glaze_0002.png
+expect_exit 1 "frame 2's texture changed" "$SPINDLE" check shot/animated.yaml
+check "only frame 2 is stale" bash -c "grep -Eq '^2 +stale' '$WORK/out.txt' && grep -Eq '^1 +ok' '$WORK/out.txt' && grep -Eq '^3 +ok' '$WORK/out.txt'"
+expect_exit 0 "--skip-existing renders frame 2 again" "$SPINDLE" render shot/animated.yaml --skip-existing --progress plain
+check "frame 2 replaced, 1 and 3 skipped" bash -c "grep -q 'Frame 2 done' '$WORK/out.txt' && grep -q 'Frame 1 skipped' '$WORK/out.txt' && grep -q 'Frame 3 skipped' '$WORK/out.txt'"
+rm shot/seq/glaze_0003.png
+expect_exit 2 "render with frame 3's file missing" "$SPINDLE" render shot/animated.yaml -o "$WORK/g/a_####.exr"
+check "it names the key, the frame and the file" grep -Eq "^ERROR: shot/animated.yaml:[0-9]+:[0-9]+: .*frame 3 reads 'shot/seq/glaze_0003.png', which does not exist" "$WORK/err.txt"
+check "no frame rendered" [ ! -e "$WORK/g" ]
+expect_exit 2 "validate with frame 3's file missing" "$SPINDLE" validate shot/animated.yaml
+expect_exit 0 "frames 1-2 alone need no frame 3" "$SPINDLE" render shot/animated.yaml -f 1-2 -o "$WORK/g/a_####.exr" --progress none
+sed 's|seq/glaze_####.png|maps/glaze.png, frame_offset: 2|' shot/animated.yaml >shot/notoken.yaml
+expect_exit 2 "frame_offset without a frame token" "$SPINDLE" validate shot/notoken.yaml
+check "it says so at the key" grep -Eq "^ERROR: shot/notoken.yaml:[0-9]+:[0-9]+: .*frame_offset: .*has no frame token" "$WORK/err.txt"
 finish

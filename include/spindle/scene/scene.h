@@ -137,6 +137,10 @@ struct TextureDesc {
   double uvRotation = 0;  ///< degrees, counter-clockwise
   TextureWrap wrap = TextureWrap::Periodic;
   TextureColorspace colorspace = TextureColorspace::Auto;
+  /// A path with a frame token ('#' run, %04d) follows the frame: frame N reads the file
+  /// of number N + frameOffset (an animated texture).
+  bool animated = false;
+  int frameOffset = 0;
   SourceLoc loc;  ///< the texture key's value (the file's name)
 };
 
@@ -233,6 +237,8 @@ struct EnvironmentDesc {
   double intensity = 1;
   int samples = 4;      ///< under `direct`: light samples per shading point
   TextureColorspace colorspace = TextureColorspace::Auto;  ///< auto: an 8- or 16-bit image is sRGB, a float one linear
+  bool animated = false;  ///< as TextureDesc's: a frame token in the path
+  int frameOffset = 0;
   SourceLoc loc;        ///< the file's
 };
 

@@ -44,6 +44,10 @@ class SceneReader : public YamlReader {
   /// more key the map may hold (a normal map's strength), read by the caller.
   TextureDesc texture(const YamlNode& n, const std::string& what, bool color, std::string_view extraKey = {}) const;
   EnvironmentDesc environment(const YamlNode& n) const;
+  /// A texture's or the environment's frame token: `animated` when `path` (the value of
+  /// `file`) has one, `frameOffset` from the map `n`'s frame_offset (refused without one).
+  void frameToken(const YamlNode& n, const YamlNode& file, const std::string& path, const std::string& what, bool& animated,
+                  int& frameOffset) const;
   ShapeDesc shape(const std::string& name, const YamlNode& n) const;
   ObjectDesc object(const YamlNode& n, const std::string& what, std::set<std::string>& names,
                     const std::vector<std::string>& shapeNames, const std::vector<std::string>& materialNames) const;

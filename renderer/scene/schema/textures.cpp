@@ -3,6 +3,8 @@
 // (scenes/README.md, "Textures", "Environment light").
 #include "scene/schema/scene_reader.h"
 
+#include "spindle/support/frame_pattern.h"
+
 namespace spindle {
 
 namespace {
@@ -23,13 +25,27 @@ static_assert(sizeof kParams / sizeof kParams[0] == static_cast<size_t>(Material
 const char* materialParamKey(MaterialParam p) { return kParams[static_cast<size_t>(p)].key; }
 bool materialParamIsColor(MaterialParam p) { return kParams[static_cast<size_t>(p)].color; }
 
+void SceneReader::frameToken(const YamlNode& n, const YamlNode& file, const std::string& path, const std::string& what, bool& animated,
+                             int& frameOffset) const {
+  // A frame token in the file's name makes it a sequence of images, one per frame
+  // (frame N reads number N + frame_offset), as output patterns are written.
+  if (const std::string problem = framePatternProblem(path); !problem.empty()) fail(file, what + ": " + problem);
+  animated = hasFramePlaceholder(path);
+  if (const YamlNode* o = find(n, "frame_offset")) {
+    if (!animated)
+      fail(*o, what + " frame_offset: the file '" + path + "' has no frame token ('#' run or %04d) for the frame number to go in");
+    frameOffset = static_cast<int>(integer(*o, what + " frame_offset", -100000000, 100000000));
+  }
+}
+
 TextureDesc SceneReader::texture(const YamlNode& n, const std::string& what, bool color, std::string_view extraKey) const {
-  if (extraKey.empty()) map(n, what, {"texture", "uv_scale", "uv_offset", "uv_rotation", "wrap", "colorspace"});
-  else map(n, what, {"texture", extraKey, "uv_scale", "uv_offset", "uv_rotation", "wrap"});
+  if (extraKey.empty()) map(n, what, {"texture", "uv_scale", "uv_offset", "uv_rotation", "wrap", "colorspace", "frame_offset"});
+  else map(n, what, {"texture", extraKey, "uv_scale", "uv_offset", "uv_rotation", "wrap", "frame_offset"});
   TextureDesc t;
   const YamlNode& file = required(n, "texture", what);
   t.path = string(file, what + " texture");
   t.loc = loc(file);
+  frameToken(n, file, t.path, what, t.animated, t.frameOffset);
   if (const YamlNode* s = find(n, "uv_scale")) {
     // A number scales both; a pair each. Not zero: the lookup would stand still.
     t.uvScale = s->isSequence() ? vec<2>(*s, what + " uv_scale") : glm::dvec2(number(*s, what + " uv_scale"));
@@ -55,12 +71,13 @@ TextureDesc SceneReader::texture(const YamlNode& n, const std::string& what, boo
 }
 
 EnvironmentDesc SceneReader::environment(const YamlNode& n) const {
-  map(n, "environment", {"file", "rotation", "intensity", "samples", "colorspace"});
+  map(n, "environment", {"file", "rotation", "intensity", "samples", "colorspace", "frame_offset"});
   EnvironmentDesc e;
   e.enabled = true;
   const YamlNode& file = required(n, "file", "environment");
   e.path = string(file, "environment file");
   e.loc = loc(file);
+  frameToken(n, file, e.path, "environment", e.animated, e.frameOffset);
   if (const YamlNode* r = find(n, "rotation")) e.rotation = number(*r, "environment rotation", -36000, 36000);
   if (const YamlNode* i = find(n, "intensity")) e.intensity = number(*i, "environment intensity", 0, 1e6);
   if (const YamlNode* s = find(n, "samples")) e.samples = static_cast<int>(integer(*s, "environment samples", 1, 256));
