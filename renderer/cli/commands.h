@@ -75,6 +75,10 @@ struct PreparedRun {
   std::vector<std::string> warnings;
 };
 PreparedRun prepareRun(const RenderArgs& args);
+/// render's check before any frame of the animated textures' files of the frames it
+/// renders or verifies (checkAnimatedAssets): SceneError, exit 2. Not check's: there a
+/// frame whose file is gone is a frame that cannot be told ok.
+void checkRunAssets(const PreparedRun& run);
 
 struct CheckArgs {
   RenderArgs render;         ///< the options that change a frame, as render takes them

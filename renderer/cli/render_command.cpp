@@ -2,6 +2,7 @@
 // checked and turned into a plan, a dry run printed, or the run with progress on the
 // console and the exit code the sequence ends with.
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <cstdio>
@@ -240,11 +241,23 @@ PreparedRun prepareRun(const RenderArgs& args) {
   std::vector<int> planned;
   for (const PlannedFrame& f : run.plan.frames) planned.push_back(f.frame);
   checkFrames(scene, planned);
-  checkAnimatedAssets(scene, planned);  // (the still images: when the Renderer reads them)
   checkColorSettings(scene);  // (a name the config lacks: exit 2 at its key, before any frame)
   const std::vector<std::string> sceneWarnings = runWarnings(scene, run.plan.formats, run.frames);
   warnings.insert(warnings.begin(), sceneWarnings.begin(), sceneWarnings.end());
   return run;
+}
+
+void checkRunAssets(const PreparedRun& run) {
+  // A frame's animated files, for the frames the run renders or verifies (not those
+  // --skip-existing=any skips unseen); the still images: when the Renderer reads them.
+  std::vector<int> needed;
+  for (const PlannedFrame& f : run.plan.frames)
+    if (run.request.existing != ExistingFiles::SkipAny || !std::all_of(f.paths.begin(), f.paths.end(), [](const std::string& p) {
+          std::error_code ec;
+          return std::filesystem::is_regular_file(p, ec);
+        }))
+      needed.push_back(f.frame);
+  checkAnimatedAssets(run.scene, needed);
 }
 
 namespace {
@@ -262,6 +275,7 @@ int renderWithArgs(const RenderArgs& args) {
   installSignalHandlers();
   const RenderArgs& a = args;
   PreparedRun run = prepareRun(a);
+  checkRunAssets(run);
   RenderOptions options;
   options.tileSize = a.tileSize;
   if (!a.embreeConfig.empty()) options.embreeConfig = a.embreeConfig;
@@ -301,7 +315,7 @@ int renderWithArgs(const RenderArgs& args) {
     for (const DryRunFile& f : dry.files) progress.planned(f.frame, f.path, fileActionName(f.action), f.replaces);
     // The memory a task of this run needs, for the scheduler's request (submit.sh
     // compares it with --mem); under a limit it does not fit, the run would end 78.
-    const MemoryEstimate need = estimateMemory(scene);
+    const MemoryEstimate need = estimateMemory(scene, planned);
     if (progressMode != ProgressMode::Json && progressMode != ProgressMode::None)
       std::fprintf(stderr, "memory: about %s at peak (buffers %s a frame, meshes and BVH %s%s)\n", memorySizeText(need.resident).c_str(),
                    memorySizeText(need.buffers).c_str(), memorySizeText(need.meshes).c_str(),
@@ -337,7 +351,7 @@ int renderWithArgs(const RenderArgs& args) {
   };
   std::unique_ptr<Renderer> built;
   try {
-    checkMemoryFits(estimateMemory(scene));
+    checkMemoryFits(estimateMemory(scene, planned));
     try {
       built = std::make_unique<Renderer>(scene, options);
     } catch (const ResourcesTooSmall&) {

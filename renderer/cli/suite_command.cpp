@@ -67,6 +67,7 @@ std::string renderTest(const SuiteFile& suite, const SuiteTest& t, int threads, 
   const auto start = std::chrono::steady_clock::now();
   try {
     PreparedRun run = prepareRun(ra);
+    checkRunAssets(run);
     out.warnings = run.warnings;
     for (ImageFormat f : run.plan.formats) prepareWriter(f, run.scene.render);
     checkFolders(run.plan, true);

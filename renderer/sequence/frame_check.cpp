@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "sequence/frame_metadata.h"
+#include "spindle/error.h"
 
 namespace spindle {
 
@@ -67,7 +68,16 @@ FrameVerdict verifyFrame(const SceneDesc& scene, int frame, const std::vector<st
     }
     const FrameFileHeader header = inspectFrameFile(path, formats[k]);
     if (!header.damage.empty()) return {FrameState::Damaged, path, header.damage};
-    if (!identityKnown) identity = frameIdentity(frameStamp(scene, frame)), identityKnown = true;
+    if (!identityKnown) {
+      try {
+        identity = frameIdentity(frameStamp(scene, frame));
+      } catch (const SceneError& e) {
+        // An animated texture of this frame that no longer reads (archived, moved): what
+        // the scene renders now cannot be told, so the file is not known to be it.
+        return {FrameState::Stale, path, std::string("its identity cannot be told: ") + e.what()};
+      }
+      identityKnown = true;
+    }
     const std::string why = staleness(header, identity, scene.render);
     if (!why.empty() && stale.state == FrameState::Ok) stale = {FrameState::Stale, path, why};
   }

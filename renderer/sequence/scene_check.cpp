@@ -59,10 +59,16 @@ std::vector<std::string> checkSceneImages(const SceneDesc& scene, const std::vec
   const bool animated = hasAnimatedAssets(scene);
   const std::vector<int> first{frames.empty() ? 1 : frames.front()};
   const std::vector<int>& read = animated ? frames : first;
+  if (animated) checkAnimatedAssets(scene, read);  // (a missing file named with its frame)
   SceneMaps maps;
   for (size_t k = 0; k < read.size(); ++k) {
-    SceneMaps next = makeSceneMaps(scene, read[k], k ? &maps : nullptr);
-    maps = std::move(next);
+    try {
+      SceneMaps next = makeSceneMaps(scene, read[k], k ? &maps : nullptr);
+      maps = std::move(next);
+    } catch (const SceneError& e) {
+      if (!animated) throw;
+      throw SceneError(e.loc(), e.message() + " (frame " + std::to_string(read[k]) + ")");
+    }
   }
   std::vector<std::string> warnings;
   if (scene.environment.enabled) {

@@ -64,7 +64,7 @@ std::uint64_t framebufferBytes(const RenderSettings& rs) {
          sizeof(float);
 }
 
-MemoryEstimate estimateMemory(const SceneDesc& scene) {
+MemoryEstimate estimateMemory(const SceneDesc& scene, const std::vector<int>& frames) {
   // The process before any frame (libraries, the scene): 16 MiB resident measured, and
   // Embree's device with its threads' stacks about 130 MiB of address space. A frame's
   // encoder takes up to half its buffers again; two frames overlap when they fit.
@@ -86,19 +86,32 @@ MemoryEstimate estimateMemory(const SceneDesc& scene) {
   std::uint64_t moduleResident = 0, moduleAddressSpace = 0;
   std::set<std::pair<std::string, int>> seen;
   std::set<std::string> read;
-  // An animated one's by the first frame's file, twice: the next frame's images are made
-  // while this frame's are held.
-  const int firstFrame = scene.frames.frames.empty() ? 1 : scene.frames.frames.front();
+  // An animated one's by the largest of its files over the run's frames (evenly sampled
+  // beyond kSizedFrames), twice: the next frame's images are made while this frame's are
+  // held.
+  constexpr size_t kSizedFrames = 64;
+  const std::vector<int>& runFrames = frames.empty() ? scene.frames.frames : frames;
+  std::vector<int> sized;
+  for (size_t k = 0; k < std::min(runFrames.size(), kSizedFrames); ++k)
+    sized.push_back(runFrames[runFrames.size() <= kSizedFrames ? k : k * (runFrames.size() - 1) / (kSizedFrames - 1)]);
+  if (sized.empty()) sized.push_back(1);
   for (const SceneAsset& a : sceneAssets(scene)) {
     moduleResident = image_module::kResidentNeeded, moduleAddressSpace = image_module::kAddressSpaceNeeded;
     ImageSize size;
     std::string file;
-    try {
-      file = a.fileAt(firstFrame);
-    } catch (const SceneError&) {
-      continue;  // (past an int: render refuses it)
+    for (int f : a.animated ? sized : std::vector<int>{sized.front()}) {
+      ImageSize s;
+      std::string name;
+      try {
+        name = a.fileAt(f);
+      } catch (const SceneError&) {
+        continue;  // (past an int: render refuses it)
+      }
+      if (readImageSize(name, s) && (file.empty() || static_cast<std::uint64_t>(s.width) * static_cast<std::uint64_t>(s.height) * static_cast<std::uint64_t>(s.channels) >
+                                                       static_cast<std::uint64_t>(size.width) * static_cast<std::uint64_t>(size.height) * static_cast<std::uint64_t>(size.channels)))
+        size = s, file = name;
     }
-    if (!readImageSize(file, size)) continue;
+    if (file.empty()) continue;
     const std::uint64_t pixels = static_cast<std::uint64_t>(size.width) * static_cast<std::uint64_t>(size.height);
     const int kind = a.environment ? 2 : a.color && size.channels >= 3 ? 1 : 0;
     const std::uint64_t copies = a.animated ? 2 : 1;

@@ -135,6 +135,22 @@ expect_exit 2 "render with frame 3's file missing" "$SPINDLE" render shot/animat
 check "it names the key, the frame and the file" grep -Eq "^ERROR: shot/animated.yaml:[0-9]+:[0-9]+: .*frame 3 reads 'shot/seq/glaze_0003.png', which does not exist" "$WORK/err.txt"
 check "no frame rendered" [ ! -e "$WORK/g" ]
 expect_exit 2 "validate with frame 3's file missing" "$SPINDLE" validate shot/animated.yaml
+check "validate names the frame too" grep -q "frame 3 reads 'shot/seq/glaze_0003.png', which does not exist" "$WORK/err.txt"
+expect_exit 1 "check with frame 3's file gone: a report, frame 3 not ok" "$SPINDLE" check shot/animated.yaml
+check "frames 1 and 2 ok, 3 stale (its identity cannot be told)" bash -c "grep -Eq '^1 +ok' '$WORK/out.txt' && grep -Eq '^2 +ok' '$WORK/out.txt' && grep -Eq '^3 +stale .*identity cannot be told' '$WORK/out.txt'"
+expect_exit 0 "--skip-existing=any needs no file for a frame it skips" "$SPINDLE" render shot/animated.yaml --skip-existing=any --progress none
+expect_exit 2 "--skip-existing (verified) refuses: frame 3 cannot be verified" "$SPINDLE" render shot/animated.yaml --skip-existing --progress none
+# The dry run's memory estimate sizes an animated texture over the frames planned.
+python3 -c "import struct,zlib
+def png(w,h):
+  raw=b''.join(b'\\0'+b'\\x80'*(3*w) for _ in range(h))
+  c=lambda t,d: struct.pack('>I',len(d))+t+d+struct.pack('>I',zlib.crc32(t+d))
+  return b'\\x89PNG\\r\\n\\x1a\\n'+c(b'IHDR',struct.pack('>IIBBBBB',w,h,8,2,0,0,0))+c(b'IDAT',zlib.compress(raw))+c(b'IEND',b'')
+open('shot/seq/glaze_0003.png','wb').write(png(2048,2048))"
+"$SPINDLE" render shot/animated.yaml -f 1 --dry-run >/dev/null 2>"$WORK/e1.txt"
+"$SPINDLE" render shot/animated.yaml -f 3 --dry-run >/dev/null 2>"$WORK/e3.txt"
+check "frame 3's larger file makes the larger estimate" bash -c "! cmp -s <(grep -o 'textures [^ ]* [A-Za-z]*' '$WORK/e1.txt') <(grep -o 'textures [^ ]* [A-Za-z]*' '$WORK/e3.txt')"
+rm shot/seq/glaze_0003.png
 expect_exit 0 "frames 1-2 alone need no frame 3" "$SPINDLE" render shot/animated.yaml -f 1-2 -o "$WORK/g/a_####.exr" --progress none
 sed 's|seq/glaze_####.png|maps/glaze.png, frame_offset: 2|' shot/animated.yaml >shot/notoken.yaml
 expect_exit 2 "frame_offset without a frame token" "$SPINDLE" validate shot/notoken.yaml

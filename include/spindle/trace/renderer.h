@@ -100,7 +100,9 @@ struct MemoryEstimate {
   /// measure): one frame, the meshes, and Embree's device and the threads' stacks.
   std::uint64_t addressSpace = 0;
 };
-MemoryEstimate estimateMemory(const SceneDesc& scene);
+/// `frames`: those the run renders (an animated texture's files are sized over them,
+/// the largest of each; none given: the scene's frame range).
+MemoryEstimate estimateMemory(const SceneDesc& scene, const std::vector<int>& frames = {});
 
 /// Throws ResourcesTooSmall (exit 78) when a memory limit is in force (memoryLimit) and
 /// `need` does not fit what it leaves (a cgroup: the resident peak; ulimit -v: the address
