@@ -86,6 +86,7 @@ MaterialTable makeMaterialTable(const std::vector<Material>& materials) {
     lane.thinWalled = m.thinWalled, lane.opacity = m.opacity;
     const float* c = &lane.base[0];
     for (int k = 0; k < MaterialTable::kConstants; ++k) t.constants[static_cast<size_t>(k * n + i)] = c[k];
+    t.lanes.push_back(lane);
     // The curves, in MaterialTable::Curve's order.
     const float* curves[MaterialTable::kCurves] = {m.specularReflect[0], m.specularReflect[1], m.specularComp[0], m.specularComp[1],
                                                    m.coatReflect, m.coatComp, m.conductorE, m.diffuseE};

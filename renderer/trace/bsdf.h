@@ -108,6 +108,7 @@ struct MaterialTable {
   /// A parameter from a texture (its lanes' closures from their lookups); a normal or bump map.
   static constexpr std::int32_t kMaterialTextured = 1 << 13, kMaterialSurfaceMap = 1 << 14;
   std::vector<float> curves, constants;  // constants[c * count + material]
+  std::vector<struct MaterialLane> lanes;  // the same constants per material, whole (its curves' fields 0)
   std::vector<std::int32_t> bits;
   int count = 0;
 };

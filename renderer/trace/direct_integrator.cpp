@@ -233,7 +233,7 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
     const LightSample l = sampleLane(i);
-    const BsdfValue f = evalBsdf<kLobes>(laneOf(sp, i), l.wi);
+    const BsdfValue f = evalBsdf<kLobes>(lightLane<kLobes>(sp, i), l.wi);  // (fcos only: a lean packet's lanes)
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     float c[3];
     for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];

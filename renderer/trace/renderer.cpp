@@ -296,6 +296,7 @@ Renderer::Renderer(const SceneDesc& scene, const RenderOptions& options) : impl_
     t.materials.push_back(makeMaterial(MaterialDesc{}));
   }
   if (scene.environment.enabled && !m.animatedEnvironment) m.loadEnvironment(0);
+  t.leanClosures = !t.path && !scene.environment.enabled;  // (the environment's samples read whole closures)
   for (const LightDesc& l : scene.lights) {
     t.lights.push_back(makeLight(l));
     t.randomLights |= l.type == LightType::Area;

@@ -155,45 +155,78 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   // arithmetic over all lanes, kept where the lane is the material's (separate loops:
   // each vectorises).
   const MaterialTable& table = s_.materialTable;
-  std::int32_t hitBits = 0, missBits = 0, flags = kLobeDiffuse, firstHit = -1;
-  for (int i = 0; i < N; ++i) {
-    hitBits |= sp.hit[i], missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
-    flags |= table.bits[static_cast<size_t>(mat[i])] & -sp.hit[i];
-    firstHit = ((firstHit < 0) & (sp.hit[i] != 0)) ? mat[i] : firstHit;
-  }
+  std::int32_t missBits = 0, flags = kLobeDiffuse;
+  std::uint32_t hitMask = 0;
+  for (int i = 0; i < N; ++i)
+    hitMask |= static_cast<std::uint32_t>(sp.hit[i] != 0) << i, missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
+  const std::int32_t hitBits = hitMask != 0, firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : -1;
   std::int32_t thinBits = 0;
   for (int i = 0; i < N; ++i) thinBits |= sp.thin[i] & sp.hit[i];
   const bool anyThin = thinBits != 0;  // (a sheet's rough interface takes the conductor's curve)
   alignas(64) std::int32_t of[N];
   for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : std::max(firstHit, 0);
+  // The packet's materials and their lanes: one (the common case: no masks to build), or
+  // each in turn. Each has a lane with a surface when any lane has one (the others take
+  // the first's), so their flags are the packet's.
+  std::int32_t kindOf[N], differ = 0;
+  std::uint32_t lanesOf[N];
+  int kinds = 0;
+  for (int i = 0; i < N; ++i) differ |= of[i] ^ of[0];
+  if (differ == 0) {
+    kindOf[0] = of[0], lanesOf[0] = 0xffffu, kinds = 1;
+  } else {
+    for (std::uint32_t left = 0xffffu; left != 0; ++kinds) {
+      const std::int32_t k = of[__builtin_ctz(left)];
+      std::uint32_t mine = 0;
+      for (int i = 0; i < N; ++i) mine |= static_cast<std::uint32_t>(of[i] == k) << i;
+      left &= ~mine;
+      kindOf[kinds] = k, lanesOf[kinds] = mine;
+    }
+  }
+  bool anyAngle = false;  // a material whose closure depends on cos θo (not Lambert's)
+  for (int j = 0; j < kinds; ++j) {
+    const std::int32_t b = table.bits[static_cast<size_t>(kindOf[j])];
+    flags |= hitMask ? b : 0;
+    anyAngle |= (b & MaterialTable::kMaterialLambert) == 0;
+  }
   alignas(64) float cosO[N], frac[N], value[MaterialTable::kCurves][N];
   alignas(64) std::int32_t at[N];
-  for (int i = 0; i < N; ++i) {
-    cosO[i] = cosOut(sp, i);
-    const TableCoord c = tableCoord(cosO[i], kTableMu);
-    at[i] = c.i, frac[i] = c.f;
-  }
-  std::uint32_t left = 0xffffu;
-  while (left != 0) {
-    const std::int32_t k = of[__builtin_ctz(left)];
-    std::uint32_t mine = 0;
-    for (int i = 0; i < N; ++i) mine |= static_cast<std::uint32_t>(of[i] == k) << i;
-    left &= ~mine;
+  if (anyAngle)
+    for (int i = 0; i < N; ++i) {
+      cosO[i] = cosOut(sp, i);
+      const TableCoord c = tableCoord(cosO[i], kTableMu);
+      at[i] = c.i, frac[i] = c.f;
+    }
+  // What the packet's consumers read of its closures (ClosureFields): under `direct`
+  // without an environment, diffuse and rough dielectric lobes only light sampling's.
+  const bool lean = s_.leanClosures && (flags & MaterialTable::kMaterialDelta) == 0 && (flags & kAllLobes & ~kClassicLobes) == 0;
+  const int fields = !lean ? kFieldsFull : (flags & kLobeSpecular) != 0 ? kFieldsClassic : kFieldsDiffuse;
+  sp.lean = lean;
+  auto withFields = [&](auto&& f) SPINDLE_LANE_LAMBDA {
+    if (fields == kFieldsFull) f(std::integral_constant<int, kFieldsFull>{});
+    else if (fields == kFieldsClassic) f(std::integral_constant<int, kFieldsClassic>{});
+    else f(std::integral_constant<int, kFieldsDiffuse>{});
+  };
+  for (int j = 0; j < kinds; ++j) {
+    const std::int32_t k = kindOf[j];
+    const std::uint32_t mine = lanesOf[j];
     const bool all = mine == 0xffffu;
     if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
       texturedClosures(*uv, k, mine, cosO, sp);
       continue;
     }
-    const MaterialLane constants = materialLane(table, k, 0, false);
+    const MaterialLane constants = table.lanes[static_cast<size_t>(k)];  // (whole: a packet loads them once)
     if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
       float rough[3];
       const SurfaceLane c = lambertClosure(constants, rough);
-      for (int i = 0; i < N; ++i) {
-        SurfaceLane l = c;
-        l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
-        if (all) storeClosure<true>(true, l, rough, i, sp);
-        else storeClosure<false>(((mine >> i) & 1u) != 0, l, rough, i, sp);
-      }
+      withFields([&](auto kFields) SPINDLE_LANE_LAMBDA {
+        for (int i = 0; i < N; ++i) {
+          SurfaceLane l = c;
+          l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
+          if (all) storeClosure<true, decltype(kFields)::value>(true, l, rough, i, sp);
+          else storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, l, rough, i, sp);
+        }
+      });
       continue;
     }
     const float* curves = table.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
@@ -211,7 +244,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       const float* t = curves + c * kTableMu;
       for (int i = 0; i < N; ++i) v[i] = t[at[i]] + frac[i] * (t[at[i] + 1] - t[at[i]]);
     }
-    auto closures = [&](auto parts) {
+    auto closures = [&](auto parts, auto kFields) SPINDLE_LANE_LAMBDA {
       for (int i = 0; i < N; ++i) {
         MaterialLane m = constants;
         const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | thinMaterial;
@@ -221,13 +254,16 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
         m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
         float rough[3];
         const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
-        if (all) storeClosure<true>(true, c, rough, i, sp);
-        else storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+        if (all) storeClosure<true, decltype(kFields)::value>(true, c, rough, i, sp);
+        else storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, c, rough, i, sp);
       }
     };
-    // (A dielectric over a diffuse base, the first materials' kind, without the parts it lacks.)
-    if (!solid && !coat && !(constants.metalness > 0)) closures(std::integral_constant<unsigned, 0>{});
-    else closures(std::integral_constant<unsigned, kAllLobes>{});
+    // (A dielectric over a diffuse base, the first materials' kind, without the parts it
+    // lacks; in a lean packet, only what light sampling reads of it.)
+    if (!solid && !coat && !(constants.metalness > 0))
+      withFields([&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
+    else
+      closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
   }
   // Emission (read only where the scene has some), and Beer-Lambert inside an absorbing
   // solid: transmission_color after transmission_depth (read only where anyAbsorb).

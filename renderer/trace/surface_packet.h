@@ -42,7 +42,17 @@ struct alignas(64) SurfacePacket {
   // light sampling reaches), a delta lobe (the direct integrator's chains), absorption.
   bool anyHit, anyMiss, anyDelta, anyAbsorb;
   unsigned lobes;
+  /// Lean (TracerScene::leanClosures, and no lane has a delta lobe or lobes beyond
+  /// kClassicLobes): of the closure only kd, rough, pass, thin and the albedo, and with
+  /// kLobeSpecular ks, alpha and eta are written: what lightLane reads. Whoever reads more
+  /// (laneOf: the chains, the path integrator, the environment's samples) meets only
+  /// packets that are not lean.
+  bool lean;
 };
+
+/// Which of a closure's fields a packet holds (storeClosure): all; those light sampling
+/// reads for the diffuse and rough dielectric lobes; for the diffuse lobe alone.
+enum ClosureFields : int { kFieldsFull, kFieldsClassic, kFieldsDiffuse };
 
 /// Lane i's surface as the BSDF sees it (bsdf.h).
 SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
@@ -59,18 +69,44 @@ SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
   return s;
 }
 
+/// Lane i's surface as light sampling's BSDF value (evalBsdf<kLobes>'s fcos, not its
+/// density) reads it: for the diffuse and rough dielectric lobes the fields a lean packet
+/// holds (the others 0), for other lobes laneOf's.
+template <unsigned kLobes>
+SPINDLE_LANE SurfaceLane lightLane(const SurfacePacket& sp, int i) {
+  if constexpr ((kLobes & ~unsigned{kClassicLobes}) != 0) {
+    return laneOf(sp, i);
+  } else {
+    SurfaceLane s{};
+    s.n = {sp.nx[i], sp.ny[i], sp.nz[i]}, s.ng = {sp.gx[i], sp.gy[i], sp.gz[i]}, s.wo = {sp.wx[i], sp.wy[i], sp.wz[i]};
+    for (int c = 0; c < 3; ++c) s.kd[c] = sp.kd[c][i];
+    if constexpr ((kLobes & kLobeSpecular) != 0) {
+      for (int c = 0; c < 3; ++c) s.ks[c] = sp.ks[c][i];
+      s.alpha = sp.alpha[i], s.eta = sp.eta[i], s.thin = sp.thin[i];
+    }
+    return s;
+  }
+}
+
 /// Lane i's closure (setupClosure) into the packet where `sel` (always, kAll: a packet of
-/// one material); elsewhere the lane keeps what it has.
-template <bool kAll>
+/// one material); elsewhere the lane keeps what it has. kFields: which fields
+/// (ClosureFields; the arithmetic of the others is then left out too).
+template <bool kAll, int kFields = kFieldsFull>
 SPINDLE_LANE void storeClosure(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
   auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = kAll ? v : selectF(sel, v, to); };
+  constexpr bool kFull = kFields == kFieldsFull, kSpecular = kFields != kFieldsDiffuse;
   for (int k = 0; k < 3; ++k) {
-    put(sp.kd[k][i], c.kd[k]), put(sp.ks[k][i], c.ks[k]), put(sp.kt[k][i], c.kt[k]);
-    put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]), put(sp.rough[k][i], rough[k]);
+    put(sp.kd[k][i], c.kd[k]), put(sp.rough[k][i], rough[k]);
+    if constexpr (kSpecular) put(sp.ks[k][i], c.ks[k]);
+    if constexpr (kFull) put(sp.kt[k][i], c.kt[k]), put(sp.km[k][i], c.km[k]), put(sp.f0[k][i], c.f0[k]), put(sp.fb[k][i], c.fb[k]);
   }
-  put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
-  put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta), put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
-  put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp), put(sp.pass[i], c.pass);
+  if constexpr (kSpecular) put(sp.alpha[i], c.alpha), put(sp.eta[i], c.eta);
+  if constexpr (kFull) {
+    put(sp.sigma[i], c.sigma), put(sp.dE0[i], c.dE0), put(sp.dMean[i], c.dMean), put(sp.kc[i], c.kc);
+    put(sp.alphaC[i], c.alphaC), put(sp.etaC[i], c.etaC);
+    put(sp.pd[i], c.pd), put(sp.ps[i], c.ps), put(sp.pm[i], c.pm), put(sp.pp[i], c.pp);
+  }
+  put(sp.pass[i], c.pass);
   sp.thin[i] = (kAll | sel) ? c.thin : sp.thin[i];
   put(sp.ar[i], c.f0[0]), put(sp.ag[i], c.f0[1]), put(sp.ab[i], c.f0[2]);
 }

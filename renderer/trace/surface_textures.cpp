@@ -229,7 +229,7 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
       const float dr = val[paramSlot(MaterialParam::BaseDiffuseRoughness)][i];
       diffuseMean[i] = diffuseMeanAlbedo(dr), curve[MaterialTable::kDiffuseE][i] = diffuseAlbedo(cosO[i], dr);
     }
-  const MaterialLane constants = materialLane(s_.materialTable, k, 0, false);
+  const MaterialLane constants = s_.materialTable.lanes[static_cast<size_t>(k)];
   // A diffuse base alone (no specular, coat, metal or glass, Lambert, whatever the maps
   // say): Lambert's closure of each lane's albedo, as an untextured one's.
   bool lambert = !parts && !(mat.specularWeight > 0) && mat.diffuseRoughness == 0 && mat.opacity == 1;
@@ -247,7 +247,7 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
     }
     return;
   }
-  auto closures = [&](auto kParts) {
+  auto closures = [&](auto kParts) SPINDLE_LANE_LAMBDA {
     for (int i = 0; i < N; ++i) {
       MaterialLane m = constants;
       const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];

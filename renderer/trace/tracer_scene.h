@@ -44,6 +44,9 @@ struct TracerScene {
   int cryptomatteRanks = 0;
   bool transparentFilm = false;         // camera rays add no sky; A = coverage (else 1)
   bool path = false;                    // render.integrator: path (path_integrator.cpp), else direct
+  // Under direct without an environment map, a packet of diffuse and rough dielectric
+  // lobes only holds the closure's fields that light sampling reads (surface_packet.h).
+  bool leanClosures = false;
   LightSampling lightSampling = LightSampling::Mis;
   float clamp = 0;                      // path: the largest channel of an indirect contribution; 0: off
   float noiseThreshold = 0;             // adaptive sampling (render.noise_threshold); 0: off
