@@ -8,6 +8,10 @@
 // index η), side 1 its inside (1 / η). Looked up by linear interpolation (lookups below),
 // the same bits on every instruction set.
 #include <algorithm>
+#include <cstdint>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "trace/lane_math.h"
 
@@ -40,6 +44,21 @@ SPINDLE_LANE TableCoord tableCoord(float x, int n) {
   const float s = std::min(std::max(x, 0.0f), 1.0f) * static_cast<float>(n - 1);
   const int i = std::min(static_cast<int>(s), n - 2);
   return {i, s - static_cast<float>(i)};
+}
+
+/// One curve of kTableMu nodes at each lane's (at, frac): t[at] + frac·(t[at + 1] − t[at]).
+/// On AVX-512 the 32 nodes are two registers and each lookup a permute (a gather there
+/// is the costlier way to the same values); the arithmetic is the loop's: the same bits.
+SPINDLE_LANE void curveLanes(const float* t, const std::int32_t at[N], const float frac[N], float out[N]) {
+#if defined(__AVX512F__)
+  static_assert(kTableMu == 32 && N == 16, "a curve in two registers, a packet in one");
+  const __m512 lo = _mm512_loadu_ps(t), hi = _mm512_loadu_ps(t + 16);
+  const __m512i i0 = _mm512_loadu_si512(at), i1 = _mm512_add_epi32(i0, _mm512_set1_epi32(1));
+  const __m512 a = _mm512_permutex2var_ps(lo, i0, hi), b = _mm512_permutex2var_ps(lo, i1, hi);
+  _mm512_storeu_ps(out, _mm512_add_ps(a, _mm512_mul_ps(_mm512_loadu_ps(frac), _mm512_sub_ps(b, a))));
+#else
+  for (int i = 0; i < N; ++i) out[i] = t[at[i]] + frac[i] * (t[at[i] + 1] - t[at[i]]);
+#endif
 }
 
 SPINDLE_LANE float lerp2(const float (&t)[kTableRough][kTableMu], TableCoord r, TableCoord m) {

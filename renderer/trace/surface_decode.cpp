@@ -241,8 +241,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
         for (int i = 0; i < N; ++i) v[i] = 1;
         continue;
       }
-      const float* t = curves + c * kTableMu;
-      for (int i = 0; i < N; ++i) v[i] = t[at[i]] + frac[i] * (t[at[i] + 1] - t[at[i]]);
+      curveLanes(curves + c * kTableMu, at, frac, v);
     }
     auto closures = [&](auto parts, auto kFields) SPINDLE_LANE_LAMBDA {
       for (int i = 0; i < N; ++i) {
