@@ -259,6 +259,12 @@ void DirectIntegrator::smoothChains(const SurfacePacket& sp, const float weight[
     // zero where there is no surface), and stack garbage could be a NaN.
     for (int c = 0; c < 3; ++c) mirrorWeight[c][i] = refractWeight[c][i] = passWeight[c][i] = 0;
     if (!sp.hit[i]) continue;
+    // A lane with no delta lobe (its smooth lobes weigh nothing, nothing goes through)
+    // starts no chain: skipped before smoothWeights' arithmetic, whose weights would be 0.
+    const bool smoothS = sp.alpha[i] < kSmoothAlpha, smoothC = sp.alphaC[i] < kSmoothAlpha;
+    bool delta = (smoothC & (sp.kc[i] > 0)) | (sp.pass[i] > 0);
+    for (int c = 0; c < 3; ++c) delta |= (smoothS & ((sp.ks[c][i] > 0) | (sp.km[c][i] > 0))) | (sp.kt[c][i] > 0);
+    if (!delta) continue;
     const SurfaceLane s = laneOf(sp, i);
     const SmoothWeights sw = smoothWeights(s);
     const V3 r = mirrorDirection(s), t = sw.refracted;

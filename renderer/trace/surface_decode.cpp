@@ -212,7 +212,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     const std::uint32_t mine = lanesOf[j];
     const bool all = mine == 0xffffu;
     if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
-      texturedClosures(*uv, k, mine, cosO, sp);
+      texturedClosures(*uv, k, mine, cosO, at, frac, fields, sp);
       continue;
     }
     const MaterialLane constants = table.lanes[static_cast<size_t>(k)];  // (whole: a packet loads them once)

@@ -242,7 +242,9 @@ class SurfaceDecoder {
   /// The normal or bump maps of the packet's materials: the shading normals perturbed.
   void surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N], SurfacePacket& __restrict sp) const;
   /// The closures of material k's lanes (`mine`) from their textures' values.
-  void texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], SurfacePacket& __restrict sp) const;
+  /// (at, frac: cos θo's place on the curves' axis, tableCoord's; fields: ClosureFields.)
+  void texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], const std::int32_t at[N], const float frac[N],
+                        int fields, SurfacePacket& __restrict sp) const;
   /// The materials' parameters, and the packet's flags.
   SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const;
   template <bool kObjects>

@@ -21,48 +21,62 @@ void SurfaceDecoder::uvLanes(const RayPacket&, const HitPacket& hits, const Deco
   // widened where the surface is seen at a slant (the geometric mean of a footprint's
   // axes, as the lookups are isotropic).
   const float spread = 2 * f_.tanHalfFov / static_cast<float>(s_.height);
+  // Lane by lane, what each surface's lookup needs of its triangle (the gathers); then the
+  // arithmetic over all lanes with selects, so that it vectorises (the same operations
+  // as lane by lane: the same bits). kind: 0 none, 1 the ground, 2 a cap, 3 the sweep.
+  alignas(64) std::int32_t kind[N], atB[N];
+  alignas(64) float bw[N], bu[N], bv[N], corner[3][3][N], vA[N], vB[N], dr[N], dz[N], sweepOf[N], M[3][3][N];
   for (int i = 0; i < N; ++i) {
-    V3 tu{1, 0, 0}, tv{0, 1, 0};
-    float u = 0, v = 0;
-    if (sp.hit[i] && d.instOf[i] < 0) {  // the ground: (u, v) = world (x, y)
-      u = sp.px[i], v = sp.py[i];
-    } else if (sp.hit[i]) {
-      const FrameInstance& fi = f_.instances[static_cast<size_t>(d.instOf[i])];
-      const TriangleMesh& mesh = *fi.mesh;
-      const unsigned prim = hits.prim[i];
-      if (prim < mesh.triangleUv.size()) {
-        const glm::uvec3 tri = mesh.triangles[prim];
-        const glm::vec3 &a = mesh.positions[tri.x], &b = mesh.positions[tri.y], &c = mesh.positions[tri.z];
-        const float bu = hits.u[i], bv = hits.v[i], bw = 1 - bu - bv;
-        const float px = bw * a.x + bu * b.x + bv * c.x, py = bw * a.y + bu * b.y + bv * c.y, pz = bw * a.z + bu * b.z + bv * c.z;
-        const TriangleUv& t = mesh.triangleUv[prim];
-        V3 du{1, 0, 0}, dv{0, 0, 1};
-        if (t.cap) {  // an end cap: planar (r, z)
-          const float r = std::sqrt(px * px + py * py);
-          u = r, v = pz;
-          if (r > 0) du = {px / r, py / r, 0};
-        } else {
-          // The sweep angle in [0, sweep]: a partial sweep's hits just below 0 stay at 0.
-          const float sweep = mesh.sweep;
-          float phi = atan2Plain(py, px);  // (libm's last bits depend on the CPU)
-          phi = phi < 0 ? phi + kTwoPiF : phi;
-          if (sweep < kTwoPiF && phi > 0.5f * (sweep + kTwoPiF)) phi -= kTwoPiF;
-          phi = std::min(std::max(phi, 0.0f), sweep);
-          u = phi / sweep;
-          const float along = ((t.atB & 1) ? bw : 0.0f) + ((t.atB & 2) ? bu : 0.0f) + ((t.atB & 4) ? bv : 0.0f);
-          v = t.vA + (t.vB - t.vA) * along;
-          du = {-py * sweep, px * sweep, 0};
-          const float run = t.vB - t.vA;
-          if (run != 0) {
-            float turn = phi * (1 / kTwoPiF);
-            turn = turn >= 1 ? turn - 1 : turn;
-            const CosSin a = cosSin2Pi(turn);
-            dv = {t.dr * a.c / run, t.dr * a.s / run, t.dz / run};
-          }
-        }
-        tu = mul(fi.worldFromObject, du), tv = mul(fi.worldFromObject, dv);
-      }
-    }
+    kind[i] = sp.hit[i] && d.instOf[i] < 0 ? 1 : 0;
+    atB[i] = 0, bu[i] = bv[i] = 0, bw[i] = 1, vA[i] = vB[i] = dr[i] = dz[i] = 0, sweepOf[i] = kTwoPiF;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) corner[r][c][i] = 0, M[r][c][i] = r == c ? 1.0f : 0.0f;
+    if (!sp.hit[i] || d.instOf[i] < 0) continue;
+    const FrameInstance& fi = f_.instances[static_cast<size_t>(d.instOf[i])];
+    const TriangleMesh& mesh = *fi.mesh;
+    const unsigned prim = hits.prim[i];
+    if (prim >= mesh.triangleUv.size()) continue;
+    const glm::uvec3 tri = mesh.triangles[prim];
+    const glm::vec3* p[3] = {&mesh.positions[tri.x], &mesh.positions[tri.y], &mesh.positions[tri.z]};
+    for (int r = 0; r < 3; ++r) corner[r][0][i] = p[r]->x, corner[r][1][i] = p[r]->y, corner[r][2][i] = p[r]->z;
+    bu[i] = hits.u[i], bv[i] = hits.v[i], bw[i] = 1 - bu[i] - bv[i];
+    const TriangleUv& t = mesh.triangleUv[prim];
+    kind[i] = t.cap ? 2 : 3;
+    atB[i] = t.atB, vA[i] = t.vA, vB[i] = t.vB, dr[i] = t.dr, dz[i] = t.dz, sweepOf[i] = mesh.sweep;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M[r][c][i] = fi.worldFromObject.m[r][c];
+  }
+  for (int i = 0; i < N; ++i) {
+    const float w0 = bw[i], w1 = bu[i], w2 = bv[i];
+    const float px = w0 * corner[0][0][i] + w1 * corner[1][0][i] + w2 * corner[2][0][i];
+    const float py = w0 * corner[0][1][i] + w1 * corner[1][1][i] + w2 * corner[2][1][i];
+    const float pz = w0 * corner[0][2][i] + w1 * corner[1][2][i] + w2 * corner[2][2][i];
+    // An end cap: planar (r, z).
+    const float r = std::sqrt(px * px + py * py);
+    const bool radial = r > 0;
+    const float capUx = selectF(radial, px / r, 1.0f), capUy = selectF(radial, py / r, 0.0f);
+    // The sweep: the angle in [0, sweep] (a partial sweep's hits just below 0 stay at 0).
+    const float sweep = sweepOf[i];
+    float phi = atan2Plain(py, px);  // (libm's last bits depend on the CPU)
+    phi = selectF(phi < 0, phi + kTwoPiF, phi);
+    phi = selectF((sweep < kTwoPiF) & (phi > 0.5f * (sweep + kTwoPiF)), phi - kTwoPiF, phi);
+    phi = std::min(std::max(phi, 0.0f), sweep);
+    const float along = selectF((atB[i] & 1) != 0, w0, 0.0f) + selectF((atB[i] & 2) != 0, w1, 0.0f) + selectF((atB[i] & 4) != 0, w2, 0.0f);
+    const float run = vB[i] - vA[i];
+    float turn = phi * (1 / kTwoPiF);
+    turn = selectF(turn >= 1, turn - 1, turn);
+    const CosSin a = cosSin2Pi(turn);
+    const bool bends = run != 0;
+    const V3 sweepDv = {selectF(bends, dr[i] * a.c / run, 0.0f), selectF(bends, dr[i] * a.s / run, 0.0f), selectF(bends, dz[i] / run, 1.0f)};
+    const bool cap = kind[i] == 2, onObject = kind[i] >= 2, ground = kind[i] == 1;
+    const V3 du = {selectF(cap, capUx, -py * sweep), selectF(cap, capUy, px * sweep), 0.0f};
+    const V3 dv = {selectF(cap, 0.0f, sweepDv.x), selectF(cap, 0.0f, sweepDv.y), selectF(cap, 1.0f, sweepDv.z)};
+    const float objU = selectF(cap, r, phi / sweep), objV = selectF(cap, pz, vA[i] + run * along);
+    const Mat3 W = {{{M[0][0][i], M[0][1][i], M[0][2][i]}, {M[1][0][i], M[1][1][i], M[1][2][i]}, {M[2][0][i], M[2][1][i], M[2][2][i]}}};
+    const V3 wu = mul(W, du), wv = mul(W, dv);
+    const V3 tu = {selectF(onObject, wu.x, 1.0f), selectF(onObject, wu.y, 0.0f), selectF(onObject, wu.z, 0.0f)};
+    const V3 tv = {selectF(onObject, wv.x, 0.0f), selectF(onObject, wv.y, 1.0f), selectF(onObject, wv.z, 0.0f)};
+    const float u = selectF(ground, sp.px[i], selectF(onObject, objU, 0.0f)), v = selectF(ground, sp.py[i], selectF(onObject, objV, 0.0f));
     const float cosT = std::abs(sp.nx[i] * sp.wx[i] + sp.ny[i] * sp.wy[i] + sp.nz[i] * sp.wz[i]);
     const float width = spread * (sp.hit[i] ? sp.t[i] : 0.0f) / std::sqrt(std::max(cosT, 0.0625f));
     const float lu = std::sqrt(dot(tu, tu)), lv = std::sqrt(dot(tv, tv));
@@ -163,7 +177,8 @@ void SurfaceDecoder::surfaceMapLanes(const UvLanes& uv, const std::int32_t mat[N
   }
 }
 
-void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], SurfacePacket& __restrict sp) const {
+void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], const std::int32_t at[N],
+                                      const float frac[N], int fields, SurfacePacket& __restrict sp) const {
   const MaterialMaps& maps = s_.maps[static_cast<size_t>(k)];
   const Material& mat = s_.materials[static_cast<size_t>(k)];
   std::uint32_t hitMask = 0;
@@ -198,13 +213,7 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
   }
   const float* curves = s_.materialTable.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
   alignas(64) float curve[MaterialTable::kCurves][N];
-  for (int c = 0; c < MaterialTable::kCurves; ++c) {
-    const float* t = curves + c * kTableMu;
-    for (int i = 0; i < N; ++i) {
-      const TableCoord at = tableCoord(cosO[i], kTableMu);
-      curve[c][i] = t[at.i] + at.f * (t[at.i + 1] - t[at.i]);
-    }
-  }
+  for (int c = 0; c < MaterialTable::kCurves; ++c) curveLanes(curves + c * kTableMu, at, frac, curve[c]);
   // (In loops of their own, so that the closures' loop below stays one straight line.)
   if (specularCurves)
     for (int i = 0; i < N; ++i) {
@@ -235,19 +244,27 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
   bool lambert = !parts && !(mat.specularWeight > 0) && mat.diffuseRoughness == 0 && mat.opacity == 1;
   for (const MaterialMaps::Param& p : maps.params)
     lambert &= p.param != MaterialParam::SpecularWeight && p.param != MaterialParam::BaseDiffuseRoughness;
+  // The fields the packet holds (ClosureFields: a lean packet's are fewer).
+  auto withFields = [&](auto&& f) SPINDLE_LANE_LAMBDA {
+    if (fields == kFieldsFull) f(std::integral_constant<int, kFieldsFull>{});
+    else if (fields == kFieldsClassic) f(std::integral_constant<int, kFieldsClassic>{});
+    else f(std::integral_constant<int, kFieldsDiffuse>{});
+  };
   if (lambert) {
-    for (int i = 0; i < N; ++i) {
-      MaterialLane m = constants;
-      const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
-      for (int c = 0; c < 3; ++c) m.base[c] = bw * val[paramSlot(MaterialParam::BaseColor) + c][i];
-      float rough[3];
-      SurfaceLane c = lambertClosure(m, rough);
-      c.thin = (sp.thin[i] != 0) | (m.thinWalled != 0);
-      storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
-    }
+    withFields([&](auto kFields) SPINDLE_LANE_LAMBDA {
+      for (int i = 0; i < N; ++i) {
+        MaterialLane m = constants;
+        const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
+        for (int c = 0; c < 3; ++c) m.base[c] = bw * val[paramSlot(MaterialParam::BaseColor) + c][i];
+        float rough[3];
+        SurfaceLane c = lambertClosure(m, rough);
+        c.thin = (sp.thin[i] != 0) | (m.thinWalled != 0);
+        storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+      }
+    });
     return;
   }
-  auto closures = [&](auto kParts) SPINDLE_LANE_LAMBDA {
+  auto closures = [&](auto kParts, auto kFields) SPINDLE_LANE_LAMBDA {
     for (int i = 0; i < N; ++i) {
       MaterialLane m = constants;
       const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
@@ -279,12 +296,13 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
       m.diffuseMeanE = diffuseMean[i];
       float rough[3];
       const SurfaceLane c = setupClosure<decltype(kParts)::value>(m, mu, inside, thin, rough);
-      storeClosure<false>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+      storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, c, rough, i, sp);
     }
   };
-  // (Without the parts no value of the material can have: the cheaper closure.)
-  if (parts) closures(std::integral_constant<unsigned, kAllLobes>{});
-  else closures(std::integral_constant<unsigned, 0>{});
+  // (Without the parts no value of the material can have: the cheaper closure. A lean
+  // packet has none of them.)
+  if (parts) closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
+  else withFields([&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS
