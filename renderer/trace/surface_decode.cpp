@@ -202,11 +202,6 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   const bool lean = s_.leanClosures && (flags & MaterialTable::kMaterialDelta) == 0 && (flags & kAllLobes & ~kClassicLobes) == 0;
   const int fields = !lean ? kFieldsFull : (flags & kLobeSpecular) != 0 ? kFieldsClassic : kFieldsDiffuse;
   sp.lean = lean;
-  auto withFields = [&](auto&& f) SPINDLE_LANE_LAMBDA {
-    if (fields == kFieldsFull) f(std::integral_constant<int, kFieldsFull>{});
-    else if (fields == kFieldsClassic) f(std::integral_constant<int, kFieldsClassic>{});
-    else f(std::integral_constant<int, kFieldsDiffuse>{});
-  };
   for (int j = 0; j < kinds; ++j) {
     const std::int32_t k = kindOf[j];
     const std::uint32_t mine = lanesOf[j];
@@ -219,7 +214,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
       float rough[3];
       const SurfaceLane c = lambertClosure(constants, rough);
-      withFields([&](auto kFields) SPINDLE_LANE_LAMBDA {
+      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA {
         for (int i = 0; i < N; ++i) {
           SurfaceLane l = c;
           l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
@@ -260,7 +255,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     // (A dielectric over a diffuse base, the first materials' kind, without the parts it
     // lacks; in a lean packet, only what light sampling reads of it.)
     if (!solid && !coat && !(constants.metalness > 0))
-      withFields([&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
+      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
     else
       closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
   }

@@ -5,6 +5,7 @@
 // own namespace (CMakeLists.txt); so is this code (surface_decode.cpp).
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "trace/bsdf.h"
 #include "trace/frame_data.h"
@@ -53,6 +54,13 @@ struct alignas(64) SurfacePacket {
 /// Which of a closure's fields a packet holds (storeClosure): all; those light sampling
 /// reads for the diffuse and rough dielectric lobes; for the diffuse lobe alone.
 enum ClosureFields : int { kFieldsFull, kFieldsClassic, kFieldsDiffuse };
+/// f(kFields) with `fields` as a compile-time constant (std::integral_constant).
+template <class F>
+SPINDLE_LANE void withClosureFields(int fields, F&& f) {
+  if (fields == kFieldsFull) f(std::integral_constant<int, kFieldsFull>{});
+  else if (fields == kFieldsClassic) f(std::integral_constant<int, kFieldsClassic>{});
+  else f(std::integral_constant<int, kFieldsDiffuse>{});
+}
 
 /// Lane i's surface as the BSDF sees it (bsdf.h).
 SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {

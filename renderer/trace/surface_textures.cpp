@@ -244,14 +244,8 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
   bool lambert = !parts && !(mat.specularWeight > 0) && mat.diffuseRoughness == 0 && mat.opacity == 1;
   for (const MaterialMaps::Param& p : maps.params)
     lambert &= p.param != MaterialParam::SpecularWeight && p.param != MaterialParam::BaseDiffuseRoughness;
-  // The fields the packet holds (ClosureFields: a lean packet's are fewer).
-  auto withFields = [&](auto&& f) SPINDLE_LANE_LAMBDA {
-    if (fields == kFieldsFull) f(std::integral_constant<int, kFieldsFull>{});
-    else if (fields == kFieldsClassic) f(std::integral_constant<int, kFieldsClassic>{});
-    else f(std::integral_constant<int, kFieldsDiffuse>{});
-  };
   if (lambert) {
-    withFields([&](auto kFields) SPINDLE_LANE_LAMBDA {
+    withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA {
       for (int i = 0; i < N; ++i) {
         MaterialLane m = constants;
         const float bw = val[paramSlot(MaterialParam::BaseWeight)][i];
@@ -302,7 +296,7 @@ void SurfaceDecoder::texturedClosures(const UvLanes& uv, int k, std::uint32_t mi
   // (Without the parts no value of the material can have: the cheaper closure. A lean
   // packet has none of them.)
   if (parts) closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
-  else withFields([&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
+  else withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS
