@@ -252,7 +252,8 @@ void Renderer::Impl::followFrame(int frame) {
     if (animatedMaps && mapsFrame != frame) bindMaps(frame);
     if (animatedEnvironment && environmentFrame != frame) loadEnvironment(frame);
   } catch (const SceneError& e) {
-    // validate and render's start read every frame's files: this one changed since.
+    // render found this frame's files before its first frame (their headers): one is gone
+    // or changed since, or does not decode.
     throw RenderError(std::string(e.what()) + " (the file of frame " + std::to_string(frame) + ")");
   }
 }

@@ -151,7 +151,7 @@ SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
 void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const {
   // Each lane's closure at its cos θo and side (setupClosure), material by material of
   // the packet's (usually one or two; the lanes without a surface take the first's): per
-  // material its constants loaded once, the curves it needs gathered, the closure's
+  // material its constants loaded once, the curves it needs looked up, the closure's
   // arithmetic over all lanes, kept where the lane is the material's (separate loops:
   // each vectorises).
   const MaterialTable& table = s_.materialTable;
