@@ -82,6 +82,5 @@ one_plain=$(process_seconds "$SRC/tests/bench/bench_scene.yaml")
 one_textured=$(process_seconds "$TMP/textured.yaml")
 "$SPINDLE" render "$TMP/textured.yaml" --frames 1 -o "$TMP/out/f_####.exr" --progress none --stats "$TMP/one.json" >/dev/null 2>&1
 open=$(grep -o '"open_seconds": [0-9.e-]*' "$TMP/one.json" | awk '{print $2}')
-lookups=$(grep -o '"lookups": [0-9]*' "$TMP/one.json" | awk '{print $2}')
 echo "one-frame task, untextured:               $one_plain s (whole process)"
-echo "one-frame task, textured:                 $one_textured s; of it OpenImageIO's load and opening the files once: $open s ($lookups lookups)"
+echo "one-frame task, textured:                 $one_textured s; of it OpenImageIO's load and opening the files once: $open s"
