@@ -41,7 +41,10 @@ std::vector<SceneAsset> sceneAssets(const SceneDesc& scene) {
     const std::string what = "material '" + m.name + "' ";
     for (const MaterialTexture& t : m.textures)
       add(t.texture.path, t.texture.animated, t.texture.frameOffset, t.texture.loc, materialParamIsColor(t.param), false, what + materialParamKey(t.param));
-    if (m.normalMap) add(m.normalMap->path, m.normalMap->animated, m.normalMap->frameOffset, m.normalMap->loc, true, false, what + "normal_map");
+    if (m.normalMap) {
+      add(m.normalMap->path, m.normalMap->animated, m.normalMap->frameOffset, m.normalMap->loc, true, false, what + "normal_map");
+      assets.back().normals = true;
+    }
     if (m.bumpMap) add(m.bumpMap->path, m.bumpMap->animated, m.bumpMap->frameOffset, m.bumpMap->loc, false, false, what + "bump");
   }
   if (const EnvironmentDesc& e = scene.environment; e.enabled) add(e.path, e.animated, e.frameOffset, e.loc, true, true, "environment");

@@ -99,7 +99,7 @@ void checkAnimatedAssets(const SceneDesc& scene, const std::vector<int>& frames)
       // What its header says (PNG, EXR, PNM/PFM, HDR; other formats are read at the frame).
       ImageSize size;
       if (!readImageSize(file, size)) continue;
-      const bool normals = a.what.ends_with("normal_map");
+      const bool normals = a.normals;
       if (normals && size.channels < 3)
         throw SceneError(a.loc, a.what + ": frame " + std::to_string(f) + "'s texture '" + file + "' has " + std::to_string(size.channels) +
                                     " channel(s); a normal map needs 3 (x, y, z as red, green, blue)");

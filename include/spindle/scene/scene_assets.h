@@ -22,6 +22,7 @@ struct SceneAsset {
   std::string what;    ///< "material 'glaze' base_color", "environment": for messages
   bool animated = false;
   int frameOffset = 0;
+  bool normals = false;  ///< a normal map's (3 channels needed)
 
   /// The file that frame `frame` reads: `path`, or an animated asset's file of number
   /// frame + frameOffset. Throws SceneError at `loc` when that number is past an int.
