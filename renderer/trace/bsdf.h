@@ -46,6 +46,10 @@ enum LobeBits : unsigned {
   kAllLobes = 63,
 };
 
+/// setupClosure's part beyond the lobes: every lane's dielectric interface is rough and
+/// not a sheet (its albedo and compensation from the tables).
+inline constexpr unsigned kClosureTabled = 1u << 8;
+
 /// A material, render-ready: OpenPBR's parameters, with what they give fixed per
 /// material: the albedo curves over cos θo of its lobes (at its roughness and index).
 struct Material {
@@ -164,6 +168,7 @@ SPINDLE_LANE SurfaceLane setupClosure(const MaterialLane& m, float co, bool insi
   // (kParts: the parts the material has, kLobeCoat, kLobeMetal, kLobeTransmission; a part
   // left out is one whose weight is 0, and gives the same bits as its arithmetic would.)
   constexpr bool kCoat = (kParts & kLobeCoat) != 0, kMetal = (kParts & kLobeMetal) != 0, kThrough = (kParts & kLobeTransmission) != 0;
+  constexpr bool kTabled = (kParts & kClosureTabled) != 0;
   SurfaceLane s;
   const bool roughS = m.roughSpecular != 0, roughC = m.roughCoat != 0;
   // Coat (on the outside only): its reflection's albedo here, what it lets through tinted.
@@ -180,8 +185,14 @@ SPINDLE_LANE SurfaceLane setupClosure(const MaterialLane& m, float co, bool insi
   // sheet's reflection and transmission share the reflection's geometry: together they
   // keep what a Fresnel factor of 1 keeps, the conductor's curve.)
   const float eta = selectF(inside, 1 / m.ior, m.ior);
-  const float F = fresnelDielectric(co, eta).F, fSmooth = selectF(thin, thinSheetReflectance(F), F);
-  const bool tabled = roughS & !thin;
+  // (kTabled: the caller knows every lane's interface is rough and no sheet, so the
+  // exact Fresnel factor would be computed for nothing.)
+  const bool tabled = kTabled || (roughS & !thin);
+  float fSmooth = 0;
+  if constexpr (!kTabled) {
+    const float F = fresnelDielectric(co, eta).F;
+    fSmooth = selectF(thin, thinSheetReflectance(F), F);
+  }
   const float eSpec = selectF(tabled, m.eSpecular, fSmooth);
   const float specComp = selectF(tabled, m.compSpecular, selectF(roughS, 1 / m.eConductor, 1.0f));
   const float below = 1 - m.specularWeight * eSpec;

@@ -13,6 +13,9 @@
 #include <limits>
 
 #include <glm/glm.hpp>
+#if defined(__AVX512F__) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "trace/ray_packet.h"
 #include "spindle/support/constants.h"
@@ -79,6 +82,44 @@ SPINDLE_LANE float maxOf(const float c[3]) { return std::max(c[0], std::max(c[1]
 SPINDLE_LANE float selectF(bool c, float a, float b) {
   const std::uint32_t m = 0u - static_cast<std::uint32_t>(c);
   return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & m) | (std::bit_cast<std::uint32_t>(b) & ~m));
+}
+
+/// The lanes as bits (bit i: lane i) where a[i] != 0, and where a[i] == k: one compare
+/// into a mask on AVX-512 (two and a movemask on AVX2); the loop's shifts and its
+/// or-reduction cost more than the lanes' work of a small loop. Integers only: no
+/// float's bits depend on the instruction set.
+SPINDLE_LANE std::uint32_t laneBits(const std::int32_t a[N]) {
+#if defined(__AVX512F__)
+  static_assert(N == 16, "a packet in one register");
+  return _mm512_test_epi32_mask(_mm512_loadu_si512(a), _mm512_loadu_si512(a));
+#elif defined(__AVX2__)
+  static_assert(N == 16, "a packet in two registers");
+  const __m256i z = _mm256_setzero_si256();
+  const __m256i lo = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a)), z);
+  const __m256i hi = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 8)), z);
+  const auto m = static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(lo))) |
+                 static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(hi))) << 8;
+  return ~m & 0xffffu;
+#else
+  std::uint32_t m = 0;
+  for (int i = 0; i < N; ++i) m |= static_cast<std::uint32_t>(a[i] != 0) << i;
+  return m;
+#endif
+}
+SPINDLE_LANE std::uint32_t laneBitsEqual(const std::int32_t a[N], std::int32_t k) {
+#if defined(__AVX512F__)
+  return _mm512_cmpeq_epi32_mask(_mm512_loadu_si512(a), _mm512_set1_epi32(k));
+#elif defined(__AVX2__)
+  const __m256i kk = _mm256_set1_epi32(k);
+  const __m256i lo = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a)), kk);
+  const __m256i hi = _mm256_cmpeq_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 8)), kk);
+  return static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(lo))) |
+         static_cast<std::uint32_t>(_mm256_movemask_ps(_mm256_castsi256_ps(hi))) << 8;
+#else
+  std::uint32_t m = 0;
+  for (int i = 0; i < N; ++i) m |= static_cast<std::uint32_t>(a[i] == k) << i;
+  return m;
+#endif
 }
 
 /// The power heuristic's weight (β = 2) of a strategy of density a against one of b.

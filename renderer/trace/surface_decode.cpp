@@ -155,33 +155,23 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   // arithmetic over all lanes, kept where the lane is the material's (separate loops:
   // each vectorises).
   const MaterialTable& table = s_.materialTable;
-  std::int32_t missBits = 0, flags = kLobeDiffuse;
-  std::uint32_t hitMask = 0;
-  for (int i = 0; i < N; ++i)
-    hitMask |= static_cast<std::uint32_t>(sp.hit[i] != 0) << i, missBits |= (rays.valid[i] != 0) & (sp.hit[i] == 0);
-  const std::int32_t hitBits = hitMask != 0, firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : -1;
-  std::int32_t thinBits = 0;
-  for (int i = 0; i < N; ++i) thinBits |= sp.thin[i] & sp.hit[i];
-  const bool anyThin = thinBits != 0;  // (a sheet's rough interface takes the conductor's curve)
+  std::int32_t flags = kLobeDiffuse;
+  const std::uint32_t hitMask = laneBits(sp.hit), missMask = laneBits(rays.valid) & ~hitMask;
+  const std::int32_t firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : 0;
+  const std::uint32_t thinMask = laneBits(sp.thin) & hitMask;  // (a sheet's rough interface takes the conductor's curve)
   alignas(64) std::int32_t of[N];
-  for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : std::max(firstHit, 0);
-  // The packet's materials and their lanes: one (the common case: no masks to build), or
-  // each in turn. Each has a lane with a surface when any lane has one (the others take
-  // the first's), so their flags are the packet's.
-  std::int32_t kindOf[N], differ = 0;
+  for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : firstHit;
+  // The packet's materials and their lanes: usually one or two. Each has a lane with a
+  // surface when any lane has one (the others take the first's), so their flags are the
+  // packet's.
+  std::int32_t kindOf[N];
   std::uint32_t lanesOf[N];
   int kinds = 0;
-  for (int i = 0; i < N; ++i) differ |= of[i] ^ of[0];
-  if (differ == 0) {
-    kindOf[0] = of[0], lanesOf[0] = 0xffffu, kinds = 1;
-  } else {
-    for (std::uint32_t left = 0xffffu; left != 0; ++kinds) {
-      const std::int32_t k = of[__builtin_ctz(left)];
-      std::uint32_t mine = 0;
-      for (int i = 0; i < N; ++i) mine |= static_cast<std::uint32_t>(of[i] == k) << i;
-      left &= ~mine;
-      kindOf[kinds] = k, lanesOf[kinds] = mine;
-    }
+  for (std::uint32_t left = 0xffffu; left != 0; ++kinds) {
+    const std::int32_t k = of[__builtin_ctz(left)];
+    const std::uint32_t mine = laneBitsEqual(of, k);
+    left &= ~mine;
+    kindOf[kinds] = k, lanesOf[kinds] = mine;
   }
   bool anyAngle = false;  // a material whose closure depends on cos θo (not Lambert's)
   for (int j = 0; j < kinds; ++j) {
@@ -206,11 +196,12 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     const std::int32_t k = kindOf[j];
     const std::uint32_t mine = lanesOf[j];
     const bool all = mine == 0xffffu;
+    // (A lane is the material's where of[i] == k: a compare in the lane loops, not mine's bits.)
     if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
       texturedClosures(*uv, k, mine, cosO, at, frac, fields, sp);
       continue;
     }
-    const MaterialLane constants = table.lanes[static_cast<size_t>(k)];  // (whole: a packet loads them once)
+    const MaterialLane& constants = table.lanes[static_cast<size_t>(k)];
     if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
       float rough[3];
       const SurfaceLane c = lambertClosure(constants, rough);
@@ -219,7 +210,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
           SurfaceLane l = c;
           l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
           if (all) storeClosure<true, decltype(kFields)::value>(true, l, rough, i, sp);
-          else storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, l, rough, i, sp);
+          else storeClosure<false, decltype(kFields)::value>(of[i] == k, l, rough, i, sp);
         }
       });
       continue;
@@ -228,7 +219,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     const bool thinMaterial = constants.thinWalled != 0;
     const bool solid = constants.transmissionWeight > 0, coat = constants.coatWeight > 0;
     const bool interface = (constants.specularWeight > 0) | solid;
-    const bool conductorE = constants.metalness > 0 || (interface && constants.roughSpecular != 0 && (anyThin || thinMaterial));
+    const bool conductorE = constants.metalness > 0 || (interface && constants.roughSpecular != 0 && ((thinMask & mine) != 0 || thinMaterial));
     const bool needs[MaterialTable::kCurves] = {interface, solid, interface, solid, coat, coat, conductorE, constants.diffuseRoughness > 0};
     for (int c = 0; c < MaterialTable::kCurves; ++c) {
       float* __restrict v = value[c];
@@ -249,12 +240,15 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
         float rough[3];
         const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
         if (all) storeClosure<true, decltype(kFields)::value>(true, c, rough, i, sp);
-        else storeClosure<false, decltype(kFields)::value>(((mine >> i) & 1u) != 0, c, rough, i, sp);
+        else storeClosure<false, decltype(kFields)::value>(of[i] == k, c, rough, i, sp);
       }
     };
     // (A dielectric over a diffuse base, the first materials' kind, without the parts it
     // lacks; in a lean packet, only what light sampling reads of it.)
-    if (!solid && !coat && !(constants.metalness > 0))
+    const bool tabledOnly = constants.roughSpecular != 0 && !thinMaterial && (thinMask & mine) == 0 && (laneBits(sp.thin) & mine) == 0;
+    if (!solid && !coat && !(constants.metalness > 0) && tabledOnly)
+      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, kClosureTabled>{}, kFields); });
+    else if (!solid && !coat && !(constants.metalness > 0))
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
     else
       closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
@@ -276,7 +270,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       if (!sp.inside[i] || !(m.transmissionDepth > 0)) continue;
       for (int k = 0; k < 3; ++k) sp.absorb[k][i] = powPlain(m.transmissionColor[k], sp.t[i] / m.transmissionDepth);
     }
-  sp.anyHit = hitBits != 0, sp.anyMiss = missBits != 0;
+  sp.anyHit = hitMask != 0, sp.anyMiss = missMask != 0;
   sp.lobes = static_cast<unsigned>(flags) & unsigned{kAllLobes};
   sp.anyDelta = (flags & MaterialTable::kMaterialDelta) != 0, sp.anyAbsorb = absorb;
 }

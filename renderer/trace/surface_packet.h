@@ -256,7 +256,7 @@ class SurfaceDecoder {
   /// The materials' parameters, and the packet's flags.
   SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const;
   template <bool kObjects>
-  void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
+  SPINDLE_LANE void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
 
   const TracerScene& s_;
   const FrameData& f_;
