@@ -128,7 +128,7 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
     radiance[1][i] += w[1][i] * local[1][i];
     radiance[2][i] += w[2][i] * local[2][i];
   }
-  smoothChains(sp, w, depth, key, radiance, cameraSees);
+  if (sp.anyDelta && depth < s_.maxDepth) smoothChains(sp, w, depth, key, radiance, cameraSees);  // (its frame costs a call)
 }
 
 void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]) {

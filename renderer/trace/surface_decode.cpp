@@ -158,7 +158,11 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   std::int32_t flags = kLobeDiffuse;
   const std::uint32_t hitMask = laneBits(sp.hit), missMask = laneBits(rays.valid) & ~hitMask;
   const std::int32_t firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : 0;
-  const std::uint32_t thinMask = laneBits(sp.thin) & hitMask;  // (a sheet's rough interface takes the conductor's curve)
+  // Each lane's surface is a sheet (a sheet's rough interface takes the conductor's
+  // curve): read before the closures' stores, which write sp.thin.
+  alignas(64) std::int32_t thinOf[N];
+  std::memcpy(thinOf, sp.thin, sizeof thinOf);
+  const std::uint32_t sheetLanes = laneBits(thinOf), thinMask = sheetLanes & hitMask;
   alignas(64) std::int32_t of[N];
   for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : firstHit;
   // The packet's materials and their lanes: usually one or two. Each has a lane with a
@@ -195,8 +199,10 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   for (int j = 0; j < kinds; ++j) {
     const std::int32_t k = kindOf[j];
     const std::uint32_t mine = lanesOf[j];
-    const bool all = mine == 0xffffu;
-    // (A lane is the material's where of[i] == k: a compare in the lane loops, not mine's bits.)
+    // The first material's closure goes to every lane (the others' overwrite theirs after;
+    // no selects), unless a later one's textures store only its own lanes. (A lane is the
+    // material's where of[i] == k: a compare in the lane loops, not mine's bits.)
+    const bool all = mine == 0xffffu || (j == 0 && !uv);
     if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
       texturedClosures(*uv, k, mine, cosO, at, frac, fields, sp);
       continue;
@@ -206,12 +212,13 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       float rough[3];
       const SurfaceLane c = lambertClosure(constants, rough);
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA {
-        for (int i = 0; i < N; ++i) {
-          SurfaceLane l = c;
-          l.thin = (sp.thin[i] != 0) | (constants.thinWalled != 0);
-          if (all) storeClosure<true, decltype(kFields)::value>(true, l, rough, i, sp);
-          else storeClosure<false, decltype(kFields)::value>(of[i] == k, l, rough, i, sp);
-        }
+        withAll(all, [&](auto kAll) SPINDLE_LANE_LAMBDA {
+          for (int i = 0; i < N; ++i) {
+            SurfaceLane l = c;
+            l.thin = (thinOf[i] != 0) | (constants.thinWalled != 0);
+            storeClosure<decltype(kAll)::value, decltype(kFields)::value>(kAll || of[i] == k, l, rough, i, sp);
+          }
+        });
       });
       continue;
     }
@@ -230,22 +237,23 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       curveLanes(curves + c * kTableMu, at, frac, v);
     }
     auto closures = [&](auto parts, auto kFields) SPINDLE_LANE_LAMBDA {
+      withAll(all, [&](auto kAll) SPINDLE_LANE_LAMBDA {
       for (int i = 0; i < N; ++i) {
         MaterialLane m = constants;
-        const bool inside = sp.inside[i] != 0, thin = (sp.thin[i] != 0) | thinMaterial;
+        const bool inside = sp.inside[i] != 0, thin = (thinOf[i] != 0) | thinMaterial;
         m.eSpecular = selectF(inside, value[MaterialTable::kSpecularReflectInside][i], value[MaterialTable::kSpecularReflect][i]);
         m.compSpecular = selectF(inside, value[MaterialTable::kSpecularCompInside][i], value[MaterialTable::kSpecularComp][i]);
         m.eCoat = value[MaterialTable::kCoatReflect][i], m.compCoat = value[MaterialTable::kCoatComp][i];
         m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
         float rough[3];
         const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
-        if (all) storeClosure<true, decltype(kFields)::value>(true, c, rough, i, sp);
-        else storeClosure<false, decltype(kFields)::value>(of[i] == k, c, rough, i, sp);
+        storeClosure<decltype(kAll)::value, decltype(kFields)::value>(kAll || of[i] == k, c, rough, i, sp);
       }
+      });
     };
     // (A dielectric over a diffuse base, the first materials' kind, without the parts it
     // lacks; in a lean packet, only what light sampling reads of it.)
-    const bool tabledOnly = constants.roughSpecular != 0 && !thinMaterial && (thinMask & mine) == 0 && (laneBits(sp.thin) & mine) == 0;
+    const bool tabledOnly = constants.roughSpecular != 0 && !thinMaterial && (sheetLanes & mine) == 0;
     if (!solid && !coat && !(constants.metalness > 0) && tabledOnly)
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, kClosureTabled>{}, kFields); });
     else if (!solid && !coat && !(constants.metalness > 0))

@@ -62,6 +62,14 @@ SPINDLE_LANE void withClosureFields(int fields, F&& f) {
   else f(std::integral_constant<int, kFieldsDiffuse>{});
 }
 
+/// f(std::true_type) where `all`, else f(std::false_type): a lane loop's branch between
+/// storing every lane and selecting some, outside the loop (GCC does not always unswitch it).
+template <class F>
+SPINDLE_LANE void withAll(bool all, F&& f) {
+  if (all) f(std::true_type{});
+  else f(std::false_type{});
+}
+
 /// Lane i's surface as the BSDF sees it (bsdf.h).
 SPINDLE_LANE SurfaceLane laneOf(const SurfacePacket& sp, int i) {
   SurfaceLane s;
