@@ -143,7 +143,9 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
     const Light& light = s_.lights[li];
     switch (light.type) {  // (no default: a new type is a compile error here)
       case LightType::Point: {
-        auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
+        // (The light by value: through a reference, its loads might alias the loop's
+        // stores, and GCC checks at run time.)
+        auto point = [&sp, here = light](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(here, sp.px[i], sp.py[i], sp.pz[i]); };
         lightPackets(sp, point, local);
         break;
       }
@@ -239,7 +241,9 @@ void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleL
     for (int ch = 0; ch < 3; ++ch) c[ch] = f.fcos[ch] * l.Li[ch];
     const bool finite = finiteF(c[0] + c[1] + c[2]);
     const bool ok = (sp.hit[i] != 0) & l.ok & (l.tfar > 0) & some & finite;
-    rayLane(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
+    // (Lobes that only reflect light nothing below the geometric surface: no lane's ray
+    // leaves beyond it.)
+    rayLane<(kLobes & kLobeTransmission) != 0>(sp, i, ok, l.wi.x, l.wi.y, l.wi.z, l.tfar, shadow);
     cast += ok;
     for (int ch = 0; ch < 3; ++ch) contrib[ch][i] = c[ch];
   }

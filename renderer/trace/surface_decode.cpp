@@ -148,6 +148,52 @@ SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
 
 }  // namespace
 
+template <bool kAll, int kFields>
+__attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
+  const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];
+  float rough[3];
+  const SurfaceLane closure = lambertClosure(constants, rough);
+  for (int i = 0; i < N; ++i) {
+    SurfaceLane l = closure;
+    l.thin = (c.thinOf[i] != 0) | (constants.thinWalled != 0);
+    storeClosure<kAll, kFields>(kAll || c.of[i] == k, l, rough, i, sp);
+  }
+}
+
+template <unsigned kParts, bool kAll, int kFields>
+__attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t mine, const ClosureLanes& c,
+                                                            SurfacePacket& __restrict sp) const {
+  // The curves it needs looked up (the others 1), then setupClosure over the lanes.
+  const MaterialTable& table = s_.materialTable;
+  const MaterialLane& constants = table.lanes[static_cast<size_t>(k)];
+  const float* curves = table.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
+  const bool thinMaterial = constants.thinWalled != 0;
+  const bool solid = constants.transmissionWeight > 0, coat = constants.coatWeight > 0;
+  const bool interface = (constants.specularWeight > 0) | solid;
+  const bool conductorE = constants.metalness > 0 || (interface && constants.roughSpecular != 0 && ((c.thinMask & mine) != 0 || thinMaterial));
+  const bool needs[MaterialTable::kCurves] = {interface, solid, interface, solid, coat, coat, conductorE, constants.diffuseRoughness > 0};
+  alignas(64) float value[MaterialTable::kCurves][N];
+  for (int curve = 0; curve < MaterialTable::kCurves; ++curve) {
+    float* __restrict v = value[curve];
+    if (!needs[curve]) {
+      for (int i = 0; i < N; ++i) v[i] = 1;
+      continue;
+    }
+    curveLanes(curves + curve * kTableMu, c.at, c.frac, v);
+  }
+  for (int i = 0; i < N; ++i) {
+    MaterialLane m = constants;
+    const bool inside = sp.inside[i] != 0, thin = (c.thinOf[i] != 0) | thinMaterial;
+    m.eSpecular = selectF(inside, value[MaterialTable::kSpecularReflectInside][i], value[MaterialTable::kSpecularReflect][i]);
+    m.compSpecular = selectF(inside, value[MaterialTable::kSpecularCompInside][i], value[MaterialTable::kSpecularComp][i]);
+    m.eCoat = value[MaterialTable::kCoatReflect][i], m.compCoat = value[MaterialTable::kCoatComp][i];
+    m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
+    float rough[3];
+    const SurfaceLane closure = setupClosure<kParts>(m, c.cosO[i], inside, thin, rough);
+    storeClosure<kAll, kFields>(kAll || c.of[i] == k, closure, rough, i, sp);
+  }
+}
+
 void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const {
   // Each lane's closure at its cos θo and side (setupClosure), material by material of
   // the packet's (usually one or two; the lanes without a surface take the first's): per
@@ -158,13 +204,12 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   std::int32_t flags = kLobeDiffuse;
   const std::uint32_t hitMask = laneBits(sp.hit), missMask = laneBits(rays.valid) & ~hitMask;
   const std::int32_t firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : 0;
+  ClosureLanes cl;
   // Each lane's surface is a sheet (a sheet's rough interface takes the conductor's
   // curve): read before the closures' stores, which write sp.thin.
-  alignas(64) std::int32_t thinOf[N];
-  std::memcpy(thinOf, sp.thin, sizeof thinOf);
-  const std::uint32_t sheetLanes = laneBits(thinOf), thinMask = sheetLanes & hitMask;
-  alignas(64) std::int32_t of[N];
-  for (int i = 0; i < N; ++i) of[i] = sp.hit[i] ? mat[i] : firstHit;
+  std::memcpy(cl.thinOf, sp.thin, sizeof cl.thinOf);
+  cl.sheetLanes = laneBits(cl.thinOf), cl.thinMask = cl.sheetLanes & hitMask;
+  for (int i = 0; i < N; ++i) cl.of[i] = sp.hit[i] ? mat[i] : firstHit;
   // The packet's materials and their lanes: usually one or two. Each has a lane with a
   // surface when any lane has one (the others take the first's), so their flags are the
   // packet's.
@@ -172,8 +217,8 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   std::uint32_t lanesOf[N];
   int kinds = 0;
   for (std::uint32_t left = 0xffffu; left != 0; ++kinds) {
-    const std::int32_t k = of[__builtin_ctz(left)];
-    const std::uint32_t mine = laneBitsEqual(of, k);
+    const std::int32_t k = cl.of[__builtin_ctz(left)];
+    const std::uint32_t mine = laneBitsEqual(cl.of, k);
     left &= ~mine;
     kindOf[kinds] = k, lanesOf[kinds] = mine;
   }
@@ -183,13 +228,11 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     flags |= hitMask ? b : 0;
     anyAngle |= (b & MaterialTable::kMaterialLambert) == 0;
   }
-  alignas(64) float cosO[N], frac[N], value[MaterialTable::kCurves][N];
-  alignas(64) std::int32_t at[N];
   if (anyAngle)
     for (int i = 0; i < N; ++i) {
-      cosO[i] = cosOut(sp, i);
-      const TableCoord c = tableCoord(cosO[i], kTableMu);
-      at[i] = c.i, frac[i] = c.f;
+      cl.cosO[i] = cosOut(sp, i);
+      const TableCoord c = tableCoord(cl.cosO[i], kTableMu);
+      cl.at[i] = c.i, cl.frac[i] = c.f;
     }
   // What the packet's consumers read of its closures (ClosureFields): under `direct`
   // without an environment, diffuse and rough dielectric lobes only light sampling's.
@@ -199,67 +242,37 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   for (int j = 0; j < kinds; ++j) {
     const std::int32_t k = kindOf[j];
     const std::uint32_t mine = lanesOf[j];
-    // The first material's closure goes to every lane (the others' overwrite theirs after;
-    // no selects), unless a later one's textures store only its own lanes. (A lane is the
-    // material's where of[i] == k: a compare in the lane loops, not mine's bits.)
-    const bool all = mine == 0xffffu || (j == 0 && !uv);
-    if (uv && (table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialTextured) != 0) {
-      texturedClosures(*uv, k, mine, cosO, at, frac, fields, sp);
+    const std::int32_t bits = table.bits[static_cast<size_t>(k)];
+    if (uv && (bits & MaterialTable::kMaterialTextured) != 0) {
+      texturedClosures(*uv, k, mine, cl.cosO, cl.at, cl.frac, fields, sp);
       continue;
     }
-    const MaterialLane& constants = table.lanes[static_cast<size_t>(k)];
-    if ((table.bits[static_cast<size_t>(k)] & MaterialTable::kMaterialLambert) != 0) {
-      float rough[3];
-      const SurfaceLane c = lambertClosure(constants, rough);
+    // The first material's closure goes to every lane (the others' overwrite theirs after;
+    // no selects), unless a later one's textures store only its own lanes.
+    const bool all = mine == 0xffffu || (j == 0 && !uv);
+    if ((bits & MaterialTable::kMaterialLambert) != 0) {
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA {
-        withAll(all, [&](auto kAll) SPINDLE_LANE_LAMBDA {
-          for (int i = 0; i < N; ++i) {
-            SurfaceLane l = c;
-            l.thin = (thinOf[i] != 0) | (constants.thinWalled != 0);
-            storeClosure<decltype(kAll)::value, decltype(kFields)::value>(kAll || of[i] == k, l, rough, i, sp);
-          }
-        });
+        withAll(all, [&](auto kAll) SPINDLE_LANE_LAMBDA { lambertLanes<decltype(kAll)::value, decltype(kFields)::value>(k, cl, sp); });
       });
       continue;
     }
-    const float* curves = table.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
-    const bool thinMaterial = constants.thinWalled != 0;
-    const bool solid = constants.transmissionWeight > 0, coat = constants.coatWeight > 0;
-    const bool interface = (constants.specularWeight > 0) | solid;
-    const bool conductorE = constants.metalness > 0 || (interface && constants.roughSpecular != 0 && ((thinMask & mine) != 0 || thinMaterial));
-    const bool needs[MaterialTable::kCurves] = {interface, solid, interface, solid, coat, coat, conductorE, constants.diffuseRoughness > 0};
-    for (int c = 0; c < MaterialTable::kCurves; ++c) {
-      float* __restrict v = value[c];
-      if (!needs[c]) {
-        for (int i = 0; i < N; ++i) v[i] = 1;
-        continue;
-      }
-      curveLanes(curves + c * kTableMu, at, frac, v);
-    }
-    auto closures = [&](auto parts, auto kFields) SPINDLE_LANE_LAMBDA {
+    // A dielectric over a diffuse base (the first materials' kind) without the parts it
+    // lacks, and without the exact Fresnel factor where every lane's interface is rough
+    // and no sheet; in a lean packet, only what light sampling reads of it.
+    const MaterialLane& constants = table.lanes[static_cast<size_t>(k)];
+    const bool classic = !(constants.transmissionWeight > 0) && !(constants.coatWeight > 0) && !(constants.metalness > 0);
+    const bool tabled = constants.roughSpecular != 0 && constants.thinWalled == 0 && (cl.sheetLanes & mine) == 0;
+    auto run = [&](auto kParts, auto kFields) SPINDLE_LANE_LAMBDA {
       withAll(all, [&](auto kAll) SPINDLE_LANE_LAMBDA {
-      for (int i = 0; i < N; ++i) {
-        MaterialLane m = constants;
-        const bool inside = sp.inside[i] != 0, thin = (thinOf[i] != 0) | thinMaterial;
-        m.eSpecular = selectF(inside, value[MaterialTable::kSpecularReflectInside][i], value[MaterialTable::kSpecularReflect][i]);
-        m.compSpecular = selectF(inside, value[MaterialTable::kSpecularCompInside][i], value[MaterialTable::kSpecularComp][i]);
-        m.eCoat = value[MaterialTable::kCoatReflect][i], m.compCoat = value[MaterialTable::kCoatComp][i];
-        m.eConductor = value[MaterialTable::kConductorE][i], m.eDiffuse = value[MaterialTable::kDiffuseE][i];
-        float rough[3];
-        const SurfaceLane c = setupClosure<decltype(parts)::value>(m, cosO[i], inside, thin, rough);
-        storeClosure<decltype(kAll)::value, decltype(kFields)::value>(kAll || of[i] == k, c, rough, i, sp);
-      }
+        closureLanes<decltype(kParts)::value, decltype(kAll)::value, decltype(kFields)::value>(k, mine, cl, sp);
       });
     };
-    // (A dielectric over a diffuse base, the first materials' kind, without the parts it
-    // lacks; in a lean packet, only what light sampling reads of it.)
-    const bool tabledOnly = constants.roughSpecular != 0 && !thinMaterial && (sheetLanes & mine) == 0;
-    if (!solid && !coat && !(constants.metalness > 0) && tabledOnly)
-      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, kClosureTabled>{}, kFields); });
-    else if (!solid && !coat && !(constants.metalness > 0))
-      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { closures(std::integral_constant<unsigned, 0>{}, kFields); });
+    if (classic && tabled)
+      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { run(std::integral_constant<unsigned, kClosureTabled>{}, kFields); });
+    else if (classic)
+      withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { run(std::integral_constant<unsigned, 0>{}, kFields); });
     else
-      closures(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
+      run(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
   }
   // Emission (read only where the scene has some), and Beer-Lambert inside an absorbing
   // solid: transmission_color after transmission_depth (read only where anyAbsorb).

@@ -136,11 +136,14 @@ inline int activeLanes(const RayPacket& p) {
 /// Fills lane i of a packet of rays from lane i's surface along (dx, dy, dz) as far as
 /// tfar, or makes it inactive (the values RayPacket::setInactive gives). In selects, so
 /// that the lane loops that call it vectorise.
+/// kBeyond = false: the caller's active lanes all leave on the viewer's side (light
+/// sampling of lobes that only reflect: their value is 0 below the geometric surface).
+template <bool kBeyond = true>
 SPINDLE_LANE void rayLane(const SurfacePacket& sp, int i, bool active, float dx, float dy, float dz, float tfar,
                                    RayPacket& rays) {
   rays.valid[i] = active ? -1 : 0;
   // From the side the ray leaves to: the viewer's (o), or beyond the surface (2p - o).
-  const bool beyond = dx * sp.gx[i] + dy * sp.gy[i] + dz * sp.gz[i] < 0;
+  const bool beyond = kBeyond && dx * sp.gx[i] + dy * sp.gy[i] + dz * sp.gz[i] < 0;
   const float ox = selectF(beyond, 2 * sp.px[i] - sp.ox[i], sp.ox[i]), oy = selectF(beyond, 2 * sp.py[i] - sp.oy[i], sp.oy[i]);
   const float oz = selectF(beyond, 2 * sp.pz[i] - sp.oz[i], sp.oz[i]);
   rays.ox[i] = selectF(active, ox, 0.0f), rays.oy[i] = selectF(active, oy, 0.0f);
@@ -261,6 +264,24 @@ class SurfaceDecoder {
   /// (at, frac: cos θo's place on the curves' axis, tableCoord's; fields: ClosureFields.)
   void texturedClosures(const UvLanes& uv, int k, std::uint32_t mine, const float cosO[N], const std::int32_t at[N], const float frac[N],
                         int fields, SurfacePacket& __restrict sp) const;
+  /// What materialLanes hands each material's closure loop: per lane its material (a
+  /// lane is material k's where of[i] == k), whether its surface is a sheet (read before
+  /// the closures' stores), cos θo and its place on the curves' axis (tableCoord's); the
+  /// lanes of sheets, and of sheets with a surface.
+  struct ClosureLanes {
+    alignas(64) std::int32_t of[N], thinOf[N], at[N];
+    alignas(64) float cosO[N], frac[N];
+    std::uint32_t sheetLanes, thinMask;
+  };
+  /// Material k's closures, Lambert's alone or (kParts: setupClosure's parts) any other,
+  /// into its lanes (`mine`), or every lane (kAll); the fields kFields (ClosureFields).
+  /// Each variant is a function of its own, so that a packet runs only its materials'
+  /// code: inlined together, the decoder was ten times its Blinn-Phong size, and missed
+  /// in the instruction cache (then the accelerator's code did too).
+  template <bool kAll, int kFields>
+  void lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const;
+  template <unsigned kParts, bool kAll, int kFields>
+  void closureLanes(int k, std::uint32_t mine, const ClosureLanes& c, SurfacePacket& __restrict sp) const;
   /// The materials' parameters, and the packet's flags.
   SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const;
   template <bool kObjects>
