@@ -150,7 +150,7 @@ SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
 
 template <bool kAll, int kFields>
 __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
-  const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];
+  const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];  // (a reference: a copy measured slower here)
   float rough[3];
   const SurfaceLane closure = lambertClosure(constants, rough);
   for (int i = 0; i < N; ++i) {
@@ -165,7 +165,7 @@ __attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t
                                                             SurfacePacket& __restrict sp) const {
   // The curves it needs looked up (the others 1), then setupClosure over the lanes.
   const MaterialTable& table = s_.materialTable;
-  const MaterialLane& constants = table.lanes[static_cast<size_t>(k)];
+  const MaterialLane constants = table.lanes[static_cast<size_t>(k)];  // (a copy: through a reference its loads might alias the stores)
   const float* curves = table.curves.data() + static_cast<size_t>(k) * MaterialTable::kStride;
   const bool thinMaterial = constants.thinWalled != 0;
   const bool solid = constants.transmissionWeight > 0, coat = constants.coatWeight > 0;
