@@ -46,7 +46,9 @@ class DirectIntegrator final : public Integrator {
   template <unsigned kLobes>
   void environmentLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float sum[3][N]);
   /// The delta lobes' chains: the mirror bounce and the refracted rays, a packet each.
-  void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
+  /// (Not inlined: its three packets made trace's stack frame twice its size for every
+  /// packet, chains or none, and the hot lines of the stages' frames met in the cache.)
+  [[gnu::noinline]] void smoothChains(const SurfacePacket& sp, const float weight[3][N], int depth, const std::uint64_t key[N],
                     float radiance[3][N], bool cameraSees);
 
   const TracerScene& s_;
@@ -143,9 +145,7 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
     const Light& light = s_.lights[li];
     switch (light.type) {  // (no default: a new type is a compile error here)
       case LightType::Point: {
-        // (The light by value: through a reference, its loads might alias the loop's
-        // stores, and GCC checks at run time.)
-        auto point = [&sp, here = light](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(here, sp.px[i], sp.py[i], sp.pz[i]); };
+        auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
         lightPackets(sp, point, local);
         break;
       }
