@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -279,4 +280,78 @@ TEST(BsdfFresnel, ExactUnpolarisedFormula) {
       }
       EXPECT_NEAR(fresnelDielectric(float(c), float(eta)).F, F, 2e-6) << "eta " << eta << ", cos " << c;
     }
+}
+
+namespace {
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// A direction on the sphere from two uniform numbers.
+V3 sphereDirection(float u, float v) {
+  const float z = 1 - 2 * u, r = std::sqrt(std::max(0.0f, 1 - z * z)), phi = 6.2831853f * v;
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+}  // namespace
+
+// The integrators evaluate a packet with the fewest lobes its materials have (withLobes,
+// sampleDiffuseBsdf): the result must be the full lobe set's, bit for bit, where the
+// lobes left out weigh nothing (else frames would depend on a packet's neighbours).
+TEST(BsdfVariants, MetalLobeSetGivesTheFullSetsBits) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> uni(0, 1);
+  int compared = 0;
+  for (double metal : {1.0, 0.6, 0.0})
+    for (double rough : {0.05, 0.25, 0.6, 1.0})
+      for (double specular : {1.0, 0.0}) {
+        MaterialDesc d;
+        d.baseMetalness = metal, d.specularRoughness = rough, d.specularWeight = specular;
+        d.baseColor = glm::dvec3(1, 0.77, 0.34), d.specularColor = glm::dvec3(1, 0.9, 0.75);
+        for (float mu : {0.05f, 0.4f, 0.9f}) {
+          const SurfaceLane s = lane(d, mu);
+          for (int k = 0; k < 400; ++k) {
+            const V3 wi = sphereDirection(uni(rng), uni(rng));
+            const BsdfValue a = evalBsdf<kClassicLobes | kLobeMetal>(s, wi), b = evalBsdf<kAllLobes>(s, wi);
+            for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a.fcos[c], b.fcos[c])) << metal << " " << rough << " " << mu << " " << k;
+            ASSERT_TRUE(sameBits(a.pdf, b.pdf)) << metal << " " << rough << " " << mu << " " << k;
+            ++compared;
+          }
+        }
+      }
+  EXPECT_GT(compared, 0);
+}
+
+TEST(BsdfVariants, DiffuseSamplingGivesTheFullSamplersBits) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<float> uni(0, 1);
+  int covered = 0;
+  for (double opacity : {1.0, 0.7, 0.2})
+    for (float mu : {0.05f, 0.5f, 0.95f})
+      for (int lambert = 0; lambert < 2; ++lambert) {
+        MaterialDesc d;
+        d.specularWeight = 0, d.baseColor = glm::dvec3(0.75, 0.5, 0.25), d.geometryOpacity = opacity;
+        SurfaceLane s = lane(d, mu);
+        if (lambert) {  // the decoder's closure of a Lambert material (MaterialTable::kMaterialLambert)
+          const MaterialTable t = makeMaterialTable({makeMaterial(d)});
+          float rough[3];
+          s = lambertClosure(materialLane(t, 0, mu, false), rough);
+          s.n = kN, s.ng = kN, s.wo = viewer(mu);
+        }
+        if (!diffuseSamplingCovers(s)) continue;
+        ++covered;
+        for (int k = 0; k < 2000; ++k) {
+          const float u0 = uni(rng), u1 = uni(rng), u2 = uni(rng);
+          const BsdfSample a = sampleDiffuseBsdf(s, kFrame, u0, u1, u2), b = sampleBsdf<kLobeDiffuse>(s, kFrame, u0, u1, u2);
+          ASSERT_TRUE(sameBits(a.wi.x, b.wi.x) && sameBits(a.wi.y, b.wi.y) && sameBits(a.wi.z, b.wi.z)) << opacity << " " << mu << " " << k;
+          for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a.weight[c], b.weight[c])) << opacity << " " << mu << " " << k;
+          ASSERT_TRUE(sameBits(a.pdf, b.pdf) && sameBits(a.etaScale, b.etaScale));
+          ASSERT_EQ(a.ok, b.ok);
+          ASSERT_EQ(a.delta, b.delta);
+          ASSERT_EQ(a.through, b.through);
+        }
+      }
+  // Lambert's closure always covers (its chance of the diffuse lobe is 1); a cut-out's
+  // split between the lobe and the way through may round under 1, and then the full
+  // sampler runs.
+  EXPECT_GE(covered, 3);
 }

@@ -383,6 +383,9 @@ template <class F>
 SPINDLE_LANE decltype(auto) withLobes(unsigned lobes, F&& f) {
   if (lobes == kLobeDiffuse) return f(std::integral_constant<unsigned, kLobeDiffuse>{});
   if ((lobes & ~unsigned{kClassicLobes}) == 0) return f(std::integral_constant<unsigned, kClassicLobes>{});
+  // (Metals, and metals mixed with dielectrics: without the transmission's and the
+  // coat's arithmetic, the costliest of evalBsdf.)
+  if ((lobes & ~unsigned{kClassicLobes | kLobeMetal}) == 0) return f(std::integral_constant<unsigned, kClassicLobes | kLobeMetal>{});
   return f(std::integral_constant<unsigned, kAllLobes>{});
 }
 
@@ -498,5 +501,42 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   return out;
 }
 
+
+/// Whether sampleDiffuseBsdf gives sampleBsdf<kLobeDiffuse>'s result at lane s: its lobe
+/// chances give [0, 1) to the diffuse lobe and a cut-out's way through alone (no chance
+/// of the dielectric interface or the conductor, and none left over for the coat, with
+/// the sums in sampleBsdf's order).
+SPINDLE_LANE bool diffuseSamplingCovers(const SurfaceLane& s) {
+  const float c4 = ((s.pd + s.ps) + s.pm) + s.pp;
+  return (s.ps == 0) & (s.pm == 0) & (c4 >= 1);
+}
+
+/// sampleBsdf<kLobeDiffuse> where diffuseSamplingCovers(s): the diffuse lobe or the way
+/// through, without the microfacet normal, the Fresnel factors and the refraction that
+/// only the other lobes' samples read (the path integrator's packets of diffuse surfaces
+/// sampled them for nothing). The same bits.
+SPINDLE_LANE BsdfSample sampleDiffuseBsdf(const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
+  auto world = [&](V3 l) SPINDLE_LANE_LAMBDA { return l.x * frame.t + l.y * frame.b + l.z * s.n; };
+  const bool isD = u2 < s.pd, isP = !isD;  // (u2 < 1 <= pd + pp)
+  const float pick = selectF(isD, s.pd, s.pp);
+  const float r = std::sqrt(u0);
+  const CosSin phi = cosSin2Pi(u1);
+  const V3 diffuseDir = world(V3{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))});
+  BsdfSample out;
+  const V3 thru = -1.0f * s.wo;
+  out.wi = {selectF(isD, diffuseDir.x, thru.x), selectF(isD, diffuseDir.y, thru.y), selectF(isD, diffuseDir.z, thru.z)};
+  const BsdfValue f = evalBsdf<kLobeDiffuse>(s, out.wi);
+  for (int k = 0; k < 3; ++k) out.weight[k] = selectF(isP, s.pass / pick, f.fcos[k] / f.pdf);
+  const float side = dot(out.wi, s.ng), shade = dot(out.wi, s.n);
+  const float away = selectF(isP, -1.0f, 1.0f);
+  const bool rightSide = (away * side > 0) & (away * shade > 0);
+  const bool finiteDir = finiteF(out.wi.x + out.wi.y + out.wi.z), finiteWeight = finiteF(out.weight[0] + out.weight[1] + out.weight[2]);
+  out.ok = rightSide & finiteDir & finiteWeight & (pick > 0) & (isP | (f.pdf > 0));
+  out.pdf = selectF(isP, 0.0f, f.pdf);
+  out.etaScale = 1.0f;
+  out.delta = isP;
+  out.through = isP;
+  return out;
+}
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

@@ -77,6 +77,10 @@ class PathIntegrator final : public Integrator {
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
   template <unsigned kLobes>
   bool scatterWith(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
+  /// scatterWith's lane loop; kDiffuseOnly: by sampleDiffuseBsdf.
+  template <unsigned kLobes, bool kDiffuseOnly>
+  bool scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample, Paths& __restrict p,
+                    RayPacket& __restrict next) const;
   template <class SampleLane>
   void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
   template <unsigned kLobes, class SampleLane>
@@ -537,11 +541,28 @@ bool PathIntegrator::scatterWith(const SurfacePacket& sp, int depth, std::uint32
   // throughput as energy (etaScale: a ray inside glass carries radiance 1/η² of the
   // energy it carries), so that entering a solid does not kill the paths that leave it.
   const bool roulette = depth >= 1;
+  // A packet of diffuse surfaces (and cut-outs' ways through) alone samples without the
+  // other lobes' arithmetic (sampleDiffuseBsdf: the same bits where it covers every lane).
+  bool diffuseOnly = false;
+  if constexpr (kLobes == kLobeDiffuse) {
+    std::int32_t covers = 1;
+    for (int i = 0; i < N; ++i) covers &= static_cast<std::int32_t>(diffuseSamplingCovers(laneOf(sp, i)));
+    diffuseOnly = covers != 0;
+  }
+  return diffuseOnly ? scatterLanes<kLobes, true>(sp, depth, seed, roulette, sample, p, next)
+                     : scatterLanes<kLobes, false>(sp, depth, seed, roulette, sample, p, next);
+}
+
+template <unsigned kLobes, bool kDiffuseOnly>
+bool PathIntegrator::scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample,
+                                  Paths& __restrict p, RayPacket& __restrict next) const {
+  (void)depth;
   std::int32_t any = 0;
   for (int i = 0; i < N; ++i) {
     const sobol::Pad u = sobol::padFolded(sample, seed[i]);
     const Basis frame{{p.tx[i], p.ty[i], p.tz[i]}, {p.bx[i], p.by[i], p.bz[i]}};
-    const BsdfSample b = sampleBsdf<kLobes>(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
+    const BsdfSample b = kDiffuseOnly ? sampleDiffuseBsdf(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2])
+                                      : sampleBsdf<kLobes>(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
     const V3 wi = b.wi;
     const float(&w)[3] = b.weight;
     float T[3];
