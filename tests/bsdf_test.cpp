@@ -355,3 +355,39 @@ TEST(BsdfVariants, DiffuseSamplingGivesTheFullSamplersBits) {
   // sampler runs.
   EXPECT_GE(covered, 3);
 }
+
+TEST(BsdfVariants, SmoothSamplingGivesTheFullSamplersBits) {
+  // Glass (solid and sheet, both sides), a smooth metal, a smooth coat over a diffuse
+  // base, a smooth dielectric over a diffuse base, a cut-out of it: sampleBsdf without
+  // the microfacet normal where smoothSamplingCovers, bit for bit.
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> uni(0, 1);
+  std::vector<MaterialDesc> materials(5);
+  materials[0] = clearDielectric(0);
+  materials[1].baseMetalness = 1, materials[1].specularRoughness = 0;
+  materials[2].specularWeight = 0, materials[2].coatWeight = 1, materials[2].coatRoughness = 0;
+  materials[3].specularRoughness = 0;
+  materials[4].specularRoughness = 0, materials[4].geometryOpacity = 0.5;
+  int covered = 0;
+  for (size_t m = 0; m < materials.size(); ++m)
+    for (float mu : {0.05f, 0.5f, 0.95f})
+      for (int side = 0; side < 2; ++side)
+        for (int thin = 0; thin < 2; ++thin) {
+          const SurfaceLane s = lane(materials[m], mu, side, thin != 0);
+          if (!smoothSamplingCovers(s)) continue;
+          ++covered;
+          for (int k = 0; k < 2000; ++k) {
+            const float u0 = uni(rng), u1 = uni(rng), u2 = uni(rng);
+            const BsdfSample a = sampleBsdf<kAllLobes, true>(s, kFrame, u0, u1, u2), b = sampleBsdf<kAllLobes>(s, kFrame, u0, u1, u2);
+            ASSERT_TRUE(sameBits(a.wi.x, b.wi.x) && sameBits(a.wi.y, b.wi.y) && sameBits(a.wi.z, b.wi.z)) << m << " " << mu << " " << k;
+            for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a.weight[c], b.weight[c])) << m << " " << mu << " " << k;
+            ASSERT_TRUE(sameBits(a.pdf, b.pdf) && sameBits(a.etaScale, b.etaScale));
+            ASSERT_EQ(a.ok, b.ok);
+            ASSERT_EQ(a.delta, b.delta);
+            ASSERT_EQ(a.through, b.through);
+          }
+        }
+  EXPECT_GE(covered, 20);
+  // A rough lobe is not covered: its sample needs the normal.
+  EXPECT_FALSE(smoothSamplingCovers(lane(clearDielectric(0.3), 0.5f)));
+}

@@ -441,7 +441,9 @@ struct BsdfSample {
   bool delta, ok;
   bool through;    // straight through a cut-out (the camera's ray goes on, for the film's background)
 };
-template <unsigned kLobes = kAllLobes>
+/// kSmoothOnly: the caller knows smoothSamplingCovers(s), and the microfacet normal is
+/// not drawn (the same bits).
+template <unsigned kLobes = kAllLobes, bool kSmoothOnly = false>
 SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
   auto world = [&](V3 l) SPINDLE_LANE_LAMBDA { return l.x * frame.t + l.y * frame.b + l.z * s.n; };
   const V3 woL{dot(s.wo, frame.t), dot(s.wo, frame.b), std::max(dot(s.wo, s.n), 1e-6f)};
@@ -453,8 +455,11 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   const float alpha = selectF(isC, s.alphaC, s.alpha);
   const bool smooth = (!isD) & (isP | (alpha < kSmoothAlpha));
   // A visible normal (the shading normal itself for a delta lobe).
-  const V3 hL = sampleVisibleNormal(woL, std::max(alpha, 1e-4f), u0, u1);
-  const V3 h = smooth ? s.n : world(hL);
+  V3 h = s.n;
+  if constexpr (!kSmoothOnly) {
+    const V3 hL = sampleVisibleNormal(woL, std::max(alpha, 1e-4f), u0, u1);
+    h = smooth ? s.n : world(hL);
+  }
   const float oh = std::min(std::max(dot(s.wo, h), 1e-6f), 1.0f);
   const V3 reflected = reflectAbout(s.wo, h);
   const Fresnel fr = fresnelDielectric(oh, s.eta);
@@ -509,6 +514,15 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
 SPINDLE_LANE bool diffuseSamplingCovers(const SurfaceLane& s) {
   const float c4 = ((s.pd + s.ps) + s.pm) + s.pp;
   return (s.ps == 0) & (s.pm == 0) & (c4 >= 1);
+}
+
+/// Whether every lobe sampleBsdf can pick at lane s, other than the diffuse one (whose
+/// sample does not read the microfacet normal) and the way through, is a delta lobe: then
+/// sampleBsdf<kLobes, true> gives sampleBsdf<kLobes>'s result without drawing a normal.
+SPINDLE_LANE bool smoothSamplingCovers(const SurfaceLane& s) {
+  const float c4 = ((s.pd + s.ps) + s.pm) + s.pp;
+  const bool smooth = s.alpha < kSmoothAlpha, smoothC = s.alphaC < kSmoothAlpha;
+  return ((s.ps == 0) | smooth) & ((s.pm == 0) | smooth) & ((c4 >= 1) | smoothC);
 }
 
 /// sampleBsdf<kLobeDiffuse> where diffuseSamplingCovers(s): the diffuse lobe or the way

@@ -77,8 +77,11 @@ class PathIntegrator final : public Integrator {
   bool scatter(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
   template <unsigned kLobes>
   bool scatterWith(const SurfacePacket& sp, int depth, std::uint32_t sample, Paths& __restrict p, RayPacket& __restrict next) const;
-  /// scatterWith's lane loop; kDiffuseOnly: by sampleDiffuseBsdf.
-  template <unsigned kLobes, bool kDiffuseOnly>
+  /// scatterWith's lane loop: by sampleBsdf, sampleDiffuseBsdf, or sampleBsdf without a
+  /// microfacet normal (the packet's lanes all covered: diffuseSamplingCovers,
+  /// smoothSamplingCovers).
+  enum Sampling { kSampleAny, kSampleDiffuse, kSampleSmooth };
+  template <unsigned kLobes, int kSampling>
   bool scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample, Paths& __restrict p,
                     RayPacket& __restrict next) const;
   template <class SampleLane>
@@ -543,17 +546,19 @@ bool PathIntegrator::scatterWith(const SurfacePacket& sp, int depth, std::uint32
   const bool roulette = depth >= 1;
   // A packet of diffuse surfaces (and cut-outs' ways through) alone samples without the
   // other lobes' arithmetic (sampleDiffuseBsdf: the same bits where it covers every lane).
-  bool diffuseOnly = false;
-  if constexpr (kLobes == kLobeDiffuse) {
-    std::int32_t covers = 1;
-    for (int i = 0; i < N; ++i) covers &= static_cast<std::int32_t>(diffuseSamplingCovers(laneOf(sp, i)));
-    diffuseOnly = covers != 0;
+  // A packet whose lobes, but for the diffuse one, are all delta lobes (glass and mirrors
+  // on a diffuse floor) samples without drawing a microfacet normal.
+  std::int32_t diffuse = 1, smooth = 1;
+  for (int i = 0; i < N; ++i) {
+    const SurfaceLane s = laneOf(sp, i);
+    diffuse &= static_cast<std::int32_t>(diffuseSamplingCovers(s)), smooth &= static_cast<std::int32_t>(smoothSamplingCovers(s));
   }
-  return diffuseOnly ? scatterLanes<kLobes, true>(sp, depth, seed, roulette, sample, p, next)
-                     : scatterLanes<kLobes, false>(sp, depth, seed, roulette, sample, p, next);
+  if (kLobes == kLobeDiffuse && diffuse) return scatterLanes<kLobes, kSampleDiffuse>(sp, depth, seed, roulette, sample, p, next);
+  if (smooth) return scatterLanes<kLobes, kSampleSmooth>(sp, depth, seed, roulette, sample, p, next);
+  return scatterLanes<kLobes, kSampleAny>(sp, depth, seed, roulette, sample, p, next);
 }
 
-template <unsigned kLobes, bool kDiffuseOnly>
+template <unsigned kLobes, int kSampling>
 bool PathIntegrator::scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample,
                                   Paths& __restrict p, RayPacket& __restrict next) const {
   (void)depth;
@@ -561,8 +566,8 @@ bool PathIntegrator::scatterLanes(const SurfacePacket& sp, int depth, const std:
   for (int i = 0; i < N; ++i) {
     const sobol::Pad u = sobol::padFolded(sample, seed[i]);
     const Basis frame{{p.tx[i], p.ty[i], p.tz[i]}, {p.bx[i], p.by[i], p.bz[i]}};
-    const BsdfSample b = kDiffuseOnly ? sampleDiffuseBsdf(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2])
-                                      : sampleBsdf<kLobes>(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
+    const BsdfSample b = kSampling == kSampleDiffuse ? sampleDiffuseBsdf(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2])
+                                                     : sampleBsdf<kLobes, kSampling == kSampleSmooth>(laneOf(sp, i), frame, u.u[0], u.u[1], u.u[2]);
     const V3 wi = b.wi;
     const float(&w)[3] = b.weight;
     float T[3];

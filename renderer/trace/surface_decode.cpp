@@ -148,6 +148,25 @@ SPINDLE_LANE float cosOut(const SurfacePacket& sp, int i) {
 
 }  // namespace
 
+namespace {
+
+/// f(std::integral_constant<unsigned, P>{}) for P the parts of setupClosure a material
+/// has (kLobeMetal, kLobeTransmission, kLobeCoat: those of weight above 0); a part left
+/// out weighs 0, and setupClosure gives the same bits without its arithmetic.
+template <class F>
+SPINDLE_LANE void withParts(const MaterialLane& m, F&& f) {
+  const unsigned parts = (m.metalness > 0 ? unsigned{kLobeMetal} : 0u) | (m.transmissionWeight > 0 ? unsigned{kLobeTransmission} : 0u) |
+                         (m.coatWeight > 0 ? unsigned{kLobeCoat} : 0u);
+  switch (parts) {
+    case kLobeMetal: return f(std::integral_constant<unsigned, kLobeMetal>{});
+    case kLobeTransmission: return f(std::integral_constant<unsigned, kLobeTransmission>{});
+    case kLobeCoat: return f(std::integral_constant<unsigned, kLobeCoat>{});
+    default: return f(std::integral_constant<unsigned, kLobeMetal | kLobeTransmission | kLobeCoat>{});
+  }
+}
+
+}  // namespace
+
 template <bool kAll, int kFields>
 __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
   const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];  // (a reference: a copy measured slower here)
@@ -271,8 +290,8 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { run(std::integral_constant<unsigned, kClosureTabled>{}, kFields); });
     else if (classic)
       withClosureFields(fields, [&](auto kFields) SPINDLE_LANE_LAMBDA { run(std::integral_constant<unsigned, 0>{}, kFields); });
-    else
-      run(std::integral_constant<unsigned, kAllLobes>{}, std::integral_constant<int, kFieldsFull>{});
+    else  // (the parts it has, of the conductor, the transmission and the coat)
+      withParts(constants, [&](auto kParts) SPINDLE_LANE_LAMBDA { run(kParts, std::integral_constant<int, kFieldsFull>{}); });
   }
   // Emission (read only where the scene has some), and Beer-Lambert inside an absorbing
   // solid: transmission_color after transmission_depth (read only where anyAbsorb).
