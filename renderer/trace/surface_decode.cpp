@@ -213,7 +213,8 @@ __attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t
   }
 }
 
-void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const {
+void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, bool groundOnly,
+                                   SurfacePacket& __restrict sp) const {
   // Each lane's closure at its cos θo and side (setupClosure), material by material of
   // the packet's (usually one or two; the lanes without a surface take the first's): per
   // material its constants loaded once, the curves it needs looked up, the closure's
@@ -229,6 +230,33 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   std::memcpy(cl.thinOf, sp.thin, sizeof cl.thinOf);
   cl.sheetLanes = laneBits(cl.thinOf), cl.thinMask = cl.sheetLanes & hitMask;
   for (int i = 0; i < N; ++i) cl.of[i] = sp.hit[i] ? mat[i] : firstHit;
+  // A lean packet of the ground and the sky alone, the ground's materials Lambert's lobe
+  // (the usual floor): each lane's closure is its material's constants, picked between
+  // the ground's and the checker's (most packets of a frame; lambertLanes' stores, without
+  // the loop over the packet's materials).
+  if (groundOnly && !uv && s_.leanClosures && hitMask != 0) {
+    const std::int32_t g = s_.groundMaterial, c = s_.checkerMaterial >= 0 ? s_.checkerMaterial : g;
+    const std::int32_t bg = table.bits[static_cast<size_t>(g)], bc = table.bits[static_cast<size_t>(c)];
+    if ((bg & bc & MaterialTable::kMaterialLambert) != 0) {
+      const MaterialLane &lg = table.lanes[static_cast<size_t>(g)], &lc = table.lanes[static_cast<size_t>(c)];
+      const std::uint32_t onC = laneBitsEqual(cl.of, c), onG = laneBitsEqual(cl.of, g);
+      flags |= (onG ? bg : 0) | (onC ? bc : 0);
+      const float g0 = lg.base[0], g1 = lg.base[1], g2 = lg.base[2], c0 = lc.base[0], c1 = lc.base[1], c2 = lc.base[2];
+      const std::int32_t thinG = lg.thinWalled != 0, thinC = lc.thinWalled != 0;
+      for (int i = 0; i < N; ++i) {
+        const bool checker = cl.of[i] == c;
+        const float b0 = selectF(checker, c0, g0), b1 = selectF(checker, c1, g1), b2 = selectF(checker, c2, g2);
+        sp.kd[0][i] = sp.rough[0][i] = sp.ar[i] = b0;
+        sp.kd[1][i] = sp.rough[1][i] = sp.ag[i] = b1;
+        sp.kd[2][i] = sp.rough[2][i] = sp.ab[i] = b2;
+        sp.pass[i] = 0;
+        sp.thin[i] = static_cast<std::int32_t>(cl.thinOf[i] != 0) | (checker ? thinC : thinG);
+      }
+      sp.lean = true;  // (Lambert's bits: no delta lobe, none beyond the diffuse one)
+      finishMaterials(mat, flags, hitMask, missMask, sp);
+      return;
+    }
+  }
   // The packet's materials and their lanes: usually one or two. Each has a lane with a
   // surface when any lane has one (the others take the first's), so their flags are the
   // packet's.
@@ -293,6 +321,11 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
     else  // (the parts it has, of the conductor, the transmission and the coat)
       withParts(constants, [&](auto kParts) SPINDLE_LANE_LAMBDA { run(kParts, std::integral_constant<int, kFieldsFull>{}); });
   }
+  finishMaterials(mat, flags, hitMask, missMask, sp);
+}
+
+void SurfaceDecoder::finishMaterials(const std::int32_t mat[N], std::int32_t flags, std::uint32_t hitMask, std::uint32_t missMask,
+                                     SurfacePacket& __restrict sp) const {
   // Emission (read only where the scene has some), and Beer-Lambert inside an absorbing
   // solid: transmission_color after transmission_depth (read only where anyAbsorb).
   const bool absorb = (flags & MaterialTable::kMaterialAbsorbs) != 0;
@@ -392,11 +425,11 @@ void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, Surfac
     for (int i = 0; i < N; ++i)
       mapped |= s_.materialTable.bits[static_cast<size_t>(mat[i])] & -sp.hit[i] &
                 (MaterialTable::kMaterialTextured | MaterialTable::kMaterialSurfaceMap);
-  if (!mapped) return materialLanes(rays, mat, nullptr, sp);
+  if (!mapped) return materialLanes(rays, mat, nullptr, distinctCount == 0, sp);
   UvLanes uv;
   uvLanes(rays, hits, d, sp, uv);
   if (mapped & MaterialTable::kMaterialSurfaceMap) surfaceMapLanes(uv, mat, sp);
-  materialLanes(rays, mat, &uv, sp);
+  materialLanes(rays, mat, &uv, distinctCount == 0, sp);
 }
 
 }  // namespace spindle::SPINDLE_KERNEL_NS

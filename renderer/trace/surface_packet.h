@@ -283,7 +283,12 @@ class SurfaceDecoder {
   template <unsigned kParts, bool kAll, int kFields>
   void closureLanes(int k, std::uint32_t mine, const ClosureLanes& c, SurfacePacket& __restrict sp) const;
   /// The materials' parameters, and the packet's flags.
-  SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, SurfacePacket& __restrict sp) const;
+  /// (groundOnly: the packet hit no object.)
+  SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, bool groundOnly,
+                                  SurfacePacket& __restrict sp) const;
+  /// materialLanes' last step: emission, absorption, and the packet's flags.
+  SPINDLE_LANE void finishMaterials(const std::int32_t mat[N], std::int32_t flags, std::uint32_t hitMask, std::uint32_t missMask,
+                                    SurfacePacket& __restrict sp) const;
   template <bool kObjects>
   SPINDLE_LANE void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
 
