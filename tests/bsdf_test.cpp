@@ -286,6 +286,13 @@ namespace {
 
 bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+/// Two samples alike in every field, floats bit for bit.
+bool sameSample(const BsdfSample& a, const BsdfSample& b) {
+  bool same = sameBits(a.wi.x, b.wi.x) && sameBits(a.wi.y, b.wi.y) && sameBits(a.wi.z, b.wi.z);
+  for (int c = 0; c < 3; ++c) same = same && sameBits(a.weight[c], b.weight[c]);
+  return same && sameBits(a.pdf, b.pdf) && sameBits(a.etaScale, b.etaScale) && a.ok == b.ok && a.delta == b.delta && a.through == b.through;
+}
+
 /// A direction on the sphere from two uniform numbers.
 V3 sphereDirection(float u, float v) {
   const float z = 1 - 2 * u, r = std::sqrt(std::max(0.0f, 1 - z * z)), phi = 6.2831853f * v;
@@ -341,13 +348,8 @@ TEST(BsdfVariants, DiffuseSamplingGivesTheFullSamplersBits) {
         ++covered;
         for (int k = 0; k < 2000; ++k) {
           const float u0 = uni(rng), u1 = uni(rng), u2 = uni(rng);
-          const BsdfSample a = sampleDiffuseBsdf(s, kFrame, u0, u1, u2), b = sampleBsdf<kLobeDiffuse>(s, kFrame, u0, u1, u2);
-          ASSERT_TRUE(sameBits(a.wi.x, b.wi.x) && sameBits(a.wi.y, b.wi.y) && sameBits(a.wi.z, b.wi.z)) << opacity << " " << mu << " " << k;
-          for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a.weight[c], b.weight[c])) << opacity << " " << mu << " " << k;
-          ASSERT_TRUE(sameBits(a.pdf, b.pdf) && sameBits(a.etaScale, b.etaScale));
-          ASSERT_EQ(a.ok, b.ok);
-          ASSERT_EQ(a.delta, b.delta);
-          ASSERT_EQ(a.through, b.through);
+          ASSERT_TRUE(sameSample(sampleDiffuseBsdf(s, kFrame, u0, u1, u2), sampleBsdf<kLobeDiffuse>(s, kFrame, u0, u1, u2)))
+              << opacity << " " << mu << " " << k;
         }
       }
   // Lambert's closure always covers (its chance of the diffuse lobe is 1); a cut-out's
@@ -378,13 +380,8 @@ TEST(BsdfVariants, SmoothSamplingGivesTheFullSamplersBits) {
           ++covered;
           for (int k = 0; k < 2000; ++k) {
             const float u0 = uni(rng), u1 = uni(rng), u2 = uni(rng);
-            const BsdfSample a = sampleBsdf<kAllLobes, true>(s, kFrame, u0, u1, u2), b = sampleBsdf<kAllLobes>(s, kFrame, u0, u1, u2);
-            ASSERT_TRUE(sameBits(a.wi.x, b.wi.x) && sameBits(a.wi.y, b.wi.y) && sameBits(a.wi.z, b.wi.z)) << m << " " << mu << " " << k;
-            for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a.weight[c], b.weight[c])) << m << " " << mu << " " << k;
-            ASSERT_TRUE(sameBits(a.pdf, b.pdf) && sameBits(a.etaScale, b.etaScale));
-            ASSERT_EQ(a.ok, b.ok);
-            ASSERT_EQ(a.delta, b.delta);
-            ASSERT_EQ(a.through, b.through);
+            ASSERT_TRUE(sameSample(sampleBsdf<kAllLobes, true>(s, kFrame, u0, u1, u2), sampleBsdf<kAllLobes>(s, kFrame, u0, u1, u2)))
+                << m << " " << mu << " " << side << " " << thin << " " << k;
           }
         }
   EXPECT_GE(covered, 20);

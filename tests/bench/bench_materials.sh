@@ -15,7 +15,10 @@
 #   which an OBJ cannot carry): seconds per frame at 16 samples each, and frame 24 at
 #   160x90 and SAMPLES=1024 samples in both, their mean colour and the RMS and mean
 #   absolute difference between the two (the models differ in details: cycles_twin.py
-#   says where).
+#   says where); and the error at equal time, as bench_path.sh measures it: frame 24 at
+#   160x90, each renderer against its own REF_SAMPLES=4096-sample frame, the mean over
+#   SEEDS=3 seeds of the RMS, Cycles at 16 samples and Spindle at as many as fit in
+#   Cycles' render time (EQUAL_TIME=0 leaves it out).
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$SRC/build/release}
@@ -78,9 +81,9 @@ for mode in glass-gold coated; do
   grep -q 'checker' "$TMP/plain.yaml" && { echo "bench_materials.sh: the benchmark scene's ground changed" >&2; exit 1; }
   scene=$TMP/plain.yaml
   "$SPINDLE" export-mesh "$scene" --frame 24 -o "$TMP/mesh_24.obj" --ground-size 400 >/dev/null 2>&1
-  cycles() {  # cycles SAMPLES WIDTH HEIGHT OUT_PATTERN JSON
+  cycles() {  # cycles SAMPLES WIDTH HEIGHT OUT_PATTERN JSON [--seed N]
     blender --background --factory-startup --python "$SRC/tests/bench/cycles_twin.py" -- --obj-pattern "$TMP/mesh_%d.obj" \
-      --frames 24 --samples "$1" --bounces 2 --size "$2" "$3" --threads 2 --out "$4" --json "$5" --materials "$mode" >"$TMP/blender.log" 2>&1 ||
+      --frames 24 --samples "$1" --bounces 2 --size "$2" "$3" --threads 2 --out "$4" --json "$5" --materials "$mode" "${@:6}" >"$TMP/blender.log" 2>&1 ||
       { tail -5 "$TMP/blender.log" >&2; return 1; }
   }
   cycles 16 640 360 "$TMP/c_%04d.exr" "$TMP/c.json"
@@ -94,4 +97,31 @@ for mode in glass-gold coated; do
   avg() { command -v oiiotool >/dev/null && oiiotool "$1" --printstats 2>/dev/null | awk '/Stats Avg/ {print $3, $4, $5}'; }
   echo "  ... mean colour at $SAMPLES samples: Cycles $(avg "$TMP/cref_0024.exr"), Spindle $(avg "$TMP/sref_0024.exr")"
   echo "  ... at $SAMPLES samples, 160x90: RMS difference $rms, mean absolute $mae"
+  # Equal time, as bench_path.sh measures it: frame 24 at 160x90, each renderer against
+  # its own REF_SAMPLES-sample reference, the mean over SEEDS seeds; Cycles at 16 samples,
+  # Spindle at as many as fit in Cycles' render time (EQUAL_TIME=0 leaves this out).
+  [ "${EQUAL_TIME:-1}" = 1 ] || continue
+  REF_SAMPLES=${REF_SAMPLES:-4096} SEEDS=${SEEDS:-3}
+  cycles "$REF_SAMPLES" 160 90 "$TMP/ceq_ref_%04d.exr" "$TMP/ceq_ref.json"
+  "$SPINDLE" render "$scene" --frames 24 --resolution 160x90 --samples "$REF_SAMPLES" -o "$TMP/seq_ref_####.exr" --progress none
+  : >"$TMP/ceq.txt" >"$TMP/cseconds.txt" >"$TMP/s16seconds.txt" >"$TMP/seq.txt"
+  for ((k = 1; k <= SEEDS; k++)); do
+    cycles 16 160 90 "$TMP/ceq_%04d.exr" "$TMP/ceq.json" --seed "$k"
+    python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['seconds'][0])" "$TMP/ceq.json" >>"$TMP/cseconds.txt"
+    stats "$TMP/ceq_ref_0024.exr" "$TMP/ceq_0024.exr" >>"$TMP/ceq.txt"
+    sed "s/seed: 0,/seed: $k,/" "$scene" >"$TMP/seeded.yaml"
+    grep -q "seed: $k," "$TMP/seeded.yaml" || { echo "bench_materials.sh: the scene's render line has no seed to vary" >&2; exit 1; }
+    "$SPINDLE" render "$TMP/seeded.yaml" --frames 24 --resolution 160x90 --samples 16 -o "$TMP/s16eq_####.exr" --progress none --stats "$TMP/s16eq.json"
+    render_seconds "$TMP/s16eq.json" >>"$TMP/s16seconds.txt"
+  done
+  ceq=$(median <"$TMP/cseconds.txt") s16eq=$(median <"$TMP/s16seconds.txt")
+  n=$(awk -v c="$ceq" -v s="$s16eq" 'BEGIN {n = int(16 * c / s); print n < 1 ? 1 : n}')
+  for ((k = 1; k <= SEEDS; k++)); do
+    sed "s/seed: 0,/seed: $k,/" "$scene" >"$TMP/seeded.yaml"
+    "$SPINDLE" render "$TMP/seeded.yaml" --frames 24 --resolution 160x90 --samples "$n" -o "$TMP/seq_####.exr" --progress none
+    stats "$TMP/seq_ref_0024.exr" "$TMP/seq_0024.exr" >>"$TMP/seq.txt"
+  done
+  mean_of() { awk -v c="$2" '{s += $c} END {printf "%.4f", s / NR}' "$1"; }
+  rc=$(mean_of "$TMP/ceq.txt" 1) mc=$(mean_of "$TMP/ceq.txt" 2) rs=$(mean_of "$TMP/seq.txt" 1) ms=$(mean_of "$TMP/seq.txt" 2)
+  echo "  ... equal time ($ceq s, 160x90, against each one's $REF_SAMPLES-sample frame, $SEEDS seeds): Cycles 16 samples RMS $rc (mean $mc), Spindle $n samples RMS $rs (mean $ms): Cycles RMS / Spindle RMS $(calc "$rc / $rs")"
 done
