@@ -441,6 +441,14 @@ struct BsdfSample {
   bool delta, ok;
   bool through;    // straight through a cut-out (the camera's ray goes on, for the film's background)
 };
+/// The diffuse lobe's direction: cosine-weighted about the shading normal, from u in [0, 1)².
+SPINDLE_LANE V3 cosineDirection(const SurfaceLane& s, const Basis& frame, float u0, float u1) {
+  const float r = std::sqrt(u0);
+  const CosSin phi = cosSin2Pi(u1);
+  const V3 l{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))};
+  return l.x * frame.t + l.y * frame.b + l.z * s.n;
+}
+
 /// kSmoothOnly: the caller knows smoothSamplingCovers(s), and the microfacet normal is
 /// not drawn (the same bits).
 template <unsigned kLobes = kAllLobes, bool kSmoothOnly = false>
@@ -473,10 +481,7 @@ SPINDLE_LANE BsdfSample sampleBsdf(const SurfaceLane& s, const Basis& frame, flo
   const V3 refracted = refractAbout(s.wo, h, s.eta, fr.cosT);
   const V3 sheet = reflected - (2 * dot(reflected, s.n)) * s.n;
   const V3 tDir{selectF(thin, sheet.x, refracted.x), selectF(thin, sheet.y, refracted.y), selectF(thin, sheet.z, refracted.z)};
-  // Diffuse: cosine-weighted.
-  const float r = std::sqrt(u0);
-  const CosSin phi = cosSin2Pi(u1);
-  const V3 diffuseDir = world(V3{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))});
+  const V3 diffuseDir = cosineDirection(s, frame, u0, u1);
   BsdfSample out;
   const V3 thru = -1.0f * s.wo;
   out.wi = {selectF(isD, diffuseDir.x, selectF(isT, tDir.x, selectF(isP, thru.x, reflected.x))),
@@ -530,12 +535,9 @@ SPINDLE_LANE bool smoothSamplingCovers(const SurfaceLane& s) {
 /// only the other lobes' samples read (the path integrator's packets of diffuse surfaces
 /// sampled them for nothing). The same bits.
 SPINDLE_LANE BsdfSample sampleDiffuseBsdf(const SurfaceLane& s, const Basis& frame, float u0, float u1, float u2) {
-  auto world = [&](V3 l) SPINDLE_LANE_LAMBDA { return l.x * frame.t + l.y * frame.b + l.z * s.n; };
   const bool isD = u2 < s.pd, isP = !isD;  // (u2 < 1 <= pd + pp)
   const float pick = selectF(isD, s.pd, s.pp);
-  const float r = std::sqrt(u0);
-  const CosSin phi = cosSin2Pi(u1);
-  const V3 diffuseDir = world(V3{r * phi.c, r * phi.s, std::sqrt(std::max(0.0f, 1 - u0))});
+  const V3 diffuseDir = cosineDirection(s, frame, u0, u1);
   BsdfSample out;
   const V3 thru = -1.0f * s.wo;
   out.wi = {selectF(isD, diffuseDir.x, thru.x), selectF(isD, diffuseDir.y, thru.y), selectF(isD, diffuseDir.z, thru.z)};

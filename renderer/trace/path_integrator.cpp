@@ -82,7 +82,7 @@ class PathIntegrator final : public Integrator {
   /// smoothSamplingCovers).
   enum Sampling { kSampleAny, kSampleDiffuse, kSampleSmooth };
   template <unsigned kLobes, int kSampling>
-  bool scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample, Paths& __restrict p,
+  bool scatterLanes(const SurfacePacket& sp, const std::uint32_t seed[N], bool roulette, std::uint32_t sample, Paths& __restrict p,
                     RayPacket& __restrict next) const;
   template <class SampleLane>
   void nextEvent(const SurfacePacket& sp, const Paths& p, bool indirect, float n, SampleLane&& sampleLane, float radiance[3][N]);
@@ -553,15 +553,14 @@ bool PathIntegrator::scatterWith(const SurfacePacket& sp, int depth, std::uint32
     const SurfaceLane s = laneOf(sp, i);
     diffuse &= static_cast<std::int32_t>(diffuseSamplingCovers(s)), smooth &= static_cast<std::int32_t>(smoothSamplingCovers(s));
   }
-  if (kLobes == kLobeDiffuse && diffuse) return scatterLanes<kLobes, kSampleDiffuse>(sp, depth, seed, roulette, sample, p, next);
-  if (smooth) return scatterLanes<kLobes, kSampleSmooth>(sp, depth, seed, roulette, sample, p, next);
-  return scatterLanes<kLobes, kSampleAny>(sp, depth, seed, roulette, sample, p, next);
+  if (kLobes == kLobeDiffuse && diffuse) return scatterLanes<kLobes, kSampleDiffuse>(sp, seed, roulette, sample, p, next);
+  if (smooth) return scatterLanes<kLobes, kSampleSmooth>(sp, seed, roulette, sample, p, next);
+  return scatterLanes<kLobes, kSampleAny>(sp, seed, roulette, sample, p, next);
 }
 
 template <unsigned kLobes, int kSampling>
-bool PathIntegrator::scatterLanes(const SurfacePacket& sp, int depth, const std::uint32_t seed[N], bool roulette, std::uint32_t sample,
+bool PathIntegrator::scatterLanes(const SurfacePacket& sp, const std::uint32_t seed[N], bool roulette, std::uint32_t sample,
                                   Paths& __restrict p, RayPacket& __restrict next) const {
-  (void)depth;
   std::int32_t any = 0;
   for (int i = 0; i < N; ++i) {
     const sobol::Pad u = sobol::padFolded(sample, seed[i]);

@@ -233,7 +233,9 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   // A lean packet of the ground and the sky alone, the ground's materials Lambert's lobe
   // (the usual floor): each lane's closure is its material's constants, picked between
   // the ground's and the checker's (most packets of a frame; lambertLanes' stores, without
-  // the loop over the packet's materials).
+  // the loop over the packet's materials). It writes the fields storeClosure's
+  // kFieldsDiffuse holds, by hand: a SurfaceLane per lane through storeClosure kept this
+  // loop scalar (18-24% slower frames of the ground), so a field added there is added here.
   if (groundOnly && !uv && s_.leanClosures && hitMask != 0) {
     const std::int32_t g = s_.groundMaterial, c = s_.checkerMaterial >= 0 ? s_.checkerMaterial : g;
     const std::int32_t bg = table.bits[static_cast<size_t>(g)], bc = table.bits[static_cast<size_t>(c)];

@@ -107,6 +107,8 @@ SPINDLE_LANE SurfaceLane lightLane(const SurfacePacket& sp, int i) {
 /// Lane i's closure (setupClosure) into the packet where `sel` (always, kAll: a packet of
 /// one material); elsewhere the lane keeps what it has. kFields: which fields
 /// (ClosureFields; the arithmetic of the others is then left out too).
+/// (materialLanes' path for packets of the ground alone writes kFieldsDiffuse's fields
+/// itself: a change to them goes there too.)
 template <bool kAll, int kFields = kFieldsFull>
 SPINDLE_LANE void storeClosure(bool sel, const SurfaceLane& c, const float rough[3], int i, SurfacePacket& __restrict sp) {
   auto put = [&](float& to, float v) SPINDLE_LANE_LAMBDA { to = kAll ? v : selectF(sel, v, to); };
