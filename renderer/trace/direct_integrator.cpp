@@ -121,6 +121,9 @@ void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int
       radiance[1][i] += hit ? w[1][i] * sp.eg[i] : 0.0f;
       radiance[2][i] += hit ? w[2][i] * sp.eb[i] : 0.0f;
     }
+  // A packet of sky alone is done: no coverage, no light, no chain (and its closures were
+  // never set up: SurfaceDecoder::materialLanes).
+  if (!sp.anyHit) return;
   if (film) film->addCameraHits(hits, sp);
 
   alignas(64) float local[3][N];

@@ -78,7 +78,7 @@ void SurfaceDecoder::objectLanes(const RayPacket& rays, const HitPacket& hits, i
     for (int i = 0; i < N; ++i) d.gw[0][i] = d.gw[1][i] = d.nw[0][i] = d.nw[1][i] = 0, d.gw[2][i] = d.nw[2][i] = 1;
   for (int k = 0; k < distinctCount; ++k) {
     const FrameInstance& fi = f_.instances[static_cast<size_t>(d.distinct[k])];
-    const Mat3& M3 = fi.normalFromObject;
+    const Mat3 M3 = fi.normalFromObject;  // (a copy: through the reference, the takeLane loop stayed scalar)
     const std::int32_t id = d.distinct[k], material = fi.material, solid = fi.solid;
     const float objectId = fi.id;
     if (fi.motion >= 0) {
@@ -223,7 +223,13 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   const MaterialTable& table = s_.materialTable;
   std::int32_t flags = kLobeDiffuse;
   const std::uint32_t hitMask = laneBits(sp.hit), missMask = laneBits(rays.valid) & ~hitMask;
-  const std::int32_t firstHit = hitMask ? mat[__builtin_ctz(hitMask)] : 0;
+  // A packet of sky alone has no closure to set up: its readers stop at sp.anyHit.
+  if (hitMask == 0) {
+    sp.lean = s_.leanClosures;
+    finishMaterials(mat, flags, hitMask, missMask, sp);
+    return;
+  }
+  const std::int32_t firstHit = mat[__builtin_ctz(hitMask)];
   ClosureLanes cl;
   // Each lane's surface is a sheet (a sheet's rough interface takes the conductor's
   // curve): read before the closures' stores, which write sp.thin.
@@ -236,7 +242,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   // the loop over the packet's materials). It writes the fields storeClosure's
   // kFieldsDiffuse holds, by hand: a SurfaceLane per lane through storeClosure kept this
   // loop scalar (18-24% slower frames of the ground), so a field added there is added here.
-  if (groundOnly && !uv && s_.leanClosures && hitMask != 0) {
+  if (groundOnly && !uv && s_.leanClosures) {
     const std::int32_t g = s_.groundMaterial, c = s_.checkerMaterial >= 0 ? s_.checkerMaterial : g;
     const std::int32_t bg = table.bits[static_cast<size_t>(g)], bc = table.bits[static_cast<size_t>(c)];
     if ((bg & bc & MaterialTable::kMaterialLambert) != 0) {
@@ -274,7 +280,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   bool anyAngle = false;  // a material whose closure depends on cos θo (not Lambert's)
   for (int j = 0; j < kinds; ++j) {
     const std::int32_t b = table.bits[static_cast<size_t>(kindOf[j])];
-    flags |= hitMask ? b : 0;
+    flags |= b;
     anyAngle |= (b & MaterialTable::kMaterialLambert) == 0;
   }
   if (anyAngle)
