@@ -34,7 +34,7 @@ class DirectIntegrator final : public Integrator {
   void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
              FilmBlock* film, bool cameraSees);
   /// Light that reaches the surfaces directly: ambient, then every light's samples.
-  void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
+  [[gnu::always_inline]] inline void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
   /// One shadow packet: each lane's light sample from sampleLane(i), its contribution
   /// f·cosθ·Li, cast, and added to `sum` where it reaches the light.
   template <unsigned kLobes, class SampleLane>

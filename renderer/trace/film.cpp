@@ -41,12 +41,7 @@ void FilmBlock::leaveOutDone(RayPacket& camera) const {
       if (converged_[i]) camera.setInactive(i);  // past the right or bottom edge, or done
 }
 
-void FilmBlock::addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
-  if (cryptomatte_) addCryptomatte(sp);
-  if (!s_.passes.anyOfSurfaces()) {  // the coverage alone, in a loop that vectorises
-    for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1 - sp.pass[i] : 0.0f;  // (a cut-out covers its opacity)
-    return;
-  }
+void FilmBlock::addSurfacePasses(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
   const glm::vec3 forward = f_.camForward;
   for (int i = 0; i < N; ++i) {
     if (!sp.hit[i]) continue;
@@ -255,6 +250,16 @@ void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
 }
 
 void FilmBlock::writeTo(Framebuffer& fb) const {
+  if (!cryptomatte_ && !s_.passes.any()) {  // the colour alone (most frames): a loop without calls
+    const bool transparent = s_.transparentFilm;
+    for (int i = 0; i < N; ++i) {
+      if (pixels_.pixel[i] < 0) continue;
+      const float inv = 1.0f / static_cast<float>(adaptive_ ? taken_[i] : s_.samples);
+      float* out = fb.rgba.data() + 4 * static_cast<size_t>(pixels_.pixel[i]);
+      out[0] = r_[i] * inv, out[1] = g_[i] * inv, out[2] = b_[i] * inv, out[3] = transparent ? coverage_[i] * inv : 1.0f;
+    }
+    return;
+  }
   for (int i = 0; i < N; ++i) {
     if (pixels_.pixel[i] < 0) continue;
     const int samples = adaptive_ ? taken_[i] : s_.samples;

@@ -30,7 +30,13 @@ class FilmBlock {
   /// the camera's packet.
   void leaveOutDone(RayPacket& camera) const;
   /// What the camera rays of a sample hit: their coverage and, when asked for, passes.
-  void addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp);
+  /// (Inline, its rare parts out of line: called for every camera packet, it had cost a
+  /// stack frame aligned for Cryptomatte's arrays each time.)
+  void addCameraHits(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp) {
+    if (cryptomatte_) addCryptomatte(sp);
+    if (s_.passes.anyOfSurfaces()) return addSurfacePasses(hits, sp);
+    for (int i = 0; i < N; ++i) coverage_[i] += sp.hit[i] ? 1 - sp.pass[i] : 0.0f;  // (a cut-out covers its opacity)
+  }
   /// Sample `sample`'s radiance (0 in the lanes that took none); under adaptive sampling,
   /// which pixels may stop.
   void addSample(int sample, const float (*__restrict radiance)[N]);
@@ -46,7 +52,9 @@ class FilmBlock {
   /// whose transforms are `objectThen` and `ndcThen`, in pixels (+u right, +v up).
   void screenMotion(const HitPacket& hits, const SurfacePacket& sp, int i, const std::vector<Mat4>& objectThen, const Mat4& ndcThen,
                     float& u, float& v) const;
-  void addCryptomatte(const SurfacePacket& __restrict sp);
+  /// addCameraHits where some pass reads the surfaces: the coverage and the passes.
+  [[gnu::noinline]] void addSurfacePasses(const HitPacket& __restrict hits, const SurfacePacket& __restrict sp);
+  [[gnu::noinline]] void addCryptomatte(const SurfacePacket& __restrict sp);
   template <bool kByObject>
   void addCryptomatteLayer(int k, const SurfacePacket& __restrict sp);
   void writeCryptomatte(Framebuffer& fb, int i, size_t p, float inv) const;
