@@ -5,7 +5,8 @@
 # Prints seconds per frame of:
 # - the benchmark scene's direct frames (tests/bench/bench_scene.yaml, the first
 #   materials' keys), and the same under BASELINE_SPINDLE when given (a build of an
-#   earlier commit: the cost of the materials to a scene that does not use them);
+#   earlier commit: the cost of the materials to a scene that does not use them), also
+#   with both running at once, PAIRS=12 pairs on a CPU each (less noisy on a shared machine);
 # - the benchmark scene under `path` (max_depth 2, 16 samples), and the same scene with
 #   the torus made of clear glass and the vase of rough gold (same samples and depth):
 #   what glass and metal cost a path-traced frame;
@@ -61,6 +62,24 @@ echo "direct frame (first materials' keys):       $direct s"
 if [ -n "$BASELINE" ]; then
   base=$(per_frame "$BASELINE" "$SRC/tests/bench/bench_scene.yaml")
   echo "  ... under $BASELINE: $base s; ratio $(calc "$direct / $base") (target <= 1.03)"
+  # The same at once: both builds side by side, one thread each, each pinned to a CPU of
+  # its own and the CPUs swapped from pair to pair, so that both meet the same load from
+  # the machine's neighbours (one after the other, pairs here differ by up to 10%).
+  if [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
+    at_once() {  # BINARY CPU OUT: the wall seconds of frames 1-12 on one thread
+      local t0 t1
+      t0=$(date +%s.%N)
+      taskset -c "$2" "$1" render "$SRC/tests/bench/bench_scene.yaml" --frames 1-12 --threads 1 -o "$TMP/$3/f_####.exr" --progress none >/dev/null 2>&1
+      t1=$(date +%s.%N)
+      calc "$t1 - $t0" >"$TMP/$3.s"
+    }
+    for k in $(seq "${PAIRS:-12}"); do
+      rm -rf "$TMP/a" "$TMP/b"
+      at_once "$SPINDLE" $((k % 2)) a & at_once "$BASELINE" $(((k + 1) % 2)) b
+      wait
+      calc "$(cat "$TMP/a.s") / $(cat "$TMP/b.s")"
+    done | sort -g | awk '{r[NR] = $1; s += log($1)} END {printf "  ... at once, %d pairs of frames 1-12 on one thread each: ratio %.4f (geometric mean; %.4f to %.4f)\n", NR, exp(s / NR), r[1], r[NR]}'
+  fi
 fi
 path=$(per_frame "$SPINDLE" "$TMP/path.yaml")
 glass=$(per_frame "$SPINDLE" "$TMP/glass.yaml")
@@ -90,7 +109,7 @@ for mode in glass-gold coated; do
   c16=$(python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['seconds'][0])" "$TMP/c.json")
   "$SPINDLE" render "$scene" --frames 24 -o "$TMP/s_####.exr" --progress none --stats "$TMP/s.json"
   s16=$(render_seconds "$TMP/s.json")
-  echo "$mode, frame 24, 16 samples: Cycles $c16 s, Spindle $s16 s: Cycles / Spindle $(calc "$c16 / $s16") (target >= 5)"
+  echo "$mode, frame 24, 16 samples: Cycles $c16 s, Spindle $s16 s: Cycles / Spindle $(calc "$c16 / $s16")$([ "$mode" = glass-gold ] && echo " (target >= 5)")"
   cycles "$SAMPLES" 160 90 "$TMP/cref_%04d.exr" "$TMP/cref.json"
   "$SPINDLE" render "$scene" --frames 24 --resolution 160x90 --samples "$SAMPLES" -o "$TMP/sref_####.exr" --progress none
   read -r rms mae < <(stats "$TMP/cref_0024.exr" "$TMP/sref_0024.exr")
