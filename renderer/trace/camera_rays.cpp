@@ -8,7 +8,7 @@
 // Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
 namespace spindle::SPINDLE_KERNEL_NS {
 
-PixelBlock::PixelBlock(const TracerScene& s, const FrameData& f, int blockX, int blockY) : bx(blockX), by(blockY) {
+SPINDLE_HOT PixelBlock::PixelBlock(const TracerScene& s, const FrameData& f, int blockX, int blockY) : bx(blockX), by(blockY) {
   for (int i = 0; i < N; ++i) {
     const int x = bx + i % kBlock, y = by + i / kBlock;
     pixel[i] = (x < s.width && y < s.height) ? y * s.width + x : -1;
@@ -17,7 +17,7 @@ PixelBlock::PixelBlock(const TracerScene& s, const FrameData& f, int blockX, int
   }
 }
 
-CameraRays::CameraRays(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
+SPINDLE_HOT CameraRays::CameraRays(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
     : s_(s), f_(f), pixels_(pixels),
       frameCamera_{f.camPos, f.camForward, f.camRight, f.camUp, f.tanHalfFov, f.aperture, f.focusDistance} {
   for (int i = 0; i < N; ++i) {
@@ -52,7 +52,7 @@ void CameraRays::setLaneCamera(int i, const CameraStep& c) {
   ctan_[i] = c.tanHalfFov, caperture_[i] = c.aperture, cfocus_[i] = c.focusDistance;
 }
 
-void CameraRays::generate(int sample, RayPacket& __restrict cam) {
+SPINDLE_HOT void CameraRays::generate(int sample, RayPacket& __restrict cam) {
   if (f_.shutterOpen) {
     shutterTimes(sample);
     if (cameraMoves_) cameraAtLaneTimes();

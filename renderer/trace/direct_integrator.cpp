@@ -68,7 +68,7 @@ alignas(64) constexpr std::uint64_t kNoKeys[N] = {};
 /// The weight below which a chain of delta lobes is not followed (smoothChains).
 constexpr float kChainCutoff = 1e-4f;
 
-void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
+SPINDLE_HOT void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, const PixelBlock& pixels,
                                    float radiance[3][N], FilmBlock& film) {
   // Keys for the sample's random numbers; only sampled (area) lights draw any.
   if (!s_.randomLights) return trace(camera, kUnitWeight, 0, kNoKeys, radiance, &film, true);
@@ -77,7 +77,7 @@ void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32_t sample, c
   trace(camera, kUnitWeight, 0, key, radiance, &film, true);
 }
 
-void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
+SPINDLE_HOT void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
                              float radiance[3][N], FilmBlock* film, bool cameraSees) {
   const RayPacket& rays = packet.ray;
   const HitPacket& hits = packet.hit;
@@ -232,7 +232,7 @@ void DirectIntegrator::lightPackets(const SurfacePacket& sp, SampleLane&& sample
 }
 
 template <unsigned kLobes, class SampleLane>
-void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
+SPINDLE_HOT void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
   alignas(64) float contrib[3][N];
   RayPacket shadow;
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)

@@ -238,7 +238,7 @@ static_assert(sizeof(RayHitPacket) == sizeof(RTCRayHit16) && sizeof(RayPacket) =
 
 void EmbreeAccel::setCapture(RayLog* log) { impl_->capture = log; }
 
-void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
+SPINDLE_HOT void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   if (impl_->capture) impl_->capture->keep(coherent ? RayLog::kCamera : RayLog::kSecondary, packet.ray);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -254,7 +254,7 @@ void EmbreeAccel::intersect(RayHitPacket& packet, bool coherent) const {
   if (impl_->ground.nearestHits) impl_->ground.nearestHits(impl_->ground.height, packet);
 }
 
-void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
+SPINDLE_HOT void EmbreeAccel::occluded(RayPacket& rays, std::int32_t occluded[kPacketSize]) const {
   if (impl_->capture) impl_->capture->keep(RayLog::kShadow, rays);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);  // incoherent: the coherent flag hangs rtcOccluded16 here

@@ -7,7 +7,7 @@
 // Compiled once per instruction set (CMakeLists.txt); each build in its own namespace.
 namespace spindle::SPINDLE_KERNEL_NS {
 
-FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
+SPINDLE_HOT FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock& pixels)
     : s_(s), f_(f), pixels_(pixels), adaptive_(s.noiseThreshold > 0), cryptomatte_(s.cryptomatteRanks > 0) {
   if (cryptomatte_)
     for (int k = 0; k < kCryptomatteKinds; ++k)
@@ -28,14 +28,14 @@ FilmBlock::FilmBlock(const TracerScene& s, const FrameData& f, const PixelBlock&
           pass_[k][i] = info.rule != PassRule::Nearest ? 0.0f : info.pass == Pass::Depth ? s.depthSky : info.none;
 }
 
-bool FilmBlock::done() const {
+SPINDLE_HOT bool FilmBlock::done() const {
   if (!adaptive_) return false;
   bool all = true;
   for (int i = 0; i < N; ++i) all &= converged_[i];
   return all;
 }
 
-void FilmBlock::leaveOutDone(RayPacket& camera) const {
+SPINDLE_HOT void FilmBlock::leaveOutDone(RayPacket& camera) const {
   if (pixels_.anyOutside || adaptive_)
     for (int i = 0; i < N; ++i)
       if (converged_[i]) camera.setInactive(i);  // past the right or bottom edge, or done
@@ -204,7 +204,7 @@ void FilmBlock::screenMotion(const HitPacket& hits, const SurfacePacket& sp, int
   v = ok ? (a[1] / a[3] - b[1] / b[3]) * static_cast<float>(s_.height) : 0.0f;
 }
 
-void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
+SPINDLE_HOT void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
   for (int i = 0; i < N; ++i) {
     r_[i] += radiance[0][i];
     g_[i] += radiance[1][i];
@@ -249,7 +249,7 @@ void FilmBlock::addSample(int sample, const float (*__restrict radiance)[N]) {
   }
 }
 
-void FilmBlock::writeTo(Framebuffer& fb) const {
+SPINDLE_HOT void FilmBlock::writeTo(Framebuffer& fb) const {
   if (!cryptomatte_ && !s_.passes.any()) {  // the colour alone (most frames): a loop without calls
     const bool transparent = s_.transparentFilm;
     for (int i = 0; i < N; ++i) {

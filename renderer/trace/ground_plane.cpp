@@ -8,7 +8,7 @@
 
 namespace spindle::SPINDLE_KERNEL_NS {
 
-void groundHits(float height, RayHitPacket& packet) {
+SPINDLE_HOT void groundHits(float height, RayHitPacket& packet) {
   // Only tfar and instance: nothing reads the rest of a ground hit's record (the decoder
   // takes the ground's normal from the ray's side), and each field more is a select over
   // 16 lanes of every packet.
@@ -22,7 +22,7 @@ void groundHits(float height, RayHitPacket& packet) {
   }
 }
 
-void groundBlocks(float height, const RayPacket& __restrict rays, std::int32_t* __restrict occluded) {
+SPINDLE_HOT void groundBlocks(float height, const RayPacket& __restrict rays, std::int32_t* __restrict occluded) {
   constexpr float kBlocked = -std::numeric_limits<float>::infinity();  // Embree's mark of an occluded ray
   for (int i = 0; i < N; ++i) {
     const float tg = (height - rays.oz[i]) / rays.dz[i];

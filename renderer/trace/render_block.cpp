@@ -10,7 +10,7 @@ namespace spindle::SPINDLE_KERNEL_NS {
 
 namespace {
 
-void renderBlock(const TracerScene& s, const FrameData& f, int bx, int by, Integrator& integrator, Framebuffer& fb) {
+SPINDLE_HOT void renderBlock(const TracerScene& s, const FrameData& f, int bx, int by, Integrator& integrator, Framebuffer& fb) {
   const PixelBlock pixels(s, f, bx, by);
   CameraRays camera(s, f, pixels);
   FilmBlock film(s, f, pixels);

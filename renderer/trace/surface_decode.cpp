@@ -168,7 +168,7 @@ SPINDLE_LANE void withParts(const MaterialLane& m, F&& f) {
 }  // namespace
 
 template <bool kAll, int kFields>
-__attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
+SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
   const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];  // (a reference: a copy measured slower here)
   float rough[3];
   const SurfaceLane closure = lambertClosure(constants, rough);
@@ -180,7 +180,7 @@ __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const Closure
 }
 
 template <unsigned kParts, bool kAll, int kFields>
-__attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t mine, const ClosureLanes& c,
+SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t mine, const ClosureLanes& c,
                                                             SurfacePacket& __restrict sp) const {
   // The curves it needs looked up (the others 1), then setupClosure over the lanes.
   const MaterialTable& table = s_.materialTable;
@@ -418,7 +418,7 @@ void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, 
   }
 }
 
-void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
+SPINDLE_HOT void SurfaceDecoder::decode(const RayPacket& rays, const HitPacket& hits, SurfacePacket& sp) const {
   DecodeLanes d;
   const int distinctCount = gatherNormals(rays, hits, d);
   objectLanes(rays, hits, distinctCount, d);
