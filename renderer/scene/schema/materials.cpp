@@ -1,4 +1,4 @@
-// materials: OpenPBR Surface's parameters (scenes/README.md, "Materials"), or the keys of
+// materials: OpenPBR Surface's parameters (scenes/README.md, "materials"), or the keys of
 // Spindle's first materials, read onto them by the rule documented there. A material
 // uses one set or the other.
 #include <algorithm>
@@ -33,7 +33,7 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
   }
   if (oldKey && newKey)
     fail(*oldKey, what + ": '" + oldKey->text + "' is a key of the first materials and '" + newKey->text + "' (line " +
-                      std::to_string(newKey->line) + ") an OpenPBR one: use one set (scenes/README.md, \"Materials\", maps the first onto the second)");
+                      std::to_string(newKey->line) + ") an OpenPBR one: use one set (scenes/README.md, \"materials\", maps the first onto the second)");
   // A parameter given as a map is a texture (textures.cpp), of the parameter `param` (the
   // first materials' keys map onto OpenPBR's); the others take a value only.
   auto textured = [&](const YamlNode& v, const char* key, MaterialParam param) {
