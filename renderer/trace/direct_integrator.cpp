@@ -31,14 +31,19 @@ class DirectIntegrator final : public Integrator {
   /// `film` (depth 0).
   /// `cameraSees`: the camera's own ray, or its way on through cut-outs (on a transparent
   /// film the sky it meets is the compositor's background).
-  void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float radiance[3][N],
+  /// (radiance is __restrict: no caller's weights are its lanes, and the lane loops that
+  /// add to it vectorise without a check for overlap.)
+  void trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N], float (*__restrict radiance)[N],
              FilmBlock* film, bool cameraSees);
   /// Light that reaches the surfaces directly: ambient, then every light's samples.
   [[gnu::always_inline]] inline void directLight(const SurfacePacket& sp, int depth, const std::uint64_t key[N], float local[3][N]);
   /// One shadow packet: each lane's light sample from sampleLane(i), its contribution
   /// f·cosθ·Li, cast, and added to `sum` where it reaches the light.
+  /// (sp is __restrict, and sampleLane reads the packet it is handed: through the
+  /// lambda's own reference GCC could not tell the packet from the shadow rays, and
+  /// checked the two for overlap on every call.)
   template <unsigned kLobes, class SampleLane>
-  void lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
+  void lightPacket(const SurfacePacket& __restrict sp, SampleLane&& sampleLane, float sum[3][N]);
   template <class SampleLane>
   void lightPackets(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]);
   /// The environment map's light (environment.samples pairs of a map sample and a BSDF
@@ -78,7 +83,7 @@ SPINDLE_HOT void DirectIntegrator::traceSample(RayHitPacket& camera, std::uint32
 }
 
 SPINDLE_HOT void DirectIntegrator::trace(RayHitPacket& packet, const float weight[3][N], int depth, const std::uint64_t key[N],
-                             float radiance[3][N], FilmBlock* film, bool cameraSees) {
+                             float (*__restrict radiance)[N], FilmBlock* film, bool cameraSees) {
   const RayPacket& rays = packet.ray;
   const HitPacket& hits = packet.hit;
   s_.accel->intersect(packet, depth == 0);
@@ -148,22 +153,22 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
     const Light& light = s_.lights[li];
     switch (light.type) {  // (no default: a new type is a compile error here)
       case LightType::Point: {
-        auto point = [&](int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, sp.px[i], sp.py[i], sp.pz[i]); };
+        auto point = [&](const SurfacePacket& at, int i) SPINDLE_LANE_LAMBDA { return samplePointLight(light, at.px[i], at.py[i], at.pz[i]); };
         lightPackets(sp, point, local);
         break;
       }
       case LightType::Directional: {
         const LightSample sample = sampleDirectionalLight(light);
-        auto directional = [&](int) SPINDLE_LANE_LAMBDA { return sample; };
+        auto directional = [&](const SurfacePacket&, int) SPINDLE_LANE_LAMBDA { return sample; };
         lightPackets(sp, directional, local);
         break;
       }
       case LightType::Area:
         for (int k = 0; k < light.samples; ++k) {
-        auto area = [&](int i) {
+        auto area = [&](const SurfacePacket& at, int i) {
           const std::uint64_t h = hashCoords(key[i], static_cast<std::uint64_t>(depth), static_cast<std::uint64_t>(li),
                                              static_cast<std::uint64_t>(k));
-          return sampleAreaLight(light, V3{sp.ox[i], sp.oy[i], sp.oz[i]}, hashToFloat(h), hashToFloat(mix64(h)), light.samples);
+          return sampleAreaLight(light, V3{at.ox[i], at.oy[i], at.oz[i]}, hashToFloat(h), hashToFloat(mix64(h)), light.samples);
         };
         lightPackets(sp, area, local);
       }
@@ -232,12 +237,12 @@ void DirectIntegrator::lightPackets(const SurfacePacket& sp, SampleLane&& sample
 }
 
 template <unsigned kLobes, class SampleLane>
-SPINDLE_HOT void DirectIntegrator::lightPacket(const SurfacePacket& sp, SampleLane&& sampleLane, float sum[3][N]) {
+SPINDLE_HOT void DirectIntegrator::lightPacket(const SurfacePacket& __restrict sp, SampleLane&& sampleLane, float sum[3][N]) {
   alignas(64) float contrib[3][N];
   RayPacket shadow;
   int cast = 0;  // counted here, in the loop that makes the lanes (a pass of its own costs more)
   for (int i = 0; i < N; ++i) {
-    const LightSample l = sampleLane(i);
+    const LightSample l = sampleLane(sp, i);
     const BsdfValue f = evalBsdf<kLobes>(lightLane<kLobes>(sp, i), l.wi);  // (fcos only: a lean packet's lanes)
     const bool some = (f.fcos[0] != 0) | (f.fcos[1] != 0) | (f.fcos[2] != 0);
     float c[3];

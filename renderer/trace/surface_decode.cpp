@@ -168,19 +168,20 @@ SPINDLE_LANE void withParts(const MaterialLane& m, F&& f) {
 }  // namespace
 
 template <bool kAll, int kFields>
-SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const {
+SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::lambertLanes(int k, const ClosureLanes& __restrict c, SurfacePacket& __restrict sp) const {
   const MaterialLane& constants = s_.materialTable.lanes[static_cast<size_t>(k)];  // (a reference: a copy measured slower here)
   float rough[3];
   const SurfaceLane closure = lambertClosure(constants, rough);
+  const bool thinMaterial = constants.thinWalled != 0;  // (read once: through the reference, it might be a store's)
   for (int i = 0; i < N; ++i) {
     SurfaceLane l = closure;
-    l.thin = (c.thinOf[i] != 0) | (constants.thinWalled != 0);
+    l.thin = (c.thinOf[i] != 0) | thinMaterial;
     storeClosure<kAll, kFields>(kAll || c.of[i] == k, l, rough, i, sp);
   }
 }
 
 template <unsigned kParts, bool kAll, int kFields>
-SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t mine, const ClosureLanes& c,
+SPINDLE_HOT __attribute__((noinline)) void SurfaceDecoder::closureLanes(int k, std::uint32_t mine, const ClosureLanes& __restrict c,
                                                             SurfacePacket& __restrict sp) const {
   // The curves it needs looked up (the others 1), then setupClosure over the lanes.
   const MaterialTable& table = s_.materialTable;
@@ -357,8 +358,9 @@ void SurfaceDecoder::finishMaterials(const std::int32_t mat[N], std::int32_t fla
 }
 
 template <bool kObjects>
-void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp,
-                                  std::int32_t mat[N]) const {
+void SurfaceDecoder::surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& __restrict sp,
+                                  std::int32_t* __restrict mat) const {
+  // (sp and mat __restrict: else GCC checks the rays against every store for overlap.)
   const float(&gw)[3][N] = d.gw, (&nw)[3][N] = d.nw, (&objId)[N] = d.objId;
   const std::int32_t(&instOf)[N] = d.instOf, (&objMat)[N] = d.objMat, (&objSolid)[N] = d.objSolid;
   // Straight-line lane arithmetic with selects, so that the compiler vectorises it: the

@@ -281,9 +281,9 @@ class SurfaceDecoder {
   /// code: inlined together, the decoder was ten times its Blinn-Phong size, and missed
   /// in the instruction cache (then the accelerator's code did too).
   template <bool kAll, int kFields>
-  void lambertLanes(int k, const ClosureLanes& c, SurfacePacket& __restrict sp) const;
+  void lambertLanes(int k, const ClosureLanes& __restrict c, SurfacePacket& __restrict sp) const;
   template <unsigned kParts, bool kAll, int kFields>
-  void closureLanes(int k, std::uint32_t mine, const ClosureLanes& c, SurfacePacket& __restrict sp) const;
+  void closureLanes(int k, std::uint32_t mine, const ClosureLanes& __restrict c, SurfacePacket& __restrict sp) const;
   /// The materials' parameters, and the packet's flags.
   /// (groundOnly: the packet hit no object.)
   SPINDLE_LANE void materialLanes(const RayPacket& rays, const std::int32_t mat[N], const UvLanes* uv, bool groundOnly,
@@ -292,7 +292,8 @@ class SurfaceDecoder {
   SPINDLE_LANE void finishMaterials(const std::int32_t mat[N], std::int32_t flags, std::uint32_t hitMask, std::uint32_t missMask,
                                     SurfacePacket& __restrict sp) const;
   template <bool kObjects>
-  SPINDLE_LANE void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& sp, std::int32_t mat[N]) const;
+  SPINDLE_LANE void surfaceLanes(const RayPacket& rays, const HitPacket& hits, const DecodeLanes& d, SurfacePacket& __restrict sp,
+                                  std::int32_t* __restrict mat) const;
 
   const TracerScene& s_;
   const FrameData& f_;
