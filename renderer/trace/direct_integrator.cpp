@@ -145,10 +145,14 @@ void DirectIntegrator::directLight(const SurfacePacket& sp, int depth, const std
   // Ambient light: from everywhere, unshadowed, returned by the rough lobes' albedo (the
   // delta lobes' chains meet it where they end).
   const float amb[3] = {s_.ambient.x, s_.ambient.y, s_.ambient.z};
-  for (int i = 0; i < N; ++i) {
-    const bool hit = sp.hit[i] != 0;
-    for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * sp.rough[c][i], 0.0f);
-  }
+  auto ambient = [&](const float(&rough)[3][N]) SPINDLE_LANE_LAMBDA {
+    for (int i = 0; i < N; ++i) {
+      const bool hit = sp.hit[i] != 0;
+      for (int c = 0; c < 3; ++c) local[c][i] = selectF(hit, amb[c] * rough[c][i], 0.0f);
+    }
+  };
+  if (sp.lambert) ambient(sp.kd);  // (roughOf's choice outside the loop)
+  else ambient(sp.rough);
   for (size_t li = 0; li < s_.lights.size(); ++li) {
     const Light& light = s_.lights[li];
     switch (light.type) {  // (no default: a new type is a compile error here)

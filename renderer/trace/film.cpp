@@ -169,7 +169,7 @@ void FilmBlock::produce(Pass p, const HitPacket& hits, const SurfacePacket& sp, 
   switch (p) {
     case Pass::Depth: out[0] = z; return;
     case Pass::Normal: out[0] = sp.nx[i], out[1] = sp.ny[i], out[2] = sp.nz[i]; return;
-    case Pass::Albedo: out[0] = sp.ar[i], out[1] = sp.ag[i], out[2] = sp.ab[i]; return;
+    case Pass::Albedo: out[0] = albedoOf(sp, 0, i), out[1] = albedoOf(sp, 1, i), out[2] = albedoOf(sp, 2, i); return;
     case Pass::Id: out[0] = sp.id[i]; return;
     case Pass::Motion: screenMotion(hits, sp, i, f_.objectNext, f_.ndcNext, out[0], out[1]); return;
     case Pass::Samples: return;   // counted, not produced

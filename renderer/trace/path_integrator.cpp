@@ -363,6 +363,7 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
   // (sideOf and skyHalves, spelt out in the form that vectorises here)
   const bool ground = s_.ground;
   const float groundHeight = s_.groundHeight, upper = sky_.a + 0.5f * sky_.c, lower = sky_.a;
+  const float(&rough)[3][N] = roughOf(sp);
   for (int i = 0; i < N; ++i) {
     const bool above = ground & (sp.oz[i] > groundHeight), below = ground & !(sp.oz[i] > groundHeight);
     const float a = selectF(below, 0.0f, upper), b = selectF(above, 0.0f, lower);
@@ -370,13 +371,13 @@ void PathIntegrator::skyEstimate(const SurfacePacket& sp, Pick& __restrict k) co
     k.up[i] = a, k.low[i] = b;
     // Its light reflected: the albedo of the BSDF's non-delta lobes times the
     // irradiance / π of the halves the normal faces.
-    const float albedo = (sp.rough[0][i] + sp.rough[1][i] + sp.rough[2][i]) * (1.0f / 3);
+    const float albedo = (rough[0][i] + rough[1][i] + rough[2][i]) * (1.0f / 3);
     k.estSky[i] = albedo * (a * (0.5f + 0.5f * sp.nz[i]) + b * (0.5f - 0.5f * sp.nz[i]));
   }
   if (const EnvironmentMap* env = s_.environment)  // the map's mean over the sphere (its samples are not kept to a side)
     for (int i = 0; i < N; ++i) {
       k.side[i] = kBoth;
-      k.estSky[i] = (sp.rough[0][i] + sp.rough[1][i] + sp.rough[2][i]) * (1.0f / 3) * env->meanLuminance;
+      k.estSky[i] = (rough[0][i] + rough[1][i] + rough[2][i]) * (1.0f / 3) * env->meanLuminance;
     }
   if (s_.lightSampling == LightSampling::Bsdf)
     for (int i = 0; i < N; ++i) k.estSky[i] = 0;

@@ -224,6 +224,7 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   const MaterialTable& table = s_.materialTable;
   std::int32_t flags = kLobeDiffuse;
   const std::uint32_t hitMask = laneBits(sp.hit), missMask = laneBits(rays.valid) & ~hitMask;
+  sp.lambert = false;
   // A packet of sky alone has no closure to set up: its readers stop at sp.anyHit.
   if (hitMask == 0) {
     sp.lean = s_.leanClosures;
@@ -241,8 +242,10 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
   // (the usual floor): each lane's closure is its material's constants, picked between
   // the ground's and the checker's (most packets of a frame; lambertLanes' stores, without
   // the loop over the packet's materials). It writes the fields storeClosure's
-  // kFieldsDiffuse holds, by hand: a SurfaceLane per lane through storeClosure kept this
-  // loop scalar (18-24% slower frames of the ground), so a field added there is added here.
+  // kFieldsDiffuse holds, by hand, but for the rough and base albedo, which are kd here
+  // (sp.lambert; three stores a lane fewer, 0.6% of the bench frame): a SurfaceLane per
+  // lane through storeClosure kept this loop scalar (18-24% slower frames of the ground),
+  // so a field added there is added here.
   if (groundOnly && !uv && s_.leanClosures) {
     const std::int32_t g = s_.groundMaterial, c = s_.checkerMaterial >= 0 ? s_.checkerMaterial : g;
     const std::int32_t bg = table.bits[static_cast<size_t>(g)], bc = table.bits[static_cast<size_t>(c)];
@@ -255,13 +258,11 @@ void SurfaceDecoder::materialLanes(const RayPacket& rays, const std::int32_t mat
       for (int i = 0; i < N; ++i) {
         const bool checker = cl.of[i] == c;
         const float b0 = selectF(checker, c0, g0), b1 = selectF(checker, c1, g1), b2 = selectF(checker, c2, g2);
-        sp.kd[0][i] = sp.rough[0][i] = sp.ar[i] = b0;
-        sp.kd[1][i] = sp.rough[1][i] = sp.ag[i] = b1;
-        sp.kd[2][i] = sp.rough[2][i] = sp.ab[i] = b2;
+        sp.kd[0][i] = b0, sp.kd[1][i] = b1, sp.kd[2][i] = b2;  // (and the rough and base albedo: sp.lambert)
         sp.pass[i] = 0;
         sp.thin[i] = static_cast<std::int32_t>(cl.thinOf[i] != 0) | (checker ? thinC : thinG);
       }
-      sp.lean = true;  // (Lambert's bits: no delta lobe, none beyond the diffuse one)
+      sp.lean = sp.lambert = true;  // (Lambert's bits: no delta lobe, none beyond the diffuse one)
       finishMaterials(mat, flags, hitMask, missMask, sp);
       return;
     }

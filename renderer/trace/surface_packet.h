@@ -44,12 +44,23 @@ struct alignas(64) SurfacePacket {
   bool anyHit, anyMiss, anyDelta, anyAbsorb;
   unsigned lobes;
   /// Lean (TracerScene::leanClosures, and no lane has a delta lobe or lobes beyond
-  /// kClassicLobes): of the closure only kd, rough, pass, thin and the albedo, and with
-  /// kLobeSpecular ks, alpha and eta are written: what lightLane reads. Whoever reads more
-  /// (laneOf: the chains, the path integrator, the environment's samples) meets only
-  /// packets that are not lean.
+  /// kClassicLobes): of the closure only kd, rough, pass, thin and the albedo (rough
+  /// and the albedo not where `lambert`), and with kLobeSpecular ks, alpha and eta are
+  /// written: what lightLane reads. Whoever reads more (laneOf: the chains, the path
+  /// integrator, the environment's samples) meets only packets that are not lean.
   bool lean;
+  /// Every lane's closure is Lambert's lobe alone (a lean packet of the ground and the
+  /// sky): its rough albedo and base albedo are kd, and `rough`, ar, ag and ab are not
+  /// written (read them through roughOf and albedoOf).
+  bool lambert;
 };
+
+/// The albedo of lane closures' non-delta lobes (SurfacePacket::rough), wherever it is held.
+SPINDLE_LANE const float (&roughOf(const SurfacePacket& sp))[3][N] { return sp.lambert ? sp.kd : sp.rough; }
+/// Lane i's base albedo (the albedo pass) in channel c.
+SPINDLE_LANE float albedoOf(const SurfacePacket& sp, int c, int i) {
+  return sp.lambert ? sp.kd[c][i] : (c == 0 ? sp.ar : c == 1 ? sp.ag : sp.ab)[i];
+}
 
 /// Which of a closure's fields a packet holds (storeClosure): all; those light sampling
 /// reads for the diffuse and rough dielectric lobes; for the diffuse lobe alone.
