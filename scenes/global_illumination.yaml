@@ -15,7 +15,7 @@ materials:
   white: {color: [0.85, 0.85, 0.85], specular: 0.15, roughness: 0.35}
   terracotta: {color: [0.55, 0.24, 0.13]}
   lamp: {color: [1, 1, 1], emission: [9, 7.5, 5]}
-  brass: {color: [0.6, 0.45, 0.2], specular: 0.6, roughness: 0.3, reflectivity: 0.3}
+  brass: {color: [0.6, 0.45, 0.2], reflectivity: 0.3}
 ground: {height: 0, material: terracotta}
 shapes:
   vase:

@@ -15,7 +15,7 @@ background: {top: [0.25, 0.4, 0.7], bottom: [0.8, 0.82, 0.85]}
 ambient: [0.05, 0.05, 0.06]
 materials:
   porcelain: {color: [0.9, 0.88, 0.82], specular: 0.5, roughness: 0.2}
-  mirror: {color: [0.9, 0.9, 0.9], specular: 0.8, roughness: 0.05, reflectivity: 0.85}
+  mirror: {color: [0.9, 0.9, 0.9], reflectivity: 0.85}
   floor: {color: [0.7, 0.68, 0.62]}
   floor_dark: {color: [0.35, 0.33, 0.3]}
 ground: {height: 0, material: floor, checker: {size: 0.8, material: floor_dark}}

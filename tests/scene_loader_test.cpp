@@ -402,7 +402,12 @@ TEST(SceneLoaderMaterials, OpenPbrKeysAreReadAndChecked) {
   EXPECT_NE(errorOf(head + "{specular_ior: 0.9}\n").find("s.yaml:3:21: material 'm' specular_ior: 0.9 is out of range [1, 3]"),
             std::string::npos) << errorOf(head + "{specular_ior: 0.9}\n");
   EXPECT_NE(errorOf(head + "{coat_weight: 1.5}\n").find("coat_weight: 1.5 is out of range [0, 1]"), std::string::npos);
-  EXPECT_NE(errorOf(head + "{base_color: [1.2, 0, 0]}\n").find("base_color: components must be <= 1"), std::string::npos);
+  const std::string bright = errorOf(head + "{base_color: [0.5, 1.2, 0]}\n");
+  EXPECT_NE(bright.find("s.yaml:3:25: material 'm' base_color: components must be <= 1"), std::string::npos) << bright;
+  EXPECT_NE(bright.find("component 2 is 1.2"), std::string::npos) << bright;
+  const std::string nan = errorOf(head + "{coat_roughness: .nan}\n");
+  EXPECT_NE(nan.find("s.yaml:3:23: material 'm' coat_roughness: must be a finite number, got .nan (YAML's NaN)"), std::string::npos) << nan;
+  EXPECT_NE(errorOf(head + "{specular_ior: -.Inf}\n").find("must be a finite number, got -.Inf (YAML's infinity)"), std::string::npos);
   EXPECT_NE(errorOf(head + "{transmission_depth: -1}\n").find("transmission_depth: -1 is out of range"), std::string::npos);
   const std::string typo = errorOf(head + "{specular_roughnes: 0.2}\n");
   EXPECT_NE(typo.find("s.yaml:3:7: unknown key 'specular_roughnes' in material 'm' (did you mean 'specular_roughness'?)"),
@@ -418,11 +423,20 @@ TEST(SceneLoaderMaterials, FirstMaterialsKeysMapOntoOpenPbr) {
   EXPECT_EQ(gloss.specularWeight, 0.4);
   EXPECT_EQ(gloss.specularRoughness, 0.2);
   EXPECT_EQ(gloss.baseMetalness, 0);
-  const MaterialDesc mirror = loadSceneFromString(head + "{color: [0.9, 0.9, 0.9], specular: 0.2, roughness: 0.4, reflectivity: 0.7}\n",
-                                                  "m.yaml").materials[0];
+  const SceneDesc mirrorScene =
+      loadSceneFromString(head + "{color: [0.9, 0.9, 0.9], specular: 0.2, roughness: 0.4, reflectivity: 0.7}\n", "m.yaml");
+  const MaterialDesc& mirror = mirrorScene.materials[0];
   EXPECT_EQ(mirror.baseMetalness, 0.7);
   EXPECT_EQ(mirror.specularRoughness, 0) << "the mirror stays sharp";
   EXPECT_EQ(mirror.specularWeight, 1);
+  // ... so what `specular` and `roughness` asked for is not rendered, and the user is told.
+  ASSERT_EQ(mirrorScene.warnings.size(), 2u);
+  EXPECT_NE(mirrorScene.warnings[0].find("m.yaml:3:41: material 'm': 'specular' has no effect beside 'reflectivity'"), std::string::npos)
+      << mirrorScene.warnings[0];
+  EXPECT_NE(mirrorScene.warnings[1].find("m.yaml:3:57: material 'm': 'roughness' has no effect beside 'reflectivity'"), std::string::npos)
+      << mirrorScene.warnings[1];
+  EXPECT_TRUE(loadSceneFromString(head + "{color: [0.9, 0.9, 0.9], reflectivity: 0.7}\n", "m.yaml").warnings.empty());
+  EXPECT_TRUE(loadSceneFromString(head + "{specular: 0.4, roughness: 0.2}\n", "m.yaml").warnings.empty());
   const MaterialDesc lamp = loadSceneFromString(head + "{emission: [8, 4, 2]}\n", "m.yaml").materials[0];
   EXPECT_EQ(lamp.emissionLuminance, 8);
   EXPECT_EQ(lamp.emissionColor, glm::dvec3(1, 0.5, 0.25));

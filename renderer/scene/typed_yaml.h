@@ -4,6 +4,7 @@
 // to a defined name, a map with known keys (suggesting the nearest for a typo). Every
 // error is a SceneError at the node's file:line:col, with `what` (the scene path of the
 // value, "object 'torus' rotation key 2") in front of the message.
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <initializer_list>
@@ -71,7 +72,15 @@ class YamlReader {
     if (begin != end && *begin == '+') ++begin;
     auto [ptr, ec] = std::from_chars(begin, end, value);
     if (ec == std::errc::result_out_of_range) fail(n, what + ": number out of range: " + s);
-    if (ec != std::errc() || ptr != end || s.empty()) fail(n, what + ": expected a number, got " + kindName(n));
+    if (ec != std::errc() || ptr != end || s.empty()) {
+      // YAML's own spellings of NaN and infinity (.nan, .inf, -.Inf...) are numbers to a
+      // YAML reader, and not to a scene: said as such.
+      std::string lower;
+      for (char c : std::string_view(begin, static_cast<size_t>(end - begin))) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      if (lower == ".nan" || lower == ".inf" || lower == "-.inf")
+        fail(n, what + ": must be a finite number, got " + s + " (YAML's " + (lower == ".nan" ? "NaN" : "infinity") + ")");
+      fail(n, what + ": expected a number, got " + kindName(n));
+    }
     if (!std::isfinite(value)) fail(n, what + ": must be a finite number, got " + s);
     return value;
   }

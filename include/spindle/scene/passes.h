@@ -48,7 +48,7 @@ inline constexpr std::array<PassInfo, kPassCount> kPasses = {{
     {Pass::Normal, "normal", 3, {"N.x", "N.y", "N.z"}, PassPixelType::Colour, PassRule::Mean, 0, true,
      "mean world-space shading normal of the hits"},
     {Pass::Albedo, "albedo", 3, {"albedo.R", "albedo.G", "albedo.B"}, PassPixelType::Colour, PassRule::Mean, 0, true,
-     "mean diffuse albedo of the hits (0 for the sky)"},
+     "mean base albedo of the hits: base_weight times base_color, on metal and glass too (0 for the sky)"},
     {Pass::Id, "id", 1, {"id"}, PassPixelType::Float, PassRule::Nearest, 0, true,
      "object index + 1 of the nearest hit; 0 for the ground and the sky"},
     {Pass::Motion, "motion", 2, {"motion.u", "motion.v"}, PassPixelType::Float, PassRule::Nearest, 0, true,

@@ -13,7 +13,7 @@ constexpr std::string_view kOldKeys[] = {"color", "specular", "roughness", "refl
 
 }  // namespace
 
-MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) const {
+MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n, std::vector<std::string>& warnings) const {
   const std::string what = "material '" + name + "'";
   map(n, what, {"base_weight", "base_color", "base_metalness", "base_diffuse_roughness", "specular_weight", "specular_color",
                 "specular_roughness", "specular_ior", "transmission_weight", "transmission_color", "transmission_depth",
@@ -54,7 +54,12 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
       if (v->isMap()) return textured(*v, key, param);
       out = color(*v, what + " " + key);
       for (int i = 0; i < 3; ++i)
-        if (out[i] > 1) fail(*v, what + " " + key + ": components must be <= 1 (a share of the light: energy conservation)");
+        if (out[i] > 1) {
+          // (at the component as written, where the list is one of three)
+          const YamlNode& at = v->isSequence() && v->items.size() == 3 ? *v->items[static_cast<size_t>(i)] : *v;
+          fail(at, what + " " + key + ": components must be <= 1 (a share of the light: energy conservation); component " +
+                       std::to_string(i + 1) + " is " + at.text);
+        }
     }
   };
   if (oldKey) {
@@ -74,6 +79,13 @@ MaterialDesc SceneReader::material(const std::string& name, const YamlNode& n) c
     if (m.baseMetalness > 0 || mirrorMap) {
       // (a reflectivity map keeps the rule: a sharp mirror wherever the map is above 0)
       m.specularWeight = 1, m.specularRoughness = 0;
+      // The specular lobe is the mirror's now: what `specular` and `roughness` asked for
+      // is not rendered, which a user who meant a rough mirror is told.
+      for (const char* key : {"specular", "roughness"})
+        if (const YamlNode* v = find(n, key))
+          warnings.push_back(loc(*v).str() + ": " + what + ": '" + key +
+                             "' has no effect beside 'reflectivity', whose mirror is sharp and takes the specular lobe (for a rough or "
+                             "brushed metal use the OpenPBR keys: base_metalness, specular_roughness; scenes/README.md, \"materials\")");
       m.textures.erase(std::remove_if(m.textures.begin(), m.textures.end(),
                                       [](const MaterialTexture& t) {
                                         return t.param == MaterialParam::SpecularWeight || t.param == MaterialParam::SpecularRoughness;

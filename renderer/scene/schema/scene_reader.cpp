@@ -40,7 +40,7 @@ SceneDesc SceneReader::load(const YamlNode& root) {
   if (const YamlNode* ms = find(root, "materials")) {
     if (!ms->isMap()) fail(*ms, "materials: expected a map of name: {color: ...}");
     for (size_t i = 0; i < ms->keys.size(); ++i) {
-      scene.materials.push_back(material(ms->keys[i]->text, *ms->items[i]));
+      scene.materials.push_back(material(ms->keys[i]->text, *ms->items[i], scene.warnings));
       materialNames.push_back(ms->keys[i]->text);
     }
   }

@@ -37,7 +37,8 @@ class SceneReader : public YamlReader {
   void renderSettings(const YamlNode& n, RenderSettings& r) const;
   CameraDesc camera(const YamlNode& n) const;
   LightDesc light(const YamlNode& n, const std::string& what) const;
-  MaterialDesc material(const std::string& name, const YamlNode& n) const;
+  /// (warnings: keys that are read but have no effect, file:line:col first.)
+  MaterialDesc material(const std::string& name, const YamlNode& n, std::vector<std::string>& warnings) const;
   /// normal_map and bump, of a material's node `n`.
   void surfaceMaps(const YamlNode& n, const std::string& what, MaterialDesc& m) const;
   /// `{texture: FILE, ...}` (textures.cpp); `color`: of a colour parameter; `extraKey`: one
