@@ -250,25 +250,21 @@ SPINDLE_HOT void FilmBlock::addSample(int sample, const float (*__restrict radia
 }
 
 SPINDLE_HOT void FilmBlock::writeTo(Framebuffer& fb) const {
-  if (!cryptomatte_ && !s_.passes.any()) {  // the colour alone (most frames): a loop without calls
-    const bool transparent = s_.transparentFilm;
-    for (int i = 0; i < N; ++i) {
-      if (pixels_.pixel[i] < 0) continue;
-      const float inv = 1.0f / static_cast<float>(adaptive_ ? taken_[i] : s_.samples);
-      float* out = fb.rgba.data() + 4 * static_cast<size_t>(pixels_.pixel[i]);
-      out[0] = r_[i] * inv, out[1] = g_[i] * inv, out[2] = b_[i] * inv, out[3] = transparent ? coverage_[i] * inv : 1.0f;
-    }
-    return;
+  // The colour, in a loop without calls; then, where the frame has them, Cryptomatte and
+  // the passes.
+  const bool transparent = s_.transparentFilm;
+  for (int i = 0; i < N; ++i) {
+    if (pixels_.pixel[i] < 0) continue;
+    const float inv = 1.0f / static_cast<float>(adaptive_ ? taken_[i] : s_.samples);
+    float* out = fb.rgba.data() + 4 * static_cast<size_t>(pixels_.pixel[i]);
+    out[0] = r_[i] * inv, out[1] = g_[i] * inv, out[2] = b_[i] * inv, out[3] = transparent ? coverage_[i] * inv : 1.0f;
   }
+  if (!cryptomatte_ && !s_.passes.any()) return;  // (most frames)
   for (int i = 0; i < N; ++i) {
     if (pixels_.pixel[i] < 0) continue;
     const int samples = adaptive_ ? taken_[i] : s_.samples;
     const float inv = 1.0f / static_cast<float>(samples);
     const size_t p = static_cast<size_t>(pixels_.pixel[i]);
-    fb.rgba[4 * p + 0] = r_[i] * inv;
-    fb.rgba[4 * p + 1] = g_[i] * inv;
-    fb.rgba[4 * p + 2] = b_[i] * inv;
-    fb.rgba[4 * p + 3] = s_.transparentFilm ? coverage_[i] * inv : 1.0f;
     if (cryptomatte_) writeCryptomatte(fb, i, p, inv);
     if (!s_.passes.any()) continue;
     for (const PassInfo& info : kPasses) {
